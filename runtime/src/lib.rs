@@ -1,0 +1,7 @@
+//! LM: the compiler front end, LM-E, and the executive.
+//!
+//! See ARCHITECTURE.md at the top of the repository for the pipeline and the
+//! direction of dependencies between these modules.
+
+pub mod diagnostic;
+pub mod math;

@@ -1,0 +1,430 @@
+//! The lexer: source text to tokens and trivia (lm.md §1).
+//!
+//! It never fails: what it cannot read becomes an [`TokenKind::Error`] token
+//! and a diagnostic, and lexing goes on.
+
+use super::keywords::{fold, reserved};
+use super::token::{Kw, Lang, Sym, Token, TokenKind, Trivia};
+use crate::diagnostic::{Diagnostic, FileId, Span};
+
+/// The result of lexing one file. `tokens` ends with exactly one `Eof`.
+/// `trivia` lies between tokens, in source order; together they cover
+/// the whole text.
+#[derive(Clone, Debug, Default)]
+pub struct Lexed {
+    pub tokens: Vec<Token>,
+    pub trivia: Vec<Trivia>,
+    pub diagnostics: Vec<Diagnostic>,
+}
+
+fn is_ident_start(c: char) -> bool {
+    c.is_alphabetic()
+}
+
+fn is_ident_continue(c: char) -> bool {
+    c.is_alphanumeric() || c == '_'
+}
+
+pub fn lex(text: &str, file: FileId) -> Lexed {
+    let mut lx = Lexer {
+        text,
+        pos: 0,
+        file,
+        out: Lexed::default(),
+    };
+    lx.run();
+    lx.out
+}
+
+struct Lexer<'a> {
+    text: &'a str,
+    pos: usize,
+    file: FileId,
+    out: Lexed,
+}
+
+impl Lexer<'_> {
+    fn peek(&self) -> Option<char> {
+        self.text[self.pos..].chars().next()
+    }
+
+    fn peek_at(&self, n: usize) -> Option<char> {
+        self.text[self.pos..].chars().nth(n)
+    }
+
+    fn bump(&mut self) -> Option<char> {
+        let c = self.peek()?;
+        self.pos += c.len_utf8();
+        Some(c)
+    }
+
+    fn span(&self, start: usize) -> Span {
+        Span::new(self.file, start, self.pos)
+    }
+
+    fn push(&mut self, kind: TokenKind, start: usize, text: String, lang: Lang) {
+        self.out.tokens.push(Token {
+            kind,
+            span: self.span(start),
+            text,
+            lang,
+        });
+    }
+
+    fn error(&mut self, span: Span, msg: impl Into<String>) {
+        self.out.diagnostics.push(Diagnostic::error(span, msg));
+    }
+
+    fn run(&mut self) {
+        loop {
+            let start = self.pos;
+            let Some(c) = self.peek() else { break };
+            if c.is_whitespace() {
+                while self.peek().is_some_and(char::is_whitespace) {
+                    self.bump();
+                }
+                self.out.trivia.push(Trivia {
+                    span: self.span(start),
+                    is_comment: false,
+                });
+            } else if is_ident_start(c) {
+                self.word(start);
+            } else if c.is_ascii_digit()
+                || (c == '.' && self.peek_at(1).is_some_and(|d| d.is_ascii_digit()))
+            {
+                self.number(start);
+            } else if c == '"' {
+                self.string(start);
+            } else {
+                self.symbol(start, c);
+            }
+        }
+        let end = self.text.len();
+        self.out.tokens.push(Token {
+            kind: TokenKind::Eof,
+            span: Span::new(self.file, end, end),
+            text: String::new(),
+            lang: Lang::Fr,
+        });
+    }
+
+    /// A name, a keyword, or a `CO … ;` comment.
+    fn word(&mut self, start: usize) {
+        loop {
+            while self.peek().is_some_and(is_ident_continue) {
+                self.bump();
+            }
+            // `TROU-CUBE`: a dash between a name character and a letter
+            // continues the name (lm.md §1).
+            if self.peek() == Some('-') && self.peek_at(1).is_some_and(char::is_alphabetic) {
+                self.bump();
+                continue;
+            }
+            break;
+        }
+        let raw = &self.text[start..self.pos];
+        let folded = fold(raw);
+        if folded == "CO" {
+            self.comment(start);
+            return;
+        }
+        match reserved(&folded) {
+            Some((kw, lang)) => self.push(TokenKind::Kw(kw), start, folded, lang),
+            None => self.push(TokenKind::Ident, start, folded, Lang::Fr),
+        }
+    }
+
+    fn comment(&mut self, start: usize) {
+        if self.out.tokens.is_empty() {
+            if let Some(end) = header_comment_end(self.text, start, self.pos) {
+                self.pos = end;
+                self.out.trivia.push(Trivia {
+                    span: self.span(start),
+                    is_comment: true,
+                });
+                return;
+            }
+        }
+        match self.text[self.pos..].find(';') {
+            Some(i) => {
+                self.pos += i + 1;
+                self.out.trivia.push(Trivia {
+                    span: self.span(start),
+                    is_comment: true,
+                });
+            }
+            None => {
+                self.pos = self.text.len();
+                let span = Span::new(self.file, start, start + 2);
+                self.error(span, "comment not closed: `CO` needs a `;` to end it");
+                self.out.trivia.push(Trivia {
+                    span: self.span(start),
+                    is_comment: true,
+                });
+            }
+        }
+    }
+
+    fn digits(&mut self) -> usize {
+        let s = self.pos;
+        while self.peek().is_some_and(|c| c.is_ascii_digit()) {
+            self.bump();
+        }
+        self.pos - s
+    }
+
+    fn number(&mut self, start: usize) {
+        let mut is_real = false;
+        self.digits();
+        if self.peek() == Some('.') {
+            is_real = true;
+            self.bump();
+            self.digits();
+        }
+        if matches!(self.peek(), Some('e' | 'E')) {
+            let save = self.pos;
+            self.bump();
+            if matches!(self.peek(), Some('+' | '-')) {
+                self.bump();
+            }
+            if self.digits() == 0 {
+                // `2E` or `2E+`: not an exponent; leave the letter to the next token.
+                self.pos = save;
+            } else {
+                is_real = true;
+            }
+        }
+        let raw = self.text[start..self.pos].to_string();
+        if self.peek().is_some_and(is_ident_start) {
+            // `12ab`: a number glued to a name.
+            while self.peek().is_some_and(is_ident_continue) {
+                self.bump();
+            }
+            let span = self.span(start);
+            self.error(
+                span,
+                format!("malformed number `{}`", &self.text[start..self.pos]),
+            );
+            self.push(TokenKind::Error, start, raw, Lang::Fr);
+            return;
+        }
+        if is_real {
+            let v: f64 = raw.parse().unwrap_or(f64::INFINITY);
+            if !v.is_finite() {
+                let span = self.span(start);
+                self.error(span, format!("real constant `{raw}` is too large"));
+            }
+            self.push(TokenKind::Real, start, raw, Lang::Fr);
+        } else {
+            if raw.parse::<i64>().is_err() {
+                let span = self.span(start);
+                self.error(
+                    span,
+                    format!("integer constant `{raw}` does not fit in 64 bits (at most 9223372036854775807); write it as a REEL with a point"),
+                );
+            }
+            self.push(TokenKind::Int, start, raw, Lang::Fr);
+        }
+    }
+
+    fn string(&mut self, start: usize) {
+        self.bump();
+        let mut value = String::new();
+        loop {
+            match self.bump() {
+                Some('"') => {
+                    if self.peek() == Some('"') {
+                        self.bump();
+                        value.push('"');
+                    } else {
+                        break;
+                    }
+                }
+                Some('\n') | None => {
+                    // Strings do not span lines: stop at the line end so one
+                    // missing quote does not swallow the rest of the file.
+                    if self.text[..self.pos].ends_with('\n') {
+                        self.pos -= 1;
+                    }
+                    let span = self.span(start);
+                    self.error(
+                        span,
+                        "string not closed: expected `\"` before the end of the line",
+                    );
+                    break;
+                }
+                Some(c) => value.push(c),
+            }
+        }
+        self.push(TokenKind::Str, start, value, Lang::Fr);
+    }
+
+    fn symbol(&mut self, start: usize, c: char) {
+        self.bump();
+        let next = self.peek();
+        let two = |s: Sym, this: &mut Self| {
+            this.bump();
+            s
+        };
+        let sym = match (c, next) {
+            (':', Some('=')) => two(Sym::Assign, self),
+            ('/', Some('=')) => two(Sym::Ne, self),
+            ('<', Some('=')) => two(Sym::Le, self),
+            ('>', Some('=')) => two(Sym::Ge, self),
+            ('-', Some('>')) => two(Sym::Arrow, self),
+            ('=', Some('>')) => two(Sym::FatArrow, self),
+            (':', _) => Sym::Colon,
+            ('/', _) => Sym::Slash,
+            ('<', _) => Sym::Lt,
+            ('>', _) => Sym::Gt,
+            ('-', _) => Sym::Minus,
+            ('=', _) => Sym::Eq,
+            ('+', _) => Sym::Plus,
+            ('*', _) => Sym::Star,
+            ('(', _) => Sym::LParen,
+            (')', _) => Sym::RParen,
+            ('[', _) => Sym::LBracket,
+            (']', _) => Sym::RBracket,
+            (',', _) => Sym::Comma,
+            (';', _) => Sym::Semi,
+            _ => {
+                let span = self.span(start);
+                self.error(span, format!("unexpected character `{c}`"));
+                self.push(TokenKind::Error, start, c.to_string(), Lang::Fr);
+                return;
+            }
+        };
+        self.push(TokenKind::Sym(sym), start, sym.text().to_string(), Lang::Fr);
+    }
+}
+
+/// The end (after its `;`) of a file's header comment, when the ordinary
+/// rule would cut it short.
+///
+/// A file that opens with a `CO` comment spread over indented continuation
+/// lines (the header of the transcribed thesis programs) may hold `;` in its
+/// prose. Such a header runs to the last `;` that ends a line before the
+/// first line starting in column 1 — unless the first `;` is followed on its
+/// line by a reserved word (`CO titre; PROGRAMME P;`), where the ordinary
+/// rule of lm.md §1 applies. See docs/decisions.md.
+fn header_comment_end(text: &str, start: usize, after_co: usize) -> Option<usize> {
+    let first_semi = after_co + text[after_co..].find(';')?;
+    let rest_of_line = text[first_semi + 1..].lines().next().unwrap_or("");
+    let next_word: String = rest_of_line
+        .trim_start()
+        .chars()
+        .take_while(|c| is_ident_continue(*c))
+        .collect();
+    if reserved(&fold(&next_word)).is_some() {
+        return None;
+    }
+    // The block: the CO line and the lines after it that start with white
+    // space (or are empty).
+    let mut block_end = text[start..].find('\n').map_or(text.len(), |i| start + i + 1);
+    while block_end < text.len() {
+        let line_end = text[block_end..].find('\n').map_or(text.len(), |i| block_end + i + 1);
+        let line = &text[block_end..line_end];
+        if line.starts_with(|c: char| !c.is_whitespace()) {
+            break;
+        }
+        block_end = line_end;
+    }
+    // The last `;` of the block that ends its line.
+    let mut best = None;
+    let mut line_start = start;
+    for line in text[start..block_end].split_inclusive('\n') {
+        let trimmed = line.trim_end();
+        if trimmed.ends_with(';') {
+            best = Some(line_start + trimmed.len());
+        }
+        line_start += line.len();
+    }
+    let end = best?;
+    (end > first_semi + 1).then_some(end)
+}
+
+/// Is this keyword one that the English table spells differently? Used to
+/// decide a unit's language from its first keyword.
+pub fn kw_has_distinct_english(kw: Kw) -> bool {
+    !matches!(kw, Kw::Procedure | Kw::Pause | Kw::Cycle | Kw::Rewind)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn kinds(src: &str) -> Vec<(TokenKind, String)> {
+        lex(src, FileId(0))
+            .tokens
+            .into_iter()
+            .map(|t| (t.kind, t.text))
+            .collect()
+    }
+
+    #[test]
+    fn dash_joins_names_but_not_numbers() {
+        let k = kinds("TROU-CUBE N-1 A - B A-B");
+        let texts: Vec<_> = k.iter().map(|(_, t)| t.as_str()).collect();
+        assert_eq!(
+            texts,
+            ["TROU_CUBE", "N", "-", "1", "A", "-", "B", "A_B", ""]
+        );
+    }
+
+    #[test]
+    fn numbers_int_and_real() {
+        let k = kinds("12 12. 0.7 .5 1E3 2.5E-2 2E");
+        let ks: Vec<_> = k.iter().map(|(k, _)| *k).collect();
+        assert_eq!(
+            ks,
+            [
+                TokenKind::Int,
+                TokenKind::Real,
+                TokenKind::Real,
+                TokenKind::Real,
+                TokenKind::Real,
+                TokenKind::Real,
+                TokenKind::Error,
+                TokenKind::Eof
+            ]
+        );
+    }
+
+    #[test]
+    fn comments_run_to_the_semicolon() {
+        let l = lex("CO a ; b; COL", FileId(0));
+        assert_eq!(l.trivia.iter().filter(|t| t.is_comment).count(), 1);
+        let texts: Vec<_> = l.tokens.iter().map(|t| t.text.as_str()).collect();
+        assert_eq!(texts, ["B", ";", "COL", ""]);
+    }
+
+    #[test]
+    fn header_comment_keeps_its_prose_semicolons() {
+        let src = "CO header (a; b) and c;\n   more; text;\nPROGRAMME P;";
+        let l = lex(src, FileId(0));
+        assert!(l.diagnostics.is_empty());
+        assert_eq!(l.tokens[0].text, "PROGRAMME");
+        // A first `;` followed by code: the ordinary rule.
+        let l = lex("CO titre; PROGRAMME P;\nDEBUT", FileId(0));
+        assert_eq!(l.tokens[0].text, "PROGRAMME");
+        // Not at the file's start: the ordinary rule.
+        let l = lex("X; CO a; b;\n  c;\nY", FileId(0));
+        let texts: Vec<_> = l.tokens.iter().map(|t| t.text.as_str()).collect();
+        assert_eq!(texts, ["X", ";", "B", ";", "C", ";", "Y", ""]);
+    }
+
+    #[test]
+    fn strings_double_quotes() {
+        let k = kinds(r#""a""b" "x"#);
+        assert_eq!(k[0], (TokenKind::Str, "a\"b".to_string()));
+        assert_eq!(lex(r#""x"#, FileId(0)).diagnostics.len(), 1);
+    }
+
+    #[test]
+    fn keywords_fold_accents_and_english() {
+        let k = kinds("Réel ENDIF fin");
+        assert_eq!(k[0].0, TokenKind::Kw(Kw::Reel));
+        assert_eq!(k[1].0, TokenKind::Kw(Kw::Finsi));
+        assert_eq!(k[2].0, TokenKind::Kw(Kw::Fin));
+    }
+}

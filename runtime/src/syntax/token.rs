@@ -1,0 +1,189 @@
+//! Tokens: what the lexer produces and the parser consumes.
+//!
+//! Reserved words become [`TokenKind::Kw`]; contextual words (A, DE, VIA,
+//! ROBOT, …) stay [`TokenKind::Ident`] and the parser recognises them where
+//! the grammar expects them. Comments and white space are kept as trivia so
+//! that `lm fmt` can rewrite keywords without touching layout.
+
+use crate::diagnostic::Span;
+
+/// A reserved word, by concept. French and English spellings of the same
+/// word map to the same variant; English words whose French twin depends on
+/// context (`TO`, `NOWAIT`) have their own variants.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Kw {
+    Programme,
+    Procedure,
+    Fonction,
+    Ext,
+    Debut,
+    Fin,
+    Entier,
+    Reel,
+    Booleen,
+    Vecteur,
+    Trsf,
+    Transformation,
+    Repere,
+    Fichier,
+    Tableau,
+    Val,
+    Adr,
+    Etat,
+    Retour,
+    Si,
+    Alors,
+    Sinon,
+    Finsi,
+    Tantque,
+    Faire,
+    Finfaire,
+    Pour,
+    Jusqua,
+    Pas,
+    Cas,
+    Fincas,
+    Allera,
+    Et,
+    Ou,
+    Non,
+    Vrai,
+    Faux,
+    Ecrire,
+    Lire,
+    Rewind,
+    Lier,
+    Delier,
+    Pause,
+    Finpause,
+    Cycle,
+    Fincycle,
+    Manuel,
+    Deplacer,
+    Fixer,
+    Ouvrir,
+    Fermer,
+    Ecarter,
+    Actionner,
+    Arreter,
+    Quand,
+    Activer,
+    Desactiver,
+    Codebut,
+    Cofin,
+    Envoyer,
+    Recevoir,
+    Immediat,
+    Sans,
+    Inclure,
+    /// English `TO`: `FOR … TO` (JUSQUA) and the destination word (A).
+    To,
+    /// English `NOWAIT` (SANS ATTENTE).
+    Nowait,
+}
+
+/// Which keyword table a word was spelled from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
+pub enum Lang {
+    #[default]
+    Fr,
+    En,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Sym {
+    Assign,   // :=
+    Plus,     // +
+    Minus,    // -
+    Star,     // *
+    Slash,    // /
+    Eq,       // =
+    Ne,       // /=
+    Lt,       // <
+    Le,       // <=
+    Gt,       // >
+    Ge,       // >=
+    LParen,   // (
+    RParen,   // )
+    LBracket, // [
+    RBracket, // ]
+    Comma,    // ,
+    Semi,     // ;
+    Colon,    // :
+    Arrow,    // ->
+    FatArrow, // =>
+}
+
+impl Sym {
+    pub fn text(self) -> &'static str {
+        match self {
+            Sym::Assign => ":=",
+            Sym::Plus => "+",
+            Sym::Minus => "-",
+            Sym::Star => "*",
+            Sym::Slash => "/",
+            Sym::Eq => "=",
+            Sym::Ne => "/=",
+            Sym::Lt => "<",
+            Sym::Le => "<=",
+            Sym::Gt => ">",
+            Sym::Ge => ">=",
+            Sym::LParen => "(",
+            Sym::RParen => ")",
+            Sym::LBracket => "[",
+            Sym::RBracket => "]",
+            Sym::Comma => ",",
+            Sym::Semi => ";",
+            Sym::Colon => ":",
+            Sym::Arrow => "->",
+            Sym::FatArrow => "=>",
+        }
+    }
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum TokenKind {
+    Kw(Kw),
+    /// A name or a contextual word; its canonical text is in [`Token::text`].
+    Ident,
+    Int,
+    Real,
+    Str,
+    Sym(Sym),
+    /// Something the lexer could not read (already reported).
+    Error,
+    Eof,
+}
+
+/// One token. `text` is canonical: upper case, accents folded, `-` inside a
+/// name as `_`, for identifiers and keywords; the decoded value for strings;
+/// the source text for numbers.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Token {
+    pub kind: TokenKind,
+    pub span: Span,
+    pub text: String,
+    pub lang: Lang,
+}
+
+impl Token {
+    pub fn is_kw(&self, kw: Kw) -> bool {
+        self.kind == TokenKind::Kw(kw)
+    }
+
+    pub fn is_sym(&self, sym: Sym) -> bool {
+        self.kind == TokenKind::Sym(sym)
+    }
+
+    /// A contextual word: an identifier whose canonical text is `word`.
+    pub fn is_word(&self, word: &str) -> bool {
+        self.kind == TokenKind::Ident && self.text == word
+    }
+}
+
+/// Non-token text between tokens: white space or a `CO … ;` comment.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Trivia {
+    pub span: Span,
+    pub is_comment: bool,
+}

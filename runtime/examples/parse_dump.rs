@@ -10,6 +10,8 @@ fn main() {
             let (f, l, c) = sm.locate(d.span);
             println!("{f}:{l}:{c}: {}: {}", d.severity, d.message);
         }
-        if std::env::var("DUMP").is_ok() { println!("{:#?}", p.file); }
+        if std::env::var("DUMP").is_ok() {
+            println!("{:#?}", p.file);
+        }
     }
 }

@@ -3,6 +3,9 @@
 //! See ARCHITECTURE.md at the top of the repository for the pipeline and the
 //! direction of dependencies between these modules.
 
+pub mod check;
 pub mod diagnostic;
+pub mod fmt;
+pub mod frontend;
 pub mod math;
 pub mod syntax;

@@ -320,9 +320,13 @@ fn header_comment_end(text: &str, start: usize, after_co: usize) -> Option<usize
     }
     // The block: the CO line and the lines after it that start with white
     // space (or are empty).
-    let mut block_end = text[start..].find('\n').map_or(text.len(), |i| start + i + 1);
+    let mut block_end = text[start..]
+        .find('\n')
+        .map_or(text.len(), |i| start + i + 1);
     while block_end < text.len() {
-        let line_end = text[block_end..].find('\n').map_or(text.len(), |i| block_end + i + 1);
+        let line_end = text[block_end..]
+            .find('\n')
+            .map_or(text.len(), |i| block_end + i + 1);
         let line = &text[block_end..line_end];
         if line.starts_with(|c: char| !c.is_whitespace()) {
             break;

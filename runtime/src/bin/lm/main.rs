@@ -3,6 +3,10 @@
 //! Each subcommand lives in its own module; this file only dispatches.
 //! Exit status: 0 success, 1 the program or input has an error, 2 usage.
 
+mod check;
+mod fmt;
+mod render;
+
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 
@@ -18,7 +22,12 @@ struct Cli {
 }
 
 #[derive(Subcommand)]
-enum Command {}
+enum Command {
+    /// Compile and link, report diagnostics, run nothing.
+    Check(check::CheckArgs),
+    /// Rewrite files in one keyword table (in place).
+    Fmt(fmt::FmtArgs),
+}
 
 fn main() -> ExitCode {
     let cli = match Cli::try_parse() {
@@ -29,5 +38,8 @@ fn main() -> ExitCode {
             return ExitCode::from(code);
         }
     };
-    match cli.command {}
+    match cli.command {
+        Command::Check(a) => check::run(a),
+        Command::Fmt(a) => fmt::run(a),
+    }
 }

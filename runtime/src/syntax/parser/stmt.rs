@@ -53,6 +53,8 @@ impl Parser<'_> {
         let start = self.peek().span;
         let label = self.label();
         let body = self.stmt_body();
+        // The statement's span stops before its `;`, for messages.
+        let span = start.to(self.prev_span());
         if matches!(body.kind, StmtKind::Error) {
             self.recover_to_semi();
         } else if body.closed {
@@ -71,7 +73,7 @@ impl Parser<'_> {
         Stmt {
             label,
             kind: body.kind,
-            span: start.to(self.prev_span()),
+            span,
         }
     }
 

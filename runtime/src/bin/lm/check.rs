@@ -1,0 +1,44 @@
+//! `lm check [--syntax] [--format text|json] FILE...`
+
+use crate::render;
+use clap::{Args, ValueEnum};
+use lm::check::CheckOptions;
+use lm::frontend::{compile_paths, Depth};
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+#[derive(Clone, Copy, Debug, ValueEnum, Default)]
+pub enum Format {
+    #[default]
+    Text,
+    Json,
+}
+
+#[derive(Args)]
+pub struct CheckArgs {
+    /// Parse only; a fragment of statements is accepted.
+    #[arg(long)]
+    syntax: bool,
+    #[arg(long, value_enum, default_value_t = Format::Text)]
+    format: Format,
+    #[arg(required = true)]
+    files: Vec<PathBuf>,
+}
+
+pub fn run(args: CheckArgs) -> ExitCode {
+    let depth = if args.syntax {
+        Depth::Syntax
+    } else {
+        Depth::Check
+    };
+    let c = compile_paths(&args.files, depth, &CheckOptions::default());
+    match args.format {
+        Format::Text => eprint!("{}", render::human(&c.sources, &c.diagnostics)),
+        Format::Json => println!("{}", render::json(&c.sources, &c.diagnostics)),
+    }
+    if c.has_errors() {
+        ExitCode::from(1)
+    } else {
+        ExitCode::SUCCESS
+    }
+}

@@ -1510,11 +1510,12 @@ impl Checker<'_> {
                         self.error(
                             e.span,
                             format!(
-                                "`{}` has {} dimension{}, given {} index",
+                                "`{}` has {} dimension{}, given {} ind{}",
                                 name.text,
                                 d.len(),
                                 if d.len() == 1 { "" } else { "s" },
-                                args.len()
+                                args.len(),
+                                if args.len() == 1 { "ex" } else { "ices" }
                             ),
                         );
                     }

@@ -20,7 +20,7 @@ impl include::IncludeLoader for FsLoader {
         let name = full.to_string_lossy().into_owned();
         std::fs::read_to_string(&full)
             .map(|t| (name.clone(), t))
-            .map_err(|e| format!("{name}: {e}"))
+            .map_err(|e| format!("{e} (looked for {name})"))
     }
 }
 

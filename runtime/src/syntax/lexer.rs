@@ -31,6 +31,8 @@ pub fn lex(text: &str, file: FileId) -> Lexed {
         pos: 0,
         file,
         out: Lexed::default(),
+        nl: false,
+        bad: false,
     };
     lx.run();
     lx.out
@@ -41,6 +43,10 @@ struct Lexer<'a> {
     pos: usize,
     file: FileId,
     out: Lexed,
+    /// A line break was seen since the last token.
+    nl: bool,
+    /// The token being lexed has been reported.
+    bad: bool,
 }
 
 impl Lexer<'_> {
@@ -68,11 +74,24 @@ impl Lexer<'_> {
             span: self.span(start),
             text,
             lang,
+            nl_before: std::mem::take(&mut self.nl),
+            bad: std::mem::take(&mut self.bad),
         });
     }
 
     fn error(&mut self, span: Span, msg: impl Into<String>) {
+        self.bad = true;
         self.out.diagnostics.push(Diagnostic::error(span, msg));
+    }
+
+    fn trivia(&mut self, start: usize, is_comment: bool) {
+        if self.text[start..self.pos].contains('\n') {
+            self.nl = true;
+        }
+        self.out.trivia.push(Trivia {
+            span: self.span(start),
+            is_comment,
+        });
     }
 
     fn run(&mut self) {
@@ -83,10 +102,7 @@ impl Lexer<'_> {
                 while self.peek().is_some_and(char::is_whitespace) {
                     self.bump();
                 }
-                self.out.trivia.push(Trivia {
-                    span: self.span(start),
-                    is_comment: false,
-                });
+                self.trivia(start, false);
             } else if is_ident_start(c) {
                 self.word(start);
             } else if c.is_ascii_digit()
@@ -105,6 +121,8 @@ impl Lexer<'_> {
             span: Span::new(self.file, end, end),
             text: String::new(),
             lang: Lang::Fr,
+            nl_before: true,
+            bad: false,
         });
     }
 
@@ -138,29 +156,20 @@ impl Lexer<'_> {
         if self.out.tokens.is_empty() {
             if let Some(end) = header_comment_end(self.text, start, self.pos) {
                 self.pos = end;
-                self.out.trivia.push(Trivia {
-                    span: self.span(start),
-                    is_comment: true,
-                });
+                self.trivia(start, true);
                 return;
             }
         }
         match self.text[self.pos..].find(';') {
             Some(i) => {
                 self.pos += i + 1;
-                self.out.trivia.push(Trivia {
-                    span: self.span(start),
-                    is_comment: true,
-                });
+                self.trivia(start, true);
             }
             None => {
                 self.pos = self.text.len();
                 let span = Span::new(self.file, start, start + 2);
                 self.error(span, "comment not closed: `CO` needs a `;` to end it");
-                self.out.trivia.push(Trivia {
-                    span: self.span(start),
-                    is_comment: true,
-                });
+                self.trivia(start, true);
             }
         }
     }

@@ -241,6 +241,10 @@ impl<'t> Parser<'t> {
         if self.last_error_at == Some(d.span.start) {
             return;
         }
+        // The lexer has already spoken about a malformed token.
+        if self.peek().bad || (self.pos > 0 && self.tokens[self.pos - 1].bad) {
+            return;
+        }
         self.last_error_at = Some(d.span.start);
         self.diags.push(d);
     }

@@ -164,6 +164,10 @@ pub struct Token {
     pub span: Span,
     pub text: String,
     pub lang: Lang,
+    /// A line break stands between this token and the previous one.
+    pub nl_before: bool,
+    /// The lexer already reported this token as malformed.
+    pub bad: bool,
 }
 
 impl Token {

@@ -61,7 +61,9 @@ impl Parser<'_> {
             if !self.at_sym(Sym::Semi) {
                 // A missing `;` before the next statement is reported; junk is skipped.
                 self.expect_sym(Sym::Semi);
-                if !self.at_recovery() && !self.at_stmt_start() {
+                // A new line that starts a statement: only the `;` was
+                // missing. Anything else on the same line is junk.
+                if !(self.at_recovery() || (self.peek().nl_before && self.at_stmt_start())) {
                     self.recover_to_semi();
                 }
             } else {

@@ -177,11 +177,25 @@ def ruckig_solve(p0, v0, p1, v1, vmax, amax, jerk):
     return traj
 
 
-def overshoots(p0, v0, p1, traj, axis) -> bool:
+def sampled_motion(traj, n, samples=4001):
+    """Positions and velocities at evenly spaced times, shape (samples, n) each.
+
+    Sampled with at_time rather than read from Trajectory.position_extrema, which misses
+    the initial braking phase of such moves (known Ruckig issue #215, open in the
+    community version): for case 3 it reports a maximum of 1.17 where the axis reaches 2.33.
+    """
+    ts = np.linspace(0.0, traj.duration, samples)
+    ps, vs = np.empty((samples, n)), np.empty((samples, n))
+    for k, t in enumerate(ts):
+        p, v, _a = traj.at_time(t)
+        ps[k], vs[k] = p, v
+    return ps, vs
+
+
+def overshoots(p0, p1, ps_axis) -> bool:
     """True when the axis leaves [min(p0,p1), max(p0,p1)] (braking past, or backing up first)."""
-    ext = traj.position_extrema[axis]
     lo, hi = min(p0, p1), max(p0, p1)
-    return ext.min < lo - 1e-9 or ext.max > hi + 1e-9
+    return bool(ps_axis.min() < lo - 1e-9 or ps_axis.max() > hi + 1e-9)
 
 
 def ruckig_case_1axis(rng, kind):
@@ -315,7 +329,10 @@ def make_ruckig() -> None:
         else:
             ts = sync_time(p0, v0, p1, v1, vmax, amax)
             worst_sync = max(worst_sync, abs(T - ts))
-        ov = [i for i in range(n) if overshoots(p0[i], v0[i], p1[i], traj, i)]
+        ps, vs = sampled_motion(traj, n)
+        ov = [i for i in range(n) if overshoots(p0[i], p1[i], ps[:, i])]
+        for i in range(n):
+            check(np.abs(vs[:, i]).max() <= vmax[i] * (1 + 1e-12) + 1e-12, f"case {ci} axis {i}: |v| above vmax")
         summary.append((ci, n, kind, T, max(tmins), ov))
         for i in range(n):
             rows.append([str(ci), str(n), str(i), p0[i], v0[i], p1[i], v1[i], vmax[i], amax[i], T])
@@ -493,6 +510,10 @@ def make_arms_fk() -> None:
         }
         (DATA / "urdf").mkdir(exist_ok=True)
         (DATA / "urdf" / path.name).write_bytes(raw)
+        # panda_description is Apache-2.0, whose copies must carry the licence text
+        lic = path.parent.parent / "LICENSE"
+        if lic.is_file():
+            (DATA / "urdf" / f"LICENSE-{path.parent.parent.name}").write_bytes(lic.read_bytes())
     with open(DATA / "ur5_panda_fk.json", "w", encoding="ascii") as f:
         json.dump(out, f, indent=1)
         f.write("\n")

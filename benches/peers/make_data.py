@@ -26,6 +26,7 @@ import numpy as np
 warnings.filterwarnings("ignore")  # the toolbox warns about deprecated helpers on import
 
 HERE = Path(__file__).resolve().parent
+sys.path.insert(0, str(HERE))  # topp_paths.py
 REPO = HERE.parent.parent
 DATA = REPO / "runtime" / "tests" / "data"
 
@@ -520,13 +521,67 @@ def make_arms_fk() -> None:
     print(f"wrote {(DATA / 'ur5_panda_fk.json').relative_to(REPO)}")
 
 
+# --------------------------------------------------------------------------------------
+# TOPP-RA on the two shared Cartesian paths
+# --------------------------------------------------------------------------------------
+
+
+def make_toppra() -> None:
+    import toppra as ta
+    import toppra.algorithm as algo
+    import toppra.constraint as con
+
+    from topp_paths import TOPP_AMAX, TOPP_CIRCLE, TOPP_GRID, TOPP_LINE, TOPP_VMAX, line_min_time, paths, phase_plane_time
+
+    ta.setup_logging("WARNING")
+    vlim = np.stack([-TOPP_VMAX, TOPP_VMAX], axis=1)
+    alim = np.stack([-TOPP_AMAX, TOPP_AMAX], axis=1)
+    out = {
+        "generator": "benches/peers/make_data.py (toppra, paths from benches/peers/topp_paths.py)",
+        "units": {"position": "mm", "s": "mm of arc length", "sd": "mm/s of arc length", "time": "s"},
+        "vmax_per_axis": list(TOPP_VMAX),
+        "amax_per_axis": list(TOPP_AMAX),
+        "boundary": "rest to rest (sd = 0 at both ends)",
+        "toppra": {"gridpoints": TOPP_GRID, "parametrizer": "ParametrizeConstAccel", "solver": "seidel (default)",
+                   "acceleration_discretization": "interpolation (default)"},
+        "paths": {},
+    }
+    for name, path in paths():
+        grid = np.linspace(0.0, path.L, TOPP_GRID)
+        inst = algo.TOPPRA(
+            [con.JointVelocityConstraint(vlim), con.JointAccelerationConstraint(alim)],
+            path,
+            gridpoints=grid,
+            parametrizer="ParametrizeConstAccel",
+        )
+        _sdd, sd, _v = inst.compute_parameterization(0.0, 0.0)[:3]
+        check(sd is not None, f"toppra found no parametrisation of the {name}")
+        T = float(inst.compute_trajectory(0.0, 0.0).duration)
+        T_pp = phase_plane_time(path)
+        check(abs(T - T_pp) <= 1e-3 * T_pp, f"toppra {name} {T} vs phase-plane {T_pp}")
+        print(f"  toppra {name}: T = {T:.6f} s, independent phase-plane sweep (2e5 steps) {T_pp:.6f} s")
+        entry = {"length_mm": path.L, "duration_s": T, "phase_plane_duration_s": T_pp}
+        if name == "line":
+            entry.update({"from_mm": list(TOPP_LINE[0]), "to_mm": list(TOPP_LINE[1]), "closed_form_duration_s": line_min_time(path)})
+            check(abs(T - line_min_time(path)) <= 1e-4, f"toppra line {T} vs closed form {line_min_time(path)}")
+        else:
+            entry.update({"centre_mm": list(TOPP_CIRCLE[0]), "radius_mm": TOPP_CIRCLE[1], "plane": "z = centre z, from angle 0 counter-clockwise"})
+        entry["s_mm"] = [float(g17(v)) for v in grid]
+        entry["sd_mm_per_s"] = [float(g17(v)) for v in sd]
+        out["paths"][name] = entry
+    with open(DATA / "toppra_paths.json", "w", encoding="ascii") as f:
+        json.dump(out, f)
+        f.write("\n")
+    print(f"wrote {(DATA / 'toppra_paths.json').relative_to(REPO)}")
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--puma-urdf", help="Puma 560 URDF for pinocchio (default: models/puma560/puma560.urdf)")
-    ap.add_argument("--only", nargs="*", help="subset: fk ruckig rnea arms")
+    ap.add_argument("--only", nargs="*", help="subset: fk ruckig rnea arms toppra")
     args = ap.parse_args()
     DATA.mkdir(parents=True, exist_ok=True)
-    only = set(args.only or ["fk", "ruckig", "rnea", "arms"])
+    only = set(args.only or ["fk", "ruckig", "rnea", "arms", "toppra"])
     if "fk" in only:
         make_puma_fk()
     if "ruckig" in only:
@@ -540,6 +595,8 @@ def main() -> int:
             make_rnea_pinocchio(urdf, taus)
     if "arms" in only:
         make_arms_fk()
+    if "toppra" in only:
+        make_toppra()
     if fails:
         print(f"{len(fails)} check(s) failed", file=sys.stderr)
         return 1

@@ -26,6 +26,8 @@ from pathlib import Path
 
 import numpy as np
 
+from topp_paths import TOPP_AMAX, TOPP_CIRCLE, TOPP_GRID, TOPP_LINE, TOPP_VMAX, line_min_time, paths
+
 warnings.filterwarnings("ignore")
 
 HERE = Path(__file__).resolve().parent
@@ -204,76 +206,6 @@ def bench_ruckig() -> None:
         )
 
 
-class LinePath:
-    """p(s) = a + s*u, s in [0, L] arc length [mm]."""
-
-    def __init__(self, a, b):
-        self.a = np.asarray(a, float)
-        d = np.asarray(b, float) - self.a
-        self.L = float(np.linalg.norm(d))
-        self.u = d / self.L
-
-    def __call__(self, s, order=0):
-        s = np.atleast_1d(np.asarray(s, float))
-        if order == 0:
-            out = self.a + s[:, None] * self.u
-        elif order == 1:
-            out = np.tile(self.u, (len(s), 1))
-        else:
-            out = np.zeros((len(s), 3))
-        return out
-
-    dof = 3
-
-    @property
-    def path_interval(self):
-        return np.array([0.0, self.L])
-
-
-class CirclePath:
-    """Full circle of radius r [mm] about c in the plane z = c_z, s = arc length [mm]."""
-
-    def __init__(self, c, r):
-        self.c = np.asarray(c, float)
-        self.r = float(r)
-        self.L = 2 * math.pi * self.r
-
-    def __call__(self, s, order=0):
-        s = np.atleast_1d(np.asarray(s, float))
-        th = s / self.r
-        c, si = np.cos(th), np.sin(th)
-        z = np.zeros_like(s)
-        if order == 0:
-            return np.stack([self.c[0] + self.r * c, self.c[1] + self.r * si, self.c[2] + z], axis=1)
-        if order == 1:
-            return np.stack([-si, c, z], axis=1)
-        return np.stack([-c / self.r, -si / self.r, z], axis=1)
-
-    dof = 3
-
-    @property
-    def path_interval(self):
-        return np.array([0.0, self.L])
-
-
-# TOPP-RA inputs, shared with the Rust TOPP bench: Cartesian x,y,z [mm], per-axis bounds.
-TOPP_VMAX = np.array([250.0, 250.0, 250.0])  # [mm/s]
-TOPP_AMAX = np.array([1000.0, 1000.0, 1000.0])  # [mm/s^2]
-TOPP_LINE = ((400.0, -200.0, 300.0), (400.0, 300.0, 500.0))  # from, to [mm]
-TOPP_CIRCLE = ((500.0, 0.0, 400.0), 100.0)  # centre [mm], radius [mm]
-TOPP_GRID = 1000
-
-
-def line_min_time(path: LinePath) -> float:
-    """Rest-to-rest trapezoid along the line; the per-axis bounds cap the path speed/acc."""
-    au = np.abs(path.u)
-    v = min(TOPP_VMAX[i] / au[i] for i in range(3) if au[i] > 0)
-    a = min(TOPP_AMAX[i] / au[i] for i in range(3) if au[i] > 0)
-    if v * v / a >= path.L:
-        return 2 * math.sqrt(path.L / a)
-    return path.L / v + v / a
-
-
 def bench_toppra() -> list[dict]:
     import toppra as ta
     import toppra.algorithm as algo
@@ -283,7 +215,7 @@ def bench_toppra() -> list[dict]:
     vlim = np.stack([-TOPP_VMAX, TOPP_VMAX], axis=1)
     alim = np.stack([-TOPP_AMAX, TOPP_AMAX], axis=1)
     summary = []
-    for name, path in (("line", LinePath(*TOPP_LINE)), ("circle", CirclePath(*TOPP_CIRCLE))):
+    for name, path in paths():
         grid = np.linspace(0.0, path.L, TOPP_GRID)
 
         def solve():
@@ -392,7 +324,7 @@ def main() -> int:
             f"Method: `timeit.Timer.autorange` picks the calls per repeat (>= 0.2 s, whole cycles over the inputs), "
             f"{REPEATS} repeats; per-call median and minimum of the repeats. Each call takes the next input row.",
             "Single-threaded Python calls into each tool's compiled core; the Python call overhead "
-            "(~0.1-1 µs) is included, as a Rust caller would not pay it.",
+            "(~0.1-1 µs) is included; a Rust caller does not pay it.",
             "",
             t,
             "",

@@ -250,9 +250,9 @@ roles! {
     Deplacer => "DEPLACER", "MOVE";
     Immediat => "IMMEDIAT", "IMMEDIATE";
     Via => "VIA", "VIA";
-    Libre => "LIBRE", "FREE";
+    /// `[EN] LIBRE`: `lm fmt` writes the thesis' usual form with `EN`.
     EnLibre => "EN LIBRE", "FREE";
-    Cartesien => "CARTESIEN", "CARTESIAN";
+    /// `[EN] CARTESIEN`, written with `EN` by `lm fmt`.
     EnCartesien => "EN CARTESIEN", "CARTESIAN";
     EnEvitant => "EN EVITANT", "AVOIDING";
     AvecMarge => "AVEC MARGE", "WITH MARGIN";

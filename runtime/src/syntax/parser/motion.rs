@@ -65,18 +65,12 @@ impl Parser<'_> {
         let has_en = self.at_word(word::EN);
         let off = usize::from(has_en);
         let next_is = |p: &Self, w: &[&str]| p.nth_is_word(off, w);
-        let (mode, role_en, role_bare) = if next_is(self, word::LIBRE) {
-            (MoveMode::Libre, Role::EnLibre, Role::Libre)
+        let (mode, role) = if next_is(self, word::LIBRE) {
+            (MoveMode::Libre, Role::EnLibre)
         } else if next_is(self, word::CARTESIEN) {
-            (MoveMode::Cartesien, Role::EnCartesien, Role::Cartesien)
-        } else if (has_en && next_is(self, word::EVITANT))
-            || (!has_en && self.at_word(word::AVOIDING))
-        {
-            (
-                MoveMode::Evitant { margin: None },
-                Role::EnEvitant,
-                Role::EnEvitant,
-            )
+            (MoveMode::Cartesien, Role::EnCartesien)
+        } else if (has_en && next_is(self, word::EVITANT)) || (!has_en && self.at_word(word::AVOIDING)) {
+            (MoveMode::Evitant { margin: None }, Role::EnEvitant)
         } else {
             if has_en {
                 self.bump();
@@ -92,20 +86,6 @@ impl Parser<'_> {
         if has_en {
             self.bump();
         }
-        // English FREE / CARTESIAN read back as the French with EN, the
-        // thesis' usual form (docs/decisions.md).
-        let role = if has_en || self.tokens[start_tok].lang == crate::syntax::token::Lang::En {
-            role_en
-        } else {
-            role_bare
-        };
-        let role = if self.tokens[start_tok].text == "FREE"
-            || self.tokens[start_tok].text == "CARTESIAN"
-        {
-            role_en
-        } else {
-            role
-        };
         self.role_from(start_tok, role);
         let mut mode = mode;
         if let MoveMode::Evitant { margin } = &mut mode {

@@ -1,1 +1,34 @@
-//! Criterion benchmarks live in `benches/`; this library is empty.
+//! Shared inputs for the criterion benchmarks of `benches/benches/`.
+
+/// A generated LM program of about `lines` lines that checks clean: a
+/// PROGRAMME with globals, many procedures and functions, loops, CAS,
+/// frame algebra and motions — the mix of a large cell program.
+pub fn generated_program(lines: usize) -> String {
+    let mut s = String::with_capacity(lines * 40);
+    s.push_str("PROGRAMME GRAND;\nENTIER I, J, K, N;\nREEL X, Y, Z;\nREPERE P, Q, BUT;\nTABLEAU(10) REEL T;\nBOOLEEN B;\n");
+    let per_unit = 25;
+    let units = lines.saturating_sub(40) / per_unit;
+    for u in 0..units {
+        if u % 2 == 0 {
+            s.push_str(&format!(
+                "PROCEDURE P{u}(ADR ENTIER A; REEL D, E);\nENTIER L; REEL R; REPERE F;\nDEBUT\n  L := A * 2 + {u};\n  R := D / (E + 1.5) - SQRT(ABS(D));\n  POUR L := 1 JUSQUA 10 FAIRE\n    T(L) := T(L) + REE(L) * R;\n  FINFAIRE;\n  SI R > 10. ET NON B ALORS\n    A := A + 1;\n  SINON\n    A := A - 1;\n  FINSI;\n  F := P * TRANSLAT(VZ, D) * ROT(VX, PI / 4.);\n  CAS\n    A = 1 -> X := X + 1.;\n    A = 2 -> Y := Y + 1.;\n    SINON -> Z := Z + 1.;\n  FINCAS;\n  TANTQUE L > 0 FAIRE L := L - 1; FINFAIRE;\n  DEPLACER ROBOT A F EN CARTESIEN AVEC VITESSE = 0.5;\n  ECRIRE \"P{u} \", A, \" \", R;\nFIN;\n"
+            ));
+        } else {
+            s.push_str(&format!(
+                "FONCTION F{u}(REEL A, B): REEL;\nREEL C; VECTEUR V;\nDEBUT\n  C := A * B + {u}.5;\n  V := VECT(A, B, C) + 2. * VX;\n  C := C + LONG(V) + PS(V, VY);\n  SI C > 100. ALORS\n    C := C / 2.;\n  FINSI;\n  POUR N := 1 JUSQUA 3 FAIRE\n    C := C + COS(REE(N) * DG);\n  FINFAIRE;\n  CAS\n    C < 0. -> C := -C;\n    C > 1000. -> C := 1000.;\n  FINCAS;\n  TANTQUE C > 10. FAIRE\n    C := C - 10.;\n  FINFAIRE;\n  C := MAX(C, 0.) + MIN(A, B);\n  RETOUR C + ATAN2(A, B);\nFIN;\n"
+            ));
+        }
+    }
+    s.push_str("DEBUT\nI := 0; X := 1.; B := FAUX; P := STATION; Q := P * TRANSLAT(VX, 10.);\n");
+    let body = lines.saturating_sub(s.lines().count() + 1);
+    for k in 0..body {
+        match k % 4 {
+            0 => s.push_str(&format!("I := I + {k};\n")),
+            1 => s.push_str("X := X * 1.0001 + REE(I) / 3.;\n"),
+            2 if units > 1 => s.push_str(&format!("P{}(I, X, 2.);\n", (k / 4 % (units / 2)) * 2)),
+            _ => s.push_str("Q := Q * TRANSLAT(VY, 1.);\n"),
+        }
+    }
+    s.push_str("FIN;\n");
+    s
+}

@@ -9,7 +9,7 @@ pub mod builtins;
 mod flow;
 pub mod types;
 
-use crate::diagnostic::{Diagnostic, FileId, Span};
+use crate::diagnostic::{Diagnostic, Span};
 use crate::syntax::ast::*;
 use crate::syntax::token::Lang;
 use builtins::{Builtin, Constant};
@@ -100,14 +100,13 @@ pub struct ExprInfo {
     pub res: Option<Resolution>,
 }
 
-pub type ExprKey = (FileId, ExprId);
-
 /// The checker's result: side tables over the trees it was given.
 #[derive(Clone, Debug, Default)]
 pub struct Checked {
     pub units: Vec<UnitInfo>,
     pub vars: Vec<VarInfo>,
-    pub exprs: HashMap<ExprKey, ExprInfo>,
+    /// By file, then by expression id (ids are dense within a file).
+    exprs: Vec<Vec<Option<ExprInfo>>>,
     /// Names that are not expressions (loop variables, files of DANS and
     /// REWIND, called procedures, labels, blocks), by their span.
     pub names: HashMap<Span, Resolution>,
@@ -118,7 +117,10 @@ pub struct Checked {
 
 impl Checked {
     pub fn expr(&self, e: &Expr) -> Option<&ExprInfo> {
-        self.exprs.get(&(e.span.file, e.id))
+        self.exprs
+            .get(e.span.file.0 as usize)
+            .and_then(|f| f.get(e.id.0 as usize))
+            .and_then(Option::as_ref)
     }
 
     pub fn has_errors(&self) -> bool {
@@ -207,13 +209,16 @@ enum Sym {
     Label,
 }
 
+/// Scope look-ups hash short names all the time: FNV, not SipHash.
+type FastMap<K, V> = HashMap<K, V, std::hash::BuildHasherDefault<crate::syntax::keywords::Fnv>>;
+
 #[derive(Default)]
 struct Frame {
-    names: HashMap<String, (Sym, Span)>,
-    labels: HashMap<String, Span>,
+    names: FastMap<String, (Sym, Span)>,
+    labels: FastMap<String, Span>,
     /// QUAND labels (for ACTIVER) and CODEBUT block names.
-    when_labels: HashMap<String, Span>,
-    blocks: HashMap<String, Span>,
+    when_labels: FastMap<String, Span>,
+    blocks: FastMap<String, Span>,
 }
 
 struct Checker<'o> {
@@ -1380,13 +1385,18 @@ impl Checker<'_> {
     // ----- expressions ---------------------------------------------------
 
     fn record(&mut self, e: &Expr, ty: Type, res: Option<Resolution>) -> Type {
-        self.out.exprs.insert(
-            (e.span.file, e.id),
-            ExprInfo {
-                ty: ty.clone(),
-                res,
-            },
-        );
+        let (file, id) = (e.span.file.0 as usize, e.id.0 as usize);
+        if self.out.exprs.len() <= file {
+            self.out.exprs.resize_with(file + 1, Vec::new);
+        }
+        let per_file = &mut self.out.exprs[file];
+        if per_file.len() <= id {
+            per_file.resize_with(id + 1, || None);
+        }
+        per_file[id] = Some(ExprInfo {
+            ty: ty.clone(),
+            res,
+        });
         ty
     }
 

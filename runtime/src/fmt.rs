@@ -172,7 +172,10 @@ pub fn translate(text: &str, parsed: &Parsed, lang: Lang) -> String {
             TokenKind::Kw(kw) => {
                 // Inside a syntax error: the keyword's usual role. The
                 // built-in TRSF(…) keeps its name in both tables.
-                let is_trsf_fn = kw == Kw::Trsf && tokens.get(i + 1).is_some_and(|n| n.text == "(");
+                let is_trsf_fn = kw == Kw::Trsf
+                    && tokens
+                        .get(i + 1)
+                        .is_some_and(|n| n.is_sym(crate::syntax::token::Sym::LParen));
                 if !is_trsf_fn {
                     plan[i] = Some((i, default_role(kw).spelling(lang).to_string()));
                 }

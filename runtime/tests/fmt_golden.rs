@@ -37,7 +37,11 @@ fn fmt_golden() {
             if bless {
                 std::fs::write(&exp, &got).expect("write expected");
             } else if std::fs::read_to_string(&exp).unwrap_or_default() != got {
-                failures.push(format!("{} differs from {}:\n{got}", f.display(), exp.display()));
+                failures.push(format!(
+                    "{} differs from {}:\n{got}",
+                    f.display(),
+                    exp.display()
+                ));
             }
         }
     }

@@ -125,7 +125,7 @@ fn assert_no_french_keyword(name: &str, en: &str) {
                 .lexed
                 .tokens
                 .get(i + 1)
-                .is_some_and(|n| n.text == "(");
+                .is_some_and(|n| n.is_sym(lm::syntax::token::Sym::LParen));
         if let TokenKind::Kw(_) = t.kind {
             if !is_trsf_fn {
                 let (_, lang) = reserved(&t.text).unwrap();

@@ -9,6 +9,14 @@ use super::token::{Kw, Lang};
 
 /// Canonical form of a word: upper case, accents folded, `-` as `_`.
 pub fn fold(word: &str) -> String {
+    if word.is_ascii() {
+        // The common case, without per-character Unicode case mapping.
+        let mut out = word.to_ascii_uppercase();
+        if out.contains('-') {
+            out = out.replace('-', "_");
+        }
+        return out;
+    }
     let mut out = String::with_capacity(word.len());
     for c in word.chars() {
         let base = match c {
@@ -161,10 +169,37 @@ const RESERVED: &[(&str, Kw, Lang)] = &[
 
 /// The reserved word spelled `folded`, if it is one.
 pub fn reserved(folded: &str) -> Option<(Kw, Lang)> {
-    RESERVED
-        .iter()
-        .find(|(w, _, _)| *w == folded)
-        .map(|&(_, k, l)| (k, l))
+    type Table =
+        std::collections::HashMap<&'static str, (Kw, Lang), std::hash::BuildHasherDefault<Fnv>>;
+    static TABLE: std::sync::OnceLock<Table> = std::sync::OnceLock::new();
+    let table = TABLE.get_or_init(|| RESERVED.iter().map(|&(w, k, l)| (w, (k, l))).collect());
+    // No reserved word is longer than 14 letters: skip the hash for long names.
+    if folded.len() > 14 {
+        return None;
+    }
+    table.get(folded).copied()
+}
+
+/// FNV-1a for the keyword table: short keys, no adversary.
+#[derive(Default, Clone, Copy)]
+pub struct Fnv(u64);
+
+impl std::hash::Hasher for Fnv {
+    fn finish(&self) -> u64 {
+        self.0
+    }
+    fn write(&mut self, bytes: &[u8]) {
+        let mut h = if self.0 == 0 {
+            0xcbf2_9ce4_8422_2325
+        } else {
+            self.0
+        };
+        for b in bytes {
+            h ^= u64::from(*b);
+            h = h.wrapping_mul(0x0100_0000_01b3);
+        }
+        self.0 = h;
+    }
 }
 
 /// A keyword in its grammatical place, with its spelling in each table.

@@ -30,7 +30,12 @@ pub fn lex(text: &str, file: FileId) -> Lexed {
         text,
         pos: 0,
         file,
-        out: Lexed::default(),
+        // About one token per four bytes of LM: avoid regrowing the vectors.
+        out: Lexed {
+            tokens: Vec::with_capacity(text.len() / 4 + 1),
+            trivia: Vec::with_capacity(text.len() / 4 + 1),
+            diagnostics: Vec::new(),
+        },
         nl: false,
         bad: false,
     };
@@ -51,7 +56,12 @@ struct Lexer<'a> {
 
 impl Lexer<'_> {
     fn peek(&self) -> Option<char> {
-        self.text[self.pos..].chars().next()
+        // ASCII without UTF-8 decoding: nearly every byte of LM is ASCII.
+        match self.text.as_bytes().get(self.pos) {
+            None => None,
+            Some(&b) if b < 0x80 => Some(b as char),
+            Some(_) => self.text[self.pos..].chars().next(),
+        }
     }
 
     fn peek_at(&self, n: usize) -> Option<char> {
@@ -128,9 +138,16 @@ impl Lexer<'_> {
 
     /// A name, a keyword, or a `CO … ;` comment.
     fn word(&mut self, start: usize) {
+        let bytes = self.text.as_bytes();
         loop {
-            while self.peek().is_some_and(is_ident_continue) {
-                self.bump();
+            loop {
+                match bytes.get(self.pos) {
+                    Some(b) if b.is_ascii_alphanumeric() || *b == b'_' => self.pos += 1,
+                    Some(b) if *b >= 0x80 && self.peek().is_some_and(is_ident_continue) => {
+                        self.bump();
+                    }
+                    _ => break,
+                }
             }
             // `TROU-CUBE`: a dash between a name character and a letter
             // continues the name (lm.md §1).
@@ -303,7 +320,8 @@ impl Lexer<'_> {
                 return;
             }
         };
-        self.push(TokenKind::Sym(sym), start, sym.text().to_string(), Lang::Fr);
+        // A symbol's text is its kind: no allocation.
+        self.push(TokenKind::Sym(sym), start, String::new(), Lang::Fr);
     }
 }
 
@@ -370,7 +388,7 @@ mod tests {
         lex(src, FileId(0))
             .tokens
             .into_iter()
-            .map(|t| (t.kind, t.text))
+            .map(|t| (t.kind, t.spelling().to_string()))
             .collect()
     }
 
@@ -407,7 +425,7 @@ mod tests {
     fn comments_run_to_the_semicolon() {
         let l = lex("CO a ; b; COL", FileId(0));
         assert_eq!(l.trivia.iter().filter(|t| t.is_comment).count(), 1);
-        let texts: Vec<_> = l.tokens.iter().map(|t| t.text.as_str()).collect();
+        let texts: Vec<_> = l.tokens.iter().map(|t| t.spelling()).collect();
         assert_eq!(texts, ["B", ";", "COL", ""]);
     }
 
@@ -422,7 +440,7 @@ mod tests {
         assert_eq!(l.tokens[0].text, "PROGRAMME");
         // Not at the file's start: the ordinary rule.
         let l = lex("X; CO a; b;\n  c;\nY", FileId(0));
-        let texts: Vec<_> = l.tokens.iter().map(|t| t.text.as_str()).collect();
+        let texts: Vec<_> = l.tokens.iter().map(|t| t.spelling()).collect();
         assert_eq!(texts, ["X", ";", "B", ";", "C", ";", "Y", ""]);
     }
 

@@ -157,7 +157,7 @@ pub enum TokenKind {
 
 /// One token. `text` is canonical: upper case, accents folded, `-` inside a
 /// name as `_`, for identifiers and keywords; the decoded value for strings;
-/// the source text for numbers.
+/// the source text for numbers; empty for symbols (see [`Sym::text`]).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Token {
     pub kind: TokenKind,
@@ -177,6 +177,14 @@ impl Token {
 
     pub fn is_sym(&self, sym: Sym) -> bool {
         self.kind == TokenKind::Sym(sym)
+    }
+
+    /// The canonical text, or the symbol's spelling.
+    pub fn spelling(&self) -> &str {
+        match self.kind {
+            TokenKind::Sym(s) => s.text(),
+            _ => &self.text,
+        }
     }
 
     /// A contextual word: an identifier whose canonical text is `word`.

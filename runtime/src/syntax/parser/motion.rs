@@ -69,7 +69,9 @@ impl Parser<'_> {
             (MoveMode::Libre, Role::EnLibre)
         } else if next_is(self, word::CARTESIEN) {
             (MoveMode::Cartesien, Role::EnCartesien)
-        } else if (has_en && next_is(self, word::EVITANT)) || (!has_en && self.at_word(word::AVOIDING)) {
+        } else if (has_en && next_is(self, word::EVITANT))
+            || (!has_en && self.at_word(word::AVOIDING))
+        {
             (MoveMode::Evitant { margin: None }, Role::EnEvitant)
         } else {
             if has_en {

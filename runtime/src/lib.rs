@@ -4,4 +4,7 @@
 //! direction of dependencies between these modules.
 
 pub mod diagnostic;
+pub mod link;
+pub mod lme;
 pub mod math;
+pub mod vm;

@@ -7,7 +7,11 @@ use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 
 #[derive(Parser)]
-#[command(name = "lm", version, about = "LM robot language: check, format, compile, link, run")]
+#[command(
+    name = "lm",
+    version,
+    about = "LM robot language: check, format, compile, link, run"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,

@@ -1,0 +1,59 @@
+//! The executive's background task: runs a linked LM-E executable on a
+//! stack machine (thesis ch. 2 §3), with the world model of frames and
+//! solids, ECRIRE/LIRE on the terminal and confined files, runtime errors
+//! located through the line table, and the cost model of lm.md §9.
+//!
+//! Physical statements and sensors end the run with a "not available in
+//! this build" error at their line until the motion executive exists.
+
+pub mod error;
+pub mod files;
+mod fuse;
+pub mod machine;
+pub mod print;
+pub mod program;
+pub mod world;
+
+pub use error::{ErrorKind, RuntimeError};
+pub use files::FilePolicy;
+pub use machine::RunSummary;
+pub use program::Program;
+
+use crate::math::Iso3;
+use std::io::{BufRead, Write};
+
+/// How a run goes (`lm run` options and the cell's `[executive]` table).
+#[derive(Clone, Debug)]
+pub struct RunConfig {
+    /// `--max-time` [s of executive time]
+    pub max_time: f64,
+    /// LM-E words per second of the simulated controller
+    pub controller_ips: f64,
+    /// `--cycles N`: `None` runs each CYCLE once, `Some(0)` until stopped
+    pub cycles: Option<u64>,
+    pub files: FilePolicy,
+    /// the poses of `ROBOT(1..)` in STATION; empty: no cell
+    pub robots: Vec<Iso3>,
+}
+
+impl Default for RunConfig {
+    fn default() -> RunConfig {
+        RunConfig {
+            max_time: 3600.0,
+            controller_ips: 2.0e6,
+            cycles: None,
+            files: FilePolicy::default(),
+            robots: Vec::new(),
+        }
+    }
+}
+
+/// Runs a loaded program with the given terminal.
+pub fn run(
+    program: &Program,
+    config: &RunConfig,
+    stdin: &mut dyn BufRead,
+    stdout: &mut dyn Write,
+) -> Result<RunSummary, RuntimeError> {
+    machine::Machine::new(program, config, stdin, stdout).run()
+}

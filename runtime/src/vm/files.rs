@@ -1,0 +1,380 @@
+//! FICHIER variables: where their paths lead, the confinement of file
+//! access to the program's folder and the `--files` folder (lm.md §3), and
+//! the reading of values as ECRIRE printed them.
+
+use super::error::ErrorKind;
+use crate::lme::object::{FileDecl, FileDir};
+use std::fs;
+use std::io::{BufWriter, Write};
+use std::path::{Component, Path, PathBuf};
+
+/// Where a program may open files.
+#[derive(Clone, Debug, Default)]
+pub struct FilePolicy {
+    /// the folder of the program's source (or executable)
+    pub program_dir: PathBuf,
+    /// `--files DIR`: relative paths are taken there
+    pub files_dir: Option<PathBuf>,
+    /// `--allow-any-path`
+    pub allow_any_path: bool,
+}
+
+impl FilePolicy {
+    /// The file `path` names, or an error when the policy forbids it.
+    pub fn resolve(&self, path: &str) -> Result<PathBuf, ErrorKind> {
+        let forbidden = || ErrorKind::ForbiddenPath {
+            path: path.to_string(),
+        };
+        let p = Path::new(path);
+        let base = self.files_dir.as_ref().unwrap_or(&self.program_dir);
+        if self.allow_any_path {
+            return Ok(if p.is_absolute() {
+                p.to_path_buf()
+            } else {
+                base.join(p)
+            });
+        }
+        if p.is_absolute()
+            || p.components()
+                .any(|c| !matches!(c, Component::Normal(_) | Component::CurDir))
+        {
+            return Err(forbidden());
+        }
+        let full = base.join(p);
+        // Through a link: the deepest existing ancestor must stay inside a root.
+        let mut existing = full.clone();
+        while !existing.exists() {
+            if !existing.pop() {
+                return Err(forbidden());
+            }
+        }
+        let real = existing.canonicalize().map_err(|_| forbidden())?;
+        let roots = [Some(&self.program_dir), self.files_dir.as_ref()];
+        let inside = roots.iter().flatten().any(|r| {
+            r.canonicalize()
+                .map(|root| real.starts_with(root))
+                .unwrap_or(false)
+        });
+        if inside {
+            Ok(full)
+        } else {
+            Err(forbidden())
+        }
+    }
+}
+
+/// Why a value could not be read.
+#[derive(Debug, Clone, PartialEq)]
+pub enum InputError {
+    End {
+        line: u32,
+    },
+    Bad {
+        line: u32,
+        expected: &'static str,
+        found: String,
+    },
+}
+
+/// A cursor over text being read by LIRE; more text can be fed as it comes
+/// (standard input, line by line).
+#[derive(Debug, Default, Clone)]
+pub struct Scanner {
+    text: String,
+    pos: usize,
+    /// 1-based line of the cursor
+    pub line: u32,
+}
+
+/// A source of more text for a scanner: `None` at the end.
+pub type More<'a> = &'a mut dyn FnMut() -> Option<String>;
+
+fn is_sep(c: char) -> bool {
+    c.is_whitespace() || c == ','
+}
+
+impl Scanner {
+    pub fn new(text: String) -> Scanner {
+        Scanner {
+            text,
+            pos: 0,
+            line: 1,
+        }
+    }
+
+    /// Skips separators; false at the end of all input.
+    fn skip(&mut self, more: More) -> bool {
+        loop {
+            while let Some(c) = self.text[self.pos..].chars().next() {
+                if !is_sep(c) {
+                    return true;
+                }
+                if c == '\n' {
+                    self.line += 1;
+                }
+                self.pos += c.len_utf8();
+            }
+            match more() {
+                Some(t) => {
+                    self.text.drain(..self.pos);
+                    self.pos = 0;
+                    self.text.push_str(&t);
+                }
+                None => return false,
+            }
+        }
+    }
+
+    pub fn at_end(&mut self, more: More) -> bool {
+        !self.skip(more)
+    }
+
+    fn word(&mut self, more: More) -> Result<String, InputError> {
+        if !self.skip(more) {
+            return Err(InputError::End { line: self.line });
+        }
+        let rest = &self.text[self.pos..];
+        let n = rest
+            .find(|c: char| is_sep(c) || c == '(' || c == ')')
+            .unwrap_or(rest.len());
+        let n = if n == 0 {
+            rest.chars().next().map_or(0, |c| c.len_utf8())
+        } else {
+            n
+        };
+        let w = rest[..n].to_string();
+        self.pos += n;
+        Ok(w)
+    }
+
+    fn bad(&self, expected: &'static str, found: String) -> InputError {
+        InputError::Bad {
+            line: self.line,
+            expected,
+            found,
+        }
+    }
+
+    pub fn read_int(&mut self, more: More) -> Result<i64, InputError> {
+        let w = self.word(more)?;
+        w.parse::<i64>()
+            .ok()
+            .filter(|&i| i != i64::MIN)
+            .ok_or_else(|| self.bad("an ENTIER", w))
+    }
+
+    pub fn read_real(&mut self, more: More) -> Result<f64, InputError> {
+        let w = self.word(more)?;
+        let ok = w.chars().all(|c| c.is_ascii_digit() || "+-.eE".contains(c))
+            && w.chars().any(|c| c.is_ascii_digit());
+        match w.parse::<f64>() {
+            Ok(x) if ok && x.is_finite() => Ok(x),
+            _ => Err(self.bad("a REEL", w)),
+        }
+    }
+
+    pub fn read_bool(&mut self, more: More) -> Result<bool, InputError> {
+        let w = self.word(more)?;
+        match w.to_uppercase().as_str() {
+            "VRAI" | "TRUE" => Ok(true),
+            "FAUX" | "FALSE" => Ok(false),
+            _ => Err(self.bad("VRAI or FAUX", w)),
+        }
+    }
+
+    fn literal(
+        &mut self,
+        more: More,
+        head: &'static str,
+        n: usize,
+        expected: &'static str,
+    ) -> Result<Vec<f64>, InputError> {
+        let w = self.word(more)?;
+        if !w.eq_ignore_ascii_case(head) {
+            return Err(self.bad(expected, w));
+        }
+        let open = self.word(more)?;
+        if open != "(" {
+            return Err(self.bad(expected, open));
+        }
+        let mut v = Vec::with_capacity(n);
+        for _ in 0..n {
+            v.push(self.read_real(more)?);
+        }
+        let close = self.word(more)?;
+        if close != ")" {
+            return Err(self.bad(expected, close));
+        }
+        Ok(v)
+    }
+
+    pub fn read_vect(&mut self, more: More) -> Result<[f64; 3], InputError> {
+        let v = self.literal(more, "VECT", 3, "VECT(x,y,z)")?;
+        Ok([v[0], v[1], v[2]])
+    }
+
+    pub fn read_trsf(&mut self, more: More) -> Result<[f64; 6], InputError> {
+        let v = self.literal(more, "TRSF", 6, "TRSF(x,y,z,psi,theta,phi)")?;
+        Ok([v[0], v[1], v[2], v[3], v[4], v[5]])
+    }
+
+    pub fn rewind(&mut self) {
+        self.pos = 0;
+        self.line = 1;
+    }
+}
+
+enum State {
+    Closed,
+    Reading(Scanner),
+    Writing(BufWriter<fs::File>),
+}
+
+/// One FICHIER variable during a run.
+pub struct FileSlot {
+    pub decl: FileDecl,
+    state: State,
+}
+
+fn io_err(path: &str, e: std::io::Error) -> ErrorKind {
+    ErrorKind::FileIo {
+        path: path.to_string(),
+        reason: e.to_string(),
+    }
+}
+
+impl FileSlot {
+    pub fn new(decl: FileDecl) -> FileSlot {
+        FileSlot {
+            decl,
+            state: State::Closed,
+        }
+    }
+
+    /// Writes one line; the file is opened (emptied) on its first write.
+    pub fn write_line(&mut self, policy: &FilePolicy, line: &[u8]) -> Result<(), ErrorKind> {
+        if self.decl.dir == FileDir::Input {
+            return Err(ErrorKind::FileDirection {
+                file: self.decl.name.clone(),
+                dir: "ENTREE",
+                action: "written",
+            });
+        }
+        if !matches!(self.state, State::Writing(_)) {
+            let path = policy.resolve(&self.decl.path)?;
+            let f = fs::File::create(&path).map_err(|e| io_err(&self.decl.path, e))?;
+            self.state = State::Writing(BufWriter::new(f));
+        }
+        if let State::Writing(w) = &mut self.state {
+            w.write_all(line)
+                .and_then(|_| w.write_all(b"\n"))
+                .map_err(|e| io_err(&self.decl.path, e))?;
+        }
+        Ok(())
+    }
+
+    /// The scanner of the file, opened for reading on first use.
+    pub fn reader(&mut self, policy: &FilePolicy) -> Result<&mut Scanner, ErrorKind> {
+        if self.decl.dir == FileDir::Output {
+            return Err(ErrorKind::FileDirection {
+                file: self.decl.name.clone(),
+                dir: "SORTIE",
+                action: "read",
+            });
+        }
+        if !matches!(self.state, State::Reading(_)) {
+            self.close()?;
+            let path = policy.resolve(&self.decl.path)?;
+            if !path.exists() {
+                return Err(ErrorKind::MissingInput {
+                    path: path.display().to_string(),
+                });
+            }
+            let text = fs::read_to_string(&path).map_err(|e| io_err(&self.decl.path, e))?;
+            self.state = State::Reading(Scanner::new(text));
+        }
+        match &mut self.state {
+            State::Reading(s) => Ok(s),
+            _ => Err(super::error::corrupt("file state")),
+        }
+    }
+
+    /// REWIND: a file being read starts again from its beginning; a file
+    /// being written is closed, and the next ECRIRE empties it again.
+    pub fn rewind(&mut self) -> Result<(), ErrorKind> {
+        match &mut self.state {
+            State::Reading(s) => {
+                s.rewind();
+                Ok(())
+            }
+            _ => self.close(),
+        }
+    }
+
+    pub fn close(&mut self) -> Result<(), ErrorKind> {
+        if let State::Writing(w) = &mut self.state {
+            w.flush().map_err(|e| io_err(&self.decl.path, e))?;
+        }
+        self.state = State::Closed;
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn scanner_reads_printed_forms() {
+        let mut s = Scanner::new("12, -3.5 VRAI\nVECT(1.,2.,3.) TRSF(1,2,3,0.,0.,3.141593)".into());
+        let mut none = || None;
+        assert_eq!(s.read_int(&mut none), Ok(12));
+        assert_eq!(s.read_real(&mut none), Ok(-3.5));
+        assert_eq!(s.read_bool(&mut none), Ok(true));
+        assert_eq!(s.read_vect(&mut none), Ok([1.0, 2.0, 3.0]));
+        assert_eq!(s.line, 2);
+        assert_eq!(s.read_trsf(&mut none).unwrap()[5], 3.141593);
+        assert!(s.at_end(&mut none));
+        assert_eq!(s.read_int(&mut none), Err(InputError::End { line: 2 }));
+    }
+
+    #[test]
+    fn wrong_values_are_named() {
+        let mut s = Scanner::new("1.5".into());
+        let mut none = || None;
+        assert!(matches!(
+            s.read_int(&mut none),
+            Err(InputError::Bad {
+                expected: "an ENTIER",
+                ..
+            })
+        ));
+    }
+
+    #[test]
+    fn paths_are_confined() {
+        let dir = std::env::temp_dir().join(format!("lm-files-{}", std::process::id()));
+        fs::create_dir_all(&dir).unwrap();
+        let p = FilePolicy {
+            program_dir: dir.clone(),
+            ..FilePolicy::default()
+        };
+        assert!(p.resolve("data.txt").is_ok());
+        assert!(p.resolve("sub/data.txt").is_ok());
+        assert!(p.resolve("../x").is_err());
+        assert!(p.resolve("/etc/passwd").is_err());
+        #[cfg(unix)]
+        {
+            let link = dir.join("out");
+            let _ = fs::remove_file(&link);
+            std::os::unix::fs::symlink("/tmp", &link).unwrap();
+            assert!(p.resolve("out/x").is_err());
+        }
+        let any = FilePolicy {
+            allow_any_path: true,
+            ..p
+        };
+        assert!(any.resolve("/etc/passwd").is_ok());
+        let _ = fs::remove_dir_all(&dir);
+    }
+}

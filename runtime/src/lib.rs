@@ -4,6 +4,7 @@
 //! direction of dependencies between these modules.
 
 pub mod check;
+pub mod codegen;
 pub mod diagnostic;
 pub mod fmt;
 pub mod frontend;

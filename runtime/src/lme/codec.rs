@@ -598,7 +598,7 @@ pub fn local_area(op: Opcode) -> usize {
         AdLFi => area::FILE,
         AdLArr | AdAArr => area::ARRAY,
         LdAI | LdAR | LdAB | LdAV | LdAT | LdAF | AdA | AdAFi => area::REF,
-        LdEI | LdER | LdEB | LdEV | LdET | AdE => area::STATE,
+        LdEI | LdER | LdEB | LdEV | LdET | LdEF | AdE => area::STATE,
         _ => area::INT,
     }
 }

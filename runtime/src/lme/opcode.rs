@@ -135,6 +135,7 @@ opcodes! {
     LdEV = Push 22 "LDE.V" Local;
     LdET = Push 23 "LDE.T" Local;
     LdInd = Push 24 "LDIND" Count;
+    LdEF = Push 25 "LDE.F" Local;
 
     AdLI = Addr 0 "ADL.I" Local;
     AdLR = Addr 1 "ADL.R" Local;

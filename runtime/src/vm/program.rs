@@ -301,6 +301,7 @@ impl Program {
                     O::LdEB => Op::LdE(Type::Bool, a),
                     O::LdEV => Op::LdE(Type::Vec, a),
                     O::LdET => Op::LdE(Type::Trsf, a),
+                    O::LdEF => Op::LdE(Type::Frame, a),
                     O::LdInd => Op::LdInd(Type::ALL[a as usize]),
                     O::StInd => Op::StInd(Type::ALL[a as usize]),
                     O::AdLI => Op::AdL(area::INT as u8, a),

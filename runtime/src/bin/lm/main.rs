@@ -4,8 +4,14 @@
 //! Exit status: 0 success, 1 the program or input has an error, 2 usage.
 
 mod check;
+mod compile;
+mod dis;
 mod fmt;
+#[path = "lib.rs"]
+mod librarian;
+mod link;
 mod render;
+mod run;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -27,6 +33,16 @@ enum Command {
     Check(check::CheckArgs),
     /// Rewrite files in one keyword table (in place).
     Fmt(fmt::FmtArgs),
+    /// Compile one source file to an object file (.lmo).
+    Compile(compile::CompileArgs),
+    /// Link object files and libraries into an executable (.lmx).
+    Link(link::LinkArgs),
+    /// Keep compiled units in a library (.lml).
+    Lib(librarian::LibArgs),
+    /// Compile, link and run a program, or run an executable.
+    Run(run::RunArgs),
+    /// Print LM-E readably, with source lines.
+    Dis(dis::DisArgs),
 }
 
 fn main() -> ExitCode {
@@ -41,5 +57,10 @@ fn main() -> ExitCode {
     match cli.command {
         Command::Check(a) => check::run(a),
         Command::Fmt(a) => fmt::run(a),
+        Command::Compile(a) => compile::run(a),
+        Command::Link(a) => link::run(a),
+        Command::Lib(a) => librarian::run(a),
+        Command::Run(a) => run::run(a),
+        Command::Dis(a) => dis::run(a),
     }
 }

@@ -386,6 +386,14 @@ impl Checker<'_> {
         // A nested unit is visible in its parent's frame (declared there by
         // the parent before checking bodies).
         let saved_unit = self.cur_unit.replace(id);
+        // A top-level unit sees its own name (recursion) in a frame of its
+        // own, below its parameters and locals, which may shadow it.
+        if parent.is_none() && u.kind != UnitKind::Programme {
+            let mut own = Frame::default();
+            own.names
+                .insert(u.name.text.clone(), (Sym::Unit(id), u.name.span));
+            self.frames.push(own);
+        }
         self.frames.push(Frame::default());
         for (p, (_, ty)) in u.params.iter().zip(params_sig) {
             if p.mode == ParamMode::Etat && matches!(ty, Type::Array(..)) {
@@ -410,6 +418,18 @@ impl Checker<'_> {
             self.declare(&n.name, Sym::Label);
         }
         for n in nested {
+            // The unit's own symbol is known before its body is checked, so
+            // it may call itself (recursion); check_unit takes the next id.
+            let next = UnitId(self.out.units.len() as u32);
+            if let Some(entry) = self
+                .frames
+                .last_mut()
+                .and_then(|f| f.names.get_mut(&n.name.text))
+            {
+                if entry.1 == n.name.span {
+                    entry.0 = Sym::Unit(next);
+                }
+            }
             let nid = self.check_unit(n, Some(id));
             if let Some(entry) = self
                 .frames
@@ -441,6 +461,9 @@ impl Checker<'_> {
             self.out.diagnostics.push(d);
         }
         self.frames.pop();
+        if parent.is_none() && u.kind != UnitKind::Programme {
+            self.frames.pop();
+        }
         self.cur_unit = saved_unit;
         id
     }

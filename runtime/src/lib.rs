@@ -4,8 +4,12 @@
 //! direction of dependencies between these modules.
 
 pub mod check;
+pub mod codegen;
 pub mod diagnostic;
 pub mod fmt;
 pub mod frontend;
+pub mod link;
+pub mod lme;
 pub mod math;
 pub mod syntax;
+pub mod vm;

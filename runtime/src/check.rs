@@ -206,7 +206,6 @@ enum Sym {
     Var(VarId),
     Unit(UnitId),
     Ext(Signature),
-    Label,
 }
 
 /// Scope look-ups hash short names all the time: FNV, not SipHash.
@@ -355,6 +354,14 @@ impl Checker<'_> {
     // ----- units ---------------------------------------------------------
 
     fn check_unit(&mut self, u: &Unit, parent: Option<UnitId>) -> UnitId {
+        let id = self.declare_unit(u, parent);
+        self.check_unit_body(u, id, parent);
+        id
+    }
+
+    /// Give a unit its id and signature, before any body is checked, so
+    /// that calls to it (recursive, or from a sibling) resolve.
+    fn declare_unit(&mut self, u: &Unit, parent: Option<UnitId>) -> UnitId {
         let id = UnitId(self.out.units.len() as u32);
         let params_sig: Vec<(ParamMode, Type)> = u
             .params
@@ -388,6 +395,11 @@ impl Checker<'_> {
             name_span: u.name.span,
         });
         self.out.unit_at.insert(u.name.span, id);
+        id
+    }
+
+    fn check_unit_body(&mut self, u: &Unit, id: UnitId, parent: Option<UnitId>) {
+        let params_sig = self.out.units[id.0 as usize].sig.params.clone();
         // A nested unit is visible in its parent's frame (declared there by
         // the parent before checking bodies).
         let saved_unit = self.cur_unit.replace(id);
@@ -417,34 +429,18 @@ impl Checker<'_> {
         };
         let mut nested = Vec::new();
         self.declare_items(&u.decls, id, local_kind, &mut nested);
-        // Nested units: declare each name first (so siblings may call each
-        // other), then check them; the symbol is filled in with the id.
-        for n in &nested {
-            self.declare(&n.name, Sym::Label);
-        }
-        for n in nested {
-            // The unit's own symbol is known before its body is checked, so
-            // it may call itself (recursion); check_unit takes the next id.
-            let next = UnitId(self.out.units.len() as u32);
-            if let Some(entry) = self
-                .frames
-                .last_mut()
-                .and_then(|f| f.names.get_mut(&n.name.text))
-            {
-                if entry.1 == n.name.span {
-                    entry.0 = Sym::Unit(next);
-                }
-            }
-            let nid = self.check_unit(n, Some(id));
-            if let Some(entry) = self
-                .frames
-                .last_mut()
-                .and_then(|f| f.names.get_mut(&n.name.text))
-            {
-                if entry.1 == n.name.span {
-                    entry.0 = Sym::Unit(nid);
-                }
-            }
+        // Nested units: every name and signature first (so siblings may
+        // call each other and themselves), then the bodies.
+        let ids: Vec<UnitId> = nested
+            .iter()
+            .map(|n| {
+                let nid = self.declare_unit(n, Some(id));
+                self.declare(&n.name, Sym::Unit(nid));
+                nid
+            })
+            .collect();
+        for (n, nid) in nested.into_iter().zip(ids) {
+            self.check_unit_body(n, nid, Some(id));
         }
         // Labels of the body, then the statements.
         self.collect_labels(&u.body);
@@ -470,7 +466,6 @@ impl Checker<'_> {
             self.frames.pop();
         }
         self.cur_unit = saved_unit;
-        id
     }
 
     fn declare_items<'u>(
@@ -1182,7 +1177,6 @@ impl Checker<'_> {
                 );
                 Type::Error
             }
-            Some((Sym::Label, _)) => Type::Error,
             None => {
                 if let Some(b) = Builtin::lookup(&name.text) {
                     if b.is_state() {
@@ -1230,10 +1224,7 @@ impl Checker<'_> {
         let strip = |s: &str| s.replace('_', "");
         let mut best: Option<(usize, String)> = None;
         for f in &self.frames {
-            for (cand, (sym, _)) in &f.names {
-                if matches!(sym, Sym::Label) {
-                    continue;
-                }
+            for cand in f.names.keys() {
                 let d = if strip(cand) == strip(name) {
                     0
                 } else {
@@ -1294,7 +1285,6 @@ impl Checker<'_> {
                     format!("`{}` is a variable, not a procedure", name.text),
                 );
             }
-            Some((Sym::Label, _)) => {}
             None => {
                 for a in args {
                     self.expr(a);
@@ -1467,7 +1457,6 @@ impl Checker<'_> {
                 self.fn_value(e, n, &sig, Callee::Unit(u), &[])
             }
             Some((Sym::Ext(sig), _)) => self.fn_value(e, n, &sig, Callee::Ext(n.text.clone()), &[]),
-            Some((Sym::Label, _)) => self.record(e, Type::Error, None),
             None => {
                 if let Some(c) = Constant::lookup(&n.text) {
                     return self.record(e, c.ty(), Some(Resolution::Constant(c)));
@@ -1578,7 +1567,6 @@ impl Checker<'_> {
             Some((Sym::Ext(sig), _)) => {
                 self.fn_value(e, name, &sig, Callee::Ext(name.text.clone()), args)
             }
-            Some((Sym::Label, _)) => self.record(e, Type::Error, None),
             None => {
                 let types: Vec<Type> = args.iter().map(|a| self.expr(a)).collect();
                 if let Some(b) = Builtin::lookup(&name.text) {

@@ -480,6 +480,14 @@ impl Checker<'_> {
                 DeclItem::Unit(n) => nested.push(n),
                 DeclItem::Include(inc) => self.declare_items(&inc.items, id, kind, nested),
                 DeclItem::Decl(d) => self.decl(d, id, kind),
+                DeclItem::Geo(g) => {
+                    let span = match g {
+                        GeoDecl::Object { span, .. }
+                        | GeoDecl::Situation { span, .. }
+                        | GeoDecl::Assembly { span, .. } => *span,
+                    };
+                    self.geo_refused(span);
+                }
             }
         }
     }
@@ -914,8 +922,15 @@ impl Checker<'_> {
                 }
                 self.block_name(from);
             }
+            StmtKind::Achieve(_) => self.geo_refused(s.span),
             StmtKind::Empty | StmtKind::Error => {}
         }
+    }
+
+    fn geo_refused(&mut self, span: Span) {
+        let d = Diagnostic::error(span, "this is LM-GEO, not plain LM")
+            .with_note("translate the program with `lmgeo FILE.lmg -o FILE.lm`, then check or run the LM it writes");
+        self.out.diagnostics.push(d);
     }
 
     fn block_name(&mut self, b: &Name) {
@@ -1112,6 +1127,7 @@ impl Checker<'_> {
                 self.want(p1, &Type::Trsf, "the first point of the circle");
                 self.want(p2, &Type::Trsf, "the second point of the circle");
             }
+            MovePath::Achieve(_) => self.geo_refused(m.span),
             MovePath::Table(TableSource::File(f)) => self.file_name(f),
             MovePath::Table(TableSource::Path(..)) | MovePath::Axes | MovePath::Error => {}
         }

@@ -129,6 +129,7 @@ fn nested_units<'a>(items: &'a [ast::DeclItem], out: &mut Vec<&'a ast::Unit>) {
         match d {
             ast::DeclItem::Unit(u) => out.push(u),
             ast::DeclItem::Include(i) => nested_units(&i.items, out),
+            ast::DeclItem::Geo(_) => {}
             ast::DeclItem::Decl(_) => {}
         }
     }

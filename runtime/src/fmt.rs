@@ -113,6 +113,7 @@ fn declared_names(file: &File) -> HashSet<String> {
             match it {
                 DeclItem::Unit(u) => unit(out, u),
                 DeclItem::Include(i) => items_inner(out, &i.items),
+                DeclItem::Geo(_) => {}
                 DeclItem::Decl(d) => match d {
                     Decl::Var { names, .. } | Decl::ExtVar { names, .. } => {
                         out.extend(names.iter().map(|n| n.text.clone()))

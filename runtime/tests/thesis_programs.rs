@@ -208,3 +208,9 @@ fn english_translation_is_complete_reversible_and_checks_alike() {
         assert_eq!(run(&en), run(&fr), "{name}: English diagnostics differ");
     }
 }
+
+#[test]
+fn prise_boite_lmg_parses_with_the_lm_front_end() {
+    let d = diags(&thesis_dir().join("prise_boite.lmg"), Depth::Syntax);
+    assert!(d.is_empty(), "{d:?}");
+}

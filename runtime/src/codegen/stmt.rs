@@ -412,6 +412,9 @@ impl UnitCompiler<'_> {
             }
             StmtKind::Empty => {}
             StmtKind::Error => return Err(internal(s.span, "a statement that did not parse")),
+            StmtKind::Achieve(_) => {
+                return Err(internal(s.span, "an LM-GEO statement (lmgeo rewrites it)"))
+            }
         }
         Ok(())
     }
@@ -576,6 +579,9 @@ impl UnitCompiler<'_> {
             MovePath::Table(TableSource::Path(p, _)) => form.push_str(&format!("SUIVANT \"{p}\"")),
             MovePath::Axes => {}
             MovePath::Error => return Err(internal(m.span, "a motion that did not parse")),
+            MovePath::Achieve(_) => {
+                return Err(internal(m.span, "an LM-GEO motion (lmgeo rewrites it)"))
+            }
         }
         let margins_ref: Vec<&Expr> = margins.iter().collect();
         values.extend(margins_ref);

@@ -152,6 +152,69 @@ pub enum DeclItem {
     Decl(Decl),
     Unit(Unit),
     Include(Include),
+    /// An LM-GEO declaration (lm-geo.md): `lmgeo` rewrites it to plain LM.
+    Geo(GeoDecl),
+}
+
+/// LM-GEO declarations (lm-geo.md §2, §4).
+#[derive(Clone, Debug, PartialEq)]
+pub enum GeoDecl {
+    /// `OBJET pince [LIE A ROBOT [n] [PAR t]] [CELLULE "cube"];`
+    Object {
+        name: Name,
+        linked: Option<ObjectLink>,
+        cell: Option<(String, Span)>,
+        span: Span,
+    },
+    /// `SITUATION s; relations FINSITUATION;`
+    Situation {
+        name: Name,
+        relations: Vec<Relation>,
+        span: Span,
+    },
+    /// `ASSEMBLAGE bloc = boite + couvercle SELON pose;`
+    Assembly {
+        name: Name,
+        parts: Vec<Name>,
+        using: Name,
+        span: Span,
+    },
+}
+
+/// `LIE A ROBOT [n] [PAR t]` of an OBJET.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ObjectLink {
+    pub robot: RobotRef,
+    pub by: Option<Expr>,
+}
+
+/// `entity DE object` (or `entity DE part DE assembly`): `path` holds the
+/// entity then the objects, innermost first.
+#[derive(Clone, Debug, PartialEq)]
+pub struct EntityRef {
+    pub path: Vec<Name>,
+    pub span: Span,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum RelationKind {
+    /// `EST-CONTRE(d)`: planes facing each other at distance d.
+    Contre,
+    /// `EST-PARALLELE-A[(d)]`: planes (with d) or lines (without).
+    ParalleleA,
+    /// `EST-ALIGNE-AVEC`: the same line.
+    AligneAvec,
+    /// `EST-SUR`: the same point.
+    Sur,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct Relation {
+    pub placed: EntityRef,
+    pub kind: RelationKind,
+    pub distance: Option<Expr>,
+    pub reference: EntityRef,
+    pub span: Span,
 }
 
 #[derive(Clone, Debug, PartialEq)]
@@ -314,6 +377,8 @@ pub enum StmtKind {
         target: Option<Expr>,
         from: Name,
     },
+    /// LM-GEO `REALISER s;`: the placed object's frame := reference * T.
+    Achieve(Name),
     Empty,
     /// A statement that did not parse (already reported).
     Error,
@@ -409,6 +474,8 @@ pub enum MovePath {
         p2: Expr,
     },
     Table(TableSource),
+    /// LM-GEO `POUR REALISER s`: to the pose the situation gives.
+    Achieve(Name),
     /// Joint motions carry their goals in the target.
     Axes,
     /// Did not parse.

@@ -62,7 +62,7 @@ fn resolve_items(
     for item in items {
         match item {
             DeclItem::Unit(u) => resolve_unit(u, sources, loader, diags, stack),
-            DeclItem::Decl(_) => {}
+            DeclItem::Decl(_) | DeclItem::Geo(_) => {}
             DeclItem::Include(inc) => {
                 let including = stack.last().cloned().unwrap_or_default();
                 match loader.load(&including, &inc.path) {

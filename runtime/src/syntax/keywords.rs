@@ -323,6 +323,22 @@ roles! {
     Recevoir => "RECEVOIR", "RECEIVE";
     Signal => "SIGNAL", "SIGNAL";
     Inclure => "INCLURE", "INCLUDE";
+    // LM-GEO (lm-geo.md): contextual words of `.lmg` programs.
+    Objet => "OBJET", "OBJECT";
+    LieA => "LIE A", "AFFIXED TO";
+    Cellule => "CELLULE", "CELL";
+    Situation => "SITUATION", "SITUATION";
+    Finsituation => "FINSITUATION", "ENDSITUATION";
+    Assemblage => "ASSEMBLAGE", "ASSEMBLY";
+    Selon => "SELON", "USING";
+    /// `DE` between an entity and its object.
+    DeOf => "DE", "OF";
+    EstContre => "EST-CONTRE", "AGAINST";
+    EstParalleleA => "EST-PARALLELE-A", "PARALLEL-TO";
+    EstAligneAvec => "EST-ALIGNE-AVEC", "ALIGNED-WITH";
+    EstSur => "EST-SUR", "ON";
+    PourRealiser => "POUR REALISER", "TO ACHIEVE";
+    Realiser => "REALISER", "ACHIEVE";
 }
 
 /// Contextual words, folded, in both tables: the parser accepts either
@@ -360,6 +376,20 @@ pub mod word {
     pub const SIGNAL: &[&str] = &["SIGNAL"];
     pub const ENTREE: &[&str] = &["ENTREE", "INPUT"];
     pub const SORTIE: &[&str] = &["SORTIE", "OUTPUT"];
+    // LM-GEO
+    pub const OBJET: &[&str] = &["OBJET", "OBJECT"];
+    pub const LIE: &[&str] = &["LIE", "AFFIXED"];
+    pub const CELLULE: &[&str] = &["CELLULE", "CELL"];
+    pub const SITUATION: &[&str] = &["SITUATION"];
+    pub const FINSITUATION: &[&str] = &["FINSITUATION", "ENDSITUATION"];
+    pub const ASSEMBLAGE: &[&str] = &["ASSEMBLAGE", "ASSEMBLY"];
+    pub const SELON: &[&str] = &["SELON", "USING"];
+    pub const OF: &[&str] = &["DE", "OF"];
+    pub const REALISER: &[&str] = &["REALISER", "ACHIEVE"];
+    pub const CONTRE: &[&str] = &["EST_CONTRE", "AGAINST"];
+    pub const PARALLELE: &[&str] = &["EST_PARALLELE_A", "PARALLEL_TO"];
+    pub const ALIGNE: &[&str] = &["EST_ALIGNE_AVEC", "ALIGNED_WITH"];
+    pub const SUR_POINT: &[&str] = &["EST_SUR", "ON"];
 }
 
 #[cfg(test)]

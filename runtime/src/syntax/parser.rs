@@ -9,6 +9,7 @@
 
 mod decl;
 mod expr;
+mod geo;
 mod motion;
 mod stmt;
 

@@ -132,6 +132,8 @@ impl Parser<'_> {
             while self.eat_sym(Sym::Semi) {}
             if self.at_any_kw(DECL_START) {
                 items.push(self.decl_item());
+            } else if self.at_geo_decl() {
+                items.push(DeclItem::Geo(self.geo_decl()));
             } else if in_unit && self.at_any_kw(UNIT_START) && !self.at_kw(Kw::Programme) {
                 items.push(DeclItem::Unit(self.unit()));
             } else {

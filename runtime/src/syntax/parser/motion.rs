@@ -250,6 +250,9 @@ impl Parser<'_> {
     }
 
     fn move_path(&mut self) -> MovePath {
+        if self.at_achieve_path() {
+            return self.achieve_path();
+        }
         if self.eat_dest_word() {
             let goal = self.expr();
             let mode = self.move_mode();

@@ -103,6 +103,7 @@ impl Parser<'_> {
         let t = self.peek();
         match t.kind {
             TokenKind::Sym(Sym::Semi) => Body::simple(StmtKind::Empty),
+            TokenKind::Ident if self.at_achieve_stmt() => Body::simple(self.achieve_stmt()),
             TokenKind::Ident => Body::simple(self.assign_or_call()),
             TokenKind::Kw(kw) => self.kw_stmt(kw, t),
             _ => {

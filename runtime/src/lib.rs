@@ -8,4 +8,5 @@ pub mod diagnostic;
 pub mod fmt;
 pub mod frontend;
 pub mod math;
+pub mod profile;
 pub mod syntax;

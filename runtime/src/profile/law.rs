@@ -1,0 +1,182 @@
+//! A one-axis law of piecewise-constant acceleration, and its sampling at any
+//! time (trajectory generation at the trajectory period, interpolation at the
+//! servo period: thesis ch. 3 §8).
+
+use super::AxisState;
+use crate::math::Real;
+
+/// Position [unit], velocity [unit/s] and acceleration [unit/s²] of an axis at
+/// one instant.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct State {
+    pub pos: Real,
+    pub vel: Real,
+    pub acc: Real,
+}
+
+/// One constant-acceleration piece: it starts at `start` [s] in state
+/// (`pos`, `vel`) and lasts `duration` [s] at `acc` [unit/s²].
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Phase {
+    pub start: Real,
+    pub duration: Real,
+    pub acc: Real,
+    pub pos: Real,
+    pub vel: Real,
+}
+
+/// Number of phases of every [`Profile`]: brake to the velocity limit, first
+/// ramp (the thesis' T_A, A), cruise, second ramp (T_D, D). Unused phases
+/// last zero.
+pub const PHASES: usize = 4;
+
+const BRAKE: usize = 0;
+const RAMP_IN: usize = 1;
+const CRUISE: usize = 2;
+const RAMP_OUT: usize = 3;
+
+/// A trapezoidal (or triangular) velocity law of one axis over
+/// `[0, duration]`, preceded by a braking phase when the axis starts faster
+/// than its velocity limit.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Profile {
+    phases: [Phase; PHASES],
+    duration: Real,
+    end: AxisState,
+}
+
+impl Profile {
+    /// An axis that stays at `pos`.
+    pub const fn at_rest(pos: Real) -> Self {
+        let phase = Phase {
+            start: 0.0,
+            duration: 0.0,
+            acc: 0.0,
+            pos,
+            vel: 0.0,
+        };
+        Self {
+            phases: [phase; PHASES],
+            duration: 0.0,
+            end: AxisState { pos, vel: 0.0 },
+        }
+    }
+
+    /// Chains `pieces` (duration [s], acceleration) from `start`. `end` is the
+    /// exact goal the pieces reach up to rounding: sampling at or after the
+    /// end returns it, so a move lands exactly on its target.
+    pub(super) fn from_pieces(
+        start: AxisState,
+        pieces: [(Real, Real); PHASES],
+        end: AxisState,
+    ) -> Self {
+        let mut phases = [Phase::default(); PHASES];
+        let (mut t, mut pos, mut vel) = (0.0, start.pos, start.vel);
+        for (phase, &(duration, acc)) in phases.iter_mut().zip(pieces.iter()) {
+            // a zero-length piece has no acceleration worth reporting
+            let acc = if duration > 0.0 { acc } else { 0.0 };
+            *phase = Phase {
+                start: t,
+                duration,
+                acc,
+                pos,
+                vel,
+            };
+            pos += vel * duration + 0.5 * acc * duration * duration;
+            vel += acc * duration;
+            t += duration;
+        }
+        Self {
+            phases,
+            duration: t,
+            end,
+        }
+    }
+
+    /// Total duration [s].
+    pub fn duration(&self) -> Real {
+        self.duration
+    }
+
+    /// State at t = 0.
+    pub fn start(&self) -> AxisState {
+        AxisState {
+            pos: self.phases[0].pos,
+            vel: self.phases[0].vel,
+        }
+    }
+
+    /// State at the end (the goal).
+    pub fn end(&self) -> AxisState {
+        self.end
+    }
+
+    /// The four phases (brake, first ramp, cruise, second ramp).
+    pub fn phases(&self) -> &[Phase; PHASES] {
+        &self.phases
+    }
+
+    /// Length of the initial braking down to the velocity limit [s] (zero
+    /// unless the axis started above it, e.g. after C was lowered).
+    pub fn brake_time(&self) -> Real {
+        self.phases[BRAKE].duration
+    }
+
+    /// The thesis' T_A [s]: length of the first ramp.
+    pub fn acceleration_time(&self) -> Real {
+        self.phases[RAMP_IN].duration
+    }
+
+    /// The thesis' A [unit/s²]: signed acceleration of the first ramp.
+    pub fn acceleration(&self) -> Real {
+        self.phases[RAMP_IN].acc
+    }
+
+    /// Length of the constant-velocity phase [s].
+    pub fn cruise_time(&self) -> Real {
+        self.phases[CRUISE].duration
+    }
+
+    /// The thesis' "vitesse palier" [unit/s]: velocity between the ramps.
+    pub fn cruise_velocity(&self) -> Real {
+        self.phases[CRUISE].vel
+    }
+
+    /// The thesis' T_D [s]: length of the second ramp.
+    pub fn deceleration_time(&self) -> Real {
+        self.phases[RAMP_OUT].duration
+    }
+
+    /// The thesis' D [unit/s²]: signed acceleration of the second ramp.
+    pub fn deceleration(&self) -> Real {
+        self.phases[RAMP_OUT].acc
+    }
+
+    /// State at time `t` [s]. Before 0 the axis is at its start; after the end
+    /// it goes on at its final velocity, which is what the next segment of a
+    /// VIA chain starts from (and standing still for a move that ends at
+    /// rest).
+    pub fn sample(&self, t: Real) -> State {
+        if t >= self.duration {
+            return State {
+                pos: self.end.pos + self.end.vel * (t - self.duration),
+                vel: self.end.vel,
+                acc: 0.0,
+            };
+        }
+        let t = t.max(0.0);
+        let mut k = 0;
+        for (i, phase) in self.phases.iter().enumerate().skip(1) {
+            if t >= phase.start {
+                k = i;
+            }
+        }
+        let phase = &self.phases[k];
+        let dt = t - phase.start;
+        State {
+            pos: phase.pos + phase.vel * dt + 0.5 * phase.acc * dt * dt,
+            vel: phase.vel + phase.acc * dt,
+            acc: phase.acc,
+        }
+    }
+}

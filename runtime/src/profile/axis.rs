@@ -213,9 +213,9 @@ impl Reduced {
     }
 
     /// The law of total duration `t` (feasible; `shortest` is this move's).
-    pub(super) fn profile(&self, mv: &AxisMove, t: Real, shortest: Real) -> Profile {
+    pub(super) fn profile(&self, mv: &AxisMove, total: Real, shortest: Real) -> Profile {
         let tb = self.brake.0;
-        let t = (t - tb).max(0.0);
+        let t = (total - tb).max(0.0);
         let vc = if t <= shortest - tb + time_slack(t) {
             shortest_cruise(self.d, self.v0, self.v1, self.vmax, self.a)
         } else {
@@ -230,7 +230,12 @@ impl Reduced {
             pos: mv.from.pos,
             vel: mv.from.vel,
         };
-        Profile::from_pieces(start, [self.brake, (t1, a1), (t2, 0.0), (t3, a3)], mv.to)
+        Profile::from_pieces(
+            start,
+            [self.brake, (t1, a1), (t2, 0.0), (t3, a3)],
+            total,
+            mv.to,
+        )
     }
 }
 

@@ -62,12 +62,14 @@ impl Profile {
         }
     }
 
-    /// Chains `pieces` (duration [s], acceleration) from `start`. `end` is the
-    /// exact goal the pieces reach up to rounding: sampling at or after the
-    /// end returns it, so a move lands exactly on its target.
+    /// Chains `pieces` (duration [s], acceleration) from `start`. `duration`
+    /// and `end` are the exact total and goal the pieces reach up to
+    /// rounding: sampling at or after `duration` returns `end`, so that
+    /// synchronised axes land exactly on their targets at the common time.
     pub(super) fn from_pieces(
         start: AxisState,
         pieces: [(Real, Real); PHASES],
+        duration: Real,
         end: AxisState,
     ) -> Self {
         let mut phases = [Phase::default(); PHASES];
@@ -86,9 +88,10 @@ impl Profile {
             vel += acc * duration;
             t += duration;
         }
+        debug_assert!((t - duration).abs() <= 1e-9 * duration.max(1.0));
         Self {
             phases,
-            duration: t,
+            duration,
             end,
         }
     }

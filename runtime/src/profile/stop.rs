@@ -53,5 +53,5 @@ fn braking(from: AxisState, t: Real) -> Profile {
     let acc = if t > 0.0 { -from.vel / t } else { 0.0 };
     let end = AxisState::at_rest(from.pos + 0.5 * from.vel * t);
     let none = (0.0, 0.0);
-    Profile::from_pieces(from, [none, none, none, (t, acc)], end)
+    Profile::from_pieces(from, [none, none, none, (t, acc)], t, end)
 }

@@ -26,7 +26,7 @@ fn cases() -> Vec<Case> {
             .map(|x| x.parse().expect("number"))
             .collect();
         let id = f[0] as usize;
-        if cases.last().map_or(true, |c| c.id != id) {
+        if !matches!(cases.last(), Some(c) if c.id == id) {
             cases.push(Case {
                 id,
                 moves: Vec::new(),

@@ -63,7 +63,7 @@ impl Blocked {
 }
 
 /// The durations an axis can take: `[shortest, ∞)` minus `blocked`.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Durations {
     pub shortest: Real,
     pub blocked: Option<Blocked>,
@@ -100,15 +100,13 @@ impl AxisMove {
 
     /// The durations this move can take under `limits`.
     pub fn durations(&self, limits: &Limits) -> Result<Durations, AxisError> {
-        let r = Reduced::new(self, limits)?;
-        Ok(r.durations())
+        Ok(Reduced::new(self, limits)?.durations)
     }
 
     /// The shortest law (thesis ch. 3 §6).
     pub fn shortest(&self, limits: &Limits) -> Result<Profile, AxisError> {
         let r = Reduced::new(self, limits)?;
-        let durations = r.durations();
-        Ok(r.profile(self, durations.shortest, durations.shortest))
+        Ok(r.profile(self, r.durations.shortest))
     }
 
     /// The law that takes exactly `duration` [s] (thesis ch. 3 §7), an error
@@ -116,9 +114,8 @@ impl AxisMove {
     /// when the axis cannot take it.
     pub fn with_duration(&self, limits: &Limits, duration: Real) -> Result<Profile, AxisError> {
         let r = Reduced::new(self, limits)?;
-        let durations = r.durations();
-        check_duration(&durations, duration)?;
-        Ok(r.profile(self, duration, durations.shortest))
+        check_duration(&r.durations, duration)?;
+        Ok(r.profile(self, duration))
     }
 }
 
@@ -144,22 +141,36 @@ pub(super) fn check_duration(durations: &Durations, duration: Real) -> Result<()
 }
 
 /// The move after validation and after the braking phase, if any, that brings
-/// a too fast axis down to its velocity limit: from then on |v0|, |v1| <= vmax.
+/// a too fast axis down to its velocity limit (from then on |v0|, |v1| <=
+/// vmax), analysed once: its durations and its shortest law's cruise
+/// velocity, so that re-profiling it costs one square root at most.
 #[derive(Debug, Clone, Copy, Default)]
 pub(super) struct Reduced {
     /// Braking phase (duration [s], acceleration).
     brake: (Real, Real),
-    /// Velocity after braking.
+    /// Velocities after braking.
     v0: Real,
     v1: Real,
     /// Distance left after braking.
     d: Real,
     vmax: Real,
     a: Real,
+    inv_a: Real,
+    /// Distance of the single ramp from v0 to v1.
+    d0: Real,
+    /// Cruise velocity of the shortest law.
+    vc_shortest: Real,
+    pub(super) durations: Durations,
 }
 
 impl Reduced {
     pub(super) fn new(mv: &AxisMove, limits: &Limits) -> Result<Self, AxisError> {
+        Self::check(mv, limits)?;
+        Ok(Self::analyse(mv, limits))
+    }
+
+    /// The errors `analyse` must not be given.
+    pub(super) fn check(mv: &AxisMove, limits: &Limits) -> Result<(), AxisError> {
         limits.check()?;
         for (what, value) in [
             ("start position", mv.from.pos),
@@ -171,90 +182,129 @@ impl Reduced {
                 return Err(AxisError::NotFinite { what, value });
             }
         }
-        let (vmax, a) = (limits.velocity, limits.acceleration);
-        let v1 = mv.to.vel;
+        let (v1, vmax) = (mv.to.vel, limits.velocity);
         if v1.abs() > vmax * (1.0 + 1e-12) {
             return Err(AxisError::FinalVelocityOverLimit {
                 velocity: v1,
                 limit: vmax,
             });
         }
-        let v1 = v1.clamp(-vmax, vmax);
+        Ok(())
+    }
+
+    /// The analysis of a move that passed `check`: built in place by
+    /// synchronisation, without a `Result` to copy out of.
+    #[inline(always)]
+    pub(super) fn analyse(mv: &AxisMove, limits: &Limits) -> Self {
+        let (vmax, a) = (limits.velocity, limits.acceleration);
+        let inv_a = 1.0 / a;
+        let v1 = mv.to.vel.clamp(-vmax, vmax);
         let v0 = mv.from.vel;
         let (brake, v0, braked) = if v0.abs() > vmax {
             // Ruckig does the same: full deceleration down to the limit first
             let vb = vmax.copysign(v0);
-            let tb = (v0.abs() - vmax) / a;
+            let tb = (v0.abs() - vmax) * inv_a;
             ((tb, -a.copysign(v0)), vb, 0.5 * (v0 + vb) * tb)
         } else {
             ((0.0, 0.0), v0, 0.0)
         };
-        Ok(Self {
+        let d = mv.to.pos - mv.from.pos - braked;
+        let d0 = 0.5 * (v0 + v1) * (v1 - v0).abs() * inv_a;
+        let (vc_shortest, core) = core_durations(d, v0, v1, vmax, a, inv_a, d0);
+        let tb = brake.0;
+        Self {
             brake,
             v0,
             v1,
-            d: mv.to.pos - mv.from.pos - braked,
+            d,
             vmax,
             a,
-        })
-    }
-
-    /// Shortest time and blocked interval, braking included.
-    pub(super) fn durations(&self) -> Durations {
-        let core = core_durations(self.d, self.v0, self.v1, self.vmax, self.a);
-        let tb = self.brake.0;
-        Durations {
-            shortest: core.shortest + tb,
-            blocked: core.blocked.map(|b| Blocked {
-                from: b.from + tb,
-                until: b.until + tb,
-            }),
+            inv_a,
+            d0,
+            vc_shortest,
+            durations: Durations {
+                shortest: core.shortest + tb,
+                blocked: core.blocked.map(|b| Blocked {
+                    from: b.from + tb,
+                    until: b.until + tb,
+                }),
+            },
         }
     }
 
-    /// The law of total duration `t` (feasible; `shortest` is this move's).
-    pub(super) fn profile(&self, mv: &AxisMove, total: Real, shortest: Real) -> Profile {
+    /// The law of `mv` (the move this was made from) of total duration
+    /// `total` [s], which must be feasible.
+    #[inline(always)]
+    pub(super) fn profile(&self, mv: &AxisMove, total: Real) -> Profile {
         let tb = self.brake.0;
         let t = (total - tb).max(0.0);
-        let vc = if t <= shortest - tb + time_slack(t) {
-            shortest_cruise(self.d, self.v0, self.v1, self.vmax, self.a)
+        let vc = if total <= self.durations.shortest + time_slack(total) {
+            self.vc_shortest
         } else {
-            cruise_velocity(self.d, self.v0, self.v1, t, self.vmax, self.a)
+            self.cruise_velocity(t)
         };
-        let a = self.a;
-        let ramp = |from: Real, to: Real| ((to - from).abs() / a, a.copysign(to - from));
+        let (a, inv_a) = (self.a, self.inv_a);
+        let ramp = |from: Real, to: Real| ((to - from).abs() * inv_a, a.copysign(to - from));
         let (t1, a1) = ramp(self.v0, vc);
         let (t3, a3) = ramp(vc, self.v1);
         let t2 = (t - t1 - t3).max(0.0);
-        let start = super::AxisState {
-            pos: mv.from.pos,
-            vel: mv.from.vel,
-        };
         Profile::from_pieces(
-            start,
+            mv.from,
             [self.brake, (t1, a1), (t2, 0.0), (t3, a3)],
             total,
             mv.to,
         )
     }
+
+    /// Cruise velocity vc of the law that covers the distance in exactly `t`
+    /// [s]: solves f(vc) = d (module doc) on the piece of f that holds it:
+    /// above both boundary velocities and below both f is quadratic, between
+    /// them linear.
+    fn cruise_velocity(&self, t: Real) -> Real {
+        let (d, v0, v1, a, d0) = (self.d, self.v0, self.v1, self.a, self.d0);
+        let sum = v0 + v1;
+        let vhi = (0.5 * (a * t + sum)).min(self.vmax);
+        let vlo = (0.5 * (sum - a * t)).max(-self.vmax);
+        let (lo, hi) = (v0.min(v1), v0.max(v1));
+        let cruise = t - (hi - lo) * self.inv_a;
+        let vc = if d >= hi * cruise + d0 {
+            upper_root(d, v0, v1, t, a)
+        } else if d <= lo * cruise + d0 {
+            -upper_root(-d, -v0, -v1, t, a)
+        } else if cruise > 0.0 {
+            (d - d0) / cruise
+        } else {
+            0.5 * (lo + hi)
+        };
+        vc.clamp(vlo.min(vhi), vhi)
+    }
 }
 
-/// Shortest time and blocked interval of a displacement `d` from `v0` to `v1`
-/// with |v0|, |v1| <= vmax.
+/// Cruise velocity of the shortest law, shortest time and blocked interval of
+/// a displacement `d` from `v0` to `v1` with |v0|, |v1| <= vmax.
 ///
-/// With a single ramp the axis covers `d0 = (v0+v1)/2 · |v1−v0|/a`. Beyond
-/// (d >= d0) the shortest law goes up first: +a to the peak vp, −a to v1,
-/// with a cruise at vmax when vp would exceed it; below, the mirror image.
-fn core_durations(d: Real, v0: Real, v1: Real, vmax: Real, a: Real) -> Durations {
-    let d0 = single_ramp_distance(v0, v1, a);
-    let (d, v0, v1) = if d >= d0 { (d, v0, v1) } else { (-d, -v0, -v1) };
+/// The single ramp from v0 to v1 covers `d0`. Beyond (d >= d0) the shortest
+/// law goes up first: +a to the peak vp, −a to v1, with a cruise at vmax when
+/// vp would exceed it; below, the mirror image.
+fn core_durations(
+    d: Real,
+    v0: Real,
+    v1: Real,
+    vmax: Real,
+    a: Real,
+    inv_a: Real,
+    d0: Real,
+) -> (Real, Durations) {
+    let up = d >= d0;
+    let (d, v0, v1) = if up { (d, v0, v1) } else { (-d, -v0, -v1) };
     let q = 0.5 * (v0 * v0 + v1 * v1);
     // vp² = a·d + q >= max(v0, v1)² because d >= d0
     let vp = (a * d + q).max(0.0).sqrt();
-    let shortest = if vp <= vmax {
-        ((vp - v0) + (vp - v1)) / a
+    let (vc, shortest) = if vp <= vmax {
+        (vp, ((vp - v0) + (vp - v1)) * inv_a)
     } else {
-        d / vmax + ((vmax - v0).powi(2) + (vmax - v1).powi(2)) / (2.0 * a * vmax)
+        let t = (d + 0.5 * ((vmax - v0).powi(2) + (vmax - v1).powi(2)) * inv_a) / vmax;
+        (vmax, t)
     };
     // The lowest law in time T (−a down to vl = (v0+v1−aT)/2, +a up to v1)
     // covers q/a − vl²/a; when both ends move forward it first rises above d
@@ -263,68 +313,25 @@ fn core_durations(d: Real, v0: Real, v1: Real, vmax: Real, a: Real) -> Durations
     let blocked = if v0.min(v1) > 0.0 && a * d < q {
         let r = (q - a * d).sqrt();
         let sum = v0 + v1;
+        let until = (sum + 2.0 * r) * inv_a;
         // (sum − 2r)/a, written without the cancellation at small d
-        let from = (4.0 * a * d - (v0 - v1).powi(2)) / (a * (sum + 2.0 * r));
+        let from = (4.0 * d - (v0 - v1).powi(2) * inv_a) / (sum + 2.0 * r);
         let from = from.max(shortest);
-        let until = (sum + 2.0 * r) / a;
         (until > from).then_some(Blocked { from, until })
     } else {
         None
     };
-    Durations { shortest, blocked }
-}
-
-/// Distance covered by the single ramp from `v0` to `v1` at ±a [unit].
-fn single_ramp_distance(v0: Real, v1: Real, a: Real) -> Real {
-    0.5 * (v0 + v1) * (v1 - v0).abs() / a
-}
-
-/// Cruise velocity of the shortest law (the peak of a triangle, or ±vmax).
-fn shortest_cruise(d: Real, v0: Real, v1: Real, vmax: Real, a: Real) -> Real {
-    if d >= single_ramp_distance(v0, v1, a) {
-        (a * d + 0.5 * (v0 * v0 + v1 * v1))
-            .max(0.0)
-            .sqrt()
-            .min(vmax)
-    } else {
-        -(-a * d + 0.5 * (v0 * v0 + v1 * v1))
-            .max(0.0)
-            .sqrt()
-            .min(vmax)
-    }
-}
-
-/// Cruise velocity vc of the law that covers `d` in exactly `t` [s]:
-/// solves f(vc) = d (module doc) on the piece of f that holds it: above both
-/// boundary velocities and below both, f is quadratic; between them, linear.
-fn cruise_velocity(d: Real, v0: Real, v1: Real, t: Real, vmax: Real, a: Real) -> Real {
-    let sum = v0 + v1;
-    let vhi = (0.5 * (a * t + sum)).min(vmax);
-    let vlo = (0.5 * (sum - a * t)).max(-vmax);
-    let (lo, hi) = (v0.min(v1), v0.max(v1));
-    let cruise = t - (hi - lo) / a;
-    let d0 = single_ramp_distance(v0, v1, a);
-    let vc = if d >= hi * cruise + d0 {
-        upper_root(d, v0, v1, t, a)
-    } else if d <= lo * cruise + d0 {
-        -upper_root(-d, -v0, -v1, t, a)
-    } else if cruise > 0.0 {
-        (d - d0) / cruise
-    } else {
-        0.5 * (lo + hi)
-    };
-    vc.clamp(vlo.min(vhi), vhi)
+    let vc = if up { vc } else { -vc };
+    (vc, Durations { shortest, blocked })
 }
 
 /// Root on the rising branch of f for vc >= max(v0, v1):
 /// vc² − (a·t + v0 + v1)·vc + (v0² + v1²)/2 + a·d = 0, the smaller root.
+/// Written as (b − r)/2: its rounding is absolute, ~1e-16·b, which is what a
+/// velocity needs (the position error stays ~1e-16·b·t).
 fn upper_root(d: Real, v0: Real, v1: Real, t: Real, a: Real) -> Real {
     let b = a * t + v0 + v1;
     let c = 0.5 * (v0 * v0 + v1 * v1) + a * d;
     let r = (b * b - 4.0 * c).max(0.0).sqrt();
-    if b > 0.0 {
-        2.0 * c / (b + r)
-    } else {
-        0.5 * (b - r)
-    }
+    0.5 * (b - r)
 }

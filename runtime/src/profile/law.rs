@@ -37,10 +37,14 @@ const RAMP_OUT: usize = 3;
 
 /// A trapezoidal (or triangular) velocity law of one axis over
 /// `[0, duration]`, preceded by a braking phase when the axis starts faster
-/// than its velocity limit.
+/// than its velocity limit. Stored as lengths and accelerations only, so that
+/// eight of them stay small enough to plan and copy in a few hundred
+/// nanoseconds; the states at the phase starts are rebuilt when sampled.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Profile {
-    phases: [Phase; PHASES],
+    start: AxisState,
+    lengths: [Real; PHASES],
+    accs: [Real; PHASES],
     duration: Real,
     end: AxisState,
 }
@@ -48,15 +52,10 @@ pub struct Profile {
 impl Profile {
     /// An axis that stays at `pos`.
     pub const fn at_rest(pos: Real) -> Self {
-        let phase = Phase {
-            start: 0.0,
-            duration: 0.0,
-            acc: 0.0,
-            pos,
-            vel: 0.0,
-        };
         Self {
-            phases: [phase; PHASES],
+            start: AxisState { pos, vel: 0.0 },
+            lengths: [0.0; PHASES],
+            accs: [0.0; PHASES],
             duration: 0.0,
             end: AxisState { pos, vel: 0.0 },
         }
@@ -72,25 +71,12 @@ impl Profile {
         duration: Real,
         end: AxisState,
     ) -> Self {
-        let mut phases = [Phase::default(); PHASES];
-        let (mut t, mut pos, mut vel) = (0.0, start.pos, start.vel);
-        for (phase, &(duration, acc)) in phases.iter_mut().zip(pieces.iter()) {
-            // a zero-length piece has no acceleration worth reporting
-            let acc = if duration > 0.0 { acc } else { 0.0 };
-            *phase = Phase {
-                start: t,
-                duration,
-                acc,
-                pos,
-                vel,
-            };
-            pos += vel * duration + 0.5 * acc * duration * duration;
-            vel += acc * duration;
-            t += duration;
-        }
-        debug_assert!((t - duration).abs() <= 1e-9 * duration.max(1.0));
+        // a zero-length piece has no acceleration worth reporting
+        let accs = pieces.map(|(t, a)| if t > 0.0 { a } else { 0.0 });
         Self {
-            phases,
+            start,
+            lengths: pieces.map(|(t, _)| t),
+            accs,
             duration,
             end,
         }
@@ -103,10 +89,7 @@ impl Profile {
 
     /// State at t = 0.
     pub fn start(&self) -> AxisState {
-        AxisState {
-            pos: self.phases[0].pos,
-            vel: self.phases[0].vel,
-        }
+        self.start
     }
 
     /// State at the end (the goal).
@@ -114,45 +97,63 @@ impl Profile {
         self.end
     }
 
-    /// The four phases (brake, first ramp, cruise, second ramp).
-    pub fn phases(&self) -> &[Phase; PHASES] {
-        &self.phases
+    /// The four phases (brake, first ramp, cruise, second ramp) with the
+    /// state each starts from.
+    pub fn phases(&self) -> [Phase; PHASES] {
+        let mut phases = [Phase::default(); PHASES];
+        let (mut start, mut pos, mut vel) = (0.0, self.start.pos, self.start.vel);
+        for (k, phase) in phases.iter_mut().enumerate() {
+            let (duration, acc) = (self.lengths[k], self.accs[k]);
+            *phase = Phase {
+                start,
+                duration,
+                acc,
+                pos,
+                vel,
+            };
+            pos += (vel + 0.5 * acc * duration) * duration;
+            vel += acc * duration;
+            start += duration;
+        }
+        phases
     }
 
     /// Length of the initial braking down to the velocity limit [s] (zero
     /// unless the axis started above it, e.g. after C was lowered).
     pub fn brake_time(&self) -> Real {
-        self.phases[BRAKE].duration
+        self.lengths[BRAKE]
     }
 
     /// The thesis' T_A [s]: length of the first ramp.
     pub fn acceleration_time(&self) -> Real {
-        self.phases[RAMP_IN].duration
+        self.lengths[RAMP_IN]
     }
 
     /// The thesis' A [unit/s²]: signed acceleration of the first ramp.
     pub fn acceleration(&self) -> Real {
-        self.phases[RAMP_IN].acc
+        self.accs[RAMP_IN]
     }
 
     /// Length of the constant-velocity phase [s].
     pub fn cruise_time(&self) -> Real {
-        self.phases[CRUISE].duration
+        self.lengths[CRUISE]
     }
 
     /// The thesis' "vitesse palier" [unit/s]: velocity between the ramps.
     pub fn cruise_velocity(&self) -> Real {
-        self.phases[CRUISE].vel
+        self.start.vel
+            + self.accs[BRAKE] * self.lengths[BRAKE]
+            + self.accs[RAMP_IN] * self.lengths[RAMP_IN]
     }
 
     /// The thesis' T_D [s]: length of the second ramp.
     pub fn deceleration_time(&self) -> Real {
-        self.phases[RAMP_OUT].duration
+        self.lengths[RAMP_OUT]
     }
 
     /// The thesis' D [unit/s²]: signed acceleration of the second ramp.
     pub fn deceleration(&self) -> Real {
-        self.phases[RAMP_OUT].acc
+        self.accs[RAMP_OUT]
     }
 
     /// State at time `t` [s]. Before 0 the axis is at its start; after the end
@@ -167,19 +168,21 @@ impl Profile {
                 acc: 0.0,
             };
         }
-        let t = t.max(0.0);
-        let mut k = 0;
-        for (i, phase) in self.phases.iter().enumerate().skip(1) {
-            if t >= phase.start {
-                k = i;
+        let mut rest = t.max(0.0);
+        let (mut pos, mut vel) = (self.start.pos, self.start.vel);
+        for k in 0..PHASES {
+            let (length, acc) = (self.lengths[k], self.accs[k]);
+            if rest < length || k == PHASES - 1 {
+                return State {
+                    pos: pos + (vel + 0.5 * acc * rest) * rest,
+                    vel: vel + acc * rest,
+                    acc,
+                };
             }
+            pos += (vel + 0.5 * acc * length) * length;
+            vel += acc * length;
+            rest -= length;
         }
-        let phase = &self.phases[k];
-        let dt = t - phase.start;
-        State {
-            pos: phase.pos + phase.vel * dt + 0.5 * phase.acc * dt * dt,
-            vel: phase.vel + phase.acc * dt,
-            acc: phase.acc,
-        }
+        State { pos, vel, acc: 0.0 }
     }
 }

@@ -9,9 +9,7 @@
 
 use super::axis::{check_duration, Reduced};
 use super::limits::check_speed;
-use super::{
-    stop, time_slack, AxisError, AxisMove, AxisState, Durations, Limits, Profile, State, SyncError,
-};
+use super::{stop, time_slack, AxisError, AxisMove, AxisState, Limits, Profile, State, SyncError};
 use crate::math::Real;
 
 /// Most axes a synchronised move handles.
@@ -80,26 +78,28 @@ impl SyncProfile {
                 return Err(SyncError::InvalidPeriod { value: p });
             }
         }
-        let mut reduced = [Reduced::default(); MAX_AXES];
-        let mut durations = [Durations {
-            shortest: 0.0,
-            blocked: None,
+        let mut scaled = [Limits {
+            velocity: 1.0,
+            acceleration: 1.0,
         }; MAX_AXES];
         for i in 0..n {
             let on_axis = |error| SyncError::Axis { axis: i, error };
-            let lim = if speed == 1.0 {
+            scaled[i] = if speed == 1.0 {
                 limits[i]
             } else {
                 limits[i].scaled(speed).map_err(on_axis)?
             };
-            reduced[i] = Reduced::new(&moves[i], &lim).map_err(on_axis)?;
-            durations[i] = reduced[i].durations();
+            Reduced::check(&moves[i], &scaled[i]).map_err(on_axis)?;
         }
-        let durations = &durations[..n];
-        let shortest = earliest_common(durations, 0.0);
+        let reduced: [Reduced; MAX_AXES] = std::array::from_fn(|i| match moves.get(i) {
+            Some(mv) => Reduced::analyse(mv, &scaled[i]),
+            None => Reduced::default(),
+        });
+        let reduced = &reduced[..n];
+        let shortest = earliest_common(reduced, 0.0);
         let duration = match options.timing {
             Timing::Fastest { .. } => match options.period {
-                Some(period) => on_sample(durations, shortest, period),
+                Some(period) => on_sample(reduced, shortest, period),
                 None => shortest,
             },
             Timing::Duration(t) => {
@@ -109,9 +109,9 @@ impl SyncProfile {
                         shortest,
                     });
                 }
-                for (axis, d) in durations.iter().enumerate() {
+                for (axis, r) in reduced.iter().enumerate() {
                     if let Err(AxisError::DurationBlocked { from, until, .. }) =
-                        check_duration(d, t)
+                        check_duration(&r.durations, t)
                     {
                         return Err(SyncError::DurationBlocked {
                             requested: t,
@@ -124,14 +124,13 @@ impl SyncProfile {
                 t
             }
         };
-        let mut profiles = [Profile::at_rest(0.0); MAX_AXES];
-        for i in 0..n {
-            profiles[i] = reduced[i].profile(&moves[i], duration, durations[i].shortest);
-        }
         Ok(Self {
             axes: n,
             duration,
-            profiles,
+            profiles: std::array::from_fn(|i| match moves.get(i) {
+                Some(mv) => reduced[i].profile(mv, duration),
+                None => Profile::at_rest(0.0),
+            }),
         })
     }
 
@@ -196,11 +195,11 @@ fn check_counts(states: usize, limits: usize) -> Result<usize, SyncError> {
 }
 
 /// Smallest duration >= `t` [s] every axis admits.
-fn earliest_common(durations: &[Durations], t: Real) -> Real {
-    let mut t = durations.iter().fold(t, |t, d| t.max(d.shortest));
+fn earliest_common(axes: &[Reduced], t: Real) -> Real {
+    let mut t = axes.iter().fold(t, |t, r| t.max(r.durations.shortest));
     // each change jumps past one blocked interval for good: at most n changes
-    for _ in 0..=durations.len() {
-        let next = durations.iter().fold(t, |t, d| d.next_feasible(t));
+    for _ in 0..=axes.len() {
+        let next = axes.iter().fold(t, |t, r| r.durations.next_feasible(t));
         if next == t {
             break;
         }
@@ -211,20 +210,20 @@ fn earliest_common(durations: &[Durations], t: Real) -> Real {
 
 /// Smallest whole number of `period`s >= `t` [s] that every axis admits
 /// (`t` is already admitted by all).
-fn on_sample(durations: &[Durations], t: Real, period: Real) -> Real {
+fn on_sample(axes: &[Reduced], t: Real, period: Real) -> Real {
     let mut t = t;
     // each retry passes one more blocked interval: at most n retries
-    for _ in 0..=durations.len() {
+    for _ in 0..=axes.len() {
         let mut k = (t / period).ceil();
         // a t on a sample up to rounding stays there
         if (k - 1.0) * period >= t - time_slack(t) {
             k -= 1.0;
         }
         let on = k * period;
-        if durations.iter().all(|d| d.admits(on)) {
+        if axes.iter().all(|r| r.durations.admits(on)) {
             return on;
         }
-        t = earliest_common(durations, on);
+        t = earliest_common(axes, on);
     }
     t
 }

@@ -78,6 +78,10 @@ fn synchronised_durations_match_ruckig() {
 fn one_axis_shortest_matches_ruckig() {
     for case in cases().iter().filter(|c| c.moves.len() == 1) {
         let profile = case.moves[0].shortest(&case.limits[0]).expect("feasible");
+        assert_eq!(
+            case.moves[0].shortest_time(&case.limits[0]),
+            Ok(profile.duration())
+        );
         assert!(
             (profile.duration() - case.duration).abs() < 1e-9,
             "case {}",

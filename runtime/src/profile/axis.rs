@@ -46,9 +46,10 @@ pub struct AxisMove {
 
 /// An open interval of durations [s] an axis cannot take although they are
 /// longer than its shortest. It exists only when the axis starts and ends
-/// moving the same way, toward its goal, with the goal nearer than the distance
-/// it needs to stop and restart: waiting a little longer would need a halt,
-/// and a much longer wait a halt and a way back.
+/// moving toward its goal, with the goal nearer than the distance it needs to
+/// slow to a halt and speed up again: dipping in speed stretches the move up
+/// to `from`; any longer law that still covers only that distance has to go
+/// backwards for a while, which takes at least `until`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Blocked {
     pub from: Real,
@@ -101,6 +102,12 @@ impl AxisMove {
     /// The durations this move can take under `limits`.
     pub fn durations(&self, limits: &Limits) -> Result<Durations, AxisError> {
         Ok(Reduced::new(self, limits)?.durations)
+    }
+
+    /// The shortest time of this move [s] (thesis ch. 3 §6 "temps de
+    /// parcours").
+    pub fn shortest_time(&self, limits: &Limits) -> Result<Real, AxisError> {
+        Ok(self.durations(limits)?.shortest)
     }
 
     /// The shortest law (thesis ch. 3 §6).

@@ -40,5 +40,6 @@ const TIME_TOLERANCE: Real = 1e-12;
 
 /// The slack for a time `t` [s].
 fn time_slack(t: Real) -> Real {
-    TIME_TOLERANCE * t.abs().max(1.0)
+    let t = t.abs();
+    TIME_TOLERANCE * if t > 1.0 { t } else { 1.0 }
 }

@@ -179,14 +179,18 @@ impl Reduced {
     /// The errors `analyse` must not be given.
     pub(super) fn check(mv: &AxisMove, limits: &Limits) -> Result<(), AxisError> {
         limits.check()?;
-        for (what, value) in [
-            ("start position", mv.from.pos),
-            ("start velocity", mv.from.vel),
-            ("goal position", mv.to.pos),
-            ("goal velocity", mv.to.vel),
-        ] {
-            if !value.is_finite() {
-                return Err(AxisError::NotFinite { what, value });
+        // one test for the usual case: a sum of finite values is finite
+        let sum = mv.from.pos + mv.from.vel + mv.to.pos + mv.to.vel;
+        if !sum.is_finite() {
+            for (what, value) in [
+                ("start position", mv.from.pos),
+                ("start velocity", mv.from.vel),
+                ("goal position", mv.to.pos),
+                ("goal velocity", mv.to.vel),
+            ] {
+                if !value.is_finite() {
+                    return Err(AxisError::NotFinite { what, value });
+                }
             }
         }
         let (v1, vmax) = (mv.to.vel, limits.velocity);
@@ -205,7 +209,7 @@ impl Reduced {
     pub(super) fn analyse(mv: &AxisMove, limits: &Limits) -> Self {
         let (vmax, a) = (limits.velocity, limits.acceleration);
         let inv_a = 1.0 / a;
-        let v1 = mv.to.vel.clamp(-vmax, vmax);
+        let v1 = min(max(mv.to.vel, -vmax), vmax);
         let v0 = mv.from.vel;
         let (brake, v0, braked) = if v0.abs() > vmax {
             // Ruckig does the same: full deceleration down to the limit first
@@ -244,7 +248,7 @@ impl Reduced {
     #[inline(always)]
     pub(super) fn profile(&self, mv: &AxisMove, total: Real) -> Profile {
         let tb = self.brake.0;
-        let t = (total - tb).max(0.0);
+        let t = max(total - tb, 0.0);
         let vc = if total <= self.durations.shortest + time_slack(total) {
             self.vc_shortest
         } else {
@@ -254,7 +258,7 @@ impl Reduced {
         let ramp = |from: Real, to: Real| ((to - from).abs() * inv_a, a.copysign(to - from));
         let (t1, a1) = ramp(self.v0, vc);
         let (t3, a3) = ramp(vc, self.v1);
-        let t2 = (t - t1 - t3).max(0.0);
+        let t2 = max(t - t1 - t3, 0.0);
         Profile::from_pieces(
             mv.from,
             [self.brake, (t1, a1), (t2, 0.0), (t3, a3)],
@@ -270,20 +274,24 @@ impl Reduced {
     fn cruise_velocity(&self, t: Real) -> Real {
         let (d, v0, v1, a, d0) = (self.d, self.v0, self.v1, self.a, self.d0);
         let sum = v0 + v1;
-        let vhi = (0.5 * (a * t + sum)).min(self.vmax);
-        let vlo = (0.5 * (sum - a * t)).max(-self.vmax);
-        let (lo, hi) = (v0.min(v1), v0.max(v1));
+        let vhi = min(0.5 * (a * t + sum), self.vmax);
+        let vlo = max(0.5 * (sum - a * t), -self.vmax);
+        let (lo, hi) = (min(v0, v1), max(v0, v1));
         let cruise = t - (hi - lo) * self.inv_a;
-        let vc = if d >= hi * cruise + d0 {
-            upper_root(d, v0, v1, t, a)
-        } else if d <= lo * cruise + d0 {
-            -upper_root(-d, -v0, -v1, t, a)
-        } else if cruise > 0.0 {
-            (d - d0) / cruise
-        } else {
-            0.5 * (lo + hi)
-        };
-        vc.clamp(vlo.min(vhi), vhi)
+        // every piece computed, one picked (see `pick`)
+        let above = upper_root(d, v0, v1, t, a);
+        let below = -upper_root(-d, -v0, -v1, t, a);
+        let between = pick(
+            cruise > 0.0,
+            (d - d0) / max(cruise, Real::MIN_POSITIVE),
+            0.5 * (lo + hi),
+        );
+        let vc = pick(
+            d >= hi * cruise + d0,
+            above,
+            pick(d <= lo * cruise + d0, below, between),
+        );
+        min(max(vc, min(vlo, vhi)), vhi)
     }
 }
 
@@ -302,33 +310,31 @@ fn core_durations(
     inv_a: Real,
     d0: Real,
 ) -> (Real, Durations) {
-    let up = d >= d0;
-    let (d, v0, v1) = if up { (d, v0, v1) } else { (-d, -v0, -v1) };
+    // mirrored by a sign rather than a branch (see `pick`)
+    let s = pick(d >= d0, 1.0, -1.0);
+    let (d, v0, v1) = (s * d, s * v0, s * v1);
     let q = 0.5 * (v0 * v0 + v1 * v1);
     // vp² = a·d + q >= max(v0, v1)² because d >= d0
-    let vp = (a * d + q).max(0.0).sqrt();
-    let (vc, shortest) = if vp <= vmax {
-        (vp, ((vp - v0) + (vp - v1)) * inv_a)
-    } else {
-        let t = (d + 0.5 * ((vmax - v0).powi(2) + (vmax - v1).powi(2)) * inv_a) / vmax;
-        (vmax, t)
-    };
+    let vp = max(a * d + q, 0.0).sqrt();
+    let triangle = ((vp - v0) + (vp - v1)) * inv_a;
+    let cruising = (d + 0.5 * ((vmax - v0).powi(2) + (vmax - v1).powi(2)) * inv_a) / vmax;
+    let shortest = pick(vp <= vmax, triangle, cruising);
+    let vc = s * min(vp, vmax);
     // The lowest law in time T (−a down to vl = (v0+v1−aT)/2, +a up to v1)
     // covers q/a − vl²/a; when both ends move forward it first rises above d
     // then falls back: no law fits while vl² < r² = q − a·d, i.e. for
     // T = (v0 + v1 − 2·vl)/a strictly between (v0+v1 ∓ 2r)/a.
-    let blocked = if v0.min(v1) > 0.0 && a * d < q {
+    let blocked = if min(v0, v1) > 0.0 && a * d < q {
         let r = (q - a * d).sqrt();
         let sum = v0 + v1;
         let until = (sum + 2.0 * r) * inv_a;
         // (sum − 2r)/a, written without the cancellation at small d
         let from = (4.0 * d - (v0 - v1).powi(2) * inv_a) / (sum + 2.0 * r);
-        let from = from.max(shortest);
+        let from = max(from, shortest);
         (until > from).then_some(Blocked { from, until })
     } else {
         None
     };
-    let vc = if up { vc } else { -vc };
     (vc, Durations { shortest, blocked })
 }
 
@@ -339,6 +345,39 @@ fn core_durations(
 fn upper_root(d: Real, v0: Real, v1: Real, t: Real, a: Real) -> Real {
     let b = a * t + v0 + v1;
     let c = 0.5 * (v0 * v0 + v1 * v1) + a * d;
-    let r = (b * b - 4.0 * c).max(0.0).sqrt();
+    let r = max(b * b - 4.0 * c, 0.0).sqrt();
     0.5 * (b - r)
+}
+
+// The helpers below work on finite values (inputs are checked first), so
+// they need none of std's NaN handling, and compile to one or a few
+// instructions each.
+
+/// The larger of two finite values.
+#[inline(always)]
+fn max(a: Real, b: Real) -> Real {
+    if a > b {
+        a
+    } else {
+        b
+    }
+}
+
+/// The smaller of two finite values.
+#[inline(always)]
+fn min(a: Real, b: Real) -> Real {
+    if a < b {
+        a
+    } else {
+        b
+    }
+}
+
+/// `if cond { a } else { b }` by bit masks: both are computed anyway, and a
+/// branch the compiler might make of a select would be mispredicted as often
+/// as not, one move being unlike the next.
+#[inline(always)]
+fn pick(cond: bool, a: Real, b: Real) -> Real {
+    let mask = (cond as u64).wrapping_neg();
+    Real::from_bits((a.to_bits() & mask) | (b.to_bits() & !mask))
 }

@@ -26,7 +26,8 @@ impl Limits {
 
     /// The fields are public, so every law checks them again.
     pub fn check(&self) -> Result<(), AxisError> {
-        let ok = |x: Real| x.is_finite() && x > 0.0;
+        // false for NaN too
+        let ok = |x: Real| x > 0.0 && x < Real::INFINITY;
         if ok(self.velocity) && ok(self.acceleration) {
             Ok(())
         } else {

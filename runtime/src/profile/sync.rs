@@ -53,6 +53,17 @@ pub struct SyncProfile {
     profiles: [Profile; MAX_AXES],
 }
 
+impl Default for SyncProfile {
+    /// No axes, no time.
+    fn default() -> Self {
+        Self {
+            axes: 0,
+            duration: 0.0,
+            profiles: [Profile::at_rest(0.0); MAX_AXES],
+        }
+    }
+}
+
 impl SyncProfile {
     /// The synchronised free move of `moves[i]` under `limits[i]`.
     pub fn plan(
@@ -60,6 +71,22 @@ impl SyncProfile {
         limits: &[Limits],
         options: &SyncOptions,
     ) -> Result<Self, SyncError> {
+        let mut sync = Self::default();
+        sync.replan(moves, limits, options)?;
+        Ok(sync)
+    }
+
+    /// [`plan`](Self::plan) into this value, as a real-time caller reuses one
+    /// (Ruckig's `calculate` fills a caller's trajectory the same way): no
+    /// copy of the laws. On error this holds no axes.
+    pub fn replan(
+        &mut self,
+        moves: &[AxisMove],
+        limits: &[Limits],
+        options: &SyncOptions,
+    ) -> Result<(), SyncError> {
+        self.axes = 0;
+        self.duration = 0.0;
         let n = check_counts(moves.len(), limits.len())?;
         let speed = match options.timing {
             Timing::Fastest { speed } => {
@@ -78,23 +105,17 @@ impl SyncProfile {
                 return Err(SyncError::InvalidPeriod { value: p });
             }
         }
-        let mut scaled = [Limits {
-            velocity: 1.0,
-            acceleration: 1.0,
-        }; MAX_AXES];
+        let mut reduced = [Reduced::default(); MAX_AXES];
         for i in 0..n {
             let on_axis = |error| SyncError::Axis { axis: i, error };
-            scaled[i] = if speed == 1.0 {
+            let lim = if speed == 1.0 {
                 limits[i]
             } else {
                 limits[i].scaled(speed).map_err(on_axis)?
             };
-            Reduced::check(&moves[i], &scaled[i]).map_err(on_axis)?;
+            Reduced::check(&moves[i], &lim).map_err(on_axis)?;
+            reduced[i] = Reduced::analyse(&moves[i], &lim);
         }
-        let reduced: [Reduced; MAX_AXES] = std::array::from_fn(|i| match moves.get(i) {
-            Some(mv) => Reduced::analyse(mv, &scaled[i]),
-            None => Reduced::default(),
-        });
         let reduced = &reduced[..n];
         let shortest = earliest_common(reduced, 0.0);
         let duration = match options.timing {
@@ -124,14 +145,12 @@ impl SyncProfile {
                 t
             }
         };
-        Ok(Self {
-            axes: n,
-            duration,
-            profiles: std::array::from_fn(|i| match moves.get(i) {
-                Some(mv) => reduced[i].profile(mv, duration),
-                None => Profile::at_rest(0.0),
-            }),
-        })
+        for i in 0..n {
+            self.profiles[i] = reduced[i].profile(&moves[i], duration);
+        }
+        self.axes = n;
+        self.duration = duration;
+        Ok(())
     }
 
     /// All axes brought to rest together (thesis §11 STOP LIBRE): the time

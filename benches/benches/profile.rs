@@ -145,6 +145,17 @@ fn bench<M: Measurement + 'static>(c: &mut Criterion<M>, clock: &str) {
             ))
         })
     });
+    // into a reused value, as Ruckig's `calculate` is timed (it fills the
+    // caller's trajectory)
+    let mut sync = SyncProfile::default();
+    c.bench_function(&format!("profile/{clock}/replan 6-axis free move"), |b| {
+        b.iter(|| {
+            k = (k + 1) % cases.len();
+            let case = &cases[k];
+            let planned = sync.replan(black_box(&case.moves), &case.limits, &options);
+            black_box((planned, sync.duration()))
+        })
+    });
     let plans: Vec<SyncProfile> = cases
         .iter()
         .map(|c| SyncProfile::plan(&c.moves, &c.limits, &options).expect("feasible"))

@@ -5,3 +5,4 @@
 
 pub mod diagnostic;
 pub mod math;
+pub mod robot;

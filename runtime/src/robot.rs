@@ -1,0 +1,21 @@
+//! Robot models: serial chains loaded from URDF, their kinematics, inverse
+//! kinematics and dynamics, and the RACORD interfaces a controller plugs into.
+//!
+//! Nothing here knows about LM programs: the executive uses these models
+//! through [`Chain`] and the [`racord`] traits. Units: [mm], [rad], [s],
+//! [kg], [N]; torques [N·mm]. URDF files are in metres and converted on load.
+
+pub mod chain;
+pub mod dynamics;
+pub mod ik;
+pub mod kinematics;
+pub mod mesh;
+pub mod urdf;
+
+pub use chain::{Body, Chain, ChainError, Inertial, Joint, JointKind, JointLimits, JointVec, Link};
+pub use chain::{Geometry, Shape, MAX_JOINTS};
+pub use dynamics::{DynamicsError, DynamicsWorkspace};
+pub use ik::{Configuration, IkConfig, IkError, IkSolver};
+pub use kinematics::Jacobian;
+pub use mesh::{MeshError, TriMesh};
+pub use urdf::{load_urdf, parse_urdf, GeometryLoading, LoadedChain, UrdfError, UrdfOptions};

@@ -1,0 +1,171 @@
+//! Direct kinematics of a [`Chain`]: the flange and every body and link in
+//! the base frame, the geometric Jacobian and a singularity measure.
+//!
+//! The hot functions take joint values as slices and write into fixed-size
+//! values, so they never allocate. A joint vector shorter than the chain
+//! leaves the remaining joints at their zero; callers check lengths at the
+//! boundary ([`Chain::check_len`]).
+
+use nalgebra as na;
+
+use super::chain::{Chain, JointKind, MAX_JOINTS};
+use crate::math::{Iso3, Real, Vec3};
+
+/// Geometric Jacobian: column `j` is the flange (or tool point) twist per
+/// unit speed of joint `j`, rows 0..3 linear [mm/s per rad/s or mm/s per
+/// mm/s], rows 3..6 angular [rad/s per unit], in the base frame. Columns
+/// past the chain's joint count are zero.
+pub type Jacobian = na::SMatrix<Real, 6, MAX_JOINTS>;
+
+/// A joint vector of the wrong length reached a checked entry point.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("expected {expected} joint values, got {got}")]
+pub struct JointCountError {
+    pub expected: usize,
+    pub got: usize,
+}
+
+impl Chain {
+    /// `Ok` when `q` has one value per joint.
+    pub fn check_len(&self, q: &[Real]) -> Result<(), JointCountError> {
+        if q.len() == self.dof() {
+            Ok(())
+        } else {
+            Err(JointCountError {
+                expected: self.dof(),
+                got: q.len(),
+            })
+        }
+    }
+
+    /// The flange frame in the base frame at joint values `q`.
+    #[inline]
+    pub fn flange_in_base(&self, q: &[Real]) -> Iso3 {
+        let mut t = Iso3::identity();
+        for (j, &qi) in self.joints.iter().zip(q) {
+            t *= j.child_in_parent(qi);
+        }
+        t * self.flange_in_body
+    }
+
+    /// Every body frame in the base frame; `out[0]` is the base (identity).
+    /// `out` must hold `dof() + 1` frames; extra entries are left alone.
+    #[inline]
+    pub fn body_poses_into(&self, q: &[Real], out: &mut [Iso3]) {
+        if out.is_empty() {
+            return;
+        }
+        out[0] = Iso3::identity();
+        let mut t = Iso3::identity();
+        for (i, (j, &qi)) in self.joints.iter().zip(q).enumerate() {
+            t *= j.child_in_parent(qi);
+            if let Some(slot) = out.get_mut(i + 1) {
+                *slot = t;
+            }
+        }
+    }
+
+    /// Every body frame in the base frame, base first.
+    pub fn body_poses(&self, q: &[Real]) -> [Iso3; MAX_JOINTS + 1] {
+        let mut out = [Iso3::identity(); MAX_JOINTS + 1];
+        self.body_poses_into(q, &mut out);
+        out
+    }
+
+    /// Every URDF link of the chain with its frame in the base frame.
+    pub fn link_poses(&self, q: &[Real]) -> Vec<(&str, Iso3)> {
+        let bodies = self.body_poses(q);
+        self.bodies
+            .iter()
+            .enumerate()
+            .flat_map(|(b, body)| {
+                let pose = bodies[b];
+                body.links
+                    .iter()
+                    .map(move |l| (l.name.as_str(), pose * l.link_in_body))
+            })
+            .collect()
+    }
+
+    /// The frame of link `name` in the base frame, if the chain has it.
+    pub fn link_in_base(&self, q: &[Real], name: &str) -> Option<Iso3> {
+        let (b, link) = self.find_link(name)?;
+        Some(self.body_poses(q)[b] * link.link_in_body)
+    }
+
+    /// Geometric Jacobian at the flange origin.
+    #[inline]
+    pub fn jacobian(&self, q: &[Real]) -> Jacobian {
+        self.jacobian_at(q, &Vec3::zeros())
+    }
+
+    /// Geometric Jacobian at the point `point_in_flange` [mm] (e.g. the
+    /// tool centre) of the flange frame.
+    pub fn jacobian_at(&self, q: &[Real], point_in_flange: &Vec3) -> Jacobian {
+        let mut frames = [Iso3::identity(); MAX_JOINTS];
+        let mut t = Iso3::identity();
+        for (i, (j, &qi)) in self.joints.iter().zip(q).enumerate() {
+            // The joint frame (where the axis lives) before its own motion.
+            frames[i] = t * j.origin;
+            t *= j.child_in_parent(qi);
+        }
+        let point = (t * self.flange_in_body).transform_point(&na::Point3::from(*point_in_flange));
+        let mut jac = Jacobian::zeros();
+        for (i, j) in self.joints.iter().enumerate() {
+            let axis = frames[i].rotation * j.axis.into_inner();
+            match j.kind {
+                JointKind::Prismatic => {
+                    jac.fixed_view_mut::<3, 1>(0, i).copy_from(&axis);
+                }
+                JointKind::Revolute | JointKind::Continuous => {
+                    let r = point.coords - frames[i].translation.vector;
+                    jac.fixed_view_mut::<3, 1>(0, i).copy_from(&axis.cross(&r));
+                    jac.fixed_view_mut::<3, 1>(3, i).copy_from(&axis);
+                }
+            }
+        }
+        jac
+    }
+
+    /// The Jacobian made dimensionless: linear rows divided by
+    /// [`Chain::reach`], prismatic columns multiplied by it.
+    pub fn scaled_jacobian(&self, jac: &Jacobian) -> Jacobian {
+        let mut s = *jac;
+        let l = self.reach;
+        for i in 0..MAX_JOINTS {
+            for r in 0..3 {
+                s[(r, i)] /= l;
+            }
+        }
+        for (i, j) in self.joints.iter().enumerate() {
+            if j.kind.is_prismatic() {
+                for r in 0..6 {
+                    s[(r, i)] *= l;
+                }
+            }
+        }
+        s
+    }
+
+    /// How far from a singularity `q` is: the inverse condition number
+    /// σ_min / σ_max of the scaled Jacobian at the flange, over its
+    /// min(6, dof) largest singular values. 1 is isotropic, 0 singular.
+    pub fn singularity_measure(&self, q: &[Real]) -> Real {
+        let s = self.scaled_jacobian(&self.jacobian(q));
+        let k = self.dof().min(6);
+        if k == 0 {
+            return 0.0;
+        }
+        // The zero columns past dof add zero singular values only.
+        let svd = na::linalg::SVD::new(s, false, false);
+        let mut ev: [Real; 6] = [0.0; 6];
+        for (e, v) in ev.iter_mut().zip(svd.singular_values.iter()) {
+            *e = *v;
+        }
+        ev.sort_by(|a, b| b.total_cmp(a));
+        if ev[0] <= 0.0 {
+            return 0.0;
+        }
+        ev[k - 1] / ev[0]
+    }
+}

@@ -1,0 +1,65 @@
+//! Shared helpers of the robot tests: model paths, loading, seeded joint
+//! vectors and pose comparison.
+#![allow(dead_code)]
+
+use std::path::PathBuf;
+
+use lm::math::{Iso3, Real};
+use lm::robot::{load_urdf, Chain, JointVec, UrdfOptions};
+
+pub fn repo() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..")
+}
+
+pub fn model(rel: &str) -> PathBuf {
+    repo().join("models").join(rel)
+}
+
+pub fn load(rel: &str) -> Chain {
+    match load_urdf(&model(rel), &UrdfOptions::default()) {
+        Ok(l) => l.chain,
+        Err(e) => panic!("{rel}: {e}"),
+    }
+}
+
+/// A tiny seeded generator (SplitMix64), so test data is reproducible
+/// without another dependency.
+pub struct Rng(pub u64);
+
+impl Rng {
+    pub fn next_u64(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    }
+    /// Uniform in [lo, hi).
+    pub fn uniform(&mut self, lo: Real, hi: Real) -> Real {
+        lo + (hi - lo) * ((self.next_u64() >> 11) as Real / (1u64 << 53) as Real)
+    }
+}
+
+/// A random joint vector strictly inside the limits (continuous joints in
+/// (−π, π)), `margin` of each range kept free at both ends.
+pub fn random_q(chain: &Chain, rng: &mut Rng, margin: Real) -> JointVec {
+    let mut q = chain.zero();
+    for (v, j) in q.iter_mut().zip(&chain.joints) {
+        let (lo, hi) = if j.limits.min.is_finite() {
+            (j.limits.min, j.limits.max)
+        } else {
+            (-3.1, 3.1)
+        };
+        let m = (hi - lo) * margin;
+        *v = rng.uniform(lo + m, hi - m);
+    }
+    q
+}
+
+/// Position error [mm] and angle error [rad] between two poses.
+pub fn pose_diff(a: &Iso3, b: &Iso3) -> (Real, Real) {
+    (
+        (a.translation.vector - b.translation.vector).norm(),
+        a.rotation.angle_to(&b.rotation),
+    )
+}

@@ -5,6 +5,7 @@
 //! through [`Chain`] and the [`racord`] traits. Units: [mm], [rad], [s],
 //! [kg], [N]; torques [N·mm]. URDF files are in metres and converted on load.
 
+pub mod arm;
 pub mod chain;
 pub mod dynamics;
 pub mod ik;

@@ -1,0 +1,421 @@
+//! The `[[robot]]` sections: which URDF, where it stands, its tool, home
+//! pose, joint and cartesian limits, servo model, gripper and force sensor.
+//!
+//! Joint limits come from the URDF; a cell may only narrow them. Vectors
+//! have one value per moving joint of the chain ([rad] or [mm]).
+
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+use serde::Deserialize;
+
+use super::{pose6, CellError, CellOptions, Ctx};
+use crate::math::{Real, Vec3};
+use crate::robot::arm::Arm;
+use crate::robot::{load_urdf, JointKind, JointVec, TriMesh, UrdfError, UrdfOptions};
+
+/// `cartesian = { ... }`: limits of CP motion (RACORD cartesian level).
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct CartesianLimits {
+    /// [mm/s]
+    pub speed: f64,
+    /// [mm/s²]
+    pub acceleration: f64,
+    /// [rad/s]
+    pub rot_speed: f64,
+    /// [rad/s²]
+    pub rot_acceleration: f64,
+}
+
+/// `via = { ... }`: neighbourhood spheres of VIA points.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Via {
+    /// [mm]
+    pub radius: f64,
+    /// [rad]
+    pub rot_radius: f64,
+}
+
+impl Default for Via {
+    /// cell.md's example values.
+    fn default() -> Self {
+        Via {
+            radius: 10.0,
+            rot_radius: 0.1,
+        }
+    }
+}
+
+/// How the simulated axes follow their set points.
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub enum Servo {
+    /// Each axis is where it was told to be.
+    #[default]
+    Ideal,
+    /// Each axis is a second-order system.
+    SecondOrder {
+        /// [rad/s]
+        bandwidth: f64,
+        damping: f64,
+    },
+}
+
+/// `[robot.gripper]` as written.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GripperSection {
+    /// [mm]
+    pub max_opening: f64,
+    /// [mm/s]
+    pub speed: f64,
+    /// Collision geometry of one finger (OBJ or STL [mm]); the other is
+    /// its mirror image.
+    pub fingers: PathBuf,
+}
+
+/// A checked gripper.
+#[derive(Clone, Debug)]
+pub struct Gripper {
+    /// [mm]
+    pub max_opening: f64,
+    /// [mm/s]
+    pub speed: f64,
+    pub finger: Arc<TriMesh>,
+    pub finger_path: PathBuf,
+}
+
+/// `[robot.force]`: the simulated force sensor.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct ForceSensor {
+    /// [N/mm] of a contact's penetration.
+    pub stiffness: f64,
+    /// [N], standard deviation.
+    pub noise: f64,
+    /// [mm]: an expected contact deeper than this is a crash too.
+    pub max_penetration: f64,
+}
+
+/// `[[robot]]` as written. Keys that must be present are options here so
+/// that their absence gets a message saying what is expected.
+#[derive(Clone, Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RobotSection {
+    pub name: Option<String>,
+    pub urdf: Option<PathBuf>,
+    pub flange: Option<String>,
+    pub base: Option<[f64; 6]>,
+    pub tool: Option<[f64; 6]>,
+    pub home: Option<Vec<f64>>,
+    pub joint_acceleration: Option<Vec<f64>>,
+    pub joint_speed: Option<Vec<f64>>,
+    pub joint_min: Option<Vec<f64>>,
+    pub joint_max: Option<Vec<f64>>,
+    pub cartesian: Option<CartesianLimits>,
+    pub via: Option<Via>,
+    /// `"ideal"`, or `{ kind = "second-order", bandwidth = …, damping = … }`.
+    pub servo: Option<toml::Value>,
+    pub gripper: Option<GripperSection>,
+    pub force: Option<ForceSensor>,
+}
+
+/// A checked robot of the cell: ROBOT(i).
+#[derive(Clone, Debug)]
+pub struct CellRobot {
+    pub name: String,
+    pub urdf: PathBuf,
+    /// Chain (with the cell's narrowed limits), IK, base and tool.
+    pub arm: Arm,
+    /// Joint values at start [rad | mm].
+    pub home: JointVec,
+    /// [rad/s² | mm/s²]
+    pub joint_acceleration: JointVec,
+    pub cartesian: CartesianLimits,
+    pub via: Via,
+    pub servo: Servo,
+    pub gripper: Option<Gripper>,
+    pub force: Option<ForceSensor>,
+}
+
+impl RobotSection {
+    pub(crate) fn check(
+        &self,
+        ctx: &mut Ctx,
+        index: usize,
+        package_paths: &[PathBuf],
+        options: &CellOptions,
+    ) -> Result<CellRobot, CellError> {
+        let key = |k: &str| format!("robot[{index}].{k}");
+        let name = self
+            .name
+            .clone()
+            .ok_or_else(|| ctx.missing(key("name"), "the robot's name, e.g. name = \"puma\""))?;
+        if name.is_empty() {
+            return Err(ctx.invalid(key("name"), "a non-empty name", "\"\""));
+        }
+        let urdf_rel = self
+            .urdf
+            .as_ref()
+            .ok_or_else(|| ctx.missing(key("urdf"), "the path of the robot's URDF file"))?;
+        let urdf = ctx.existing_path(&key("urdf"), urdf_rel)?;
+        let urdf_options = UrdfOptions {
+            package_paths: package_paths.to_vec(),
+            ros_package_path: options.ros_package_path.clone(),
+            flange: self.flange.clone(),
+            ..UrdfOptions::default()
+        };
+        let loaded = load_urdf(&urdf, &urdf_options).map_err(|e| {
+            let k = if matches!(e, UrdfError::NoSuchLink { .. }) {
+                key("flange")
+            } else {
+                key("urdf")
+            };
+            CellError::Urdf {
+                file: ctx.file.to_path_buf(),
+                key: k,
+                source: Box::new(e),
+            }
+        })?;
+        ctx.notes.extend(loaded.notes);
+        let mut chain = loaded.chain;
+        let n = chain.dof();
+        if n == 0 {
+            return Err(ctx.invalid(
+                key("urdf"),
+                "a chain with at least one moving joint",
+                "none",
+            ));
+        }
+        let joint_names: Vec<String> = chain.joints.iter().map(|j| j.name.clone()).collect();
+        let vector = |k: &str, v: &Option<Vec<f64>>| -> Result<Option<Vec<f64>>, CellError> {
+            let Some(v) = v else { return Ok(None) };
+            if v.len() != n {
+                return Err(ctx.invalid(
+                    key(k),
+                    format!("{n} values, one per joint ({})", joint_names.join(", ")),
+                    format!("{} values", v.len()),
+                ));
+            }
+            for (j, x) in v.iter().enumerate() {
+                ctx.finite(&format!("{}[{j}]", key(k)), *x)?;
+            }
+            Ok(Some(v.clone()))
+        };
+        let joint_min = vector("joint_min", &self.joint_min)?;
+        let joint_max = vector("joint_max", &self.joint_max)?;
+        let joint_speed = vector("joint_speed", &self.joint_speed)?;
+        let home = vector("home", &self.home)?;
+        let joint_acceleration = vector("joint_acceleration", &self.joint_acceleration)?
+            .ok_or_else(|| {
+                ctx.missing(
+                    key("joint_acceleration"),
+                    format!("{n} accelerations [rad/s² or mm/s²], one per joint (a URDF has none)"),
+                )
+            })?;
+        // Narrow the URDF limits.
+        for (j, joint) in chain.joints.iter_mut().enumerate() {
+            let urdf_min = joint.limits.min;
+            let urdf_max = joint.limits.max;
+            if let Some(v) = &joint_min {
+                if v[j] < urdf_min {
+                    return Err(ctx.invalid(
+                        format!("{}[{j}]", key("joint_min")),
+                        format!("at least the URDF's lower limit {urdf_min} of `{}` (a cell may only narrow)", joint.name),
+                        v[j],
+                    ));
+                }
+                joint.limits.min = v[j];
+            }
+            if let Some(v) = &joint_max {
+                if v[j] > urdf_max {
+                    return Err(ctx.invalid(
+                        format!("{}[{j}]", key("joint_max")),
+                        format!("at most the URDF's upper limit {urdf_max} of `{}` (a cell may only narrow)", joint.name),
+                        v[j],
+                    ));
+                }
+                joint.limits.max = v[j];
+            }
+            if joint.limits.min >= joint.limits.max {
+                return Err(ctx.invalid(
+                    format!("{}[{j}]", key("joint_max")),
+                    format!("above joint_min {} of `{}`", joint.limits.min, joint.name),
+                    joint.limits.max,
+                ));
+            }
+            // A continuous joint given limits turns between them.
+            if joint.kind == JointKind::Continuous
+                && (joint.limits.min.is_finite() || joint.limits.max.is_finite())
+            {
+                joint.kind = JointKind::Revolute;
+            }
+            let urdf_speed = joint.limits.velocity;
+            match &joint_speed {
+                Some(v) => {
+                    let k = format!("{}[{j}]", key("joint_speed"));
+                    let s = ctx.positive(&k, v[j])?;
+                    if urdf_speed > 0.0 && s > urdf_speed {
+                        return Err(ctx.invalid(
+                            k,
+                            format!("at most the URDF's velocity {urdf_speed} of `{}` (a cell may only narrow)", joint.name),
+                            s,
+                        ));
+                    }
+                    joint.limits.velocity = s;
+                }
+                None if urdf_speed <= 0.0 => {
+                    return Err(ctx.missing(
+                        key("joint_speed"),
+                        format!(
+                            "speed limits: the URDF gives joint `{}` velocity 0",
+                            joint.name
+                        ),
+                    ))
+                }
+                None => {}
+            }
+            let k = format!("{}[{j}]", key("joint_acceleration"));
+            ctx.positive(&k, joint_acceleration[j])?;
+        }
+        let home = home.unwrap_or_else(|| vec![0.0; n]);
+        for (j, joint) in chain.joints.iter().enumerate() {
+            if home[j] < joint.limits.min || home[j] > joint.limits.max {
+                let given = if self.home.is_some() {
+                    ""
+                } else {
+                    " (home defaults to 0)"
+                };
+                return Err(ctx.invalid(
+                    format!("{}[{j}]", key("home")),
+                    format!(
+                        "a value within the limits [{}, {}] of `{}`{given}",
+                        joint.limits.min, joint.limits.max, joint.name
+                    ),
+                    home[j],
+                ));
+            }
+        }
+        let base = pose6(ctx, &key("base"), &self.base.unwrap_or([0.0; 6]))?;
+        let tool = pose6(ctx, &key("tool"), &self.tool.unwrap_or([0.0; 6]))?;
+        let cartesian = self.cartesian.ok_or_else(|| {
+            ctx.missing(
+                key("cartesian"),
+                "{ speed = mm/s, acceleration = mm/s², rot_speed = rad/s, rot_acceleration = rad/s² }",
+            )
+        })?;
+        let ck = |k: &str| format!("{}.{k}", key("cartesian"));
+        ctx.positive(&ck("speed"), cartesian.speed)?;
+        ctx.positive(&ck("acceleration"), cartesian.acceleration)?;
+        ctx.positive(&ck("rot_speed"), cartesian.rot_speed)?;
+        ctx.positive(&ck("rot_acceleration"), cartesian.rot_acceleration)?;
+        let via = self.via.unwrap_or_default();
+        ctx.non_negative(&format!("{}.radius", key("via")), via.radius)?;
+        ctx.non_negative(&format!("{}.rot_radius", key("via")), via.rot_radius)?;
+        let servo = match &self.servo {
+            None => Servo::Ideal,
+            Some(v) => servo(ctx, &key("servo"), v)?,
+        };
+        let gripper = match &self.gripper {
+            None => None,
+            Some(g) => Some(gripper(ctx, &key("gripper"), g)?),
+        };
+        let force = match self.force {
+            None => None,
+            Some(f) => {
+                let fk = |k: &str| format!("{}.{k}", key("force"));
+                ctx.positive(&fk("stiffness"), f.stiffness)?;
+                ctx.non_negative(&fk("noise"), f.noise)?;
+                ctx.positive(&fk("max_penetration"), f.max_penetration)?;
+                Some(f)
+            }
+        };
+        let to_vec = |v: &[f64]| JointVec::from_slice(v).unwrap_or_else(|| chain.zero());
+        Ok(CellRobot {
+            name,
+            urdf,
+            home: to_vec(&home),
+            joint_acceleration: to_vec(&joint_acceleration),
+            arm: Arm::new(chain.clone(), base, tool),
+            cartesian,
+            via,
+            servo,
+            gripper,
+            force,
+        })
+    }
+}
+
+fn servo(ctx: &Ctx, key: &str, v: &toml::Value) -> Result<Servo, CellError> {
+    const EXPECTED: &str =
+        "\"ideal\" or { kind = \"second-order\", bandwidth = rad/s, damping = ratio }";
+    match v {
+        toml::Value::String(s) if s == "ideal" => Ok(Servo::Ideal),
+        toml::Value::String(s) if s == "second-order" => Err(ctx.missing(
+            format!("{key}.bandwidth"),
+            "a second-order servo needs { kind = \"second-order\", bandwidth = …, damping = … }",
+        )),
+        toml::Value::Table(t) => {
+            for k in t.keys() {
+                if !["kind", "bandwidth", "damping"].contains(&k.as_str()) {
+                    return Err(ctx.invalid(
+                        format!("{key}.{k}"),
+                        "one of kind, bandwidth, damping",
+                        format!("key `{k}`"),
+                    ));
+                }
+            }
+            let number = |k: &str| -> Result<Option<f64>, CellError> {
+                match t.get(k) {
+                    None => Ok(None),
+                    Some(x) => x
+                        .as_float()
+                        .or_else(|| x.as_integer().map(|i| i as f64))
+                        .map(Some)
+                        .ok_or_else(|| ctx.invalid(format!("{key}.{k}"), "a number", x)),
+                }
+            };
+            match t.get("kind").and_then(|k| k.as_str()) {
+                Some("ideal") if t.len() == 1 => Ok(Servo::Ideal),
+                Some("second-order") => {
+                    let bandwidth = number("bandwidth")?.ok_or_else(|| {
+                        ctx.missing(format!("{key}.bandwidth"), "the servo bandwidth [rad/s]")
+                    })?;
+                    let damping = number("damping")?.ok_or_else(|| {
+                        ctx.missing(format!("{key}.damping"), "the servo damping ratio")
+                    })?;
+                    Ok(Servo::SecondOrder {
+                        bandwidth: ctx.positive(&format!("{key}.bandwidth"), bandwidth)?,
+                        damping: ctx.positive(&format!("{key}.damping"), damping)?,
+                    })
+                }
+                _ => Err(ctx.invalid(format!("{key}.kind"), EXPECTED, v)),
+            }
+        }
+        other => Err(ctx.invalid(key, EXPECTED, other)),
+    }
+}
+
+fn gripper(ctx: &Ctx, key: &str, g: &GripperSection) -> Result<Gripper, CellError> {
+    let max_opening = ctx.positive(&format!("{key}.max_opening"), g.max_opening)?;
+    let speed = ctx.positive(&format!("{key}.speed"), g.speed)?;
+    let fk = format!("{key}.fingers");
+    let finger_path = ctx.existing_path(&fk, &g.fingers)?;
+    let finger = load_cell_mesh(ctx, &fk, &finger_path)?;
+    Ok(Gripper {
+        max_opening,
+        speed,
+        finger: Arc::new(finger),
+        finger_path,
+    })
+}
+
+/// A mesh referenced by a cell file: [mm], no scaling.
+fn load_cell_mesh(ctx: &Ctx, key: &str, path: &Path) -> Result<TriMesh, CellError> {
+    TriMesh::load(path, Vec3::repeat(1.0 as Real)).map_err(|source| CellError::Mesh {
+        file: ctx.file.to_path_buf(),
+        key: key.to_string(),
+        source,
+    })
+}

@@ -1,0 +1,144 @@
+//! The `[[channel]]` sections: scripted ESVOIE peripherals, each a value
+//! of one type over executive time.
+
+use serde::Deserialize;
+
+use super::{CellError, Ctx};
+use crate::math::{trsf, Iso3, Vec3};
+
+/// The type of a channel's values.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "lowercase")]
+pub enum ChannelKind {
+    Boolean,
+    Integer,
+    Real,
+    Vector,
+    Transform,
+}
+
+/// `[[channel]]` as written; `script` values are checked against `kind`.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ChannelSection {
+    pub number: u32,
+    /// Also an ENTIER constant in LM programs run in this cell.
+    pub name: String,
+    pub kind: ChannelKind,
+    /// `[[time, value], ...]`, time [s] non-decreasing.
+    #[serde(default)]
+    pub script: Vec<(f64, toml::Value)>,
+}
+
+/// One value of a channel.
+#[derive(Clone, Debug, PartialEq)]
+pub enum ChannelValue {
+    Boolean(bool),
+    Integer(i64),
+    Real(f64),
+    /// [mm]
+    Vector(Vec3),
+    /// `[x, y, z, psi, theta, phi]` [mm, rad]
+    Transform(Iso3),
+}
+
+/// A checked channel.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Channel {
+    pub number: u32,
+    pub name: String,
+    pub kind: ChannelKind,
+    /// (time [s], value), time non-decreasing.
+    pub script: Vec<(f64, ChannelValue)>,
+}
+
+fn numbers(v: &toml::Value) -> Option<Vec<f64>> {
+    v.as_array()?
+        .iter()
+        .map(|x| x.as_float().or_else(|| x.as_integer().map(|i| i as f64)))
+        .collect()
+}
+
+fn value(kind: ChannelKind, v: &toml::Value) -> Option<ChannelValue> {
+    match kind {
+        ChannelKind::Boolean => v.as_bool().map(ChannelValue::Boolean),
+        ChannelKind::Integer => v.as_integer().map(ChannelValue::Integer),
+        ChannelKind::Real => v
+            .as_float()
+            .or_else(|| v.as_integer().map(|i| i as f64))
+            .filter(|x| x.is_finite())
+            .map(ChannelValue::Real),
+        ChannelKind::Vector => numbers(v)
+            .filter(|n| n.len() == 3 && n.iter().all(|x| x.is_finite()))
+            .map(|n| ChannelValue::Vector(Vec3::new(n[0], n[1], n[2]))),
+        ChannelKind::Transform => numbers(v)
+            .filter(|n| n.len() == 6 && n.iter().all(|x| x.is_finite()))
+            .map(|n| ChannelValue::Transform(trsf(n[0], n[1], n[2], n[3], n[4], n[5]))),
+    }
+}
+
+fn expected(kind: ChannelKind) -> &'static str {
+    match kind {
+        ChannelKind::Boolean => "true or false",
+        ChannelKind::Integer => "an integer",
+        ChannelKind::Real => "a number",
+        ChannelKind::Vector => "three numbers [x, y, z]",
+        ChannelKind::Transform => "six numbers [x, y, z, psi, theta, phi]",
+    }
+}
+
+pub(crate) fn check_channels(ctx: &Ctx, raw: &[ChannelSection]) -> Result<Vec<Channel>, CellError> {
+    let mut out: Vec<Channel> = Vec::with_capacity(raw.len());
+    for (i, c) in raw.iter().enumerate() {
+        let key = format!("channel[{i}]");
+        if out.iter().any(|o| o.number == c.number) {
+            return Err(ctx.invalid(
+                format!("{key}.number"),
+                "a number no other channel has",
+                c.number,
+            ));
+        }
+        let ident = c
+            .name
+            .chars()
+            .next()
+            .is_some_and(|ch| ch.is_ascii_alphabetic())
+            && c.name
+                .chars()
+                .all(|ch| ch.is_ascii_alphanumeric() || ch == '_');
+        if !ident {
+            return Err(ctx.invalid(
+                format!("{key}.name"),
+                "an LM identifier (letters, digits, _)",
+                &c.name,
+            ));
+        }
+        if out.iter().any(|o| o.name.eq_ignore_ascii_case(&c.name)) {
+            return Err(ctx.invalid(
+                format!("{key}.name"),
+                "a name no other channel has",
+                &c.name,
+            ));
+        }
+        let mut script = Vec::with_capacity(c.script.len());
+        let mut last = 0.0;
+        for (k, (t, v)) in c.script.iter().enumerate() {
+            let tk = format!("{key}.script[{k}][0]");
+            let t = ctx.non_negative(&tk, *t)?;
+            if t < last {
+                return Err(ctx.invalid(tk, format!("a time ≥ the one before ({last} s)"), t));
+            }
+            last = t;
+            let parsed = value(c.kind, v)
+                .ok_or_else(|| ctx.invalid(format!("{key}.script[{k}][1]"), expected(c.kind), v))?;
+            script.push((t, parsed));
+        }
+        out.push(Channel {
+            number: c.number,
+            name: c.name.clone(),
+            kind: c.kind,
+            script,
+        });
+    }
+    Ok(out)
+}

@@ -21,6 +21,8 @@ fn options() -> CellOptions {
     }
 }
 
+// The home pose as the cell file writes it (0.7854 ≈ π/4 on purpose).
+#[allow(clippy::approx_constant)]
 #[test]
 fn default_cell_loads() {
     let cell = Cell::load(&model("cells/default.toml"), &options()).unwrap();

@@ -115,6 +115,8 @@ fn jacobians_equal_finite_differences() {
     }
 }
 
+// The cell.md home pose, written as there (0.7854 ≈ π/4 on purpose).
+#[allow(clippy::approx_constant)]
 #[test]
 fn singularity_measure_drops_at_the_puma_wrist_singularity() {
     let chain = load("puma560/puma560.urdf");

@@ -99,7 +99,7 @@ pub enum UrdfError {
         link: String,
         message: String,
         #[source]
-        source: MeshError,
+        source: Box<MeshError>,
     },
     #[error(
         "{file}: link `{link}`: package `{package}` of `{uri}` not found (searched {searched:?})"
@@ -109,7 +109,7 @@ pub enum UrdfError {
         link: String,
         uri: String,
         package: String,
-        searched: Vec<PathBuf>,
+        searched: Box<[PathBuf]>,
     },
     #[error("{file}: {source}")]
     Chain {
@@ -607,7 +607,7 @@ impl Builder<'_> {
                             file: self.file.to_path_buf(),
                             link: link.to_string(),
                             message: format!("collision mesh `{filename}`"),
-                            source,
+                            source: Box::new(source),
                         })
                     }
                     Err(_) => {
@@ -659,7 +659,7 @@ impl Builder<'_> {
                 link: link.to_string(),
                 uri: uri.to_string(),
                 package: package.to_string(),
-                searched,
+                searched: searched.into_boxed_slice(),
             });
         }
         let plain = uri.strip_prefix("file://").unwrap_or(uri);

@@ -11,6 +11,7 @@ pub mod dynamics;
 pub mod ik;
 pub mod kinematics;
 pub mod mesh;
+pub mod racord;
 pub mod urdf;
 
 pub use chain::{Body, Chain, ChainError, Inertial, Joint, JointKind, JointLimits, JointVec, Link};
@@ -19,4 +20,5 @@ pub use dynamics::{DynamicsError, DynamicsWorkspace};
 pub use ik::{Configuration, IkConfig, IkError, IkSolver};
 pub use kinematics::Jacobian;
 pub use mesh::{MeshError, TriMesh};
+pub use racord::{AxisLevel, AxisSample, CartesianLevel, CartesianLimits, CartesianSample};
 pub use urdf::{load_urdf, parse_urdf, GeometryLoading, LoadedChain, UrdfError, UrdfOptions};

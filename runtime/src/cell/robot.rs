@@ -12,21 +12,8 @@ use serde::Deserialize;
 use super::{pose6, CellError, CellOptions, Ctx};
 use crate::math::{Real, Vec3};
 use crate::robot::arm::Arm;
+pub use crate::robot::racord::CartesianLimits;
 use crate::robot::{load_urdf, JointKind, JointVec, TriMesh, UrdfError, UrdfOptions};
-
-/// `cartesian = { ... }`: limits of CP motion (RACORD cartesian level).
-#[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
-#[serde(deny_unknown_fields)]
-pub struct CartesianLimits {
-    /// [mm/s]
-    pub speed: f64,
-    /// [mm/s²]
-    pub acceleration: f64,
-    /// [rad/s]
-    pub rot_speed: f64,
-    /// [rad/s²]
-    pub rot_acceleration: f64,
-}
 
 /// `via = { ... }`: neighbourhood spheres of VIA points.
 #[derive(Clone, Copy, Debug, Deserialize, PartialEq)]

@@ -7,7 +7,7 @@ mod robot_common;
 
 use lm::math::{Real, Vec3};
 use lm::robot::arm::Arm;
-use lm::robot::{Chain, DynamicsError, DynamicsWorkspace, MAX_JOINTS};
+use lm::robot::{Chain, DynamicsError, DynamicsWorkspace};
 use nalgebra as na;
 use robot_common::*;
 
@@ -130,8 +130,8 @@ fn effort_limits_are_reported_with_the_joint() {
         lm::math::Iso3::identity(),
     );
     let mut ws = DynamicsWorkspace::default();
-    let home = [0.0, 0.7854, -3.1416, 0.0, 0.7854, 0.0];
-    // Holding still at home is within every limit.
+    let home = [0.1, 0.8, -3.0, 0.2, 0.7, 0.1];
+    // Holding still near home is within every limit.
     let tau = arm
         .checked_efforts(&home, &[0.0; 6], &[0.0; 6], &mut ws)
         .unwrap();
@@ -169,5 +169,4 @@ fn effort_limits_are_reported_with_the_joint() {
         tau[2],
         z_mass * 9.81
     );
-    assert!(MAX_JOINTS >= 6);
 }

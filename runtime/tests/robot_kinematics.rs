@@ -125,3 +125,32 @@ fn singularity_measure_drops_at_the_puma_wrist_singularity() {
     assert!(regular > 1e-2, "{regular}");
     assert!(wrist < 1e-12, "{wrist}");
 }
+
+/// The cheap singularity check agrees with the measure, near and far from
+/// singularities, on every model.
+#[test]
+fn singularity_check_agrees_with_the_measure() {
+    for model in [
+        "puma560/puma560.urdf",
+        "scara/scara.urdf",
+        "gantry/gantry.urdf",
+    ] {
+        let chain = load(model);
+        let mut rng = Rng(5);
+        for k in 0..300 {
+            let mut q = random_q(&chain, &mut rng, 0.0);
+            if k % 3 == 0 && chain.dof() == 6 {
+                // Close to the wrist singularity.
+                q[4] = rng.uniform(-1e-4, 1e-4);
+            }
+            let m = chain.singularity_measure(&q);
+            for t in [1e-6, 1e-3, 1e-2, 0.05, 0.2] {
+                let below = chain.singularity_below(&q, t);
+                assert_eq!(below.is_some(), m < t, "{model} q={q:?} m={m} t={t}");
+                if let Some(b) = below {
+                    assert_eq!(b, m);
+                }
+            }
+        }
+    }
+}

@@ -451,6 +451,8 @@ impl IkSolver {
             }
         };
         let rt = target.rotation * s.m0.rotation.inverse();
+        // Axes 1 and 2 are parallel: their two turns are one about w1.
+        let sigma = w[1].dot(&w[2]).signum();
         for (si, &q0) in q0s.iter().enumerate() {
             let r0 = s.rot(0, -q0);
             let c1 = p[0] + r0 * v;
@@ -466,7 +468,7 @@ impl IkSolver {
                 }
             };
             for (ei, &(q1, q2)) in arm.iter().enumerate() {
-                let r_arm = s.rot(0, q0) * s.rot(1, q1) * s.rot(2, q2);
+                let r_arm = r0.inverse() * s.rot(1, q1 + sigma * q2);
                 let rw = r_arm.inverse() * rt;
                 let wrists = wrist_solve(&w[3], &w[4], &w[5], &wr.x5, &rw, h(3));
                 for (wi, sol) in wrists.iter().enumerate() {
@@ -580,6 +582,24 @@ impl IkSolver {
         current: &[Real],
         config: &IkConfig,
     ) -> Result<JointVec, IkError> {
+        let wanted = match config.policy {
+            ConfigurationPolicy::Keep => self.configuration_of(chain, current),
+            ConfigurationPolicy::Nearest => None,
+        };
+        self.solve_in(chain, flange_in_base, current, wanted, config)
+    }
+
+    /// [`IkSolver::solve`] in a given closed-form configuration (`None`:
+    /// any, nearest to `current`), for callers that know it already, e.g.
+    /// along a path, and so skip finding the current one.
+    pub fn solve_in(
+        &self,
+        chain: &Chain,
+        flange_in_base: &Iso3,
+        current: &[Real],
+        wanted: Option<Configuration>,
+        config: &IkConfig,
+    ) -> Result<JointVec, IkError> {
         if current.len() != chain.dof() {
             return Err(IkError::WrongJointCount {
                 expected: chain.dof(),
@@ -592,10 +612,6 @@ impl IkSolver {
         } else {
             let mut sols = empty_solutions();
             self.solve_all(flange_in_base, current, &mut sols);
-            let wanted = match config.policy {
-                ConfigurationPolicy::Keep => self.configuration_of(chain, current),
-                ConfigurationPolicy::Nearest => None,
-            };
             let mut best: Option<(Real, JointVec)> = None;
             let mut first_error: Option<IkError> = None;
             for (i, s) in sols.iter().take(n).enumerate() {
@@ -629,8 +645,7 @@ impl IkSolver {
                 }
             }
         };
-        let measure = chain.singularity_measure(&q);
-        if measure < config.singularity_threshold {
+        if let Some(measure) = chain.singularity_below(&q, config.singularity_threshold) {
             return Err(IkError::Singular {
                 measure,
                 threshold: config.singularity_threshold,
@@ -667,21 +682,30 @@ fn wrist_solve(
         Ok(None) => [0.0, 0.0],
         Err(f) => return [Err(f), Err(f)],
     };
+    let tp = t - w3 * w3.dot(&t);
+    let t5 = rw.inverse() * w3;
+    let t5p = t5 - w5 * w5.dot(&t5);
     let mut out = [Ok((0.0, 0.0, 0.0)); 2];
     for (o, q4) in out.iter_mut().zip(roots) {
         let r4 = Rot3::from_axis_angle(&na::Unit::new_unchecked(*w4), q4);
         let v = r4 * w5;
         let vp = v - w3 * w3.dot(&v);
-        let tp = t - w3 * w3.dot(&t);
         let q3 = if vp.norm() < 1e-9 || tp.norm() < 1e-9 {
             // Axes 3 and 5 aligned: only q3 + q5 matters; keep q3.
             hint3
         } else {
             angle_about(w3, &vp, &tp)
         };
-        let r3 = Rot3::from_axis_angle(&na::Unit::new_unchecked(*w3), q3);
-        let r5 = (r3 * r4).inverse() * rw;
-        let q5 = angle_about(w5, x5, &(r5 * x5));
+        // q5 the same way from the other end: rwᵀ w3 = R5ᵀ R4ᵀ w3.
+        let v5 = r4.inverse() * w3;
+        let v5p = v5 - w5 * w5.dot(&v5);
+        let q5 = if vp.norm() < 1e-9 || tp.norm() < 1e-9 || v5p.norm() < 1e-9 || t5p.norm() < 1e-9 {
+            let r3 = Rot3::from_axis_angle(&na::Unit::new_unchecked(*w3), q3);
+            let r5 = (r3 * r4).inverse() * rw;
+            angle_about(w5, x5, &(r5 * x5))
+        } else {
+            -angle_about(w5, &v5p, &t5p)
+        };
         *o = Ok((q3, q4, q5));
     }
     out

@@ -168,4 +168,57 @@ impl Chain {
         }
         ev[k - 1] / ev[0]
     }
+
+    /// `Some(measure)` when [`Chain::singularity_measure`] at `q` is below
+    /// `threshold`, `None` otherwise. Cheap away from singularities: with
+    /// G the Gram matrix of the scaled Jacobian (k = min(6, dof) square),
+    /// measure² ≥ det G / ‖J‖_F^{2k}, so the singular values are only
+    /// computed when that bound does not clear the threshold.
+    pub fn singularity_below(&self, q: &[Real], threshold: Real) -> Option<Real> {
+        let s = self.scaled_jacobian(&self.jacobian(q));
+        let n = self.dof();
+        let k = n.min(6);
+        if k > 0 {
+            let frob2 = s.norm_squared();
+            let det = if n >= 6 {
+                (s * s.transpose()).determinant()
+            } else {
+                let jtj = s.transpose() * s;
+                // The n×n leading block: the other columns are zero.
+                leading_det(&jtj, n)
+            };
+            if frob2 > 0.0 && det > 0.0 && det / frob2.powi(k as i32) >= threshold * threshold {
+                return None;
+            }
+        }
+        let m = self.singularity_measure(q);
+        (m < threshold).then_some(m)
+    }
+}
+
+/// Determinant of the leading n×n block of an 8×8 matrix (n < 8), by
+/// Gaussian elimination with partial pivoting on a stack copy.
+fn leading_det(m: &na::SMatrix<Real, MAX_JOINTS, MAX_JOINTS>, n: usize) -> Real {
+    let mut a = *m;
+    let mut det = 1.0;
+    for c in 0..n {
+        let p = (c..n)
+            .max_by(|&i, &j| a[(i, c)].abs().total_cmp(&a[(j, c)].abs()))
+            .unwrap_or(c);
+        if a[(p, c)] == 0.0 {
+            return 0.0;
+        }
+        if p != c {
+            a.swap_rows(p, c);
+            det = -det;
+        }
+        det *= a[(c, c)];
+        for r in c + 1..n {
+            let f = a[(r, c)] / a[(c, c)];
+            for k in c..n {
+                a[(r, k)] -= f * a[(c, k)];
+            }
+        }
+    }
+    det
 }

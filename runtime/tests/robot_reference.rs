@@ -166,3 +166,48 @@ fn ur5_and_panda_from_example_robot_data_match_the_toolbox() {
         }
     }
 }
+
+/// The published arms have no closed form here (UR5: offset wrist; Panda:
+/// seven axes): the damped least-squares solver takes them, from warm
+/// starts 0.1 rad off, back onto the toolbox poses.
+#[test]
+fn ur5_and_panda_inverse_kinematics_by_damped_least_squares() {
+    let doc = json();
+    for (name, end) in [("ur5", "tool0"), ("panda", "panda_link8")] {
+        let robot = &doc["robots"][name];
+        let file = data(
+            robot["urdf_copy"]
+                .as_str()
+                .unwrap()
+                .trim_start_matches("runtime/tests/data/"),
+        );
+        let arm = robot["arm_joints"].as_u64().unwrap() as usize;
+        let options = UrdfOptions {
+            flange: Some(end.to_string()),
+            geometry: GeometryLoading::None,
+            ..UrdfOptions::default()
+        };
+        let chain = load_urdf(&file, &options).unwrap().chain;
+        let ik = lm::robot::IkSolver::for_chain(&chain);
+        assert_eq!(ik.configurations(), 0, "{name} has no closed form");
+        for s in robot["samples"].as_array().unwrap() {
+            let q: Vec<Real> = s["q"].as_array().unwrap()[..arm]
+                .iter()
+                .map(|v| v.as_f64().unwrap())
+                .collect();
+            let target = chain.flange_in_base(&q);
+            let start: Vec<Real> = q
+                .iter()
+                .zip(&chain.joints)
+                .map(|(v, j)| (v + 0.1).clamp(j.limits.min, j.limits.max))
+                .collect();
+            let config = lm::robot::IkConfig::default();
+            let got = ik
+                .solve(&chain, &target, &start, &config)
+                .unwrap_or_else(|e| panic!("{name} q={q:?}: {e}"));
+            let t = chain.flange_in_base(&got);
+            assert!((t.translation.vector - target.translation.vector).norm() <= 1e-9);
+            assert!(t.rotation.angle_to(&target.rotation) <= 1e-9);
+        }
+    }
+}

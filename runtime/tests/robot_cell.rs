@@ -2,6 +2,7 @@
 //! cell using every section, and a folder of wrong cells each naming the
 //! error it must give.
 
+#[path = "support/robot_common.rs"]
 mod robot_common;
 
 use std::path::PathBuf;

@@ -3,6 +3,7 @@
 //! built from RNEA columns is symmetric positive definite and gives the
 //! kinetic energy's rate, and effort limits are reported.
 
+#[path = "support/robot_common.rs"]
 mod robot_common;
 
 use lm::math::{Real, Vec3};

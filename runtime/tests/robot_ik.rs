@@ -2,6 +2,7 @@
 //! every model and every closed-form configuration, the configuration
 //! policy, the numeric solver, and the errors.
 
+#[path = "support/robot_common.rs"]
 mod robot_common;
 
 use lm::math::{trsf, Iso3, Real};

@@ -2,6 +2,7 @@
 //! independent standard-DH evaluation and the toolbox data, every model's
 //! Jacobian against finite differences of its FK.
 
+#[path = "support/robot_common.rs"]
 mod robot_common;
 
 use lm::math::{Iso3, Real, Rot3, Vec3};

@@ -2,6 +2,7 @@
 //! default cell's PUMA, through a recording axis controller plugged in
 //! where the simulated one is.
 
+#[path = "support/robot_common.rs"]
 mod robot_common;
 
 use lm::cell::{Cell, CellOptions};

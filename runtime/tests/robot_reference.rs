@@ -3,6 +3,7 @@
 //! Puma560().fkine, pinocchio's RNEA on our PUMA URDF, and the UR5 and Panda
 //! of example-robot-data through our URDF loader.
 
+#[path = "support/robot_common.rs"]
 mod robot_common;
 
 use std::path::PathBuf;

@@ -3,6 +3,7 @@
 //! transmissions), and a folder of malformed files each naming the error
 //! it must give.
 
+#[path = "support/robot_common.rs"]
 mod robot_common;
 
 use std::path::PathBuf;

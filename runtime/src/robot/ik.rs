@@ -236,15 +236,55 @@ fn nearest_point(p: &[Vec3], w: &[Vec3]) -> Option<Vec3> {
     a.lu().solve(&b)
 }
 
-/// `a cos x + b sin x = c`: the two roots, or why there is none.
+/// An angle with its cosine and sine, so that rotations by it need no
+/// further trigonometry.
+#[derive(Clone, Copy, Debug)]
+struct Angle {
+    q: Real,
+    c: Real,
+    s: Real,
+}
+
+impl Angle {
+    fn of(q: Real) -> Angle {
+        let (s, c) = q.sin_cos();
+        Angle { q, c, s }
+    }
+
+    fn neg(self) -> Angle {
+        Angle {
+            q: -self.q,
+            c: self.c,
+            s: -self.s,
+        }
+    }
+}
+
+/// The rotation by `a` about unit `w`, from the half-angle formulas.
+#[inline]
+fn rot_cs(w: &Vec3, a: Angle) -> Rot3 {
+    // θ ∈ (−π, π] so cos θ/2 ≥ 0 and sin θ/2 has the sign of sin θ; each
+    // branch divides by the larger half-angle term, for precision.
+    let (ch, sh) = if a.c > -0.5 {
+        let ch = ((1.0 + a.c) * 0.5).sqrt();
+        (ch, a.s / (2.0 * ch))
+    } else {
+        let sh = ((1.0 - a.c) * 0.5).sqrt().copysign(a.s);
+        (a.s / (2.0 * sh), sh)
+    };
+    na::UnitQuaternion::new_unchecked(na::Quaternion::new(ch, sh * w.x, sh * w.y, sh * w.z))
+}
+
+/// `a cos x + b sin x = c`: the two roots, or why there is none; `None`
+/// when every x is a root (a = b = c = 0).
 #[inline]
 fn trig_roots(
     a: Real,
     b: Real,
     c: Real,
     what: &'static str,
-) -> Result<Option<[Real; 2]>, RawFailure> {
-    let rho = a.hypot(b);
+) -> Result<Option<[Angle; 2]>, RawFailure> {
+    let rho = (a * a + b * b).sqrt();
     if rho < DEGENERATE_EPS {
         return if c.abs() < 1e-9 {
             Ok(None)
@@ -264,15 +304,46 @@ fn trig_roots(
             available: rho,
         });
     }
+    let r = ratio.clamp(-1.0, 1.0);
     let phi = b.atan2(a);
-    let delta = ratio.clamp(-1.0, 1.0).acos();
-    Ok(Some([phi + delta, phi - delta]))
+    let delta = r.acos();
+    // cos, sin of φ ± δ from cos φ = a/ρ, sin φ = b/ρ, cos δ = r.
+    let (cp, sp) = (a / rho, b / rho);
+    let sd = (1.0 - r * r).max(0.0).sqrt();
+    Ok(Some([
+        Angle {
+            q: phi + delta,
+            c: cp * r - sp * sd,
+            s: sp * r + cp * sd,
+        },
+        Angle {
+            q: phi - delta,
+            c: cp * r + sp * sd,
+            s: sp * r - cp * sd,
+        },
+    ]))
 }
 
 /// The angle about unit `w` turning `x` onto `y` (both normal to `w`).
 #[inline]
 fn angle_about(w: &Vec3, x: &Vec3, y: &Vec3) -> Real {
     w.dot(&x.cross(y)).atan2(x.dot(y))
+}
+
+/// [`angle_about`] with its cosine and sine.
+#[inline]
+fn angle_about_cs(w: &Vec3, x: &Vec3, y: &Vec3) -> Angle {
+    let sv = w.dot(&x.cross(y));
+    let cv = x.dot(y);
+    let h = (sv * sv + cv * cv).sqrt();
+    if h == 0.0 {
+        return Angle::of(0.0);
+    }
+    Angle {
+        q: sv.atan2(cv),
+        c: cv / h,
+        s: sv / h,
+    }
 }
 
 /// Two parallel revolute axes (a then b, both ∥ `wb`) moving point `c0`
@@ -287,7 +358,7 @@ fn planar_2r(
     c0: &Vec3,
     target: &Vec3,
     hint_b: Real,
-) -> Result<[(Real, Real); 2], RawFailure> {
+) -> Result<[(Angle, Angle); 2], RawFailure> {
     let proj = |v: Vec3| v - wb * wb.dot(&v);
     let b = proj(pb - pa);
     let a = proj(c0 - pb);
@@ -300,12 +371,11 @@ fn planar_2r(
         c,
         "the distance between the first two parallel axes and the target",
     )?
-    .unwrap_or([hint_b, hint_b]);
-    let mut out = [(0.0, 0.0); 2];
+    .unwrap_or([Angle::of(hint_b); 2]);
+    let mut out = [(Angle::of(0.0), Angle::of(0.0)); 2];
     for (o, qb) in out.iter_mut().zip(roots) {
-        let (s, co) = qb.sin_cos();
-        let x = b + a * co + ua * s;
-        *o = (angle_about(wa, &x, &y), qb);
+        let x = b + a * qb.c + ua * qb.s;
+        *o = (angle_about_cs(wa, &x, &y), qb);
     }
     Ok(out)
 }
@@ -444,7 +514,7 @@ impl IkSolver {
         let c = u.dot(&wr.c0) - u.dot(&p[0]) - wv * uw;
         let q0s = match trig_roots(a, b, c, "the wrist centre's offset from the first axis") {
             Ok(Some(r)) => r,
-            Ok(None) => [h(0), h(0)],
+            Ok(None) => [Angle::of(h(0)); 2],
             Err(f) => {
                 out.iter_mut().for_each(|o| *o = Err(f));
                 return;
@@ -454,7 +524,7 @@ impl IkSolver {
         // Axes 1 and 2 are parallel: their two turns are one about w1.
         let sigma = w[1].dot(&w[2]).signum();
         for (si, &q0) in q0s.iter().enumerate() {
-            let r0 = s.rot(0, -q0);
+            let r0 = rot_cs(&w[0], q0.neg());
             let c1 = p[0] + r0 * v;
             let arm = match planar_2r(&w[1], &p[1], &w[2], &p[2], &wr.c0, &c1, h(2)) {
                 Ok(a) => a,
@@ -468,13 +538,18 @@ impl IkSolver {
                 }
             };
             for (ei, &(q1, q2)) in arm.iter().enumerate() {
-                let r_arm = r0.inverse() * s.rot(1, q1 + sigma * q2);
+                let q12 = Angle {
+                    q: q1.q + sigma * q2.q,
+                    c: q1.c * q2.c - sigma * q1.s * q2.s,
+                    s: q1.s * q2.c + sigma * q1.c * q2.s,
+                };
+                let r_arm = r0.inverse() * rot_cs(&w[1], q12);
                 let rw = r_arm.inverse() * rt;
                 let wrists = wrist_solve(&w[3], &w[4], &w[5], &wr.x5, &rw, h(3));
                 for (wi, sol) in wrists.iter().enumerate() {
                     out[si | ei << 1 | wi << 2] = match sol {
                         Ok((q3, q4, q5)) => {
-                            let q = JointVec::from_array([q0, q1, q2, *q3, *q4, *q5]);
+                            let q = JointVec::from_array([q0.q, q1.q, q2.q, *q3, *q4, *q5]);
                             Ok(q)
                         }
                         Err(f) => Err(*f),
@@ -507,7 +582,8 @@ impl IkSolver {
         let c0 = p[3] + w[2] * q2;
         match planar_2r(&w[0], &p[0], &w[1], &p[1], &c0, &ct, h(1)) {
             Ok(arm) => {
-                for (ei, &(q0, q1)) in arm.iter().enumerate() {
+                for (ei, &(a0, a1)) in arm.iter().enumerate() {
+                    let (q0, q1) = (a0.q, a1.q);
                     let (s0, s1, s3) = (u.dot(&w[0]), u.dot(&w[1]), u.dot(&w[3]));
                     let q3 = s3 * (theta - s0 * q0 - s1 * q1);
                     let q = JointVec::from_array([q0, q1, q2, q3]);
@@ -679,15 +755,16 @@ fn wrist_solve(
     let c = k - w34 * w45;
     let roots = match trig_roots(a, b, c, "the wrist's reach in orientation") {
         Ok(Some(r)) => r,
-        Ok(None) => [0.0, 0.0],
+        Ok(None) => [Angle::of(0.0); 2],
         Err(f) => return [Err(f), Err(f)],
     };
     let tp = t - w3 * w3.dot(&t);
     let t5 = rw.inverse() * w3;
     let t5p = t5 - w5 * w5.dot(&t5);
     let mut out = [Ok((0.0, 0.0, 0.0)); 2];
-    for (o, q4) in out.iter_mut().zip(roots) {
-        let r4 = Rot3::from_axis_angle(&na::Unit::new_unchecked(*w4), q4);
+    for (o, a4) in out.iter_mut().zip(roots) {
+        let q4 = a4.q;
+        let r4 = rot_cs(w4, a4);
         let v = r4 * w5;
         let vp = v - w3 * w3.dot(&v);
         let q3 = if vp.norm() < 1e-9 || tp.norm() < 1e-9 {

@@ -98,6 +98,12 @@ fn ros_package_loads_as_published() {
     assert!(
         matches!(hand.collision[1].shape, Shape::Sphere { radius } if (radius - 10.0).abs() < 1e-12)
     );
+    // A binary STL whose header starts with "solid", as CAD tools write them.
+    let (lo, hi) = mesh_bounds(&hand_body.links[1].collision[1].shape);
+    assert!(
+        close(&lo, &Vec3::repeat(-20.0)) && close(&hi, &Vec3::repeat(20.0)),
+        "{lo} {hi}"
+    );
     // tool0's mesh came through ROS_PACKAGE_PATH.
     let (lo, hi) = mesh_bounds(&hand_body.links[2].collision[0].shape);
     assert!(

@@ -3,8 +3,6 @@
 //! Coordinates are multiplied by a caller-given scale on load: URDF meshes
 //! are in metres (scale 1000 × the URDF `scale`), cell meshes in [mm].
 
-use std::fs::File;
-use std::io::BufReader;
 use std::path::{Path, PathBuf};
 
 use thiserror::Error;
@@ -111,7 +109,7 @@ fn load_obj(path: &Path) -> Result<TriMesh, MeshError> {
     let (models, _materials) = tobj::load_obj(path, &options).map_err(|e| match e {
         tobj::LoadError::OpenFileFailed => MeshError::Io {
             path: path.to_path_buf(),
-            source: File::open(path)
+            source: std::fs::File::open(path)
                 .err()
                 .unwrap_or_else(|| std::io::Error::other("cannot open")),
         },
@@ -144,11 +142,20 @@ fn load_obj(path: &Path) -> Result<TriMesh, MeshError> {
 }
 
 fn load_stl(path: &Path) -> Result<TriMesh, MeshError> {
-    let file = File::open(path).map_err(|source| MeshError::Io {
+    let mut data = std::fs::read(path).map_err(|source| MeshError::Io {
         path: path.to_path_buf(),
         source,
     })?;
-    let mut reader = BufReader::new(file);
+    // Many exporters start binary files with "solid" too, which stl_io
+    // takes for ASCII: a file whose size is exactly that of a binary STL
+    // of its triangle count is binary, so its header is blanked.
+    if data.len() >= 84 && data.starts_with(b"solid") {
+        let count = u32::from_le_bytes([data[80], data[81], data[82], data[83]]) as usize;
+        if data.len() == 84 + 50 * count {
+            data[..5].copy_from_slice(b"     ");
+        }
+    }
+    let mut reader = std::io::Cursor::new(data);
     let mesh = stl_io::read_stl(&mut reader).map_err(|e| MeshError::Parse {
         path: path.to_path_buf(),
         format: "STL",

@@ -4,11 +4,18 @@
 //! from a warm start, and RNEA. Inputs are the peers' (benches/peers):
 //! the 50 joint vectors of runtime/tests/data/puma560_fk.csv, warm starts
 //! q + 0.1 rad, and the 30 rows of puma560_rnea.csv.
+//!
+//! `LM_BENCH_CLOCK=thread-cpu` measures the benchmark thread's CPU time
+//! instead of wall time: on a machine shared with other builds the thread
+//! is often descheduled, and wall time then counts the waiting too.
 
 use std::hint::black_box;
 use std::path::{Path, PathBuf};
 
-use criterion::{criterion_group, criterion_main, Criterion};
+use std::time::Duration;
+
+use criterion::measurement::{Measurement, ValueFormatter, WallTime};
+use criterion::Criterion;
 use lm::math::{Iso3, Real, Vec3};
 use lm::robot::ik::{dls, empty_solutions};
 use lm::robot::{load_urdf, Chain, DynamicsWorkspace, IkConfig, IkSolver, UrdfOptions};
@@ -40,7 +47,7 @@ fn puma() -> Chain {
     .chain
 }
 
-fn kinematics(c: &mut Criterion) {
+fn kinematics<M: Measurement>(c: &mut Criterion<M>) {
     let chain = puma();
     let ik = IkSolver::for_chain(&chain);
     let qs: Vec<Vec<Real>> = rows("puma560_fk.csv")
@@ -131,5 +138,68 @@ fn kinematics(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, kinematics);
-criterion_main!(benches);
+/// CPU time of the calling thread (Linux `CLOCK_THREAD_CPUTIME_ID`).
+struct ThreadCpuTime;
+
+#[repr(C)]
+struct Timespec {
+    tv_sec: i64,
+    tv_nsec: i64,
+}
+
+extern "C" {
+    fn clock_gettime(clock: i32, tp: *mut Timespec) -> i32;
+}
+
+const CLOCK_THREAD_CPUTIME_ID: i32 = 3;
+
+fn thread_cpu_now() -> Duration {
+    let mut t = Timespec {
+        tv_sec: 0,
+        tv_nsec: 0,
+    };
+    // SAFETY: `t` is a valid, writable timespec (64-bit Linux layout).
+    let rc = unsafe { clock_gettime(CLOCK_THREAD_CPUTIME_ID, &mut t) };
+    assert_eq!(rc, 0, "clock_gettime(CLOCK_THREAD_CPUTIME_ID) failed");
+    Duration::new(t.tv_sec as u64, t.tv_nsec as u32)
+}
+
+static WALL: WallTime = WallTime;
+
+impl Measurement for ThreadCpuTime {
+    type Intermediate = Duration;
+    type Value = Duration;
+    fn start(&self) -> Duration {
+        thread_cpu_now()
+    }
+    fn end(&self, start: Duration) -> Duration {
+        thread_cpu_now().saturating_sub(start)
+    }
+    fn add(&self, a: &Duration, b: &Duration) -> Duration {
+        *a + *b
+    }
+    fn zero(&self) -> Duration {
+        Duration::ZERO
+    }
+    fn to_f64(&self, v: &Duration) -> f64 {
+        v.as_nanos() as f64
+    }
+    fn formatter(&self) -> &dyn ValueFormatter {
+        // Same unit (ns) as wall time, so the same formatting.
+        WALL.formatter()
+    }
+}
+
+fn main() {
+    if std::env::var("LM_BENCH_CLOCK").as_deref() == Ok("thread-cpu") {
+        let mut c = Criterion::default()
+            .with_measurement(ThreadCpuTime)
+            .configure_from_args();
+        kinematics(&mut c);
+        c.final_summary();
+    } else {
+        let mut c = Criterion::default().configure_from_args();
+        kinematics(&mut c);
+        c.final_summary();
+    }
+}

@@ -224,3 +224,55 @@ fn ideal_axes_refuse_what_the_axes_cannot_do() {
     assert_eq!(axes.position(), next);
     assert!((axes.time - 0.02).abs() < 1e-15);
 }
+
+/// The direct coordinate changer ((θ, θ̇) → CP and its twist) and the
+/// inverse one (CP and twist → (θ, θ̇)) undo each other on every model,
+/// placed off the STATION origin and turned.
+#[test]
+fn coordinate_changers_are_inverse() {
+    use lm::robot::arm::Arm;
+    for model in [
+        "puma560/puma560.urdf",
+        "scara/scara.urdf",
+        "gantry/gantry.urdf",
+    ] {
+        let chain = load(model);
+        let arm = Arm::new(
+            chain,
+            trsf(300.0, -100.0, 50.0, 0.4, 0.1, -0.2),
+            trsf(0.0, 0.0, 80.0, 0.0, 0.0, 0.0),
+        );
+        let mut rng = Rng(21);
+        let config = IkConfig::default();
+        for _ in 0..100 {
+            let q = random_q(&arm.chain, &mut rng, 0.05);
+            if arm.chain.singularity_measure(&q) < 1e-2 {
+                continue;
+            }
+            let mut qd = arm.chain.zero();
+            for v in qd.iter_mut() {
+                *v = rng.uniform(-1.0, 1.0);
+            }
+            let (cp, v, w) = arm.cp_state(&q, &qd);
+            let (q2, qd2) = arm.joint_state_for_cp(&cp, &v, &w, &q, &config).unwrap();
+            for i in 0..q.len() {
+                assert!((q2[i] - q[i]).abs() < 1e-8, "{model}: q {q:?} vs {q2:?}");
+                assert!(
+                    (qd2[i] - qd[i]).abs() < 1e-6,
+                    "{model}: qd {qd:?} vs {qd2:?}"
+                );
+            }
+            // The twist is CP's: its origin's velocity by finite differences.
+            let h = 1e-6;
+            let mut qp = q;
+            for i in 0..q.len() {
+                qp[i] += qd[i] * h;
+            }
+            let dp = (arm.cp_in_station(&qp).translation.vector - cp.translation.vector) / h;
+            assert!(
+                (dp - v).norm() < 1e-3 * (1.0 + v.norm()),
+                "{model}: {dp} vs {v}"
+            );
+        }
+    }
+}

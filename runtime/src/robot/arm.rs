@@ -5,7 +5,9 @@
 //! thesis' CP (repère extrémité); `tool_in_flange` gives ROBOT(i), so
 //! `robot_in_station = base_in_station · flange_in_base(q) · tool_in_flange`.
 
-use super::chain::{Chain, JointVec};
+use nalgebra as na;
+
+use super::chain::{Chain, JointVec, MAX_JOINTS};
 use super::dynamics::{DynamicsError, DynamicsWorkspace, STANDARD_GRAVITY};
 use super::ik::{IkConfig, IkError, IkSolver};
 use crate::math::{Iso3, Real, Vec3};
@@ -64,6 +66,66 @@ impl Arm {
         config: &IkConfig,
     ) -> Result<JointVec, IkError> {
         self.solve_cp(&self.cp_for_robot(robot_in_station), current, config)
+    }
+
+    /// The direct coordinate changer (thesis ch. 3 §15): CP in STATION and
+    /// its twist (v [mm/s] of its origin, ω [rad/s]) in STATION axes, from
+    /// the axes' (θ, θ̇).
+    pub fn cp_state(&self, q: &[Real], qd: &[Real]) -> (Iso3, Vec3, Vec3) {
+        let jac = self.chain.jacobian(q);
+        let mut v = Vec3::zeros();
+        let mut w = Vec3::zeros();
+        for (j, &rate) in qd.iter().enumerate().take(self.chain.dof()) {
+            v += jac.fixed_view::<3, 1>(0, j) * rate;
+            w += jac.fixed_view::<3, 1>(3, j) * rate;
+        }
+        let r = self.base_in_station.rotation;
+        (self.cp_in_station(q), r * v, r * w)
+    }
+
+    /// Joint speeds giving CP the twist (v [mm/s], ω [rad/s], STATION axes)
+    /// at q: the least-squares solution, damped a little for chains with
+    /// fewer than six axes or near a singularity.
+    pub fn joint_velocity(&self, q: &[Real], v: &Vec3, w: &Vec3) -> JointVec {
+        let chain = &self.chain;
+        let r = self.base_in_station.rotation.inverse();
+        let (vb, wb) = (r * v, r * w);
+        let jac = chain.jacobian(q);
+        let twist = na::Vector6::new(vb.x, vb.y, vb.z, wb.x, wb.y, wb.z);
+        let mut a = jac.transpose() * jac;
+        for i in 0..MAX_JOINTS {
+            a[(i, i)] += if i < chain.dof() {
+                1e-12 * (1.0 + a[(i, i)])
+            } else {
+                1.0
+            };
+        }
+        let b = jac.transpose() * twist;
+        let x = a
+            .cholesky()
+            .map(|c| c.solve(&b))
+            .unwrap_or_else(na::SVector::zeros);
+        let mut out = chain.zero();
+        for (i, o) in out.iter_mut().enumerate() {
+            *o = x[i];
+        }
+        out
+    }
+
+    /// The inverse coordinate changer (thesis ch. 3 §4, §14): the axes'
+    /// (θ, θ̇) for CP at `cp_in_station` moving with the twist (v, ω), from
+    /// the `current` joints.
+    pub fn joint_state_for_cp(
+        &self,
+        cp_in_station: &Iso3,
+        v: &Vec3,
+        w: &Vec3,
+        current: &[Real],
+        config: &IkConfig,
+    ) -> Result<(JointVec, JointVec), IkError> {
+        let q = self.solve_cp(cp_in_station, current, config)?;
+        let qd = self.joint_velocity(&q, v, w);
+        Ok((q, qd))
     }
 
     /// Gravity [mm/s²] in the chain's base frame (STATION's −z).

@@ -12,12 +12,11 @@
 //! direct transforms, joint-space sampling and synchronisation of the
 //! axes); [`IdealAxes`] is a simulated axis controller with an ideal servo.
 
-use nalgebra as na;
 use serde::Deserialize;
 use thiserror::Error;
 
 use super::arm::Arm;
-use super::chain::{JointVec, MAX_JOINTS};
+use super::chain::JointVec;
 use super::ik::{IkConfig, IkError};
 use crate::math::{Iso3, Real, Vec3};
 
@@ -239,40 +238,6 @@ pub struct CartesianOverAxes<A: AxisLevel> {
     pub period: Real,
 }
 
-impl<A: AxisLevel> CartesianOverAxes<A>
-where
-    A::Error: 'static,
-{
-    /// Joint speeds giving CP the twist (v [mm/s], ω [rad/s]) at q: the
-    /// least-squares solution (damped a little, for chains with fewer than
-    /// six axes or near a singularity).
-    pub fn joint_velocity(&self, q: &JointVec, v: &Vec3, w: &Vec3) -> JointVec {
-        let chain = &self.arm.chain;
-        let r = self.arm.base_in_station.rotation.inverse();
-        let (vb, wb) = (r * v, r * w);
-        let jac = chain.jacobian(q);
-        let twist = na::Vector6::new(vb.x, vb.y, vb.z, wb.x, wb.y, wb.z);
-        let mut a = jac.transpose() * jac;
-        for i in 0..MAX_JOINTS {
-            a[(i, i)] += if i < chain.dof() {
-                1e-12 * (1.0 + a[(i, i)])
-            } else {
-                1.0
-            };
-        }
-        let b = jac.transpose() * twist;
-        let x = a
-            .cholesky()
-            .map(|c| c.solve(&b))
-            .unwrap_or_else(na::SVector::zeros);
-        let mut out = chain.zero();
-        for (i, o) in out.iter_mut().enumerate() {
-            *o = x[i];
-        }
-        out
-    }
-}
-
 impl<A: AxisLevel> CartesianLevel for CartesianOverAxes<A>
 where
     A::Error: 'static,
@@ -340,10 +305,13 @@ where
             return Err(RacordError::Period(sample.period));
         }
         let current = self.axes.position();
-        let q = self
-            .arm
-            .solve_cp(&sample.cp_in_station, &current, &self.ik)?;
-        let qd = self.joint_velocity(&q, &sample.linear_velocity, &sample.angular_velocity);
+        let (q, qd) = self.arm.joint_state_for_cp(
+            &sample.cp_in_station,
+            &sample.linear_velocity,
+            &sample.angular_velocity,
+            &current,
+            &self.ik,
+        )?;
         self.axes
             .send_axes(&AxisSample {
                 position: q,

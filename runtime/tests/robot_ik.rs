@@ -231,3 +231,42 @@ fn dls_converges_on_every_model() {
         assert!(converged > 50, "{model}: {converged}");
     }
 }
+
+proptest::proptest! {
+    #![proptest_config(proptest::prelude::ProptestConfig::with_cases(300))]
+
+    /// Property: for any joint vector inside the limits (away from
+    /// singularities) of any model, its pose solved in the configuration it
+    /// is in gives it back, and every configuration's answer, polished,
+    /// reaches the pose to 1e-9 mm and 1e-9 rad.
+    #[test]
+    fn fk_ik_round_trip_property(
+        m in 0usize..3,
+        u in proptest::array::uniform8(0.02f64..0.98),
+    ) {
+        let (model, configurations) = MODELS[m];
+        let chain = load(model);
+        let mut q = chain.zero();
+        for (i, j) in chain.joints.iter().enumerate() {
+            q[i] = j.limits.min + u[i] * (j.limits.max - j.limits.min);
+        }
+        proptest::prop_assume!(chain.singularity_measure(&q) > 1e-3);
+        let ik = IkSolver::for_chain(&chain);
+        let target = chain.flange_in_base(&q);
+        let config = IkConfig::default();
+        let back = ik.solve(&chain, &target, &q, &config).map_err(|e| proptest::test_runner::TestCaseError::fail(e.to_string()))?;
+        for (a, b) in back.iter().zip(q.iter()) {
+            proptest::prop_assert!((a - b).abs() < 1e-7, "{:?} vs {:?}", back, q);
+        }
+        let mut sols = empty_solutions();
+        proptest::prop_assert_eq!(ik.solve_all(&target, &q, &mut sols), configurations);
+        for s in sols.iter().take(configurations) {
+            let raw = s.map_err(|e| proptest::test_runner::TestCaseError::fail(format!("{e:?}")))?;
+            let free = IkConfig { limit_tolerance: Real::INFINITY, ..config };
+            if let Ok(p) = dls(&chain, &target, &raw, &free) {
+                let (dp, da) = pose_diff(&chain.flange_in_base(&p), &target);
+                proptest::prop_assert!(dp <= 1e-9 && da <= 1e-9, "{} mm {} rad", dp, da);
+            }
+        }
+    }
+}

@@ -80,7 +80,7 @@ fn free_segment_is_synchronised_and_within_limits() {
             );
             let accel = (s.velocity[i] - previous_velocity[i]) / s.period;
             assert!(
-                accel.abs() <= limits.acceleration[i] * 1.000001 + 1e-9,
+                accel.abs() <= 0.25 * limits.acceleration[i] * 1.000001 + 1e-9,
                 "axis {i}: {accel}"
             );
         }
@@ -96,6 +96,12 @@ fn free_segment_is_synchronised_and_within_limits() {
             .sum::<Real>(),
         0.0
     );
+    // The coefficient C makes the motion take T₁/C.
+    let slow: Real = samples.iter().map(|s| s.period).sum();
+    let mut fast = puma_controller();
+    fast.move_free(&goal, 1.0).unwrap();
+    let quick: Real = fast.axes.samples.iter().map(|s| s.period).sum();
+    assert!((slow - 2.0 * quick).abs() < 1e-9, "{slow} vs 2 × {quick}");
     assert!(matches!(
         c.move_free(&goal, 0.0),
         Err(RacordError::SpeedFactor(_))

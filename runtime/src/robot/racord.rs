@@ -77,8 +77,9 @@ pub trait CartesianLevel {
     fn cartesian_limits(&self) -> CartesianLimits;
     /// CP in STATION now.
     fn cp(&self) -> Iso3;
-    /// A free segment to `cp_goal`, at `speed_factor` ∈ (0, 1] of the
-    /// axes' speeds; the controller samples it in joint space.
+    /// A free segment to `cp_goal` with speed coefficient `speed_factor`
+    /// ∈ (0, 1] (speed limits × C, accelerations × C²); the controller
+    /// samples it in joint space.
     fn move_free(&mut self, cp_goal: &Iso3, speed_factor: Real) -> Result<(), Self::Error>;
     /// One sample of a cartesian, circular or planned segment.
     fn send_cartesian(&mut self, sample: &CartesianSample) -> Result<(), Self::Error>;
@@ -263,14 +264,16 @@ where
         let goal = self.arm.solve_cp(cp_goal, &start, &self.ik)?;
         let limits = self.axes.axis_limits();
         // A trapezoidal profile of the path parameter s ∈ [0, 1], as slow
-        // as the slowest axis needs, so that all axes start and stop together.
+        // as the slowest axis needs, so that all axes start and stop together;
+        // the coefficient C scales speeds by C and accelerations by C², so
+        // the motion takes T₁/C (lm.md, thesis ch. 3 §6).
         let mut s_speed = Real::INFINITY;
         let mut s_accel = Real::INFINITY;
         for i in 0..start.len() {
             let d = (goal[i] - start[i]).abs();
             if d > 0.0 {
                 s_speed = s_speed.min(speed_factor * limits.speed[i] / d);
-                s_accel = s_accel.min(limits.acceleration[i] / d);
+                s_accel = s_accel.min(speed_factor * speed_factor * limits.acceleration[i] / d);
             }
         }
         if !s_speed.is_finite() {

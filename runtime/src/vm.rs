@@ -3,12 +3,14 @@
 //! solids, ECRIRE/LIRE on the terminal and confined files, runtime errors
 //! located through the line table, and the cost model of lm.md §9.
 //!
-//! Physical statements and sensors end the run with a "not available in
-//! this build" error at their line until the motion executive exists.
+//! Physical statements and sensors go to a [`Host`] (the motion executive);
+//! with [`NoHost`] they end the run with a "not available in this build"
+//! error at their line.
 
 pub mod error;
 pub mod files;
 mod fuse;
+pub mod host;
 pub mod machine;
 pub mod print;
 pub mod program;
@@ -16,6 +18,7 @@ pub mod world;
 
 pub use error::{ErrorKind, RuntimeError};
 pub use files::FilePolicy;
+pub use host::{Host, NoHost, PhysicalRequest, SensorValue};
 pub use machine::RunSummary;
 pub use program::Program;
 
@@ -55,5 +58,16 @@ pub fn run(
     stdin: &mut dyn BufRead,
     stdout: &mut dyn Write,
 ) -> Result<RunSummary, RuntimeError> {
-    machine::Machine::new(program, config, stdin, stdout).run()
+    run_with(program, config, stdin, stdout, &mut NoHost)
+}
+
+/// Runs a loaded program whose physical statements go to `host`.
+pub fn run_with(
+    program: &Program,
+    config: &RunConfig,
+    stdin: &mut dyn BufRead,
+    stdout: &mut dyn Write,
+    host: &mut dyn Host,
+) -> Result<RunSummary, RuntimeError> {
+    machine::Machine::new(program, config, stdin, stdout, host).run()
 }

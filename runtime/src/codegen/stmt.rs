@@ -452,7 +452,12 @@ impl UnitCompiler<'_> {
         }
         let mut pops = [0u32; 4];
         for v in values {
-            let t = self.expr(v)?;
+            let mut t = self.expr(v)?;
+            if t == Type::Int {
+                // the executive reads every scalar operand as a REEL
+                self.em.op(O::I2R, 0);
+                t = Type::Real;
+            }
             let k = match t {
                 Type::Int | Type::Real | Type::Bool => 0,
                 Type::Vec => 1,

@@ -47,6 +47,26 @@ pub enum ErrorKind {
     },
     #[error("{what} is not available in this build (the motion executive and the cell are not part of it yet)")]
     NotAvailable { what: String },
+    #[error("{statement}: {reason}")]
+    Motion { statement: String, reason: String },
+    #[error("joint {joint} of robot {robot}: position {value:.6} outside [{min:.6}, {max:.6}]")]
+    JointLimit {
+        robot: u32,
+        joint: usize,
+        value: f64,
+        min: f64,
+        max: f64,
+    },
+    #[error("joint {joint} of robot {robot}: {what} {value:.6} above its limit {limit:.6}")]
+    JointRate {
+        robot: u32,
+        joint: usize,
+        what: &'static str,
+        value: f64,
+        limit: f64,
+    },
+    #[error("AVEC DUREE {requested} s is too short: the shortest possible is {shortest:.6} s")]
+    DurationTooShort { requested: f64, shortest: f64 },
     #[error("ROBOT({index}): the cell has {count} robot(s)")]
     NoRobot { index: i64, count: usize },
     #[error("the run exceeded --max-time {seconds} s of executive time")]

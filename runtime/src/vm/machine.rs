@@ -5,6 +5,7 @@
 
 use super::error::{corrupt, ErrorKind, RuntimeError};
 use super::files::{FilePolicy, FileSlot, InputError, Scanner};
+use super::host::{Host, PhysicalRequest, SensorValue};
 use super::print;
 use super::program::{IntOp, LoadedUnit, Op, ParamPlan, Program, Src};
 use super::world::{World, WorldError, STATION};
@@ -71,6 +72,9 @@ pub struct Machine<'a> {
     policy: FilePolicy,
     stdin: &'a mut dyn BufRead,
     stdout: &'a mut dyn Write,
+    host: &'a mut dyn Host,
+    /// executive time spent in physical statements [s]
+    waited: f64,
     ints: Vec<i64>,
     reals: Vec<f64>,
     bools: Vec<u8>,
@@ -197,6 +201,7 @@ impl<'a> Machine<'a> {
         config: &'a RunConfig,
         stdin: &'a mut dyn BufRead,
         stdout: &'a mut dyn Write,
+        host: &'a mut dyn Host,
     ) -> Machine<'a> {
         let gs = prog.global_sizes;
         let mut world = World::new(&config.robots);
@@ -248,6 +253,8 @@ impl<'a> Machine<'a> {
             policy: config.files.clone(),
             stdin,
             stdout,
+            host,
+            waited: 0.0,
             ints: vec![UNSET_I; gs[area::INT] as usize],
             reals: vec![unset_r(); gs[area::REAL] as usize],
             bools: vec![UNSET_B; gs[area::BOOL] as usize],
@@ -277,7 +284,60 @@ impl<'a> Machine<'a> {
     }
 
     fn time(&self) -> f64 {
-        self.count as f64 / self.config.controller_ips
+        self.count as f64 / self.config.controller_ips + self.waited
+    }
+
+    /// Pops a physical statement's operands, hands it to the host, and
+    /// brings the robots' state frames up to date.
+    fn physical(&mut self, unit: u32, pc: u32, d: u32) -> Result<(), ErrorKind> {
+        let u = &self.prog.units[unit as usize];
+        let m = &u.motions[d as usize];
+        let [ns, nv, nt, na] = m.pops.map(|n| n as usize);
+        let take = |len: usize, n: usize| len.checked_sub(n).ok_or_else(underflow);
+        let s0 = take(self.s.len(), ns)?;
+        let v0 = take(self.vs.len(), nv)?;
+        let t0 = take(self.ts.len(), nt)?;
+        let a0 = take(self.adr.len(), na)?;
+        let scalars: Vec<f64> = self.s[s0..].iter().map(|&b| f64::from_bits(b)).collect();
+        let n = self.world.len();
+        let mut frames = Vec::with_capacity(na);
+        let mut frame_poses = Vec::with_capacity(na);
+        for &a in &self.adr[a0..] {
+            if a >= n {
+                return Err(corrupt("address outside memory"));
+            }
+            frames.push(self.world.robot_of(a));
+            frame_poses.push(self.world.pose(a).ok());
+        }
+        let (line, _) = u.position(pc.saturating_sub(1) as usize);
+        let request = PhysicalRequest {
+            statement: &m.statement,
+            form: &m.form,
+            scalars: &scalars,
+            vectors: &self.vs[v0..],
+            transforms: &self.ts[t0..],
+            frames: &frames,
+            frame_poses: &frame_poses,
+            line,
+            now: self.time(),
+        };
+        let took = self.host.physical(&request)?;
+        self.s.truncate(s0);
+        self.vs.truncate(v0);
+        self.ts.truncate(t0);
+        self.adr.truncate(a0);
+        self.waited += took;
+        for r in 1..=self.config.robots.len() as u32 {
+            if let Some(p) = self.host.robot_pose(r) {
+                self.world.move_robot(r, p);
+            }
+        }
+        if self.time() > self.config.max_time {
+            return Err(ErrorKind::MaxTime {
+                seconds: self.config.max_time,
+            });
+        }
+        Ok(())
     }
 
     fn bases_now(&self) -> [u32; area::COUNT] {
@@ -467,6 +527,14 @@ impl<'a> Machine<'a> {
     }
 
     fn sensor(&mut self, s: Sensor, args: [i64; 2]) -> Result<(), ErrorKind> {
+        if let Some(v) = self.host.sensor(s, args, self.time()) {
+            match v? {
+                SensorValue::Real(x) => self.s.push(fin(x, s.name())?.to_bits()),
+                SensorValue::Bool(b) => self.s.push(b as u64),
+                SensorValue::Trsf(t) => self.ts.push(t),
+            }
+            return Ok(());
+        }
         if s == Sensor::Robot {
             let f = self.robot_frame(args[0])?;
             let p = self.world.pose(f).map_err(|_| corrupt("robot frame"))?;
@@ -991,12 +1059,7 @@ impl<'a> Machine<'a> {
                         pc = t
                     }
                 }
-                Op::Physical(d) => {
-                    let m = &prog.units[unit as usize].motions[d as usize];
-                    break 'run Err(ErrorKind::NotAvailable {
-                        what: m.statement.clone(),
-                    });
-                }
+                Op::Physical(d) => tri!(self.physical(unit, pc, d), 'run),
                 Op::WrS(k) => self
                     .line
                     .extend_from_slice(prog.units[unit as usize].strings[k as usize].as_bytes()),

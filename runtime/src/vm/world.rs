@@ -104,6 +104,28 @@ impl World {
         seen
     }
 
+    /// The robot whose state frame is in `f`'s solid (a frame of ROBOT's
+    /// solid moves the robot).
+    pub fn robot_of(&self, f: FrameId) -> Option<u32> {
+        self.state_robot(&self.solid(f))
+    }
+
+    /// Puts robot `r`'s state frame at `pose`, carrying its solid rigidly
+    /// (the executive moved the arm).
+    pub fn move_robot(&mut self, r: u32, pose: Iso3) {
+        let f = r as usize;
+        let Some(old) = self.frames.get(f).and_then(|fr| fr.pose) else {
+            return;
+        };
+        let delta = pose * old.inverse();
+        for g in self.solid(r) {
+            if let Some(p) = self.frames[g as usize].pose {
+                self.frames[g as usize].pose = Some(delta * p);
+            }
+        }
+        self.frames[f].pose = Some(pose);
+    }
+
     fn state_robot(&self, solid: &[FrameId]) -> Option<u32> {
         solid.iter().find_map(|&g| self.frames[g as usize].robot)
     }

@@ -5,7 +5,9 @@
 use crate::link::{link_inputs, read_input, Input};
 use crate::render;
 use clap::{Args, ValueEnum};
+use lm::cell::{Cell, CellOptions};
 use lm::diagnostic::{Diagnostic, SourceMap, Span};
+use lm::executive::Executive;
 use lm::vm::{self, FilePolicy, Program, RunConfig, RuntimeError};
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -69,11 +71,7 @@ pub struct RunArgs {
 
 /// Options that need the cell and the motion executive.
 fn unavailable(a: &RunArgs) -> Option<&'static str> {
-    if a.cell.is_some() {
-        Some("--cell")
-    } else if a.trace.is_some() {
-        Some("--trace")
-    } else if a.plot.is_some() {
+    if a.plot.is_some() {
         Some("--plot")
     } else if a.replay.is_some() {
         Some("--replay")
@@ -96,21 +94,110 @@ fn json_str(s: &str) -> String {
     serde_json::to_string(s).unwrap_or_else(|_| "\"\"".into())
 }
 
-fn write_report(path: &Path, result: &Result<vm::RunSummary, RuntimeError>) -> std::io::Result<()> {
-    let text = match result {
-        Ok(s) => format!(
-            "{{ \"status\": \"ok\", \"duration_s\": {}, \"instructions\": {}, \"errors\": [], \"warnings\": [], \"collisions\": [], \"robots\": [], \"motions\": [] }}\n",
-            s.time_s, s.instructions
-        ),
-        Err(e) => format!(
-            "{{ \"status\": \"error\", \"duration_s\": {}, \"errors\": [ {{ \"line\": {}, \"column\": {}, \"message\": {} }} ], \"warnings\": [], \"collisions\": [], \"robots\": [], \"motions\": [] }}\n",
+fn write_report(
+    path: &Path,
+    result: &Result<vm::RunSummary, RuntimeError>,
+    exec: &Executive,
+) -> std::io::Result<()> {
+    let (status, duration, instructions, errors) = match result {
+        Ok(s) => ("ok", s.time_s, Some(s.instructions), String::new()),
+        Err(e) => (
+            "error",
             e.time_s,
-            e.line,
-            e.col,
-            json_str(&e.kind.to_string())
+            None,
+            format!(
+                "{{ \"line\": {}, \"column\": {}, \"message\": {} }}",
+                e.line,
+                e.col,
+                json_str(&e.kind.to_string())
+            ),
         ),
     };
+    let robots: Vec<String> = exec
+        .robots
+        .iter()
+        .map(|r| {
+            let peaks: Vec<String> = r.peak_torque.iter().map(|t| format!("{t}")).collect();
+            format!(
+                "{{ \"name\": {}, \"moves\": {}, \"path_mm\": {}, \"max_joint_speed_ratio\": {}, \"max_joint_acc_ratio\": {}, \"peak_joint_torques\": [{}] }}",
+                json_str(&r.name),
+                r.moves,
+                r.path_mm,
+                r.max_speed_ratio,
+                r.max_acc_ratio,
+                peaks.join(", ")
+            )
+        })
+        .collect();
+    let motions: Vec<String> = exec
+        .motions
+        .iter()
+        .map(|m| {
+            format!(
+                "{{ \"robot\": {}, \"line\": {}, \"kind\": \"{}\", \"start_s\": {}, \"planned_s\": {}, \"end_s\": {}, \"stopped_by\": {} }}",
+                m.robot,
+                m.line,
+                m.kind,
+                m.start_s,
+                m.planned_s,
+                m.end_s,
+                m.stopped_by.map_or("null".to_string(), |l| l.to_string())
+            )
+        })
+        .collect();
+    let text = format!(
+        "{{ \"status\": \"{status}\", \"duration_s\": {duration},{} \"errors\": [{errors}], \"warnings\": [], \"collisions\": [],\n  \"robots\": [{}],\n  \"motions\": [\n    {}\n  ] }}\n",
+        instructions.map_or(String::new(), |n| format!(" \"instructions\": {n},")),
+        robots.join(", "),
+        motions.join(",\n    ")
+    );
     std::fs::write(path, text)
+}
+
+/// `--trace`: one row per trajectory sample and robot (cli.md).
+fn write_trace(path: &Path, exec: &Executive) -> std::io::Result<()> {
+    let n = exec.robots.iter().map(|r| r.q.len()).max().unwrap_or(0);
+    let mut out = std::io::BufWriter::new(std::fs::File::create(path)?);
+    let mut head = String::from("t,robot,line,segment");
+    for p in ["q", "qd"] {
+        for j in 1..=n {
+            head.push_str(&format!(",{p}{j}"));
+        }
+    }
+    head.push_str(",x,y,z,psi,theta,phi");
+    writeln!(out, "{head}")?;
+    for r in &exec.trace {
+        write!(out, "{},{},{},{}", r.t, r.robot, r.line, r.segment)?;
+        for v in [&r.q, &r.qd] {
+            for j in 0..n {
+                match v.get(j) {
+                    Some(x) => write!(out, ",{x}")?,
+                    None => write!(out, ",")?,
+                }
+            }
+        }
+        for x in r.pose {
+            write!(out, ",{x}")?;
+        }
+        writeln!(out)?;
+    }
+    out.flush()
+}
+
+/// The cell file: `--cell`, else `models/cells/default.toml` from the
+/// working directory, else the one of this source tree.
+fn cell_path(a: &RunArgs) -> PathBuf {
+    if let Some(c) = &a.cell {
+        return c.clone();
+    }
+    let local = PathBuf::from("models/cells/default.toml");
+    if local.exists() {
+        return local;
+    }
+    PathBuf::from(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../models/cells/default.toml"
+    ))
 }
 
 /// The runtime error as a diagnostic on its source line, when the source
@@ -194,8 +281,20 @@ pub fn run(args: RunArgs) -> ExitCode {
         })
         .unwrap_or(Path::new("."))
         .to_path_buf();
+    let cell_file = cell_path(&args);
+    let cell = match Cell::load(&cell_file, &CellOptions::from_env()) {
+        Ok(c) => c,
+        Err(e) => {
+            eprintln!("{}: error: {e}", cell_file.display());
+            return ExitCode::from(1);
+        }
+    };
+    let mut exec = Executive::for_cell(&cell);
+    exec.record_trace = args.trace.is_some();
     let config = RunConfig {
         max_time: args.max_time,
+        controller_ips: cell.executive.controller_ips,
+        robots: exec.robot_poses(),
         cycles: args.cycles,
         files: FilePolicy {
             program_dir,
@@ -208,12 +307,17 @@ pub fn run(args: RunArgs) -> ExitCode {
     let mut input = stdin.lock();
     let stdout = std::io::stdout();
     let mut output = std::io::BufWriter::new(stdout.lock());
-    let result = vm::run(&program, &config, &mut input, &mut output);
+    let result = vm::run_with(&program, &config, &mut input, &mut output, &mut exec);
     let _ = output.flush();
     drop(output);
     if let Some(r) = &args.report {
-        if let Err(e) = write_report(r, &result) {
+        if let Err(e) = write_report(r, &result, &exec) {
             eprintln!("{}: error: cannot write the report: {e}", r.display());
+        }
+    }
+    if let Some(t) = &args.trace {
+        if let Err(e) = write_trace(t, &exec) {
+            eprintln!("{}: error: cannot write the trace: {e}", t.display());
         }
     }
     match result {

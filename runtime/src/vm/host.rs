@@ -1,0 +1,73 @@
+//! The VM's window on the physical world: physical statements and sensors
+//! are handed to a [`Host`] (the motion executive), which answers with the
+//! executive time they took and the robots' new poses.
+
+use super::error::ErrorKind;
+use crate::lme::opcode::Sensor;
+use crate::math::{Iso3, Vec3};
+
+/// A physical statement with the operands the VM popped, in source order.
+#[derive(Clone, Debug)]
+pub struct PhysicalRequest<'a> {
+    /// the statement's keyword, e.g. `DEPLACER`
+    pub statement: &'a str,
+    /// the rest of its form, e.g. `AXE A DE VITESSE`
+    pub form: &'a str,
+    /// ENTIER, REEL and BOOLEEN operands as reals (codegen converts ENTIER
+    /// operands of physical statements to REEL)
+    pub scalars: &'a [f64],
+    pub vectors: &'a [Vec3],
+    pub transforms: &'a [Iso3],
+    /// frame operands: the robot whose state frame is in the operand's solid
+    /// (`Some(i)`, 1-based), or `None` for a frame not carried by a robot
+    pub frames: &'a [Option<u32>],
+    /// the frame operands' poses in STATION (`None`: not yet positioned)
+    pub frame_poses: &'a [Option<Iso3>],
+    /// the statement's source line
+    pub line: u32,
+    /// executive time when the statement starts [s]
+    pub now: f64,
+}
+
+/// A sensor's value.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum SensorValue {
+    Real(f64),
+    Bool(bool),
+    Trsf(Iso3),
+}
+
+/// What runs physical statements for the VM.
+pub trait Host {
+    /// Runs the statement to its end; returns the executive time it took [s].
+    fn physical(&mut self, request: &PhysicalRequest) -> Result<f64, ErrorKind>;
+    /// Reads a sensor at `now` [s]; `None` when this host has no such sensor.
+    fn sensor(
+        &mut self,
+        sensor: Sensor,
+        args: [i64; 2],
+        now: f64,
+    ) -> Option<Result<SensorValue, ErrorKind>>;
+    /// ROBOT(i) in STATION now (1-based), when the host drives robot `i`.
+    fn robot_pose(&self, robot: u32) -> Option<Iso3>;
+}
+
+/// No physical world: every physical statement is "not available".
+#[derive(Clone, Copy, Debug, Default)]
+pub struct NoHost;
+
+impl Host for NoHost {
+    fn physical(&mut self, request: &PhysicalRequest) -> Result<f64, ErrorKind> {
+        Err(ErrorKind::NotAvailable {
+            what: request.statement.to_string(),
+        })
+    }
+
+    fn sensor(&mut self, _: Sensor, _: [i64; 2], _: f64) -> Option<Result<SensorValue, ErrorKind>> {
+        None
+    }
+
+    fn robot_pose(&self, _: u32) -> Option<Iso3> {
+        None
+    }
+}

@@ -1,0 +1,198 @@
+//! `lm run` on the default cell: free and joint moves take the analytic
+//! trapezoidal time, C = 0.5 doubles it, AVEC DUREE is kept exactly (or
+//! refused with the shortest time), every trace sample respects the joint
+//! speed and acceleration limits, and limit violations are errors at their
+//! line with the trace kept.
+
+use lm::cell::{Cell, CellOptions};
+use serde_json::Value;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..")
+}
+
+struct Run {
+    ok: bool,
+    stdout: String,
+    stderr: String,
+    report: Value,
+    trace: Vec<Vec<f64>>,
+    header: Vec<String>,
+}
+
+fn run_file(main: &Path, tag: &str) -> Run {
+    let dir = std::env::temp_dir().join(format!("lm-exec-{}-{tag}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let (t, r) = (dir.join("t.csv"), dir.join("r.json"));
+    let out = Command::new(env!("CARGO_BIN_EXE_lm"))
+        .arg("run")
+        .arg(main)
+        .arg("--trace")
+        .arg(&t)
+        .arg("--report")
+        .arg(&r)
+        .output()
+        .expect("run lm");
+    let report: Value =
+        serde_json::from_str(&std::fs::read_to_string(&r).expect("report")).unwrap();
+    let text = std::fs::read_to_string(&t).expect("trace");
+    let mut lines = text.lines();
+    let header = lines.next().unwrap().split(',').map(String::from).collect();
+    let trace = lines
+        .map(|l| l.split(',').map(|x| x.parse::<f64>().unwrap()).collect())
+        .collect();
+    Run {
+        ok: out.status.success(),
+        stdout: String::from_utf8_lossy(&out.stdout).into(),
+        stderr: String::from_utf8_lossy(&out.stderr).into(),
+        report,
+        trace,
+        header,
+    }
+}
+
+fn run_src(src: &str, tag: &str) -> Run {
+    let dir = std::env::temp_dir().join(format!("lm-exec-src-{}-{tag}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let f = dir.join("main.lm");
+    std::fs::write(&f, src).unwrap();
+    run_file(&f, tag)
+}
+
+/// Joint (velocity, acceleration) limits of the default cell's robot 1.
+fn limits() -> Vec<(f64, f64)> {
+    let cell = Cell::load(
+        &root().join("models/cells/default.toml"),
+        &CellOptions::default(),
+    )
+    .unwrap();
+    let r = &cell.robots[0];
+    r.arm
+        .chain
+        .joints
+        .iter()
+        .zip(r.joint_acceleration.iter())
+        .map(|(j, &a)| (j.limits.velocity, a))
+        .collect()
+}
+
+/// The rest-to-rest time of one axis (thesis ch. 3 §7).
+fn axis_time(d: f64, v: f64, a: f64) -> f64 {
+    let d = d.abs();
+    if d >= v * v / a {
+        d / v + v / a
+    } else {
+        2.0 * (d / a).sqrt()
+    }
+}
+
+fn motions(r: &Run) -> Vec<(f64, f64, f64)> {
+    r.report["motions"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|m| {
+            (
+                m["start_s"].as_f64().unwrap(),
+                m["planned_s"].as_f64().unwrap(),
+                m["end_s"].as_f64().unwrap(),
+            )
+        })
+        .collect()
+}
+
+#[test]
+fn free_moves_example_takes_the_analytic_times() {
+    let r = run_file(&root().join("examples/free_moves/main.lm"), "example");
+    assert!(r.ok, "{}", r.stderr);
+    assert_eq!(
+        r.stdout,
+        std::fs::read_to_string(root().join("examples/free_moves/expected.txt")).unwrap()
+    );
+    let lim = limits();
+    let m = motions(&r);
+    assert_eq!(m.len(), 5);
+    // DEPLACER AXE 1 A 0.5 from home (q1 = 0)
+    let t1 = axis_time(0.5, lim[0].0, lim[0].1);
+    assert!((m[0].1 - t1).abs() < 1e-9, "{} vs {t1}", m[0].1);
+    // AXE 2 DE -0.2, AXE 3 DE 0.3: the slower axis sets the time
+    let t2 = axis_time(0.2, lim[1].0, lim[1].1).max(axis_time(0.3, lim[2].0, lim[2].1));
+    assert!((m[1].1 - t2).abs() < 1e-9, "{} vs {t2}", m[1].1);
+    // back by 0.5 at C = 0.5: speeds × C, accelerations × C², twice the time
+    assert!(
+        (m[2].1 - 2.0 * t1).abs() < 1e-9,
+        "{} vs {}",
+        m[2].1,
+        2.0 * t1
+    );
+    // AVEC DUREE = 3 is kept
+    assert!((m[4].1 - 3.0).abs() < 1e-12);
+    for (start, planned, end) in &m {
+        assert!((end - start - planned).abs() < 1e-9);
+    }
+    // the trace: the end of segment 1 is the goal exactly, and the run lasts
+    // at least the sum of the motions
+    let seg = r.header.iter().position(|h| h == "segment").unwrap();
+    let q1 = r.header.iter().position(|h| h == "q1").unwrap();
+    let last1 = r.trace.iter().filter(|row| row[seg] == 1.0).last().unwrap();
+    assert!((last1[q1] - 0.5).abs() < 1e-12);
+    assert!((last1[0] - m[0].2).abs() < 1e-12);
+    let total: f64 = m.iter().map(|x| x.1).sum();
+    assert!(r.report["duration_s"].as_f64().unwrap() >= total);
+}
+
+#[test]
+fn every_trace_sample_respects_speed_and_acceleration() {
+    let r = run_file(&root().join("examples/free_moves/main.lm"), "limits");
+    assert!(r.ok, "{}", r.stderr);
+    let lim = limits();
+    let n = lim.len();
+    let qd0 = r.header.iter().position(|h| h == "qd1").unwrap();
+    let seg = r.header.iter().position(|h| h == "segment").unwrap();
+    for w in r.trace.windows(2) {
+        for j in 0..n {
+            let (v, a) = lim[j];
+            assert!(w[1][qd0 + j].abs() <= v * (1.0 + 1e-9));
+            if w[0][seg] == w[1][seg] {
+                let dt = w[1][0] - w[0][0];
+                let acc = (w[1][qd0 + j] - w[0][qd0 + j]) / dt;
+                assert!(acc.abs() <= a * (1.0 + 1e-6), "joint {} acc {acc}", j + 1);
+            }
+        }
+    }
+    let ratio = r.report["robots"][0]["max_joint_speed_ratio"]
+        .as_f64()
+        .unwrap();
+    assert!(ratio > 0.0 && ratio <= 1.0 + 1e-9);
+}
+
+#[test]
+fn too_short_a_duration_is_an_error_with_the_shortest_time() {
+    let r = run_src(
+        "PROGRAMME COURT;\nDEBUT\nDEPLACER AXE 1 A 0.5;\nDEPLACER AXE 1 A 0. AVEC DUREE = 0.1;\nFIN;\n",
+        "short",
+    );
+    assert!(!r.ok);
+    let lim = limits();
+    let shortest = axis_time(0.5, lim[0].0, lim[0].1);
+    assert!(r.stderr.contains(":4:"), "{}", r.stderr);
+    assert!(r.stderr.contains(&format!("{shortest:.6}")), "{}", r.stderr);
+    assert_eq!(r.report["status"], "error");
+    assert_eq!(r.report["errors"][0]["line"], 4);
+    // the trace keeps the first move
+    assert!(!r.trace.is_empty());
+}
+
+#[test]
+fn a_joint_beyond_its_stop_is_an_error_naming_it() {
+    let r = run_src(
+        "PROGRAMME LOIN;\nDEBUT\nDEPLACER AXE 2 A 4.;\nFIN;\n",
+        "stop",
+    );
+    assert!(!r.ok);
+    assert!(r.stderr.contains("joint 2 of robot 1"), "{}", r.stderr);
+    assert!(r.stderr.contains(":3:"), "{}", r.stderr);
+    assert_eq!(r.report["status"], "error");
+}

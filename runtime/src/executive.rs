@@ -13,7 +13,9 @@
 //! torque limits (RNEA); a violation stops the robot with an error at the
 //! statement's line, and the trace is kept up to it.
 
-use crate::cell::Cell;
+pub mod servo;
+
+use crate::cell::{Cell, Servo};
 use crate::lme::opcode::Sensor;
 use crate::math::{trsf_params, Iso3, Real};
 use crate::profile::{
@@ -22,6 +24,7 @@ use crate::profile::{
 use crate::robot::arm::Arm;
 use crate::robot::{DynamicsError, DynamicsWorkspace, IkConfig, JointVec, MAX_JOINTS};
 use crate::vm::{ErrorKind, Host, PhysicalRequest, SensorValue};
+use servo::SecondOrderAxis;
 
 /// Relative slack when checking samples against the limits (rounding).
 const LIMIT_SLACK: Real = 1e-9;
@@ -78,6 +81,11 @@ pub struct RobotState {
     pub peak_torque: Vec<Real>,
     /// executive time when its last motion started [s]
     pub last_start: Real,
+    pub servo: Servo,
+    /// the second-order servo's axes (empty for the ideal servo)
+    pub axes: Vec<SecondOrderAxis>,
+    /// largest |set point − axis| over the run [rad | mm]
+    pub max_tracking_error: Real,
 }
 
 /// Settings of the executive (the cell's `[executive]`).
@@ -87,6 +95,9 @@ pub struct ExecutiveConfig {
     pub trajectory_period: Real,
     /// [s]
     pub servo_period: Real,
+    /// dynamic anticipation: the second-order servo gets the set points'
+    /// accelerations fed forward
+    pub anticipation: bool,
 }
 
 impl Default for ExecutiveConfig {
@@ -94,6 +105,7 @@ impl Default for ExecutiveConfig {
         ExecutiveConfig {
             trajectory_period: 0.02,
             servo_period: 0.001,
+            anticipation: true,
         }
     }
 }
@@ -156,6 +168,16 @@ impl Executive {
                     max_acc_ratio: 0.0,
                     peak_torque: vec![0.0; r.home.len()],
                     last_start: 0.0,
+                    servo: r.servo,
+                    axes: match r.servo {
+                        Servo::Ideal => Vec::new(),
+                        Servo::SecondOrder { bandwidth, damping } => r
+                            .home
+                            .iter()
+                            .map(|&q| SecondOrderAxis::at_rest(bandwidth, damping, q))
+                            .collect(),
+                    },
+                    max_tracking_error: 0.0,
                 }
             })
             .collect();
@@ -163,6 +185,7 @@ impl Executive {
             config: ExecutiveConfig {
                 trajectory_period: cell.executive.trajectory_period,
                 servo_period: cell.executive.servo_period,
+                anticipation: true,
             },
             robots,
             trace: Vec::new(),
@@ -448,8 +471,13 @@ impl Executive {
         let mut prev_pose = self.robots[robot]
             .arm
             .robot_in_station(&self.robots[robot].q);
+        let mut t_prev = 0.0;
         for k in 1..=steps {
             let t = ((k as Real) * period).min(duration);
+            if !self.robots[robot].axes.is_empty() {
+                self.servo_ticks(robot, profile, now, t_prev, t);
+            }
+            t_prev = t;
             profile.sample_into(t, &mut states[..n]);
             self.check_sample(robot, &states[..n], line)?;
             let rs = &mut self.robots[robot];
@@ -457,6 +485,7 @@ impl Executive {
                 rs.q[j] = s.pos;
             }
             let pose = rs.arm.robot_in_station(&rs.q);
+            let rs = &mut self.robots[robot];
             rs.path_mm += (pose.translation.vector - prev_pose.translation.vector).norm();
             prev_pose = pose;
             if let Some(rec) = self.motions.last_mut() {
@@ -468,8 +497,14 @@ impl Executive {
                     robot: robot as u32 + 1,
                     line,
                     segment,
-                    q: states[..n].iter().map(|s| s.pos).collect(),
-                    qd: states[..n].iter().map(|s| s.vel).collect(),
+                    q: match rs.axes.is_empty() {
+                        true => states[..n].iter().map(|s| s.pos).collect(),
+                        false => rs.axes.iter().map(|a| a.pos).collect(),
+                    },
+                    qd: match rs.axes.is_empty() {
+                        true => states[..n].iter().map(|s| s.vel).collect(),
+                        false => rs.axes.iter().map(|a| a.vel).collect(),
+                    },
                     pose: trsf_params(&pose),
                 });
             }
@@ -480,6 +515,37 @@ impl Executive {
             rec.end_s = now + duration;
         }
         Ok(duration)
+    }
+
+    /// The second-order servo between two trajectory samples: one step per
+    /// servo period on the set points of the profile (which trajectory
+    /// generation would interpolate between its samples).
+    fn servo_ticks(
+        &mut self,
+        robot: usize,
+        profile: &SyncProfile,
+        now: Real,
+        from: Real,
+        to: Real,
+    ) {
+        let dt = self.config.servo_period;
+        let anticipate = self.config.anticipation;
+        let rs = &mut self.robots[robot];
+        let n = rs.axes.len();
+        let mut set = [State::default(); MAX_JOINTS];
+        let ticks = ((to - from) / dt).round().max(1.0) as u64;
+        let step = (to - from) / ticks as Real;
+        let _ = now;
+        profile.sample_into(from, &mut set[..n]);
+        for k in 1..=ticks {
+            for (a, s) in rs.axes.iter_mut().zip(&set[..n]) {
+                a.step(s, step, anticipate);
+            }
+            profile.sample_into(from + k as Real * step, &mut set[..n]);
+            for (a, s) in rs.axes.iter().zip(&set[..n]) {
+                rs.max_tracking_error = rs.max_tracking_error.max((s.pos - a.pos).abs());
+            }
+        }
     }
 
     /// Joint position, speed, acceleration and torque limits of one sample.

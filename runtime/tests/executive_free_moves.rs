@@ -196,3 +196,47 @@ fn a_joint_beyond_its_stop_is_an_error_naming_it() {
     assert!(r.stderr.contains(":3:"), "{}", r.stderr);
     assert_eq!(r.report["status"], "error");
 }
+
+/// The default cell with a second-order servo, its paths made absolute.
+fn second_order_cell(tag: &str) -> PathBuf {
+    let models = root().join("models");
+    let text = std::fs::read_to_string(models.join("cells/default.toml"))
+        .unwrap()
+        .replace("\"../", &format!("\"{}/", models.display()))
+        .replace(
+            "servo = \"ideal\"",
+            "servo = { kind = \"second-order\", bandwidth = 30.0, damping = 0.9 }",
+        );
+    let dir = std::env::temp_dir().join(format!("lm-exec-cell-{}-{tag}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let f = dir.join("cell.toml");
+    std::fs::write(&f, text).unwrap();
+    f
+}
+
+#[test]
+fn the_second_order_servo_tracks_a_free_move_and_lags_behind_it() {
+    let dir = std::env::temp_dir().join(format!("lm-exec-so-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let (t, r) = (dir.join("t.csv"), dir.join("r.json"));
+    let out = Command::new(env!("CARGO_BIN_EXE_lm"))
+        .arg("run")
+        .arg(root().join("examples/free_moves/main.lm"))
+        .arg("--cell")
+        .arg(second_order_cell("so"))
+        .arg("--trace")
+        .arg(&t)
+        .arg("--report")
+        .arg(&r)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let report: Value = serde_json::from_str(&std::fs::read_to_string(&r).unwrap()).unwrap();
+    let e = report["robots"][0]["max_tracking_error"].as_f64().unwrap();
+    // with anticipation the axes follow within a milliradian, not exactly
+    assert!(e > 0.0 && e < 1e-3, "tracking error {e}");
+}

@@ -119,12 +119,13 @@ fn write_report(
         .map(|r| {
             let peaks: Vec<String> = r.peak_torque.iter().map(|t| format!("{t}")).collect();
             format!(
-                "{{ \"name\": {}, \"moves\": {}, \"path_mm\": {}, \"max_joint_speed_ratio\": {}, \"max_joint_acc_ratio\": {}, \"peak_joint_torques\": [{}] }}",
+                "{{ \"name\": {}, \"moves\": {}, \"path_mm\": {}, \"max_joint_speed_ratio\": {}, \"max_joint_acc_ratio\": {}, \"max_tracking_error\": {}, \"peak_joint_torques\": [{}] }}",
                 json_str(&r.name),
                 r.moves,
                 r.path_mm,
                 r.max_speed_ratio,
                 r.max_acc_ratio,
+                r.max_tracking_error,
                 peaks.join(", ")
             )
         })

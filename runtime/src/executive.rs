@@ -13,6 +13,7 @@
 //! torque limits (RNEA); a violation stops the robot with an error at the
 //! statement's line, and the trace is kept up to it.
 
+pub mod recorder;
 pub mod servo;
 
 use crate::cell::{Cell, Servo};
@@ -22,7 +23,10 @@ use crate::profile::{
     AxisMove, AxisState, Limits, State, SyncError, SyncOptions, SyncProfile, Timing,
 };
 use crate::robot::arm::Arm;
-use crate::robot::{DynamicsError, DynamicsWorkspace, IkConfig, JointVec, MAX_JOINTS};
+use crate::robot::racord::{AxisError, IdealAxes};
+use crate::robot::{
+    AxisLevel, AxisSample, DynamicsError, DynamicsWorkspace, IkConfig, JointVec, MAX_JOINTS,
+};
 use crate::vm::{ErrorKind, Host, PhysicalRequest, SensorValue};
 use servo::SecondOrderAxis;
 
@@ -110,8 +114,10 @@ impl Default for ExecutiveConfig {
     }
 }
 
+/// The RACORD axis level the executive sends every trajectory sample to.
+pub type AxisController = Box<dyn AxisLevel<Error = AxisError>>;
+
 /// The executive's state: robots, trace, motions.
-#[derive(Clone, Debug)]
 pub struct Executive {
     pub config: ExecutiveConfig,
     pub robots: Vec<RobotState>,
@@ -119,6 +125,8 @@ pub struct Executive {
     pub motions: Vec<MotionRecord>,
     /// keep trace rows (a bench may not want them)
     pub record_trace: bool,
+    /// one RACORD axis level per robot (ideal simulated axes by default)
+    pub controllers: Vec<AxisController>,
     ik: IkConfig,
     ws: DynamicsWorkspace,
 }
@@ -181,7 +189,16 @@ impl Executive {
                 }
             })
             .collect();
+        let controllers = cell
+            .robots
+            .iter()
+            .map(|r| {
+                let limits = IdealAxes::limits_of(&r.arm, &r.joint_acceleration);
+                Box::new(IdealAxes::new(limits, r.home)) as AxisController
+            })
+            .collect();
         Executive {
+            controllers,
             config: ExecutiveConfig {
                 trajectory_period: cell.executive.trajectory_period,
                 servo_period: cell.executive.servo_period,
@@ -472,6 +489,7 @@ impl Executive {
             .arm
             .robot_in_station(&self.robots[robot].q);
         let mut t_prev = 0.0;
+        let mut t_sent = 0.0;
         for k in 1..=steps {
             let t = ((k as Real) * period).min(duration);
             if !self.robots[robot].axes.is_empty() {
@@ -481,9 +499,29 @@ impl Executive {
             profile.sample_into(t, &mut states[..n]);
             self.check_sample(robot, &states[..n], line)?;
             let rs = &mut self.robots[robot];
+            let mut sample = AxisSample {
+                position: rs.q,
+                velocity: rs.q,
+                period: t - t_sent,
+            };
             for (j, s) in states[..n].iter().enumerate() {
                 rs.q[j] = s.pos;
+                sample.position[j] = s.pos;
+                sample.velocity[j] = s.vel;
             }
+            t_sent = t;
+            if let Some(c) = self.controllers.get_mut(robot) {
+                c.send_axes(&sample).map_err(|e| {
+                    motion_err(
+                        "DEPLACER",
+                        format!(
+                            "the axis level of robot {} refused a sample: {e}",
+                            robot + 1
+                        ),
+                    )
+                })?;
+            }
+            let rs = &mut self.robots[robot];
             let pose = rs.arm.robot_in_station(&rs.q);
             let rs = &mut self.robots[robot];
             rs.path_mm += (pose.translation.vector - prev_pose.translation.vector).norm();

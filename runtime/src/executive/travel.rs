@@ -1,0 +1,53 @@
+//! Speed-position, travel time and displacement profile (thesis Fig. III.2,
+//! ch. 3 §6–8): the synchronised trapezoidal move of every joint to its goal
+//! under the joint limits scaled by C, or in an imposed duration.
+
+use super::*;
+
+impl Executive {
+    /// Speed-position, travel time and displacement profile: the
+    /// synchronised trapezoidal move to the goal.
+    pub(super) fn plan(&self, m: &FreeMove, statement: &str) -> Result<SyncProfile, ErrorKind> {
+        let rs = &self.robots[m.robot];
+        let (min, max): (Vec<Real>, Vec<Real>) = rs
+            .arm
+            .chain
+            .joints
+            .iter()
+            .map(|j| (j.limits.min, j.limits.max))
+            .unzip();
+        for (k, &g) in m.goal.iter().enumerate() {
+            if g < min[k] - LIMIT_SLACK || g > max[k] + LIMIT_SLACK {
+                return Err(ErrorKind::JointLimit {
+                    robot: m.robot as u32 + 1,
+                    joint: k + 1,
+                    value: g,
+                    min: min[k],
+                    max: max[k],
+                });
+            }
+        }
+        let moves: Vec<AxisMove> =
+            rs.q.iter()
+                .zip(m.goal.iter())
+                .map(|(&a, &b)| AxisMove {
+                    from: AxisState { pos: a, vel: 0.0 },
+                    to: AxisState { pos: b, vel: 0.0 },
+                })
+                .collect();
+        let options = SyncOptions {
+            timing: m.timing.unwrap_or(Timing::Fastest { speed: rs.speed }),
+            period: None,
+        };
+        SyncProfile::plan(&moves, &rs.limits, &options).map_err(|e| match e {
+            SyncError::DurationTooShort {
+                requested,
+                shortest,
+            } => ErrorKind::DurationTooShort {
+                requested,
+                shortest,
+            },
+            other => motion_err(statement, other.to_string()),
+        })
+    }
+}

@@ -157,6 +157,14 @@ pub fn check(files: &[&File], opts: &CheckOptions) -> Checked {
     // Top-level units of every file, for EXT matching.
     let mut tops = Vec::new();
     for f in files {
+        // The expression table of the file, sized once.
+        if let Some(file) = first_file_id(f) {
+            let i = file.0 as usize;
+            if c.out.exprs.len() <= i {
+                c.out.exprs.resize_with(i + 1, Vec::new);
+            }
+            c.out.exprs[i].reserve_exact(f.expr_count as usize);
+        }
         for item in &f.items {
             match item {
                 Item::Unit(u) => tops.push(u),
@@ -1604,6 +1612,14 @@ impl Checker<'_> {
             }
         }
     }
+}
+
+/// The file a tree was parsed from (the span of its first item).
+fn first_file_id(f: &File) -> Option<crate::diagnostic::FileId> {
+    f.items.first().map(|it| match it {
+        Item::Unit(u) => u.span.file,
+        Item::Fragment(fr) => fr.span.file,
+    })
 }
 
 fn edit_distance(a: &str, b: &str) -> usize {

@@ -20,6 +20,8 @@ pub struct Name {
 #[derive(Clone, Debug, PartialEq, Default)]
 pub struct File {
     pub items: Vec<Item>,
+    /// How many expression ids the parser gave out (ids are `0..expr_count`).
+    pub expr_count: u32,
 }
 
 #[derive(Clone, Debug, PartialEq)]

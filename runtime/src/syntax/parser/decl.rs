@@ -20,7 +20,10 @@ impl Parser<'_> {
                 items.push(Item::Fragment(self.fragment()));
             }
         }
-        File { items }
+        File {
+            items,
+            expr_count: self.next_expr,
+        }
     }
 
     /// Declarations and statements outside any unit.

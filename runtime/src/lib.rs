@@ -3,6 +3,7 @@
 //! See ARCHITECTURE.md at the top of the repository for the pipeline and the
 //! direction of dependencies between these modules.
 
+pub mod cell;
 pub mod check;
 pub mod codegen;
 pub mod diagnostic;
@@ -12,5 +13,6 @@ pub mod link;
 pub mod lme;
 pub mod math;
 pub mod profile;
+pub mod robot;
 pub mod syntax;
 pub mod vm;

@@ -274,7 +274,24 @@ impl<'a> UnitCompiler<'a> {
             };
             self.vars.insert(v, VarSlot { storage, ty, array });
         }
-        let _ = u;
+        let cells: u64 = self.em.unit.locals.iter().map(|&n| n as u64).sum::<u64>()
+            + self
+                .em
+                .unit
+                .arrays
+                .iter()
+                .map(|a| a.dims.iter().map(|&d| d as u64).product::<u64>())
+                .sum::<u64>();
+        if cells > crate::lme::codec::MAX_CELLS {
+            return Err(Diagnostic::error(
+                u.name.span,
+                format!(
+                    "the variables of {} need {cells} memory cells; the executive allows {}",
+                    u.name.text,
+                    crate::lme::codec::MAX_CELLS
+                ),
+            ));
+        }
         Ok(())
     }
 

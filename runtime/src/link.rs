@@ -197,7 +197,7 @@ pub fn link(objects: &[ObjectFile], libraries: &[Library]) -> Result<Executable,
             sizes[area::of(g.ty)] += g.dims.iter().map(|&d| d as u64).product::<u64>();
         }
         let total: u64 = sizes.iter().sum();
-        if total > u32::MAX as u64 / 4 {
+        if total > crate::lme::codec::MAX_CELLS {
             return Err(LinkError {
                 file: sources[units[main].source as usize].clone(),
                 line: 0,

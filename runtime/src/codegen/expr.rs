@@ -117,6 +117,11 @@ impl UnitCompiler<'_> {
 
     /// Emits `e`, converting an ENTIER to REEL where `want` is REEL.
     pub(super) fn want(&mut self, e: &Expr, want: Type) -> Result<(), Diagnostic> {
+        if let (ExprKind::Int(i), Type::Real) = (&e.kind, want) {
+            // a literal converts at compile time
+            self.em.push_const(Const::Real(*i as f64));
+            return Ok(());
+        }
         let t = self.expr(e)?;
         if t == Type::Int && want == Type::Real {
             self.em.op(O::I2R, 0);

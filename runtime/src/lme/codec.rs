@@ -17,6 +17,9 @@ pub const MAGIC_LIBRARY: [u8; 4] = *b"LM-L";
 const HEADER: usize = 16;
 /// Refuse absurd counts before allocating for them.
 const MAX_COUNT: usize = 1 << 24;
+/// Most memory cells (variables and array elements) a unit's activation or
+/// the global memory may take.
+pub const MAX_CELLS: u64 = 1 << 22;
 
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum LoadError {
@@ -579,7 +582,12 @@ pub fn validate_unit(u: &Unit) -> Result<(), LoadError> {
         return Err(corrupt(format!("unit {}: file slots", u.name)));
     }
     let slots: u64 = u.locals.iter().map(|&n| n as u64).sum();
-    if slots > MAX_COUNT as u64 {
+    let elems: u64 = u
+        .arrays
+        .iter()
+        .map(|a| a.dims.iter().map(|&d| d as u64).product::<u64>())
+        .sum();
+    if slots + elems > MAX_CELLS {
         return Err(corrupt(format!("unit {}: {slots} local slots", u.name)));
     }
     Ok(())
@@ -755,7 +763,7 @@ pub fn validate_executable(x: &Executable) -> Result<(), LoadError> {
             return Err(corrupt(format!("global {}: file declaration", g.name)));
         }
     }
-    if x.global_sizes.iter().map(|&n| n as u64).sum::<u64>() > MAX_COUNT as u64 {
+    if x.global_sizes.iter().map(|&n| n as u64).sum::<u64>() > MAX_CELLS {
         return Err(corrupt("global memory is too large"));
     }
     for lu in &x.units {

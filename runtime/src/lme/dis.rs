@@ -26,6 +26,19 @@ pub fn unit_listing(u: &Unit, source: SourceLines) -> String {
     if !counts.is_empty() {
         let _ = writeln!(out, "  locals: {}", counts.join(", "));
     }
+    for d in &u.defs {
+        let dims: Vec<String> = d.dims.iter().map(|x| x.to_string()).collect();
+        let dims = if dims.is_empty() {
+            String::new()
+        } else {
+            format!("({})", dims.join(","))
+        };
+        let file = match &d.file {
+            Some(f) => format!(" = \"{}\"", f.path),
+            None => String::new(),
+        };
+        let _ = writeln!(out, "  defines {} {}{dims}{file}", d.ty.keyword(), d.name);
+    }
     for (k, g) in u.globals.iter().enumerate() {
         let _ = writeln!(
             out,

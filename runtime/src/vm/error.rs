@@ -59,6 +59,8 @@ pub enum ErrorKind {
     NoReturn { name: String },
     #[error("calls nested deeper than {depth}")]
     StackOverflow { depth: usize },
+    #[error("out of memory: the variables would need {cells} cells")]
+    OutOfMemory { cells: u64 },
     #[error("writing the output: {reason}")]
     Output { reason: String },
     #[error("corrupt code: {detail}")]

@@ -286,8 +286,9 @@ impl FileSlot {
             self.close()?;
             let path = policy.resolve(&self.decl.path)?;
             if !path.exists() {
+                let shown = path.strip_prefix(".").unwrap_or(&path);
                 return Err(ErrorKind::MissingInput {
-                    path: path.display().to_string(),
+                    path: shown.display().to_string(),
                 });
             }
             let text = fs::read_to_string(&path).map_err(|e| io_err(&self.decl.path, e))?;

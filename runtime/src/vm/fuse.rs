@@ -11,7 +11,7 @@ fn src(op: &Op) -> Option<Src> {
     match *op {
         Op::LdGI(s) => Some(Src::G(s)),
         Op::LdLI(n) => Some(Src::L(n)),
-        Op::PushK(k) => Some(Src::K(k as i64)),
+        Op::PushK(k) => i32::try_from(k as i64).ok().map(Src::K),
         _ => None,
     }
 }
@@ -79,6 +79,15 @@ fn pattern(c: &[Op]) -> Option<(Op, usize)> {
             ));
         }
     }
+    if let (Some(a), Some(b), Some(c), Some(o2), Some(o1)) = (
+        at(0).and_then(src),
+        at(1).and_then(src),
+        at(2).and_then(src),
+        at(3).and_then(int_op),
+        at(4).and_then(int_op),
+    ) {
+        return Some((Op::PushTri(o1, a, o2, b, c), 5));
+    }
     if let (Some(a), Some(b)) = (at(0).and_then(src), at(1).and_then(src)) {
         if let Some(cmp) = at(2).and_then(int_cmp) {
             if let Some(Op::Brf(t)) = at(3) {
@@ -102,7 +111,7 @@ fn pattern(c: &[Op]) -> Option<(Op, usize)> {
     if let (Some(op), Some(Op::StGI(g))) = (at(0).and_then(int_op), at(1)) {
         return Some((Op::BinStG(op, *g), 2));
     }
-    None
+    at(0).and_then(int_op).map(|o| (Op::IntBin(o), 1))
 }
 
 fn target(op: &Op) -> Option<u32> {
@@ -110,6 +119,7 @@ fn target(op: &Op) -> Option<u32> {
         Op::Br(t) | Op::Brf(t) | Op::Brt(t) | Op::CycEnd(t) => Some(t),
         Op::ForI { exit, .. } => Some(exit),
         Op::NextI { top, .. } => Some(top),
+        Op::ForNext { body, .. } => Some(body),
         Op::CmpBrf(_, _, _, t) => Some(t),
         _ => None,
     }
@@ -121,6 +131,7 @@ fn retarget(op: &mut Op, map: &[u32]) {
         Op::Br(t) | Op::Brf(t) | Op::Brt(t) | Op::CycEnd(t) => m(t),
         Op::ForI { exit, .. } => m(exit),
         Op::NextI { top, .. } => m(top),
+        Op::ForNext { body, .. } => m(body),
         Op::CmpBrf(_, _, _, t) => m(t),
         _ => {}
     }
@@ -154,6 +165,28 @@ pub fn fuse(u: &mut LoadedUnit) {
     map[n] = code.len() as u32;
     for op in code.iter_mut() {
         retarget(op, &map);
+    }
+    // Loop inversion: a POUR step that jumps back to its own test does the
+    // test itself and jumps straight into the body.
+    for i in 0..code.len() {
+        if let Op::NextI { var, step, top } = code[i] {
+            if let Some(&Op::ForI {
+                var: v2,
+                limit,
+                step: s2,
+                exit,
+            }) = code.get(top as usize)
+            {
+                if v2 == var && s2 == step && exit as usize == i + 1 {
+                    code[i] = Op::ForNext {
+                        var,
+                        limit,
+                        step,
+                        body: top + 1,
+                    };
+                }
+            }
+        }
     }
     u.code = code;
     u.origin = origin;

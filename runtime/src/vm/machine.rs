@@ -21,6 +21,9 @@ use std::rc::Rc;
 pub const UNSET_I: i64 = i64::MIN;
 const UNSET_B: u8 = 2;
 const MAX_DEPTH: usize = 10_000;
+/// Cells of all areas together (variables and array elements of every
+/// activation); past it a call is refused rather than exhausting memory.
+const MAX_CELLS: u64 = 1 << 25;
 
 fn unset_r() -> f64 {
     f64::NAN
@@ -199,6 +202,8 @@ impl<'a> Machine<'a> {
         stdout: &'a mut dyn Write,
     ) -> Machine<'a> {
         let gs = prog.global_sizes;
+        // validate_executable bounds the global sizes, so this allocation is
+        // bounded too
         let mut world = World::new(&config.robots);
         let g0 = world.len();
         world.push_frames(gs[area::FRAME]);
@@ -296,8 +301,17 @@ impl<'a> Machine<'a> {
     }
 
     /// Allocates a unit's locals above the current tops; returns its bases.
-    fn enter(&mut self, u: &LoadedUnit) -> [u32; area::COUNT] {
+    fn enter(&mut self, u: &LoadedUnit) -> Result<[u32; area::COUNT], ErrorKind> {
         let b = self.bases_now();
+        let used: u64 = b.iter().map(|&n| n as u64).sum();
+        let wanted: u64 = (0..area::COUNT)
+            .map(|a| (u.locals[a] + u.elems[a]) as u64)
+            .sum();
+        if used + wanted > MAX_CELLS {
+            return Err(ErrorKind::OutOfMemory {
+                cells: used + wanted,
+            });
+        }
         let n = |a: usize| (u.locals[a] + u.elems[a]) as usize;
         self.ints
             .resize(b[area::INT] as usize + n(area::INT), UNSET_I);
@@ -347,7 +361,7 @@ impl<'a> Machine<'a> {
             });
             next_elem[ar] += d.dims.iter().product::<u32>();
         }
-        b
+        Ok(b)
     }
 
     /// Frees the locals of the activation whose bases are `b`.
@@ -537,8 +551,10 @@ impl<'a> Machine<'a> {
     /// Runs the PROGRAMME to its end.
     pub fn run(mut self) -> Result<RunSummary, RuntimeError> {
         let main = self.prog.main;
-        let bases = self.enter(&self.prog.units[main as usize]);
-        let (result, unit, pc) = self.exec(main, bases);
+        let (result, unit, pc) = match self.enter(&self.prog.units[main as usize]) {
+            Ok(bases) => self.exec(main, bases),
+            Err(e) => (Err(e), main, 0),
+        };
         let result = result.and_then(|()| {
             for f in self.files.iter_mut() {
                 f.close()?;
@@ -581,7 +597,7 @@ impl<'a> Machine<'a> {
         let v = match s {
             Src::G(g) => self.ints[g as usize],
             Src::L(n) => self.ints[(ib + n) as usize],
-            Src::K(k) => return Some(k),
+            Src::K(k) => return Some(k as i64),
         };
         if v == UNSET_I {
             None
@@ -612,6 +628,9 @@ impl<'a> Machine<'a> {
         let mut code: &[Op] = &prog.units[unit as usize].code;
         let mut pc: u32 = 0;
         let mut b = start_bases;
+        // The word counter lives in a register; `self.count` is brought up to
+        // date wherever something reads the time, and at the end.
+        let mut count = self.count;
         let result: Result<(), ErrorKind> = 'run: loop {
             macro_rules! pop {
             () => {
@@ -656,7 +675,7 @@ impl<'a> Machine<'a> {
             }
             macro_rules! budget {
                 () => {
-                    if self.count > self.limit {
+                    if count > self.limit {
                         break 'run Err(ErrorKind::MaxTime {
                             seconds: self.config.max_time,
                         });
@@ -672,10 +691,10 @@ impl<'a> Machine<'a> {
                     i
                 }};
             }
-            let op = code[pc as usize];
+            let op = &code[pc as usize];
             pc += 1;
-            self.count += 1;
-            match op {
+            count += 1;
+            match *op {
                 Op::PushK(k) => self.s.push(k),
                 Op::LdLI(n) => {
                     let v = self.ints[(b[area::INT] + n) as usize];
@@ -927,7 +946,7 @@ impl<'a> Machine<'a> {
                         break 'run Err(ErrorKind::StackOverflow { depth: MAX_DEPTH });
                     }
                     let callee = &prog.units[target as usize];
-                    let nb = self.enter(callee);
+                    let nb = tri!(self.enter(callee), 'run);
                     for p in callee.params.iter().rev() {
                         match *p {
                             ParamPlan::Val(ar, slot) => {
@@ -1025,8 +1044,30 @@ impl<'a> Machine<'a> {
                     let args = tri!(self.pop_sensor_args(s), 'run);
                     tri!(self.sensor(s, args), 'run)
                 }
+                Op::IntBin(o) => {
+                    let y = popi!();
+                    let x = popi!();
+                    let v = tri!(int_op(o, x, y), 'run);
+                    self.s.push(v as u64)
+                }
+                Op::PushTri(o1, x, o2, y, z) => {
+                    count += 4;
+                    let ib = b[area::INT];
+                    let Some(a) = self.src(x, ib) else {
+                        break 'run Err(self.src_name(x, unit));
+                    };
+                    let Some(c) = self.src(y, ib) else {
+                        break 'run Err(self.src_name(y, unit));
+                    };
+                    let Some(d) = self.src(z, ib) else {
+                        break 'run Err(self.src_name(z, unit));
+                    };
+                    let inner = tri!(int_op(o2, c, d), 'run);
+                    let v = tri!(int_op(o1, a, inner), 'run);
+                    self.s.push(v as u64)
+                }
                 Op::PushBin(o, x, y) => {
-                    self.count += 2;
+                    count += 2;
                     let Some(a) = self.src(x, b[area::INT]) else {
                         break 'run Err(self.src_name(x, unit));
                     };
@@ -1037,7 +1078,7 @@ impl<'a> Machine<'a> {
                     self.s.push(v as u64)
                 }
                 Op::TopBin(o, y) => {
-                    self.count += 1;
+                    count += 1;
                     let a = popi!();
                     let Some(c) = self.src(y, b[area::INT]) else {
                         break 'run Err(self.src_name(y, unit));
@@ -1046,13 +1087,13 @@ impl<'a> Machine<'a> {
                     self.s.push(v as u64)
                 }
                 Op::BinStG(o, g) => {
-                    self.count += 1;
+                    count += 1;
                     let c = popi!();
                     let a = popi!();
                     self.ints[g as usize] = tri!(int_op(o, a, c), 'run)
                 }
                 Op::TopBinStG(o, y, g) => {
-                    self.count += 2;
+                    count += 2;
                     let a = popi!();
                     let Some(c) = self.src(y, b[area::INT]) else {
                         break 'run Err(self.src_name(y, unit));
@@ -1060,7 +1101,7 @@ impl<'a> Machine<'a> {
                     self.ints[g as usize] = tri!(int_op(o, a, c), 'run)
                 }
                 Op::SetG(o, x, y, g) => {
-                    self.count += 3;
+                    count += 3;
                     let Some(a) = self.src(x, b[area::INT]) else {
                         break 'run Err(self.src_name(x, unit));
                     };
@@ -1070,7 +1111,7 @@ impl<'a> Machine<'a> {
                     self.ints[g as usize] = tri!(int_op(o, a, c), 'run)
                 }
                 Op::SetL(o, x, y, l) => {
-                    self.count += 3;
+                    count += 3;
                     let Some(a) = self.src(x, b[area::INT]) else {
                         break 'run Err(self.src_name(x, unit));
                     };
@@ -1085,7 +1126,7 @@ impl<'a> Machine<'a> {
                     step,
                     exit,
                 } => {
-                    self.count += 4;
+                    count += 4;
                     budget!();
                     let ib = b[area::INT];
                     let Some(v) = self.src(var, ib) else {
@@ -1109,7 +1150,7 @@ impl<'a> Machine<'a> {
                     }
                 }
                 Op::NextI { var, step, top } => {
-                    self.count += 4;
+                    count += 4;
                     budget!();
                     let ib = b[area::INT];
                     let Some(v) = self.src(var, ib) else {
@@ -1126,8 +1167,37 @@ impl<'a> Machine<'a> {
                     }
                     pc = top
                 }
+                Op::ForNext {
+                    var,
+                    limit,
+                    step,
+                    body,
+                } => {
+                    count += 9;
+                    budget!();
+                    let ib = b[area::INT];
+                    let Some(v) = self.src(var, ib) else {
+                        break 'run Err(self.src_name(var, unit));
+                    };
+                    let Some(s) = self.src(step, ib) else {
+                        break 'run Err(self.src_name(step, unit));
+                    };
+                    let n = tri!(int_op(IntOp::Add, v, s), 'run);
+                    match var {
+                        Src::G(g) => self.ints[g as usize] = n,
+                        Src::L(l) => self.ints[(ib + l) as usize] = n,
+                        Src::K(_) => {}
+                    }
+                    let Some(l) = self.src(limit, ib) else {
+                        break 'run Err(self.src_name(limit, unit));
+                    };
+                    let go = if s > 0 { n <= l } else { n >= l };
+                    if go {
+                        pc = body
+                    }
+                }
                 Op::CmpBrf(c, x, y, t) => {
-                    self.count += 3;
+                    count += 3;
                     budget!();
                     let Some(a) = self.src(x, b[area::INT]) else {
                         break 'run Err(self.src_name(x, unit));
@@ -1574,6 +1644,7 @@ impl<'a> Machine<'a> {
                             self.s.push(end as u64)
                         }
                         O::Temps => {
+                            self.count = count;
                             let t = self.time();
                             self.s.push(t.to_bits())
                         }
@@ -1587,6 +1658,7 @@ impl<'a> Machine<'a> {
                 }
             }
         };
+        self.count = count;
         (result, unit, pc)
     }
 

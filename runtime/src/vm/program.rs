@@ -25,8 +25,8 @@ pub enum Src {
     G(u32),
     /// a local ENTIER (relative to the base register)
     L(u32),
-    /// a constant
-    K(i64),
+    /// a constant (small enough to keep the op compact)
+    K(i32),
 }
 
 /// The internal form of one instruction (or a fused run of them). A fused
@@ -86,6 +86,10 @@ pub enum Op {
     Delier(bool),
     Sensor(Sensor),
     // fused forms
+    /// pop y, pop x, push `x op y` (the ENTIER operators, dispatched once)
+    IntBin(IntOp),
+    /// push `a op1 (b op2 c)`
+    PushTri(IntOp, Src, IntOp, Src, Src),
     /// push `a op b`
     PushBin(IntOp, Src, Src),
     /// pop x, push `x op b`
@@ -111,6 +115,14 @@ pub enum Op {
         step: Src,
         top: u32,
     },
+    /// the end of a POUR body: `var := var + step`, then back to `body` while
+    /// the POUR test holds (the loop's test at its top runs only once)
+    ForNext {
+        var: Src,
+        limit: Src,
+        step: Src,
+        body: u32,
+    },
     /// `if !(a cmp b) goto target` on ENTIER operands
     CmpBrf(Opcode, Src, Src, u32),
 }
@@ -120,11 +132,13 @@ impl Op {
     pub fn words(&self) -> u64 {
         match self {
             Op::PushBin(..) => 3,
+            Op::PushTri(..) => 5,
             Op::TopBin(..) => 2,
             Op::BinStG(..) => 2,
             Op::TopBinStG(..) => 3,
             Op::SetG(..) | Op::SetL(..) | Op::CmpBrf(..) => 4,
             Op::ForI { .. } | Op::NextI { .. } => 5,
+            Op::ForNext { .. } => 10,
             _ => 1,
         }
     }
@@ -413,6 +427,7 @@ impl Program {
                     Op::Br(t) | Op::Brf(t) | Op::Brt(t) | Op::CycEnd(t) => t,
                     Op::ForI { exit, .. } => exit,
                     Op::NextI { top, .. } => top,
+                    Op::ForNext { body, .. } => body,
                     Op::CmpBrf(_, _, _, t) => t,
                     _ => 0,
                 };

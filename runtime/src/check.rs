@@ -9,7 +9,7 @@ pub mod builtins;
 mod flow;
 pub mod types;
 
-use crate::diagnostic::{Diagnostic, FileId, Span};
+use crate::diagnostic::{Diagnostic, Span};
 use crate::syntax::ast::*;
 use crate::syntax::token::Lang;
 use builtins::{Builtin, Constant};
@@ -100,14 +100,13 @@ pub struct ExprInfo {
     pub res: Option<Resolution>,
 }
 
-pub type ExprKey = (FileId, ExprId);
-
 /// The checker's result: side tables over the trees it was given.
 #[derive(Clone, Debug, Default)]
 pub struct Checked {
     pub units: Vec<UnitInfo>,
     pub vars: Vec<VarInfo>,
-    pub exprs: HashMap<ExprKey, ExprInfo>,
+    /// By file, then by expression id (ids are dense within a file).
+    exprs: Vec<Vec<Option<ExprInfo>>>,
     /// Names that are not expressions (loop variables, files of DANS and
     /// REWIND, called procedures, labels, blocks), by their span.
     pub names: HashMap<Span, Resolution>,
@@ -118,7 +117,10 @@ pub struct Checked {
 
 impl Checked {
     pub fn expr(&self, e: &Expr) -> Option<&ExprInfo> {
-        self.exprs.get(&(e.span.file, e.id))
+        self.exprs
+            .get(e.span.file.0 as usize)
+            .and_then(|f| f.get(e.id.0 as usize))
+            .and_then(Option::as_ref)
     }
 
     pub fn has_errors(&self) -> bool {
@@ -204,16 +206,18 @@ enum Sym {
     Var(VarId),
     Unit(UnitId),
     Ext(Signature),
-    Label,
 }
+
+/// Scope look-ups hash short names all the time: FNV, not SipHash.
+type FastMap<K, V> = HashMap<K, V, std::hash::BuildHasherDefault<crate::syntax::keywords::Fnv>>;
 
 #[derive(Default)]
 struct Frame {
-    names: HashMap<String, (Sym, Span)>,
-    labels: HashMap<String, Span>,
+    names: FastMap<String, (Sym, Span)>,
+    labels: FastMap<String, Span>,
     /// QUAND labels (for ACTIVER) and CODEBUT block names.
-    when_labels: HashMap<String, Span>,
-    blocks: HashMap<String, Span>,
+    when_labels: FastMap<String, Span>,
+    blocks: FastMap<String, Span>,
 }
 
 struct Checker<'o> {
@@ -350,6 +354,14 @@ impl Checker<'_> {
     // ----- units ---------------------------------------------------------
 
     fn check_unit(&mut self, u: &Unit, parent: Option<UnitId>) -> UnitId {
+        let id = self.declare_unit(u, parent);
+        self.check_unit_body(u, id, parent);
+        id
+    }
+
+    /// Give a unit its id and signature, before any body is checked, so
+    /// that calls to it (recursive, or from a sibling) resolve.
+    fn declare_unit(&mut self, u: &Unit, parent: Option<UnitId>) -> UnitId {
         let id = UnitId(self.out.units.len() as u32);
         let params_sig: Vec<(ParamMode, Type)> = u
             .params
@@ -383,6 +395,11 @@ impl Checker<'_> {
             name_span: u.name.span,
         });
         self.out.unit_at.insert(u.name.span, id);
+        id
+    }
+
+    fn check_unit_body(&mut self, u: &Unit, id: UnitId, parent: Option<UnitId>) {
+        let params_sig = self.out.units[id.0 as usize].sig.params.clone();
         // A nested unit is visible in its parent's frame (declared there by
         // the parent before checking bodies).
         let saved_unit = self.cur_unit.replace(id);
@@ -412,34 +429,18 @@ impl Checker<'_> {
         };
         let mut nested = Vec::new();
         self.declare_items(&u.decls, id, local_kind, &mut nested);
-        // Nested units: declare each name first (so siblings may call each
-        // other), then check them; the symbol is filled in with the id.
-        for n in &nested {
-            self.declare(&n.name, Sym::Label);
-        }
-        for n in nested {
-            // The unit's own symbol is known before its body is checked, so
-            // it may call itself (recursion); check_unit takes the next id.
-            let next = UnitId(self.out.units.len() as u32);
-            if let Some(entry) = self
-                .frames
-                .last_mut()
-                .and_then(|f| f.names.get_mut(&n.name.text))
-            {
-                if entry.1 == n.name.span {
-                    entry.0 = Sym::Unit(next);
-                }
-            }
-            let nid = self.check_unit(n, Some(id));
-            if let Some(entry) = self
-                .frames
-                .last_mut()
-                .and_then(|f| f.names.get_mut(&n.name.text))
-            {
-                if entry.1 == n.name.span {
-                    entry.0 = Sym::Unit(nid);
-                }
-            }
+        // Nested units: every name and signature first (so siblings may
+        // call each other and themselves), then the bodies.
+        let ids: Vec<UnitId> = nested
+            .iter()
+            .map(|n| {
+                let nid = self.declare_unit(n, Some(id));
+                self.declare(&n.name, Sym::Unit(nid));
+                nid
+            })
+            .collect();
+        for (n, nid) in nested.into_iter().zip(ids) {
+            self.check_unit_body(n, nid, Some(id));
         }
         // Labels of the body, then the statements.
         self.collect_labels(&u.body);
@@ -465,7 +466,6 @@ impl Checker<'_> {
             self.frames.pop();
         }
         self.cur_unit = saved_unit;
-        id
     }
 
     fn declare_items<'u>(
@@ -1177,7 +1177,6 @@ impl Checker<'_> {
                 );
                 Type::Error
             }
-            Some((Sym::Label, _)) => Type::Error,
             None => {
                 if let Some(b) = Builtin::lookup(&name.text) {
                     if b.is_state() {
@@ -1225,10 +1224,7 @@ impl Checker<'_> {
         let strip = |s: &str| s.replace('_', "");
         let mut best: Option<(usize, String)> = None;
         for f in &self.frames {
-            for (cand, (sym, _)) in &f.names {
-                if matches!(sym, Sym::Label) {
-                    continue;
-                }
+            for cand in f.names.keys() {
                 let d = if strip(cand) == strip(name) {
                     0
                 } else {
@@ -1289,7 +1285,6 @@ impl Checker<'_> {
                     format!("`{}` is a variable, not a procedure", name.text),
                 );
             }
-            Some((Sym::Label, _)) => {}
             None => {
                 for a in args {
                     self.expr(a);
@@ -1403,13 +1398,18 @@ impl Checker<'_> {
     // ----- expressions ---------------------------------------------------
 
     fn record(&mut self, e: &Expr, ty: Type, res: Option<Resolution>) -> Type {
-        self.out.exprs.insert(
-            (e.span.file, e.id),
-            ExprInfo {
-                ty: ty.clone(),
-                res,
-            },
-        );
+        let (file, id) = (e.span.file.0 as usize, e.id.0 as usize);
+        if self.out.exprs.len() <= file {
+            self.out.exprs.resize_with(file + 1, Vec::new);
+        }
+        let per_file = &mut self.out.exprs[file];
+        if per_file.len() <= id {
+            per_file.resize_with(id + 1, || None);
+        }
+        per_file[id] = Some(ExprInfo {
+            ty: ty.clone(),
+            res,
+        });
         ty
     }
 
@@ -1457,7 +1457,6 @@ impl Checker<'_> {
                 self.fn_value(e, n, &sig, Callee::Unit(u), &[])
             }
             Some((Sym::Ext(sig), _)) => self.fn_value(e, n, &sig, Callee::Ext(n.text.clone()), &[]),
-            Some((Sym::Label, _)) => self.record(e, Type::Error, None),
             None => {
                 if let Some(c) = Constant::lookup(&n.text) {
                     return self.record(e, c.ty(), Some(Resolution::Constant(c)));
@@ -1533,11 +1532,12 @@ impl Checker<'_> {
                         self.error(
                             e.span,
                             format!(
-                                "`{}` has {} dimension{}, given {} index",
+                                "`{}` has {} dimension{}, given {} ind{}",
                                 name.text,
                                 d.len(),
                                 if d.len() == 1 { "" } else { "s" },
-                                args.len()
+                                args.len(),
+                                if args.len() == 1 { "ex" } else { "ices" }
                             ),
                         );
                     }
@@ -1567,7 +1567,6 @@ impl Checker<'_> {
             Some((Sym::Ext(sig), _)) => {
                 self.fn_value(e, name, &sig, Callee::Ext(name.text.clone()), args)
             }
-            Some((Sym::Label, _)) => self.record(e, Type::Error, None),
             None => {
                 let types: Vec<Type> = args.iter().map(|a| self.expr(a)).collect();
                 if let Some(b) = Builtin::lookup(&name.text) {

@@ -30,7 +30,14 @@ pub fn lex(text: &str, file: FileId) -> Lexed {
         text,
         pos: 0,
         file,
-        out: Lexed::default(),
+        // About one token per four bytes of LM: avoid regrowing the vectors.
+        out: Lexed {
+            tokens: Vec::with_capacity(text.len() / 4 + 1),
+            trivia: Vec::with_capacity(text.len() / 4 + 1),
+            diagnostics: Vec::new(),
+        },
+        nl: false,
+        bad: false,
     };
     lx.run();
     lx.out
@@ -41,11 +48,20 @@ struct Lexer<'a> {
     pos: usize,
     file: FileId,
     out: Lexed,
+    /// A line break was seen since the last token.
+    nl: bool,
+    /// The token being lexed has been reported.
+    bad: bool,
 }
 
 impl Lexer<'_> {
     fn peek(&self) -> Option<char> {
-        self.text[self.pos..].chars().next()
+        // ASCII without UTF-8 decoding: nearly every byte of LM is ASCII.
+        match self.text.as_bytes().get(self.pos) {
+            None => None,
+            Some(&b) if b < 0x80 => Some(b as char),
+            Some(_) => self.text[self.pos..].chars().next(),
+        }
     }
 
     fn peek_at(&self, n: usize) -> Option<char> {
@@ -68,11 +84,24 @@ impl Lexer<'_> {
             span: self.span(start),
             text,
             lang,
+            nl_before: std::mem::take(&mut self.nl),
+            bad: std::mem::take(&mut self.bad),
         });
     }
 
     fn error(&mut self, span: Span, msg: impl Into<String>) {
+        self.bad = true;
         self.out.diagnostics.push(Diagnostic::error(span, msg));
+    }
+
+    fn trivia(&mut self, start: usize, is_comment: bool) {
+        if self.text[start..self.pos].contains('\n') {
+            self.nl = true;
+        }
+        self.out.trivia.push(Trivia {
+            span: self.span(start),
+            is_comment,
+        });
     }
 
     fn run(&mut self) {
@@ -83,10 +112,7 @@ impl Lexer<'_> {
                 while self.peek().is_some_and(char::is_whitespace) {
                     self.bump();
                 }
-                self.out.trivia.push(Trivia {
-                    span: self.span(start),
-                    is_comment: false,
-                });
+                self.trivia(start, false);
             } else if is_ident_start(c) {
                 self.word(start);
             } else if c.is_ascii_digit()
@@ -105,14 +131,23 @@ impl Lexer<'_> {
             span: Span::new(self.file, end, end),
             text: String::new(),
             lang: Lang::Fr,
+            nl_before: true,
+            bad: false,
         });
     }
 
     /// A name, a keyword, or a `CO … ;` comment.
     fn word(&mut self, start: usize) {
+        let bytes = self.text.as_bytes();
         loop {
-            while self.peek().is_some_and(is_ident_continue) {
-                self.bump();
+            loop {
+                match bytes.get(self.pos) {
+                    Some(b) if b.is_ascii_alphanumeric() || *b == b'_' => self.pos += 1,
+                    Some(b) if *b >= 0x80 && self.peek().is_some_and(is_ident_continue) => {
+                        self.bump();
+                    }
+                    _ => break,
+                }
             }
             // `TROU-CUBE`: a dash between a name character and a letter
             // continues the name (lm.md §1).
@@ -138,29 +173,20 @@ impl Lexer<'_> {
         if self.out.tokens.is_empty() {
             if let Some(end) = header_comment_end(self.text, start, self.pos) {
                 self.pos = end;
-                self.out.trivia.push(Trivia {
-                    span: self.span(start),
-                    is_comment: true,
-                });
+                self.trivia(start, true);
                 return;
             }
         }
         match self.text[self.pos..].find(';') {
             Some(i) => {
                 self.pos += i + 1;
-                self.out.trivia.push(Trivia {
-                    span: self.span(start),
-                    is_comment: true,
-                });
+                self.trivia(start, true);
             }
             None => {
                 self.pos = self.text.len();
                 let span = Span::new(self.file, start, start + 2);
                 self.error(span, "comment not closed: `CO` needs a `;` to end it");
-                self.out.trivia.push(Trivia {
-                    span: self.span(start),
-                    is_comment: true,
-                });
+                self.trivia(start, true);
             }
         }
     }
@@ -294,7 +320,8 @@ impl Lexer<'_> {
                 return;
             }
         };
-        self.push(TokenKind::Sym(sym), start, sym.text().to_string(), Lang::Fr);
+        // A symbol's text is its kind: no allocation.
+        self.push(TokenKind::Sym(sym), start, String::new(), Lang::Fr);
     }
 }
 
@@ -361,7 +388,7 @@ mod tests {
         lex(src, FileId(0))
             .tokens
             .into_iter()
-            .map(|t| (t.kind, t.text))
+            .map(|t| (t.kind, t.spelling().to_string()))
             .collect()
     }
 
@@ -398,7 +425,7 @@ mod tests {
     fn comments_run_to_the_semicolon() {
         let l = lex("CO a ; b; COL", FileId(0));
         assert_eq!(l.trivia.iter().filter(|t| t.is_comment).count(), 1);
-        let texts: Vec<_> = l.tokens.iter().map(|t| t.text.as_str()).collect();
+        let texts: Vec<_> = l.tokens.iter().map(|t| t.spelling()).collect();
         assert_eq!(texts, ["B", ";", "COL", ""]);
     }
 
@@ -413,7 +440,7 @@ mod tests {
         assert_eq!(l.tokens[0].text, "PROGRAMME");
         // Not at the file's start: the ordinary rule.
         let l = lex("X; CO a; b;\n  c;\nY", FileId(0));
-        let texts: Vec<_> = l.tokens.iter().map(|t| t.text.as_str()).collect();
+        let texts: Vec<_> = l.tokens.iter().map(|t| t.spelling()).collect();
         assert_eq!(texts, ["X", ";", "B", ";", "C", ";", "Y", ""]);
     }
 

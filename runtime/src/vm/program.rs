@@ -32,6 +32,7 @@ pub enum Src {
 /// The internal form of one instruction (or a fused run of them). A fused
 /// op costs as many LM-E words as it replaces ([`Op::words`]).
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[repr(u8)]
 pub enum Op {
     PushK(u64),
     LdLI(u32),

@@ -109,7 +109,7 @@ pub fn compile_file(
     let mut units = Vec::new();
     for item in &file.items {
         match item {
-            ast::Item::Unit(u) => compile_tree(checked, sources, u, &mut units)?,
+            ast::Item::Unit(u) => compile_tree(checked, sources, u.span.file, u, &mut units)?,
             ast::Item::Fragment(f) => {
                 return Err(Diagnostic::error(
                     f.span,
@@ -137,6 +137,7 @@ fn nested_units<'a>(items: &'a [ast::DeclItem], out: &mut Vec<&'a ast::Unit>) {
 fn compile_tree(
     checked: &Checked,
     sources: &SourceMap,
+    root: FileId,
     u: &ast::Unit,
     out: &mut Vec<obj::Unit>,
 ) -> Result<(), Diagnostic> {
@@ -144,11 +145,16 @@ fn compile_tree(
         .unit_at
         .get(&u.name.span)
         .ok_or_else(|| internal(u.name.span, "this unit"))?;
-    out.push(UnitCompiler::new(checked, sources, id, u)?.compile(u)?);
+    let mut unit = UnitCompiler::new(checked, sources, id, u)?.compile(u)?;
+    // A unit brought by INCLURE names its own file, so its lines are found.
+    if u.span.file != root {
+        unit.source = sources.get(u.span.file).name.clone();
+    }
+    out.push(unit);
     let mut nested = Vec::new();
     nested_units(&u.decls, &mut nested);
     for n in nested {
-        compile_tree(checked, sources, n, out)?;
+        compile_tree(checked, sources, root, n, out)?;
     }
     Ok(())
 }
@@ -413,6 +419,5 @@ pub fn compile_all(c: &crate::frontend::Compilation) -> Result<Vec<ObjectFile>, 
         let name = c.sources.get(root).name.clone();
         out.push(compile_file(checked, &c.sources, &c.parsed[i].file, &name)?);
     }
-    let _: Option<FileId> = None;
     Ok(out)
 }

@@ -61,6 +61,14 @@ fn describe(ty: Type, array: bool) -> String {
     }
 }
 
+fn unit_source<'a>(o: &'a ObjectFile, u: &'a Unit) -> &'a str {
+    if u.source.is_empty() {
+        &o.source
+    } else {
+        &u.source
+    }
+}
+
 /// Links `objects` (all their units are taken) with the units of
 /// `libraries` that are needed.
 pub fn link(objects: &[ObjectFile], libraries: &[Library]) -> Result<Executable, LinkError> {
@@ -77,8 +85,8 @@ pub fn link(objects: &[ObjectFile], libraries: &[Library]) -> Result<Executable,
         }
     };
     for o in objects {
-        let src = source_index(&o.source, &mut sources);
         for u in &o.units {
+            let src = source_index(unit_source(o, u), &mut sources);
             let key = u.name.to_uppercase();
             if let Some(&prev) = by_name.get(&key) {
                 return Err(LinkError {
@@ -142,7 +150,7 @@ pub fn link(objects: &[ObjectFile], libraries: &[Library]) -> Result<Executable,
                     });
                     match found {
                         Some((o, u)) => {
-                            let src = source_index(&o.source, &mut sources);
+                            let src = source_index(unit_source(o, u), &mut sources);
                             by_name.insert(key, units.len());
                             units.push(LinkedUnit {
                                 unit: u.clone(),

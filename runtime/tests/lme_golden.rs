@@ -3,7 +3,8 @@
 //! its stderr (runtime diagnostics) and its exit status are compared with
 //! `NAME.out`, `NAME.err` and `NAME.status`; `NAME.dis`, when present, is
 //! the `lm dis` listing of its object file. `NAME.in` is its standard input,
-//! `NAME.args` extra arguments of `lm run`. `LM_BLESS=1` rewrites the
+//! `NAME.args` extra arguments of `lm run`; `NAME_*` files (data files,
+//! included sources) travel with it. `LM_BLESS=1` rewrites the
 //! expected files from what the programs do.
 
 use std::fs;
@@ -79,6 +80,13 @@ fn golden_programs() {
         })
         .collect();
     names.sort();
+    // NAME_*.lm next to NAME.lm is NAME's data (an included file), not a
+    // program of its own.
+    let all = names.clone();
+    names.retain(|n| {
+        !all.iter()
+            .any(|p| p != n && n.starts_with(&format!("{p}_")))
+    });
     assert!(names.len() >= 10, "the golden folder lost its programs");
     let scratch_root = std::env::temp_dir().join(format!("lm-golden-{}", std::process::id()));
     let mut failures = Vec::new();

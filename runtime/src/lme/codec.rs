@@ -414,6 +414,7 @@ fn put_unit(w: &mut Writer, u: &Unit) {
         w.u32(n.index);
         w.str(&n.name);
     }
+    w.str(&u.source);
 }
 
 fn get_unit(r: &mut Reader) -> Result<Unit, LoadError> {
@@ -485,6 +486,7 @@ fn get_unit(r: &mut Reader) -> Result<Unit, LoadError> {
             name: r.str("a name")?,
         })
     })?;
+    u.source = r.str("a unit source")?;
     validate_unit(&u)?;
     Ok(u)
 }

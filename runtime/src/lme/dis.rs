@@ -144,12 +144,19 @@ fn operand_text(u: &Unit, op: Opcode, arg: u32) -> String {
     }
 }
 
-/// The listing of an object file.
-pub fn object_listing(o: &ObjectFile, source: SourceLines) -> String {
+/// The listing of an object file; `source_of(name)` gives the text of a
+/// source file when it can be read (units brought by INCLURE name theirs).
+pub fn object_listing(o: &ObjectFile, source_of: impl Fn(&str) -> Option<String>) -> String {
     let mut out = format!("; object file of {}\n", o.source);
+    let main_text = source_of(&o.source);
     for u in &o.units {
         out.push('\n');
-        out.push_str(&unit_listing(u, source));
+        if u.source.is_empty() {
+            out.push_str(&unit_listing(u, main_text.as_deref()));
+        } else {
+            let _ = writeln!(out, "; from {}", u.source);
+            out.push_str(&unit_listing(u, source_of(&u.source).as_deref()));
+        }
     }
     out
 }

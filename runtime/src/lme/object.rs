@@ -257,6 +257,9 @@ pub struct Unit {
     pub motions: Vec<MotionDesc>,
     pub lines: Vec<LineEntry>,
     pub names: Vec<LocalName>,
+    /// the source file of a unit brought in by INCLURE; empty: the object
+    /// file's source
+    pub source: String,
 }
 
 impl Unit {
@@ -279,6 +282,7 @@ impl Unit {
             motions: Vec::new(),
             lines: Vec::new(),
             names: Vec::new(),
+            source: String::new(),
         }
     }
 

@@ -21,10 +21,7 @@ fn source_text(name: &str, beside: &Path) -> Option<String> {
 
 pub fn run(args: DisArgs) -> ExitCode {
     let text = match read_input(&args.file) {
-        Ok(Input::Object(o)) => {
-            let src = source_text(&o.source, &args.file);
-            dis::object_listing(&o, src.as_deref())
-        }
+        Ok(Input::Object(o)) => dis::object_listing(&o, |name| source_text(name, &args.file)),
         Ok(Input::Executable(x)) => {
             let texts: Vec<Option<String>> = x
                 .sources
@@ -36,8 +33,9 @@ pub fn run(args: DisArgs) -> ExitCode {
         Ok(Input::Library(l)) => {
             let mut out = String::new();
             for o in &l.objects {
-                let src = source_text(&o.source, &args.file);
-                out.push_str(&dis::object_listing(&o, src.as_deref()));
+                out.push_str(&dis::object_listing(o, |name| {
+                    source_text(name, &args.file)
+                }));
             }
             out
         }

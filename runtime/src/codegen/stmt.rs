@@ -553,6 +553,19 @@ impl UnitCompiler<'_> {
                 for p in points {
                     values.push(&p.point);
                     form.push_str(&format!("VIA {} ", mode_word(&p.mode)));
+                    for o in &p.opts {
+                        match &o.kind {
+                            MoveOptKind::Speed(e) => {
+                                form.push_str("VITESSE ");
+                                values.push(e)
+                            }
+                            MoveOptKind::Duration(e) => {
+                                form.push_str("DUREE ");
+                                values.push(e)
+                            }
+                            _ => {}
+                        }
+                    }
                 }
                 values.push(goal);
                 form.push_str(&format!("A {}", mode_word(mode)));

@@ -956,6 +956,69 @@ impl<'a> Machine<'a> {
                         pc = t
                     }
                 }
+                Op::Plain(o @ (Opcode::AddR | Opcode::SubR | Opcode::MulR | Opcode::DivR)) => {
+                    let y = popr!();
+                    let x = popr!();
+                    let (v, name) = match o {
+                        Opcode::AddR => (x + y, "+"),
+                        Opcode::SubR => (x - y, "-"),
+                        Opcode::MulR => (x * y, "*"),
+                        _ => {
+                            if y == 0.0 {
+                                break 'run Err(ErrorKind::DivisionByZero);
+                            }
+                            (x / y, "/")
+                        }
+                    };
+                    if !v.is_finite() {
+                        break 'run Err(ErrorKind::NotFinite { op: name });
+                    }
+                    self.s.push(v.to_bits())
+                }
+                Op::Plain(Opcode::I2R) => {
+                    let x = popi!();
+                    self.s.push((x as f64).to_bits())
+                }
+                Op::Plain(
+                    o @ (Opcode::EqI
+                    | Opcode::NeI
+                    | Opcode::LtI
+                    | Opcode::LeI
+                    | Opcode::GtI
+                    | Opcode::GeI),
+                ) => {
+                    let y = popi!();
+                    let x = popi!();
+                    let r = match o {
+                        Opcode::EqI => x == y,
+                        Opcode::NeI => x != y,
+                        Opcode::LtI => x < y,
+                        Opcode::LeI => x <= y,
+                        Opcode::GtI => x > y,
+                        _ => x >= y,
+                    };
+                    self.s.push(r as u64)
+                }
+                Op::Plain(
+                    o @ (Opcode::EqR
+                    | Opcode::NeR
+                    | Opcode::LtR
+                    | Opcode::LeR
+                    | Opcode::GtR
+                    | Opcode::GeR),
+                ) => {
+                    let y = popr!();
+                    let x = popr!();
+                    let r = match o {
+                        Opcode::EqR => x == y,
+                        Opcode::NeR => x != y,
+                        Opcode::LtR => x < y,
+                        Opcode::LeR => x <= y,
+                        Opcode::GtR => x > y,
+                        _ => x >= y,
+                    };
+                    self.s.push(r as u64)
+                }
                 // Everything else runs out of line, so the hot arms above keep
                 // their registers.
                 other => match self.slow(other, unit, pc, &b, count) {

@@ -16,6 +16,8 @@ pub enum ErrorKind {
         index: i64,
         bound: u32,
     },
+    #[error("{array} has {dims} dimension(s) but is indexed with {given}")]
+    IndexCount { array: String, given: u8, dims: u8 },
     #[error("{name} is read before it is given a value")]
     Unassigned { name: String },
     #[error("LIRE past the end of {file} (line {line})")]

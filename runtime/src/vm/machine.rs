@@ -1197,7 +1197,11 @@ impl<'a> Machine<'a> {
                 let d = cell!(d, self.arrays.len());
                 let desc = &self.arrays[d];
                 if desc.nd != nd {
-                    return Err(corrupt("array indexed with the wrong number of indices"));
+                    return Err(ErrorKind::IndexCount {
+                        array: desc.name.to_string(),
+                        given: nd,
+                        dims: desc.nd,
+                    });
                 }
                 let mut off: u64 = 0;
                 for k in 0..nd as usize {

@@ -37,7 +37,7 @@ pub fn unit_listing(u: &Unit, source: SourceLines) -> String {
             Some(f) => format!(" = \"{}\"", f.path),
             None => String::new(),
         };
-        let _ = writeln!(out, "  defines {} {}{dims}{file}", d.ty.keyword(), d.name);
+        let _ = writeln!(out, "  defines {dims}{} {}{file}", d.ty.keyword(), d.name);
     }
     for (k, g) in u.globals.iter().enumerate() {
         let _ = writeln!(

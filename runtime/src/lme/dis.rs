@@ -31,7 +31,7 @@ pub fn unit_listing(u: &Unit, source: SourceLines) -> String {
         let dims = if dims.is_empty() {
             String::new()
         } else {
-            format!("({})", dims.join(","))
+            format!("TABLEAU({}) ", dims.join(","))
         };
         let file = match &d.file {
             Some(f) => format!(" = \"{}\"", f.path),

@@ -1412,55 +1412,9 @@ impl<'a> Machine<'a> {
                         let v = tri!(int_op(IntOp::Sub, 0, x), 'run);
                         self.s.push(v as u64)
                     }
-                    O::AddR | O::SubR | O::MulR | O::DivR => {
-                        let y = popr!();
-                        let x = popr!();
-                        let (v, name) = match o {
-                            O::AddR => (x + y, "+"),
-                            O::SubR => (x - y, "-"),
-                            O::MulR => (x * y, "*"),
-                            _ => {
-                                if y == 0.0 {
-                                    return Err(ErrorKind::DivisionByZero);
-                                }
-                                (x / y, "/")
-                            }
-                        };
-                        pushr!(v, name)
-                    }
                     O::NegR => {
                         let x = popr!();
                         self.s.push((-x).to_bits())
-                    }
-                    O::I2R => {
-                        let x = popi!();
-                        self.s.push((x as f64).to_bits())
-                    }
-                    O::EqI | O::NeI | O::LtI | O::LeI | O::GtI | O::GeI => {
-                        let y = popi!();
-                        let x = popi!();
-                        let r = match o {
-                            O::EqI => x == y,
-                            O::NeI => x != y,
-                            O::LtI => x < y,
-                            O::LeI => x <= y,
-                            O::GtI => x > y,
-                            _ => x >= y,
-                        };
-                        self.s.push(r as u64)
-                    }
-                    O::EqR | O::NeR | O::LtR | O::LeR | O::GtR | O::GeR => {
-                        let y = popr!();
-                        let x = popr!();
-                        let r = match o {
-                            O::EqR => x == y,
-                            O::NeR => x != y,
-                            O::LtR => x < y,
-                            O::LeR => x <= y,
-                            O::GtR => x > y,
-                            _ => x >= y,
-                        };
-                        self.s.push(r as u64)
                     }
                     O::EqB | O::NeB | O::And | O::Or => {
                         let y = pop!() != 0;

@@ -189,3 +189,92 @@ fn a_valid_executable_round_trips() {
     let x = codec::read_executable(&bytes).unwrap();
     assert_eq!(codec::write_executable(&x), bytes);
 }
+
+/// An integer expression over A, B, C and small constants.
+#[derive(Clone, Debug)]
+enum IExpr {
+    Var(usize),
+    Lit(i64),
+    Bin(char, Box<IExpr>, Box<IExpr>),
+}
+
+fn iexpr() -> impl Strategy<Value = IExpr> {
+    let leaf = prop_oneof![
+        (0usize..3).prop_map(IExpr::Var),
+        (-9i64..40).prop_map(IExpr::Lit)
+    ];
+    leaf.prop_recursive(4, 24, 2, |inner| {
+        (
+            prop_oneof![Just('+'), Just('-'), Just('*'), Just('/')],
+            inner.clone(),
+            inner,
+        )
+            .prop_map(|(o, l, r)| IExpr::Bin(o, Box::new(l), Box::new(r)))
+    })
+}
+
+fn text(e: &IExpr) -> String {
+    match e {
+        IExpr::Var(i) => ["A", "B", "C"][*i].to_string(),
+        IExpr::Lit(k) if *k < 0 => format!("({k})"),
+        IExpr::Lit(k) => k.to_string(),
+        IExpr::Bin(o, l, r) => format!("({} {o} {})", text(l), text(r)),
+    }
+}
+
+/// The value the spec gives, or the error: integer division truncates
+/// toward zero; division by zero and overflow are errors.
+fn reference(e: &IExpr, vars: &[i64; 3]) -> Result<i64, ErrorKind> {
+    match e {
+        IExpr::Var(i) => Ok(vars[*i]),
+        IExpr::Lit(k) => Ok(*k),
+        IExpr::Bin(o, l, r) => {
+            let a = reference(l, vars)?;
+            let b = reference(r, vars)?;
+            let (v, op) = match o {
+                '+' => (a.checked_add(b), "+"),
+                '-' => (a.checked_sub(b), "-"),
+                '*' => (a.checked_mul(b), "*"),
+                _ => {
+                    if b == 0 {
+                        return Err(ErrorKind::DivisionByZero);
+                    }
+                    (a.checked_div(b), "/")
+                }
+            };
+            v.filter(|&v| v != i64::MIN)
+                .ok_or(ErrorKind::Overflow { op })
+        }
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(150))]
+
+    /// Fused integer code computes what the spec says, errors included,
+    /// whether the expression is stored, written or compared.
+    #[test]
+    fn fused_integer_expressions_match_the_reference(
+        e in iexpr(),
+        vars in [(-1_000_000i64..1_000_000), (-50i64..50), (i64::MIN / 4..i64::MAX / 4)],
+    ) {
+        let t = text(&e);
+        let src = format!(
+            "PROGRAMME P;\nENTIER A, B, C, X;\nDEBUT\nA := {};\nB := {};\nC := {};\nX := {t};\nECRIRE X;\nECRIRE {t};\nSI {t} = X ALORS ECRIRE \"same\"; FINSI;\nFIN;\n",
+            vars[0], vars[1], vars[2]
+        );
+        let (out, r) = run(&exe(&src), &RunConfig::default());
+        match reference(&e, &vars) {
+            Ok(v) => {
+                prop_assert!(r.is_ok(), "{t}: {r:?}");
+                prop_assert_eq!(out, format!("{v}\n{v}\nsame\n"));
+            }
+            Err(k) => {
+                let err = r.unwrap_err();
+                prop_assert_eq!(err.kind, k, "{}", t);
+                prop_assert_eq!(err.line, 7);
+                prop_assert_eq!(out, "");
+            }
+        }
+    }
+}

@@ -11,5 +11,6 @@ pub mod frontend;
 pub mod link;
 pub mod lme;
 pub mod math;
+pub mod profile;
 pub mod syntax;
 pub mod vm;

@@ -16,6 +16,8 @@ pub enum ErrorKind {
         index: i64,
         bound: u32,
     },
+    #[error("{array} has {dims} dimension(s) but is indexed with {given}")]
+    IndexCount { array: String, given: u8, dims: u8 },
     #[error("{name} is read before it is given a value")]
     Unassigned { name: String },
     #[error("LIRE past the end of {file} (line {line})")]
@@ -59,6 +61,8 @@ pub enum ErrorKind {
     NoReturn { name: String },
     #[error("calls nested deeper than {depth}")]
     StackOverflow { depth: usize },
+    #[error("out of memory: the variables would need {cells} cells")]
+    OutOfMemory { cells: u64 },
     #[error("writing the output: {reason}")]
     Output { reason: String },
     #[error("corrupt code: {detail}")]

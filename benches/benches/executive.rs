@@ -1,11 +1,17 @@
-//! The executive on a long cycle of free moves: the default cell's PUMA 560
-//! sampled every 1 ms (trajectory period set to the servo period, so every
-//! millisecond has its profile sample, limit checks, RNEA torques and
-//! ROBOT(i) by the direct changer), 40 cycles of six free and joint moves.
+//! The executive on a long cycle of free moves (40 cycles of six free and
+//! joint moves, 295 s of motion) on the default cell's PUMA 560, two ways:
+//!
+//! - `servo_1ms`: the cell's periods (trajectory 20 ms) with the
+//!   second-order servo simulated every 1 ms (profile set point, six axes
+//!   integrated, tracking error), limit checks and RNEA every 20 ms;
+//! - `samples_1ms`: the trajectory period set to 1 ms, so every millisecond
+//!   has a profile sample, limit checks, RNEA torques, the RACORD axis level
+//!   and ROBOT(i) by the direct changer (ideal servo).
+//!
 //! The figure of merit is simulated seconds per wall second.
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use lm::cell::{Cell, CellOptions};
+use lm::cell::{Cell, CellOptions, Servo};
 use lm::check::CheckOptions;
 use lm::executive::Executive;
 use lm::frontend::{compile_sources, Depth, FsLoader};
@@ -18,7 +24,6 @@ TRSF DEPART;
 DEBUT
 DEPART := ROBOT(1);
 POUR I := 1 JUSQUA 40 FAIRE
-DEBUT
 DEPLACER AXE 1 A 0.6, AXE 2 DE -0.3, AXE 4 A 1.;
 DEPLACER ROBOT(1) DE TRANSLAT(VZ, 80.);
 DEPLACER AXE 3 DE 0.4, AXE 5 A 0.3, AXE 6 A 2.;
@@ -27,7 +32,7 @@ DEPLACER ROBOT(1) A DEPART;
 FIXER VITESSE A 1.;
 DEPLACER AXE 1 A -0.6, AXE 6 A 0.;
 DEPLACER ROBOT(1) A DEPART AVEC DUREE = 1.5;
-FIN;
+FINFAIRE;
 FIN;
 ";
 
@@ -44,15 +49,30 @@ fn program() -> Program {
     Program::load(&exe).expect("load")
 }
 
-fn executive(cell: &Cell) -> Executive {
-    let mut e = Executive::for_cell(cell);
-    e.config.trajectory_period = cell.executive.servo_period;
+#[derive(Clone, Copy)]
+enum Way {
+    Servo1ms,
+    Samples1ms,
+}
+
+fn executive(cell: &Cell, way: Way) -> Executive {
+    let mut cell = cell.clone();
+    if let Way::Servo1ms = way {
+        cell.robots[0].servo = Servo::SecondOrder {
+            bandwidth: 30.0,
+            damping: 0.9,
+        };
+    }
+    let mut e = Executive::for_cell(&cell);
+    if let Way::Samples1ms = way {
+        e.config.trajectory_period = cell.executive.servo_period;
+    }
     e.record_trace = false;
     e
 }
 
-fn run_once(program: &Program, cell: &Cell) -> f64 {
-    let mut exec = executive(cell);
+fn run_once(program: &Program, cell: &Cell, way: Way) -> f64 {
+    let mut exec = executive(cell, way);
     let config = RunConfig {
         controller_ips: cell.executive.controller_ips,
         robots: exec.robot_poses(),
@@ -69,21 +89,26 @@ fn bench(c: &mut Criterion) {
     let cell_path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../models/cells/default.toml");
     let cell = Cell::load(&cell_path, &CellOptions::default()).expect("default cell");
     let program = program();
-    let simulated = run_once(&program, &cell);
-    let start = std::time::Instant::now();
-    let reps = 5;
-    for _ in 0..reps {
-        run_once(&program, &cell);
+    for (name, way) in [
+        ("servo_1ms", Way::Servo1ms),
+        ("samples_1ms", Way::Samples1ms),
+    ] {
+        let simulated = run_once(&program, &cell, way);
+        let start = std::time::Instant::now();
+        let reps = 5;
+        for _ in 0..reps {
+            run_once(&program, &cell, way);
+        }
+        let wall = start.elapsed().as_secs_f64() / reps as f64;
+        eprintln!(
+            "executive/{name}: {simulated:.3} s simulated in {:.3} ms wall: {:.0}x real time",
+            wall * 1e3,
+            simulated / wall
+        );
+        c.bench_function(&format!("executive/{name}"), |b| {
+            b.iter(|| run_once(&program, &cell, way))
+        });
     }
-    let wall = start.elapsed().as_secs_f64() / reps as f64;
-    eprintln!(
-        "executive: {simulated:.3} s simulated in {:.3} ms wall: {:.0}x real time",
-        wall * 1e3,
-        simulated / wall
-    );
-    c.bench_function("executive/free_moves_cycle_1ms", |b| {
-        b.iter(|| run_once(&program, &cell))
-    });
 }
 
 criterion_group!(benches, bench);

@@ -36,9 +36,13 @@ pub fn run(args: CheckArgs) -> ExitCode {
         Format::Text => eprint!("{}", render::human(&c.sources, &c.diagnostics)),
         Format::Json => println!("{}", render::json(&c.sources, &c.diagnostics)),
     }
-    if c.has_errors() {
+    let status = if c.has_errors() {
         ExitCode::from(1)
     } else {
         ExitCode::SUCCESS
-    }
+    };
+    // The process is about to exit: freeing every tree node one by one
+    // would only add time (as rustc does, leave it to the exit).
+    std::mem::forget(c);
+    status
 }

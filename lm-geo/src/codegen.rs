@@ -1,0 +1,508 @@
+//! Plain LM from an LM-GEO program (lm-geo.md §4): the OBJET and
+//! SITUATION arrays, their initialisation, and each LM-GEO construct
+//! rewritten. The rest of the text is copied byte for byte (edits are made
+//! by source spans), so comments and layout stay.
+
+use crate::program::{Binding, Geometry};
+use lm::diagnostic::{Diagnostic, Span};
+use lm::math::{trsf_params, Iso3, Real};
+use lm::syntax::ast::{self, DeclItem, Item, MovePath, MoveTarget, Stmt, StmtKind};
+use lm::syntax::token::{Kw, TokenKind};
+use lm::syntax::Parsed;
+
+/// A real literal that reads back to the same f64: 17 significant digits.
+pub fn literal(x: Real) -> String {
+    let x = if x == 0.0 { 0.0 } else { x };
+    format!("{:.16E}", x)
+}
+
+/// `TRSF(x,y,z,psi,theta,phi)` of a transform, exact to the last bit of
+/// each parameter.
+pub fn trsf_literal(t: &Iso3) -> String {
+    let p = trsf_params(t);
+    let parts: Vec<String> = p.iter().map(|v| literal(*v)).collect();
+    format!("TRSF({})", parts.join(","))
+}
+
+/// The array names: OBJET and SITUATION unless the program uses them.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ArrayNames {
+    pub objects: String,
+    pub situations: String,
+}
+
+struct Edit {
+    start: usize,
+    end: usize,
+    text: String,
+}
+
+/// The statements of the unit (or fragment) that holds the declarations,
+/// and where its body begins.
+struct Host<'a> {
+    body: &'a [Stmt],
+    /// Byte offset where the initialisation goes.
+    insert_at: usize,
+}
+
+fn holds(decls: &[DeclItem], first: Span) -> bool {
+    decls
+        .iter()
+        .any(|d| matches!(d, DeclItem::Geo(g) if crate::program::geo_span(g) == first))
+}
+
+fn find_host<'a>(
+    decls: &'a [DeclItem],
+    body: &'a [Stmt],
+    first: Span,
+    parsed: &Parsed,
+    unit: Option<&ast::Unit>,
+) -> Option<Host<'a>> {
+    if holds(decls, first) {
+        let insert_at = match unit {
+            Some(u) => {
+                let after = decls
+                    .iter()
+                    .map(|d| decl_end(d))
+                    .max()
+                    .unwrap_or(u.name.span.end as usize);
+                parsed
+                    .lexed
+                    .tokens
+                    .iter()
+                    .find(|t| t.is_kw(Kw::Debut) && t.span.start as usize >= after)
+                    .map(|t| t.span.end as usize)
+                    .unwrap_or(after)
+            }
+            None => body
+                .first()
+                .map(|s| s.span.start as usize)
+                .unwrap_or(first.end as usize),
+        };
+        return Some(Host { body, insert_at });
+    }
+    for d in decls {
+        if let DeclItem::Unit(u) = d {
+            if let Some(h) = find_host(&u.decls, &u.body, first, parsed, Some(u)) {
+                return Some(h);
+            }
+        }
+    }
+    None
+}
+
+fn decl_end(d: &DeclItem) -> usize {
+    (match d {
+        DeclItem::Decl(ast::Decl::Var { span, .. })
+        | DeclItem::Decl(ast::Decl::File { span, .. })
+        | DeclItem::Decl(ast::Decl::ExtUnit { span, .. })
+        | DeclItem::Decl(ast::Decl::ExtVar { span, .. }) => span.end,
+        DeclItem::Unit(u) => u.end.end,
+        DeclItem::Include(i) => i.span.end,
+        DeclItem::Geo(g) => crate::program::geo_span(g).end,
+    }) as usize
+}
+
+/// Which robot a move target names: `ROBOT` (1) or `ROBOT(n)`.
+fn robot_number(e: &ast::Expr) -> Option<i64> {
+    match &e.kind {
+        ast::ExprKind::Name(n) if n.text == "ROBOT" => Some(1),
+        ast::ExprKind::Call { name, args } if name.text == "ROBOT" && args.len() == 1 => {
+            match args[0].kind {
+                ast::ExprKind::Int(i) => Some(i),
+                _ => None,
+            }
+        }
+        _ => None,
+    }
+}
+
+/// Write the plain LM. `src` is the LM-GEO text `parsed` came from.
+pub fn generate(
+    src: &str,
+    parsed: &Parsed,
+    geo: &Geometry,
+) -> (String, ArrayNames, Vec<Diagnostic>) {
+    let mut diags = Vec::new();
+    let tokens = &parsed.lexed.tokens;
+    let in_decl = |s: usize| {
+        geo.decl_spans
+            .iter()
+            .any(|d| (d.start as usize) <= s && s < d.end as usize)
+    };
+    // The program's own OBJET / SITUATION.
+    let used = |w: &str| {
+        tokens
+            .iter()
+            .any(|t| t.kind == TokenKind::Ident && t.text == w && !in_decl(t.span.start as usize))
+    };
+    let names = ArrayNames {
+        objects: if used("OBJET") {
+            "OBJET_GEO".into()
+        } else {
+            "OBJET".into()
+        },
+        situations: if used("SITUATION") {
+            "SITUATION_GEO".into()
+        } else {
+            "SITUATION".into()
+        },
+    };
+    for (word, chosen) in [("OBJET", &names.objects), ("SITUATION", &names.situations)] {
+        if chosen != word {
+            if let Some(t) = tokens.iter().find(|t| {
+                t.kind == TokenKind::Ident && t.text == word && !in_decl(t.span.start as usize)
+            }) {
+                diags.push(
+                    Diagnostic::warning(
+                        t.span,
+                        format!("the program uses `{word}` itself: lmgeo's array is called `{chosen}` instead"),
+                    ),
+                );
+            }
+        }
+    }
+    let obj = |k: usize| format!("{}({k})", names.objects);
+    let sit = |k: usize| format!("{}({k})", names.situations);
+    let mut edits: Vec<Edit> = Vec::new();
+    let mut skip: Vec<(usize, usize)> = Vec::new();
+
+    // 1. Declarations: the arrays at the first one, a comment for each.
+    let mut first = true;
+    for span in &geo.decl_spans {
+        let text = &src[span.range()];
+        let mut comment = String::new();
+        let head: String = text
+            .split(';')
+            .next()
+            .unwrap_or("")
+            .split_whitespace()
+            .take(2)
+            .collect::<Vec<_>>()
+            .join(" ");
+        let slot = head
+            .split_whitespace()
+            .nth(1)
+            .and_then(|n| {
+                let canon = n.to_uppercase().replace('-', "_");
+                geo.object(&canon)
+                    .map(|o| obj(o.index))
+                    .or_else(|| geo.situation(&canon).map(|s| sit(s.index)))
+                    .or_else(|| geo.frame_index(&canon).map(obj))
+            })
+            .unwrap_or_default();
+        if first {
+            first = false;
+            let mut s = String::new();
+            if !geo.objects.is_empty() {
+                let list: Vec<String> = geo
+                    .objects
+                    .iter()
+                    .map(|o| format!("{} {}", o.index, o.spelling))
+                    .collect();
+                s.push_str(&format!(
+                    "TABLEAU({}) REPERE {}; CO lmgeo: objects {};\n",
+                    geo.objects.len(),
+                    names.objects,
+                    list.join(", ")
+                ));
+            }
+            if !geo.situations.is_empty() {
+                let list: Vec<String> = geo
+                    .situations
+                    .iter()
+                    .map(|s| format!("{} {}", s.index, s.spelling))
+                    .collect();
+                s.push_str(&format!(
+                    "TABLEAU({}) TRSF {}; CO lmgeo: situations {};\n",
+                    geo.situations.len(),
+                    names.situations,
+                    list.join(", ")
+                ));
+            }
+            comment.push_str(&s);
+        }
+        let summary = head.replace(['(', ')'], "");
+        if slot.is_empty() {
+            comment.push_str(&format!("CO lmgeo: {summary};"));
+        } else {
+            comment.push_str(&format!("CO lmgeo: {summary} is {slot};"));
+        }
+        edits.push(Edit {
+            start: span.start as usize,
+            end: span.end as usize,
+            text: comment.trim_end().to_string(),
+        });
+        skip.push((span.start as usize, span.end as usize));
+    }
+
+    // 2. Initialisation at the start of the host's body.
+    let first_decl = geo.decl_spans.first().copied();
+    let host = first_decl.and_then(|f| {
+        parsed.file.items.iter().find_map(|it| match it {
+            Item::Unit(u) => find_host(&u.decls, &u.body, f, parsed, Some(u))
+                .map(|h| (h.insert_at, h.body.first().map(|s| s.span.start as usize))),
+            Item::Fragment(fr) => find_host(&fr.decls, &fr.body, f, parsed, None)
+                .map(|h| (h.insert_at, h.body.first().map(|s| s.span.start as usize))),
+        })
+    });
+    if let Some((at, first_stmt)) = host {
+        // Indent like the first statement.
+        let indent = first_stmt
+            .map(|s| {
+                let line_start = src[..s].rfind('\n').map(|i| i + 1).unwrap_or(0);
+                src[line_start..s]
+                    .chars()
+                    .take_while(|c| c.is_whitespace())
+                    .collect::<String>()
+            })
+            .unwrap_or_else(|| "  ".into());
+        let mut lines: Vec<String> = Vec::new();
+        for s in &geo.situations {
+            if let Some(sol) = &s.solution {
+                lines.push(format!(
+                    "{} := {}; CO {};",
+                    sit(s.index),
+                    trsf_literal(&sol.placed_in_reference),
+                    s.spelling
+                ));
+            }
+        }
+        for o in &geo.objects {
+            match &o.binding {
+                Binding::Cell { object, pose } => {
+                    let t = lm::math::trsf(pose[0], pose[1], pose[2], pose[3], pose[4], pose[5]);
+                    lines.push(format!(
+                        "{} := {}; CO {} as cell object {object};",
+                        obj(o.index),
+                        trsf_literal(&t),
+                        o.spelling
+                    ));
+                }
+                Binding::Linked { robot, by } => {
+                    let r = if *robot == 1 {
+                        "ROBOT".to_string()
+                    } else {
+                        format!("ROBOT({robot})")
+                    };
+                    match by {
+                        Some(t) => lines.push(format!(
+                            "LIER {} A {r} PAR {t}; CO {};",
+                            obj(o.index),
+                            o.spelling
+                        )),
+                        None => {
+                            lines.push(format!("LIER {} A {r}; CO {};", obj(o.index), o.spelling))
+                        }
+                    }
+                }
+                Binding::World => {}
+            }
+        }
+        if !lines.is_empty() {
+            let block: String = if first_stmt.is_some_and(|s| s == at) {
+                lines.iter().map(|l| format!("{l}\n{indent}")).collect()
+            } else {
+                lines.iter().map(|l| format!("\n{indent}{l}")).collect()
+            };
+            edits.push(Edit {
+                start: at,
+                end: at,
+                text: block,
+            });
+        }
+    }
+
+    // 3. LM-GEO statements.
+    let mut achieve = Vec::new();
+    for it in &parsed.file.items {
+        match it {
+            Item::Unit(u) => collect_unit(u, &mut achieve),
+            Item::Fragment(f) => {
+                for d in &f.decls {
+                    if let DeclItem::Unit(u) = d {
+                        collect_unit(u, &mut achieve);
+                    }
+                }
+                collect_stmts(&f.body, &mut achieve);
+            }
+        }
+    }
+    let token_index = |span: Span| tokens.iter().position(|t| t.span == span);
+    for a in achieve {
+        let (situation, target) = match &a {
+            Found::Realiser(n) => (n, None),
+            Found::Move(n, t) => (n, Some(*t)),
+        };
+        let Some(s) = geo.situation(&situation.text) else {
+            diags.push(Diagnostic::error(
+                situation.span,
+                format!("no situation `{}` is declared", situation.text),
+            ));
+            continue;
+        };
+        let (Some(p), Some(r)) = (geo.frame_index(&s.placed), geo.frame_index(&s.reference)) else {
+            // Not solved: already reported.
+            continue;
+        };
+        let Some(ni) = token_index(situation.span) else {
+            continue;
+        };
+        let from = tokens[ni.saturating_sub(if target.is_some() { 2 } else { 1 })]
+            .span
+            .start as usize;
+        let to = situation.span.end as usize;
+        let goal = format!("{} * {}", obj(r), sit(s.index));
+        match target {
+            None => edits.push(Edit {
+                start: from,
+                end: to,
+                text: format!("{} := {goal}", obj(p)),
+            }),
+            Some(t) => {
+                if let Some(n) = robot_number(t) {
+                    let linked = geo.object(&s.placed).is_some_and(
+                        |o| matches!(o.binding, Binding::Linked { robot, .. } if robot == n),
+                    );
+                    if !linked {
+                        diags.push(Diagnostic::error(
+                            t.span,
+                            format!(
+                                "`{}` places `{}`, which is not linked to this robot: declare `OBJET {} LIE A ROBOT` to move the robot for it",
+                                s.spelling,
+                                geo.object(&s.placed).map(|o| o.spelling.as_str()).unwrap_or(&s.placed),
+                                geo.object(&s.placed).map(|o| o.spelling.as_str()).unwrap_or(&s.placed)
+                            ),
+                        ));
+                        continue;
+                    }
+                    // Moving the linked frame moves the robot (lm.md §7).
+                    edits.push(Edit {
+                        start: t.span.start as usize,
+                        end: t.span.end as usize,
+                        text: obj(p),
+                    });
+                    skip.push((t.span.start as usize, t.span.end as usize));
+                } else if !matches!(&t.kind, ast::ExprKind::Name(n) if geo.frame_index(&n.text) == Some(p))
+                {
+                    diags.push(Diagnostic::error(
+                        t.span,
+                        format!(
+                            "`{}` places `{}`: move that object (or ROBOT, if it is linked to it)",
+                            s.spelling, s.placed
+                        ),
+                    ));
+                    continue;
+                }
+                edits.push(Edit {
+                    start: from,
+                    end: to,
+                    text: format!("A {goal}"),
+                });
+            }
+        }
+        skip.push((from, to));
+    }
+
+    // 4. Object names used as frames.
+    for t in tokens {
+        let s = t.span.start as usize;
+        if t.kind != TokenKind::Ident || skip.iter().any(|(a, b)| *a <= s && s < *b) {
+            continue;
+        }
+        if let Some(k) = geo.frame_index(&t.text) {
+            edits.push(Edit {
+                start: s,
+                end: t.span.end as usize,
+                text: obj(k),
+            });
+        }
+    }
+
+    edits.sort_by_key(|e| (e.start, e.end));
+    let mut out = String::with_capacity(src.len() + 256);
+    let mut pos = 0;
+    for e in edits {
+        if e.start < pos {
+            continue;
+        }
+        out.push_str(&src[pos..e.start]);
+        out.push_str(&e.text);
+        pos = e.end;
+    }
+    out.push_str(&src[pos..]);
+    (out, names, diags)
+}
+
+enum Found<'a> {
+    Realiser(&'a ast::Name),
+    Move(&'a ast::Name, &'a ast::Expr),
+}
+
+fn collect_unit<'a>(u: &'a ast::Unit, out: &mut Vec<Found<'a>>) {
+    for d in &u.decls {
+        if let DeclItem::Unit(inner) = d {
+            collect_unit(inner, out);
+        }
+    }
+    collect_stmts(&u.body, out);
+}
+
+fn collect_stmts<'a>(body: &'a [Stmt], out: &mut Vec<Found<'a>>) {
+    for s in body {
+        collect_stmt(s, out);
+    }
+}
+
+fn collect_stmt<'a>(s: &'a Stmt, out: &mut Vec<Found<'a>>) {
+    match &s.kind {
+        StmtKind::Achieve(n) => out.push(Found::Realiser(n)),
+        StmtKind::Move(m) => {
+            if let (MovePath::Achieve(n), MoveTarget::Frame(t)) = (&m.path, &m.target) {
+                out.push(Found::Move(n, t));
+            }
+            for o in &m.opts {
+                if let ast::MoveOptKind::When { body, .. } = &o.kind {
+                    collect_stmt(body, out);
+                }
+            }
+        }
+        StmtKind::If {
+            then_branch,
+            else_branch,
+            ..
+        } => {
+            collect_stmts(then_branch, out);
+            if let Some(e) = else_branch {
+                collect_stmts(e, out);
+            }
+        }
+        StmtKind::While { body, .. }
+        | StmtKind::For { body, .. }
+        | StmtKind::Block(body)
+        | StmtKind::Cycle(body)
+        | StmtKind::Cobegin(body) => collect_stmts(body, out),
+        StmtKind::Case { arms, otherwise } => {
+            for a in arms {
+                collect_stmt(&a.stmt, out);
+            }
+            if let Some(o) = otherwise {
+                collect_stmt(o, out);
+            }
+        }
+        StmtKind::Pause(arms) => {
+            for a in arms {
+                collect_stmt(&a.stmt, out);
+            }
+        }
+        StmtKind::When { body, .. } => collect_stmt(body, out),
+        StmtKind::Gripper { opts, .. } | StmtKind::Actuate { opts, .. } => {
+            for o in opts {
+                if let ast::MoveOptKind::When { body, .. } = &o.kind {
+                    collect_stmt(body, out);
+                }
+            }
+        }
+        _ => {}
+    }
+}

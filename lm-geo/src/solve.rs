@@ -1,0 +1,1037 @@
+//! The situation solver: relations between entities of two objects → the
+//! transform `T = reference → placed`, by the closed-form method of the
+//! thesis (ch. 5 §5.3).
+//!
+//! The relations become vector equations. Those on directions (`R a = b`:
+//! plane normals, line directions, and the differences of point-like
+//! constraints, which eliminate the translation) fix the rotation in closed
+//! form: two independent ones give it as a triad, one leaves a turn about
+//! its axis. With R known, every relation is linear in the translation
+//! (`n · t = c`), solved by least squares with rank detection. The freedoms
+//! left are read from the null space of the relations' first-order
+//! (twist) Jacobian at the solution, which also says how many DOF each
+//! relation removed. No numerical iteration is used anywhere.
+
+use lm::math::{Iso3, Mat3, Real, Rot3, Vec3};
+use nalgebra as na;
+
+/// A named entity's geometry, in some object's frame [mm].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Entity {
+    /// `normal` is a unit vector pointing out of the material.
+    Plane {
+        point: Vec3,
+        normal: Vec3,
+    },
+    /// `direction` is a unit vector.
+    Line {
+        point: Vec3,
+        direction: Vec3,
+    },
+    Point(Vec3),
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum EntityKind {
+    Plane,
+    Line,
+    Point,
+}
+
+impl EntityKind {
+    pub fn name(self) -> &'static str {
+        match self {
+            EntityKind::Plane => "a plane",
+            EntityKind::Line => "a line",
+            EntityKind::Point => "a point",
+        }
+    }
+}
+
+impl Entity {
+    pub fn kind(&self) -> EntityKind {
+        match self {
+            Entity::Plane { .. } => EntityKind::Plane,
+            Entity::Line { .. } => EntityKind::Line,
+            Entity::Point(_) => EntityKind::Point,
+        }
+    }
+
+    /// The same entity expressed in another frame: `t` maps this entity's
+    /// frame into that one.
+    pub fn transformed(&self, t: &Iso3) -> Entity {
+        match *self {
+            Entity::Plane { point, normal } => Entity::Plane {
+                point: t.transform_point(&point.into()).coords,
+                normal: t.rotation * normal,
+            },
+            Entity::Line { point, direction } => Entity::Line {
+                point: t.transform_point(&point.into()).coords,
+                direction: t.rotation * direction,
+            },
+            Entity::Point(p) => Entity::Point(t.transform_point(&p.into()).coords),
+        }
+    }
+
+    /// A point of the entity.
+    fn anchor(&self) -> Vec3 {
+        match *self {
+            Entity::Plane { point, .. } | Entity::Line { point, .. } | Entity::Point(point) => {
+                point
+            }
+        }
+    }
+}
+
+/// The five relations of lm-geo.md §2.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Relation {
+    /// `EST-CONTRE(d)`: normals opposite, placed plane d [mm] in front of
+    /// the reference plane along its normal.
+    Against(Real),
+    /// `EST-PARALLELE-A(d)` between planes: normals equal, distance d [mm].
+    ParallelPlanes(Real),
+    /// `EST-ALIGNE-AVEC`: the same line, directions equal.
+    Aligned,
+    /// `EST-PARALLELE-A` between lines: directions equal.
+    ParallelLines,
+    /// `EST-SUR`: the same point.
+    On,
+}
+
+impl Relation {
+    /// The DOF the relation removes when nothing else constrains the pair.
+    pub fn nominal_dof(self) -> u32 {
+        match self {
+            Relation::Against(_) | Relation::ParallelPlanes(_) | Relation::On => 3,
+            Relation::Aligned => 4,
+            Relation::ParallelLines => 2,
+        }
+    }
+
+    /// The entity kinds it relates (placed, reference).
+    pub fn kinds(self) -> EntityKind {
+        match self {
+            Relation::Against(_) | Relation::ParallelPlanes(_) => EntityKind::Plane,
+            Relation::Aligned | Relation::ParallelLines => EntityKind::Line,
+            Relation::On => EntityKind::Point,
+        }
+    }
+}
+
+/// One relation with the geometry of its two entities, each in its own
+/// object's frame.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Constraint {
+    pub relation: Relation,
+    pub placed: Entity,
+    pub reference: Entity,
+}
+
+/// An axis of revolution of the placed object, in its frame.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Axis {
+    pub point: Vec3,
+    /// Unit vector.
+    pub direction: Vec3,
+}
+
+/// Tolerances of the solver.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SolveOptions {
+    /// Two lengths closer than this agree [mm].
+    pub tol_mm: Real,
+    /// Two directions closer than this agree [rad].
+    pub tol_rad: Real,
+}
+
+impl Default for SolveOptions {
+    fn default() -> Self {
+        // Mesh-fitted entities are good to ~1e-7; exact data to ~1e-15.
+        SolveOptions {
+            tol_mm: 1e-6,
+            tol_rad: 1e-7,
+        }
+    }
+}
+
+/// One way the placed object can still move, in the reference frame.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Freedom {
+    /// Turn about the axis through `point` along `axis` (unit); `pitch`
+    /// [mm/rad] is non-zero for a screw motion.
+    Rotation {
+        point: Vec3,
+        axis: Vec3,
+        pitch: Real,
+    },
+    /// Turn about any axis through `point` (three rotational DOF).
+    RotationAboutPoint { point: Vec3 },
+    /// Slide along `direction` (unit).
+    Translation { direction: Vec3 },
+}
+
+impl Freedom {
+    pub fn dof(&self) -> u32 {
+        match self {
+            Freedom::RotationAboutPoint { .. } => 3,
+            _ => 1,
+        }
+    }
+}
+
+/// How two conflicting relations disagree, for a precise message.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Mismatch {
+    /// Angles between directions [rad]: the reference entities make
+    /// `reference` but the placed ones `required`.
+    Angle { reference: Real, required: Real },
+    /// Two plane relations on parallel planes: the reference planes are
+    /// `reference` [mm] apart, the placed planes require `required`.
+    PlaneGap { reference: Real, required: Real },
+    /// Distances between point-like entities [mm].
+    Distance { reference: Real, required: Real },
+    /// A direction off by this much [rad].
+    Direction(Real),
+    /// A position off by this much [mm].
+    Offset(Real),
+}
+
+/// Why a situation has no unique solution.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum SolveError {
+    #[error("relation {relation} relates {placed} to {reference}, but it needs two of {expected}")]
+    WrongKinds {
+        /// 0-based.
+        relation: usize,
+        placed: &'static str,
+        reference: &'static str,
+        expected: &'static str,
+    },
+    #[error("the situation is not explicit enough ({} free DOF)", freedoms.iter().map(Freedom::dof).sum::<u32>())]
+    Underconstrained { freedoms: Vec<Freedom> },
+    #[error("relations {relations:?} are incompatible ({mismatch:?})")]
+    Incompatible {
+        /// 0-based, increasing; the last one is where it was found.
+        relations: Vec<usize>,
+        mismatch: Mismatch,
+    },
+}
+
+/// A relation that removes nothing more than earlier ones already did.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Redundancy {
+    /// 0-based.
+    pub relation: usize,
+    /// The earlier relations that already impose it (0-based, minimal).
+    pub implied_by: Vec<usize>,
+}
+
+/// A solved situation.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Solution {
+    /// The placed frame in the reference frame.
+    pub placed_in_reference: Iso3,
+    /// DOF each relation removed, in order.
+    pub removed: Vec<u32>,
+    pub redundant: Vec<Redundancy>,
+    /// The angle [rad] about the SYMETRIE axis picked (nearest the
+    /// identity) when that turn was the only one left.
+    pub symmetry_pick: Option<Real>,
+}
+
+/// A direction equation `R a = b` and the relations it came from.
+#[derive(Clone, Copy, Debug)]
+struct Pair {
+    a: Vec3,
+    b: Vec3,
+    src: [usize; 2],
+    /// From the difference of two point-like constraints: `|a| = |b|` is
+    /// itself a condition.
+    derived: bool,
+}
+
+impl Pair {
+    fn sources(&self) -> Vec<usize> {
+        if self.derived {
+            vec![self.src[0], self.src[1]]
+        } else {
+            vec![self.src[0]]
+        }
+    }
+}
+
+fn angle_between(a: &Vec3, b: &Vec3) -> Real {
+    a.cross(b).norm().atan2(a.dot(b))
+}
+
+/// The part of `v` orthogonal to the unit vector `u`.
+fn perp(u: &Vec3, v: &Vec3) -> Vec3 {
+    v - u * u.dot(v)
+}
+
+/// Two unit vectors orthogonal to the unit vector `u` and to each other.
+fn orthonormal_pair(u: &Vec3) -> (Vec3, Vec3) {
+    let seed = if u.x.abs() < 0.6 {
+        Vec3::x()
+    } else if u.y.abs() < 0.6 {
+        Vec3::y()
+    } else {
+        Vec3::z()
+    };
+    let e1 = perp(u, &seed).normalize();
+    (e1, u.cross(&e1))
+}
+
+fn merge(mut a: Vec<usize>, b: &[usize]) -> Vec<usize> {
+    a.extend_from_slice(b);
+    a.sort_unstable();
+    a.dedup();
+    a
+}
+
+/// The rotation taking unit `a` to unit `b` by the smallest angle.
+fn minimal_rotation(a: &Vec3, b: &Vec3) -> Rot3 {
+    Rot3::rotation_between(a, b).unwrap_or_else(|| {
+        // a = −b: a half turn about any axis orthogonal to a.
+        let (e, _) = orthonormal_pair(a);
+        Rot3::from_axis_angle(&na::Unit::new_unchecked(e), lm::math::PI)
+    })
+}
+
+/// The frame whose columns are `e1`, the unit part of `e2` orthogonal to
+/// it, and their cross product.
+fn triad(e1: &Vec3, e2: &Vec3) -> Mat3 {
+    let x = *e1;
+    let y = perp(&x, e2).normalize();
+    let z = x.cross(&y);
+    Mat3::from_columns(&[x, y, z])
+}
+
+enum RotState {
+    Free,
+    Axis { pair: Pair },
+    Fixed { r: Mat3, srcs: Vec<usize> },
+}
+
+/// Check the relations' entity kinds.
+pub fn check_kinds(constraints: &[Constraint]) -> Result<(), SolveError> {
+    for (i, c) in constraints.iter().enumerate() {
+        let want = c.relation.kinds();
+        if c.placed.kind() != want || c.reference.kind() != want {
+            return Err(SolveError::WrongKinds {
+                relation: i,
+                placed: c.placed.kind().name(),
+                reference: c.reference.kind().name(),
+                expected: match want {
+                    EntityKind::Plane => "planes",
+                    EntityKind::Line => "lines",
+                    EntityKind::Point => "points",
+                },
+            });
+        }
+    }
+    Ok(())
+}
+
+/// Normalise directions so callers may pass any non-zero vector.
+fn normalised(c: &Constraint) -> Constraint {
+    let n = |e: Entity| match e {
+        Entity::Plane { point, normal } => Entity::Plane {
+            point,
+            normal: normal.normalize(),
+        },
+        Entity::Line { point, direction } => Entity::Line {
+            point,
+            direction: direction.normalize(),
+        },
+        p => p,
+    };
+    Constraint {
+        relation: c.relation,
+        placed: n(c.placed),
+        reference: n(c.reference),
+    }
+}
+
+/// Solve one situation. `symmetry` is the placed object's axis of
+/// revolution, if it has one.
+pub fn solve(
+    constraints: &[Constraint],
+    symmetry: Option<Axis>,
+    opts: &SolveOptions,
+) -> Result<Solution, SolveError> {
+    check_kinds(constraints)?;
+    let cs: Vec<Constraint> = constraints.iter().map(normalised).collect();
+    let r = solve_rotation(&cs, opts)?;
+    let t = solve_translation(&cs, &r, opts)?;
+    let mut placed = Iso3::from_parts(
+        na::Translation3::from(t),
+        Rot3::from_matrix_eps(&r, 1e-15, 64, Rot3::identity()),
+    );
+    let mut jac = Jacobian::at(&cs, &placed);
+    let mut symmetry_pick = None;
+    let mut freedoms = jac.freedoms(&placed, opts);
+    if !freedoms.is_empty() {
+        if let Some(axis) = symmetry {
+            let s = placed.rotation * axis.direction.normalize();
+            let c = placed.transform_point(&axis.point.into()).coords;
+            let v = c.cross(&s);
+            if jac.is_free_twist(&s, &v) {
+                if jac.null_dim() == 1 {
+                    let theta = nearest_identity_angle(&placed.rotation, &s);
+                    let turn = Rot3::from_axis_angle(&na::Unit::new_unchecked(s), theta);
+                    let t2 = turn * (placed.translation.vector - c) + c;
+                    placed = Iso3::from_parts(na::Translation3::from(t2), turn * placed.rotation);
+                    jac = Jacobian::at(&cs, &placed);
+                    symmetry_pick = Some(theta);
+                    freedoms.clear();
+                } else {
+                    // Report what is left once the turn about the axis is
+                    // discounted.
+                    let mut reduced = Jacobian::at(&cs, &placed);
+                    reduced.add_twist_row(&s, &v);
+                    freedoms = reduced.freedoms(&placed, opts);
+                }
+            }
+        }
+    }
+    if !freedoms.is_empty() {
+        return Err(SolveError::Underconstrained { freedoms });
+    }
+    let removed = jac.removed.clone();
+    let redundant = removed
+        .iter()
+        .enumerate()
+        .filter(|(_, &k)| k == 0)
+        .map(|(i, _)| Redundancy {
+            relation: i,
+            implied_by: jac.minimal_group(i),
+        })
+        .collect();
+    Ok(Solution {
+        placed_in_reference: placed,
+        removed,
+        redundant,
+        symmetry_pick,
+    })
+}
+
+/// The angle θ about the unit axis `s` for which `Rot(s, θ) · q` is the
+/// rotation of smallest angle (largest trace).
+fn nearest_identity_angle(q: &Rot3, s: &Vec3) -> Real {
+    let m = q.to_rotation_matrix().into_inner();
+    let a = m.trace() - s.dot(&(m * s));
+    let b = (s.cross_matrix() * m).trace();
+    b.atan2(a)
+}
+
+fn direction_pairs(cs: &[Constraint]) -> Vec<Pair> {
+    let mut pairs = Vec::with_capacity(cs.len() + 2);
+    for (i, c) in cs.iter().enumerate() {
+        let (a, b) = match (c.relation, c.placed, c.reference) {
+            (
+                Relation::Against(_),
+                Entity::Plane { normal: a, .. },
+                Entity::Plane { normal: b, .. },
+            ) => (a, -b),
+            (
+                Relation::ParallelPlanes(_),
+                Entity::Plane { normal: a, .. },
+                Entity::Plane { normal: b, .. },
+            ) => (a, b),
+            (
+                Relation::Aligned | Relation::ParallelLines,
+                Entity::Line { direction: a, .. },
+                Entity::Line { direction: b, .. },
+            ) => (a, b),
+            _ => continue,
+        };
+        pairs.push(Pair {
+            a,
+            b,
+            src: [i, i],
+            derived: false,
+        });
+    }
+    // Differences of point-like constraints eliminate the translation and
+    // leave direction equations of their own.
+    let pointlike: Vec<usize> = cs
+        .iter()
+        .enumerate()
+        .filter(|(_, c)| matches!(c.relation, Relation::On | Relation::Aligned))
+        .map(|(i, _)| i)
+        .collect();
+    for (x, &k) in pointlike.iter().enumerate() {
+        for &l in &pointlike[x + 1..] {
+            let (ck, cl) = (&cs[k], &cs[l]);
+            let pair = match (ck.placed, ck.reference, cl.placed, cl.reference) {
+                (Entity::Point(q1), Entity::Point(q2), Entity::Point(r1), Entity::Point(r2)) => {
+                    Some((r1 - q1, r2 - q2))
+                }
+                (
+                    Entity::Point(q1),
+                    Entity::Point(q2),
+                    Entity::Line {
+                        point: p1,
+                        direction: u1,
+                    },
+                    Entity::Line {
+                        point: p2,
+                        direction: u2,
+                    },
+                )
+                | (
+                    Entity::Line {
+                        point: p1,
+                        direction: u1,
+                    },
+                    Entity::Line {
+                        point: p2,
+                        direction: u2,
+                    },
+                    Entity::Point(q1),
+                    Entity::Point(q2),
+                ) => Some((perp(&u1, &(p1 - q1)), perp(&u2, &(p2 - q2)))),
+                (
+                    Entity::Line {
+                        point: p1,
+                        direction: u1,
+                    },
+                    Entity::Line {
+                        point: p2,
+                        direction: u2,
+                    },
+                    Entity::Line {
+                        point: s1,
+                        direction: v1,
+                    },
+                    Entity::Line {
+                        point: s2,
+                        direction: v2,
+                    },
+                ) if u1.cross(&v1).norm() < 1e-12 && u2.cross(&v2).norm() < 1e-12 => {
+                    Some((perp(&u1, &(s1 - p1)), perp(&u2, &(s2 - p2))))
+                }
+                _ => None,
+            };
+            if let Some((a, b)) = pair {
+                pairs.push(Pair {
+                    a,
+                    b,
+                    src: [k, l],
+                    derived: true,
+                });
+            }
+        }
+    }
+    pairs
+}
+
+fn solve_rotation(cs: &[Constraint], opts: &SolveOptions) -> Result<Mat3, SolveError> {
+    let mut state = RotState::Free;
+    for pair in direction_pairs(cs) {
+        let (na_, nb) = (pair.a.norm(), pair.b.norm());
+        if pair.derived {
+            if (na_ - nb).abs() > opts.tol_mm {
+                return Err(SolveError::Incompatible {
+                    relations: pair.sources(),
+                    mismatch: Mismatch::Distance {
+                        reference: nb,
+                        required: na_,
+                    },
+                });
+            }
+            if na_ < opts.tol_mm {
+                continue;
+            }
+        }
+        let (a, b) = (pair.a / na_, pair.b / nb);
+        let unit = Pair { a, b, ..pair };
+        state = match state {
+            RotState::Free => RotState::Axis { pair: unit },
+            RotState::Axis { pair: first } => {
+                let alpha = angle_between(&first.a, &a);
+                let beta = angle_between(&first.b, &b);
+                if (alpha - beta).abs() > opts.tol_rad {
+                    return Err(SolveError::Incompatible {
+                        relations: merge(first.sources(), &unit.sources()),
+                        mismatch: Mismatch::Angle {
+                            reference: beta,
+                            required: alpha,
+                        },
+                    });
+                }
+                if alpha.sin().abs() < opts.tol_rad {
+                    RotState::Axis { pair: first }
+                } else {
+                    let r = triad(&first.b, &b) * triad(&first.a, &a).transpose();
+                    RotState::Fixed {
+                        r,
+                        srcs: merge(first.sources(), &unit.sources()),
+                    }
+                }
+            }
+            RotState::Fixed { r, srcs } => {
+                let err = angle_between(&(r * a), &b);
+                if err > opts.tol_rad {
+                    return Err(SolveError::Incompatible {
+                        relations: merge(srcs, &unit.sources()),
+                        mismatch: Mismatch::Direction(err),
+                    });
+                }
+                RotState::Fixed { r, srcs }
+            }
+        };
+    }
+    Ok(match state {
+        RotState::Free => Mat3::identity(),
+        RotState::Axis { pair } => minimal_rotation(&pair.a, &pair.b)
+            .to_rotation_matrix()
+            .into_inner(),
+        RotState::Fixed { r, .. } => r,
+    })
+}
+
+/// The linear equations `n · t = c` (n unit) of relation `c` given R.
+fn translation_rows(c: &Constraint, r: &Mat3, out: &mut Vec<(Vec3, Real)>) {
+    match (c.relation, c.placed, c.reference) {
+        (
+            Relation::Against(d) | Relation::ParallelPlanes(d),
+            Entity::Plane { point: p1, .. },
+            Entity::Plane {
+                point: p2,
+                normal: n2,
+            },
+        ) => out.push((n2, d + n2.dot(&(p2 - r * p1)))),
+        (
+            Relation::Aligned,
+            Entity::Line { point: p1, .. },
+            Entity::Line {
+                point: p2,
+                direction: u2,
+            },
+        ) => {
+            let (e1, e2) = orthonormal_pair(&u2);
+            let w = p2 - r * p1;
+            out.push((e1, e1.dot(&w)));
+            out.push((e2, e2.dot(&w)));
+        }
+        (Relation::On, Entity::Point(q1), Entity::Point(q2)) => {
+            let w = q2 - r * q1;
+            out.push((Vec3::x(), w.x));
+            out.push((Vec3::y(), w.y));
+            out.push((Vec3::z(), w.z));
+        }
+        _ => {}
+    }
+}
+
+/// Least squares of the rows (minimum norm where they leave freedom), and
+/// the largest residual of each row group.
+fn least_squares(rows: &[(Vec3, Real)]) -> Vec3 {
+    let mut m = Mat3::zeros();
+    let mut g = Vec3::zeros();
+    for (n, c) in rows {
+        m += n * n.transpose();
+        g += n * *c;
+    }
+    let eig = na::SymmetricEigen::new(m);
+    let mut t = Vec3::zeros();
+    for i in 0..3 {
+        // Rows are unit vectors: eigenvalues are counts of aligned rows,
+        // so anything this small is a missing direction.
+        if eig.eigenvalues[i] > 1e-10 {
+            let v = eig.eigenvectors.column(i);
+            t += v * (v.dot(&g) / eig.eigenvalues[i]);
+        }
+    }
+    t
+}
+
+fn max_residual(rows: &[(Vec3, Real)], t: &Vec3) -> Real {
+    rows.iter()
+        .map(|(n, c)| (n.dot(t) - c).abs())
+        .fold(0.0, Real::max)
+}
+
+fn rows_of(cs: &[Constraint], which: &[usize], r: &Mat3) -> Vec<(Vec3, Real)> {
+    let mut rows = Vec::with_capacity(which.len() * 3);
+    for &i in which {
+        translation_rows(&cs[i], r, &mut rows);
+    }
+    rows
+}
+
+fn consistent(cs: &[Constraint], which: &[usize], r: &Mat3, tol: Real) -> bool {
+    let rows = rows_of(cs, which, r);
+    let t = least_squares(&rows);
+    max_residual(&rows, &t) <= tol
+}
+
+fn solve_translation(cs: &[Constraint], r: &Mat3, opts: &SolveOptions) -> Result<Vec3, SolveError> {
+    let all: Vec<usize> = (0..cs.len()).collect();
+    let rows = rows_of(cs, &all, r);
+    let t = least_squares(&rows);
+    if max_residual(&rows, &t) <= opts.tol_mm {
+        return Ok(t);
+    }
+    // Find where it first fails, then the smallest earlier group that
+    // contradicts that relation.
+    let mut first = cs.len() - 1;
+    for i in 0..cs.len() {
+        if !consistent(cs, &all[..=i], r, opts.tol_mm) {
+            first = i;
+            break;
+        }
+    }
+    let mut group: Vec<usize> = (0..first).collect();
+    let mut k = 0;
+    while k < group.len() {
+        let mut trial = group.clone();
+        trial.remove(k);
+        trial.push(first);
+        if consistent(cs, &trial, r, opts.tol_mm) {
+            k += 1;
+        } else {
+            group.remove(k);
+        }
+    }
+    let base = rows_of(cs, &group, r);
+    let t0 = least_squares(&base);
+    let own = rows_of(cs, &[first], r);
+    let offset = max_residual(&own, &t0);
+    let mismatch = match (group.as_slice(), cs[first].reference) {
+        ([j], Entity::Plane { normal: nb, .. })
+            if matches!(cs[*j].reference, Entity::Plane { .. }) =>
+        {
+            plane_gap(&cs[*j], &cs[first], r, &t0, &nb).unwrap_or(Mismatch::Offset(offset))
+        }
+        _ => Mismatch::Offset(offset),
+    };
+    group.push(first);
+    Err(SolveError::Incompatible {
+        relations: group,
+        mismatch,
+    })
+}
+
+/// Two plane relations whose reference planes are parallel: how far apart
+/// the reference planes are, and how far apart the placed side needs them.
+fn plane_gap(ca: &Constraint, cb: &Constraint, r: &Mat3, t: &Vec3, nb: &Vec3) -> Option<Mismatch> {
+    let (
+        Entity::Plane {
+            point: pa,
+            normal: na_,
+        },
+        Entity::Plane { point: pb, .. },
+    ) = (ca.reference, cb.reference)
+    else {
+        return None;
+    };
+    if na_.cross(nb).norm() > 1e-9 {
+        return None;
+    }
+    let (Relation::Against(db) | Relation::ParallelPlanes(db)) = cb.relation else {
+        return None;
+    };
+    let Entity::Plane { point: p1b, .. } = cb.placed else {
+        return None;
+    };
+    let world_p1b = r * p1b + t;
+    // Where relation b wants its reference plane, measured along na.
+    let wanted_b = nb.dot(&world_p1b) - db;
+    let sign = na_.dot(nb);
+    let required = (sign * wanted_b - na_.dot(&pa)).abs();
+    let reference = na_.dot(&(pb - pa)).abs();
+    Some(Mismatch::PlaneGap {
+        reference,
+        required,
+    })
+}
+
+/// The first-order equations of the relations at a placement, in twist
+/// coordinates `(ω·L, v)` of the reference frame (L a length scale so that
+/// rotation and translation columns weigh alike).
+struct Jacobian {
+    /// Orthonormal basis of the row space.
+    basis: Vec<na::Vector6<Real>>,
+    /// Rows of each relation, normalised.
+    rows: Vec<Vec<na::Vector6<Real>>>,
+    removed: Vec<u32>,
+    scale: Real,
+}
+
+const RANK_TOL: Real = 1e-7;
+
+/// Add `row` to an orthonormal basis if independent of it.
+fn add_to_basis(basis: &mut Vec<na::Vector6<Real>>, row: &na::Vector6<Real>) -> bool {
+    let mut v = *row;
+    // Twice, for orthogonality to working precision.
+    for _ in 0..2 {
+        for b in basis.iter() {
+            v -= b * b.dot(&v);
+        }
+    }
+    let n = v.norm();
+    if n > RANK_TOL && basis.len() < 6 {
+        basis.push(v / n);
+        true
+    } else {
+        false
+    }
+}
+
+impl Jacobian {
+    fn at(cs: &[Constraint], placed: &Iso3) -> Jacobian {
+        let world: Vec<(Entity, Entity)> = cs
+            .iter()
+            .map(|c| (c.placed.transformed(placed), c.reference))
+            .collect();
+        let scale = world
+            .iter()
+            .map(|(p, _)| p.anchor().norm())
+            .fold(1.0, Real::max);
+        let mut rows = Vec::with_capacity(cs.len());
+        for (c, (p, q)) in cs.iter().zip(&world) {
+            let mut rs: Vec<na::Vector6<Real>> = Vec::with_capacity(5);
+            let mut push = |w: Vec3, v: Vec3| {
+                let row = na::Vector6::new(w.x / scale, w.y / scale, w.z / scale, v.x, v.y, v.z);
+                let n = row.norm();
+                if n > 0.0 {
+                    rs.push(row / n);
+                }
+            };
+            let dir_rows = |b: &Vec3, push: &mut dyn FnMut(Vec3, Vec3)| {
+                let (e1, e2) = orthonormal_pair(b);
+                push(b.cross(&e1), Vec3::zeros());
+                push(b.cross(&e2), Vec3::zeros());
+            };
+            match (c.relation, p, q) {
+                (
+                    Relation::Against(_) | Relation::ParallelPlanes(_),
+                    Entity::Plane { point, .. },
+                    Entity::Plane { normal, .. },
+                ) => {
+                    dir_rows(normal, &mut push);
+                    push(point.cross(normal), *normal);
+                }
+                (Relation::Aligned, Entity::Line { point, .. }, Entity::Line { direction, .. }) => {
+                    dir_rows(direction, &mut push);
+                    let (e1, e2) = orthonormal_pair(direction);
+                    push(point.cross(&e1), e1);
+                    push(point.cross(&e2), e2);
+                }
+                (Relation::ParallelLines, _, Entity::Line { direction, .. }) => {
+                    dir_rows(direction, &mut push);
+                }
+                (Relation::On, Entity::Point(point), _) => {
+                    for e in [Vec3::x(), Vec3::y(), Vec3::z()] {
+                        push(point.cross(&e), e);
+                    }
+                }
+                _ => {}
+            }
+            rows.push(rs);
+        }
+        let mut basis = Vec::with_capacity(6);
+        let removed = rows
+            .iter()
+            .map(|rs| rs.iter().filter(|r| add_to_basis(&mut basis, r)).count() as u32)
+            .collect();
+        Jacobian {
+            basis,
+            rows,
+            removed,
+            scale,
+        }
+    }
+
+    fn null_dim(&self) -> usize {
+        6 - self.basis.len()
+    }
+
+    fn null_space(&self) -> Vec<na::Vector6<Real>> {
+        let mut all = self.basis.clone();
+        let mut null = Vec::new();
+        for i in 0..6 {
+            if all.len() == 6 {
+                break;
+            }
+            let e = na::Vector6::from_fn(|r, _| if r == i { 1.0 } else { 0.0 });
+            if add_to_basis(&mut all, &e) {
+                null.push(all[all.len() - 1]);
+            }
+        }
+        null
+    }
+
+    /// Whether the twist (ω, v) violates no relation to first order.
+    fn is_free_twist(&self, w: &Vec3, v: &Vec3) -> bool {
+        let z = na::Vector6::new(
+            w.x * self.scale,
+            w.y * self.scale,
+            w.z * self.scale,
+            v.x,
+            v.y,
+            v.z,
+        );
+        let n = z.norm();
+        n > 0.0
+            && self
+                .basis
+                .iter()
+                .all(|b| (b.dot(&z) / n).abs() < RANK_TOL * 10.0)
+    }
+
+    /// Discount the twist (ω, v) as if a relation forbade it.
+    fn add_twist_row(&mut self, w: &Vec3, v: &Vec3) {
+        let z = na::Vector6::new(
+            w.x * self.scale,
+            w.y * self.scale,
+            w.z * self.scale,
+            v.x,
+            v.y,
+            v.z,
+        );
+        let n = z.norm();
+        if n > 0.0 {
+            add_to_basis(&mut self.basis, &(z / n));
+        }
+    }
+
+    /// The freedoms left, in reference coordinates.
+    fn freedoms(&self, placed: &Iso3, opts: &SolveOptions) -> Vec<Freedom> {
+        let null = self.null_space();
+        if null.is_empty() {
+            return Vec::new();
+        }
+        // Free translations: null vectors with no rotation part.
+        let mut trans_basis: Vec<na::Vector6<Real>> = Vec::new();
+        let mut rot_basis: Vec<na::Vector6<Real>> = Vec::new();
+        // Reduce: split the null space into its ω = 0 part and the rest by
+        // Gram–Schmidt on the ω components.
+        let mut omegas: Vec<na::Vector6<Real>> = Vec::new();
+        let mut reduced: Vec<na::Vector6<Real>> = Vec::new();
+        for z in &null {
+            let mut z = *z;
+            for (o, r) in omegas.iter().zip(&reduced) {
+                let k = o.dot(&z);
+                z -= r * k;
+            }
+            let w = na::Vector6::new(z[0], z[1], z[2], 0.0, 0.0, 0.0);
+            let wn = w.norm();
+            if wn > RANK_TOL {
+                omegas.push(w / wn);
+                reduced.push(z / wn);
+            } else {
+                trans_basis.push(z);
+            }
+        }
+        let mut dirs: Vec<Vec3> = Vec::new();
+        for z in &trans_basis {
+            let mut v = Vec3::new(z[3], z[4], z[5]);
+            for d in &dirs {
+                v -= d * d.dot(&v);
+            }
+            if v.norm() > RANK_TOL {
+                dirs.push(v.normalize());
+            }
+        }
+        rot_basis.extend(reduced);
+        let origin = placed.translation.vector;
+        let mut out: Vec<Freedom> = Vec::new();
+        let screws: Vec<(Vec3, Vec3)> = rot_basis
+            .iter()
+            .map(|z| {
+                let w = Vec3::new(z[0], z[1], z[2]) / self.scale;
+                let mut v = Vec3::new(z[3], z[4], z[5]);
+                for d in &dirs {
+                    v -= d * d.dot(&v);
+                }
+                (w, v)
+            })
+            .collect();
+        if screws.len() == 3 {
+            // Three turns: about a common point when v = Q × ω for all.
+            let mut m = Mat3::zeros();
+            let mut g = Vec3::zeros();
+            for (w, v) in &screws {
+                // v = Q × ω = −[ω]× Q
+                let a = -w.cross_matrix();
+                m += a.transpose() * a;
+                g += a.transpose() * v;
+            }
+            if let Some(q) = m.try_inverse().map(|mi| mi * g) {
+                if screws
+                    .iter()
+                    .all(|(w, v)| (q.cross(w) - v).norm() <= opts.tol_mm * w.norm().max(1.0))
+                {
+                    out.push(Freedom::RotationAboutPoint { point: q });
+                    out.extend(dirs.iter().map(|d| Freedom::Translation { direction: *d }));
+                    return out;
+                }
+            }
+        }
+        for (w, v) in screws {
+            let w2 = w.norm_squared();
+            let axis = w / w2.sqrt();
+            let foot = w.cross(&v) / w2;
+            // The axis point nearest the placed object's origin.
+            let point = foot + axis * axis.dot(&(origin - foot));
+            let pitch = w.dot(&v) / w2;
+            out.push(Freedom::Rotation {
+                point: clean(point),
+                axis: clean(axis),
+                pitch: if pitch.abs() < opts.tol_mm {
+                    0.0
+                } else {
+                    pitch
+                },
+            });
+        }
+        out.extend(dirs.iter().map(|d| Freedom::Translation {
+            direction: clean(*d),
+        }));
+        out
+    }
+
+    fn span_rank(&self, group: &[usize], extra: Option<usize>) -> usize {
+        let mut basis = Vec::with_capacity(6);
+        for &j in group.iter().chain(extra.iter()) {
+            for r in &self.rows[j] {
+                add_to_basis(&mut basis, r);
+            }
+        }
+        basis.len()
+    }
+
+    /// The smallest set of earlier relations whose equations already hold
+    /// all of relation `i`'s.
+    fn minimal_group(&self, i: usize) -> Vec<usize> {
+        let mut group: Vec<usize> = (0..i).collect();
+        let mut k = 0;
+        while k < group.len() {
+            let mut trial = group.clone();
+            trial.remove(k);
+            if self.span_rank(&trial, Some(i)) == self.span_rank(&trial, None) {
+                group = trial;
+            } else {
+                k += 1;
+            }
+        }
+        group
+    }
+}
+
+/// Round away the last-bit noise of reported vectors (1e-12 mm).
+fn clean(v: Vec3) -> Vec3 {
+    v.map(|x| {
+        let r = (x * 1e9).round() / 1e9;
+        if (x - r).abs() < 1e-12 {
+            r + 0.0
+        } else {
+            x
+        }
+    })
+}

@@ -193,6 +193,11 @@ pub fn generate(
             .unwrap_or_default();
         if first {
             first = false;
+            let line_start = src[..span.start as usize].rfind('\n').map(|i| i + 1).unwrap_or(0);
+            let indent: String = src[line_start..span.start as usize]
+                .chars()
+                .take_while(|c| c.is_whitespace())
+                .collect();
             let mut s = String::new();
             if !geo.objects.is_empty() {
                 let list: Vec<String> = geo
@@ -201,7 +206,7 @@ pub fn generate(
                     .map(|o| format!("{} {}", o.index, o.spelling))
                     .collect();
                 s.push_str(&format!(
-                    "TABLEAU({}) REPERE {}; CO lmgeo: objects {};\n",
+                    "TABLEAU({}) REPERE {}; CO lmgeo: objects {};\n{indent}",
                     geo.objects.len(),
                     names.objects,
                     list.join(", ")
@@ -214,7 +219,7 @@ pub fn generate(
                     .map(|s| format!("{} {}", s.index, s.spelling))
                     .collect();
                 s.push_str(&format!(
-                    "TABLEAU({}) TRSF {}; CO lmgeo: situations {};\n",
+                    "TABLEAU({}) TRSF {}; CO lmgeo: situations {};\n{indent}",
                     geo.situations.len(),
                     names.situations,
                     list.join(", ")
@@ -404,10 +409,17 @@ pub fn generate(
         skip.push((from, to));
     }
 
-    // 4. Object names used as frames.
-    for t in tokens {
+    // 4. Object names used as frames; a contextual keyword (`PINCE` of
+    // `OUVRIR PINCE`) is no name.
+    let mut keyword = vec![false; tokens.len()];
+    for r in &parsed.roles {
+        for k in r.first as usize..=(r.last as usize).min(tokens.len().saturating_sub(1)) {
+            keyword[k] = true;
+        }
+    }
+    for (i, t) in tokens.iter().enumerate() {
         let s = t.span.start as usize;
-        if t.kind != TokenKind::Ident || skip.iter().any(|(a, b)| *a <= s && s < *b) {
+        if t.kind != TokenKind::Ident || keyword[i] || skip.iter().any(|(a, b)| *a <= s && s < *b) {
             continue;
         }
         if let Some(k) = geo.frame_index(&t.text) {

@@ -193,7 +193,10 @@ pub fn generate(
             .unwrap_or_default();
         if first {
             first = false;
-            let line_start = src[..span.start as usize].rfind('\n').map(|i| i + 1).unwrap_or(0);
+            let line_start = src[..span.start as usize]
+                .rfind('\n')
+                .map(|i| i + 1)
+                .unwrap_or(0);
             let indent: String = src[line_start..span.start as usize]
                 .chars()
                 .take_while(|c| c.is_whitespace())

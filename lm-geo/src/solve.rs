@@ -637,15 +637,26 @@ fn least_squares(rows: &[(Vec3, Real)]) -> Vec3 {
         g += n * *c;
     }
     let eig = na::SymmetricEigen::new(m);
-    let mut t = Vec3::zeros();
-    for i in 0..3 {
-        // Rows are unit vectors: eigenvalues are counts of aligned rows,
-        // so anything this small is a missing direction.
-        if eig.eigenvalues[i] > 1e-10 {
-            let v = eig.eigenvectors.column(i);
-            t += v * (v.dot(&g) / eig.eigenvalues[i]);
+    let pseudo_solve = |g: &Vec3| {
+        let mut t = Vec3::zeros();
+        for i in 0..3 {
+            // Rows are unit vectors: eigenvalues are counts of aligned
+            // rows, so anything this small is a missing direction.
+            if eig.eigenvalues[i] > 1e-10 {
+                let v = eig.eigenvectors.column(i);
+                t += v * (v.dot(g) / eig.eigenvalues[i]);
+            }
         }
+        t
+    };
+    let mut t = pseudo_solve(&g);
+    // One step of refinement on the residuals wins back the digits the
+    // normal equations lose to conditioning.
+    let mut gr = Vec3::zeros();
+    for (n, c) in rows {
+        gr += n * (c - n.dot(&t));
     }
+    t += pseudo_solve(&gr);
     t
 }
 

@@ -125,11 +125,13 @@ pub fn generate(
 ) -> (String, ArrayNames, Vec<Diagnostic>) {
     let mut diags = Vec::new();
     let tokens = &parsed.lexed.tokens;
-    let in_decl = |s: usize| {
-        geo.decl_spans
-            .iter()
-            .any(|d| (d.start as usize) <= s && s < d.end as usize)
-    };
+    // Declaration spans are in source order and disjoint.
+    let decl_ranges: Vec<(usize, usize)> = geo
+        .decl_spans
+        .iter()
+        .map(|d| (d.start as usize, d.end as usize))
+        .collect();
+    let in_decl = |s: usize| in_spans(&decl_ranges, s);
     // The program's own OBJET / SITUATION.
     let used = |w: &str| {
         tokens
@@ -336,7 +338,12 @@ pub fn generate(
             }
         }
     }
-    let token_index = |span: Span| tokens.iter().position(|t| t.span == span);
+    let token_index = |span: Span| {
+        tokens
+            .binary_search_by_key(&span.start, |t| t.span.start)
+            .ok()
+            .filter(|&i| tokens[i].span == span)
+    };
     for a in achieve {
         let (situation, target) = match &a {
             Found::Realiser(n) => (n, None),
@@ -414,6 +421,14 @@ pub fn generate(
 
     // 4. Object names used as frames; a contextual keyword (`PINCE` of
     // `OUVRIR PINCE`) is no name.
+    skip.sort_unstable();
+    let mut merged: Vec<(usize, usize)> = Vec::with_capacity(skip.len());
+    for (a, b) in skip {
+        match merged.last_mut() {
+            Some(last) if a <= last.1 => last.1 = last.1.max(b),
+            _ => merged.push((a, b)),
+        }
+    }
     let mut keyword = vec![false; tokens.len()];
     for r in &parsed.roles {
         for k in r.first as usize..=(r.last as usize).min(tokens.len().saturating_sub(1)) {
@@ -422,7 +437,7 @@ pub fn generate(
     }
     for (i, t) in tokens.iter().enumerate() {
         let s = t.span.start as usize;
-        if t.kind != TokenKind::Ident || keyword[i] || skip.iter().any(|(a, b)| *a <= s && s < *b) {
+        if t.kind != TokenKind::Ident || keyword[i] || in_spans(&merged, s) {
             continue;
         }
         if let Some(k) = geo.frame_index(&t.text) {
@@ -447,6 +462,12 @@ pub fn generate(
     }
     out.push_str(&src[pos..]);
     (out, names, diags)
+}
+
+/// Whether `s` lies in one of the sorted, disjoint `[start, end)` spans.
+fn in_spans(spans: &[(usize, usize)], s: usize) -> bool {
+    let i = spans.partition_point(|(a, _)| *a <= s);
+    i > 0 && s < spans[i - 1].1
 }
 
 enum Found<'a> {

@@ -86,11 +86,13 @@ pub struct Geometry {
     pub situations: Vec<Situation>,
     /// Spans of every geometric declaration (rewritten away).
     pub decl_spans: Vec<Span>,
+    object_at: HashMap<String, usize>,
+    situation_at: HashMap<String, usize>,
 }
 
 impl Geometry {
     pub fn object(&self, name: &str) -> Option<&Object> {
-        self.objects.iter().find(|o| o.name == name)
+        self.object_at.get(name).map(|&i| &self.objects[i])
     }
 
     /// The OBJET index a name stands for (an assembly stands for its base).
@@ -103,7 +105,7 @@ impl Geometry {
     }
 
     pub fn situation(&self, name: &str) -> Option<&Situation> {
-        self.situations.iter().find(|s| s.name == name)
+        self.situation_at.get(name).map(|&i| &self.situations[i])
     }
 }
 
@@ -409,6 +411,7 @@ impl Builder<'_> {
                         continue;
                     }
                     let idx = self.geo.situations.len() + 1;
+                    self.geo.situation_at.insert(name.text.clone(), idx - 1);
                     self.geo.situations.push(Situation {
                         name: name.text.clone(),
                         spelling: text_of(self.src, name.span).to_string(),
@@ -454,6 +457,7 @@ impl Builder<'_> {
         let spelling = text_of(self.src, name.span).to_string();
         let model = self.load_model(&spelling, name);
         let index = self.geo.objects.len() + 1;
+        self.geo.object_at.insert(name.text.clone(), index - 1);
         self.geo.objects.push(Object {
             name: name.text.clone(),
             spelling,
@@ -666,7 +670,8 @@ impl Builder<'_> {
         let result = self.solve_situation(sname, relations, decls);
         self.solving.pop();
         let (placed, reference, sol) = result?;
-        let sit = self.geo.situations.iter_mut().find(|s| s.name == name)?;
+        let i = *self.geo.situation_at.get(name)?;
+        let sit = &mut self.geo.situations[i];
         sit.placed = placed;
         sit.reference = reference;
         sit.solution = Some(sol.clone());

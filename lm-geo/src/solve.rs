@@ -367,7 +367,9 @@ pub fn solve(
     let t = solve_translation(&cs, &r, opts)?;
     let mut placed = Iso3::from_parts(
         na::Translation3::from(t),
-        Rot3::from_matrix_eps(&r, 1e-15, 64, Rot3::identity()),
+        // R is orthonormal to working precision (a product of triads):
+        // the closed-form conversion, no iteration.
+        Rot3::from_rotation_matrix(&na::Rotation3::from_matrix_unchecked(r)),
     );
     let mut jac = Jacobian::at(&cs, &placed);
     let mut symmetry_pick = None;

@@ -84,9 +84,11 @@ impl Mesh {
         for m in models {
             let pos = &m.mesh.positions;
             let idx = &m.mesh.indices;
-            let at = |i: u32| -> Vec3 {
+            // A face that names a missing vertex is the file's error.
+            let at = |i: u32| -> Option<Vec3> {
                 let i = i as usize * 3;
-                Vec3::new(pos[i] as Real, pos[i + 1] as Real, pos[i + 2] as Real)
+                let p = pos.get(i..i + 3)?;
+                Some(Vec3::new(p[0] as Real, p[1] as Real, p[2] as Real))
             };
             let gi = match groups.iter().position(|(n, _)| *n == m.name) {
                 Some(i) => i,
@@ -106,13 +108,17 @@ impl Mesh {
                 let Some(face) = idx.get(cursor..cursor + a) else {
                     break;
                 };
-                let poly = face
-                    .iter()
-                    .map(|&i| {
-                        g.points.push(at(i));
-                        g.points.len() - 1
-                    })
-                    .collect();
+                let mut poly = Vec::with_capacity(a);
+                for &i in face {
+                    let Some(p) = at(i) else {
+                        return Err(MeshError::Load {
+                            path: path.to_path_buf(),
+                            reason: format!("a face of group `{}` names a missing vertex", m.name),
+                        });
+                    };
+                    g.points.push(p);
+                    poly.push(g.points.len() - 1);
+                }
                 g.polygons.push(poly);
                 cursor += a;
             }

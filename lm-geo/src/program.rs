@@ -270,8 +270,8 @@ struct Builder<'a> {
     diags: Vec<Diagnostic>,
     geo: Geometry,
     cell: Option<Result<Vec<CellObject>, String>>,
-    /// Entities of assemblies by name: (entity, part) → entity in the
-    /// assembly's frame.
+    /// Situations being solved (an assembly's situation is solved on
+    /// demand): a cycle through assemblies is an error, not a hang.
     solving: Vec<String>,
 }
 

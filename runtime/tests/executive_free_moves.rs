@@ -240,3 +240,55 @@ fn the_second_order_servo_tracks_a_free_move_and_lags_behind_it() {
     // with anticipation the axes follow within a milliradian, not exactly
     assert!(e > 0.0 && e < 1e-3, "tracking error {e}");
 }
+
+/// For every motion of a run: the planned time is the rest-to-rest time of
+/// the slowest joint between the segment's start and end joints (from the
+/// trace), under the limits scaled by `c[k]` (speeds × C, accelerations × C²).
+fn assert_analytic(r: &Run, c: &[f64]) {
+    let lim = limits();
+    let cell = Cell::load(
+        &root().join("models/cells/default.toml"),
+        &CellOptions::default(),
+    )
+    .unwrap();
+    let n = lim.len();
+    let seg = r.header.iter().position(|h| h == "segment").unwrap();
+    let q1 = r.header.iter().position(|h| h == "q1").unwrap();
+    let mut q: Vec<f64> = cell.robots[0].home.iter().copied().collect();
+    for (k, m) in motions(r).iter().enumerate() {
+        let end = r
+            .trace
+            .iter()
+            .filter(|row| row[seg] == (k + 1) as f64)
+            .last()
+            .unwrap();
+        let goal = &end[q1..q1 + n];
+        let t = (0..n)
+            .map(|j| axis_time(goal[j] - q[j], lim[j].0 * c[k], lim[j].1 * c[k] * c[k]))
+            .fold(0.0, f64::max);
+        assert!((m.1 - t).abs() < 1e-9, "motion {}: {} vs {t}", k + 1, m.1);
+        q = goal.to_vec();
+    }
+}
+
+#[test]
+fn free_moves_of_robot_frames_take_the_time_of_their_slowest_joint() {
+    let r = run_src(
+        "PROGRAMME LIBRES;\nTRSF D;\nDEBUT\nD := ROBOT(1);\n\
+         DEPLACER ROBOT(1) DE TRANSLAT(VX, 60.) * ROT(VZ, 0.3);\n\
+         DEPLACER ROBOT(1) A D AVEC VITESSE = 0.5;\n\
+         DEPLACER ROBOT(1) DE TRANSLAT(VX, 60.) * ROT(VZ, 0.3) AVEC VITESSE = 0.5;\n\
+         ECRIRE TEMPS_DEPL(1) >= 0.;\nFIN;\n",
+        "libre",
+    );
+    assert!(r.ok, "{}", r.stderr);
+    assert_analytic(&r, &[1.0, 0.5, 0.5]);
+    let m = motions(&r);
+    // the same move at C = 0.5 takes twice as long
+    assert!(
+        (m[2].1 - 2.0 * m[0].1).abs() < 1e-9,
+        "{} vs {}",
+        m[2].1,
+        m[0].1
+    );
+}

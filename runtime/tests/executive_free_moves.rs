@@ -292,3 +292,58 @@ fn free_moves_of_robot_frames_take_the_time_of_their_slowest_joint() {
         m[0].1
     );
 }
+
+#[test]
+fn a_torque_beyond_the_urdf_effort_is_an_error_at_its_line() {
+    let models = root().join("models");
+    let dir = std::env::temp_dir().join(format!("lm-exec-torque-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    // joint 2 holds the arm against gravity with ~45 N·m: allow it 30
+    let urdf = std::fs::read_to_string(models.join("puma560/puma560.urdf"))
+        .unwrap()
+        .replace("effort=\"186.4\"", "effort=\"30\"");
+    std::fs::write(dir.join("weak.urdf"), urdf).unwrap();
+    let cell = std::fs::read_to_string(models.join("cells/default.toml"))
+        .unwrap()
+        .replace(
+            "\"../puma560/puma560.urdf\"",
+            &format!("\"{}\"", dir.join("weak.urdf").display()),
+        )
+        .replace("\"../", &format!("\"{}/", models.display()));
+    std::fs::write(dir.join("cell.toml"), cell).unwrap();
+    let src = dir.join("main.lm");
+    std::fs::write(
+        &src,
+        "PROGRAMME LOURD;\nDEBUT\nECRIRE \"avant\";\nDEPLACER AXE 6 A 0.5;\nFIN;\n",
+    )
+    .unwrap();
+    let (t, r) = (dir.join("t.csv"), dir.join("r.json"));
+    let out = Command::new(env!("CARGO_BIN_EXE_lm"))
+        .args([
+            "run".as_ref(),
+            src.as_os_str(),
+            "--cell".as_ref(),
+            dir.join("cell.toml").as_os_str(),
+        ])
+        .args([
+            "--trace".as_ref(),
+            t.as_os_str(),
+            "--report".as_ref(),
+            r.as_os_str(),
+        ])
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success());
+    assert_eq!(String::from_utf8_lossy(&out.stdout), "avant\n");
+    assert!(
+        stderr.contains(":4:") && stderr.contains("joint 2 of robot 1: torque"),
+        "{stderr}"
+    );
+    let report: Value = serde_json::from_str(&std::fs::read_to_string(&r).unwrap()).unwrap();
+    assert_eq!(report["status"], "error");
+    assert_eq!(report["errors"][0]["line"], 4);
+    assert!(std::fs::read_to_string(&t)
+        .unwrap()
+        .starts_with("t,robot,line,segment,q1"));
+}

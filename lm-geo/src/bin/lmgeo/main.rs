@@ -1,8 +1,6 @@
 //! `lmgeo IN.lmg [-o OUT.lm] [--models DIR] [--cell CELL] [--explain]`:
 //! an LM-GEO program to plain LM (cli.md, lm-geo.md).
 
-mod render;
-
 use clap::Parser;
 use lm_geo::program::{fmt_num, fmt_vec};
 use lm_geo::{translate_path, Options};
@@ -53,7 +51,7 @@ fn run(cli: &Cli) -> anyhow::Result<ExitCode> {
         ..Options::default()
     };
     let t = translate_path(&cli.input, &opts);
-    eprint!("{}", render::human(&t.sources, &t.diagnostics));
+    eprint!("{}", lm::render::human(&t.sources, &t.diagnostics));
     if cli.explain {
         eprint!("{}", explain(&t));
     }

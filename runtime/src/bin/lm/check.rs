@@ -1,9 +1,9 @@
 //! `lm check [--syntax] [--format text|json] FILE...`
 
-use crate::render;
 use clap::{Args, ValueEnum};
 use lm::check::CheckOptions;
 use lm::frontend::{compile_paths, Depth};
+use lm::render;
 use std::path::PathBuf;
 use std::process::ExitCode;
 

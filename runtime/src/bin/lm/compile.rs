@@ -1,11 +1,11 @@
 //! `lm compile FILE -o OUT.lmo`: one source file to one object file.
 
-use crate::render;
 use clap::Args;
 use lm::check::CheckOptions;
 use lm::frontend::{compile_paths, Depth};
 use lm::lme::codec;
 use lm::lme::ObjectFile;
+use lm::render;
 use std::path::PathBuf;
 use std::process::ExitCode;
 

@@ -1,9 +1,9 @@
 //! `lm fmt [--lang fr|en] [--check] FILE...`: rewrite keywords in one
 //! table, in place; comments, layout and names are kept.
 
-use crate::render;
 use clap::{Args, ValueEnum};
 use lm::diagnostic::SourceMap;
+use lm::render;
 use lm::syntax::token::Lang;
 use std::path::PathBuf;
 use std::process::ExitCode;

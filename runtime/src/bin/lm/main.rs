@@ -10,7 +10,6 @@ mod fmt;
 #[path = "lib.rs"]
 mod librarian;
 mod link;
-mod render;
 mod run;
 
 use clap::{Parser, Subcommand};

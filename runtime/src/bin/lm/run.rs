@@ -3,11 +3,11 @@
 //! `FILE:LINE:COL: error: MESSAGE` with the source line.
 
 use crate::link::{link_inputs, read_input, Input};
-use crate::render;
 use clap::{Args, ValueEnum};
 use lm::cell::{Cell, CellOptions};
 use lm::diagnostic::{Diagnostic, SourceMap, Span};
 use lm::executive::Executive;
+use lm::render;
 use lm::vm::{self, FilePolicy, Program, RunConfig, RuntimeError};
 use std::io::Write;
 use std::path::{Path, PathBuf};

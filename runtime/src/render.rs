@@ -1,10 +1,13 @@
 //! Rendering diagnostics for people (`FILE:LINE:COL: error: …` then the
 //! annotated source, via codespan-reporting) and for tools (JSON).
+//!
+//! Shared by the binaries (`lm`, `lmgeo`, `lmtraj`); it renders to strings
+//! and never prints, so the library stays free of output.
 
+use crate::diagnostic::{Diagnostic, Severity, SourceMap};
 use codespan_reporting::diagnostic::{Diagnostic as CsDiagnostic, Label, Severity as CsSeverity};
 use codespan_reporting::files::SimpleFiles;
 use codespan_reporting::term::{self, termcolor::Buffer, Config, DisplayStyle};
-use lm::diagnostic::{Diagnostic, Severity, SourceMap};
 
 fn files_of(sources: &SourceMap) -> SimpleFiles<String, String> {
     let mut files = SimpleFiles::new();
@@ -66,7 +69,7 @@ pub fn json(sources: &SourceMap, diags: &[Diagnostic]) -> String {
         .iter()
         .map(|d| {
             let (file, line, col) = sources.locate(d.span);
-            let end = lm::diagnostic::Span {
+            let end = crate::diagnostic::Span {
                 start: d.span.end,
                 ..d.span
             };

@@ -9,3 +9,4 @@ pub mod fmt;
 pub mod frontend;
 pub mod math;
 pub mod syntax;
+pub mod traj;

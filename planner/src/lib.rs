@@ -1,0 +1,177 @@
+//! `lm-planner`: the LM trajectory planner (thesis ch. 5 §6, lmtraj.md).
+//!
+//! A `.lmt` file describes a motion by symbolic equations in a parameter;
+//! [`plan`] turns it into a `.traj` table of relative poses and velocities
+//! sampled uniformly in time, as fast as V and the Cartesian limits allow.
+//! Pipeline: [`spec`] (parse) → [`path`] (knots along the path) →
+//! [`profile`] (caps and forward–backward pass) or [`optimal`] (convex
+//! solution) → [`sample`] (rows at PERIODE) → [`check`] (limits judged on
+//! the table) → [`report`].
+
+pub mod check;
+pub mod expr;
+pub mod optimal;
+pub mod path;
+pub mod plot;
+pub mod profile;
+pub mod report;
+pub mod sample;
+pub mod spec;
+
+use lm::diagnostic::{Diagnostic, FileId, Span};
+use lm::math::trsf_params;
+use lm::traj::TrajTable;
+use path::{Path, PathConfig};
+use profile::{Cap, Profile};
+use report::Report;
+use spec::{Limits, TrajSpec};
+
+/// How to time the path.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Method {
+    /// Forward–backward pass (fast).
+    #[default]
+    Pass,
+    /// The convex problem solved exactly (`--optimal`).
+    Optimal,
+}
+
+/// Planner settings.
+#[derive(Clone, Copy, Debug)]
+pub struct PlanConfig {
+    pub path: PathConfig,
+    pub method: Method,
+    /// How many times the limits may be tightened when the table check
+    /// finds an excess (sampling between knots) before giving up.
+    pub max_replans: usize,
+}
+
+impl Default for PlanConfig {
+    fn default() -> PlanConfig {
+        PlanConfig {
+            path: PathConfig::default(),
+            method: Method::Pass,
+            max_replans: 6,
+        }
+    }
+}
+
+/// A planned motion.
+#[derive(Clone, Debug)]
+pub struct Plan {
+    pub spec: TrajSpec,
+    pub path: Path,
+    pub caps: Vec<Cap>,
+    pub profile: Profile,
+    pub sampled: sample::Sampled,
+    pub figures: check::Figures,
+    pub report: Report,
+}
+
+impl Plan {
+    pub fn table(&self) -> &TrajTable {
+        &self.sampled.table
+    }
+}
+
+/// Time `path` under `lim` with `method`.
+pub fn time_path(
+    path: &Path,
+    lim: &Limits,
+    method: Method,
+) -> Result<(Vec<Cap>, Profile), Diagnostic> {
+    let caps = profile::caps(path, lim);
+    let prof = match method {
+        Method::Pass => profile::forward_backward(path, &caps, lim),
+        Method::Optimal => optimal::solve(path, &caps, lim)
+            .map_err(|e| Diagnostic::error(Span::default(), e.to_string()))?,
+    };
+    Ok((caps, prof))
+}
+
+/// Parse and plan a `.lmt` text (`file` is its id in the caller's source map,
+/// used in the diagnostics' spans).
+pub fn plan(text: &str, file: FileId, cfg: &PlanConfig) -> Result<Plan, Vec<Diagnostic>> {
+    let spec = spec::parse(text, file)?;
+    plan_spec(spec, cfg)
+}
+
+/// Plan a parsed specification.
+pub fn plan_spec(spec: TrajSpec, cfg: &PlanConfig) -> Result<Plan, Vec<Diagnostic>> {
+    let path = Path::build(&spec, &cfg.path)?;
+    let seg_span = spec.segments[0].span;
+    let mut lim = spec.limits;
+    for _ in 0..=cfg.max_replans {
+        let (caps, prof) = time_path(&path, &lim, cfg.method).map_err(|d| vec![d])?;
+        let times = prof.times(&path).ok_or_else(|| {
+            vec![Diagnostic::error(
+                seg_span,
+                "the motion stalls: the speed is zero over a stretch of the path",
+            )]
+        })?;
+        let sampled =
+            sample::resample(&path, &prof, &times, &spec.name, spec.period).map_err(|d| vec![d])?;
+        let excess = check::excesses(&sampled.table, &spec.limits);
+        if !excess.is_empty() {
+            // Between knots the motion can exceed a limit met at the knots:
+            // plan again with that limit lowered by the excess.
+            for e in &excess {
+                let k = (e.limit / e.value) * (1.0 - 1e-4);
+                let k = if matches!(
+                    e.quantity,
+                    check::Quantity::Acceleration | check::Quantity::RotAcceleration
+                ) {
+                    k * (1.0 + check::ACCEL_ALLOWANCE)
+                } else {
+                    k
+                };
+                match e.quantity {
+                    check::Quantity::Speed => lim.speed *= k,
+                    check::Quantity::RotSpeed => lim.rot_speed *= k,
+                    check::Quantity::Acceleration => lim.acceleration *= k,
+                    check::Quantity::RotAcceleration => lim.rot_acceleration *= k,
+                }
+            }
+            continue;
+        }
+        let figures = check::figures(&sampled.table);
+        let end = sampled.table.end_pose();
+        let report = Report {
+            name: spec.name.clone(),
+            method: match cfg.method {
+                Method::Pass => "forward-backward pass",
+                Method::Optimal => "convex optimum (clarabel)",
+            },
+            duration_s: figures.duration_s,
+            planned_duration_s: sampled.planned_duration,
+            points: figures.points,
+            period_s: spec.period,
+            max_speed: figures.max_speed,
+            max_acceleration: figures.max_acceleration,
+            max_rot_speed: figures.max_rot_speed,
+            max_rot_acceleration: figures.max_rot_acceleration,
+            limits: (&spec.limits).into(),
+            planned_limits: (&lim).into(),
+            knots: path.knots.len(),
+            slowdowns: report::slowdowns(&path, &caps, &prof),
+            corners: report::corners(&path, &sampled.samples),
+            end_relative: trsf_params(&end),
+        };
+        return Ok(Plan {
+            spec,
+            path,
+            caps,
+            profile: prof,
+            sampled,
+            figures,
+            report,
+        });
+    }
+    Err(vec![Diagnostic::error(
+        seg_span,
+        format!(
+            "no table within the limits after {} replans; refusing to write one",
+            cfg.max_replans
+        ),
+    )])
+}

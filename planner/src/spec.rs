@@ -1,0 +1,619 @@
+//! The `.lmt` specification language (lmtraj.md §1, §4): words in French or
+//! English, any case; `CO … ;` comments; right-hand sides handed to
+//! [`crate::expr`].
+//!
+//! The lexical level here is deliberately tiny (words, numbers, one-character
+//! symbols): expressions are taken as raw source slices between their
+//! delimiters, so the statement grammar only needs to find `;`, `,`, `=`,
+//! `[`, `]` and a handful of words.
+
+use crate::expr::Expr;
+use lm::diagnostic::{Diagnostic, FileId, Span};
+
+/// The seven equations a segment may give.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Coord {
+    X,
+    Y,
+    Z,
+    V,
+    Psi,
+    Theta,
+    Phi,
+}
+
+impl Coord {
+    pub const ALL: [Coord; 7] = [
+        Coord::X,
+        Coord::Y,
+        Coord::Z,
+        Coord::V,
+        Coord::Psi,
+        Coord::Theta,
+        Coord::Phi,
+    ];
+
+    fn from_word(w: &str) -> Option<Coord> {
+        Some(match w {
+            "X" => Coord::X,
+            "Y" => Coord::Y,
+            "Z" => Coord::Z,
+            "V" => Coord::V,
+            "PSI" => Coord::Psi,
+            "THETA" => Coord::Theta,
+            "PHI" => Coord::Phi,
+            _ => return None,
+        })
+    }
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Coord::X => "X",
+            Coord::Y => "Y",
+            Coord::Z => "Z",
+            Coord::V => "V",
+            Coord::Psi => "PSI",
+            Coord::Theta => "THETA",
+            Coord::Phi => "PHI",
+        }
+    }
+
+    fn index(self) -> usize {
+        self as usize
+    }
+}
+
+/// Cartesian limits; all bound norms (lmtraj.md §1).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Limits {
+    /// |v| [mm/s].
+    pub speed: f64,
+    /// |a|, tangential and normal together [mm/s²].
+    pub acceleration: f64,
+    /// |ω| [rad/s]; ∞ when not given.
+    pub rot_speed: f64,
+    /// |α| [rad/s²]; ∞ when not given.
+    pub rot_acceleration: f64,
+}
+
+impl Default for Limits {
+    fn default() -> Limits {
+        Limits {
+            speed: f64::INFINITY,
+            acceleration: f64::INFINITY,
+            rot_speed: f64::INFINITY,
+            rot_acceleration: f64::INFINITY,
+        }
+    }
+}
+
+impl Limits {
+    /// Every limit multiplied by `k` (speeds) and `k` (accelerations).
+    pub fn scaled(&self, k: f64) -> Limits {
+        Limits {
+            speed: self.speed * k,
+            acceleration: self.acceleration * k,
+            rot_speed: self.rot_speed * k,
+            rot_acceleration: self.rot_acceleration * k,
+        }
+    }
+}
+
+/// One equation: its compiled right-hand side and where it was written.
+#[derive(Clone, Debug)]
+pub struct Equation {
+    pub coord: Coord,
+    pub expr: Expr,
+    /// The right-hand side's text.
+    pub span: Span,
+}
+
+/// `SEGMENT c DE from A to [RAYON r]; … FINSEGMENT;`
+#[derive(Clone, Debug)]
+pub struct SegmentSpec {
+    /// 1-based, in file order.
+    pub index: usize,
+    pub param: String,
+    pub from: f64,
+    pub to: f64,
+    /// Corner rounding with the previous segment [mm].
+    pub radius: Option<f64>,
+    equations: [Option<Equation>; 7],
+    /// The `SEGMENT` word.
+    pub span: Span,
+}
+
+impl SegmentSpec {
+    pub fn equation(&self, c: Coord) -> Option<&Equation> {
+        self.equations[c.index()].as_ref()
+    }
+}
+
+/// A whole `.lmt` file.
+#[derive(Clone, Debug)]
+pub struct TrajSpec {
+    pub name: String,
+    /// Sampling period [s].
+    pub period: f64,
+    pub limits: Limits,
+    pub segments: Vec<SegmentSpec>,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+enum Tok {
+    /// Upper-cased word.
+    Word(String),
+    Number,
+    Sym(char),
+    Eof,
+}
+
+#[derive(Clone, Debug)]
+struct Token {
+    tok: Tok,
+    start: usize,
+    end: usize,
+}
+
+fn lex(text: &str) -> Result<Vec<Token>, (usize, usize, String)> {
+    let mut out = Vec::new();
+    let mut it = text.char_indices().peekable();
+    while let Some(&(i, c)) = it.peek() {
+        if c.is_whitespace() {
+            it.next();
+            continue;
+        }
+        if c.is_alphabetic() || c == '_' {
+            let mut end = i;
+            while let Some(&(j, d)) = it.peek() {
+                if d.is_alphanumeric() || d == '_' {
+                    end = j + d.len_utf8();
+                    it.next();
+                } else {
+                    break;
+                }
+            }
+            let word = text[i..end].to_uppercase();
+            if word == "CO" {
+                // A comment runs to the next `;`, included (lm.md §1).
+                let mut closed = false;
+                for (_, d) in it.by_ref() {
+                    if d == ';' {
+                        closed = true;
+                        break;
+                    }
+                }
+                if !closed {
+                    return Err((i, end, "comment `CO` is never closed by `;`".into()));
+                }
+                continue;
+            }
+            out.push(Token {
+                tok: Tok::Word(word),
+                start: i,
+                end,
+            });
+        } else if c.is_ascii_digit() || c == '.' {
+            let mut end = i;
+            let mut prev = ' ';
+            while let Some(&(j, d)) = it.peek() {
+                let exp_sign = (d == '+' || d == '-') && (prev == 'e' || prev == 'E');
+                if d.is_ascii_alphanumeric() || d == '.' || exp_sign {
+                    end = j + d.len_utf8();
+                    prev = d;
+                    it.next();
+                } else {
+                    break;
+                }
+            }
+            out.push(Token {
+                tok: Tok::Number,
+                start: i,
+                end,
+            });
+        } else {
+            it.next();
+            out.push(Token {
+                tok: Tok::Sym(c),
+                start: i,
+                end: i + c.len_utf8(),
+            });
+        }
+    }
+    out.push(Token {
+        tok: Tok::Eof,
+        start: text.len(),
+        end: text.len(),
+    });
+    Ok(out)
+}
+
+struct Parser<'a> {
+    text: &'a str,
+    file: FileId,
+    toks: Vec<Token>,
+    pos: usize,
+    diags: Vec<Diagnostic>,
+}
+
+type PResult<T> = Result<T, Diagnostic>;
+
+fn describe(t: &Tok, text: &str) -> String {
+    match t {
+        Tok::Word(w) => format!("`{w}`"),
+        Tok::Number => format!("number `{text}`"),
+        Tok::Sym(c) => format!("`{c}`"),
+        Tok::Eof => "end of file".into(),
+    }
+}
+
+impl Parser<'_> {
+    fn peek(&self) -> &Token {
+        &self.toks[self.pos]
+    }
+
+    fn span_of(&self, t: &Token) -> Span {
+        Span::new(self.file, t.start, t.end)
+    }
+
+    fn bump(&mut self) -> Token {
+        let t = self.toks[self.pos].clone();
+        if t.tok != Tok::Eof {
+            self.pos += 1;
+        }
+        t
+    }
+
+    fn is_word(&self, words: &[&str]) -> bool {
+        matches!(&self.peek().tok, Tok::Word(w) if words.contains(&w.as_str()))
+    }
+
+    fn is_sym(&self, c: char) -> bool {
+        self.peek().tok == Tok::Sym(c)
+    }
+
+    fn unexpected(&self, expected: &str) -> Diagnostic {
+        let t = self.peek();
+        Diagnostic::error(
+            self.span_of(t),
+            format!(
+                "expected {expected}, found {}",
+                describe(&t.tok, &self.text[t.start..t.end])
+            ),
+        )
+    }
+
+    fn expect_word(&mut self, words: &[&str], expected: &str) -> PResult<Token> {
+        if self.is_word(words) {
+            Ok(self.bump())
+        } else {
+            Err(self.unexpected(expected))
+        }
+    }
+
+    fn expect_sym(&mut self, c: char) -> PResult<Token> {
+        if self.is_sym(c) {
+            Ok(self.bump())
+        } else {
+            Err(self.unexpected(&format!("`{c}`")))
+        }
+    }
+
+    /// Skip to just after the next `;` (statement-level recovery).
+    fn recover(&mut self) {
+        while !matches!(self.peek().tok, Tok::Eof) {
+            let t = self.bump();
+            if t.tok == Tok::Sym(';') {
+                break;
+            }
+        }
+    }
+
+    /// The raw expression up to (not including) a delimiter at bracket depth
+    /// 0: one of `syms`, or one of `words`.
+    fn expr_slice(&mut self, syms: &[char], words: &[&str], what: &str) -> PResult<(usize, usize)> {
+        let start = self.peek().start;
+        let mut end = start;
+        let mut depth = 0i32;
+        loop {
+            let t = self.peek();
+            match &t.tok {
+                Tok::Eof => break,
+                Tok::Sym(c) if depth == 0 && syms.contains(c) => break,
+                Tok::Sym(';') => break,
+                Tok::Word(w) if depth == 0 && words.contains(&w.as_str()) => break,
+                Tok::Sym('(') => depth += 1,
+                Tok::Sym(')') => depth -= 1,
+                _ => {}
+            }
+            end = t.end;
+            self.bump();
+        }
+        if end == start {
+            return Err(self.unexpected(&format!("an expression for {what}")));
+        }
+        Ok((start, end))
+    }
+
+    fn compile(
+        &self,
+        (start, end): (usize, usize),
+        param: Option<&str>,
+        what: &str,
+    ) -> PResult<Expr> {
+        Expr::compile(&self.text[start..end], param).map_err(|e| {
+            let at = start + e.offset;
+            let stop = (at + 1).min(end).max(at);
+            Diagnostic::error(
+                Span::new(self.file, at, stop),
+                format!("in {what}: {}", e.message),
+            )
+        })
+    }
+
+    /// A constant expression (no parameter) and its value.
+    fn constant(&mut self, syms: &[char], words: &[&str], what: &str) -> PResult<(f64, Span)> {
+        let range = self.expr_slice(syms, words, what)?;
+        let span = Span::new(self.file, range.0, range.1);
+        let e = self.compile(range, None, what)?;
+        let v = e.eval(0.0);
+        if !v.is_finite() {
+            return Err(Diagnostic::error(
+                span,
+                format!("{what} is not a finite number ({v})"),
+            ));
+        }
+        Ok((v, span))
+    }
+
+    fn positive(&mut self, syms: &[char], words: &[&str], what: &str) -> PResult<f64> {
+        let (v, span) = self.constant(syms, words, what)?;
+        if v <= 0.0 {
+            return Err(Diagnostic::error(
+                span,
+                format!("{what} must be positive, found {v}"),
+            ));
+        }
+        Ok(v)
+    }
+
+    fn limits(&mut self, limits: &mut Limits) -> PResult<()> {
+        self.bump();
+        loop {
+            let t = self.expect_word(
+                &[
+                    "VITESSE",
+                    "SPEED",
+                    "ACCELERATION",
+                    "VITESSE_ANGULAIRE",
+                    "ANGULAR_SPEED",
+                    "ACCELERATION_ANGULAIRE",
+                    "ANGULAR_ACCELERATION",
+                ],
+                "a limit (VITESSE, ACCELERATION, VITESSE_ANGULAIRE or ACCELERATION_ANGULAIRE)",
+            )?;
+            let Tok::Word(w) = &t.tok else {
+                unreachable!("expect_word returns words")
+            };
+            let w = w.clone();
+            let what = match w.as_str() {
+                "VITESSE" | "SPEED" => "the speed limit",
+                "ACCELERATION" => "the acceleration limit",
+                "VITESSE_ANGULAIRE" | "ANGULAR_SPEED" => "the angular speed limit",
+                _ => "the angular acceleration limit",
+            };
+            let v = self.positive(&[',', ';'], &[], what)?;
+            *match w.as_str() {
+                "VITESSE" | "SPEED" => &mut limits.speed,
+                "ACCELERATION" => &mut limits.acceleration,
+                "VITESSE_ANGULAIRE" | "ANGULAR_SPEED" => &mut limits.rot_speed,
+                _ => &mut limits.rot_acceleration,
+            } = v;
+            if self.is_sym(',') {
+                self.bump();
+                continue;
+            }
+            self.expect_sym(';')?;
+            return Ok(());
+        }
+    }
+
+    fn segment(&mut self, index: usize) -> PResult<SegmentSpec> {
+        let kw = self.bump();
+        let span = self.span_of(&kw);
+        let p = self.peek().clone();
+        let param = match &p.tok {
+            Tok::Word(w) if !matches!(w.as_str(), "DE" | "FROM") => {
+                self.bump();
+                self.text[p.start..p.end].to_string()
+            }
+            _ => return Err(self.unexpected("the name of the segment's parameter")),
+        };
+        self.expect_word(&["DE", "FROM"], "`DE` (or `FROM`)")?;
+        let (from, _) = self.constant(&[], &["A", "TO"], "the parameter's start")?;
+        self.expect_word(&["A", "TO"], "`A` (or `TO`)")?;
+        let (to, to_span) = self.constant(&['['], &[], "the parameter's end")?;
+        if to == from {
+            return Err(Diagnostic::error(
+                to_span,
+                format!("the parameter's interval is empty ({from} to {to})"),
+            ));
+        }
+        let mut radius = None;
+        if self.is_sym('[') {
+            self.bump();
+            self.expect_word(&["RAYON", "RADIUS"], "`RAYON` (or `RADIUS`)")?;
+            radius = Some(self.positive(&[']'], &[], "the corner radius")?);
+            self.expect_sym(']')?;
+        }
+        self.expect_sym(';')?;
+        let mut equations: [Option<Equation>; 7] = Default::default();
+        loop {
+            if self.is_word(&["FINSEGMENT", "ENDSEGMENT"]) {
+                self.bump();
+                self.expect_sym(';')?;
+                break;
+            }
+            if matches!(self.peek().tok, Tok::Eof) || self.is_word(&["SEGMENT", "FIN", "END"]) {
+                return Err(self.unexpected("an equation or `FINSEGMENT`"));
+            }
+            match self.equation(&param) {
+                Ok(eq) => {
+                    let i = eq.coord.index();
+                    if let Some(prev) = &equations[i] {
+                        let d = Diagnostic::error(
+                            eq.span,
+                            format!("{} is given twice in segment {index}", eq.coord.name()),
+                        )
+                        .with_label(prev.span, "first given here");
+                        self.diags.push(d);
+                    } else {
+                        equations[i] = Some(eq);
+                    }
+                }
+                Err(d) => {
+                    self.diags.push(d);
+                    self.recover();
+                }
+            }
+        }
+        for c in [Coord::X, Coord::Y, Coord::Z, Coord::V] {
+            if equations[c.index()].is_none() {
+                self.diags.push(Diagnostic::error(
+                    span,
+                    format!("segment {index} lacks the equation {} = …;", c.name()),
+                ));
+            }
+        }
+        Ok(SegmentSpec {
+            index,
+            param,
+            from,
+            to,
+            radius,
+            equations,
+            span,
+        })
+    }
+
+    fn equation(&mut self, param: &str) -> PResult<Equation> {
+        let t = self.peek().clone();
+        let coord = match &t.tok {
+            Tok::Word(w) => Coord::from_word(w),
+            _ => None,
+        }
+        .ok_or_else(|| self.unexpected("an equation (X, Y, Z, V, PSI, THETA or PHI)"))?;
+        self.bump();
+        self.expect_sym('=')?;
+        let range = self.expr_slice(&[], &[], coord.name())?;
+        let expr = self.compile(range, Some(param), coord.name())?;
+        self.expect_sym(';')?;
+        Ok(Equation {
+            coord,
+            expr,
+            span: Span::new(self.file, range.0, range.1),
+        })
+    }
+
+    fn file(&mut self) -> PResult<TrajSpec> {
+        self.expect_word(
+            &["TRAJECTOIRE", "TRAJECTORY"],
+            "`TRAJECTOIRE` (or `TRAJECTORY`)",
+        )?;
+        let name = match &self.peek().tok {
+            Tok::Word(_) => {
+                let t = self.bump();
+                self.text[t.start..t.end].to_string()
+            }
+            _ => return Err(self.unexpected("the trajectory's name")),
+        };
+        self.expect_sym(';')?;
+        let mut period = None;
+        let mut limits = None;
+        let mut segments = Vec::new();
+        loop {
+            let t = self.peek().clone();
+            let r = if self.is_word(&["PERIODE", "PERIOD"]) {
+                self.bump();
+                self.positive(&[], &[], "the period").and_then(|p| {
+                    if period.replace(p).is_some() {
+                        return Err(Diagnostic::error(self.span_of(&t), "PERIODE given twice"));
+                    }
+                    self.expect_sym(';').map(|_| ())
+                })
+            } else if self.is_word(&["LIMITES", "LIMITS"]) {
+                let mut l = Limits::default();
+                self.limits(&mut l).and_then(|()| {
+                    if limits.replace(l).is_some() {
+                        return Err(Diagnostic::error(self.span_of(&t), "LIMITES given twice"));
+                    }
+                    Ok(())
+                })
+            } else if self.is_word(&["SEGMENT"]) {
+                self.segment(segments.len() + 1).map(|s| segments.push(s))
+            } else if self.is_word(&["FIN", "END"]) {
+                self.bump();
+                if self.is_sym(';') {
+                    self.bump();
+                }
+                if !matches!(self.peek().tok, Tok::Eof) {
+                    self.diags.push(self.unexpected("nothing after `FIN`"));
+                }
+                break;
+            } else {
+                let d = self.unexpected("`PERIODE`, `LIMITES`, `SEGMENT` or `FIN`");
+                if matches!(self.peek().tok, Tok::Eof) {
+                    return Err(d);
+                }
+                Err(d)
+            };
+            if let Err(d) = r {
+                self.diags.push(d);
+                self.recover();
+            }
+        }
+        let here = Span::new(self.file, 0, 0);
+        let period =
+            period.ok_or_else(|| Diagnostic::error(here, "the file lacks `PERIODE …;`"))?;
+        let limits =
+            limits.ok_or_else(|| Diagnostic::error(here, "the file lacks `LIMITES …;`"))?;
+        if !limits.speed.is_finite() || !limits.acceleration.is_finite() {
+            return Err(Diagnostic::error(
+                here,
+                "LIMITES must give VITESSE and ACCELERATION",
+            ));
+        }
+        if segments.is_empty() {
+            return Err(Diagnostic::error(here, "the file has no SEGMENT"));
+        }
+        Ok(TrajSpec {
+            name,
+            period,
+            limits,
+            segments,
+        })
+    }
+}
+
+/// Parse a `.lmt` text. All diagnostics found are returned on failure.
+pub fn parse(text: &str, file: FileId) -> Result<TrajSpec, Vec<Diagnostic>> {
+    let toks = lex(text).map_err(|(s, e, m)| vec![Diagnostic::error(Span::new(file, s, e), m)])?;
+    let mut p = Parser {
+        text,
+        file,
+        toks,
+        pos: 0,
+        diags: Vec::new(),
+    };
+    let r = p.file();
+    let mut diags = p.diags;
+    match r {
+        Ok(spec) if diags.is_empty() => Ok(spec),
+        Ok(_) => Err(diags),
+        Err(d) => {
+            diags.push(d);
+            diags.sort_by_key(|d| d.span.start);
+            Err(diags)
+        }
+    }
+}

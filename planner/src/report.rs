@@ -87,17 +87,25 @@ pub struct Report {
 fn reason_text(path: &Path, caps: &[Cap], b: &[f64], i: usize) -> String {
     let k = &path.knots;
     let cap = caps[i];
+    let n = k.len();
+    if cap.reason == CapReason::Stop {
+        // A rest belongs to the stretch it starts or ends.
+        let starts_piece = i == 0 || k[i - 1].piece != k[i].piece;
+        return if starts_piece && i + 1 < n {
+            format!("acceleration from rest ({})", stop_text(path, i))
+        } else {
+            format!("deceleration to rest ({})", stop_text(path, i))
+        };
+    }
     let v2 = k[i].v_wanted * k[i].v_wanted;
     if cap.b < v2 * LOWERED * LOWERED && b[i] >= cap.b * (1.0 - 1e-6) {
         return match cap.reason {
             CapReason::Speed => "speed limit (VITESSE)".into(),
             CapReason::AngularSpeed => "angular speed limit (VITESSE_ANGULAIRE)".into(),
             CapReason::Curvature => "curve: the normal acceleration alone reaches the limit".into(),
-            CapReason::Stop => stop_text(path, i),
-            CapReason::Wanted => "acceleration limit".into(),
+            CapReason::Stop | CapReason::Wanted => "acceleration limit".into(),
         };
     }
-    let n = k.len();
     // Accelerating: look back for where it started; decelerating: ahead.
     let rising = i + 1 < n && b[i + 1] > b[i] || i + 1 == n;
     if rising {
@@ -108,7 +116,10 @@ fn reason_text(path: &Path, caps: &[Cap], b: &[f64], i: usize) -> String {
         if caps[j].reason == CapReason::Stop {
             return format!("acceleration from rest ({})", stop_text(path, j));
         }
-        "acceleration limit (speeding up to V)".into()
+        format!(
+            "acceleration limit (speeding up after {})",
+            what_at(path, caps, j)
+        )
     } else {
         let mut j = i;
         while j + 1 < n && b[j + 1] <= b[j] * (1.0 + 1e-12) && caps[j].reason != CapReason::Stop {
@@ -117,7 +128,29 @@ fn reason_text(path: &Path, caps: &[Cap], b: &[f64], i: usize) -> String {
         if caps[j].reason == CapReason::Stop {
             return format!("deceleration to rest ({})", stop_text(path, j));
         }
-        "acceleration limit (slowing down for what follows)".into()
+        format!(
+            "acceleration limit (slowing down for {})",
+            what_at(path, caps, j)
+        )
+    }
+}
+
+/// What holds the speed down at knot j, for the reasons of the stretches
+/// that lead to or from it.
+fn what_at(path: &Path, caps: &[Cap], j: usize) -> String {
+    let k = &path.knots[j];
+    if path.is_blend(k.piece) {
+        return format!(
+            "the rounded corner after segment {}",
+            path.pieces[k.piece].segment - 1
+        );
+    }
+    match caps[j].reason {
+        CapReason::Speed => "the speed limit".into(),
+        CapReason::AngularSpeed => "the angular speed limit".into(),
+        CapReason::Curvature => "a curve".into(),
+        CapReason::Stop => stop_text(path, j),
+        CapReason::Wanted => "a change of V".into(),
     }
 }
 
@@ -152,10 +185,19 @@ pub fn slowdowns(path: &Path, caps: &[Cap], profile: &Profile) -> Vec<Slowdown> 
             continue;
         }
         let piece = &path.pieces[k[i].piece];
-        let mut reason = reason_text(path, caps, &profile.b, i);
-        if path.is_blend(k[i].piece) {
-            reason = format!("rounded corner (RAYON): {reason}");
-        }
+        let reason = if path.is_blend(k[i].piece) {
+            let r = path.joins.iter().find_map(|j| match j.kind {
+                JoinKind::Rounded { radius, .. } if j.after + 1 == piece.segment => Some(radius),
+                _ => None,
+            });
+            format!(
+                "rounded corner after segment {} (RAYON {} mm)",
+                piece.segment - 1,
+                r.unwrap_or(0.0)
+            )
+        } else {
+            reason_text(path, caps, &profile.b, i)
+        };
         let c = path.param(k[i].piece, k[i].u);
         let key = (piece.segment, reason.clone());
         match (&open, out.last_mut()) {
@@ -223,7 +265,7 @@ impl Report {
             self.name,
             self.points,
             self.period_s,
-            self.duration_s,
+            lm::traj::short(self.duration_s),
             self.planned_duration_s,
             self.method
         );

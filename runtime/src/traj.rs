@@ -344,7 +344,7 @@ impl TrajTable {
         let _ = writeln!(out, "NOM {}", self.name);
         let _ = writeln!(out, "PERIODE {}", self.period);
         let _ = writeln!(out, "POINTS {}", self.rows.len());
-        let _ = writeln!(out, "DUREE {}", self.duration());
+        let _ = writeln!(out, "DUREE {}", short(self.duration()));
         out.push_str("# dx dy dz rx ry rz vx vy vz wx wy wz\n");
         for r in &self.rows {
             let v = [
@@ -399,6 +399,19 @@ impl TrajTable {
                 (rot * r.linear_velocity, rot * r.angular_velocity)
             })
             .collect()
+    }
+}
+
+/// `x` with at most 9 decimals and no trailing zeros: for header values
+/// such as DUREE, where POINTS × PERIODE would otherwise print as
+/// `1.9080000000000001`.
+pub fn short(x: Real) -> String {
+    let s = format!("{x:.9}");
+    let s = s.trim_end_matches('0').trim_end_matches('.');
+    if s == "-0" {
+        "0".into()
+    } else {
+        s.to_string()
     }
 }
 

@@ -113,8 +113,6 @@ fn run(cli: Cli) -> Result<ExitCode> {
         .unwrap_or_else(|| spec_path.with_extension("traj"));
     std::fs::write(&out, plan.table().write())
         .with_context(|| format!("writing {}", out.display()))?;
-    print!("{}", plan.report.summary(&plan.figures));
-    println!("  table written to {}", out.display());
     if let Some(r) = &cli.report {
         let json = serde_json::to_string_pretty(&plan.report)?;
         std::fs::write(r, json + "\n").with_context(|| format!("writing {}", r.display()))?;
@@ -123,6 +121,8 @@ fn run(cli: Cli) -> Result<ExitCode> {
         std::fs::write(p, lm_planner::plot::svg(&plan))
             .with_context(|| format!("writing {}", p.display()))?;
     }
+    print!("{}", plan.report.summary(&plan.figures));
+    println!("  table written to {}", out.display());
     Ok(ExitCode::SUCCESS)
 }
 

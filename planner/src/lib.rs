@@ -44,6 +44,8 @@ pub struct PlanConfig {
     /// How many times the limits may be tightened when the table check
     /// finds an excess (sampling between knots) before giving up.
     pub max_replans: usize,
+    /// Largest table written (rows).
+    pub max_points: usize,
 }
 
 impl Default for PlanConfig {
@@ -52,6 +54,7 @@ impl Default for PlanConfig {
             path: PathConfig::default(),
             method: Method::Pass,
             max_replans: 6,
+            max_points: 5_000_000,
         }
     }
 }

@@ -5,8 +5,8 @@
 //!
 //! Variables b = ṡ² and c = √b at knots, a = s̈ and d ≥ 1/(c_i + c_{i+1})
 //! on intervals; minimise Σ 2·Δs_i·d_i, which is the traversal time.
-//! Everything is scaled (s by the path length, b by the largest cap) so the
-//! solver sees numbers near 1.
+//! Everything is scaled per piece (s by the piece's length, b by its largest
+//! cap) so the solver sees numbers near 1.
 
 use crate::path::Path;
 use crate::profile::{Cap, Profile};
@@ -49,13 +49,21 @@ impl Rows {
 pub fn solve(path: &Path, caps: &[Cap], lim: &Limits) -> Result<Profile, OptimalError> {
     let k = &path.knots;
     let n = k.len();
-    let len = path.length().max(1e-12);
-    let bscale = caps
-        .iter()
-        .map(|c| c.b)
-        .filter(|b| b.is_finite())
-        .fold(0.0f64, f64::max)
-        .max(1e-12);
+    // Scales per piece: a pure rotation (s in rad, b in (rad/s)²) and a
+    // translation (mm, (mm/s)²) differ by orders of magnitude, and the
+    // solver's tolerances are absolute. Pieces meet at Δs = 0.
+    let npieces = path.pieces.len();
+    let mut len_p = vec![0.0f64; npieces];
+    let mut b_p = vec![0.0f64; npieces];
+    for (i, kn) in k.iter().enumerate() {
+        let p = kn.piece;
+        len_p[p] = len_p[p].max(kn.s - path.pieces[p].s0);
+        if caps[i].b.is_finite() {
+            b_p[p] = b_p[p].max(caps[i].b);
+        }
+    }
+    let len_of = |i: usize| len_p[k[i].piece].max(1e-12);
+    let bs = |i: usize| b_p[k[i].piece].max(1e-12);
     let moving: Vec<usize> = (0..n - 1).filter(|&i| k[i + 1].s > k[i].s).collect();
     // Variable layout.
     let vb = |i: usize| i;
@@ -74,8 +82,24 @@ pub fn solve(path: &Path, caps: &[Cap], lim: &Limits) -> Result<Profile, Optimal
     // Equalities: dynamics and rests.
     let mut zeros = 0;
     for i in 0..n - 1 {
-        let ds = (k[i + 1].s - k[i].s) / len;
-        rows.row(&[(vb(i + 1), 1.0), (vb(i), -1.0), (va(i), -2.0 * ds)], 0.0);
+        let ds = k[i + 1].s - k[i].s;
+        if ds > 0.0 {
+            // Same piece: b̃_{i+1} − b̃_i − 2·ã_i·Δs/L = 0.
+            rows.row(
+                &[
+                    (vb(i + 1), 1.0),
+                    (vb(i), -1.0),
+                    (va(i), -2.0 * ds / len_of(i)),
+                ],
+                0.0,
+            );
+        } else {
+            // A join: B_{i+1}·b̃_{i+1} = B_i·b̃_i (ã_i is then unused).
+            let m = bs(i).max(bs(i + 1));
+            rows.row(&[(vb(i + 1), bs(i + 1) / m), (vb(i), -bs(i) / m)], 0.0);
+            rows.row(&[(va(i), 1.0)], 0.0);
+            zeros += 1;
+        }
         zeros += 1;
     }
     for (i, c) in caps.iter().enumerate() {
@@ -89,7 +113,7 @@ pub fn solve(path: &Path, caps: &[Cap], lim: &Limits) -> Result<Profile, Optimal
     let mut nonneg = 0;
     for (i, c) in caps.iter().enumerate() {
         if c.b > 0.0 && c.b.is_finite() {
-            rows.row(&[(vb(i), 1.0)], c.b / bscale);
+            rows.row(&[(vb(i), 1.0)], c.b / bs(i));
             nonneg += 1;
         }
     }
@@ -97,12 +121,13 @@ pub fn solve(path: &Path, caps: &[Cap], lim: &Limits) -> Result<Profile, Optimal
         rows.cones.push(SupportedConeT::NonnegativeConeT(nonneg));
     }
     // Acceleration norms, each interval at both of its knots:
-    // |q1·a + q2·b| ≤ lim  ⇔  |q1·ã + q2·len·b̃| ≤ lim·len/bscale.
+    // |q1·a + q2·b| ≤ lim  ⇔  |q1·ã + q2·L·b̃| ≤ lim·L/B (a = ã·B/L, b = b̃·B).
     let norm_cone =
         |rows: &mut Rows, i: usize, j: usize, q1: &lm::math::Vec3, q2: &lm::math::Vec3, l: f64| {
             if !l.is_finite() || q1.norm() + q2.norm() == 0.0 {
                 return;
             }
+            let (len, bscale) = (len_of(i), bs(i));
             rows.row(&[], l * len / bscale);
             for d in 0..3 {
                 rows.row(&[(va(i), q1[d]), (vb(j), q2[d] * len)], 0.0);
@@ -131,7 +156,8 @@ pub fn solve(path: &Path, caps: &[Cap], lim: &Limits) -> Result<Profile, Optimal
     }
     let mut q = vec![0.0; nvar];
     for (m, &i) in moving.iter().enumerate() {
-        q[vd(m)] = 2.0 * (k[i + 1].s - k[i].s) / len;
+        // dt = 2·Δs / (√B·(c̃_i + c̃_{i+1})).
+        q[vd(m)] = 2.0 * (k[i + 1].s - k[i].s) / bs(i).sqrt();
     }
     let nrows = rows.rhs.len();
     let a = CscMatrix::new_from_triplets(nrows, nvar, rows.i, rows.j, rows.v);
@@ -156,7 +182,7 @@ pub fn solve(path: &Path, caps: &[Cap], lim: &Limits) -> Result<Profile, Optimal
     }
     let x = &solver.solution.x;
     let b = (0..n)
-        .map(|i| (x[vb(i)] * bscale).clamp(0.0, caps[i].b))
+        .map(|i| (x[vb(i)] * bs(i)).clamp(0.0, caps[i].b))
         .collect();
     Ok(Profile { b })
 }

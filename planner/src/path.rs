@@ -34,6 +34,9 @@ pub struct PathConfig {
     pub join_rotation_tol: f64,
     /// Tangent (or rotation-axis rate) jumps above this [rad] make a corner.
     pub corner_tol: f64,
+    /// Most knots one segment may need before the path is refused (a cusp
+    /// or a wildly oscillating equation).
+    pub max_knots: usize,
 }
 
 impl Default for PathConfig {
@@ -41,11 +44,12 @@ impl Default for PathConfig {
         PathConfig {
             knots: 1000,
             max_turn: 0.02,
-            length_tol: 1e-10,
+            length_tol: 1e-8,
             stencil: 1e-3,
             join_position_tol: 1e-6,
             join_rotation_tol: 1e-6,
             corner_tol: 1e-6,
+            max_knots: 200_000,
         }
     }
 }
@@ -306,6 +310,16 @@ impl Path {
         }
     }
 
+    /// Whether the orientation may change along `geo` (else ω ≡ 0).
+    fn geo_turns(&self, geo: &Geo) -> bool {
+        match geo {
+            Geo::Segment(i) => self.segs[*i].has_rotation(),
+            Geo::Blend(b) => {
+                b.h1 != Vec3::zeros() || b.m0 != Vec3::zeros() || b.m1 != Vec3::zeros()
+            }
+        }
+    }
+
     fn geo_v(&self, geo: &Geo, u: f64) -> Result<f64, Diagnostic> {
         match geo {
             Geo::Segment(i) => {
@@ -342,11 +356,18 @@ impl Path {
         let c = self.centre(geo, u);
         let mut p = [Vec3::zeros(); 5];
         let mut r = [Vec3::zeros(); 5];
-        let r0 = self.geo_rot(geo, c)?;
+        let turns = self.geo_turns(geo);
+        let r0_inv = if turns {
+            self.geo_rot(geo, c)?.inverse()
+        } else {
+            Rot3::identity()
+        };
         for (j, k) in (-2i32..=2).enumerate() {
             let uj = c + k as f64 * h;
             p[j] = self.geo_pos(geo, uj)?;
-            r[j] = (self.geo_rot(geo, uj)? * r0.inverse()).scaled_axis();
+            if turns {
+                r[j] = (self.geo_rot(geo, uj)? * r0_inv).scaled_axis();
+            }
         }
         let (p_u, p_uu) = (d1(&p, h), d2(&p, h));
         let (w_u, w_uu) = (d1(&r, h), d2(&r, h));
@@ -360,30 +381,18 @@ impl Path {
         })
     }
 
-    /// ds/du and the unit direction of motion (position or rotation) at u.
+    /// ds/du and the unit direction of motion (position or rotation) at u,
+    /// by a central difference (a step 10⁻¹ of the stencil’s).
     fn rate(&self, geo: &Geo, u: f64, rotation: bool) -> Result<(f64, Vec3), Diagnostic> {
-        let h = self.stencil;
-        let c = self.centre(geo, u);
+        let h = self.stencil * 1e-1;
+        let (lo, hi) = match geo {
+            Geo::Segment(_) => ((u - h).max(0.0), (u + h).min(1.0)),
+            Geo::Blend(_) => (u - h, u + h),
+        };
         let v = if rotation {
-            let r0 = self.geo_rot(geo, c)?;
-            let mut r = [Vec3::zeros(); 5];
-            for (j, k) in (-2i32..=2).enumerate() {
-                r[j] = (self.geo_rot(geo, c + k as f64 * h)? * r0.inverse()).scaled_axis();
-            }
-            d1(&r, h) + d2(&r, h) * (u - c)
+            (self.geo_rot(geo, hi)? * self.geo_rot(geo, lo)?.inverse()).scaled_axis() / (hi - lo)
         } else {
-            let mut p = [Vec3::zeros(); 5];
-            for (j, k) in (-2i32..=2).enumerate() {
-                if k != 0 {
-                    p[j] = self.geo_pos(geo, c + k as f64 * h)?;
-                }
-            }
-            let mut v = d1(&p, h);
-            if u != c {
-                p[2] = self.geo_pos(geo, c)?;
-                v += d2(&p, h) * (u - c);
-            }
-            v
+            (self.geo_pos(geo, hi)? - self.geo_pos(geo, lo)?) / (hi - lo)
         };
         let n = v.norm();
         Ok((n, if n > 0.0 { v / n } else { v }))
@@ -397,6 +406,7 @@ impl Path {
         u1: f64,
         rotation: bool,
         h_max: f64,
+        est_len: f64,
         cfg: &PathConfig,
     ) -> Result<Vec<(f64, f64)>, Diagnostic> {
         #[derive(Clone, Copy)]
@@ -411,7 +421,11 @@ impl Path {
         };
         let mut out = vec![(u0, 0.0)];
         let mut s = 0.0;
-        let n0 = 8;
+        // Start from the step the length estimate asks for, so that most
+        // intervals are accepted at once; each accepted interval gives two
+        // knots (its Simpson midpoint and its end).
+        let n0 = ((est_len / (2.0 * h_max)).ceil()).clamp(8.0, (cfg.max_knots / 2).max(8) as f64)
+            as usize;
         let mut a = eval(u0)?;
         for k in 1..=n0 {
             let ub = u0 + (u1 - u0) * k as f64 / n0 as f64;
@@ -430,11 +444,16 @@ impl Path {
                 let turn = angle_between(&a.dir, &b.dir);
                 let ok = (err <= cfg.length_tol * both.max(1e-9)
                     && turn <= cfg.max_turn
-                    && both <= h_max)
-                    || depth >= 40;
+                    && both <= 2.1 * h_max)
+                    || depth >= 24;
                 if ok {
-                    s += both + (both - whole) / 15.0;
+                    let corr = (both - whole) / 15.0;
+                    out.push((m.u, s + left + 0.5 * corr));
+                    s += both + corr;
                     out.push((b.u, s));
+                    if out.len() > cfg.max_knots {
+                        return Err(self.too_many_knots(geo, cfg.max_knots));
+                    }
                 } else {
                     stack.push((m, q3, b, right, depth + 1));
                     stack.push((a, q1, m, left, depth + 1));
@@ -443,6 +462,20 @@ impl Path {
             a = b;
         }
         Ok(out)
+    }
+
+    fn too_many_knots(&self, geo: &Geo, max: usize) -> Diagnostic {
+        let (span, what) = match geo {
+            Geo::Segment(i) => (
+                self.segs[*i].seg_span,
+                format!("segment {}", self.segs[*i].index),
+            ),
+            Geo::Blend(_) => (Span::default(), "a corner blend".to_string()),
+        };
+        Diagnostic::error(
+            span,
+            format!("{what} needs more than {max} knots to follow (a cusp, or an equation that oscillates too fast?)"),
+        )
     }
 
     fn knot(&self, piece: usize, u: f64, s: f64) -> Result<Knot, Diagnostic> {
@@ -541,7 +574,7 @@ impl Path {
                 return Err(Diagnostic::error(
                     sb.seg_span,
                     format!(
-                        "segment {} does not start where segment {} ends: gap {gap:.6e} mm, {rgap:.6e} rad",
+                        "segment {} does not start where segment {} ends: gap {gap:.6} mm, {rgap:.6} rad",
                         sb.index, sa.index
                     ),
                 )
@@ -584,7 +617,15 @@ impl Path {
         };
         let mut seg_knots = Vec::with_capacity(n);
         for i in 0..n {
-            seg_knots.push(self.sample(&Geo::Segment(i), 0.0, 1.0, rotation[i], h_max(i), cfg)?);
+            seg_knots.push(self.sample(
+                &Geo::Segment(i),
+                0.0,
+                1.0,
+                rotation[i],
+                h_max(i),
+                lengths[i],
+                cfg,
+            )?);
         }
         // 4. Blends: cut each side at arc distance ℓ from the corner; a cubic
         // Bézier with inner control points λ along the tangents stays in the
@@ -672,7 +713,7 @@ impl Path {
                         .map(|w| (w[1] - w[0]).norm())
                         .sum::<f64>();
                     let h = (total_p / cfg.knots as f64).min(approx / 16.0);
-                    let list = self.sample(&geo, 0.0, 1.0, false, h, cfg)?;
+                    let list = self.sample(&geo, 0.0, 1.0, false, h, approx, cfg)?;
                     self.pieces.push(Piece {
                         geo,
                         u0: 0.0,
@@ -770,19 +811,28 @@ impl Path {
         ))
     }
 
-    /// (p1, w1) at (piece, u): velocity per unit ṡ, world frame.
+    /// (p1, w1) at (piece, u): velocity per unit ṡ, world frame. A central
+    /// difference with a step 10⁻¹ of the stencil’s: first derivatives only.
     pub fn rates(&self, piece: usize, u: f64) -> Result<(Vec3, Vec3), Diagnostic> {
         let pc = &self.pieces[piece];
-        let d = self.derivs(&pc.geo, u)?;
-        let s_u = if pc.rotation {
-            d.w_u.norm()
-        } else {
-            d.p_u.norm()
+        let g = &pc.geo;
+        let h = self.stencil * 1e-1;
+        let (lo, hi) = match g {
+            Geo::Segment(_) => ((u - h).max(0.0), (u + h).min(1.0)),
+            Geo::Blend(_) => (u - h, u + h),
         };
+        let dh = hi - lo;
+        let p_u = (self.geo_pos(g, hi)? - self.geo_pos(g, lo)?) / dh;
+        let w_u = if self.geo_turns(g) {
+            (self.geo_rot(g, hi)? * self.geo_rot(g, lo)?.inverse()).scaled_axis() / dh
+        } else {
+            Vec3::zeros()
+        };
+        let s_u = if pc.rotation { w_u.norm() } else { p_u.norm() };
         if s_u <= 0.0 {
             return Ok((Vec3::zeros(), Vec3::zeros()));
         }
-        Ok((d.p_u / s_u, d.w_u / s_u))
+        Ok((p_u / s_u, w_u / s_u))
     }
 
     /// Start and end poses.

@@ -228,6 +228,21 @@ fn lex(text: &str) -> Result<Vec<Token>, (usize, usize, String)> {
     Ok(out)
 }
 
+/// Words that begin (or end) a statement, French and English.
+const STATEMENT_WORDS: &[&str] = &[
+    "TRAJECTOIRE",
+    "TRAJECTORY",
+    "PERIODE",
+    "PERIOD",
+    "LIMITES",
+    "LIMITS",
+    "SEGMENT",
+    "FINSEGMENT",
+    "ENDSEGMENT",
+    "FIN",
+    "END",
+];
+
 struct Parser<'a> {
     text: &'a str,
     file: FileId,
@@ -302,10 +317,46 @@ impl Parser<'_> {
     /// Skip to just after the next `;` (statement-level recovery).
     fn recover(&mut self) {
         while !matches!(self.peek().tok, Tok::Eof) {
+            if self.at_statement_start() {
+                return;
+            }
             let t = self.bump();
             if t.tok == Tok::Sym(';') {
                 break;
             }
+        }
+    }
+
+    /// At a word that begins a statement (or `X =`): where recovery stops
+    /// without consuming, so the statement after a missing `;` still parses.
+    fn at_statement_start(&self) -> bool {
+        match &self.peek().tok {
+            Tok::Word(w) => {
+                STATEMENT_WORDS.contains(&w.as_str())
+                    || (Coord::from_word(w).is_some()
+                        && self
+                            .toks
+                            .get(self.pos + 1)
+                            .is_some_and(|n| n.tok == Tok::Sym('=')))
+            }
+            _ => false,
+        }
+    }
+
+    /// After a broken SEGMENT header: skip its body, to after FINSEGMENT.
+    fn skip_segment(&mut self) {
+        while !matches!(self.peek().tok, Tok::Eof) {
+            if self.is_word(&["SEGMENT", "FIN", "END"]) {
+                return;
+            }
+            if self.is_word(&["FINSEGMENT", "ENDSEGMENT"]) {
+                self.bump();
+                if self.is_sym(';') {
+                    self.bump();
+                }
+                return;
+            }
+            self.bump();
         }
     }
 
@@ -317,10 +368,14 @@ impl Parser<'_> {
         let mut depth = 0i32;
         loop {
             let t = self.peek();
+            // A statement word, or `X =`, cannot be inside an expression: a
+            // `;` is missing before it.
+            let starts_statement = self.at_statement_start();
             match &t.tok {
                 Tok::Eof => break,
+                _ if starts_statement => break,
                 Tok::Sym(c) if depth == 0 && syms.contains(c) => break,
-                Tok::Sym(';') => break,
+                Tok::Sym(';') | Tok::Sym('=') => break,
                 Tok::Word(w) if depth == 0 && words.contains(&w.as_str()) => break,
                 Tok::Sym('(') => depth += 1,
                 Tok::Sym(')') => depth -= 1,
@@ -448,6 +503,8 @@ impl Parser<'_> {
         }
         self.expect_sym(';')?;
         let mut equations: [Option<Equation>; 7] = Default::default();
+        // Equations written but broken (reported already): not "missing".
+        let mut broken = [false; 7];
         loop {
             if self.is_word(&["FINSEGMENT", "ENDSEGMENT"]) {
                 self.bump();
@@ -457,6 +514,10 @@ impl Parser<'_> {
             if matches!(self.peek().tok, Tok::Eof) || self.is_word(&["SEGMENT", "FIN", "END"]) {
                 return Err(self.unexpected("an equation or `FINSEGMENT`"));
             }
+            let coord = match &self.peek().tok {
+                Tok::Word(w) => Coord::from_word(w),
+                _ => None,
+            };
             match self.equation(&param) {
                 Ok(eq) => {
                     let i = eq.coord.index();
@@ -472,13 +533,16 @@ impl Parser<'_> {
                     }
                 }
                 Err(d) => {
+                    if let Some(c) = coord {
+                        broken[c.index()] = true;
+                    }
                     self.diags.push(d);
                     self.recover();
                 }
             }
         }
         for c in [Coord::X, Coord::Y, Coord::Z, Coord::V] {
-            if equations[c.index()].is_none() {
+            if equations[c.index()].is_none() && !broken[c.index()] {
                 self.diags.push(Diagnostic::error(
                     span,
                     format!("segment {index} lacks the equation {} = …;", c.name()),
@@ -531,6 +595,7 @@ impl Parser<'_> {
         let mut period = None;
         let mut limits = None;
         let mut segments = Vec::new();
+        let mut attempted = 0;
         loop {
             let t = self.peek().clone();
             let r = if self.is_word(&["PERIODE", "PERIOD"]) {
@@ -550,7 +615,18 @@ impl Parser<'_> {
                     Ok(())
                 })
             } else if self.is_word(&["SEGMENT"]) {
-                self.segment(segments.len() + 1).map(|s| segments.push(s))
+                attempted += 1;
+                match self.segment(attempted) {
+                    Ok(s) => {
+                        segments.push(s);
+                        Ok(())
+                    }
+                    Err(d) => {
+                        self.diags.push(d);
+                        self.skip_segment();
+                        Ok(())
+                    }
+                }
             } else if self.is_word(&["FIN", "END"]) {
                 self.bump();
                 if self.is_sym(';') {
@@ -583,7 +659,7 @@ impl Parser<'_> {
                 "LIMITES must give VITESSE and ACCELERATION",
             ));
         }
-        if segments.is_empty() {
+        if attempted == 0 {
             return Err(Diagnostic::error(here, "the file has no SEGMENT"));
         }
         Ok(TrajSpec {

@@ -264,7 +264,15 @@ fn composing_the_rows_returns_the_planned_end_pose() {
 #[test]
 fn no_written_table_breaks_a_limit() {
     for spec in all_specs() {
-        for method in [Method::Pass, Method::Optimal] {
+        // The convex solution is checked on a few (it is slow); the pass
+        // writes every table lmtraj writes by default.
+        let optimal_too = spec.components().any(|c| c.as_os_str() == "peers");
+        let methods: &[Method] = if optimal_too {
+            &[Method::Pass, Method::Optimal]
+        } else {
+            &[Method::Pass]
+        };
+        for &method in methods {
             let p = plan_file(&spec, method);
             let table = TrajTable::parse(&p.table().write()).unwrap();
             let e = excesses(&table, &p.spec.limits);

@@ -359,9 +359,13 @@ impl TrajTable {
                     out.push(' ');
                 }
                 first = false;
-                // −0 prints as "-0"; keep the table clean.
-                let c = if *c == 0.0 { 0.0 } else { *c };
-                let _ = write!(out, "{c}");
+                // Zeros are most fields of many tables: skip the formatter
+                // (and −0 would print as "-0").
+                if *c == 0.0 {
+                    out.push('0');
+                } else {
+                    let _ = write!(out, "{c}");
+                }
             }
             out.push('\n');
         }

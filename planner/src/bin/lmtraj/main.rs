@@ -73,7 +73,11 @@ fn check(path: &PathBuf) -> Result<ExitCode> {
             Ok(ExitCode::SUCCESS)
         }
         Err(e) => {
-            eprintln!("{}:{}:1: error: {e}", path.display(), e.line());
+            let msg = e.to_string();
+            let msg = msg
+                .strip_prefix(&format!("line {}: ", e.line()))
+                .unwrap_or(&msg);
+            eprintln!("{}:{}:1: error: {msg}", path.display(), e.line());
             Ok(ExitCode::FAILURE)
         }
     }

@@ -113,6 +113,7 @@ fn declared_names(file: &File) -> HashSet<String> {
             match it {
                 DeclItem::Unit(u) => unit(out, u),
                 DeclItem::Include(i) => items_inner(out, &i.items),
+                DeclItem::Geo(_) => {}
                 DeclItem::Decl(d) => match d {
                     Decl::Var { names, .. } | Decl::ExtVar { names, .. } => {
                         out.extend(names.iter().map(|n| n.text.clone()))
@@ -172,7 +173,10 @@ pub fn translate(text: &str, parsed: &Parsed, lang: Lang) -> String {
             TokenKind::Kw(kw) => {
                 // Inside a syntax error: the keyword's usual role. The
                 // built-in TRSF(…) keeps its name in both tables.
-                let is_trsf_fn = kw == Kw::Trsf && tokens.get(i + 1).is_some_and(|n| n.text == "(");
+                let is_trsf_fn = kw == Kw::Trsf
+                    && tokens
+                        .get(i + 1)
+                        .is_some_and(|n| n.is_sym(crate::syntax::token::Sym::LParen));
                 if !is_trsf_fn {
                     plan[i] = Some((i, default_role(kw).spelling(lang).to_string()));
                 }

@@ -4,9 +4,14 @@
 //! direction of dependencies between these modules.
 
 pub mod check;
+pub mod codegen;
 pub mod diagnostic;
 pub mod fmt;
 pub mod frontend;
+pub mod link;
+pub mod lme;
 pub mod math;
+pub mod profile;
 pub mod syntax;
 pub mod traj;
+pub mod vm;

@@ -125,7 +125,7 @@ fn assert_no_french_keyword(name: &str, en: &str) {
                 .lexed
                 .tokens
                 .get(i + 1)
-                .is_some_and(|n| n.text == "(");
+                .is_some_and(|n| n.is_sym(lm::syntax::token::Sym::LParen));
         if let TokenKind::Kw(_) = t.kind {
             if !is_trsf_fn {
                 let (_, lang) = reserved(&t.text).unwrap();
@@ -207,4 +207,10 @@ fn english_translation_is_complete_reversible_and_checks_alike() {
         };
         assert_eq!(run(&en), run(&fr), "{name}: English diagnostics differ");
     }
+}
+
+#[test]
+fn prise_boite_lmg_parses_with_the_lm_front_end() {
+    let d = diags(&thesis_dir().join("prise_boite.lmg"), Depth::Syntax);
+    assert!(d.is_empty(), "{d:?}");
 }

@@ -315,7 +315,13 @@ impl Parser<'_> {
     }
 
     /// Skip to just after the next `;` (statement-level recovery).
-    fn recover(&mut self) {
+    /// `start` is where the failed statement began: recovery always moves
+    /// past it, so a statement word the grammar does not expect here cannot
+    /// stop the parser in place.
+    fn recover(&mut self, start: usize) {
+        if self.pos == start {
+            self.bump();
+        }
         while !matches!(self.peek().tok, Tok::Eof) {
             if self.at_statement_start() {
                 return;
@@ -518,6 +524,7 @@ impl Parser<'_> {
                 Tok::Word(w) => Coord::from_word(w),
                 _ => None,
             };
+            let before = self.pos;
             match self.equation(&param) {
                 Ok(eq) => {
                     let i = eq.coord.index();
@@ -537,7 +544,7 @@ impl Parser<'_> {
                         broken[c.index()] = true;
                     }
                     self.diags.push(d);
-                    self.recover();
+                    self.recover(before);
                 }
             }
         }
@@ -598,6 +605,7 @@ impl Parser<'_> {
         let mut attempted = 0;
         loop {
             let t = self.peek().clone();
+            let before = self.pos;
             let r = if self.is_word(&["PERIODE", "PERIOD"]) {
                 self.bump();
                 self.positive(&[], &[], "the period").and_then(|p| {
@@ -645,7 +653,7 @@ impl Parser<'_> {
             };
             if let Err(d) = r {
                 self.diags.push(d);
-                self.recover();
+                self.recover(before);
             }
         }
         let here = Span::new(self.file, 0, 0);

@@ -5,7 +5,7 @@
 //! `s` is the arc length [mm] on segments that move the frame's origin, and
 //! the rotation angle [rad] on pure-rotation segments. At each knot the
 //! motion is `ṗ = p1·ṡ`, `p̈ = p1·s̈ + p2·ṡ²`, `ω = w1·ṡ`, `α = w1·s̈ + w2·ṡ²`
-//! (world frame). Derivatives in the segment parameter come from 5-point
+//! (world frame). Derivatives in the segment parameter come from 3-point
 //! stencils (the expressions are only numbers to us); the knots are placed
 //! by adaptive Simpson subdivision of the arc length, refined until the
 //! length error, the tangent's turn and the step are each within bounds.
@@ -279,12 +279,12 @@ struct Derivs {
     w_uu: Vec3,
 }
 
-fn d1(f: &[Vec3; 5], h: f64) -> Vec3 {
-    (f[0] - f[1] * 8.0 + f[3] * 8.0 - f[4]) / (12.0 * h)
+fn d1(f: &[Vec3; 3], h: f64) -> Vec3 {
+    (f[2] - f[0]) / (2.0 * h)
 }
 
-fn d2(f: &[Vec3; 5], h: f64) -> Vec3 {
-    (-f[0] + f[1] * 16.0 - f[2] * 30.0 + f[3] * 16.0 - f[4]) / (12.0 * h * h)
+fn d2(f: &[Vec3; 3], h: f64) -> Vec3 {
+    (f[2] - f[1] * 2.0 + f[0]) / (h * h)
 }
 
 fn angle_between(a: &Vec3, b: &Vec3) -> f64 {
@@ -346,7 +346,7 @@ impl Path {
     fn centre(&self, geo: &Geo, u: f64) -> f64 {
         let h = self.stencil;
         match geo {
-            Geo::Segment(_) => u.clamp(2.0 * h, 1.0 - 2.0 * h),
+            Geo::Segment(_) => u.clamp(h, 1.0 - h),
             Geo::Blend(_) => u,
         }
     }
@@ -354,15 +354,15 @@ impl Path {
     fn derivs(&self, geo: &Geo, u: f64) -> Result<Derivs, Diagnostic> {
         let h = self.stencil;
         let c = self.centre(geo, u);
-        let mut p = [Vec3::zeros(); 5];
-        let mut r = [Vec3::zeros(); 5];
+        let mut p = [Vec3::zeros(); 3];
+        let mut r = [Vec3::zeros(); 3];
         let turns = self.geo_turns(geo);
         let r0_inv = if turns {
             self.geo_rot(geo, c)?.inverse()
         } else {
             Rot3::identity()
         };
-        for (j, k) in (-2i32..=2).enumerate() {
+        for (j, k) in (-1i32..=1).enumerate() {
             let uj = c + k as f64 * h;
             p[j] = self.geo_pos(geo, uj)?;
             if turns {

@@ -6,6 +6,7 @@ use clap::Parser;
 use lm::diagnostic::{Diagnostic, SourceMap};
 use lm::traj::TrajTable;
 use lm_planner::{plan, Method, PlanConfig};
+use std::io::Write;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -125,8 +126,10 @@ fn run(cli: Cli) -> Result<ExitCode> {
         std::fs::write(p, lm_planner::plot::svg(&plan))
             .with_context(|| format!("writing {}", p.display()))?;
     }
-    print!("{}", plan.report.summary(&plan.figures));
-    println!("  table written to {}", out.display());
+    // A closed pipe (`lmtraj … | head`) is not an error of the planning.
+    let mut so = std::io::stdout().lock();
+    let _ = write!(so, "{}", plan.report.summary(&plan.figures));
+    let _ = writeln!(so, "  table written to {}", out.display());
     Ok(ExitCode::SUCCESS)
 }
 

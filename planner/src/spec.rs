@@ -87,18 +87,6 @@ impl Default for Limits {
     }
 }
 
-impl Limits {
-    /// Every limit multiplied by `k` (speeds) and `k` (accelerations).
-    pub fn scaled(&self, k: f64) -> Limits {
-        Limits {
-            speed: self.speed * k,
-            acceleration: self.acceleration * k,
-            rot_speed: self.rot_speed * k,
-            rot_acceleration: self.rot_acceleration * k,
-        }
-    }
-}
-
 /// One equation: its compiled right-hand side and where it was written.
 #[derive(Clone, Debug)]
 pub struct Equation {
@@ -453,10 +441,11 @@ impl Parser<'_> {
                 ],
                 "a limit (VITESSE, ACCELERATION, VITESSE_ANGULAIRE or ACCELERATION_ANGULAIRE)",
             )?;
-            let Tok::Word(w) = &t.tok else {
-                unreachable!("expect_word returns words")
+            // expect_word only returns words.
+            let w = match &t.tok {
+                Tok::Word(w) => w.clone(),
+                _ => String::new(),
             };
-            let w = w.clone();
             let what = match w.as_str() {
                 "VITESSE" | "SPEED" => "the speed limit",
                 "ACCELERATION" => "the acceleration limit",

@@ -17,4 +17,5 @@ pub mod profile;
 pub mod render;
 pub mod robot;
 pub mod syntax;
+pub mod traj;
 pub mod vm;

@@ -109,10 +109,24 @@ impl Lexer<'_> {
             let start = self.pos;
             let Some(c) = self.peek() else { break };
             if c.is_whitespace() {
-                while self.peek().is_some_and(char::is_whitespace) {
-                    self.bump();
+                let bytes = self.text.as_bytes();
+                loop {
+                    match bytes.get(self.pos) {
+                        Some(b'\n') => {
+                            self.nl = true;
+                            self.pos += 1;
+                        }
+                        Some(b) if b.is_ascii_whitespace() => self.pos += 1,
+                        Some(b) if *b >= 0x80 && self.peek().is_some_and(char::is_whitespace) => {
+                            self.bump();
+                        }
+                        _ => break,
+                    }
                 }
-                self.trivia(start, false);
+                self.out.trivia.push(Trivia {
+                    span: self.span(start),
+                    is_comment: false,
+                });
             } else if is_ident_start(c) {
                 self.word(start);
             } else if c.is_ascii_digit()
@@ -193,8 +207,9 @@ impl Lexer<'_> {
 
     fn digits(&mut self) -> usize {
         let s = self.pos;
-        while self.peek().is_some_and(|c| c.is_ascii_digit()) {
-            self.bump();
+        let bytes = self.text.as_bytes();
+        while bytes.get(self.pos).is_some_and(u8::is_ascii_digit) {
+            self.pos += 1;
         }
         self.pos - s
     }

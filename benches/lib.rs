@@ -32,3 +32,29 @@ pub fn generated_program(lines: usize) -> String {
     s.push_str("FIN;\n");
     s
 }
+
+/// CPU time of the calling thread, from POSIX
+/// `clock_gettime(CLOCK_THREAD_CPUTIME_ID)` (Linux): on a shared machine it
+/// leaves out the time spent waiting for a core. Declared directly rather
+/// than through the libc crate: one call does not justify a dependency, and
+/// std already links the C library.
+pub fn thread_cpu_time() -> std::time::Duration {
+    #[repr(C)]
+    struct Timespec {
+        tv_sec: i64,
+        tv_nsec: i64,
+    }
+    extern "C" {
+        fn clock_gettime(clock: i32, tp: *mut Timespec) -> i32;
+    }
+    /// Linux's value of CLOCK_THREAD_CPUTIME_ID.
+    const CLOCK_THREAD_CPUTIME_ID: i32 = 3;
+    let mut ts = Timespec {
+        tv_sec: 0,
+        tv_nsec: 0,
+    };
+    // SAFETY: `ts` is a valid, writable timespec for the duration of the call.
+    let rc = unsafe { clock_gettime(CLOCK_THREAD_CPUTIME_ID, &mut ts) };
+    assert_eq!(rc, 0, "clock_gettime(CLOCK_THREAD_CPUTIME_ID) failed");
+    std::time::Duration::new(ts.tv_sec as u64, ts.tv_nsec as u32)
+}

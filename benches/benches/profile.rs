@@ -38,45 +38,19 @@ fn six_axis_cases() -> Vec<Case> {
         .collect()
 }
 
-/// CPU time of the calling thread [ns], from POSIX
-/// `clock_gettime(CLOCK_THREAD_CPUTIME_ID)`. Declared here rather than through
-/// the libc crate: one call does not justify a dependency, and std already
-/// links the C library. (/proc/thread-self/schedstat was tried first: it only
-/// advances at scheduler ticks, too coarse for a batch of a few µs.)
+/// CPU time of the calling thread [ns] (`lm_benches::thread_cpu_time`;
+/// /proc/thread-self/schedstat was tried first: it only advances at
+/// scheduler ticks, too coarse for a batch of a few µs.)
 struct ThreadCpuTime;
-
-#[repr(C)]
-struct Timespec {
-    tv_sec: i64,
-    tv_nsec: i64,
-}
-
-extern "C" {
-    fn clock_gettime(clock: i32, tp: *mut Timespec) -> i32;
-}
-
-/// Linux's value of CLOCK_THREAD_CPUTIME_ID.
-const CLOCK_THREAD_CPUTIME_ID: i32 = 3;
-
-fn thread_cpu_ns() -> u64 {
-    let mut ts = Timespec {
-        tv_sec: 0,
-        tv_nsec: 0,
-    };
-    // SAFETY: `ts` is a valid, writable timespec for the duration of the call.
-    let rc = unsafe { clock_gettime(CLOCK_THREAD_CPUTIME_ID, &mut ts) };
-    assert_eq!(rc, 0, "clock_gettime(CLOCK_THREAD_CPUTIME_ID) failed");
-    ts.tv_sec as u64 * 1_000_000_000 + ts.tv_nsec as u64
-}
 
 impl Measurement for ThreadCpuTime {
     type Intermediate = u64;
     type Value = u64;
     fn start(&self) -> u64 {
-        thread_cpu_ns()
+        lm_benches::thread_cpu_time().as_nanos() as u64
     }
     fn end(&self, start: u64) -> u64 {
-        thread_cpu_ns().saturating_sub(start)
+        (lm_benches::thread_cpu_time().as_nanos() as u64).saturating_sub(start)
     }
     fn add(&self, a: &u64, b: &u64) -> u64 {
         a + b

@@ -1,5 +1,6 @@
 //! Expressions by precedence climbing (lm.md §6): unary `-` `NON` bind
-//! tightest, then `* /`, `+ -`, comparisons, `ET`, `OU`.
+//! tightest, then `* /`, `+ -`, comparisons, `ET`, `OU`; all binary
+//! operators associate to the left.
 
 use super::{describe, Parser};
 use crate::syntax::ast::*;
@@ -8,71 +9,53 @@ use crate::syntax::token::{Kw, Sym, TokenKind};
 
 impl Parser<'_> {
     pub(crate) fn expr(&mut self) -> Expr {
-        self.or_expr()
+        self.expr_bp(1)
     }
 
-    fn or_expr(&mut self) -> Expr {
-        let mut lhs = self.and_expr();
-        while self.eat_kw(Kw::Ou, Role::Ou).is_some() {
-            let rhs = self.and_expr();
-            lhs = self.binary(BinOp::Or, lhs, rhs);
-        }
-        lhs
+    /// The binary operator at the current token with its precedence
+    /// (1 OU, 2 ET, 3 comparisons, 4 `+ -`, 5 `* /`).
+    fn peek_binop(&self) -> Option<(BinOp, u8)> {
+        Some(match self.peek().kind {
+            TokenKind::Kw(Kw::Ou) => (BinOp::Or, 1),
+            TokenKind::Kw(Kw::Et) => (BinOp::And, 2),
+            TokenKind::Sym(Sym::Eq) => (BinOp::Eq, 3),
+            TokenKind::Sym(Sym::Ne) => (BinOp::Ne, 3),
+            TokenKind::Sym(Sym::Lt) => (BinOp::Lt, 3),
+            TokenKind::Sym(Sym::Le) => (BinOp::Le, 3),
+            TokenKind::Sym(Sym::Gt) => (BinOp::Gt, 3),
+            TokenKind::Sym(Sym::Ge) => (BinOp::Ge, 3),
+            TokenKind::Sym(Sym::Plus) => (BinOp::Add, 4),
+            TokenKind::Sym(Sym::Minus) => (BinOp::Sub, 4),
+            TokenKind::Sym(Sym::Star) => (BinOp::Mul, 5),
+            TokenKind::Sym(Sym::Slash) => (BinOp::Div, 5),
+            _ => return None,
+        })
     }
 
-    fn and_expr(&mut self) -> Expr {
-        let mut lhs = self.cmp_expr();
-        while self.eat_kw(Kw::Et, Role::Et).is_some() {
-            let rhs = self.cmp_expr();
-            lhs = self.binary(BinOp::And, lhs, rhs);
-        }
-        lhs
-    }
-
-    fn cmp_expr(&mut self) -> Expr {
-        let mut lhs = self.add_expr();
-        loop {
-            let op = match self.peek().kind {
-                TokenKind::Sym(Sym::Eq) => BinOp::Eq,
-                TokenKind::Sym(Sym::Ne) => BinOp::Ne,
-                TokenKind::Sym(Sym::Lt) => BinOp::Lt,
-                TokenKind::Sym(Sym::Le) => BinOp::Le,
-                TokenKind::Sym(Sym::Gt) => BinOp::Gt,
-                TokenKind::Sym(Sym::Ge) => BinOp::Ge,
-                _ => return lhs,
-            };
-            self.bump();
-            let rhs = self.add_expr();
-            lhs = self.binary(op, lhs, rhs);
-        }
-    }
-
-    fn add_expr(&mut self) -> Expr {
-        let mut lhs = self.mul_expr();
-        loop {
-            let op = match self.peek().kind {
-                TokenKind::Sym(Sym::Plus) => BinOp::Add,
-                TokenKind::Sym(Sym::Minus) => BinOp::Sub,
-                _ => return lhs,
-            };
-            self.bump();
-            let rhs = self.mul_expr();
-            lhs = self.binary(op, lhs, rhs);
-        }
-    }
-
-    fn mul_expr(&mut self) -> Expr {
+    /// Precedence climbing: every operator is left-associative, and an
+    /// operand is parsed once (no descent through one function per level,
+    /// which moved each node up through all of them).
+    fn expr_bp(&mut self, min_prec: u8) -> Expr {
         let mut lhs = self.unary_expr();
-        loop {
-            let op = match self.peek().kind {
-                TokenKind::Sym(Sym::Star) => BinOp::Mul,
-                TokenKind::Sym(Sym::Slash) => BinOp::Div,
-                _ => return lhs,
-            };
-            self.bump();
-            let rhs = self.unary_expr();
+        while let Some((op, prec)) = self.peek_binop() {
+            if prec < min_prec {
+                break;
+            }
+            match op {
+                BinOp::Or => {
+                    self.eat_kw(Kw::Ou, Role::Ou);
+                }
+                BinOp::And => {
+                    self.eat_kw(Kw::Et, Role::Et);
+                }
+                _ => {
+                    self.bump();
+                }
+            }
+            let rhs = self.expr_bp(prec + 1);
             lhs = self.binary(op, lhs, rhs);
         }
+        lhs
     }
 
     fn unary_expr(&mut self) -> Expr {

@@ -1271,69 +1271,59 @@ impl Checker<'_> {
     }
 
     fn call_stmt(&mut self, name: &Name, args: &[Expr]) {
-        match self.lookup(&name.text).cloned() {
-            Some((Sym::Unit(u), _)) => {
-                let sig = self.out.unit(u).sig.clone();
-                if sig.kind == UnitKind::Fonction {
-                    self.error(
-                        name.span,
-                        format!(
-                            "`{}` is a FONCTION: use its value in an expression",
-                            name.text
-                        ),
-                    );
-                }
-                self.out
-                    .names
-                    .insert(name.span, Resolution::Call(Callee::Unit(u)));
-                self.args(name, &sig, args);
+        let found = match self.lookup(&name.text).cloned() {
+            Some((Sym::Unit(u), _)) => Some((self.out.unit(u).sig.clone(), Callee::Unit(u))),
+            Some((Sym::Ext(sig), _)) => Some((sig, Callee::Ext(name.text.clone()))),
+            other => {
+                self.call_stmt_unresolved(name, args, other.is_some());
+                None
             }
-            Some((Sym::Ext(sig), _)) => {
-                if sig.kind == UnitKind::Fonction {
-                    self.error(
-                        name.span,
-                        format!(
-                            "`{}` is a FONCTION: use its value in an expression",
-                            name.text
-                        ),
-                    );
-                }
-                self.out
-                    .names
-                    .insert(name.span, Resolution::Call(Callee::Ext(name.text.clone())));
-                self.args(name, &sig, args);
-            }
-            Some((Sym::Var(_), _)) => {
+        };
+        if let Some((sig, callee)) = found {
+            if sig.kind == UnitKind::Fonction {
                 self.error(
                     name.span,
-                    format!("`{}` is a variable, not a procedure", name.text),
+                    format!(
+                        "`{}` is a FONCTION: use its value in an expression",
+                        name.text
+                    ),
                 );
             }
-            None => {
-                for a in args {
-                    self.expr(a);
-                }
-                let mut d = Diagnostic::error(
-                    name.span,
-                    format!("the procedure `{}` is not declared", name.text),
-                );
-                if let Some(u) = self.top_units.get(&name.text) {
-                    let u = self.out.unit(*u);
-                    d = d.with_note(format!(
-                        "a unit `{}` is compiled beside this one: declare it with `EXT {} {}(…);`",
-                        name.text,
-                        unit_word(u.kind),
-                        name.text
-                    ));
-                } else {
-                    d = d.with_note(format!(
-                        "declare it with `EXT PROCEDURE {}(…);` if it is compiled elsewhere",
-                        name.text
-                    ));
-                }
-                self.out.diagnostics.push(d);
-            }
+            self.out.names.insert(name.span, Resolution::Call(callee));
+            self.args(name, &sig, args);
         }
+    }
+
+    /// A called name that is a variable (`is_var`) or is not declared.
+    fn call_stmt_unresolved(&mut self, name: &Name, args: &[Expr], is_var: bool) {
+        if is_var {
+            self.error(
+                name.span,
+                format!("`{}` is a variable, not a procedure", name.text),
+            );
+            return;
+        }
+        for a in args {
+            self.expr(a);
+        }
+        let note = match self.top_units.get(&name.text) {
+            Some(u) => format!(
+                "a unit `{}` is compiled beside this one: declare it with `EXT {} {}(…);`",
+                name.text,
+                unit_word(self.out.unit(*u).kind),
+                name.text
+            ),
+            None => format!(
+                "declare it with `EXT PROCEDURE {}(…);` if it is compiled elsewhere",
+                name.text
+            ),
+        };
+        let d = Diagnostic::error(
+            name.span,
+            format!("the procedure `{}` is not declared", name.text),
+        )
+        .with_note(note);
+        self.out.diagnostics.push(d);
     }
 
     /// Arguments against a signature: count, types and modes.

@@ -15,7 +15,9 @@
 
 mod dynamics;
 mod free_move;
+mod immediate;
 pub mod recorder;
+mod scheduler;
 pub mod servo;
 mod trajectory;
 mod travel;
@@ -32,7 +34,8 @@ use crate::robot::{
     AxisLevel, AxisSample, DynamicsError, DynamicsWorkspace, IkConfig, JointVec, MAX_JOINTS,
 };
 use crate::vm::{ErrorKind, Host, PhysicalRequest, SensorValue};
-use free_move::FreeMove;
+pub use scheduler::MotionTask;
+use scheduler::{Motion, Pending};
 use servo::SecondOrderAxis;
 
 /// Relative slack when checking samples against the limits (rounding).
@@ -66,7 +69,8 @@ pub struct MotionRecord {
     pub start_s: Real,
     pub planned_s: Real,
     pub end_s: Real,
-    /// the line that cut it short (none yet: no JUSQUA, ARRETER, IMMEDIAT)
+    /// the line that cut it short (ARRETER, or a DEPLACER IMMEDIAT that
+    /// replaced it)
     pub stopped_by: Option<u32>,
 }
 
@@ -95,6 +99,8 @@ pub struct RobotState {
     pub axes: Vec<SecondOrderAxis>,
     /// largest |set point − axis| over the run [rad | mm]
     pub max_tracking_error: Real,
+    /// the robot's motion task
+    pub task: MotionTask,
 }
 
 /// Settings of the executive (the cell's `[executive]`).
@@ -183,6 +189,7 @@ impl Executive {
                             .collect(),
                     },
                     max_tracking_error: 0.0,
+                    task: MotionTask::default(),
                 }
             })
             .collect();
@@ -234,19 +241,77 @@ impl Executive {
     }
 }
 
+impl Executive {
+    /// `DEPLACER`: waits for the robot's running motion unless IMMEDIAT,
+    /// starts the new one, and waits for it unless SANS ATTENTE. Returns the
+    /// executive time the background task was held [s].
+    fn deplacer(&mut self, r: &PhysicalRequest) -> Result<Real, ErrorKind> {
+        let mv = self.free_move(r)?;
+        let robot = mv.robot;
+        let mut t = r.now;
+        let replace = mv.immediate && self.robots[robot].task.moving();
+        if !replace {
+            t = self.wait_for(robot, t)?;
+        }
+        let goal = self.resolve(&mv, r.statement)?;
+        if replace {
+            self.robots[robot].task.pending = Some(Pending::Replace {
+                goal,
+                timing: mv.timing,
+                kind: mv.kind,
+                line: r.line,
+            });
+        } else {
+            let plan = self.plan(robot, &goal, mv.timing, r.statement)?;
+            self.start(robot, mv.kind, goal, plan, r.line, t);
+        }
+        if !mv.nowait {
+            t = self.wait_for(robot, t)?;
+        }
+        Ok(t - r.now)
+    }
+
+    /// `ARRETER ROBOT [n]`: the free stop of its motion; the program goes on
+    /// once the robot is at rest.
+    fn arreter(&mut self, r: &PhysicalRequest) -> Result<Real, ErrorKind> {
+        let robot = match r.scalars {
+            [] => 0,
+            [n] => self.robot_index(r.statement, *n)?,
+            _ => return Err(motion_err(r.statement, "unexpected operands")),
+        };
+        if self.robots.get(robot).is_none() {
+            return Err(motion_err(r.statement, "the cell has no robot"));
+        }
+        if !self.robots[robot].task.moving() {
+            return Ok(0.0);
+        }
+        self.robots[robot].task.pending = Some(Pending::Stop { line: r.line });
+        Ok(self.wait_for(robot, r.now)? - r.now)
+    }
+}
+
 impl Host for Executive {
     fn physical(&mut self, r: &PhysicalRequest) -> Result<Real, ErrorKind> {
         match (r.statement, r.form) {
             ("FIXER", "VITESSE") | ("FIXER", "IMMEDIAT VITESSE") => self.set_speed(r),
-            ("DEPLACER", _) if !self.robots.is_empty() => {
-                let m = self.free_move(r)?;
-                let profile = self.plan(&m, r.statement)?;
-                self.execute(&m, &profile, r.line, r.now)
-            }
+            ("DEPLACER", _) if !self.robots.is_empty() => self.deplacer(r),
+            ("ARRETER", "ROBOT") if !self.robots.is_empty() => self.arreter(r),
             _ => Err(ErrorKind::NotAvailable {
                 what: format!("{} {}", r.statement, r.form).trim().to_string(),
             }),
         }
+    }
+
+    fn next_event(&self) -> Real {
+        self.next_wake()
+    }
+
+    fn advance(&mut self, now: Real) -> Result<(), ErrorKind> {
+        self.run_tasks(now)
+    }
+
+    fn finish(&mut self, now: Real) -> Result<Real, ErrorKind> {
+        Ok(self.wait_all(now)? - now)
     }
 
     fn sensor(
@@ -279,8 +344,7 @@ impl Host for Executive {
                     Ok(SensorValue::Real(r.q[j as usize - 1]))
                 }
             }),
-            // moves block the background task: none is under way when it reads
-            Sensor::EnDepl => robot(args[0]).map(|_| SensorValue::Bool(false)),
+            Sensor::EnDepl => robot(args[0]).map(|r| SensorValue::Bool(r.task.moving())),
             Sensor::TempsDepl => robot(args[0]).map(|r| SensorValue::Real(now - r.last_start)),
             _ => return None,
         })

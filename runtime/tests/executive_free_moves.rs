@@ -6,77 +6,12 @@
 
 use lm::cell::{Cell, CellOptions};
 use serde_json::Value;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::process::Command;
 
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..")
-}
-
-struct Run {
-    ok: bool,
-    stdout: String,
-    stderr: String,
-    report: Value,
-    trace: Vec<Vec<f64>>,
-    header: Vec<String>,
-}
-
-fn run_file(main: &Path, tag: &str) -> Run {
-    let dir = std::env::temp_dir().join(format!("lm-exec-{}-{tag}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let (t, r) = (dir.join("t.csv"), dir.join("r.json"));
-    let out = Command::new(env!("CARGO_BIN_EXE_lm"))
-        .arg("run")
-        .arg(main)
-        .arg("--trace")
-        .arg(&t)
-        .arg("--report")
-        .arg(&r)
-        .output()
-        .expect("run lm");
-    let report: Value =
-        serde_json::from_str(&std::fs::read_to_string(&r).expect("report")).unwrap();
-    let text = std::fs::read_to_string(&t).expect("trace");
-    let mut lines = text.lines();
-    let header = lines.next().unwrap().split(',').map(String::from).collect();
-    let trace = lines
-        .map(|l| l.split(',').map(|x| x.parse::<f64>().unwrap()).collect())
-        .collect();
-    Run {
-        ok: out.status.success(),
-        stdout: String::from_utf8_lossy(&out.stdout).into(),
-        stderr: String::from_utf8_lossy(&out.stderr).into(),
-        report,
-        trace,
-        header,
-    }
-}
-
-fn run_src(src: &str, tag: &str) -> Run {
-    let dir = std::env::temp_dir().join(format!("lm-exec-src-{}-{tag}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let f = dir.join("main.lm");
-    std::fs::write(&f, src).unwrap();
-    run_file(&f, tag)
-}
-
-/// Joint (velocity, acceleration) limits of the default cell's robot 1.
-fn limits() -> Vec<(f64, f64)> {
-    let cell = Cell::load(
-        &root().join("models/cells/default.toml"),
-        &CellOptions::default(),
-    )
-    .unwrap();
-    let r = &cell.robots[0];
-    r.arm
-        .chain
-        .joints
-        .iter()
-        .zip(r.joint_acceleration.iter())
-        .map(|(j, &a)| (j.limits.velocity, a))
-        .collect()
-}
+#[path = "support/run.rs"]
+mod run;
+use run::*;
 
 /// The rest-to-rest time of one axis (thesis ch. 3 §7).
 fn axis_time(d: f64, v: f64, a: f64) -> f64 {
@@ -295,8 +230,44 @@ fn free_moves_of_robot_frames_take_the_time_of_their_slowest_joint() {
 
 #[test]
 fn a_torque_beyond_the_urdf_effort_is_an_error_at_its_line() {
+    let (stdout, stderr, report, trace) = run_weak(
+        "torque",
+        "PROGRAMME LOURD;\nDEBUT\nECRIRE \"avant\";\nDEPLACER AXE 6 A 0.5;\nFIN;\n",
+    );
+    assert_eq!(stdout, "avant\n");
+    assert!(
+        stderr.contains(":4:") && stderr.contains("joint 2 of robot 1: torque"),
+        "{stderr}"
+    );
+    assert_eq!(report["status"], "error");
+    assert_eq!(report["errors"][0]["line"], 4);
+    assert!(trace.starts_with("t,robot,line,segment,q1"));
+}
+
+/// A motion that fails while the program has gone on (SANS ATTENTE) is
+/// reported at the DEPLACER that started it, not where the program was.
+#[test]
+fn a_failing_motion_under_sans_attente_names_its_own_line() {
+    let (stdout, stderr, report, _) = run_weak(
+        "torque-async",
+        "PROGRAMME LOURD;\nDEBUT\nECRIRE \"avant\";\nDEPLACER AXE 6 A 0.5 SANS ATTENTE;\n\
+         ECRIRE \"apres\";\nTANTQUE VRAI FAIRE FINFAIRE;\nFIN;\n",
+    );
+    assert_eq!(stdout, "avant\napres\n");
+    assert!(
+        stderr.contains(":4:1:") && stderr.contains("joint 2 of robot 1: torque"),
+        "{stderr}"
+    );
+    assert_eq!(report["errors"][0]["line"], 4);
+}
+
+/// Runs `src` on the default cell with joint 2's effort lowered to 30 N·m
+/// (it holds the arm against gravity with ~45): (stdout, stderr, report,
+/// trace text).
+fn run_weak(tag: &str, src: &str) -> (String, String, Value, String) {
+    let src_text = src;
     let models = root().join("models");
-    let dir = std::env::temp_dir().join(format!("lm-exec-torque-{}", std::process::id()));
+    let dir = std::env::temp_dir().join(format!("lm-exec-{tag}-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     // joint 2 holds the arm against gravity with ~45 N·m: allow it 30
     let urdf = std::fs::read_to_string(models.join("puma560/puma560.urdf"))
@@ -312,11 +283,7 @@ fn a_torque_beyond_the_urdf_effort_is_an_error_at_its_line() {
         .replace("\"../", &format!("\"{}/", models.display()));
     std::fs::write(dir.join("cell.toml"), cell).unwrap();
     let src = dir.join("main.lm");
-    std::fs::write(
-        &src,
-        "PROGRAMME LOURD;\nDEBUT\nECRIRE \"avant\";\nDEPLACER AXE 6 A 0.5;\nFIN;\n",
-    )
-    .unwrap();
+    std::fs::write(&src, src_text).unwrap();
     let (t, r) = (dir.join("t.csv"), dir.join("r.json"));
     let out = Command::new(env!("CARGO_BIN_EXE_lm"))
         .args([
@@ -333,17 +300,12 @@ fn a_torque_beyond_the_urdf_effort_is_an_error_at_its_line() {
         ])
         .output()
         .unwrap();
-    let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(!out.status.success());
-    assert_eq!(String::from_utf8_lossy(&out.stdout), "avant\n");
-    assert!(
-        stderr.contains(":4:") && stderr.contains("joint 2 of robot 1: torque"),
-        "{stderr}"
-    );
     let report: Value = serde_json::from_str(&std::fs::read_to_string(&r).unwrap()).unwrap();
-    assert_eq!(report["status"], "error");
-    assert_eq!(report["errors"][0]["line"], 4);
-    assert!(std::fs::read_to_string(&t)
-        .unwrap()
-        .starts_with("t,robot,line,segment,q1"));
+    (
+        String::from_utf8_lossy(&out.stdout).into(),
+        String::from_utf8_lossy(&out.stderr).into(),
+        report,
+        std::fs::read_to_string(&t).unwrap(),
+    )
 }

@@ -4,15 +4,38 @@
 
 use super::*;
 
-/// A move's goal and timing, as the request decoder found them.
+/// Where a move goes, as the request states it: resolved to joint goals
+/// only when the motion starts (after the previous one has ended).
+#[derive(Clone, Debug)]
+pub(super) enum Goal {
+    /// `AXE j A|DE v`: (joint index from 0, value, relative)
+    Axes(Vec<(usize, Real, bool)>),
+    /// a frame carried by the robot to a pose (or by a relative transform)
+    Frame {
+        /// ROBOT(i) seen from the moved frame (the rigid offset)
+        robot_in_frame: Iso3,
+        target: Iso3,
+        relative: bool,
+    },
+}
+
+/// A decoded DEPLACER: the robot, its goal and timing, and how the program
+/// waits for it.
+#[derive(Clone, Debug)]
 pub(super) struct FreeMove {
     pub(super) robot: usize,
-    pub(super) goal: JointVec,
+    pub(super) goal: Goal,
     pub(super) timing: Option<Timing>,
     pub(super) kind: &'static str,
+    /// IMMEDIAT: replaces the running motion instead of waiting for its end
+    pub(super) immediate: bool,
+    /// SANS ATTENTE: the program goes on while it runs
+    pub(super) nowait: bool,
 }
+
 impl Executive {
-    /// `FIXER [IMMEDIAT] VITESSE [DU ROBOT n] = c`.
+    /// `FIXER [IMMEDIAT] VITESSE [DU ROBOT n] = c`: the robot's coefficient C
+    /// for its next motions.
     pub(super) fn set_speed(&mut self, r: &PhysicalRequest) -> Result<Real, ErrorKind> {
         let (robot, c) = match r.scalars {
             [c] => (0, *c),
@@ -29,6 +52,10 @@ impl Executive {
             return Err(motion_err(r.statement, "the cell has no robot"));
         };
         rs.speed = c;
+        // FIXER IMMEDIAT VITESSE also changes the motion under way
+        if r.form.starts_with("IMMEDIAT") && rs.task.moving() {
+            rs.task.pending = Some(Pending::Speed { c });
+        }
         Ok(0.0)
     }
 
@@ -37,11 +64,11 @@ impl Executive {
     pub(super) fn free_move(&mut self, r: &PhysicalRequest) -> Result<FreeMove, ErrorKind> {
         let words: Vec<&str> = r.form.split_whitespace().collect();
         let mut w = &words[..];
-        if w.first() == Some(&"IMMEDIAT") {
-            return Err(ErrorKind::NotAvailable {
-                what: "DEPLACER IMMEDIAT".into(),
-            });
+        let immediate = w.first() == Some(&"IMMEDIAT");
+        if immediate {
+            w = &w[1..];
         }
+        let mut nowait = false;
         let axes = w.first() == Some(&"AXE");
         if axes {
             w = &w[1..];
@@ -81,6 +108,8 @@ impl Executive {
         let mut next = r.scalars.len() - opt_values;
         for k in w {
             match *k {
+                "SANS" => {}
+                "ATTENTE" => nowait = true,
                 "VITESSE" => {
                     speed = Some(r.scalars[next]);
                     next += 1;
@@ -126,28 +155,29 @@ impl Executive {
                 .robots
                 .get(robot)
                 .ok_or_else(|| motion_err(r.statement, "the cell has no robot"))?;
-            let mut goal = rs.q;
-            for g in 0..goals {
+            let mut goals = Vec::with_capacity(goals);
+            for (g, &relative) in relative.iter().enumerate() {
                 let j = r.scalars[2 * g];
                 let v = r.scalars[2 * g + 1];
-                if j.fract() != 0.0 || j < 1.0 || j as usize > goal.len() {
+                if j.fract() != 0.0 || j < 1.0 || j as usize > rs.q.len() {
                     return Err(motion_err(
                         r.statement,
                         format!(
                             "AXE {j}: robot {} has joints 1 to {}",
                             robot + 1,
-                            goal.len()
+                            rs.q.len()
                         ),
                     ));
                 }
-                let k = j as usize - 1;
-                goal[k] = if relative[g] { goal[k] + v } else { v };
+                goals.push((j as usize - 1, v, relative));
             }
             return Ok(FreeMove {
                 robot,
-                goal,
+                goal: Goal::Axes(goals),
                 timing,
                 kind: "axes",
+                immediate,
+                nowait,
             });
         }
         let (Some(robot), [target]) = (r.frames.first().copied().flatten(), r.transforms) else {
@@ -168,22 +198,50 @@ impl Executive {
             .copied()
             .flatten()
             .unwrap_or(robot_now);
-        let frame_goal = if relative[0] {
-            frame_now * target
-        } else {
-            *target
-        };
-        // the frame is rigidly carried: ROBOT goes where it keeps its offset
-        let robot_goal = frame_goal * (frame_now.inverse() * robot_now);
-        let goal = rs
-            .arm
-            .solve_robot(&robot_goal, &rs.q, &self.ik)
-            .map_err(|e| motion_err(r.statement, format!("the goal is out of reach: {e}")))?;
         Ok(FreeMove {
             robot,
-            goal,
+            goal: Goal::Frame {
+                // the frame is rigidly carried: ROBOT goes where it keeps
+                // this offset
+                robot_in_frame: frame_now.inverse() * robot_now,
+                target: *target,
+                relative: relative[0],
+            },
             timing,
             kind: "libre",
+            immediate,
+            nowait,
         })
+    }
+
+    /// Inverse changer n°1: the joint goals of `mv` from the robot's joints
+    /// now (IK keeping the configuration, nearest the current joints).
+    pub(super) fn resolve(&self, mv: &FreeMove, statement: &str) -> Result<JointVec, ErrorKind> {
+        let rs = &self.robots[mv.robot];
+        match &mv.goal {
+            Goal::Axes(goals) => {
+                let mut goal = rs.q;
+                for &(k, v, relative) in goals {
+                    goal[k] = if relative { goal[k] + v } else { v };
+                }
+                Ok(goal)
+            }
+            Goal::Frame {
+                robot_in_frame,
+                target,
+                relative,
+            } => {
+                let robot_now = rs.arm.robot_in_station(&rs.q);
+                let frame_goal = if *relative {
+                    robot_now * robot_in_frame.inverse() * target
+                } else {
+                    *target
+                };
+                let robot_goal = frame_goal * robot_in_frame;
+                rs.arm
+                    .solve_robot(&robot_goal, &rs.q, &self.ik)
+                    .map_err(|e| motion_err(statement, format!("the goal is out of reach: {e}")))
+            }
+        }
     }
 }

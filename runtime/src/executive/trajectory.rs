@@ -1,117 +1,164 @@
 //! Trajectory generation, servo and direct changer (thesis Fig. III.2,
-//! ch. 3 §9–11): the profile sampled every trajectory period (and at its exact
-//! end), each sample checked, sent to the robot's RACORD axis level, followed by
-//! the servo every servo period, and turned into ROBOT(i) for the trace.
+//! ch. 3 §9–11): one activation of a motion task samples its profile at the
+//! next trajectory period (or at its exact end), checks the sample, sends it
+//! to the robot's RACORD axis level, runs the servo every servo period in
+//! between, and turns the joints into ROBOT(i) for the trace.
 
 use super::*;
 
 impl Executive {
-    /// Trajectory generation, ideal servo and direct changer: samples the
-    /// profile every trajectory period (and at its end), checks every sample
-    /// and moves the robot. Returns the time taken [s].
-    pub(super) fn execute(
+    /// Starts a motion on an idle robot at `now` [s]: its task's clock is set
+    /// to the first trajectory period (a motion of no length ends at once).
+    pub(super) fn start(
         &mut self,
-        m: &FreeMove,
-        profile: &SyncProfile,
+        robot: usize,
+        kind: &'static str,
+        goal: JointVec,
+        plan: SyncProfile,
         line: u32,
         now: Real,
-    ) -> Result<Real, ErrorKind> {
-        let period = self.config.trajectory_period;
-        let duration = profile.duration();
+    ) {
         let segment = self.motions.len() as u32 + 1;
-        let robot = m.robot;
-        let n = self.robots[robot].q.len();
-        self.robots[robot].moves += 1;
-        self.robots[robot].last_start = now;
+        let record = self.motions.len();
+        let duration = plan.duration();
         self.motions.push(MotionRecord {
             robot: robot as u32 + 1,
             line,
-            kind: m.kind,
+            kind,
             start_s: now,
             planned_s: duration,
             end_s: now,
             stopped_by: None,
         });
+        let rs = &mut self.robots[robot];
+        rs.moves += 1;
+        rs.last_start = now;
+        if duration <= 0.0 {
+            rs.q = goal;
+            return;
+        }
+        let prev_pose = rs.arm.robot_in_station(&rs.q);
+        rs.task.motion = Some(Motion {
+            plan,
+            origin: now,
+            goal,
+            grid0: now,
+            k: 0,
+            t_prev: now,
+            line,
+            segment,
+            record,
+            prev_pose,
+        });
+        rs.task.clock = Some(next_tick(
+            now,
+            0,
+            self.config.trajectory_period,
+            now + duration,
+        ));
+    }
+
+    /// One activation of robot `robot`'s motion task at its clock.
+    pub(super) fn sample(&mut self, robot: usize) -> Result<(), ErrorKind> {
+        let period = self.config.trajectory_period;
+        let n = self.robots[robot].q.len();
+        let Some(t) = self.robots[robot].task.clock else {
+            return Ok(());
+        };
+        let Some(mut m) = self.robots[robot].task.motion.take() else {
+            self.robots[robot].task.clock = None;
+            return Ok(());
+        };
+        // the servo follows the law that was in force since the last sample
+        if !self.robots[robot].axes.is_empty() {
+            self.servo_ticks(robot, &m.plan, m.t_prev - m.origin, t - m.origin);
+        }
+        if let Some(p) = self.robots[robot].task.pending.take() {
+            self.take_request(robot, &mut m, p, t)?;
+        }
+        let duration = m.plan.duration();
+        let end = m.origin + duration;
+        let finished = t >= end;
+        let tp = if finished { duration } else { t - m.origin };
         let mut states = [State::default(); MAX_JOINTS];
-        let steps = (duration / period).ceil().max(0.0) as u64;
-        let mut prev_pose = self.robots[robot]
-            .arm
-            .robot_in_station(&self.robots[robot].q);
-        let mut t_prev = 0.0;
-        let mut t_sent = 0.0;
-        for k in 1..=steps {
-            let t = ((k as Real) * period).min(duration);
-            if !self.robots[robot].axes.is_empty() {
-                self.servo_ticks(robot, profile, now, t_prev, t);
-            }
-            t_prev = t;
-            profile.sample_into(t, &mut states[..n]);
-            self.check_sample(robot, &states[..n], line)?;
-            let rs = &mut self.robots[robot];
-            let mut sample = AxisSample {
-                position: rs.q,
-                velocity: rs.q,
-                period: t - t_sent,
-            };
-            for (j, s) in states[..n].iter().enumerate() {
-                rs.q[j] = s.pos;
-                sample.position[j] = s.pos;
-                sample.velocity[j] = s.vel;
-            }
-            t_sent = t;
-            if let Some(c) = self.controllers.get_mut(robot) {
-                c.send_axes(&sample).map_err(|e| {
-                    motion_err(
-                        "DEPLACER",
-                        format!(
-                            "the axis level of robot {} refused a sample: {e}",
-                            robot + 1
-                        ),
-                    )
-                })?;
-            }
-            let rs = &mut self.robots[robot];
-            let pose = rs.arm.robot_in_station(&rs.q);
-            let rs = &mut self.robots[robot];
-            rs.path_mm += (pose.translation.vector - prev_pose.translation.vector).norm();
-            prev_pose = pose;
-            if let Some(rec) = self.motions.last_mut() {
-                rec.end_s = now + t;
-            }
-            if self.record_trace {
-                self.trace.push(TraceRow {
-                    t: now + t,
-                    robot: robot as u32 + 1,
-                    line,
-                    segment,
-                    q: match rs.axes.is_empty() {
-                        true => states[..n].iter().map(|s| s.pos).collect(),
-                        false => rs.axes.iter().map(|a| a.pos).collect(),
-                    },
-                    qd: match rs.axes.is_empty() {
-                        true => states[..n].iter().map(|s| s.vel).collect(),
-                        false => rs.axes.iter().map(|a| a.vel).collect(),
-                    },
-                    pose: trsf_params(&pose),
-                });
+        m.plan.sample_into(tp, &mut states[..n]);
+        if let Err(e) = self.check_sample(robot, &states[..n], m.line) {
+            self.robots[robot].task.motion = Some(m);
+            return Err(e);
+        }
+        let rs = &mut self.robots[robot];
+        let mut sample = AxisSample {
+            position: rs.q,
+            velocity: rs.q,
+            period: t - m.t_prev,
+        };
+        for (j, s) in states[..n].iter().enumerate() {
+            rs.q[j] = s.pos;
+            sample.position[j] = s.pos;
+            sample.velocity[j] = s.vel;
+        }
+        if let Some(c) = self.controllers.get_mut(robot) {
+            if let Err(e) = c.send_axes(&sample) {
+                self.robots[robot].task.motion = Some(m);
+                return Err(motion_err(
+                    "DEPLACER",
+                    format!(
+                        "the axis level of robot {} refused a sample: {e}",
+                        robot + 1
+                    ),
+                ));
             }
         }
-        // the profile's end is exact: no drift from sampling
-        self.robots[robot].q = m.goal;
-        if let Some(rec) = self.motions.last_mut() {
-            rec.end_s = now + duration;
+        let rs = &mut self.robots[robot];
+        let pose = rs.arm.robot_in_station(&rs.q);
+        rs.path_mm += (pose.translation.vector - m.prev_pose.translation.vector).norm();
+        m.prev_pose = pose;
+        m.t_prev = t;
+        m.k += 1;
+        if let Some(rec) = self.motions.get_mut(m.record) {
+            rec.end_s = t;
         }
-        Ok(duration)
+        if self.record_trace {
+            let rs = &self.robots[robot];
+            self.trace.push(TraceRow {
+                t,
+                robot: robot as u32 + 1,
+                line: m.line,
+                segment: m.segment,
+                q: match rs.axes.is_empty() {
+                    true => states[..n].iter().map(|s| s.pos).collect(),
+                    false => rs.axes.iter().map(|a| a.pos).collect(),
+                },
+                qd: match rs.axes.is_empty() {
+                    true => states[..n].iter().map(|s| s.vel).collect(),
+                    false => rs.axes.iter().map(|a| a.vel).collect(),
+                },
+                pose: trsf_params(&pose),
+            });
+        }
+        let rs = &mut self.robots[robot];
+        if finished {
+            // the profile's end is exact: no drift from sampling
+            for (j, p) in m.plan.profiles().iter().enumerate() {
+                rs.q[j] = p.end().pos;
+            }
+            rs.task.clock = None;
+            rs.task.pending = None;
+        } else {
+            rs.task.clock = Some(next_tick(m.grid0, m.k, period, end));
+            rs.task.motion = Some(m);
+        }
+        Ok(())
     }
 
     /// The second-order servo between two trajectory samples: one step per
     /// servo period on the set points of the profile (which trajectory
-    /// generation would interpolate between its samples).
+    /// generation would interpolate between its samples); `from` and `to`
+    /// are plan-local times [s].
     pub(super) fn servo_ticks(
         &mut self,
         robot: usize,
         profile: &SyncProfile,
-        now: Real,
         from: Real,
         to: Real,
     ) {
@@ -122,7 +169,6 @@ impl Executive {
         let mut set = [State::default(); MAX_JOINTS];
         let ticks = ((to - from) / dt).round().max(1.0) as u64;
         let step = (to - from) / ticks as Real;
-        let _ = now;
         profile.sample_into(from, &mut set[..n]);
         for k in 1..=ticks {
             for (a, s) in rs.axes.iter_mut().zip(&set[..n]) {
@@ -133,5 +179,17 @@ impl Executive {
                 rs.max_tracking_error = rs.max_tracking_error.max((s.pos - a.pos).abs());
             }
         }
+    }
+}
+
+/// The time of sample `k + 1` on the grid from `grid0` [s], or the motion's
+/// `end` if that comes first (the last sample is at the exact end).
+fn next_tick(grid0: Real, k: u64, period: Real, end: Real) -> Real {
+    let t = grid0 + (k + 1) as Real * period;
+    // a grid time that rounding puts a hair before the end is the end
+    if t >= end - 1e-9 * period {
+        end
+    } else {
+        t
     }
 }

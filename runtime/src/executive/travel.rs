@@ -7,8 +7,33 @@ use super::*;
 impl Executive {
     /// Speed-position, travel time and displacement profile: the
     /// synchronised trapezoidal move to the goal.
-    pub(super) fn plan(&self, m: &FreeMove, statement: &str) -> Result<SyncProfile, ErrorKind> {
-        let rs = &self.robots[m.robot];
+    pub(super) fn plan(
+        &self,
+        robot: usize,
+        goal: &JointVec,
+        timing: Option<Timing>,
+        statement: &str,
+    ) -> Result<SyncProfile, ErrorKind> {
+        let rs = &self.robots[robot];
+        let from: Vec<AxisState> =
+            rs.q.iter()
+                .map(|&pos| AxisState { pos, vel: 0.0 })
+                .collect();
+        let timing = timing.unwrap_or(Timing::Fastest { speed: rs.speed });
+        self.plan_from(robot, &from, goal, timing, statement)
+    }
+
+    /// The synchronised move from any state (a motion replaced or slowed
+    /// down while it runs) to rest at `goal`.
+    pub(super) fn plan_from(
+        &self,
+        robot: usize,
+        from: &[AxisState],
+        goal: &[Real],
+        timing: Timing,
+        statement: &str,
+    ) -> Result<SyncProfile, ErrorKind> {
+        let rs = &self.robots[robot];
         let (min, max): (Vec<Real>, Vec<Real>) = rs
             .arm
             .chain
@@ -16,10 +41,10 @@ impl Executive {
             .iter()
             .map(|j| (j.limits.min, j.limits.max))
             .unzip();
-        for (k, &g) in m.goal.iter().enumerate() {
+        for (k, &g) in goal.iter().enumerate() {
             if g < min[k] - LIMIT_SLACK || g > max[k] + LIMIT_SLACK {
                 return Err(ErrorKind::JointLimit {
-                    robot: m.robot as u32 + 1,
+                    robot: robot as u32 + 1,
                     joint: k + 1,
                     value: g,
                     min: min[k],
@@ -27,16 +52,16 @@ impl Executive {
                 });
             }
         }
-        let moves: Vec<AxisMove> =
-            rs.q.iter()
-                .zip(m.goal.iter())
-                .map(|(&a, &b)| AxisMove {
-                    from: AxisState { pos: a, vel: 0.0 },
-                    to: AxisState { pos: b, vel: 0.0 },
-                })
-                .collect();
+        let moves: Vec<AxisMove> = from
+            .iter()
+            .zip(goal.iter())
+            .map(|(&a, &b)| AxisMove {
+                from: a,
+                to: AxisState { pos: b, vel: 0.0 },
+            })
+            .collect();
         let options = SyncOptions {
-            timing: m.timing.unwrap_or(Timing::Fastest { speed: rs.speed }),
+            timing,
             period: None,
         };
         SyncProfile::plan(&moves, &rs.limits, &options).map_err(|e| match e {

@@ -85,6 +85,10 @@ pub enum ErrorKind {
     OutOfMemory { cells: u64 },
     #[error("writing the output: {reason}")]
     Output { reason: String },
+    /// An error of a motion task, which names the statement that started
+    /// the motion (not the one the program had reached).
+    #[error("{error}")]
+    InMotion { line: u32, error: Box<ErrorKind> },
     #[error("corrupt code: {detail}")]
     Corrupt { detail: String },
 }

@@ -50,6 +50,25 @@ pub trait Host {
     ) -> Option<Result<SensorValue, ErrorKind>>;
     /// ROBOT(i) in STATION now (1-based), when the host drives robot `i`.
     fn robot_pose(&self, robot: u32) -> Option<Iso3>;
+    /// When the next task above the background task wakes [s of executive
+    /// time]; infinite when none will. The VM calls [`advance`](Self::advance)
+    /// once its clock has passed it.
+    fn next_event(&self) -> f64 {
+        f64::INFINITY
+    }
+    /// The background task's clock has reached `now` [s]: runs every task of
+    /// higher priority that is due by then (motion tasks wake at their
+    /// trajectory periods).
+    fn advance(&mut self, now: f64) -> Result<(), ErrorKind> {
+        let _ = now;
+        Ok(())
+    }
+    /// The program ended at `now` [s]: runs the other tasks until nothing
+    /// moves; returns the executive time that took [s].
+    fn finish(&mut self, now: f64) -> Result<f64, ErrorKind> {
+        let _ = now;
+        Ok(0.0)
+    }
 }
 
 /// No physical world: every physical statement is "not available".

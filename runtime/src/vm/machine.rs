@@ -103,7 +103,12 @@ pub struct Machine<'a> {
     last_elem: Option<(Rc<str>, [i64; 3], u8)>,
     cycles_done: Vec<((u32, u32), u64)>,
     count: u64,
+    /// word count at which the background task must give the host its
+    /// turn: the next host event or the `--max-time` budget, whichever is
+    /// first
     limit: u64,
+    /// word count of the `--max-time` budget
+    max_count: u64,
 }
 
 macro_rules! tri {
@@ -320,7 +325,51 @@ impl<'a> Machine<'a> {
             cycles_done: Vec::new(),
             count: 0,
             limit,
+            max_count: limit,
         }
+    }
+
+    /// The word count at which the VM next calls the host: when its clock
+    /// reaches the host's next event, or at the time budget.
+    fn event_limit(&self) -> u64 {
+        let next = self.host.next_event();
+        if !next.is_finite() {
+            return self.max_count;
+        }
+        let at = ((next - self.waited) * self.config.controller_ips).ceil();
+        if at <= self.count as f64 {
+            return self.count;
+        }
+        (at.min(self.max_count as f64) as u64).min(self.max_count)
+    }
+
+    /// Gives the host's tasks their turn up to the background task's clock
+    /// and brings the robots' state frames up to date.
+    fn sync_host(&mut self) -> Result<(), ErrorKind> {
+        self.host.advance(self.time())?;
+        self.refresh_robots();
+        self.limit = self.event_limit();
+        Ok(())
+    }
+
+    fn refresh_robots(&mut self) {
+        for r in 1..=self.config.robots.len() as u32 {
+            if let Some(p) = self.host.robot_pose(r) {
+                self.world.move_robot(r, p);
+            }
+        }
+    }
+
+    /// The word counter has passed `limit`: the time budget is spent, or
+    /// a task of the host is due.
+    #[cold]
+    fn checkpoint(&mut self) -> Result<(), ErrorKind> {
+        if self.count > self.max_count {
+            return Err(ErrorKind::MaxTime {
+                seconds: self.config.max_time,
+            });
+        }
+        self.sync_host()
     }
 
     fn time(&self) -> f64 {
@@ -330,6 +379,9 @@ impl<'a> Machine<'a> {
     /// Pops a physical statement's operands, hands it to the host, and
     /// brings the robots' state frames up to date.
     fn physical(&mut self, unit: u32, pc: u32, d: u32) -> Result<(), ErrorKind> {
+        // the motions already under way have reached now: the operands'
+        // frames are read where the robots are
+        self.sync_host()?;
         let u = &self.prog.units[unit as usize];
         let m = &u.motions[d as usize];
         let [ns, nv, nt, na] = m.pops.map(|n| n as usize);
@@ -367,11 +419,8 @@ impl<'a> Machine<'a> {
         self.ts.truncate(t0);
         self.adr.truncate(a0);
         self.waited += took;
-        for r in 1..=self.config.robots.len() as u32 {
-            if let Some(p) = self.host.robot_pose(r) {
-                self.world.move_robot(r, p);
-            }
-        }
+        self.refresh_robots();
+        self.limit = self.event_limit();
         if self.time() > self.config.max_time {
             return Err(ErrorKind::MaxTime {
                 seconds: self.config.max_time,
@@ -576,6 +625,7 @@ impl<'a> Machine<'a> {
     }
 
     fn sensor(&mut self, s: Sensor, args: [i64; 2]) -> Result<(), ErrorKind> {
+        self.sync_host()?;
         if let Some(v) = self.host.sensor(s, args, self.time()) {
             match v? {
                 SensorValue::Real(x) => self.s.push(fin(x, s.name())?.to_bits()),
@@ -659,6 +709,10 @@ impl<'a> Machine<'a> {
             Err(e) => (Err(e), main, 0),
         };
         let result = result.and_then(|()| {
+            // the program's end waits for the motions it left running
+            let took = self.host.finish(self.time())?;
+            self.waited += took;
+            self.refresh_robots();
             for f in self.files.iter_mut() {
                 f.close()?;
             }
@@ -677,7 +731,16 @@ impl<'a> Machine<'a> {
                 }
                 let _ = self.stdout.flush();
                 let u = &self.prog.units[unit as usize];
-                let (line, col) = u.position(pc.saturating_sub(1) as usize);
+                let (mut line, mut col) = u.position(pc.saturating_sub(1) as usize);
+                // a motion's error is reported at the statement that started it
+                let mut kind = kind;
+                while let ErrorKind::InMotion { line: at, error } = kind {
+                    if at != line && at != 0 {
+                        line = at;
+                        col = 1;
+                    }
+                    kind = *error;
+                }
                 Err(RuntimeError {
                     kind,
                     file: self
@@ -753,9 +816,8 @@ impl<'a> Machine<'a> {
             macro_rules! budget {
                 () => {
                     if count > self.limit {
-                        break 'run Err(ErrorKind::MaxTime {
-                            seconds: self.config.max_time,
-                        });
+                        self.count = count;
+                        tri!(self.checkpoint(), 'run);
                     }
                 };
             }
@@ -1173,9 +1235,8 @@ impl<'a> Machine<'a> {
         macro_rules! budget {
             () => {
                 if count > self.limit {
-                    return Err(ErrorKind::MaxTime {
-                        seconds: self.config.max_time,
-                    });
+                    self.count = count;
+                    self.checkpoint()?;
                 }
             };
         }

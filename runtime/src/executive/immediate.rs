@@ -1,0 +1,91 @@
+//! Changes to a running motion, taken by its motion task at its next
+//! activation: the free stop (thesis ch. 3 §11 STOP LIBRE, for `ARRETER`),
+//! a new goal from the current state (`DEPLACER IMMEDIAT`, ch. 1 §8), and a
+//! new speed coefficient (`FIXER IMMEDIAT VITESSE`). Each new law starts from
+//! the current positions and velocities, so the set points stay continuous
+//! and within the acceleration limits.
+
+use super::*;
+
+impl Executive {
+    /// Applies `request` to the motion `m` of robot `robot` at time `t` [s].
+    pub(super) fn take_request(
+        &mut self,
+        robot: usize,
+        m: &mut Motion,
+        request: Pending,
+        t: Real,
+    ) -> Result<(), ErrorKind> {
+        let n = self.robots[robot].q.len();
+        let mut states = [State::default(); MAX_JOINTS];
+        m.plan
+            .sample_into((t - m.origin).min(m.plan.duration()), &mut states[..n]);
+        let from: Vec<AxisState> = states[..n]
+            .iter()
+            .map(|s| AxisState {
+                pos: s.pos,
+                vel: s.vel,
+            })
+            .collect();
+        match request {
+            Pending::Stop { line } => {
+                m.plan = self.free_stop(robot, &from)?;
+                for (j, p) in m.plan.profiles().iter().enumerate() {
+                    m.goal[j] = p.end().pos;
+                }
+                if let Some(rec) = self.motions.get_mut(m.record) {
+                    rec.stopped_by = Some(line);
+                }
+            }
+            Pending::Speed { c } => {
+                let timing = Timing::Fastest { speed: c };
+                m.plan = self.plan_from(robot, &from, &m.goal, timing, "FIXER")?;
+            }
+            Pending::Replace {
+                goal,
+                timing,
+                kind,
+                line,
+            } => {
+                let speed = self.robots[robot].speed;
+                let timing = timing.unwrap_or(Timing::Fastest { speed });
+                let plan = self.plan_from(robot, &from, &goal, timing, "DEPLACER")?;
+                if let Some(rec) = self.motions.get_mut(m.record) {
+                    rec.stopped_by = Some(line);
+                    rec.end_s = t;
+                }
+                m.record = self.motions.len();
+                m.segment = m.record as u32 + 1;
+                m.line = line;
+                m.goal = goal;
+                m.plan = plan;
+                self.motions.push(MotionRecord {
+                    robot: robot as u32 + 1,
+                    line,
+                    kind,
+                    start_s: t,
+                    planned_s: plan.duration(),
+                    end_s: t,
+                    stopped_by: None,
+                });
+                let rs = &mut self.robots[robot];
+                rs.moves += 1;
+                rs.last_start = t;
+            }
+        }
+        m.origin = t;
+        Ok(())
+    }
+
+    /// The free stop module: every axis brought to rest along the current
+    /// joint-space direction (D_i = V_Ci / T, T the longest time any axis
+    /// needs at its full deceleration).
+    pub(super) fn free_stop(
+        &self,
+        robot: usize,
+        from: &[AxisState],
+    ) -> Result<SyncProfile, ErrorKind> {
+        SyncProfile::stop(from, &self.robots[robot].limits)
+            .map_err(|e| motion_err("ARRETER", e.to_string()))
+    }
+}

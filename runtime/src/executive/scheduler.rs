@@ -1,0 +1,149 @@
+//! The sequencer (thesis ch. 2 §3.2) for the motion tasks: each robot's
+//! motion task sleeps (ENDORMI) until its own clock reaches its next
+//! trajectory period, is then ready (PRET) and runs one activation (ACTIF):
+//! one trajectory sample. Motion tasks have priority over the background task
+//! (the LM-E program), which gives them their turn through
+//! [`Host::advance`](crate::vm::Host::advance) whenever its clock passes
+//! [`Host::next_event`](crate::vm::Host::next_event), and waits for them while
+//! a DEPLACER without SANS ATTENTE runs. Simulated time only: ties between
+//! tasks due at the same instant go to the lower robot number, so a run is
+//! the same every time.
+
+use super::*;
+
+/// What the background task asked of a moving robot's motion task. The task
+/// takes it at its next activation (no task is interrupted mid-sample).
+#[derive(Clone, Debug)]
+pub(super) enum Pending {
+    /// `ARRETER ROBOT`: the free stop, at this line.
+    Stop { line: u32 },
+    /// `DEPLACER IMMEDIAT`: a new goal from the current state.
+    Replace {
+        goal: JointVec,
+        timing: Option<Timing>,
+        kind: &'static str,
+        line: u32,
+    },
+    /// `FIXER IMMEDIAT VITESSE`: the same goal at a new coefficient C.
+    Speed { c: Real },
+}
+
+/// The motion under way on one robot.
+#[derive(Clone, Debug)]
+pub(super) struct Motion {
+    /// the displacement profile being played (plan-local time from 0)
+    pub(super) plan: SyncProfile,
+    /// executive time of the plan's t = 0 [s]
+    pub(super) origin: Real,
+    /// the goal joints (kept for a change of speed)
+    pub(super) goal: JointVec,
+    /// executive time of the first trajectory period, the grid of samples [s]
+    pub(super) grid0: Real,
+    /// samples sent so far on the grid
+    pub(super) k: u64,
+    /// executive time of the last sample [s]
+    pub(super) t_prev: Real,
+    /// line of the statement that started it
+    pub(super) line: u32,
+    /// its number in the report (from 1)
+    pub(super) segment: u32,
+    /// its entry in `Executive::motions`
+    pub(super) record: usize,
+    pub(super) prev_pose: Iso3,
+}
+
+/// A robot's motion task.
+#[derive(Clone, Debug, Default)]
+pub struct MotionTask {
+    /// ENDORMI with its clock running until `Some(t)`, then PRET; `None`:
+    /// its clock is blocked (no motion)
+    pub(super) clock: Option<Real>,
+    pub(super) motion: Option<Motion>,
+    pub(super) pending: Option<Pending>,
+}
+
+impl MotionTask {
+    /// Whether a motion is under way (`EN_DEPL`).
+    pub fn moving(&self) -> bool {
+        self.motion.is_some()
+    }
+}
+
+impl Executive {
+    /// The earliest clock of a motion task [s] (∞ when none runs).
+    pub(super) fn next_wake(&self) -> Real {
+        self.robots
+            .iter()
+            .filter_map(|r| r.task.clock)
+            .fold(Real::INFINITY, Real::min)
+    }
+
+    /// The ready task of highest priority at or before `until`: the earliest
+    /// clock, ties to the lower robot number.
+    fn due(&self, until: Real) -> Option<usize> {
+        let mut best: Option<(usize, Real)> = None;
+        for (i, r) in self.robots.iter().enumerate() {
+            if let Some(c) = r.task.clock {
+                if c <= until && best.map_or(true, |(_, b)| c < b) {
+                    best = Some((i, c));
+                }
+            }
+        }
+        best.map(|(i, _)| i)
+    }
+
+    /// Runs every motion task activation due by `until` [s].
+    pub(super) fn run_tasks(&mut self, until: Real) -> Result<(), ErrorKind> {
+        while let Some(i) = self.due(until) {
+            self.activate(i)?;
+        }
+        Ok(())
+    }
+
+    /// Runs the motion tasks until robot `robot` is at rest; returns when
+    /// that happened [s] (`now` if it was not moving).
+    pub(super) fn wait_for(&mut self, robot: usize, now: Real) -> Result<Real, ErrorKind> {
+        let mut end = now;
+        while self.robots[robot].task.motion.is_some() {
+            let Some(i) = self.due(Real::INFINITY) else {
+                break;
+            };
+            let at = self.robots[i].task.clock.unwrap_or(now);
+            self.activate(i)?;
+            end = end.max(at);
+        }
+        Ok(end)
+    }
+
+    /// Runs the motion tasks until no robot moves; returns when [s].
+    pub(super) fn wait_all(&mut self, now: Real) -> Result<Real, ErrorKind> {
+        let mut end = now;
+        while let Some(i) = self.due(Real::INFINITY) {
+            let at = self.robots[i].task.clock.unwrap_or(now);
+            self.activate(i)?;
+            end = end.max(at);
+        }
+        Ok(end)
+    }
+
+    /// One activation of robot `i`'s motion task: one trajectory sample. A
+    /// failing sample stops the robot where it is, and the error names the
+    /// statement that started the motion.
+    fn activate(&mut self, i: usize) -> Result<(), ErrorKind> {
+        let line = self.robots[i].task.motion.as_ref().map_or(0, |m| m.line);
+        self.sample(i).map_err(|e| {
+            let rs = &mut self.robots[i];
+            rs.task.clock = None;
+            if let Some(m) = rs.task.motion.take() {
+                if let Some(rec) = self.motions.get_mut(m.record) {
+                    rec.end_s = m.t_prev;
+                }
+            }
+            rs.task.pending = None;
+            ErrorKind::InMotion {
+                line,
+                error: Box::new(e),
+            }
+        })
+    }
+}

@@ -33,6 +33,7 @@ use crate::robot::racord::{AxisError, IdealAxes};
 use crate::robot::{
     AxisLevel, AxisSample, DynamicsError, DynamicsWorkspace, IkConfig, JointVec, MAX_JOINTS,
 };
+use crate::vm::host::Watch;
 use crate::vm::{ErrorKind, Host, PhysicalRequest, SensorValue};
 pub use scheduler::MotionTask;
 use scheduler::{Motion, Pending};
@@ -72,6 +73,14 @@ pub struct MotionRecord {
     /// the line that cut it short (ARRETER, or a DEPLACER IMMEDIAT that
     /// replaced it)
     pub stopped_by: Option<u32>,
+}
+
+/// A warning of the run (the report's `warnings`).
+#[derive(Clone, Debug, PartialEq)]
+pub struct RunWarning {
+    pub file: String,
+    pub line: u32,
+    pub message: String,
 }
 
 /// A robot as the executive drives it.
@@ -138,6 +147,10 @@ pub struct Executive {
     pub record_trace: bool,
     /// one RACORD axis level per robot (ideal simulated axes by default)
     pub controllers: Vec<AxisController>,
+    /// warnings of the run
+    pub warnings: Vec<RunWarning>,
+    /// the JUSQUA watch the last DEPLACER asks of the VM
+    watch: Option<Watch>,
     ik: IkConfig,
     ws: DynamicsWorkspace,
 }
@@ -209,6 +222,8 @@ impl Executive {
                 anticipation: true,
             },
             robots,
+            warnings: Vec::new(),
+            watch: None,
             trace: Vec::new(),
             motions: Vec::new(),
             record_trace: true,
@@ -265,7 +280,13 @@ impl Executive {
             let plan = self.plan(robot, &goal, mv.timing, r.statement)?;
             self.start(robot, mv.kind, goal, plan, r.line, t);
         }
-        if !mv.nowait {
+        if let Some(period) = mv.watch {
+            // the VM's monitor evaluates the condition while it runs
+            self.watch = Some(Watch {
+                robot: robot as u32 + 1,
+                period,
+            });
+        } else if !mv.nowait {
             t = self.wait_for(robot, t)?;
         }
         Ok(t - r.now)
@@ -308,6 +329,44 @@ impl Host for Executive {
 
     fn advance(&mut self, now: Real) -> Result<(), ErrorKind> {
         self.run_tasks(now)
+    }
+
+    fn watch(&mut self) -> Option<Watch> {
+        self.watch.take()
+    }
+
+    fn moving(&self, robot: u32) -> bool {
+        let i = (robot as usize).wrapping_sub(1);
+        self.robots.get(i).is_some_and(|r| r.task.moving())
+    }
+
+    fn wait_until(&mut self, robot: u32, until: Real) -> Result<Real, ErrorKind> {
+        match (robot as usize).checked_sub(1) {
+            Some(i) if i < self.robots.len() => self.wait_for_until(i, until),
+            _ => Ok(until),
+        }
+    }
+
+    fn stop(&mut self, robot: u32, line: u32, now: Real) -> Result<Real, ErrorKind> {
+        let Some(i) = (robot as usize)
+            .checked_sub(1)
+            .filter(|&i| i < self.robots.len())
+        else {
+            return Ok(0.0);
+        };
+        if !self.robots[i].task.moving() {
+            return Ok(0.0);
+        }
+        self.robots[i].task.pending = Some(Pending::Stop { line });
+        Ok(self.wait_for(i, now)? - now)
+    }
+
+    fn warning(&mut self, file: &str, line: u32, message: String) {
+        self.warnings.push(RunWarning {
+            file: file.to_string(),
+            line,
+            message,
+        });
     }
 
     fn finish(&mut self, now: Real) -> Result<Real, ErrorKind> {

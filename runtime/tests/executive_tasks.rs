@@ -138,12 +138,17 @@ fn arreter_stops_the_robot_along_its_direction_at_full_deceleration() {
     let s = speeds(&r);
     let last = s.last().unwrap();
     assert!(last.1.iter().all(|v| v.abs() < 1e-12), "at rest: {last:?}");
-    // the motion task takes the stop at its first sample after ARRETER:
-    // the robot was still accelerating, so that is the fastest sample
+    // the braking law starts from the last sample before ARRETER: the
+    // robot was still accelerating, so that is the fastest sample
     let at = (0..s.len())
         .max_by(|&a, &b| s[a].1[0].abs().total_cmp(&s[b].1[0].abs()))
         .unwrap();
-    assert!(s[at].0 > 0.3 + m[0].1 && s[at].0 <= 0.3 + m[0].1 + 2.0 * PERIOD);
+    let asked = 0.3 + m[0].1;
+    assert!(
+        s[at].0 > asked - PERIOD - 1e-9 && s[at].0 <= asked + 1e-9,
+        "{}",
+        s[at].0
+    );
     let v0 = &s[at].1;
     let t_stop = (0..lim.len())
         .map(|j| v0[j].abs() / lim[j].1)

@@ -31,6 +31,8 @@ pub(super) struct FreeMove {
     pub(super) immediate: bool,
     /// SANS ATTENTE: the program goes on while it runs
     pub(super) nowait: bool,
+    /// JUSQUA: the VM's monitor watches it every this period [s]
+    pub(super) watch: Option<Real>,
 }
 
 impl Executive {
@@ -98,6 +100,8 @@ impl Executive {
         }
         let mut speed = None;
         let mut duration = None;
+        let mut frequency = None;
+        let mut until = false;
         let opt_values = w
             .iter()
             .filter(|k| matches!(**k, "VITESSE" | "DUREE" | "FREQUENCE"))
@@ -118,6 +122,11 @@ impl Executive {
                     duration = Some(r.scalars[next]);
                     next += 1;
                 }
+                "FREQUENCE" => {
+                    frequency = Some(r.scalars[next]);
+                    next += 1;
+                }
+                "JUSQUA" => until = true,
                 _ => {
                     return Err(ErrorKind::NotAvailable {
                         what: format!("DEPLACER … {k}"),
@@ -143,6 +152,28 @@ impl Executive {
             }
             (None, Some(t)) => Some(Timing::Duration(t)),
             (None, None) => None,
+        };
+        let watch = match (until, frequency) {
+            (false, Some(_)) => {
+                return Err(motion_err(
+                    r.statement,
+                    "AVEC FREQUENCE sets how often a JUSQUA condition is evaluated: this motion has none",
+                ))
+            }
+            (false, None) => None,
+            (true, _) if nowait => {
+                return Err(ErrorKind::NotAvailable {
+                    what: "JUSQUA with SANS ATTENTE (a monitor running beside the program)".into(),
+                })
+            }
+            (true, None) => Some(self.config.trajectory_period),
+            (true, Some(f)) if f.is_finite() && f > 0.0 => Some(1.0 / f),
+            (true, Some(f)) => {
+                return Err(motion_err(
+                    r.statement,
+                    format!("AVEC FREQUENCE {f} is not a positive number of Hz"),
+                ))
+            }
         };
         let fixed = r.scalars.len() - opt_values;
         if axes {
@@ -178,6 +209,7 @@ impl Executive {
                 kind: "axes",
                 immediate,
                 nowait,
+                watch,
             });
         }
         let (Some(robot), [target]) = (r.frames.first().copied().flatten(), r.transforms) else {
@@ -211,6 +243,7 @@ impl Executive {
             kind: "libre",
             immediate,
             nowait,
+            watch,
         })
     }
 

@@ -12,7 +12,9 @@
 use super::*;
 
 /// What the background task asked of a moving robot's motion task. The task
-/// takes it at its next activation (no task is interrupted mid-sample).
+/// takes it at its next activation (no task is interrupted mid-sample), and
+/// the new law starts from the last sample sent, so the next set point
+/// already follows it.
 #[derive(Clone, Debug)]
 pub(super) enum Pending {
     /// `ARRETER ROBOT`: the free stop, at this line.
@@ -113,6 +115,30 @@ impl Executive {
             end = end.max(at);
         }
         Ok(end)
+    }
+
+    /// Runs the motion tasks until robot `robot` is at rest or the clock
+    /// reaches `until`; returns the time reached [s].
+    pub(super) fn wait_for_until(&mut self, robot: usize, until: Real) -> Result<Real, ErrorKind> {
+        // at rest already (a sensor read may have run its last sample):
+        // when its last motion ended
+        let mut at = self
+            .motions
+            .iter()
+            .rev()
+            .find(|m| m.robot as usize == robot + 1)
+            .map_or(until, |m| m.end_s);
+        // a sample due at `until` itself belongs before it, whatever the
+        // rounding of the two clocks
+        let due_by = until + 1e-9 * self.config.trajectory_period;
+        while self.robots[robot].task.motion.is_some() {
+            let Some(i) = self.due(due_by) else {
+                return Ok(until);
+            };
+            at = self.robots[i].task.clock.unwrap_or(until);
+            self.activate(i)?;
+        }
+        Ok(at.min(until))
     }
 
     /// Runs the motion tasks until no robot moves; returns when [s].

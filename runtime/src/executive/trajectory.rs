@@ -69,12 +69,14 @@ impl Executive {
             self.robots[robot].task.clock = None;
             return Ok(());
         };
-        // the servo follows the law that was in force since the last sample
+        // a request that came since the last sample takes effect from it:
+        // the set points after it follow the new law
+        if let Some(p) = self.robots[robot].task.pending.take() {
+            let since = m.t_prev;
+            self.take_request(robot, &mut m, p, since)?;
+        }
         if !self.robots[robot].axes.is_empty() {
             self.servo_ticks(robot, &m.plan, m.t_prev - m.origin, t - m.origin);
-        }
-        if let Some(p) = self.robots[robot].task.pending.take() {
-            self.take_request(robot, &mut m, p, t)?;
         }
         let duration = m.plan.duration();
         let end = m.origin + duration;

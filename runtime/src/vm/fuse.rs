@@ -140,11 +140,10 @@ fn retarget(op: &mut Op, map: &[u32]) {
 pub fn fuse(u: &mut LoadedUnit) {
     let n = u.code.len();
     let mut is_target = vec![false; n + 1];
-    for op in &u.code {
-        if let Some(t) = target(op) {
-            if (t as usize) <= n {
-                is_target[t as usize] = true;
-            }
+    let block_starts = u.blocks.iter().flatten().copied();
+    for t in u.code.iter().filter_map(target).chain(block_starts) {
+        if (t as usize) <= n {
+            is_target[t as usize] = true;
         }
     }
     let mut code = Vec::with_capacity(n);
@@ -165,6 +164,9 @@ pub fn fuse(u: &mut LoadedUnit) {
     map[n] = code.len() as u32;
     for op in code.iter_mut() {
         retarget(op, &map);
+    }
+    for t in u.blocks.iter_mut().flatten() {
+        *t = map[(*t as usize).min(n)];
     }
     // Loop inversion: a POUR step that jumps back to its own test does the
     // test itself and jumps straight into the body.

@@ -37,6 +37,17 @@ pub enum SensorValue {
     Trsf(Iso3),
 }
 
+/// A motion with a stop condition (`JUSQUA c`) that the physical statement
+/// left running: the VM's monitor evaluates c every `period` while the robot
+/// moves, and stops it when c is true.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Watch {
+    /// 1-based
+    pub robot: u32,
+    /// [s]: 1 / AVEC FREQUENCE, or the trajectory period
+    pub period: f64,
+}
+
 /// What runs physical statements for the VM.
 pub trait Host {
     /// Runs the statement to its end; returns the executive time it took [s].
@@ -62,6 +73,33 @@ pub trait Host {
     fn advance(&mut self, now: f64) -> Result<(), ErrorKind> {
         let _ = now;
         Ok(())
+    }
+    /// The watch the last physical statement asked for (its form has
+    /// `JUSQUA`), taken once.
+    fn watch(&mut self) -> Option<Watch> {
+        None
+    }
+    /// Whether robot `robot` (1-based) is moving.
+    fn moving(&self, robot: u32) -> bool {
+        let _ = robot;
+        false
+    }
+    /// Runs the other tasks until robot `robot` is at rest or the clock
+    /// reaches `until` [s]; returns the time reached [s].
+    fn wait_until(&mut self, robot: u32, until: f64) -> Result<f64, ErrorKind> {
+        let _ = robot;
+        Ok(until)
+    }
+    /// The stop condition of `line` came true at `now` [s]: brings robot
+    /// `robot` to rest at full deceleration; returns the time that took [s].
+    fn stop(&mut self, robot: u32, line: u32, now: f64) -> Result<f64, ErrorKind> {
+        let _ = (robot, line, now);
+        Ok(0.0)
+    }
+    /// A warning of the run at `file`:`line` (e.g. a monitor that cannot
+    /// keep its frequency).
+    fn warning(&mut self, file: &str, line: u32, message: String) {
+        let _ = (file, line, message);
     }
     /// The program ended at `now` [s]: runs the other tasks until nothing
     /// moves; returns the executive time that took [s].

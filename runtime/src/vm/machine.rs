@@ -5,7 +5,7 @@
 
 use super::error::{corrupt, ErrorKind, RuntimeError};
 use super::files::{FilePolicy, FileSlot, InputError, Scanner};
-use super::host::{Host, PhysicalRequest, SensorValue};
+use super::host::{Host, PhysicalRequest, SensorValue, Watch};
 use super::print;
 use super::program::{IntOp, LoadedUnit, Op, ParamPlan, Program, Src};
 use super::world::{World, WorldError, STATION};
@@ -109,6 +109,27 @@ pub struct Machine<'a> {
     limit: u64,
     /// word count of the `--max-time` budget
     max_count: u64,
+    /// the stop condition being monitored (JUSQUA of a running motion)
+    watching: Option<Watching>,
+}
+
+/// A motion's stop condition under evaluation (thesis ch. 2 §3.4): the VM
+/// runs the condition's block every period while the robot moves, and goes
+/// on after the statement once the condition is true (and the robot braked)
+/// or the motion has ended.
+#[derive(Clone, Copy, Debug)]
+struct Watching {
+    watch: Watch,
+    /// when the next evaluation is due [s]
+    next: f64,
+    /// op index of the condition's block, and of the op after the statement
+    block: u32,
+    resume: u32,
+    line: u32,
+    /// the statement's unit
+    unit: u32,
+    /// the watchdog has already warned
+    late: bool,
 }
 
 macro_rules! tri {
@@ -326,6 +347,7 @@ impl<'a> Machine<'a> {
             count: 0,
             limit,
             max_count: limit,
+            watching: None,
         }
     }
 
@@ -378,7 +400,7 @@ impl<'a> Machine<'a> {
 
     /// Pops a physical statement's operands, hands it to the host, and
     /// brings the robots' state frames up to date.
-    fn physical(&mut self, unit: u32, pc: u32, d: u32) -> Result<(), ErrorKind> {
+    fn physical(&mut self, unit: u32, pc: u32, d: u32) -> Result<Option<u32>, ErrorKind> {
         // the motions already under way have reached now: the operands'
         // frames are read where the robots are
         self.sync_host()?;
@@ -426,7 +448,86 @@ impl<'a> Machine<'a> {
                 seconds: self.config.max_time,
             });
         }
-        Ok(())
+        let Some(watch) = self.host.watch() else {
+            return Ok(None);
+        };
+        // the JUSQUA block among the statement's condition blocks, which
+        // come in the order of their options
+        let u = &self.prog.units[unit as usize];
+        let m = &u.motions[d as usize];
+        let k = m
+            .form
+            .split_whitespace()
+            .filter(|w| matches!(*w, "JUSQUA" | "QUAND"))
+            .position(|w| w == "JUSQUA");
+        let block = k
+            .and_then(|k| u.blocks.get(d as usize)?.get(k).copied())
+            .ok_or_else(|| corrupt("a JUSQUA without its condition block"))?;
+        self.watching = Some(Watching {
+            watch,
+            next: self.time(),
+            block,
+            resume: pc,
+            line,
+            unit,
+            late: false,
+        });
+        Ok(Some(block))
+    }
+
+    /// The end of a stop condition's evaluation (STOPTEST) with its value:
+    /// brakes the robot when true; otherwise lets the motion run to the
+    /// next evaluation. Returns where the background task goes on: the
+    /// block again, or the op after the statement.
+    fn stop_test(&mut self, value: bool) -> Result<u32, ErrorKind> {
+        let Some(mut w) = self.watching.take() else {
+            return Err(corrupt("STOPTEST outside a stop condition"));
+        };
+        let now = self.time();
+        let robot = w.watch.robot;
+        if value {
+            let took = self.host.stop(robot, w.line, now)?;
+            self.waited += took;
+            self.refresh_robots();
+            self.limit = self.event_limit();
+            return Ok(w.resume);
+        }
+        w.next += w.watch.period;
+        if now > w.next {
+            // the watchdog (thesis ch. 2 §3.5)
+            if !w.late {
+                let source = self.prog.units[w.unit as usize].source as usize;
+                let file = self.prog.sources.get(source).cloned().unwrap_or_default();
+                self.host.warning(
+                    &file,
+                    w.line,
+                    format!(
+                        "the stop condition is evaluated every {:.6} s, not every {:.6} s: one evaluation takes longer",
+                        now - (w.next - w.watch.period),
+                        w.watch.period
+                    ),
+                );
+                w.late = true;
+            }
+            w.next = now;
+        }
+        let reached = self.host.wait_until(robot, w.next)?;
+        if reached > now {
+            self.waited += reached - now;
+        }
+        self.refresh_robots();
+        self.limit = self.event_limit();
+        if self.time() > self.config.max_time {
+            return Err(ErrorKind::MaxTime {
+                seconds: self.config.max_time,
+            });
+        }
+        if !self.host.moving(robot) {
+            return Ok(w.resume);
+        }
+        let block = w.block;
+        self.watching = Some(w);
+        Ok(block)
     }
 
     fn bases_now(&self) -> [u32; area::COUNT] {
@@ -1489,7 +1590,9 @@ impl<'a> Machine<'a> {
             }
             Op::Physical(d) => {
                 self.count = count;
-                self.physical(unit, pc, d)?
+                if let Some(block) = self.physical(unit, pc, d)? {
+                    return Ok(Flow::Jump(block));
+                }
             }
             Op::WrS(k) => self
                 .line
@@ -1904,9 +2007,14 @@ impl<'a> Machine<'a> {
                         let t = self.time();
                         self.s.push(t.to_bits())
                     }
-                    O::StopTest | O::WhenTest => {
+                    O::StopTest => {
+                        self.count = count;
+                        let value = pop!() != 0;
+                        return self.stop_test(value).map(Flow::Jump);
+                    }
+                    O::WhenTest => {
                         return Err(ErrorKind::NotAvailable {
-                            what: "stop-condition monitors".into(),
+                            what: "QUAND monitors".into(),
                         })
                     }
                     _ => return Err(corrupt("unexpected operation")),

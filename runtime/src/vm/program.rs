@@ -175,6 +175,9 @@ pub struct LoadedUnit {
     pub names: Vec<crate::lme::object::LocalName>,
     pub strings: Vec<String>,
     pub motions: Vec<MotionDesc>,
+    /// per motion descriptor, the op index of each of its condition blocks
+    /// (JUSQUA, QUAND), in the order of `MotionDesc::blocks`
+    pub blocks: Vec<Vec<u32>>,
     pub source: u32,
 }
 
@@ -398,6 +401,17 @@ impl Program {
                 return Err(err(&u.name, "file slots".into()));
             }
             let n = code.len();
+            let mut blocks = Vec::with_capacity(u.motions.len());
+            for m in &u.motions {
+                let mut pcs = Vec::with_capacity(m.blocks.len());
+                for &b in &m.blocks {
+                    match u.branches.get(b as usize) {
+                        Some(&pc) if (pc as usize) < n => pcs.push(pc),
+                        _ => return Err(err(&u.name, format!("condition block {b}"))),
+                    }
+                }
+                blocks.push(pcs);
+            }
             let mut unit = LoadedUnit {
                 name: u.name.clone(),
                 is_function: matches!(u.kind, crate::lme::object::UnitKind::Function(_)),
@@ -413,6 +427,7 @@ impl Program {
                 names: u.names.clone(),
                 strings,
                 motions: u.motions.clone(),
+                blocks,
                 source: lu.source,
             };
             // Every unit ends in a return or a halt, so execution cannot run

@@ -130,6 +130,18 @@ fn write_report(
             )
         })
         .collect();
+    let warnings: Vec<String> = exec
+        .warnings
+        .iter()
+        .map(|w| {
+            format!(
+                "{{ \"line\": {}, \"column\": 1, \"message\": {} }}",
+                w.line,
+                json_str(&w.message)
+            )
+        })
+        .collect();
+    let warnings = warnings.join(", ");
     let motions: Vec<String> = exec
         .motions
         .iter()
@@ -147,7 +159,7 @@ fn write_report(
         })
         .collect();
     let text = format!(
-        "{{ \"status\": \"{status}\", \"duration_s\": {duration},{} \"errors\": [{errors}], \"warnings\": [], \"collisions\": [],\n  \"robots\": [{}],\n  \"motions\": [\n    {}\n  ] }}\n",
+        "{{ \"status\": \"{status}\", \"duration_s\": {duration},{} \"errors\": [{errors}], \"warnings\": [{warnings}], \"collisions\": [],\n  \"robots\": [{}],\n  \"motions\": [\n    {}\n  ] }}\n",
         instructions.map_or(String::new(), |n| format!(" \"instructions\": {n},")),
         robots.join(", "),
         motions.join(",\n    ")
@@ -311,6 +323,9 @@ pub fn run(args: RunArgs) -> ExitCode {
     let result = vm::run_with(&program, &config, &mut input, &mut output, &mut exec);
     let _ = output.flush();
     drop(output);
+    for w in &exec.warnings {
+        eprintln!("{}:{}:1: warning: {}", w.file, w.line, w.message);
+    }
     if let Some(r) = &args.report {
         if let Err(e) = write_report(r, &result, &exec) {
             eprintln!("{}: error: cannot write the report: {e}", r.display());

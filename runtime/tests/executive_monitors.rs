@@ -1,0 +1,156 @@
+//! Stop conditions (`JUSQUA c`, thesis ch. 1 §6, ch. 2 §3.4): the VM's
+//! monitor evaluates c at the trajectory rate (or `AVEC FREQUENCE`) while the
+//! motion runs; when c is true the robot brakes at full deceleration from
+//! that sample (the free stop) and the statement ends; a condition that never
+//! holds lets the motion end normally; a monitor slower than its frequency is
+//! a warning with its line.
+
+#[path = "support/run.rs"]
+mod run;
+use run::*;
+
+/// (line, start_s, planned_s, end_s, stopped_by) of each motion.
+fn motions(r: &Run) -> Vec<(u64, f64, f64, f64, Option<u64>)> {
+    r.report["motions"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|m| {
+            (
+                m["line"].as_u64().unwrap(),
+                m["start_s"].as_f64().unwrap(),
+                m["planned_s"].as_f64().unwrap(),
+                m["end_s"].as_f64().unwrap(),
+                m["stopped_by"].as_u64(),
+            )
+        })
+        .collect()
+}
+
+/// (t, q1, qd1) of every trace row.
+fn axis1(r: &Run) -> Vec<(f64, f64, f64)> {
+    let (t, q, qd) = (r.column("t"), r.column("q1"), r.column("qd1"));
+    r.trace
+        .iter()
+        .map(|row| (row[t], row[q], row[qd]))
+        .collect()
+}
+
+#[test]
+fn jusqua_brakes_from_the_first_sample_where_the_condition_holds() {
+    let r = run_src(
+        "PROGRAMME JUSQU;\nDEBUT\n\
+         DEPLACER AXE 1 DE 1.5 JUSQUA AXE(1, 1) > 0.3;\n\
+         ECRIRE AXE(1, 1);\nFIN;\n",
+        "jusqua",
+    );
+    assert!(r.ok, "{}", r.stderr);
+    let m = motions(&r);
+    assert_eq!(m.len(), 1);
+    assert_eq!(m[0].4, Some(3), "{m:?}");
+    let a = limits()[0].1;
+    let s = axis1(&r);
+    let k = s
+        .iter()
+        .position(|x| x.1 > 0.3)
+        .expect("the condition holds");
+    let (tk, qk, vk) = s[k];
+    // braking at full deceleration from sample k
+    let q_end = qk + vk * vk / (2.0 * a);
+    let t_end = tk + vk / a;
+    let last = s.last().unwrap();
+    assert!((last.1 - q_end).abs() < 1e-9, "{} vs {q_end}", last.1);
+    assert!((m[0].3 - t_end).abs() < 1e-9, "{} vs {t_end}", m[0].3);
+    assert!(last.2.abs() < 1e-12);
+    for w in s[k..].windows(2) {
+        assert!(w[1].2 < w[0].2, "slowing down after the condition: {w:?}");
+    }
+    let printed: f64 = r.stdout.trim().parse().unwrap();
+    assert!((printed - q_end).abs() < 1e-4, "{printed}");
+}
+
+#[test]
+fn a_condition_that_never_holds_lets_the_motion_end() {
+    let r = run_src(
+        "PROGRAMME JAMAIS;\nDEBUT\n\
+         DEPLACER AXE 1 DE 0.5 JUSQUA TEMPS_DEPL(1) > 100.;\n\
+         ECRIRE AXE(1, 1);\nFIN;\n",
+        "never",
+    );
+    assert!(r.ok, "{}", r.stderr);
+    let m = motions(&r);
+    assert_eq!(m[0].4, None);
+    assert!((m[0].3 - m[0].1 - m[0].2).abs() < 1e-9, "{m:?}");
+    assert_eq!(r.stdout.trim(), "0.5");
+}
+
+#[test]
+fn avec_frequence_sets_the_evaluation_period() {
+    let r = run_src(
+        "PROGRAMME FREQ;\nDEBUT\n\
+         DEPLACER AXE 1 DE 1.5 JUSQUA AXE(1, 1) > 0.3 AVEC FREQUENCE = 10;\nFIN;\n",
+        "frequence",
+    );
+    assert!(r.ok, "{}", r.stderr);
+    let m = motions(&r);
+    let a = limits()[0].1;
+    let s = axis1(&r);
+    // the stop began at the first 0.1 s evaluation after the crossing
+    let crossing = s.iter().position(|x| x.1 > 0.3).unwrap();
+    let k = (crossing..s.len())
+        .find(|&k| {
+            let n = (s[k].0 - m[0].1) / 0.1;
+            (n - n.round()).abs() < 1e-6
+        })
+        .unwrap();
+    let (tk, _, vk) = s[k];
+    assert!((m[0].3 - (tk + vk / a)).abs() < 1e-9, "{m:?} {:?}", s[k]);
+    assert!(s[crossing].0 < tk || crossing == k);
+}
+
+#[test]
+fn a_slow_condition_is_a_warning_of_the_watchdog() {
+    let r = run_src(
+        "PROGRAMME LENT;\n\
+         FONCTION LOIN : BOOLEEN;\nENTIER I, N;\nDEBUT\nN := 0;\n\
+         POUR I := 1 JUSQUA 20000 FAIRE N := N + 1; FINFAIRE;\n\
+         RETOUR AXE(1, 1) > 0.3;\nFIN;\n\
+         DEBUT\n\
+         DEPLACER AXE 1 DE 1.5 JUSQUA LOIN;\nFIN;\n",
+        "watchdog",
+    );
+    assert!(r.ok, "{}", r.stderr);
+    assert!(
+        r.stderr.contains(":10:1: warning: the stop condition"),
+        "{}",
+        r.stderr
+    );
+    let w = r.report["warnings"].as_array().unwrap();
+    assert_eq!(w.len(), 1, "one warning per statement: {w:?}");
+    assert_eq!(w[0]["line"], 10);
+    assert_eq!(motions(&r)[0].4, Some(10));
+}
+
+#[test]
+fn frequence_without_jusqua_and_jusqua_with_sans_attente_are_errors() {
+    let r = run_src(
+        "PROGRAMME F;\nDEBUT\nDEPLACER AXE 1 DE 0.2 AVEC FREQUENCE = 10;\nFIN;\n",
+        "freq-alone",
+    );
+    assert!(!r.ok);
+    assert!(
+        r.stderr.contains(":3:1: error:") && r.stderr.contains("FREQUENCE"),
+        "{}",
+        r.stderr
+    );
+    let r = run_src(
+        "PROGRAMME F;\nDEBUT\nDEPLACER AXE 1 DE 0.2 JUSQUA AXE(1, 1) > 0.1 SANS ATTENTE;\nFIN;\n",
+        "jusqua-nowait",
+    );
+    assert!(!r.ok);
+    assert!(
+        r.stderr.contains(":3:1: error:") && r.stderr.contains("SANS ATTENTE"),
+        "{}",
+        r.stderr
+    );
+}

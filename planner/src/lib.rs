@@ -10,6 +10,7 @@
 
 pub mod check;
 pub mod expr;
+pub mod joints;
 pub mod optimal;
 pub mod path;
 pub mod plot;
@@ -74,6 +75,31 @@ pub struct Plan {
 impl Plan {
     pub fn table(&self) -> &TrajTable {
         &self.sampled.table
+    }
+
+    /// A joint-space failure of this plan's table as a diagnostic at the
+    /// segment its sample lies on.
+    pub fn joint_diagnostic(&self, e: &joints::JointCheckError) -> Diagnostic {
+        let samples = &self.sampled.samples;
+        let s = &samples[e.sample().min(samples.len() - 1)];
+        let seg = self.path.pieces[s.piece].segment;
+        let spec = self
+            .spec
+            .segments
+            .iter()
+            .find(|x| x.index == seg)
+            .unwrap_or(&self.spec.segments[0]);
+        let place = if self.path.is_blend(s.piece) {
+            format!("on the rounded corner before segment {seg}")
+        } else {
+            format!(
+                "on segment {seg} at {} = {}",
+                spec.param,
+                self.path.param(s.piece, s.u)
+            )
+        };
+        Diagnostic::error(spec.span, e.to_string())
+            .with_note(format!("sample {} lies {place}", e.sample()))
     }
 }
 
@@ -159,6 +185,7 @@ pub fn plan_spec(spec: TrajSpec, cfg: &PlanConfig) -> Result<Plan, Vec<Diagnosti
             slowdowns: report::slowdowns(&path, &caps, &prof),
             corners: report::corners(&path, &sampled.samples),
             end_relative: trsf_params(&end),
+            joints: None,
         };
         return Ok(Plan {
             spec,

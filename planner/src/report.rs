@@ -82,6 +82,9 @@ pub struct Report {
     pub corners: Vec<Corner>,
     /// `TRSF` parameters of the end pose relative to the start.
     pub end_relative: [f64; 6],
+    /// The joint-space check on a robot (`--cell --from`), when asked for.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub joints: Option<crate::joints::JointCheck>,
 }
 
 fn reason_text(path: &Path, caps: &[Cap], b: &[f64], i: usize) -> String {

@@ -1,10 +1,14 @@
 //! `lmtraj`: plan a `.lmt` specification into a `.traj` table, or check a
 //! table (cli.md, lmtraj.md).
 
-use anyhow::{bail, Context, Result};
-use clap::Parser;
+use anyhow::{Context, Result};
+use clap::{CommandFactory, Parser};
+use lm::cell::{Cell, CellOptions, CellRobot};
 use lm::diagnostic::{Diagnostic, SourceMap};
+use lm::math::Iso3;
 use lm::traj::TrajTable;
+use lm_planner::expr::Expr;
+use lm_planner::joints::{check_table, JointCheck, JointCheckConfig, JointCheckError, Placement};
 use lm_planner::{plan, Method, PlanConfig};
 use std::io::Write;
 use std::path::PathBuf;
@@ -33,6 +37,111 @@ struct Cli {
     /// Validate a table and print its figures.
     #[arg(long, value_name = "FILE.traj", conflicts_with = "spec")]
     check: Option<PathBuf>,
+    /// Check the table in joint space on a robot of this cell (needs --from).
+    #[arg(long, value_name = "CELL", requires = "from")]
+    cell: Option<PathBuf>,
+    /// Pose of the moved frame at sample 0, in STATION: TRSF(x, y, z, psi,
+    /// theta, phi) [mm, rad; LM unit constants allowed].
+    #[arg(long, value_name = "TRSF(...)", requires = "cell", value_parser = parse_trsf)]
+    from: Option<Iso3>,
+    /// The robot of the cell (name; default the first one, ROBOT(1)).
+    #[arg(long, value_name = "NAME", requires = "cell")]
+    robot: Option<String>,
+    /// The moved frame in ROBOT(i)'s frame, as `LIER F A ROBOT PAR T`
+    /// (default: the table moves ROBOT(i) itself).
+    #[arg(long, value_name = "TRSF(...)", requires = "cell", value_parser = parse_trsf)]
+    attach: Option<Iso3>,
+}
+
+/// `TRSF(x, y, z, psi, theta, phi)`, each argument an expression.
+fn parse_trsf(text: &str) -> Result<Iso3, String> {
+    let t = text.trim();
+    let inner = t
+        .get(..5)
+        .filter(|h| h.eq_ignore_ascii_case("TRSF("))
+        .and_then(|_| t[5..].strip_suffix(')'))
+        .ok_or("expected TRSF(x, y, z, psi, theta, phi)")?;
+    let mut args = Vec::new();
+    let (mut depth, mut start) = (0i32, 0);
+    for (i, c) in inner.char_indices() {
+        match c {
+            '(' => depth += 1,
+            ')' => depth -= 1,
+            ',' if depth == 0 => {
+                args.push(&inner[start..i]);
+                start = i + 1;
+            }
+            _ => {}
+        }
+    }
+    args.push(&inner[start..]);
+    if args.len() != 6 {
+        return Err(format!("TRSF takes 6 values, found {}", args.len()));
+    }
+    let mut v = [0.0; 6];
+    for (k, a) in args.iter().enumerate() {
+        let e = Expr::compile(a, None).map_err(|e| format!("value {}: {e}", k + 1))?;
+        v[k] = e.eval(0.0);
+        if !v[k].is_finite() {
+            return Err(format!(
+                "value {} (`{}`) is not a finite number",
+                k + 1,
+                a.trim()
+            ));
+        }
+    }
+    Ok(lm::math::trsf(v[0], v[1], v[2], v[3], v[4], v[5]))
+}
+
+/// The robot the table is checked on, from its cell.
+fn load_robot(cell_path: &PathBuf, name: Option<&str>) -> Result<CellRobot, String> {
+    let cell = Cell::load(cell_path, &CellOptions::from_env()).map_err(|e| e.to_string())?;
+    let robot = match name {
+        Some(n) => cell
+            .robots
+            .into_iter()
+            .find(|r| r.name.eq_ignore_ascii_case(n)),
+        None => cell.robots.into_iter().next(),
+    };
+    robot.ok_or_else(|| match name {
+        Some(n) => format!("{}: no robot named `{n}`", cell_path.display()),
+        None => format!("{}: the cell has no robot", cell_path.display()),
+    })
+}
+
+/// The joint-space check asked for on the command line, if any.
+fn joint_check(cli: &Cli, table: &TrajTable) -> Option<Result<JointCheck, JointError>> {
+    let (cell, from) = (cli.cell.as_ref()?, cli.from?);
+    let robot = match load_robot(cell, cli.robot.as_deref()) {
+        Ok(r) => r,
+        Err(e) => return Some(Err(JointError::Cell(e))),
+    };
+    let placement = Placement {
+        start_in_station: from,
+        frame_in_robot: cli.attach.unwrap_or_else(Iso3::identity),
+    };
+    Some(
+        check_table(table, &robot, &placement, &JointCheckConfig::default())
+            .map_err(JointError::Check),
+    )
+}
+
+enum JointError {
+    /// The cell cannot be used (its message names the file).
+    Cell(String),
+    Check(JointCheckError),
+}
+
+fn joint_summary(j: &JointCheck) -> String {
+    format!(
+        "  joints of `{}`: {} samples within the limits; speed ratio {:.4} (joint {}), acceleration ratio {:.4} (joint {})",
+        j.robot,
+        j.samples,
+        j.max_joint_speed_ratio,
+        j.speed_joint,
+        j.max_joint_acc_ratio,
+        j.acc_joint
+    )
 }
 
 fn render(map: &SourceMap, d: &Diagnostic) -> String {
@@ -48,11 +157,30 @@ fn render(map: &SourceMap, d: &Diagnostic) -> String {
     s
 }
 
-fn check(path: &PathBuf) -> Result<ExitCode> {
+fn check(cli: &Cli, path: &PathBuf) -> Result<ExitCode> {
     let text =
         std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
     match TrajTable::parse(&text) {
         Ok(t) => {
+            let joints = match joint_check(cli, &t) {
+                None => None,
+                Some(Ok(j)) => Some(j),
+                Some(Err(JointError::Cell(e))) => {
+                    eprintln!("{e}");
+                    return Ok(ExitCode::FAILURE);
+                }
+                Some(Err(JointError::Check(e))) => {
+                    let lines = lm_planner::joints::row_lines(&text, t.rows.len());
+                    match e.sample().checked_sub(1).and_then(|r| lines.get(r)) {
+                        Some(line) => eprintln!("{}:{line}:1: error: {e}", path.display()),
+                        None => eprintln!(
+                            "{}: error: {e} (sample 0 is the --from pose)",
+                            path.display()
+                        ),
+                    }
+                    return Ok(ExitCode::FAILURE);
+                }
+            };
             let f = lm_planner::check::figures(&t);
             let end = lm::math::trsf_params(&t.end_pose());
             println!(
@@ -71,6 +199,9 @@ fn check(path: &PathBuf) -> Result<ExitCode> {
                 "  end relative to start: TRSF({:.6}, {:.6}, {:.6}, {:.6}, {:.6}, {:.6})",
                 end[0], end[1], end[2], end[3], end[4], end[5]
             );
+            if let Some(j) = &joints {
+                println!("{}", joint_summary(j));
+            }
             Ok(ExitCode::SUCCESS)
         }
         Err(e) => {
@@ -86,10 +217,15 @@ fn check(path: &PathBuf) -> Result<ExitCode> {
 
 fn run(cli: Cli) -> Result<ExitCode> {
     if let Some(t) = &cli.check {
-        return check(t);
+        return check(&cli, t);
     }
     let Some(spec_path) = &cli.spec else {
-        bail!("give a specification (lmtraj SPEC.lmt) or --check FILE.traj");
+        Cli::command()
+            .error(
+                clap::error::ErrorKind::MissingRequiredArgument,
+                "give a specification (lmtraj SPEC.lmt) or --check FILE.traj",
+            )
+            .exit()
     };
     let text = std::fs::read_to_string(spec_path)
         .with_context(|| format!("reading {}", spec_path.display()))?;
@@ -103,7 +239,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
         },
         ..PlanConfig::default()
     };
-    let plan = match plan(&text, file, &cfg) {
+    let mut plan = match plan(&text, file, &cfg) {
         Ok(p) => p,
         Err(diags) => {
             for d in &diags {
@@ -112,6 +248,19 @@ fn run(cli: Cli) -> Result<ExitCode> {
             return Ok(ExitCode::FAILURE);
         }
     };
+    // A table the robot cannot play is not written (lmtraj.md §3).
+    match joint_check(&cli, plan.table()) {
+        None => {}
+        Some(Ok(j)) => plan.report.joints = Some(j),
+        Some(Err(JointError::Cell(e))) => {
+            eprintln!("{e}");
+            return Ok(ExitCode::FAILURE);
+        }
+        Some(Err(JointError::Check(e))) => {
+            eprintln!("{}", render(&map, &plan.joint_diagnostic(&e)));
+            return Ok(ExitCode::FAILURE);
+        }
+    }
     let out = cli
         .output
         .clone()
@@ -129,6 +278,9 @@ fn run(cli: Cli) -> Result<ExitCode> {
     // A closed pipe (`lmtraj … | head`) is not an error of the planning.
     let mut so = std::io::stdout().lock();
     let _ = write!(so, "{}", plan.report.summary(&plan.figures));
+    if let Some(j) = &plan.report.joints {
+        let _ = writeln!(so, "{}", joint_summary(j));
+    }
     let _ = writeln!(so, "  table written to {}", out.display());
     Ok(ExitCode::SUCCESS)
 }

@@ -33,6 +33,23 @@ pub fn generated_program(lines: usize) -> String {
     s
 }
 
+/// lmtraj's timed cases (benches/benches/planner.rs, examples/planner_cpu.rs):
+/// the TOPP-RA twins of planner/tests/data/peers, with PERIODE set so that
+/// each table has about 1,000 rows.
+pub const PLANNER_CASES: &[(&str, &str)] = &[
+    (
+        "line_x",
+        "TRAJECTORY line_x; PERIOD 1.8167*MS; LIMITS SPEED 300, ACCELERATION 2000;
+         SEGMENT C FROM 0 TO 500; X = C; Y = 0; Z = 0; V = 1E6; ENDSEGMENT; END;",
+    ),
+    (
+        "circle_r100",
+        "TRAJECTORY circle_r100; PERIOD 2.2456*MS; LIMITS SPEED 300, ACCELERATION 2000;
+         SEGMENT C FROM 0 TO 2*PI; X = 100*cos(C); Y = 100*sin(C); Z = 0; V = 1E6;
+         ENDSEGMENT; END;",
+    ),
+];
+
 /// CPU time of the calling thread, from POSIX
 /// `clock_gettime(CLOCK_THREAD_CPUTIME_ID)` (Linux): on a shared machine it
 /// leaves out the time spent waiting for a core. Declared directly rather

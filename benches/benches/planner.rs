@@ -38,7 +38,7 @@ fn bench(c: &mut Criterion) {
             g.bench_function(format!("lmtraj_{label}_{name}_1000_rows"), |b| {
                 b.iter(|| {
                     let p = plan(black_box(text), FileId(0), &cfg).map_err(|d| d.len());
-                    black_box(p.map(|p| p.table().write().len()))
+                    black_box(p.map(|p| p.table_text().len()))
                 })
             });
         }

@@ -27,6 +27,8 @@ enum Op {
 pub struct Expr {
     ops: Vec<Op>,
     uses_param: bool,
+    /// Deepest operand stack the program reaches.
+    depth: usize,
 }
 
 /// Why an expression was refused; `offset` is a byte offset into the
@@ -170,6 +172,7 @@ impl Expr {
         })?;
         let mut ops = Vec::with_capacity(rpn.len());
         let mut depth: usize = 0;
+        let mut max_depth: usize = 0;
         let mut uses_param = false;
         for t in rpn.iter() {
             let (op, pops) = match t {
@@ -215,6 +218,7 @@ impl Expr {
                 return Err(err(0, "operator lacks an operand".into()));
             }
             depth = depth - pops + 1;
+            max_depth = max_depth.max(depth);
             if depth > MAX_DEPTH {
                 return Err(err(0, format!("expression nests deeper than {MAX_DEPTH}")));
             }
@@ -223,7 +227,18 @@ impl Expr {
         if depth != 1 {
             return Err(err(0, "expected a single value".into()));
         }
-        Ok(Expr { ops, uses_param })
+        let e = Expr {
+            ops,
+            uses_param,
+            depth: max_depth,
+        };
+        // Equations such as `Z = 0` or `V = 40*MM/S` are evaluated as often
+        // as the others: fold them to one number.
+        Ok(if uses_param {
+            e
+        } else {
+            Expr::constant(e.eval(0.0))
+        })
     }
 
     /// A constant expression.
@@ -231,6 +246,7 @@ impl Expr {
         Expr {
             ops: vec![Op::Num(value)],
             uses_param: false,
+            depth: 1,
         }
     }
 
@@ -241,7 +257,20 @@ impl Expr {
 
     /// Value at parameter `c` (NaN or ±∞ where undefined; the caller checks).
     pub fn eval(&self, c: f64) -> f64 {
-        let mut stack = [0.0f64; MAX_DEPTH];
+        if let [Op::Num(x)] = self.ops[..] {
+            return x;
+        }
+        // A stack just deep enough for most equations: zeroing the largest
+        // one on every call cost as much as the arithmetic.
+        if self.depth <= 8 {
+            self.run::<8>(c)
+        } else {
+            self.run::<MAX_DEPTH>(c)
+        }
+    }
+
+    fn run<const N: usize>(&self, c: f64) -> f64 {
+        let mut stack = [0.0f64; N];
         let mut n = 0usize;
         for op in &self.ops {
             match *op {

@@ -18,6 +18,7 @@ pub mod profile;
 pub mod report;
 pub mod sample;
 pub mod spec;
+pub mod table;
 
 use lm::diagnostic::{Diagnostic, FileId, Span};
 use lm::math::trsf_params;
@@ -75,6 +76,11 @@ pub struct Plan {
 impl Plan {
     pub fn table(&self) -> &TrajTable {
         &self.sampled.table
+    }
+
+    /// The table's `.traj` text.
+    pub fn table_text(&self) -> String {
+        table::write(&self.sampled.table)
     }
 
     /// A joint-space failure of this plan's table as a diagnostic at the

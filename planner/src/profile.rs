@@ -111,7 +111,9 @@ pub fn caps(path: &Path, lim: &Limits) -> Vec<Cap> {
             } else {
                 f64::INFINITY
             };
-            let mut c = ca.min(cr);
+            // Just inside, so that the range at the cap is never empty by
+            // rounding.
+            let mut c = ca.min(cr) * (1.0 - 1e-12);
             if c.is_finite() && accel_range(k, c, lim).is_none() {
                 // Both limits bind with different optimal s̈: bisect.
                 let (mut lo, mut hi) = (0.0, c);
@@ -125,9 +127,7 @@ pub fn caps(path: &Path, lim: &Limits) -> Vec<Cap> {
                 }
                 c = lo;
             }
-            // Just inside, so that the range at the cap is never empty by
-            // rounding.
-            lower(c * (1.0 - 1e-12), CapReason::Curvature);
+            lower(c, CapReason::Curvature);
             cap
         })
         .collect()

@@ -31,7 +31,7 @@ fn table() -> TrajTable {
     let text = std::fs::read_to_string(data("line.lmt")).unwrap();
     let p = plan(&text, FileId(0), &PlanConfig::default()).unwrap();
     // Through the text, as the executive would read it.
-    TrajTable::parse(&p.table().write()).unwrap()
+    TrajTable::parse(&p.table_text()).unwrap()
 }
 
 /// The tool where the robot's home joints put it, and 20 mm lower.

@@ -243,7 +243,7 @@ fn composing_the_rows_returns_the_planned_end_pose() {
         let start: Iso3 = p.path.start_pose().unwrap();
         let end: Iso3 = p.path.end_pose().unwrap();
         // Through the text, as a player would read it.
-        let table = TrajTable::parse(&p.table().write()).unwrap();
+        let table = TrajTable::parse(&p.table_text()).unwrap();
         let got = start * table.end_pose();
         let dp = (got.translation.vector - end.translation.vector).norm();
         let dr = got.rotation.angle_to(&end.rotation);
@@ -274,7 +274,7 @@ fn no_written_table_breaks_a_limit() {
         };
         for &method in methods {
             let p = plan_file(&spec, method);
-            let table = TrajTable::parse(&p.table().write()).unwrap();
+            let table = TrajTable::parse(&p.table_text()).unwrap();
             let e = excesses(&table, &p.spec.limits);
             assert!(e.is_empty(), "{}: {e:?}", spec.display());
             let f = figures(&table);

@@ -265,7 +265,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
         .output
         .clone()
         .unwrap_or_else(|| spec_path.with_extension("traj"));
-    std::fs::write(&out, plan.table().write())
+    std::fs::write(&out, plan.table_text())
         .with_context(|| format!("writing {}", out.display()))?;
     if let Some(r) = &cli.report {
         let json = serde_json::to_string_pretty(&plan.report)?;

@@ -11,7 +11,17 @@ Writes planner/tests/data/planner_reference.json with
   little larger than the disc, by 1/cos(pi/2K), so TOPP-RA may be slightly faster than the
   exact norm limit allows). On the line along x the box and the norm coincide (K = 1).
 
+With --timings it writes nothing of the above and times instead, in one script and in
+alternation (the machine is shared, so loads change from one minute to the next): a whole
+lmtraj run (target/release/examples/planner_cpu, built by cargo) on the 1,000-row twins of
+the peers paths, TOPP-RA on the same paths (N = 1000), and TOPP-RA on the issue's anchor
+(timings.py's 3-axis `topp_line` / `topp_circle`, compute_parameterization). Each is timed in
+wall time and in CPU time (ours: the thread's; TOPP-RA: the process's, so any helper thread
+of numpy counts against it); medians of ROUNDS alternations, written to
+benches/peers/planner_timings.json.
+
 Usage: benches/peers/.venv/bin/python benches/peers/planner_peers.py [--no-write]
+       benches/peers/.venv/bin/python benches/peers/planner_peers.py --timings [ROUNDS]
 """
 
 from __future__ import annotations
@@ -116,6 +126,78 @@ class ProjectedPath:
         return np.array([0.0, self.L])
 
 
+class CartesianPath:
+    """p(s) of a ProjectedPath in x, y, z, in metres (the conic constraint needs the
+    norms, not projections; and TOPP-RA's ECOS wrapper caps s'^2 at ECOS_MAXX = 1000,
+    which mm/s would exceed)."""
+
+    dof = 3
+
+    def __init__(self, kind: str, params):
+        self.inner = ProjectedPath(kind, params, 1)
+        self.L = self.inner.L * 1e-3
+
+    def __call__(self, s, order=0):
+        s = np.atleast_1d(np.asarray(s, float)) * 1e3
+        return self.inner.cart(s, order) * 1e-3 ** (1 - order)
+
+    @property
+    def path_interval(self):
+        return np.array([0.0, self.L])
+
+
+def norm_limits(vmax: float, amax: float):
+    """TOPP-RA's canonical conic constraint for the norm limits, at each grid point:
+    |p'(s)|^2 x <= VMAX^2 (a cone with P = 0, i.e. linear) and
+    ||p'(s) u + p''(s) x||_2 <= AMAX (ECOS second-order cone), u = s'', x = s'^2."""
+    from toppra.constraint.conic_constraint import ConicConstraint
+
+    class NormLimits(ConicConstraint):
+        def __init__(self):
+            super().__init__()
+            self.dof = 3
+
+        def compute_constraint_params(self, path, gridpoints):
+            n = len(gridpoints)
+            d1, d2 = path(gridpoints, 1), path(gridpoints, 2)
+            a = np.zeros((n, 2))
+            b = np.zeros((n, 2))
+            c = np.zeros((n, 2))
+            P = np.zeros((n, 2, 3, 3))
+            b[:, 0] = np.sum(d1 * d1, axis=1)
+            c[:, 0] = -vmax * vmax
+            c[:, 1] = -amax
+            # ||P^T [u, x, 1]|| = ||d1 u + d2 x||: P^T has the columns d1, d2, 0
+            P[:, 1, 0, :] = d1
+            P[:, 1, 1, :] = d2
+            return a, b, c, P, None, None
+
+    return NormLimits()
+
+
+def toppra_conic_case(kind, params, vmax, amax):
+    """TOPP-RA with the norm limits as its conic constraint (ECOS): the exact problem,
+    collocated at the grid points. Duration only (ECOS per stage is slow)."""
+    import toppra as ta
+    import toppra.algorithm as algo
+
+    import toppra.solverwrapper.ecos_solverwrapper as ew
+
+    ta.setup_logging("WARNING")
+    # toppra 0.6.10 reports ECOS unavailable whatever is installed ("ecos solver is
+    # currently failing"); its wrapper is used as it is, and the results are checked
+    # (the line against its closed form, in main).
+    ew.check_solver_availability = lambda name: name == "ecos"
+    path = CartesianPath(kind, params)
+    grid = np.linspace(0.0, path.L, TOPP_GRID)
+    inst = algo.TOPPRA([norm_limits(vmax * 1e-3, amax * 1e-3)], path, gridpoints=grid, solver_wrapper="ecos",
+                       parametrizer="ParametrizeConstAccel")
+    traj = inst.compute_trajectory(0.0, 0.0)
+    if traj is None:
+        raise RuntimeError(f"TOPP-RA (conic) found no parametrisation of {kind} {params}")
+    return float(traj.duration)
+
+
 def toppra_case(kind, params, vmax, amax):
     import toppra as ta
     import toppra.algorithm as algo
@@ -146,7 +228,117 @@ def toppra_case(kind, params, vmax, amax):
     return float(traj.duration), statistics.median(runs), min(runs)
 
 
+def topp_solvers():
+    """(name, solve) for every TOPP-RA timing: the twins of our cases, then the anchor."""
+    import toppra as ta
+    import toppra.algorithm as algo
+    import toppra.constraint as con
+
+    from topp_paths import TOPP_AMAX, TOPP_VMAX, paths
+
+    ta.setup_logging("WARNING")
+    out = []
+    for name, kind, params, vmax, amax in TOPP_CASES[:2]:
+        path = ProjectedPath(kind, params, K_DIRECTIONS)
+        ones = np.ones(path.dof)
+        vlim = np.stack([-vmax * ones, vmax * ones], axis=1)
+        alim = np.stack([-amax * ones, amax * ones], axis=1)
+        grid = np.linspace(0.0, path.L, TOPP_GRID)
+
+        def solve(path=path, vlim=vlim, alim=alim, grid=grid):
+            inst = algo.TOPPRA(
+                [con.JointVelocityConstraint(vlim), con.JointAccelerationConstraint(alim)],
+                path,
+                gridpoints=grid,
+                parametrizer="ParametrizeConstAccel",
+            )
+            return inst.compute_trajectory(0.0, 0.0)
+
+        out.append((f"toppra_{name}", solve))
+    vlim = np.stack([-TOPP_VMAX, TOPP_VMAX], axis=1)
+    alim = np.stack([-TOPP_AMAX, TOPP_AMAX], axis=1)
+    for name, path in paths():
+        grid = np.linspace(0.0, path.L, TOPP_GRID)
+
+        def solve(path=path, grid=grid):
+            inst = algo.TOPPRA(
+                [con.JointVelocityConstraint(vlim), con.JointAccelerationConstraint(alim)],
+                path,
+                gridpoints=grid,
+                parametrizer="ParametrizeConstAccel",
+            )
+            return inst.compute_parameterization(0.0, 0.0)
+
+        out.append((f"anchor_topp_{name}", solve))
+    return out
+
+
+def time_once(fn, number: int):
+    """(wall, CPU) seconds per call of fn over `number` calls."""
+    import time
+
+    w0, c0 = time.perf_counter(), time.process_time()
+    for _ in range(number):
+        fn()
+    return (time.perf_counter() - w0) / number, (time.process_time() - c0) / number
+
+
+def timings(rounds: int) -> int:
+    import os
+    import subprocess
+    import time
+
+    exe = Path(os.environ.get("CARGO_TARGET_DIR", ROOT / "target")) / "release" / "examples" / "planner_cpu"
+    if not exe.exists():
+        print(f"build it first: cargo build --release -p lm-benches --example planner_cpu ({exe})")
+        return 1
+    solvers = topp_solvers()
+    for _, fn in solvers:
+        fn()  # warm up (imports, caches)
+    samples: dict[str, dict[str, list[float]]] = {}
+    load = [os.getloadavg()[0]]
+    for r in range(rounds):
+        ours = subprocess.run([str(exe), "60"], capture_output=True, text=True, check=True).stdout
+        for line in ours.splitlines():
+            d = json.loads(line)
+            e = samples.setdefault(f"lmtraj_{d['name']}", {"wall": [], "cpu": []})
+            e["wall"].append(d["wall_median_s"])
+            e["cpu"].append(d["cpu_median_s"])
+        for name, fn in solvers:
+            w, c = time_once(fn, 5)
+            e = samples.setdefault(name, {"wall": [], "cpu": []})
+            e["wall"].append(w)
+            e["cpu"].append(c)
+        load.append(os.getloadavg()[0])
+        print(f"  round {r + 1}/{rounds} done, load {load[-1]:.2f}", flush=True)
+    res = {k: {"wall_median_s": statistics.median(v["wall"]), "cpu_median_s": statistics.median(v["cpu"]),
+               "cpu_min_s": min(v["cpu"]), "rounds": len(v["cpu"])} for k, v in samples.items()}
+    for k, v in res.items():
+        print(f"  {k:26s} wall {v['wall_median_s'] * 1e3:8.3f} ms   CPU {v['cpu_median_s'] * 1e3:8.3f} ms (min {v['cpu_min_s'] * 1e3:.3f})")
+    pairs = [("lmtraj_line_x", "toppra_line_x"), ("lmtraj_circle_r100", "toppra_circle_r100"),
+             ("lmtraj_line_x", "anchor_topp_line"), ("lmtraj_circle_r100", "anchor_topp_circle")]
+    ratios = {}
+    for a, b in pairs:
+        if a in res and b in res:
+            ratios[f"{a} / {b}"] = {"cpu": res[a]["cpu_median_s"] / res[b]["cpu_median_s"],
+                                    "wall": res[a]["wall_median_s"] / res[b]["wall_median_s"]}
+            print(f"  {a} / {b}: CPU {ratios[f'{a} / {b}']['cpu']:.3f}, wall {ratios[f'{a} / {b}']['wall']:.3f}")
+    from importlib.metadata import version
+
+    doc = {"generator": "benches/peers/planner_peers.py --timings",
+           "date_utc": time.strftime("%Y-%m-%d %H:%M", time.gmtime()),
+           "load_average": [min(load), max(load)], "rounds": rounds,
+           "versions": {"numpy": np.__version__, "toppra": version("toppra")},
+           "results": res, "ratios": ratios}
+    (HERE / "planner_timings.json").write_text(json.dumps(doc, indent=1) + "\n")
+    print(f"wrote {(HERE / 'planner_timings.json').relative_to(ROOT)}")
+    return 0
+
+
 def main() -> int:
+    if "--timings" in sys.argv:
+        rest = sys.argv[sys.argv.index("--timings") + 1:]
+        return timings(int(rest[0]) if rest else 15)
     write = "--no-write" not in sys.argv
     circles = []
     for name, r, v, vmax, amax in CIRCLES:
@@ -159,10 +351,12 @@ def main() -> int:
     topp = []
     for name, kind, params, vmax, amax in TOPP_CASES:
         d, med, mn = toppra_case(kind, params, vmax, amax)
+        dc = toppra_conic_case(kind, params, vmax, amax)
         topp.append({"name": name, "kind": kind, "params": list(params), "vmax": vmax, "amax": amax,
                      "gridpoints": TOPP_GRID, "directions": 1 if kind == "line" else K_DIRECTIONS,
-                     "duration_s": d, "compute_median_s": med, "compute_min_s": mn})
-        print(f"  toppra {name:18s} T = {d:.6f} s, compute {med * 1e3:.2f} ms (min {mn * 1e3:.2f} ms)")
+                     "duration_s": d, "duration_conic_s": dc,
+                     "compute_median_s": med, "compute_min_s": mn})
+        print(f"  toppra {name:18s} T = {d:.6f} s (conic {dc:.6f} s), compute {med * 1e3:.2f} ms (min {mn * 1e3:.2f} ms)")
     if write:
         from importlib.metadata import version
 

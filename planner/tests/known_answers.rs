@@ -140,6 +140,14 @@ fn durations_are_never_much_longer_than_toppra() {
             ours <= theirs * 1.005,
             "{name}: ours {ours} vs TOPP-RA {theirs}"
         );
+        // TOPP-RA with the norm limits as its own conic constraint (the exact
+        // problem, collocated at its grid points): never much longer, and
+        // not faster either (that would mean a limit broken somewhere).
+        let conic = c["duration_conic_s"].as_f64().unwrap();
+        assert!(
+            rel_diff(ours, conic) <= 5e-3 && ours >= conic * (1.0 - 1e-4),
+            "{name}: ours {ours} vs TOPP-RA (conic) {conic}"
+        );
     }
 }
 

@@ -18,7 +18,8 @@ fuzz_target!(|data: &[u8]| {
     match plan(text, FileId(0), &cfg) {
         Ok(p) => {
             let t = p.table();
-            assert_eq!(&TrajTable::parse(&t.write()).unwrap(), t);
+            // What lmtraj writes (lm_planner::table) reads back as the table.
+            assert_eq!(&TrajTable::parse(&p.table_text()).unwrap(), t);
         }
         Err(diags) => {
             assert!(!diags.is_empty());

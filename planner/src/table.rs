@@ -27,7 +27,7 @@ fn duration_text(table: &TrajTable) -> String {
 
 /// The whole `.traj` text of `table`.
 pub fn write(table: &TrajTable) -> String {
-    let mut out = String::with_capacity(160 + table.rows.len() * 160);
+    let mut out = String::with_capacity(160 + table.rows.len() * 12 * 24);
     let _ = writeln!(out, "LMTRAJ {VERSION}");
     let _ = writeln!(out, "NOM {}", table.name);
     let _ = writeln!(out, "PERIODE {}", table.period);

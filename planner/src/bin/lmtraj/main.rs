@@ -14,6 +14,11 @@ use std::io::Write;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
+// The allocator of the `lm` binary, so that lmtraj runs as its benches
+// (benches/benches/planner.rs, benches/examples/planner_cpu.rs) time it.
+#[global_allocator]
+static GLOBAL: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
 #[derive(Parser, Debug)]
 #[command(
     name = "lmtraj",

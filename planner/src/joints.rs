@@ -131,6 +131,89 @@ fn unit(kind: JointKind, rate: usize) -> &'static str {
     }
 }
 
+/// The limits a sample's rates are held to, and the largest ratios met.
+struct Rates<'a> {
+    robot: &'a CellRobot,
+    dt: Real,
+    /// 1 + the relative tolerance.
+    tol: Real,
+    out: JointCheck,
+}
+
+impl Rates<'_> {
+    fn over(
+        &self,
+        sample: usize,
+        i: usize,
+        quantity: JointQuantity,
+        value: Real,
+        limit: Real,
+    ) -> JointCheckError {
+        let j = &self.robot.arm.chain.joints[i];
+        let rate = match quantity {
+            JointQuantity::Position => 0,
+            JointQuantity::Speed => 1,
+            JointQuantity::Acceleration => 2,
+        };
+        JointCheckError::OutOfLimit {
+            sample,
+            t: sample as Real * self.dt,
+            joint: i + 1,
+            name: j.name.clone(),
+            quantity,
+            value,
+            min: -limit,
+            max: limit,
+            unit: unit(j.kind, rate),
+        }
+    }
+
+    /// The speeds of the interval ending at `sample`.
+    fn speed(&mut self, sample: usize, speed: &[Real]) -> Result<(), JointCheckError> {
+        for (i, j) in self.robot.arm.chain.joints.iter().enumerate() {
+            let ratio = speed[i].abs() / j.limits.velocity;
+            if ratio > self.tol {
+                return Err(self.over(
+                    sample,
+                    i,
+                    JointQuantity::Speed,
+                    speed[i],
+                    j.limits.velocity,
+                ));
+            }
+            if ratio > self.out.max_joint_speed_ratio {
+                self.out.max_joint_speed_ratio = ratio;
+                self.out.speed_joint = i + 1;
+            }
+        }
+        Ok(())
+    }
+
+    /// The acceleration at `sample`: the change from the speed of the
+    /// interval before it to the speed of the interval after it, over
+    /// PERIODE.
+    fn acceleration(
+        &mut self,
+        sample: usize,
+        before: &[Real],
+        after: &[Real],
+    ) -> Result<(), JointCheckError> {
+        for i in 0..self.robot.arm.chain.dof() {
+            let acc = (after[i] - before[i]) / self.dt;
+            let limit = self.robot.joint_acceleration[i];
+            let ratio = acc.abs() / limit;
+            if ratio > self.tol {
+                return Err(self.over(sample, i, JointQuantity::Acceleration, acc, limit));
+            }
+            if ratio > self.out.max_joint_acc_ratio {
+                self.out.max_joint_acc_ratio = ratio;
+                self.out.acc_joint = i + 1;
+            }
+        }
+        Ok(())
+    }
+}
+
 /// Check `table` played by `robot` from `placement`; the first sample is
 /// solved from the robot's home joints, keeping their configuration.
 pub fn check_table(
@@ -146,34 +229,24 @@ pub fn check_table(
     let station_in_base = arm.base_in_station.inverse();
     let poses = table.poses();
     let mut q: Vec<JointVec> = Vec::with_capacity(poses.len());
-    let mut out = JointCheck {
-        robot: robot.name.clone(),
-        samples: poses.len(),
-        max_joint_speed_ratio: 0.0,
-        speed_joint: 1,
-        max_joint_acc_ratio: 0.0,
-        acc_joint: 1,
-        joints: Vec::new(),
+    let mut rates = Rates {
+        robot,
+        dt,
+        tol: 1.0 + cfg.tolerance,
+        out: JointCheck {
+            robot: robot.name.clone(),
+            samples: poses.len(),
+            max_joint_speed_ratio: 0.0,
+            speed_joint: 1,
+            max_joint_acc_ratio: 0.0,
+            acc_joint: 1,
+            joints: Vec::new(),
+        },
     };
     let configuration = arm.ik.configuration_of(chain, &robot.home);
-    let tol = 1.0 + cfg.tolerance;
     // Joint speeds of the interval ending at the previous sample (rest
     // before sample 0).
     let mut prev_speed = chain.zero();
-    let over = |sample: usize, i: usize, quantity, value: Real, limit: Real, rate| {
-        let j = &chain.joints[i];
-        JointCheckError::OutOfLimit {
-            sample,
-            t: sample as Real * dt,
-            joint: i + 1,
-            name: j.name.clone(),
-            quantity,
-            value,
-            min: -limit,
-            max: limit,
-            unit: unit(j.kind, rate),
-        }
-    };
     for (k, pose) in poses.iter().enumerate() {
         let t = k as Real * dt;
         let robot_in_station = placement.start_in_station * pose * robot_in_frame;
@@ -224,42 +297,16 @@ pub fn check_table(
                 speed[i] = (qk[i] - prev[i]) / dt;
             }
             // The acceleration of the previous sample needs this one.
-            check_acc(&mut out, robot, &prev_speed, &speed, dt, tol, k - 1, &over)?;
-            for (i, j) in chain.joints.iter().enumerate() {
-                let ratio = speed[i].abs() / j.limits.velocity;
-                if ratio > tol {
-                    return Err(over(
-                        k,
-                        i,
-                        JointQuantity::Speed,
-                        speed[i],
-                        j.limits.velocity,
-                        1,
-                    ));
-                }
-                if ratio > out.max_joint_speed_ratio {
-                    out.max_joint_speed_ratio = ratio;
-                    out.speed_joint = i + 1;
-                }
-            }
+            rates.acceleration(k - 1, &prev_speed, &speed)?;
+            rates.speed(k, &speed)?;
             prev_speed = speed;
         }
         q.push(qk);
     }
     // The table ends at rest.
-    let last = q.len() - 1;
-    check_acc(
-        &mut out,
-        robot,
-        &prev_speed,
-        &chain.zero(),
-        dt,
-        tol,
-        last,
-        &over,
-    )?;
-    out.joints = q;
-    Ok(out)
+    rates.acceleration(q.len() - 1, &prev_speed, &chain.zero())?;
+    rates.out.joints = q;
+    Ok(rates.out)
 }
 
 fn position_error(
@@ -280,34 +327,6 @@ fn position_error(
         max: j.limits.max,
         unit: unit(j.kind, 0),
     }
-}
-
-/// The acceleration at `sample`: the change from the speed of the interval
-/// before it to the speed of the interval after it, over PERIODE.
-#[allow(clippy::too_many_arguments)]
-fn check_acc(
-    out: &mut JointCheck,
-    robot: &CellRobot,
-    before: &[Real],
-    after: &[Real],
-    dt: Real,
-    tol: Real,
-    sample: usize,
-    over: &impl Fn(usize, usize, JointQuantity, Real, Real, usize) -> JointCheckError,
-) -> Result<(), JointCheckError> {
-    for i in 0..robot.arm.chain.dof() {
-        let acc = (after[i] - before[i]) / dt;
-        let limit = robot.joint_acceleration[i];
-        let ratio = acc.abs() / limit;
-        if ratio > tol {
-            return Err(over(sample, i, JointQuantity::Acceleration, acc, limit, 2));
-        }
-        if ratio > out.max_joint_acc_ratio {
-            out.max_joint_acc_ratio = ratio;
-            out.acc_joint = i + 1;
-        }
-    }
-    Ok(())
 }
 
 /// The 1-based text line of each row of a table that [`TrajTable::parse`]

@@ -99,7 +99,7 @@ fn parse_trsf(text: &str) -> Result<Iso3, String> {
 }
 
 /// The robot the table is checked on, from its cell.
-fn load_robot(cell_path: &PathBuf, name: Option<&str>) -> Result<CellRobot, String> {
+fn load_robot(cell_path: &std::path::Path, name: Option<&str>) -> Result<CellRobot, String> {
     let cell = Cell::load(cell_path, &CellOptions::from_env()).map_err(|e| e.to_string())?;
     let robot = match name {
         Some(n) => cell

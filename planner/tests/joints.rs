@@ -282,9 +282,38 @@ fn the_command_line_checks_plans_and_tables() {
         cell.to_str().unwrap(),
         out.to_str().unwrap(),
     );
-    let (code, so, se) = lmtraj(&[spec, "-o", outs, "--cell", cell, "--from", &from]);
+    let report = dir.join("r.json");
+    let (code, so, se) = lmtraj(&[
+        spec,
+        "-o",
+        outs,
+        "--cell",
+        cell,
+        "--from",
+        &from,
+        "--report",
+        report.to_str().unwrap(),
+    ]);
     assert_eq!(code, 0, "{so}{se}");
     assert!(so.contains("joints of `puma`"), "{so}");
+    let r: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&report).unwrap()).unwrap();
+    let (_, _, j) = passing_run();
+    assert_eq!(r["joints"]["robot"], "puma");
+    assert_eq!(r["joints"]["samples"].as_u64().unwrap() as usize, j.samples);
+    let ratio = r["joints"]["max_joint_speed_ratio"].as_f64().unwrap();
+    assert!((ratio - j.max_joint_speed_ratio).abs() < 1e-12, "{r}");
+    // An unreachable start: sample 0 has no row, the error names the file.
+    let (code, _, se) = lmtraj(&[
+        "--check",
+        outs,
+        "--cell",
+        cell,
+        "--from",
+        "TRSF(5*M, 0, 0, 0, 0, 0)",
+    ]);
+    assert_eq!(code, 1, "{se}");
+    assert!(se.starts_with(&format!("{outs}: error: sample 0 ")), "{se}");
     let (code, so, se) = lmtraj(&["--check", outs, "--cell", cell, "--from", &from]);
     assert_eq!(code, 0, "{so}{se}");
     assert!(so.contains("within the limits"), "{so}");

@@ -293,3 +293,51 @@ fn no_written_table_breaks_a_limit() {
         }
     }
 }
+
+#[test]
+fn an_ellipse_follows_its_varying_curvature() {
+    // a = 100, b = 50, V far above: the speed is held where the curvature
+    // κ(C) = ab / (a² sin²C + b² cos²C)^{3/2} makes v²κ reach |a| ≤ 2000,
+    // most at the ends of the major axis (κ = a/b², v = √(2000·b²/a)).
+    let (a, b, amax) = (100.0f64, 50.0f64, 2000.0f64);
+    let p = plan_text(
+        "TRAJECTOIRE ellipse; PERIODE 2*MS; LIMITES VITESSE 1000, ACCELERATION 2000;
+         SEGMENT C DE 0 A 2*PI; X = 100*cos(C); Y = 50*sin(C); Z = 0; V = 1E6; FINSEGMENT; FIN;",
+        Method::Pass,
+    );
+    let kappa = |c: f64| a * b / (a * a * c.sin().powi(2) + b * b * c.cos().powi(2)).powf(1.5);
+    let mut worst = 0.0f64;
+    let mut at_vertex = Vec::new();
+    for s in &p.sampled.samples {
+        let c = p.path.param(s.piece, s.u);
+        let v = s.linear_velocity.norm();
+        worst = worst.max(v * v * kappa(c) / amax);
+        // Near C = π (the vertex half way round, away from start and end).
+        if (c - std::f64::consts::PI).abs() < 0.01 {
+            at_vertex.push(v);
+        }
+    }
+    // The normal acceleration alone meets the limit (0.9991 of it at the
+    // samples nearest the vertex) and never passes it.
+    assert!(
+        worst <= 1.0 + 1e-4 && worst >= 0.99,
+        "normal acceleration / limit {worst}"
+    );
+    let bound = (amax * b * b / a).sqrt();
+    assert!(!at_vertex.is_empty());
+    for v in at_vertex {
+        assert!(
+            v >= 0.99 * bound && v <= bound * (1.0 + 1e-4),
+            "{v} vs {bound}"
+        );
+    }
+    // The report puts the slowdown at the vertex on the curve.
+    assert!(
+        p.report
+            .slowdowns
+            .iter()
+            .any(|s| s.reason.starts_with("curve") && (s.from - std::f64::consts::PI).abs() < 0.01),
+        "{:?}",
+        p.report.slowdowns
+    );
+}

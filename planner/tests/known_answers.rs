@@ -318,7 +318,7 @@ fn an_ellipse_follows_its_varying_curvature() {
         }
     }
     // The normal acceleration alone meets the limit (0.9991 of it at the
-    // samples nearest the vertex) and never passes it.
+    // worst sample) and never passes it.
     assert!(
         worst <= 1.0 + 1e-4 && worst >= 0.99,
         "normal acceleration / limit {worst}"

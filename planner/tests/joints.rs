@@ -376,5 +376,16 @@ fn the_command_line_checks_plans_and_tables() {
         spec, "-o", outs, "--cell", cell, "--from", &from, "--robot", "scara",
     ]);
     assert_eq!(code, 1, "{se}");
+    assert!(
+        se.starts_with(&format!("{cell}: error: no robot named `scara`")),
+        "{se}"
+    );
+    // A cell that does not load: its place and `error:`.
+    let broken = dir.join("broken.toml");
+    std::fs::write(&broken, "[[robot]]\nname = \"p\"\nurdf = 3\n").unwrap();
+    let bs = broken.to_str().unwrap();
+    let (code, _, se) = lmtraj(&[spec, "-o", outs, "--cell", bs, "--from", &from]);
+    assert_eq!(code, 1, "{se}");
+    assert!(se.starts_with(&format!("{bs}:3:8: error: ")), "{se}");
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -3,7 +3,7 @@
 
 use anyhow::{Context, Result};
 use clap::{CommandFactory, Parser};
-use lm::cell::{Cell, CellOptions, CellRobot};
+use lm::cell::{Cell, CellError, CellOptions, CellRobot};
 use lm::diagnostic::{Diagnostic, SourceMap};
 use lm::math::Iso3;
 use lm::traj::TrajTable;
@@ -98,9 +98,30 @@ fn parse_trsf(text: &str) -> Result<Iso3, String> {
     Ok(lm::math::trsf(v[0], v[1], v[2], v[3], v[4], v[5]))
 }
 
+/// A cell error as `FILE[:LINE:COL]: error: …` (its text starts with the
+/// place).
+fn cell_error(e: &CellError) -> String {
+    let text = e.to_string();
+    let place = match e {
+        CellError::Syntax {
+            file, line, column, ..
+        } => format!("{}:{line}:{column}", file.display()),
+        CellError::Io { file, .. }
+        | CellError::Invalid { file, .. }
+        | CellError::Missing { file, .. }
+        | CellError::Urdf { file, .. }
+        | CellError::Mesh { file, .. }
+        | CellError::MissingFile { file, .. } => file.display().to_string(),
+    };
+    match text.strip_prefix(&format!("{place}: ")) {
+        Some(rest) => format!("{place}: error: {rest}"),
+        None => format!("{place}: error: {text}"),
+    }
+}
+
 /// The robot the table is checked on, from its cell.
 fn load_robot(cell_path: &std::path::Path, name: Option<&str>) -> Result<CellRobot, String> {
-    let cell = Cell::load(cell_path, &CellOptions::from_env()).map_err(|e| e.to_string())?;
+    let cell = Cell::load(cell_path, &CellOptions::from_env()).map_err(|e| cell_error(&e))?;
     let robot = match name {
         Some(n) => cell
             .robots
@@ -109,8 +130,8 @@ fn load_robot(cell_path: &std::path::Path, name: Option<&str>) -> Result<CellRob
         None => cell.robots.into_iter().next(),
     };
     robot.ok_or_else(|| match name {
-        Some(n) => format!("{}: no robot named `{n}`", cell_path.display()),
-        None => format!("{}: the cell has no robot", cell_path.display()),
+        Some(n) => format!("{}: error: no robot named `{n}`", cell_path.display()),
+        None => format!("{}: error: the cell has no robot", cell_path.display()),
     })
 }
 

@@ -344,7 +344,7 @@ impl TrajTable {
         let _ = writeln!(out, "NOM {}", self.name);
         let _ = writeln!(out, "PERIODE {}", self.period);
         let _ = writeln!(out, "POINTS {}", self.rows.len());
-        let _ = writeln!(out, "DUREE {}", short(self.duration()));
+        let _ = writeln!(out, "DUREE {}", duration_text(self.duration()));
         out.push_str("# dx dy dz rx ry rz vx vy vz wx wy wz\n");
         for r in &self.rows {
             let v = [
@@ -419,6 +419,17 @@ pub fn short(x: Real) -> String {
     }
 }
 
+/// DUREE as [`short`] prints it when that reads back within the reader's
+/// tolerance, else in full (a PERIODE such as `10*MS/3` needs more than 9
+/// decimals).
+fn duration_text(d: Real) -> String {
+    let s = short(d);
+    match s.parse::<Real>() {
+        Ok(back) if (back - d).abs() <= DURATION_TOL * 0.5 * d.abs() => s,
+        _ => format!("{d}"),
+    }
+}
+
 fn parse_row(line: usize, l: &str) -> Result<TrajRow, TrajError> {
     let fields: Vec<&str> = l.split_whitespace().collect();
     if fields.len() != ROW_FIELDS {
@@ -449,6 +460,19 @@ fn parse_row(line: usize, l: &str) -> Result<TrajRow, TrajError> {
 
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn a_period_of_many_decimals_reads_back() {
+        let period = 0.01 / 3.0;
+        let mut t = TrajTable::parse(&format!(
+            "LMTRAJ 1\nNOM P\nPERIODE {period}\nPOINTS 1\nDUREE {period}\n0 0 0 0 0 0 0 0 0 0 0 0\n"
+        ))
+        .expect("one row");
+        let row = t.rows[0];
+        t.rows = vec![row; 46];
+        let back = TrajTable::parse(&t.write()).expect("its own table reads back");
+        assert_eq!(back.rows.len(), 46);
+    }
+
     use super::*;
     use crate::math::trsf;
 

@@ -13,12 +13,17 @@
 //! torque limits (RNEA); a violation stops the robot with an error at the
 //! statement's line, and the trace is kept up to it.
 
+mod cartesian;
+mod circle;
 mod dynamics;
+mod follow;
 mod free_move;
+pub mod joint_path;
 pub mod recorder;
 pub mod servo;
 mod trajectory;
 mod travel;
+mod via;
 
 use crate::cell::{Cell, Servo};
 use crate::lme::opcode::Sensor;
@@ -132,6 +137,8 @@ pub struct Executive {
     pub record_trace: bool,
     /// one RACORD axis level per robot (ideal simulated axes by default)
     pub controllers: Vec<AxisController>,
+    /// cartesian limits and VIA radii of the robots (Motion II)
+    pub paths: joint_path::PathSettings,
     ik: IkConfig,
     ws: DynamicsWorkspace,
 }
@@ -205,6 +212,7 @@ impl Executive {
             trace: Vec::new(),
             motions: Vec::new(),
             record_trace: true,
+            paths: joint_path::PathSettings::for_cell(cell),
             ik: IkConfig::default(),
             ws: DynamicsWorkspace::default(),
         }
@@ -238,6 +246,25 @@ impl Host for Executive {
     fn physical(&mut self, r: &PhysicalRequest) -> Result<Real, ErrorKind> {
         match (r.statement, r.form) {
             ("FIXER", "VITESSE") | ("FIXER", "IMMEDIAT VITESSE") => self.set_speed(r),
+            ("DEPLACER", f)
+                if !self.robots.is_empty()
+                    && (f.starts_with("A CARTESIEN") || f.starts_with("DE CARTESIEN")) =>
+            {
+                let p = self.cartesian_move(r)?;
+                self.play_path(&p, r.line, r.now)
+            }
+            ("DEPLACER", f) if !self.robots.is_empty() && f.starts_with("SUIVANT CERCLE") => {
+                let p = self.circle_move(r)?;
+                self.play_path(&p, r.line, r.now)
+            }
+            ("DEPLACER", f) if !self.robots.is_empty() && f.starts_with("SUIVANT") => {
+                let p = self.follow_table(r)?;
+                self.play_path(&p, r.line, r.now)
+            }
+            ("DEPLACER", f) if !self.robots.is_empty() && f.starts_with("VIA") => {
+                let p = self.via_move(r)?;
+                self.play_path(&p, r.line, r.now)
+            }
             ("DEPLACER", _) if !self.robots.is_empty() => {
                 let m = self.free_move(r)?;
                 let profile = self.plan(&m, r.statement)?;

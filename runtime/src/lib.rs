@@ -13,6 +13,7 @@ pub mod frontend;
 pub mod link;
 pub mod lme;
 pub mod math;
+pub mod path;
 pub mod profile;
 pub mod render;
 pub mod robot;

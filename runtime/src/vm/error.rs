@@ -87,6 +87,57 @@ pub enum ErrorKind {
     Output { reason: String },
     #[error("corrupt code: {detail}")]
     Corrupt { detail: String },
+    #[error("sample {sample} (t = {t:.3} s): joint {joint} of robot {robot}: position {value:.6} outside [{min:.6}, {max:.6}]")]
+    PathJointLimit {
+        robot: u32,
+        sample: usize,
+        t: f64,
+        joint: usize,
+        value: f64,
+        min: f64,
+        max: f64,
+    },
+    #[error("sample {sample} (t = {t:.3} s): joint {joint} of robot {robot}: {what} {value:.6} above its limit {limit:.6}")]
+    PathJointRate {
+        robot: u32,
+        sample: usize,
+        t: f64,
+        joint: usize,
+        what: &'static str,
+        value: f64,
+        limit: f64,
+    },
+    #[error("sample {sample} (t = {t:.3} s): cartesian {what} of robot {robot} {value:.6} above its limit {limit:.6}")]
+    CartesianLimit {
+        robot: u32,
+        sample: usize,
+        t: f64,
+        what: &'static str,
+        value: f64,
+        limit: f64,
+    },
+    #[error("sample {sample} (t = {t:.3} s): robot {robot} cannot follow the path: {reason}")]
+    PathUnreachable {
+        robot: u32,
+        sample: usize,
+        t: f64,
+        reason: String,
+    },
+    #[error(
+        "sample {sample} (t = {t:.3} s): robot {robot} at a singularity (measure {measure:.3e})"
+    )]
+    Singular {
+        robot: u32,
+        sample: usize,
+        t: f64,
+        measure: f64,
+    },
+    #[error("{path}:{line}: {reason}")]
+    Table {
+        path: String,
+        line: usize,
+        reason: String,
+    },
 }
 
 /// A runtime error at a source position.

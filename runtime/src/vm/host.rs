@@ -23,6 +23,9 @@ pub struct PhysicalRequest<'a> {
     pub frames: &'a [Option<u32>],
     /// the frame operands' poses in STATION (`None`: not yet positioned)
     pub frame_poses: &'a [Option<Iso3>],
+    /// the table file of `DEPLACER … SUIVANT "path"` or `SUIVANT f`,
+    /// resolved by the program's file policy (lm.md §3)
+    pub table: Option<std::path::PathBuf>,
     /// the statement's source line
     pub line: u32,
     /// executive time when the statement starts [s]

@@ -327,6 +327,34 @@ impl<'a> Machine<'a> {
         self.count as f64 / self.config.controller_ips + self.waited
     }
 
+    /// The table file a `SUIVANT` form names (`SUIVANT "path"` or the
+    /// FICHIER variable of `SUIVANT f`), resolved by the file policy; `None`
+    /// for any other form.
+    fn table_path(&self, form: &str) -> Result<Option<std::path::PathBuf>, ErrorKind> {
+        let Some((_, rest)) = form.split_once("SUIVANT ") else {
+            return Ok(None);
+        };
+        if rest.starts_with("CERCLE") {
+            return Ok(None);
+        }
+        let path = match rest.strip_prefix('"') {
+            Some(quoted) => quoted.split('"').next().unwrap_or("").to_string(),
+            None => {
+                let name = rest.split_whitespace().next().unwrap_or("");
+                match self
+                    .files
+                    .iter()
+                    .rev()
+                    .find(|f| f.decl.name.eq_ignore_ascii_case(name))
+                {
+                    Some(f) => f.decl.path.clone(),
+                    None => name.to_ascii_lowercase(),
+                }
+            }
+        };
+        self.policy.resolve(&path).map(Some)
+    }
+
     /// Pops a physical statement's operands, hands it to the host, and
     /// brings the robots' state frames up to date.
     fn physical(&mut self, unit: u32, pc: u32, d: u32) -> Result<(), ErrorKind> {
@@ -350,6 +378,7 @@ impl<'a> Machine<'a> {
             frame_poses.push(self.world.pose(a).ok());
         }
         let (line, _) = u.position(pc.saturating_sub(1) as usize);
+        let table = self.table_path(&m.form)?;
         let request = PhysicalRequest {
             statement: &m.statement,
             form: &m.form,
@@ -358,6 +387,7 @@ impl<'a> Machine<'a> {
             transforms: &self.ts[t0..],
             frames: &frames,
             frame_poses: &frame_poses,
+            table,
             line,
             now: self.time(),
         };

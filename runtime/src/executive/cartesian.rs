@@ -1,0 +1,54 @@
+//! The cartesian move module (thesis ch. 3 §12): `DEPLACER r A|DE e EN
+//! CARTESIEN` as a straight line of r on the two virtual axes, turned into
+//! checked joint set points by the inverse changer n°2.
+
+use super::joint_path::{segment_timing, trailing_options, JointPath, PATH_SLACK};
+use super::*;
+use crate::path::Line;
+
+impl Executive {
+    /// `DEPLACER r (A | DE) e EN CARTESIEN [AVEC VITESSE | DUREE]`.
+    pub(super) fn cartesian_move(&self, r: &PhysicalRequest) -> Result<JointPath, ErrorKind> {
+        let words: Vec<&str> = r.form.split_whitespace().collect();
+        let (relative, rest) = match words.as_slice() {
+            ["A", "CARTESIEN", rest @ ..] => (false, rest),
+            ["DE", "CARTESIEN", rest @ ..] => (true, rest),
+            _ => {
+                return Err(ErrorKind::NotAvailable {
+                    what: format!("DEPLACER {}", r.form),
+                })
+            }
+        };
+        let (speed, duration, _) = trailing_options(r, rest)?;
+        let [target] = r.transforms else {
+            return Err(motion_err(r.statement, "unexpected operands"));
+        };
+        let frame = self.moved_frame(r)?;
+        let goal = if relative {
+            frame.frame * target
+        } else {
+            *target
+        };
+        let c = self.robots[frame.robot].speed;
+        let timing = segment_timing(r.statement, speed, duration, c)?;
+        let limits = self.path_settings(frame.robot).virtual_limits();
+        let line = Line::plan(&frame.frame, &goal, &limits, timing)
+            .map_err(|e| path_error(r.statement, e))?;
+        self.joints_along(&frame, &line, "cartesien", Some(PATH_SLACK))
+    }
+}
+
+/// A planning error as the executive reports it (an imposed duration that
+/// is too short keeps its own kind).
+pub(super) fn path_error(statement: &str, e: crate::path::PathError) -> ErrorKind {
+    match e {
+        crate::path::PathError::Profile(SyncError::DurationTooShort {
+            requested,
+            shortest,
+        }) => ErrorKind::DurationTooShort {
+            requested,
+            shortest,
+        },
+        other => motion_err(statement, other.to_string()),
+    }
+}

@@ -1,0 +1,46 @@
+//! Circular moves (lm.md §8): `DEPLACER r SUIVANT CERCLE [TANGENT] [(arc)]
+//! PAR [p1, p2]` as a [`crate::path::Circle`] of r, turned into checked joint
+//! set points by the inverse changer n°2.
+
+use super::cartesian::path_error;
+use super::joint_path::{segment_timing, trailing_options, JointPath, PATH_SLACK};
+use super::*;
+use crate::path::{Circle, CircleSpec};
+
+impl Executive {
+    /// `DEPLACER r SUIVANT CERCLE [TANGENT] [(arc)] PAR [p1, p2] [opts]`.
+    pub(super) fn circle_move(&self, r: &PhysicalRequest) -> Result<JointPath, ErrorKind> {
+        let words: Vec<&str> = r.form.split_whitespace().collect();
+        let (tangent, rest) = match words.as_slice() {
+            ["SUIVANT", "CERCLE", "TANGENT", rest @ ..] => (true, rest),
+            ["SUIVANT", "CERCLE", rest @ ..] => (false, rest),
+            _ => {
+                return Err(ErrorKind::NotAvailable {
+                    what: format!("DEPLACER {}", r.form),
+                })
+            }
+        };
+        let (speed, duration, fixed) = trailing_options(r, rest)?;
+        let arc = match fixed {
+            0 => None,
+            1 => Some(r.scalars[0]),
+            _ => return Err(motion_err(r.statement, "unexpected operands")),
+        };
+        let [p1, p2] = r.transforms else {
+            return Err(motion_err(r.statement, "unexpected operands"));
+        };
+        let frame = self.moved_frame(r)?;
+        let c = self.robots[frame.robot].speed;
+        let timing = segment_timing(r.statement, speed, duration, c)?;
+        let limits = self.path_settings(frame.robot).virtual_limits();
+        let spec = CircleSpec {
+            through: p1.translation.vector,
+            to: *p2,
+            arc,
+            tangent,
+        };
+        let circle = Circle::plan(&frame.frame, &spec, &limits, timing)
+            .map_err(|e| path_error(r.statement, e))?;
+        self.joints_along(&frame, &circle, "cercle", Some(PATH_SLACK))
+    }
+}

@@ -1,0 +1,63 @@
+//! The planned-trajectory module (thesis ch. 3 §18): `DEPLACER r SUIVANT
+//! "table.traj"` maps sample 0 of the table onto r's pose, turns every row
+//! into joints (inverse changer n°2) and checks them all before the robot
+//! moves; the table is played at its own PERIODE.
+
+use super::joint_path::{JointPath, TABLE_SLACK};
+use super::*;
+use crate::path::TableReplay;
+use crate::traj::TrajTable;
+
+impl Executive {
+    /// `DEPLACER r SUIVANT (f | "path")`.
+    pub(super) fn follow_table(&self, r: &PhysicalRequest) -> Result<JointPath, ErrorKind> {
+        let words: Vec<&str> = r.form.split_whitespace().collect();
+        if let Some(w) = words
+            .iter()
+            .find(|w| matches!(**w, "VITESSE" | "DUREE" | "JUSQUA" | "QUAND" | "SANS"))
+        {
+            return Err(match *w {
+                "VITESSE" | "DUREE" => motion_err(
+                    r.statement,
+                    format!("a table is played at its own PERIODE: AVEC {w} does not apply"),
+                ),
+                other => ErrorKind::NotAvailable {
+                    what: format!("DEPLACER … SUIVANT … {other}"),
+                },
+            });
+        }
+        let Some(file) = &r.table else {
+            return Err(motion_err(r.statement, "SUIVANT names no table file"));
+        };
+        let shown = file.display().to_string();
+        let text = std::fs::read_to_string(file).map_err(|e| ErrorKind::FileIo {
+            path: shown.clone(),
+            reason: e.to_string(),
+        })?;
+        let table = TrajTable::parse(&text).map_err(|e| {
+            let message = e.to_string();
+            let prefix = format!("line {}: ", e.line());
+            ErrorKind::Table {
+                path: shown.clone(),
+                line: e.line(),
+                reason: message
+                    .strip_prefix(&prefix)
+                    .unwrap_or(&message)
+                    .to_string(),
+            }
+        })?;
+        let frame = self.moved_frame(r)?;
+        let replay = TableReplay::new(&table, &frame.frame, self.config.servo_period)
+            .map_err(|e| motion_err(r.statement, format!("{shown}: {e}")))?;
+        let points: Vec<_> = replay
+            .points
+            .iter()
+            .enumerate()
+            .map(|(k, p)| ((k + 1) as Real * replay.period, *p))
+            .collect();
+        let mut path = self.joints_for(&frame, &points, "suivant", Some(TABLE_SLACK))?;
+        path.period = replay.period;
+        path.planned = replay.duration();
+        Ok(path)
+    }
+}

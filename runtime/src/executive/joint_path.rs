@@ -1,0 +1,510 @@
+//! The hand-over between the cartesian modules and the motion task: a
+//! motion already turned into joint samples (inverse changer n°2, thesis
+//! ch. 3 §14) and checked against every limit before the robot moves, and
+//! [`Executive::play_path`], which plays one as trajectory generation plays
+//! a free move (RACORD axis level, servo, torque check, trace, report).
+
+use super::*;
+use crate::cell::Via;
+use crate::path::{sample_times, CartesianPath, VirtualLimits};
+use crate::robot::CartesianLimits;
+
+/// Relative slack of the cartesian limits on planned paths (rounding).
+pub(super) const PATH_SLACK: Real = 1e-6;
+
+/// Relative slack of a table's accelerations, which are velocity changes
+/// over one period (lmtraj.md §3 allows the same 1 %).
+pub(super) const TABLE_SLACK: Real = 0.01;
+
+/// A motion as joint set points, every period (and at the exact end).
+#[derive(Clone, Debug, PartialEq)]
+pub struct JointPath {
+    /// the report's motion kind: `cartesien`, `cercle`, `via`, `suivant`
+    pub kind: &'static str,
+    /// [s]
+    pub period: Real,
+    /// samples 1…n (the start state is the robot's own); the last at the
+    /// exact end, at rest
+    pub samples: Vec<PathSample>,
+    /// the robot it moves (0-based)
+    pub robot: usize,
+    /// the duration the profiles planned [s]
+    pub planned: Real,
+}
+
+/// One joint set point.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PathSample {
+    /// from the motion's start [s]
+    pub t: Real,
+    /// [rad | mm]
+    pub q: JointVec,
+    /// [rad/s | mm/s]
+    pub qd: JointVec,
+    /// the velocity change since the previous sample over its time
+    /// [rad/s² | mm/s²]
+    pub qdd: JointVec,
+}
+
+/// What the cartesian modules need of each robot of the cell.
+#[derive(Clone, Debug, Default)]
+pub struct PathSettings {
+    pub robots: Vec<RobotPathSettings>,
+}
+
+/// Cartesian limits and VIA neighbourhood of one robot.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RobotPathSettings {
+    pub cartesian: CartesianLimits,
+    pub via: Via,
+}
+
+impl PathSettings {
+    /// The cell's cartesian limits and VIA radii, robot by robot.
+    pub fn for_cell(cell: &Cell) -> PathSettings {
+        PathSettings {
+            robots: cell
+                .robots
+                .iter()
+                .map(|r| RobotPathSettings {
+                    cartesian: r.cartesian,
+                    via: r.via,
+                })
+                .collect(),
+        }
+    }
+}
+
+impl RobotPathSettings {
+    /// The two virtual axes' limits.
+    pub fn virtual_limits(&self) -> VirtualLimits {
+        let c = &self.cartesian;
+        VirtualLimits {
+            translation: Limits {
+                velocity: c.speed,
+                acceleration: c.acceleration,
+            },
+            rotation: Limits {
+                velocity: c.rot_speed,
+                acceleration: c.rot_acceleration,
+            },
+        }
+    }
+}
+
+/// The moved frame of a request: the robot that carries it, where it is and
+/// where ROBOT(i) is relative to it.
+pub(super) struct MovedFrame {
+    pub(super) robot: usize,
+    /// r in STATION now
+    pub(super) frame: Iso3,
+    /// ROBOT(i) in r's frame (rigidly carried)
+    pub(super) robot_in_frame: Iso3,
+}
+
+/// The options of one segment.
+pub(super) fn segment_timing(
+    statement: &str,
+    speed: Option<Real>,
+    duration: Option<Real>,
+    c: Real,
+) -> Result<Timing, ErrorKind> {
+    match (speed, duration) {
+        (Some(_), Some(_)) => Err(motion_err(
+            statement,
+            "AVEC VITESSE and AVEC DUREE together",
+        )),
+        (Some(c), None) if !(c > 0.0 && c <= 1.0) => Err(motion_err(
+            statement,
+            format!("VITESSE {c} is not in (0, 1]"),
+        )),
+        (Some(c), None) => Ok(Timing::Fastest { speed: c }),
+        (None, Some(t)) if !(t.is_finite() && t >= 0.0) => Err(motion_err(
+            statement,
+            format!("DUREE {t} is not a duration"),
+        )),
+        (None, Some(t)) => Ok(Timing::Duration(t)),
+        (None, None) => Ok(Timing::Fastest { speed: c }),
+    }
+}
+
+/// The trailing options of a DEPLACER form (`VITESSE`, `DUREE`, read from
+/// the last scalars); anything the blocking executive cannot do yet is "not
+/// available".
+pub(super) fn trailing_options<'w>(
+    r: &PhysicalRequest,
+    words: &'w [&'w str],
+) -> Result<(Option<Real>, Option<Real>, usize), ErrorKind> {
+    let (mut speed, mut duration) = (None, None);
+    let count = words
+        .iter()
+        .filter(|k| matches!(**k, "VITESSE" | "DUREE"))
+        .count();
+    let first = r
+        .scalars
+        .len()
+        .checked_sub(count)
+        .ok_or_else(|| motion_err(r.statement, "unexpected operands"))?;
+    let mut next = first;
+    for w in words {
+        match *w {
+            "VITESSE" => speed = Some(r.scalars[next]),
+            "DUREE" => duration = Some(r.scalars[next]),
+            other => {
+                return Err(ErrorKind::NotAvailable {
+                    what: format!("DEPLACER … {other}"),
+                })
+            }
+        }
+        next += 1;
+    }
+    Ok((speed, duration, first))
+}
+
+impl Executive {
+    /// The moved frame of `r` (its first frame operand).
+    pub(super) fn moved_frame(&self, r: &PhysicalRequest) -> Result<MovedFrame, ErrorKind> {
+        let Some(robot) = r.frames.first().copied().flatten() else {
+            return Err(motion_err(
+                r.statement,
+                "the frame is not carried by a robot (LIER it to ROBOT first)",
+            ));
+        };
+        let robot = robot as usize - 1;
+        let rs = self
+            .robots
+            .get(robot)
+            .ok_or_else(|| motion_err(r.statement, "the cell has no robot"))?;
+        let robot_now = rs.arm.robot_in_station(&rs.q);
+        let frame = r
+            .frame_poses
+            .first()
+            .copied()
+            .flatten()
+            .unwrap_or(robot_now);
+        Ok(MovedFrame {
+            robot,
+            frame,
+            robot_in_frame: frame.inverse() * robot_now,
+        })
+    }
+
+    /// The cartesian settings of robot `robot` (0-based).
+    pub(super) fn path_settings(&self, robot: usize) -> RobotPathSettings {
+        self.paths
+            .robots
+            .get(robot)
+            .copied()
+            .unwrap_or(RobotPathSettings {
+                cartesian: CartesianLimits {
+                    speed: 500.0,
+                    acceleration: 2000.0,
+                    rot_speed: 3.0,
+                    rot_acceleration: 10.0,
+                },
+                via: Via::default(),
+            })
+    }
+
+    /// Inverse changer n°2 along a cartesian path of the moved frame: every
+    /// period (and at the end) the joints nearest the previous ones in the
+    /// robot's configuration, and their speeds from the frame's twist; the
+    /// cartesian limits (within the relative `cartesian_slack`, none: not
+    /// checked) and singularities checked on every sample first.
+    pub(super) fn joints_along(
+        &self,
+        frame: &MovedFrame,
+        path: &dyn CartesianPath,
+        kind: &'static str,
+        cartesian_slack: Option<Real>,
+    ) -> Result<JointPath, ErrorKind> {
+        let period = self.config.trajectory_period;
+        let times = sample_times(path.duration(), period);
+        let points: Vec<_> = times.iter().map(|&t| (t, path.sample(t))).collect();
+        let mut out = self.joints_for(frame, &points, kind, cartesian_slack)?;
+        out.planned = path.duration();
+        Ok(out)
+    }
+
+    /// [`joints_along`](Self::joints_along) for given (t, point) samples.
+    pub(super) fn joints_for(
+        &self,
+        frame: &MovedFrame,
+        points: &[(Real, crate::path::PathPoint)],
+        kind: &'static str,
+        cartesian_slack: Option<Real>,
+    ) -> Result<JointPath, ErrorKind> {
+        let from = self.robots[frame.robot].q;
+        self.joints_from(frame, &from, points, kind, cartesian_slack)
+    }
+
+    /// [`joints_for`](Self::joints_for) from the joints `from` (at rest)
+    /// rather than the robot's own.
+    pub(super) fn joints_from(
+        &self,
+        frame: &MovedFrame,
+        from: &JointVec,
+        points: &[(Real, crate::path::PathPoint)],
+        kind: &'static str,
+        cartesian_slack: Option<Real>,
+    ) -> Result<JointPath, ErrorKind> {
+        let robot = frame.robot;
+        let rs = &self.robots[robot];
+        let rid = robot as u32 + 1;
+        let limits = self.path_settings(robot).cartesian;
+        let wanted = rs.arm.ik.configuration_of(&rs.arm.chain, from);
+        let base_inv = rs.arm.base_in_station.inverse();
+        let mut prev_q = *from;
+        let mut prev_qd = rs.arm.chain.zero();
+        let mut prev_t = 0.0;
+        let mut samples = Vec::with_capacity(points.len());
+        let last = points.len();
+        for (i, (t, p)) in points.iter().enumerate() {
+            let (sample, t) = (i + 1, *t);
+            if let Some(slack) = cartesian_slack {
+                for (what, value, limit) in [
+                    ("speed", p.v.norm(), limits.speed),
+                    ("acceleration", p.a.norm(), limits.acceleration),
+                    ("rotation speed", p.w.norm(), limits.rot_speed),
+                    (
+                        "rotation acceleration",
+                        p.alpha.norm(),
+                        limits.rot_acceleration,
+                    ),
+                ] {
+                    if value > limit * (1.0 + slack) {
+                        return Err(ErrorKind::CartesianLimit {
+                            robot: rid,
+                            sample,
+                            t,
+                            what,
+                            value,
+                            limit,
+                        });
+                    }
+                }
+            }
+            let robot_pose = p.pose * frame.robot_in_frame;
+            let cp = rs.arm.cp_for_robot(&robot_pose);
+            let q = rs
+                .arm
+                .ik
+                .solve_in(&rs.arm.chain, &(base_inv * cp), &prev_q, wanted, &self.ik)
+                .map_err(|e| match e {
+                    crate::robot::IkError::Singular { measure, .. } => ErrorKind::Singular {
+                        robot: rid,
+                        sample,
+                        t,
+                        measure,
+                    },
+                    other => ErrorKind::PathUnreachable {
+                        robot: rid,
+                        sample,
+                        t,
+                        reason: other.to_string(),
+                    },
+                })?;
+            // CP moves with the frame: v_cp = v + ω × (cp − origin)
+            let lever = cp.translation.vector - p.pose.translation.vector;
+            let v_cp = p.v + p.w.cross(&lever);
+            let qd = if i + 1 == last && p.v.norm() == 0.0 && p.w.norm() == 0.0 {
+                rs.arm.chain.zero()
+            } else {
+                rs.arm.joint_velocity(&q, &v_cp, &p.w)
+            };
+            let dt = t - prev_t;
+            let mut qdd = qd;
+            for j in 0..q.len() {
+                qdd[j] = if dt > 0.0 {
+                    (qd[j] - prev_qd[j]) / dt
+                } else {
+                    0.0
+                };
+                // a step no speed within the limits makes: the arm changed
+                // branch (a singularity on the way)
+                let step = (q[j] - prev_q[j]).abs();
+                let most = 1.5 * rs.limits[j].velocity * dt + 1e-9;
+                if step > most {
+                    return Err(ErrorKind::PathUnreachable {
+                        robot: rid,
+                        sample,
+                        t,
+                        reason: format!(
+                            "joint {} jumps by {step:.6} in {dt:.3} s (a singularity or a change of configuration on the path)",
+                            j + 1
+                        ),
+                    });
+                }
+            }
+            samples.push(PathSample { t, q, qd, qdd });
+            (prev_q, prev_qd, prev_t) = (q, qd, t);
+        }
+        let path = JointPath {
+            kind,
+            period: self.config.trajectory_period,
+            samples,
+            robot,
+            planned: points.last().map_or(0.0, |p| p.0),
+        };
+        self.check_joint_path(&path)?;
+        Ok(path)
+    }
+
+    /// Joint position, speed and acceleration limits on every sample,
+    /// before the robot moves.
+    pub(super) fn check_joint_path(&self, path: &JointPath) -> Result<(), ErrorKind> {
+        let rs = &self.robots[path.robot];
+        let robot = path.robot as u32 + 1;
+        for (i, s) in path.samples.iter().enumerate() {
+            let (sample, t) = (i + 1, s.t);
+            for j in 0..s.q.len() {
+                let lim = &rs.arm.chain.joints[j].limits;
+                let slack = LIMIT_SLACK * (1.0 + lim.max.abs().max(lim.min.abs()).min(1e12));
+                if s.q[j] < lim.min - slack || s.q[j] > lim.max + slack {
+                    return Err(ErrorKind::PathJointLimit {
+                        robot,
+                        sample,
+                        t,
+                        joint: j + 1,
+                        value: s.q[j],
+                        min: lim.min,
+                        max: lim.max,
+                    });
+                }
+                let l = rs.limits[j];
+                for (what, value, limit) in [
+                    ("speed", s.qd[j].abs(), l.velocity),
+                    ("acceleration", s.qdd[j].abs(), l.acceleration),
+                ] {
+                    if value > limit * (1.0 + LIMIT_SLACK) {
+                        return Err(ErrorKind::PathJointRate {
+                            robot,
+                            sample,
+                            t,
+                            joint: j + 1,
+                            what,
+                            value,
+                            limit,
+                        });
+                    }
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Plays a checked joint path from `now` [s]: every sample to the RACORD
+    /// axis level (and the servo), checked for torque, traced and recorded.
+    /// Returns the time taken [s].
+    pub fn play_path(&mut self, path: &JointPath, line: u32, now: Real) -> Result<Real, ErrorKind> {
+        let robot = path.robot;
+        let segment = self.motions.len() as u32 + 1;
+        let n = self.robots[robot].q.len();
+        let end = path.samples.last().map_or(0.0, |s| s.t);
+        self.robots[robot].moves += 1;
+        self.robots[robot].last_start = now;
+        self.motions.push(MotionRecord {
+            robot: robot as u32 + 1,
+            line,
+            kind: path.kind,
+            start_s: now,
+            planned_s: path.planned,
+            end_s: now,
+            stopped_by: None,
+        });
+        let mut prev = PathSample {
+            t: 0.0,
+            q: self.robots[robot].q,
+            qd: self.robots[robot].arm.chain.zero(),
+            qdd: self.robots[robot].arm.chain.zero(),
+        };
+        let mut prev_pose = self.robots[robot]
+            .arm
+            .robot_in_station(&self.robots[robot].q);
+        let mut states = [State::default(); MAX_JOINTS];
+        for s in &path.samples {
+            for (j, st) in states[..n].iter_mut().enumerate() {
+                *st = State {
+                    pos: s.q[j],
+                    vel: s.qd[j],
+                    acc: s.qdd[j],
+                };
+            }
+            self.servo_between(robot, &prev, s);
+            self.check_sample(robot, &states[..n], line)?;
+            let sample = AxisSample {
+                position: s.q,
+                velocity: s.qd,
+                period: s.t - prev.t,
+            };
+            if let Some(c) = self.controllers.get_mut(robot) {
+                c.send_axes(&sample).map_err(|e| {
+                    motion_err(
+                        "DEPLACER",
+                        format!(
+                            "the axis level of robot {} refused a sample: {e}",
+                            robot + 1
+                        ),
+                    )
+                })?;
+            }
+            let rs = &mut self.robots[robot];
+            rs.q = s.q;
+            let pose = rs.arm.robot_in_station(&rs.q);
+            rs.path_mm += (pose.translation.vector - prev_pose.translation.vector).norm();
+            prev_pose = pose;
+            if let Some(rec) = self.motions.last_mut() {
+                rec.end_s = now + s.t;
+            }
+            if self.record_trace {
+                let rs = &self.robots[robot];
+                let (q, qd) = match rs.axes.is_empty() {
+                    true => (s.q.to_vec(), s.qd.to_vec()),
+                    false => (
+                        rs.axes.iter().map(|a| a.pos).collect(),
+                        rs.axes.iter().map(|a| a.vel).collect(),
+                    ),
+                };
+                self.trace.push(TraceRow {
+                    t: now + s.t,
+                    robot: robot as u32 + 1,
+                    line,
+                    segment,
+                    q,
+                    qd,
+                    pose: trsf_params(&pose),
+                });
+            }
+            prev = *s;
+        }
+        Ok(end)
+    }
+
+    /// The second-order servo between two set points: one step per servo
+    /// period on the set points interpolated between them.
+    fn servo_between(&mut self, robot: usize, from: &PathSample, to: &PathSample) {
+        let dt = self.config.servo_period;
+        let anticipate = self.config.anticipation;
+        let rs = &mut self.robots[robot];
+        if rs.axes.is_empty() {
+            return;
+        }
+        let span = to.t - from.t;
+        let ticks = (span / dt).round().max(1.0) as u64;
+        let step = span / ticks as Real;
+        for k in 0..ticks {
+            let f = k as Real / ticks as Real;
+            for (j, a) in rs.axes.iter_mut().enumerate() {
+                let set = State {
+                    pos: from.q[j] + f * (to.q[j] - from.q[j]),
+                    vel: from.qd[j] + f * (to.qd[j] - from.qd[j]),
+                    acc: to.qdd[j],
+                };
+                a.step(&set, step, anticipate);
+            }
+        }
+        for (j, a) in rs.axes.iter().enumerate() {
+            rs.max_tracking_error = rs.max_tracking_error.max((to.q[j] - a.pos).abs());
+        }
+    }
+}

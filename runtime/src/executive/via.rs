@@ -1,0 +1,340 @@
+//! The VIA module (thesis ch. 3 §17): `DEPLACER r VIA e1 [mode] [AVEC …],
+//! … A e [mode] [AVEC …]`. Each segment is planned at rest at its via point;
+//! the next starts when r enters the via point's neighbourhood spheres and
+//! is superposed on the braking of the current one ([`crate::path::Blend`]),
+//! so the motion never stops there. Segments all CARTESIEN blend in
+//! cartesian space; a chain with a LIBRE segment blends in joint space.
+//! Where a blend would break a joint or cartesian limit, the two segments
+//! around it are slowed down (C × 0.8) and the chain is planned again.
+
+use super::cartesian::path_error;
+use super::joint_path::{segment_timing, JointPath, MovedFrame, PathSample, PATH_SLACK};
+use super::*;
+use crate::path::{Blend, CartesianPath, JointBlend, JointTrack, Line};
+
+/// How much a slowed-down blend lowers the speed of its two segments.
+const SLOW_DOWN: Real = 0.8;
+
+/// How many times a chain is slowed down before its error is reported.
+const MAX_SLOW_DOWNS: usize = 20;
+
+/// One segment of a VIA motion as the request gives it.
+#[derive(Clone, Copy, Debug)]
+struct Segment {
+    goal: Iso3,
+    cartesian: bool,
+    speed: Option<Real>,
+    duration: Option<Real>,
+}
+
+/// A chain that broke a limit: the error, the time of its sample and the
+/// blend windows (start of the blend, end of the braking segment) [s].
+type Failure = (ErrorKind, Real, Vec<(Real, Real)>);
+
+impl Executive {
+    /// `DEPLACER r VIA … A …`.
+    pub(super) fn via_move(&self, r: &PhysicalRequest) -> Result<JointPath, ErrorKind> {
+        let segments = via_segments(r)?;
+        let frame = self.moved_frame(r)?;
+        let mut factors = vec![1.0; segments.len()];
+        let mut tries = 0;
+        loop {
+            let chain = self.plan_chain(r.statement, &frame, &segments, &factors)?;
+            let failure = match chain {
+                Ok(path) => return Ok(path),
+                Err(failure) => failure,
+            };
+            let (error, t, windows) = failure;
+            let within = windows
+                .iter()
+                .position(|&(from, until)| t >= from - 1e-9 && t <= until + 1e-9);
+            match within {
+                Some(k) if tries < MAX_SLOW_DOWNS => {
+                    factors[k] *= SLOW_DOWN;
+                    factors[k + 1] *= SLOW_DOWN;
+                    tries += 1;
+                }
+                _ => return Err(error),
+            }
+        }
+    }
+
+    /// The chain with each segment's speed × `factors[j]`: the checked path,
+    /// or the limit error with the time of its sample and the blend windows.
+    fn plan_chain(
+        &self,
+        statement: &str,
+        frame: &MovedFrame,
+        segments: &[Segment],
+        factors: &[Real],
+    ) -> Result<Result<JointPath, Failure>, ErrorKind> {
+        let rs = &self.robots[frame.robot];
+        let settings = self.path_settings(frame.robot);
+        let limits = settings.virtual_limits();
+        let via = settings.via;
+        let period = self.config.trajectory_period;
+        let timing = |s: &Segment, f: Real| -> Result<Timing, ErrorKind> {
+            Ok(
+                match segment_timing(statement, s.speed, s.duration, rs.speed)? {
+                    Timing::Fastest { speed } => Timing::Fastest { speed: speed * f },
+                    Timing::Duration(t) => Timing::Duration(t / f),
+                },
+            )
+        };
+        if segments.iter().all(|s| s.cartesian) {
+            let mut from = frame.frame;
+            let mut chain: Option<Blend> = None;
+            let mut windows = Vec::new();
+            let mut last_start = 0.0;
+            let mut last_end = 0.0;
+            for (j, s) in segments.iter().enumerate() {
+                let line = Line::plan(&from, &s.goal, &limits, timing(s, factors[j])?)
+                    .map_err(|e| path_error(statement, e))?;
+                let d = line.duration();
+                chain = Some(match chain {
+                    None => Blend::new(Box::new(line)),
+                    Some(mut b) => {
+                        let start = b.entry(last_start, period, &from, via.radius, via.rot_radius);
+                        windows.push((start, last_end));
+                        b.push(start, Box::new(line));
+                        last_start = start;
+                        b
+                    }
+                });
+                last_end = last_start + d;
+                from = s.goal;
+            }
+            let Some(chain) = chain else {
+                return Err(motion_err(statement, "a VIA motion with no segment"));
+            };
+            return Ok(
+                match self.joints_along(frame, &chain, "via", Some(PATH_SLACK)) {
+                    Ok(mut path) => {
+                        path.planned = chain.duration();
+                        Ok(path)
+                    }
+                    Err(e) => {
+                        let t = sample_time(&e).unwrap_or(Real::NAN);
+                        Err((e, t, windows))
+                    }
+                },
+            );
+        }
+        // a LIBRE segment: every segment as a joint track, blended in joint
+        // space
+        let mut from_pose = frame.frame;
+        let mut from_q = rs.q;
+        let mut tracks = Vec::with_capacity(segments.len());
+        for (j, s) in segments.iter().enumerate() {
+            let tm = timing(s, factors[j])?;
+            let track = if s.cartesian {
+                let line = Line::plan(&from_pose, &s.goal, &limits, tm)
+                    .map_err(|e| path_error(statement, e))?;
+                let times = crate::path::sample_times(line.duration(), period);
+                let points: Vec<_> = times.iter().map(|&t| (t, line.sample(t))).collect();
+                let path = match self.joints_from(frame, &from_q, &points, "via", Some(PATH_SLACK))
+                {
+                    Ok(p) => p,
+                    Err(e) => return Err(e),
+                };
+                JointTrack {
+                    period,
+                    duration: line.duration(),
+                    start: from_q.to_vec(),
+                    samples: path
+                        .samples
+                        .iter()
+                        .map(|p| (p.q.to_vec(), p.qd.to_vec()))
+                        .collect(),
+                }
+            } else {
+                let robot_goal = s.goal * frame.robot_in_frame;
+                let goal = rs
+                    .arm
+                    .solve_robot(&robot_goal, &from_q, &self.ik)
+                    .map_err(|e| {
+                        motion_err(
+                            statement,
+                            format!("via point {} is out of reach: {e}", j + 1),
+                        )
+                    })?;
+                let moves: Vec<AxisMove> = from_q
+                    .iter()
+                    .zip(goal.iter())
+                    .map(|(&a, &b)| AxisMove::rest_to_rest(a, b))
+                    .collect();
+                let profile = SyncProfile::plan(
+                    &moves,
+                    &rs.limits,
+                    &SyncOptions {
+                        timing: tm,
+                        period: None,
+                    },
+                )
+                .map_err(|e| match e {
+                    SyncError::DurationTooShort {
+                        requested,
+                        shortest,
+                    } => ErrorKind::DurationTooShort {
+                        requested,
+                        shortest,
+                    },
+                    other => motion_err(statement, other.to_string()),
+                })?;
+                let n = goal.len();
+                let mut states = [State::default(); MAX_JOINTS];
+                let samples = crate::path::sample_times(profile.duration(), period)
+                    .into_iter()
+                    .map(|t| {
+                        profile.sample_into(t, &mut states[..n]);
+                        (
+                            states[..n].iter().map(|s| s.pos).collect(),
+                            states[..n].iter().map(|s| s.vel).collect(),
+                        )
+                    })
+                    .collect();
+                JointTrack {
+                    period,
+                    duration: profile.duration(),
+                    start: from_q.to_vec(),
+                    samples,
+                }
+            };
+            from_pose = s.goal;
+            from_q = match track.samples.last() {
+                Some((q, _)) => JointVec::from_slice(q).unwrap_or(from_q),
+                None => from_q,
+            };
+            tracks.push(track);
+        }
+        let mut tracks = tracks.into_iter();
+        let Some(first) = tracks.next() else {
+            return Err(motion_err(statement, "a VIA motion with no segment"));
+        };
+        let mut last_end = first.duration;
+        let mut blend = JointBlend::new(first);
+        let mut windows = Vec::new();
+        let mut last_start = 0.0;
+        for (j, track) in tracks.enumerate() {
+            let via_pose = segments[j].goal;
+            let inside = |q: &[Real]| {
+                let Some(q) = JointVec::from_slice(q) else {
+                    return false;
+                };
+                let pose = rs.arm.robot_in_station(&q) * frame.robot_in_frame.inverse();
+                let (d, a) = crate::path::pose_distance(&pose, &via_pose);
+                d <= via.radius && a <= via.rot_radius
+            };
+            let start = blend.entry(last_start, inside);
+            windows.push((start, last_end));
+            let d = track.duration;
+            blend.push(start, track);
+            last_start = start;
+            last_end = start + d;
+        }
+        let mut prev_qd = rs.arm.chain.zero();
+        let mut prev_t = 0.0;
+        let mut samples = Vec::new();
+        for (t, q, qd) in blend.samples() {
+            let (Some(q), Some(qd)) = (JointVec::from_slice(&q), JointVec::from_slice(&qd)) else {
+                return Err(motion_err(statement, "too many joints"));
+            };
+            let mut qdd = qd;
+            let dt = t - prev_t;
+            for j in 0..q.len() {
+                qdd[j] = if dt > 0.0 {
+                    (qd[j] - prev_qd[j]) / dt
+                } else {
+                    0.0
+                };
+            }
+            samples.push(PathSample { t, q, qd, qdd });
+            (prev_qd, prev_t) = (qd, t);
+        }
+        let path = JointPath {
+            kind: "via",
+            period,
+            samples,
+            robot: frame.robot,
+            planned: blend.duration(),
+        };
+        Ok(match self.check_joint_path(&path) {
+            Ok(()) => Ok(path),
+            Err(e) => {
+                let t = sample_time(&e).unwrap_or(Real::NAN);
+                Err((e, t, windows))
+            }
+        })
+    }
+}
+
+/// The time of the sample a path error is about.
+fn sample_time(e: &ErrorKind) -> Option<Real> {
+    match *e {
+        ErrorKind::PathJointLimit { t, .. }
+        | ErrorKind::PathJointRate { t, .. }
+        | ErrorKind::CartesianLimit { t, .. }
+        | ErrorKind::PathUnreachable { t, .. }
+        | ErrorKind::Singular { t, .. } => Some(t),
+        _ => None,
+    }
+}
+
+/// The segments of a VIA form, with the operands they take (in source
+/// order: each via point's options, then the final ones).
+fn via_segments(r: &PhysicalRequest) -> Result<Vec<Segment>, ErrorKind> {
+    let words: Vec<&str> = r.form.split_whitespace().collect();
+    let mut segments: Vec<Segment> = Vec::new();
+    let mut scalars = r.scalars.iter();
+    let mut goals = r.transforms.iter();
+    let mut i = 0;
+    while i < words.len() {
+        match words[i] {
+            "VIA" | "A" => {
+                let mode = words.get(i + 1).copied().unwrap_or("");
+                let cartesian = match mode {
+                    "CARTESIEN" => true,
+                    "LIBRE" => false,
+                    other => {
+                        return Err(ErrorKind::NotAvailable {
+                            what: format!("DEPLACER … VIA … {other}"),
+                        })
+                    }
+                };
+                let goal = goals
+                    .next()
+                    .ok_or_else(|| motion_err(r.statement, "unexpected operands"))?;
+                segments.push(Segment {
+                    goal: *goal,
+                    cartesian,
+                    speed: None,
+                    duration: None,
+                });
+                i += 2;
+            }
+            w @ ("VITESSE" | "DUREE") => {
+                let v = *scalars
+                    .next()
+                    .ok_or_else(|| motion_err(r.statement, "unexpected operands"))?;
+                let Some(s) = segments.last_mut() else {
+                    return Err(motion_err(r.statement, "unexpected operands"));
+                };
+                if w == "VITESSE" {
+                    s.speed = Some(v);
+                } else {
+                    s.duration = Some(v);
+                }
+                i += 1;
+            }
+            other => {
+                return Err(ErrorKind::NotAvailable {
+                    what: format!("DEPLACER … VIA … {other}"),
+                })
+            }
+        }
+    }
+    if segments.len() < 2 || goals.next().is_some() || scalars.next().is_some() {
+        return Err(motion_err(r.statement, "unexpected operands"));
+    }
+    Ok(segments)
+}

@@ -1,0 +1,132 @@
+//! The thesis' DEPLACER examples 1, 2, 4, 9 and 10 (examples/deplacer) and
+//! the glue-bead replay (examples/colle_semelle): motion kinds, times and
+//! end poses read from the trace and the report.
+
+#[path = "support/motion2.rs"]
+mod motion2;
+
+use lm::math::{trsf, Vec3, PI};
+use lm::traj::TrajTable;
+use motion2::*;
+
+#[test]
+fn the_deplacer_examples_run_with_their_kinds_times_and_end_poses() {
+    let run = run_file(&root().join("examples/deplacer/main.lm"), "deplacer", &[]);
+    assert!(run.ok, "{}", run.stderr);
+    let kinds: Vec<String> = run
+        .motions()
+        .iter()
+        .map(|m| m["kind"].as_str().unwrap().to_string())
+        .collect();
+    assert_eq!(kinds, ["libre", "libre", "axes", "axes", "via", "cercle"]);
+    let depart = home_pose();
+    let p = depart.translation.vector;
+
+    // 1 and 2: the same joint distances at C = 0.2 then 0.8: four times
+    // shorter (speeds × C, accelerations × C²)
+    let (t1, t2) = (run.motion(0, "planned_s"), run.motion(1, "planned_s"));
+    assert!((t1 / t2 - 4.0).abs() < 1e-9, "{t1} / {t2}");
+    let end1 = run.pose(run.segment(1).last().unwrap());
+    let want1 = depart * trsf(0.0, 0.0, -80.0, 0.0, 0.0, 0.0);
+    assert!((end1.translation.vector - want1.translation.vector).norm() < 1e-6);
+    let end2 = run.pose(run.segment(2).last().unwrap());
+    assert!((end2.translation.vector - p).norm() < 1e-6);
+
+    // 9: joint 2 by 25° at C = 0.2, a triangle under 3 × 0.04 rad/s²
+    let d = 25.0 * PI / 180.0;
+    let t9 = run.motion(2, "planned_s");
+    assert!((t9 - 2.0 * (d / (3.0 * 0.04)).sqrt()).abs() < 1e-9, "{t9}");
+    let q2 = run.col("q2");
+    let last9 = run.segment(3).last().unwrap()[q2];
+    assert!((last9 - (0.7854 + d)).abs() < 1e-9);
+
+    // 4: up 50 mm in 2 s (free), then without stopping in a straight line to
+    // the destination; ROBOT(1) keeps DEPART's orientation
+    let via_rows = run.segment(5);
+    let t0 = run.motion(4, "start_s");
+    let up = p + Vec3::new(0.0, 0.0, 50.0);
+    let goal = p + Vec3::new(-100.0, 150.0, 50.0);
+    let end4 = run.pose(via_rows.last().unwrap());
+    assert!((end4.translation.vector - goal).norm() < 1e-6);
+    assert!(end4.rotation.angle_to(&depart.rotation) < 1e-6);
+    let t = run.col("t");
+    let closest = via_rows
+        .iter()
+        .map(|r| (run.pose(r).translation.vector - up).norm())
+        .fold(f64::INFINITY, f64::min);
+    assert!(closest > 0.01 && closest < 10.0, "closest {closest} mm");
+    let u = (goal - up).normalize();
+    let mut on_line = 0;
+    for w in via_rows.windows(2) {
+        let (a, b) = (run.pose(w[0]), run.pose(w[1]));
+        let speed = (b.translation.vector - a.translation.vector).norm() / (w[1][t] - w[0][t]);
+        if w[1][t] < t0 + 2.7 {
+            assert!(speed > 5.0, "stops at t = {}: {speed} mm/s", w[1][t]);
+        }
+        // past the end of the free segment (2 s) only the line is left
+        if w[1][t] > t0 + 2.0 + 1e-9 {
+            let off = off_line(&b.translation.vector, &up, &u);
+            assert!(off < 1e-6, "t {}: {off} mm off the line", w[1][t]);
+            on_line += 1;
+        }
+    }
+    assert!(on_line > 10);
+
+    // 10: a quarter of the circle of centre torch − 80 z, in the plane x
+    let rows = run.segment(6);
+    let torch = |r: &Vec<f64>| run.pose(r) * trsf(0.0, 0.0, 50.0, 0.0, 0.0, 0.0);
+    let start = torch(&run.segment(5).last().unwrap().to_vec());
+    let center = start.translation.vector - Vec3::new(0.0, 0.0, 80.0);
+    for r in &rows {
+        let o = torch(r).translation.vector - center;
+        let off = (o.norm() - 80.0).abs() + o.x.abs();
+        assert!(off < 1e-6, "{off} mm off the circle");
+    }
+    let end = torch(rows.last().unwrap());
+    let reached = end.translation.vector - center;
+    assert!((reached - Vec3::new(0.0, 80.0, 0.0)).norm() < 1e-6);
+    // TANGENT: the torch turned by the arc about the circle's axis
+    let turn = end.rotation * start.rotation.inverse();
+    assert!((turn.angle() - PI / 2.0).abs() < 1e-6);
+    let axis = turn.axis().unwrap().into_inner();
+    assert!((axis.x.abs() - 1.0).abs() < 1e-6, "{axis:?}");
+    assert_eq!(run.stdout, "1: VRAI\n2: VRAI\n9: VRAI\n4: VRAI\n10: VRAI\n");
+}
+
+#[test]
+fn the_glue_bead_follows_the_planned_table_to_a_micrometre() {
+    let dir = root().join("examples/colle_semelle");
+    let cell = dir.join("cell.toml");
+    let run = run_file(
+        &dir.join("colle.lm"),
+        "colle",
+        &["--cell", cell.to_str().unwrap()],
+    );
+    assert!(run.ok, "{}", run.stderr);
+    assert_eq!(run.stdout, "RETOUR = VRAI\n");
+    let k = run
+        .motions()
+        .iter()
+        .position(|m| m["kind"] == "suivant")
+        .expect("a suivant motion");
+    let table =
+        TrajTable::parse(&std::fs::read_to_string(dir.join("expected_semelle.traj")).unwrap())
+            .unwrap();
+    assert!((run.motion(k, "planned_s") - table.duration()).abs() < 1e-9);
+    let rows = run.segment(k + 1);
+    assert_eq!(rows.len(), table.rows.len());
+    // the nozzle: 120 mm beyond ROBOT(1), turned over; sample 0 at DEPART
+    let nozzle = trsf(0.0, 0.0, 120.0, 0.0, PI, 0.0);
+    let depart = trsf(500.0, -60.0, 80.0, 0.0, 0.0, 0.0);
+    let t = run.col("t");
+    let t0 = run.motion(k, "start_s");
+    let mut worst: f64 = 0.0;
+    for (i, (row, planned)) in rows.iter().zip(&table.poses()[1..]).enumerate() {
+        assert!((row[t] - t0 - (i + 1) as f64 * table.period).abs() < 1e-9);
+        let got = run.pose(row) * nozzle;
+        let want = depart * planned;
+        worst = worst.max((got.translation.vector - want.translation.vector).norm());
+        assert!(got.rotation.angle_to(&want.rotation) < 1e-6);
+    }
+    assert!(worst < 1e-3, "{worst} mm from the planned path");
+}

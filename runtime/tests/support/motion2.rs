@@ -1,0 +1,146 @@
+//! Shared by the motion2_* tests: run `lm run` with a trace and a report,
+//! read them back, and the default cell's robot.
+
+#![allow(dead_code)]
+
+use lm::cell::{Cell, CellOptions};
+use lm::math::{trsf, Iso3, Real};
+use serde_json::Value;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+pub fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..")
+}
+
+/// One run: its status, output, report and trace rows.
+pub struct Run {
+    pub ok: bool,
+    pub stdout: String,
+    pub stderr: String,
+    pub report: Value,
+    pub header: Vec<String>,
+    pub rows: Vec<Vec<f64>>,
+}
+
+impl Run {
+    /// Column index of `name` in the trace.
+    pub fn col(&self, name: &str) -> usize {
+        self.header
+            .iter()
+            .position(|h| h == name)
+            .unwrap_or_else(|| panic!("no column {name}"))
+    }
+
+    /// The rows of motion `segment` (1-based).
+    pub fn segment(&self, segment: usize) -> Vec<&Vec<f64>> {
+        let c = self.col("segment");
+        self.rows
+            .iter()
+            .filter(|r| r[c] as usize == segment)
+            .collect()
+    }
+
+    /// ROBOT(i) of a row.
+    pub fn pose(&self, row: &[f64]) -> Iso3 {
+        let c = self.col("x");
+        trsf(
+            row[c],
+            row[c + 1],
+            row[c + 2],
+            row[c + 3],
+            row[c + 4],
+            row[c + 5],
+        )
+    }
+
+    /// The report's motions.
+    pub fn motions(&self) -> Vec<Value> {
+        self.report["motions"]
+            .as_array()
+            .cloned()
+            .unwrap_or_default()
+    }
+
+    /// A motion's field as a number.
+    pub fn motion(&self, k: usize, field: &str) -> f64 {
+        self.motions()[k][field].as_f64().unwrap()
+    }
+
+    /// Joint speeds of a row.
+    pub fn qd(&self, row: &[f64], joints: usize) -> Vec<f64> {
+        let c = self.col("qd1");
+        row[c..c + joints].to_vec()
+    }
+}
+
+/// `lm run main --trace --report` plus `extra` arguments.
+pub fn run_file(main: &Path, tag: &str, extra: &[&str]) -> Run {
+    let dir = std::env::temp_dir().join(format!("lm-motion2-{}-{tag}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let (t, r) = (dir.join("t.csv"), dir.join("r.json"));
+    let out = Command::new(env!("CARGO_BIN_EXE_lm"))
+        .arg("run")
+        .arg(main)
+        .arg("--trace")
+        .arg(&t)
+        .arg("--report")
+        .arg(&r)
+        .args(extra)
+        .output()
+        .expect("run lm");
+    let report: Value =
+        serde_json::from_str(&std::fs::read_to_string(&r).expect("report")).unwrap();
+    let text = std::fs::read_to_string(&t).unwrap_or_default();
+    let mut lines = text.lines();
+    let header = lines
+        .next()
+        .unwrap_or("")
+        .split(',')
+        .map(String::from)
+        .collect();
+    let rows = lines
+        .map(|l| l.split(',').map(|x| x.parse::<f64>().unwrap()).collect())
+        .collect();
+    Run {
+        ok: out.status.success(),
+        stdout: String::from_utf8_lossy(&out.stdout).into(),
+        stderr: String::from_utf8_lossy(&out.stderr).into(),
+        report,
+        header,
+        rows,
+    }
+}
+
+/// A program `src` (plus `files` beside it) run in a fresh folder.
+pub fn run_src(src: &str, files: &[(&str, &str)], tag: &str) -> Run {
+    let dir = std::env::temp_dir().join(format!("lm-motion2-src-{}-{tag}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    for (name, text) in files {
+        std::fs::write(dir.join(name), text).unwrap();
+    }
+    let f = dir.join("main.lm");
+    std::fs::write(&f, src).unwrap();
+    run_file(&f, tag, &[])
+}
+
+pub fn default_cell() -> Cell {
+    Cell::load(
+        &root().join("models/cells/default.toml"),
+        &CellOptions::default(),
+    )
+    .unwrap()
+}
+
+/// ROBOT(1) at the default cell's home joints.
+pub fn home_pose() -> Iso3 {
+    let cell = default_cell();
+    let r = &cell.robots[0];
+    r.arm.robot_in_station(&r.home)
+}
+
+/// Distance of point `p` from the line through `a` along `u` (unit) [mm].
+pub fn off_line(p: &lm::math::Vec3, a: &lm::math::Vec3, u: &lm::math::Vec3) -> Real {
+    let d = p - a;
+    (d - u * d.dot(u)).norm()
+}

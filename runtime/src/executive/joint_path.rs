@@ -6,6 +6,7 @@
 
 use super::*;
 use crate::cell::Via;
+use crate::math::PI;
 use crate::path::{sample_times, CartesianPath, VirtualLimits};
 use crate::robot::CartesianLimits;
 
@@ -286,7 +287,7 @@ impl Executive {
             }
             let robot_pose = p.pose * frame.robot_in_frame;
             let cp = rs.arm.cp_for_robot(&robot_pose);
-            let q = rs
+            let mut q = rs
                 .arm
                 .ik
                 .solve_in(&rs.arm.chain, &(base_inv * cp), &prev_q, wanted, &self.ik)
@@ -304,6 +305,31 @@ impl Executive {
                         reason: other.to_string(),
                     },
                 })?;
+            // The IK keeps revolute joints within their limits by whole
+            // turns: a joint that would pass its limit comes back 2π away.
+            // Turned back next to the previous joints, it names the limit.
+            for j in 0..q.len() {
+                let lim = &rs.arm.chain.joints[j].limits;
+                let turns = ((prev_q[j] - q[j]) / (2.0 * PI)).round();
+                let near = q[j] + turns * 2.0 * PI;
+                if turns != 0.0
+                    && rs.arm.chain.joints[j].kind != crate::robot::JointKind::Prismatic
+                    && (near - prev_q[j]).abs() < (q[j] - prev_q[j]).abs()
+                {
+                    if near < lim.min || near > lim.max {
+                        return Err(ErrorKind::PathJointLimit {
+                            robot: rid,
+                            sample,
+                            t,
+                            joint: j + 1,
+                            value: near,
+                            min: lim.min,
+                            max: lim.max,
+                        });
+                    }
+                    q[j] = near;
+                }
+            }
             // CP moves with the frame: v_cp = v + ω × (cp − origin)
             let lever = cp.translation.vector - p.pose.translation.vector;
             let v_cp = p.v + p.w.cross(&lever);

@@ -14,6 +14,7 @@ pub mod link;
 pub mod lme;
 pub mod math;
 pub mod path;
+pub mod plot;
 pub mod profile;
 pub mod render;
 pub mod robot;

@@ -130,3 +130,28 @@ fn the_glue_bead_follows_the_planned_table_to_a_micrometre() {
     }
     assert!(worst < 1e-3, "{worst} mm from the planned path");
 }
+
+#[test]
+fn plot_draws_the_run_as_one_svg() {
+    let dir = std::env::temp_dir().join(format!("lm-motion2-plot-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let svg = dir.join("run.svg");
+    let run = run_file(
+        &root().join("examples/deplacer/main.lm"),
+        "plot",
+        &["--plot", svg.to_str().unwrap()],
+    );
+    assert!(run.ok, "{}", run.stderr);
+    let text = std::fs::read_to_string(&svg).expect("the plot");
+    assert!(text.starts_with("<svg"));
+    for title in [
+        "joint positions",
+        "joint speeds",
+        "TCP speed",
+        "path from above",
+        "path from the front",
+        "path from the side",
+    ] {
+        assert!(text.contains(title), "{title}");
+    }
+}

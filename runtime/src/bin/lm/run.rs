@@ -71,9 +71,7 @@ pub struct RunArgs {
 
 /// Options that need the cell and the motion executive.
 fn unavailable(a: &RunArgs) -> Option<&'static str> {
-    if a.plot.is_some() {
-        Some("--plot")
-    } else if a.replay.is_some() {
+    if a.replay.is_some() {
         Some("--replay")
     } else if a.mode != Mode::Auto {
         Some("--mode")
@@ -291,7 +289,7 @@ pub fn run(args: RunArgs) -> ExitCode {
         }
     };
     let mut exec = Executive::for_cell(&cell);
-    exec.record_trace = args.trace.is_some();
+    exec.record_trace = args.trace.is_some() || args.plot.is_some();
     let config = RunConfig {
         max_time: args.max_time,
         controller_ips: cell.executive.controller_ips,
@@ -319,6 +317,16 @@ pub fn run(args: RunArgs) -> ExitCode {
     if let Some(t) = &args.trace {
         if let Err(e) = write_trace(t, &exec) {
             eprintln!("{}: error: cannot write the trace: {e}", t.display());
+        }
+    }
+    if let Some(p) = &args.plot {
+        match lm::plot::svg(&exec.trace) {
+            Ok(text) => {
+                if let Err(e) = std::fs::write(p, text) {
+                    eprintln!("{}: error: cannot write the plot: {e}", p.display());
+                }
+            }
+            Err(e) => eprintln!("{}: error: {e}", p.display()),
         }
     }
     match result {

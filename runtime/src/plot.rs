@@ -38,12 +38,15 @@ fn range(values: impl Iterator<Item = Real>) -> std::ops::Range<Real> {
     (lo - pad)..(hi + pad)
 }
 
+/// Labelled lines of one chart: (label, points).
+type Series = Vec<(String, Vec<(Real, Real)>)>;
+
 /// One chart: `series` of (label, points) in a panel.
 fn panel<DB: DrawingBackend>(
     area: &DrawingArea<DB, plotters::coord::Shift>,
     title: &str,
     (x_desc, y_desc): (&str, &str),
-    series: &[(String, Vec<(Real, Real)>)],
+    series: &Series,
 ) -> Result<(), PlotError> {
     let xs = range(series.iter().flat_map(|s| s.1.iter().map(|p| p.0)));
     let ys = range(series.iter().flat_map(|s| s.1.iter().map(|p| p.1)));
@@ -89,10 +92,10 @@ pub fn svg(rows: &[TraceRow]) -> Result<String, PlotError> {
         1 => what,
         _ => format!("robot {robot} {what}"),
     };
-    let mut positions = Vec::new();
-    let mut speeds = Vec::new();
-    let mut tcp = Vec::new();
-    let mut views: [Vec<(String, Vec<(Real, Real)>)>; 3] = Default::default();
+    let mut positions: Series = Vec::new();
+    let mut speeds: Series = Vec::new();
+    let mut tcp: Series = Vec::new();
+    let mut views: [Series; 3] = Default::default();
     for robot in 1..=robots {
         for j in 0..joints {
             let pick = |f: fn(&TraceRow) -> &Vec<Real>| -> Vec<(Real, Real)> {

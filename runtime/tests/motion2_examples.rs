@@ -38,7 +38,8 @@ fn the_deplacer_examples_run_with_their_kinds_times_and_end_poses() {
     assert!((t9 - 2.0 * (d / (3.0 * 0.04)).sqrt()).abs() < 1e-9, "{t9}");
     let q2 = run.col("q2");
     let last9 = run.segment(3).last().unwrap()[q2];
-    assert!((last9 - (0.7854 + d)).abs() < 1e-9);
+    let home2 = default_cell().robots[0].home[1];
+    assert!((last9 - (home2 + d)).abs() < 1e-9);
 
     // 4: up 50 mm in 2 s (free), then without stopping in a straight line to
     // the destination; ROBOT(1) keeps DEPART's orientation

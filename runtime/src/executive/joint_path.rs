@@ -146,8 +146,7 @@ pub(super) fn trailing_options<'w>(
         .len()
         .checked_sub(count)
         .ok_or_else(|| motion_err(r.statement, "unexpected operands"))?;
-    let mut next = first;
-    for w in words {
+    for (next, w) in (first..).zip(words) {
         match *w {
             "VITESSE" => speed = Some(r.scalars[next]),
             "DUREE" => duration = Some(r.scalars[next]),
@@ -157,7 +156,6 @@ pub(super) fn trailing_options<'w>(
                 })
             }
         }
-        next += 1;
     }
     Ok((speed, duration, first))
 }

@@ -132,11 +132,7 @@ impl Executive {
                     .map_err(|e| path_error(statement, e))?;
                 let times = crate::path::sample_times(line.duration(), period);
                 let points: Vec<_> = times.iter().map(|&t| (t, line.sample(t))).collect();
-                let path = match self.joints_from(frame, &from_q, &points, "via", Some(PATH_SLACK))
-                {
-                    Ok(p) => p,
-                    Err(e) => return Err(e),
-                };
+                let path = self.joints_from(frame, &from_q, &points, "via", Some(PATH_SLACK))?;
                 JointTrack {
                     period,
                     duration: line.duration(),

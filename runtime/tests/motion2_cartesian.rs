@@ -139,3 +139,32 @@ fn joint_limits_and_unreachable_paths_name_the_sample_before_moving() {
     let m = run.report["errors"][0]["message"].as_str().unwrap();
     assert!(m.contains("too short") && m.contains("0.316228"), "{m}");
 }
+
+#[test]
+fn a_path_across_the_wrist_singularity_is_refused_at_its_sample() {
+    // turning ROBOT(1) about its y axis bends the wrist: one way joint 5
+    // goes straight (q5 = 0, joints 4 and 6 aligned) and the arm would have
+    // to change configuration; the other way joint 5 reaches its limit
+    let src = |angle: &str| {
+        format!(
+            "PROGRAMME W;\nDEBUT\nFIXER VITESSE A 0.3;\n\
+             DEPLACER ROBOT(1) DE ROT(VY, {angle}) EN CARTESIEN;\nFIN;\n"
+        )
+    };
+    let run = run_src(&src("1.2"), &[], "singular");
+    assert!(!run.ok);
+    let e = &run.report["errors"][0];
+    assert_eq!(e["line"], 4);
+    let m = e["message"].as_str().unwrap();
+    assert!(
+        m.starts_with("sample ") && m.contains("at a singularity"),
+        "{m}"
+    );
+    assert!(run.rows.is_empty(), "the robot moved");
+    let run = run_src(&src("-1.2"), &[], "wrist-limit");
+    let m = run.report["errors"][0]["message"].as_str().unwrap();
+    assert!(
+        m.starts_with("sample ") && m.contains("joint 5 of robot 1: position"),
+        "{m}"
+    );
+}

@@ -158,3 +158,41 @@ fn a_table_past_a_joint_limit_is_refused_at_its_sample() {
     );
     assert!(run.rows.is_empty(), "the robot moved");
 }
+
+#[test]
+fn a_fichier_variable_names_the_table_and_its_speed_is_checked() {
+    let table = arc_table();
+    let src = "PROGRAMME F;\nFICHIER ENTREE CHEMIN = \"arc.traj\";\nDEBUT\n\
+               DEPLACER ROBOT(1) SUIVANT CHEMIN;\nFIN;\n";
+    let run = run_src(src, &[("arc.traj", &table.write())], "fichier");
+    assert!(run.ok, "{}", run.stderr);
+    assert_eq!(run.segment(1).len(), table.rows.len());
+    // a straight line speeding up at 1000 mm/s² up to 600 mm/s: sample 51
+    // (510 mm/s) is the first above the cell's 500 mm/s
+    let rows = (1..=60)
+        .map(|k| {
+            let v = 10.0 * k as Real;
+            TrajRow {
+                translation: Vec3::new(0.5 * (2.0 * v - 10.0) * 0.01, 0.0, 0.0),
+                rotation: Vec3::zeros(),
+                linear_velocity: Vec3::new(v, 0.0, 0.0),
+                angular_velocity: Vec3::zeros(),
+            }
+        })
+        .collect();
+    let fast = TrajTable {
+        name: "fast".into(),
+        period: 0.01,
+        rows,
+    };
+    let run = run_src(src, &[("arc.traj", &fast.write())], "fast");
+    assert!(!run.ok);
+    let e = &run.report["errors"][0];
+    assert_eq!(e["line"], 4);
+    let m = e["message"].as_str().unwrap();
+    assert!(
+        m.contains("cartesian speed of robot 1") || m.contains("cartesian acceleration of robot 1"),
+        "{m}"
+    );
+    assert!(m.starts_with("sample "), "{m}");
+}

@@ -56,6 +56,35 @@ impl Executive {
             .map(|(k, p)| ((k + 1) as Real * replay.period, *p))
             .collect();
         let mut path = self.joints_for(&frame, &points, "suivant", Some(TABLE_SLACK))?;
+        // the robot is at rest after the table: its last row must stop
+        // within the cartesian accelerations over one period
+        if let Some(last) = replay.points.last() {
+            let c = self.path_settings(frame.robot).cartesian;
+            let slack = 1.0 + TABLE_SLACK;
+            for (what, value, limit) in [
+                (
+                    "deceleration to rest after the last row",
+                    last.v.norm() / replay.period,
+                    c.acceleration,
+                ),
+                (
+                    "rotation deceleration to rest after the last row",
+                    last.w.norm() / replay.period,
+                    c.rot_acceleration,
+                ),
+            ] {
+                if value > limit * slack {
+                    return Err(ErrorKind::CartesianLimit {
+                        robot: frame.robot as u32 + 1,
+                        sample: replay.points.len(),
+                        t: replay.duration(),
+                        what,
+                        value,
+                        limit,
+                    });
+                }
+            }
+        }
         path.period = replay.period;
         path.planned = replay.duration();
         Ok(path)

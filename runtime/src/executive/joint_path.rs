@@ -285,24 +285,12 @@ impl Executive {
             }
             let robot_pose = p.pose * frame.robot_in_frame;
             let cp = rs.arm.cp_for_robot(&robot_pose);
+            let target = base_inv * cp;
             let mut q = rs
                 .arm
                 .ik
-                .solve_in(&rs.arm.chain, &(base_inv * cp), &prev_q, wanted, &self.ik)
-                .map_err(|e| match e {
-                    crate::robot::IkError::Singular { measure, .. } => ErrorKind::Singular {
-                        robot: rid,
-                        sample,
-                        t,
-                        measure,
-                    },
-                    other => ErrorKind::PathUnreachable {
-                        robot: rid,
-                        sample,
-                        t,
-                        reason: other.to_string(),
-                    },
-                })?;
+                .solve_in(&rs.arm.chain, &target, &prev_q, wanted, &self.ik)
+                .map_err(|e| self.ik_failure(robot, &target, &prev_q, wanted, e, (sample, t)))?;
             // The IK keeps revolute joints within their limits by whole
             // turns: a joint that would pass its limit comes back 2π away.
             // Turned back next to the previous joints, it names the limit.
@@ -372,6 +360,78 @@ impl Executive {
         };
         self.check_joint_path(&path)?;
         Ok(path)
+    }
+
+    /// Why the inverse changer n°2 found no joints at a sample: a joint
+    /// limit, a singularity (also when only another configuration reaches
+    /// the pose from the previous joints: the path crosses a singularity,
+    /// where the arm would have to change configuration), or out of reach.
+    fn ik_failure(
+        &self,
+        robot: usize,
+        flange_in_base: &Iso3,
+        prev_q: &JointVec,
+        wanted: Option<crate::robot::ik::Configuration>,
+        e: crate::robot::IkError,
+        (sample, t): (usize, Real),
+    ) -> ErrorKind {
+        use crate::robot::IkError;
+        let rs = &self.robots[robot];
+        let rid = robot as u32 + 1;
+        let singular = || ErrorKind::Singular {
+            robot: rid,
+            sample,
+            t,
+            measure: rs.arm.chain.singularity_measure(prev_q),
+        };
+        if let IkError::Singular { .. } = e {
+            return singular();
+        }
+        if wanted.is_some() {
+            if let Ok(other) =
+                rs.arm
+                    .ik
+                    .solve_in(&rs.arm.chain, flange_in_base, prev_q, None, &self.ik)
+            {
+                let config = rs.arm.ik.configuration_of(&rs.arm.chain, &other);
+                let step = other
+                    .iter()
+                    .zip(prev_q.iter())
+                    .map(|(a, b)| (a - b).abs())
+                    .fold(0.0, Real::max);
+                if config != wanted && step < 0.5 {
+                    return singular();
+                }
+            }
+        }
+        match e {
+            IkError::OutOfLimit {
+                joint,
+                value,
+                min,
+                max,
+            } => ErrorKind::PathJointLimit {
+                robot: rid,
+                sample,
+                t,
+                joint: rs
+                    .arm
+                    .chain
+                    .joints
+                    .iter()
+                    .position(|j| j.name == joint)
+                    .map_or(0, |k| k + 1),
+                value,
+                min,
+                max,
+            },
+            other => ErrorKind::PathUnreachable {
+                robot: rid,
+                sample,
+                t,
+                reason: other.to_string(),
+            },
+        }
     }
 
     /// Joint position, speed and acceleration limits on every sample,

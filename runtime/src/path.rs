@@ -14,19 +14,23 @@
 //! - [`Blend`]: VIA chains of paths with velocity-continuous transitions
 //!   that start when the frame enters the via point's neighbourhood.
 //! - [`TableReplay`]: a `.traj` table played from the frame's pose.
+//! - [`Stop`]: STOP CARTESIEN, the virtual axes of a line or circle braked
+//!   at full deceleration along the path.
 
 mod blend;
 mod circle;
 mod line;
+mod stop;
 mod table;
 
 pub use blend::{entry_index, Blend, JointBlend, JointTrack};
 pub use circle::{Circle, CircleSpec};
 pub use line::Line;
+pub use stop::Stop;
 pub use table::{TableError, TableReplay};
 
 use crate::math::{Iso3, Real, Vec3};
-use crate::profile::{Limits, SyncError};
+use crate::profile::{AxisState, Limits, State, SyncError};
 
 /// The moved frame at one instant: pose in STATION, and velocity and
 /// acceleration of its origin and of its rotation, in STATION axes.
@@ -63,6 +67,17 @@ pub trait CartesianPath {
     /// The frame at `t` [s]; before 0 at the start, after the end at the end
     /// (the paths here all end at rest).
     fn sample(&self, t: Real) -> PathPoint;
+}
+
+/// A path driven by two virtual axes (translation-like, rotation-like),
+/// which STOP CARTESIEN brakes (thesis ch. 3 §16).
+pub trait VirtualPath: CartesianPath {
+    /// Position and velocity of the two virtual axes at `t` [s].
+    fn virtual_state(&self, t: Real) -> [AxisState; 2];
+    /// The moved frame for given states of the virtual axes.
+    fn point_for(&self, axes: &[State; 2]) -> PathPoint;
+    /// The unscaled limits of the two axes: a stop brakes at these.
+    fn braking_limits(&self) -> [Limits; 2];
 }
 
 /// Limits of the two virtual axes (unscaled; the speed coefficient C scales

@@ -8,9 +8,9 @@
 //! acceleration ≤ a/√2 (a the cartesian acceleration limit), so that the
 //! whole acceleration stays within a (docs/decisions-motion2.md).
 
-use super::{CartesianPath, PathError, PathPoint, VirtualLimits};
+use super::{CartesianPath, PathError, PathPoint, VirtualLimits, VirtualPath};
 use crate::math::{Iso3, Real, Rot3, Vec3, PI};
-use crate::profile::{AxisMove, Limits, SyncOptions, SyncProfile, Timing};
+use crate::profile::{AxisMove, AxisState, Limits, State, SyncOptions, SyncProfile, Timing};
 use nalgebra as na;
 
 /// Closer than this [mm] two points count as one, and three as collinear.
@@ -54,6 +54,8 @@ pub struct Circle {
     sweep: Real,
     orientation: Orientation,
     profile: SyncProfile,
+    /// the unscaled limits of the two virtual axes (its braking limits)
+    limits: [Limits; 2],
 }
 
 impl Circle {
@@ -154,6 +156,7 @@ impl Circle {
             sweep,
             orientation,
             profile,
+            limits: [arc_limits, limits.rotation],
         })
     }
 
@@ -222,8 +225,7 @@ impl CartesianPath for Circle {
         let [s, r] = self.profile.profiles() else {
             return PathPoint::at_rest(self.start);
         };
-        let (s, r) = (s.sample(t), r.sample(t));
-        let mut p = self.at(s.pos, s.vel, s.acc, Some((r.pos, r.vel, r.acc)));
+        let mut p = self.point_for(&[s.sample(t), r.sample(t)]);
         if t >= self.duration() {
             p.v = Vec3::zeros();
             p.w = Vec3::zeros();
@@ -231,6 +233,23 @@ impl CartesianPath for Circle {
             p.alpha = Vec3::zeros();
         }
         p
+    }
+}
+
+impl VirtualPath for Circle {
+    fn virtual_state(&self, t: Real) -> [AxisState; 2] {
+        match self.profile.profiles() {
+            [s, r] => [s.sample(t), r.sample(t)].map(|s| AxisState::new(s.pos, s.vel)),
+            _ => [AxisState::default(); 2],
+        }
+    }
+
+    fn point_for(&self, [s, r]: &[State; 2]) -> PathPoint {
+        self.at(s.pos, s.vel, s.acc, Some((r.pos, r.vel, r.acc)))
+    }
+
+    fn braking_limits(&self) -> [Limits; 2] {
+        self.limits
     }
 }
 

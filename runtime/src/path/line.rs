@@ -4,9 +4,9 @@
 //! the rotation φ ∈ [0, Θ] are the two virtual axes, each a trapezoid under
 //! its limits × C (accelerations × C²), both starting and ending together.
 
-use super::{CartesianPath, PathError, PathPoint, VirtualLimits};
+use super::{CartesianPath, PathError, PathPoint, VirtualLimits, VirtualPath};
 use crate::math::{Iso3, Real, Rot3, Vec3};
-use crate::profile::{AxisMove, SyncOptions, SyncProfile, Timing};
+use crate::profile::{AxisMove, AxisState, Limits, State, SyncOptions, SyncProfile, Timing};
 use nalgebra as na;
 
 /// Below this length [mm] or angle [rad] a virtual axis does not move.
@@ -26,6 +26,8 @@ pub struct Line {
     /// [rad], in [0, π]
     angle: Real,
     profile: SyncProfile,
+    /// the unscaled limits it was planned under (its braking limits)
+    limits: VirtualLimits,
 }
 
 impl Line {
@@ -73,6 +75,7 @@ impl Line {
             axis,
             angle,
             profile,
+            limits: *limits,
         })
     }
 
@@ -106,10 +109,30 @@ impl CartesianPath for Line {
         if t >= self.duration() {
             return PathPoint::at_rest(self.goal);
         }
+        match self.axes_at(t) {
+            Some(axes) => self.point_for(&axes),
+            None => PathPoint::at_rest(self.start),
+        }
+    }
+}
+
+impl Line {
+    fn axes_at(&self, t: Real) -> Option<[State; 2]> {
         let [s, r] = self.profile.profiles() else {
-            return PathPoint::at_rest(self.start);
+            return None;
         };
-        let (s, r) = (s.sample(t), r.sample(t));
+        Some([s.sample(t), r.sample(t)])
+    }
+}
+
+impl VirtualPath for Line {
+    fn virtual_state(&self, t: Real) -> [AxisState; 2] {
+        self.axes_at(t)
+            .unwrap_or_default()
+            .map(|s| AxisState::new(s.pos, s.vel))
+    }
+
+    fn point_for(&self, [s, r]: &[State; 2]) -> PathPoint {
         let rot = Rot3::from_axis_angle(&na::Unit::new_unchecked(self.axis), r.pos);
         let pose = Iso3::from_parts(
             na::Translation3::from(self.start.translation.vector + self.direction * s.pos),
@@ -122,6 +145,10 @@ impl CartesianPath for Line {
             a: self.direction * s.acc,
             alpha: self.axis * r.acc,
         }
+    }
+
+    fn braking_limits(&self) -> [Limits; 2] {
+        [self.limits.translation, self.limits.rotation]
     }
 }
 

@@ -251,19 +251,19 @@ impl Host for Executive {
                     && (f.starts_with("A CARTESIEN") || f.starts_with("DE CARTESIEN")) =>
             {
                 let p = self.cartesian_move(r)?;
-                self.play_path(&p, r.line, r.now)
+                self.play_path(p.robot, &p, r.line, r.now)
             }
             ("DEPLACER", f) if !self.robots.is_empty() && f.starts_with("SUIVANT CERCLE") => {
                 let p = self.circle_move(r)?;
-                self.play_path(&p, r.line, r.now)
+                self.play_path(p.robot, &p, r.line, r.now)
             }
             ("DEPLACER", f) if !self.robots.is_empty() && f.starts_with("SUIVANT") => {
                 let p = self.follow_table(r)?;
-                self.play_path(&p, r.line, r.now)
+                self.play_path(p.robot, &p, r.line, r.now)
             }
             ("DEPLACER", f) if !self.robots.is_empty() && f.starts_with("VIA") => {
                 let p = self.via_move(r)?;
-                self.play_path(&p, r.line, r.now)
+                self.play_path(p.robot, &p, r.line, r.now)
             }
             ("DEPLACER", _) if !self.robots.is_empty() => {
                 let m = self.free_move(r)?;

@@ -31,7 +31,7 @@ impl Executive {
         };
         let c = self.robots[frame.robot].speed;
         let timing = segment_timing(r.statement, speed, duration, c)?;
-        let limits = self.path_settings(frame.robot).virtual_limits();
+        let limits = self.path_settings(frame.robot)?.virtual_limits();
         let line = Line::plan(&frame.frame, &goal, &limits, timing)
             .map_err(|e| path_error(r.statement, e))?;
         self.joints_along(&frame, &line, "cartesien", Some(PATH_SLACK))

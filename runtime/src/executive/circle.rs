@@ -32,7 +32,7 @@ impl Executive {
         let frame = self.moved_frame(r)?;
         let c = self.robots[frame.robot].speed;
         let timing = segment_timing(r.statement, speed, duration, c)?;
-        let limits = self.path_settings(frame.robot).virtual_limits();
+        let limits = self.path_settings(frame.robot)?.virtual_limits();
         let spec = CircleSpec {
             through: p1.translation.vector,
             to: *p2,

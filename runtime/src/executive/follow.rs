@@ -59,7 +59,7 @@ impl Executive {
         // the robot is at rest after the table: its last row must stop
         // within the cartesian accelerations over one period
         if let Some(last) = replay.points.last() {
-            let c = self.path_settings(frame.robot).cartesian;
+            let c = self.path_settings(frame.robot)?.cartesian;
             let slack = 1.0 + TABLE_SLACK;
             for (what, value, limit) in [
                 (

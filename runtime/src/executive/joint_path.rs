@@ -169,11 +169,11 @@ impl Executive {
                 "the frame is not carried by a robot (LIER it to ROBOT first)",
             ));
         };
+        let rs = (robot as usize)
+            .checked_sub(1)
+            .and_then(|i| self.robots.get(i))
+            .ok_or_else(|| motion_err(r.statement, "the cell has no such robot"))?;
         let robot = robot as usize - 1;
-        let rs = self
-            .robots
-            .get(robot)
-            .ok_or_else(|| motion_err(r.statement, "the cell has no robot"))?;
         let robot_now = rs.arm.robot_in_station(&rs.q);
         let frame = r
             .frame_poses
@@ -189,20 +189,13 @@ impl Executive {
     }
 
     /// The cartesian settings of robot `robot` (0-based).
-    pub(super) fn path_settings(&self, robot: usize) -> RobotPathSettings {
-        self.paths
-            .robots
-            .get(robot)
-            .copied()
-            .unwrap_or(RobotPathSettings {
-                cartesian: CartesianLimits {
-                    speed: 500.0,
-                    acceleration: 2000.0,
-                    rot_speed: 3.0,
-                    rot_acceleration: 10.0,
-                },
-                via: Via::default(),
-            })
+    pub(super) fn path_settings(&self, robot: usize) -> Result<RobotPathSettings, ErrorKind> {
+        self.paths.robots.get(robot).copied().ok_or_else(|| {
+            motion_err(
+                "DEPLACER",
+                format!("robot {} has no cartesian limits in the cell", robot + 1),
+            )
+        })
     }
 
     /// Inverse changer n°2 along a cartesian path of the moved frame: every
@@ -250,7 +243,7 @@ impl Executive {
         let robot = frame.robot;
         let rs = &self.robots[robot];
         let rid = robot as u32 + 1;
-        let limits = self.path_settings(robot).cartesian;
+        let limits = self.path_settings(robot)?.cartesian;
         let wanted = rs.arm.ik.configuration_of(&rs.arm.chain, from);
         let base_inv = rs.arm.base_in_station.inverse();
         let mut prev_q = *from;
@@ -480,8 +473,23 @@ impl Executive {
     /// Plays a checked joint path from `now` [s]: every sample to the RACORD
     /// axis level (and the servo), checked for torque, traced and recorded.
     /// Returns the time taken [s].
-    pub fn play_path(&mut self, path: &JointPath, line: u32, now: Real) -> Result<Real, ErrorKind> {
-        let robot = path.robot;
+    pub fn play_path(
+        &mut self,
+        robot: usize,
+        path: &JointPath,
+        line: u32,
+        now: Real,
+    ) -> Result<Real, ErrorKind> {
+        if robot != path.robot || robot >= self.robots.len() {
+            return Err(motion_err(
+                "DEPLACER",
+                format!(
+                    "a path planned for robot {} played on robot {}",
+                    path.robot + 1,
+                    robot + 1
+                ),
+            ));
+        }
         let segment = self.motions.len() as u32 + 1;
         let n = self.robots[robot].q.len();
         let end = path.samples.last().map_or(0.0, |s| s.t);

@@ -69,7 +69,7 @@ impl Executive {
         factors: &[Real],
     ) -> Result<Result<JointPath, Failure>, ErrorKind> {
         let rs = &self.robots[frame.robot];
-        let settings = self.path_settings(frame.robot);
+        let settings = self.path_settings(frame.robot)?;
         let limits = settings.virtual_limits();
         let via = settings.via;
         let period = self.config.trajectory_period;

@@ -122,3 +122,19 @@ fn a_sharp_corner_is_slowed_down_to_keep_the_cartesian_acceleration() {
         .vector;
     check_via(&run, &[via], &joint_acc(&cell), 10.0);
 }
+
+#[test]
+fn a_free_then_cartesian_chain_blends_in_joint_space_without_stopping() {
+    let src = "PROGRAMME M;\nTRSF D;\nDEBUT\nD := ROBOT(1);\nFIXER VITESSE A 0.4;\n\
+               DEPLACER ROBOT(1) VIA D * TRANSLAT(VECT(0, 0, -80.)) EN LIBRE\n\
+               A D * TRANSLAT(VECT(0, 100., -80.)) EN CARTESIEN;\nFIN;\n";
+    let run = run_src(src, &[], "mixed");
+    assert!(run.ok, "{}", run.stderr);
+    let d = home_pose();
+    let via = (d * lm::math::trsf(0.0, 0.0, -80.0, 0.0, 0.0, 0.0)).translation.vector;
+    check_via(&run, &[via], &joint_acc(&default_cell()), 10.0);
+    let goal = d * lm::math::trsf(0.0, 100.0, -80.0, 0.0, 0.0, 0.0);
+    let end = run.pose(run.segment(1).last().unwrap());
+    assert!((end.translation.vector - goal.translation.vector).norm() < 1e-6);
+    assert!(end.rotation.angle_to(&goal.rotation) < 1e-6);
+}

@@ -362,3 +362,65 @@ mod tests {
         assert!(matches!(e, Err(PathError::DegenerateCircle { .. })));
     }
 }
+
+#[cfg(test)]
+mod properties {
+    use super::*;
+    use crate::math::trsf;
+    use proptest::prelude::*;
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(200))]
+
+        /// Any circle of three random points: every sample on the circle
+        /// and under the cartesian limits, the end on the stated arc.
+        #[test]
+        fn circles_stay_on_the_circle_under_the_limits(
+            pts in prop::array::uniform9(-300.0f64..300.0),
+            arc in prop::option::of(0.1f64..7.0),
+            tangent in any::<bool>(),
+        ) {
+            let start = trsf(pts[0], pts[1], pts[2], 0.3, -0.2, 0.1);
+            let spec = CircleSpec {
+                through: Vec3::new(pts[3], pts[4], pts[5]),
+                to: trsf(pts[6], pts[7], pts[8], -0.4, 0.5, 1.0),
+                arc,
+                tangent,
+            };
+            let lim = VirtualLimits {
+                translation: Limits::new(500.0, 2000.0).unwrap(),
+                rotation: Limits::new(3.0, 10.0).unwrap(),
+            };
+            let Ok(c) = Circle::plan(&start, &spec, &lim, Timing::Fastest { speed: 1.0 }) else {
+                // degenerate triples are refused, never planned
+                let a = spec.through - start.translation.vector;
+                let b = spec.to.translation.vector - start.translation.vector;
+                prop_assert!(a.cross(&b).norm() / a.norm() < 1e-6 || a.norm() < 1e-6 || b.norm() < 1e-6
+                    || (spec.through - spec.to.translation.vector).norm() < 1e-6);
+                return Ok(());
+            };
+            prop_assume!(c.radius() < 1e5);
+            for k in 0..=60 {
+                let p = c.sample(c.duration() * k as Real / 60.0);
+                let d = p.pose.translation.vector - c.center();
+                let tol = 1e-6 * (1.0 + c.radius() / 1000.0);
+                prop_assert!((d.norm() - c.radius()).abs() <= tol);
+                prop_assert!(d.dot(&c.normal()).abs() <= tol);
+                prop_assert!(p.v.norm() <= 500.0 * (1.0 + 1e-9));
+                prop_assert!(p.a.norm() <= 2000.0 * (1.0 + 1e-9));
+                prop_assert!(p.w.norm() <= 3.0 * (1.0 + 1e-9));
+                prop_assert!(p.alpha.norm() <= 10.0 * (1.0 + 1e-9));
+            }
+            // the end is the start turned by the sweep about the axis
+            let e1 = start.translation.vector - c.center();
+            let turned = Rot3::from_axis_angle(&na::Unit::new_normalize(c.normal()), c.sweep()) * e1;
+            let end = c.sample(c.duration()).pose.translation.vector - c.center();
+            prop_assert!((end - turned).norm() <= 1e-6 * (1.0 + c.radius() / 1000.0));
+            if let Some(arc) = arc {
+                prop_assert_eq!(c.sweep(), arc);
+            } else {
+                prop_assert!((end - (spec.to.translation.vector - c.center())).norm() < 1e-6 * (1.0 + c.radius() / 1000.0));
+            }
+        }
+    }
+}

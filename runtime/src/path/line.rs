@@ -243,3 +243,55 @@ mod tests {
         assert_eq!(still.duration(), 0.0);
     }
 }
+
+#[cfg(test)]
+mod properties {
+    use super::*;
+    use crate::math::trsf;
+    use crate::profile::Limits;
+    use proptest::prelude::*;
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(200))]
+
+        /// Any line at any C: on the line, about one axis, under the limits
+        /// × C, in the longer virtual axis' shortest time.
+        #[test]
+        fn lines_keep_their_geometry_limits_and_time(
+            a in prop::array::uniform6(-1.0f64..1.0),
+            b in prop::array::uniform6(-1.0f64..1.0),
+            c in 0.05f64..1.0,
+        ) {
+            let start = trsf(500.0 * a[0], 500.0 * a[1], 500.0 * a[2], 3.0 * a[3], 1.5 * a[4], 3.0 * a[5]);
+            let goal = trsf(500.0 * b[0], 500.0 * b[1], 500.0 * b[2], 3.0 * b[3], 1.5 * b[4], 3.0 * b[5]);
+            let lim = VirtualLimits {
+                translation: Limits::new(500.0, 2000.0).unwrap(),
+                rotation: Limits::new(3.0, 10.0).unwrap(),
+            };
+            let line = Line::plan(&start, &goal, &lim, Timing::Fastest { speed: c }).unwrap();
+            let longer = [
+                AxisMove::rest_to_rest(0.0, line.length()).shortest_time(&lim.translation.scaled(c).unwrap()).unwrap(),
+                AxisMove::rest_to_rest(0.0, line.angle()).shortest_time(&lim.rotation.scaled(c).unwrap()).unwrap(),
+            ];
+            prop_assert!((line.duration() - longer[0].max(longer[1])).abs() < 1e-9);
+            let p0 = start.translation.vector;
+            let u = (goal.translation.vector - p0).normalize();
+            for k in 0..=50 {
+                let p = line.sample(line.duration() * k as Real / 50.0);
+                let d = p.pose.translation.vector - p0;
+                prop_assert!((d - u * d.dot(&u)).norm() <= 1e-6);
+                let done = (p.pose.rotation * start.rotation.inverse()).scaled_axis();
+                if done.norm() > 1e-6 {
+                    prop_assert!((done.normalize() - line.axis()).norm() < 1e-6);
+                }
+                prop_assert!(p.v.norm() <= 500.0 * c * (1.0 + 1e-9));
+                prop_assert!(p.a.norm() <= 2000.0 * c * c * (1.0 + 1e-9));
+                prop_assert!(p.w.norm() <= 3.0 * c * (1.0 + 1e-9));
+                prop_assert!(p.alpha.norm() <= 10.0 * c * c * (1.0 + 1e-9));
+            }
+            let end = line.sample(line.duration());
+            prop_assert!((end.pose.translation.vector - goal.translation.vector).norm() < 1e-9);
+            prop_assert!(end.pose.rotation.angle_to(&goal.rotation) < 1e-9);
+        }
+    }
+}

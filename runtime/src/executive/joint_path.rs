@@ -427,11 +427,13 @@ impl Executive {
         }
     }
 
-    /// Joint position, speed and acceleration limits on every sample,
-    /// before the robot moves.
+    /// Joint position, speed, acceleration and torque limits on every
+    /// sample, before the robot moves.
     pub(super) fn check_joint_path(&self, path: &JointPath) -> Result<(), ErrorKind> {
         let rs = &self.robots[path.robot];
         let robot = path.robot as u32 + 1;
+        let gravity = rs.arm.gravity_in_base();
+        let mut ws = DynamicsWorkspace::default();
         for (i, s) in path.samples.iter().enumerate() {
             let (sample, t) = (i + 1, s.t);
             for j in 0..s.q.len() {
@@ -461,6 +463,25 @@ impl Executive {
                             joint: j + 1,
                             what,
                             value,
+                            limit,
+                        });
+                    }
+                }
+            }
+            let tau = rs
+                .arm
+                .chain
+                .inverse_dynamics(&s.q, &s.qd, &s.qdd, &gravity, &mut ws);
+            for (j, (joint, &effort)) in rs.arm.chain.joints.iter().zip(tau.iter()).enumerate() {
+                if let Some(limit) = joint.limits.effort {
+                    if effort.abs() > limit {
+                        return Err(ErrorKind::PathJointRate {
+                            robot,
+                            sample,
+                            t,
+                            joint: j + 1,
+                            what: "torque",
+                            value: effort.abs(),
                             limit,
                         });
                     }

@@ -131,7 +131,9 @@ fn a_free_then_cartesian_chain_blends_in_joint_space_without_stopping() {
     let run = run_src(src, &[], "mixed");
     assert!(run.ok, "{}", run.stderr);
     let d = home_pose();
-    let via = (d * lm::math::trsf(0.0, 0.0, -80.0, 0.0, 0.0, 0.0)).translation.vector;
+    let via = (d * lm::math::trsf(0.0, 0.0, -80.0, 0.0, 0.0, 0.0))
+        .translation
+        .vector;
     check_via(&run, &[via], &joint_acc(&default_cell()), 10.0);
     let goal = d * lm::math::trsf(0.0, 100.0, -80.0, 0.0, 0.0, 0.0);
     let end = run.pose(run.segment(1).last().unwrap());

@@ -13,14 +13,20 @@
 //! torque limits (RNEA); a violation stops the robot with an error at the
 //! statement's line, and the trace is kept up to it.
 
+mod cartesian;
+mod circle;
 mod dynamics;
+mod follow;
 mod free_move;
 mod immediate;
+pub mod joint_path;
+mod path_motion;
 pub mod recorder;
 mod scheduler;
 pub mod servo;
 mod trajectory;
 mod travel;
+mod via;
 
 use crate::cell::{Cell, Servo};
 use crate::lme::opcode::Sensor;
@@ -36,6 +42,7 @@ use crate::robot::{
 use crate::vm::host::Watch;
 use crate::vm::{ErrorKind, Host, PhysicalRequest, SensorValue};
 pub use scheduler::MotionTask;
+use path_motion::{path_kind, Law};
 use scheduler::{Motion, Pending};
 use servo::SecondOrderAxis;
 
@@ -151,6 +158,8 @@ pub struct Executive {
     pub warnings: Vec<RunWarning>,
     /// the JUSQUA watch the last DEPLACER asks of the VM
     watch: Option<Watch>,
+    /// cartesian limits and VIA radii of the robots (Motion II)
+    pub paths: joint_path::PathSettings,
     ik: IkConfig,
     ws: DynamicsWorkspace,
 }
@@ -227,6 +236,7 @@ impl Executive {
             trace: Vec::new(),
             motions: Vec::new(),
             record_trace: true,
+            paths: joint_path::PathSettings::for_cell(cell),
             ik: IkConfig::default(),
             ws: DynamicsWorkspace::default(),
         }
@@ -278,7 +288,8 @@ impl Executive {
             });
         } else {
             let plan = self.plan(robot, &goal, mv.timing, r.statement)?;
-            self.start(robot, mv.kind, goal, plan, r.line, t);
+            let planned = plan.duration();
+            self.start(robot, mv.kind, Law::Profile(plan), planned, r.line, t);
         }
         if let Some(period) = mv.watch {
             // the VM's monitor evaluates the condition while it runs
@@ -315,7 +326,10 @@ impl Host for Executive {
     fn physical(&mut self, r: &PhysicalRequest) -> Result<Real, ErrorKind> {
         match (r.statement, r.form) {
             ("FIXER", "VITESSE") | ("FIXER", "IMMEDIAT VITESSE") => self.set_speed(r),
-            ("DEPLACER", _) if !self.robots.is_empty() => self.deplacer(r),
+            ("DEPLACER", _) if !self.robots.is_empty() => match path_kind(r.form) {
+                Some(kind) => self.path_motion(r, kind),
+                None => self.deplacer(r),
+            },
             ("ARRETER", "ROBOT") if !self.robots.is_empty() => self.arreter(r),
             _ => Err(ErrorKind::NotAvailable {
                 what: format!("{} {}", r.statement, r.form).trim().to_string(),

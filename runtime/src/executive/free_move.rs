@@ -55,8 +55,16 @@ impl Executive {
         };
         rs.speed = c;
         // FIXER IMMEDIAT VITESSE also changes the motion under way
-        if r.form.starts_with("IMMEDIAT") && rs.task.moving() {
-            rs.task.pending = Some(Pending::Speed { c });
+        if r.form.starts_with("IMMEDIAT") {
+            if let Some(m) = &rs.task.motion {
+                if m.plan.is_path() {
+                    return Err(ErrorKind::NotAvailable {
+                        what: "FIXER IMMEDIAT VITESSE during a CARTESIEN, CERCLE, VIA or SUIVANT motion"
+                            .into(),
+                    });
+                }
+                rs.task.pending = Some(Pending::Speed { c });
+            }
         }
         Ok(0.0)
     }

@@ -29,17 +29,15 @@ impl Executive {
             .collect();
         match request {
             Pending::Stop { line } => {
-                m.plan = self.free_stop(robot, &from)?;
-                for (j, p) in m.plan.profiles().iter().enumerate() {
-                    m.goal[j] = p.end().pos;
-                }
+                m.plan = Law::Profile(self.free_stop(robot, &from)?);
+                m.plan.end_into(&mut m.goal);
                 if let Some(rec) = self.motions.get_mut(m.record) {
                     rec.stopped_by = Some(line);
                 }
             }
             Pending::Speed { c } => {
                 let timing = Timing::Fastest { speed: c };
-                m.plan = self.plan_from(robot, &from, &m.goal, timing, "FIXER")?;
+                m.plan = Law::Profile(self.plan_from(robot, &from, &m.goal, timing, "FIXER")?);
             }
             Pending::Replace {
                 goal,
@@ -58,7 +56,8 @@ impl Executive {
                 m.segment = m.record as u32 + 1;
                 m.line = line;
                 m.goal = goal;
-                m.plan = plan;
+                m.plan = Law::Profile(plan);
+                m.period = self.config.trajectory_period;
                 self.motions.push(MotionRecord {
                     robot: robot as u32 + 1,
                     line,

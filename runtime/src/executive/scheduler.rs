@@ -33,8 +33,10 @@ pub(super) enum Pending {
 /// The motion under way on one robot.
 #[derive(Clone, Debug)]
 pub(super) struct Motion {
-    /// the displacement profile being played (plan-local time from 0)
-    pub(super) plan: SyncProfile,
+    /// the law being played (law-local time from 0)
+    pub(super) plan: Law,
+    /// its sampling period [s]: the trajectory period, or a table's own
+    pub(super) period: Real,
     /// executive time of the plan's t = 0 [s]
     pub(super) origin: Real,
     /// the goal joints (kept for a change of speed)

@@ -8,13 +8,13 @@ use super::*;
 
 impl Executive {
     /// Starts a motion on an idle robot at `now` [s]: its task's clock is set
-    /// to the first trajectory period (a motion of no length ends at once).
+    /// to the first sampling period (a motion of no length ends at once).
     pub(super) fn start(
         &mut self,
         robot: usize,
         kind: &'static str,
-        goal: JointVec,
-        plan: SyncProfile,
+        plan: Law,
+        planned_s: Real,
         line: u32,
         now: Real,
     ) {
@@ -26,13 +26,16 @@ impl Executive {
             line,
             kind,
             start_s: now,
-            planned_s: duration,
+            planned_s,
             end_s: now,
             stopped_by: None,
         });
+        let period = plan.period().unwrap_or(self.config.trajectory_period);
         let rs = &mut self.robots[robot];
         rs.moves += 1;
         rs.last_start = now;
+        let mut goal = rs.q;
+        plan.end_into(&mut goal);
         if duration <= 0.0 {
             rs.q = goal;
             return;
@@ -40,6 +43,7 @@ impl Executive {
         let prev_pose = rs.arm.robot_in_station(&rs.q);
         rs.task.motion = Some(Motion {
             plan,
+            period,
             origin: now,
             goal,
             grid0: now,
@@ -50,17 +54,11 @@ impl Executive {
             record,
             prev_pose,
         });
-        rs.task.clock = Some(next_tick(
-            now,
-            0,
-            self.config.trajectory_period,
-            now + duration,
-        ));
+        rs.task.clock = Some(next_tick(now, 0, period, now + duration));
     }
 
     /// One activation of robot `robot`'s motion task at its clock.
     pub(super) fn sample(&mut self, robot: usize) -> Result<(), ErrorKind> {
-        let period = self.config.trajectory_period;
         let n = self.robots[robot].q.len();
         let Some(t) = self.robots[robot].task.clock else {
             return Ok(());
@@ -140,14 +138,12 @@ impl Executive {
         }
         let rs = &mut self.robots[robot];
         if finished {
-            // the profile's end is exact: no drift from sampling
-            for (j, p) in m.plan.profiles().iter().enumerate() {
-                rs.q[j] = p.end().pos;
-            }
+            // the law's end is exact: no drift from sampling
+            m.plan.end_into(&mut rs.q);
             rs.task.clock = None;
             rs.task.pending = None;
         } else {
-            rs.task.clock = Some(next_tick(m.grid0, m.k, period, end));
+            rs.task.clock = Some(next_tick(m.grid0, m.k, m.period, end));
             rs.task.motion = Some(m);
         }
         Ok(())
@@ -160,7 +156,7 @@ impl Executive {
     pub(super) fn servo_ticks(
         &mut self,
         robot: usize,
-        profile: &SyncProfile,
+        profile: &Law,
         from: Real,
         to: Real,
     ) {

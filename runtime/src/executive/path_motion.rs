@@ -1,0 +1,254 @@
+//! The motions planned as joint paths (CARTESIEN, CERCLE, VIA, SUIVANT) as
+//! the motion task runs them: the request's flow options (IMMEDIAT, SANS
+//! ATTENTE, JUSQUA with its FREQUENCE) are taken off before the path modules
+//! see it, the robot's running motion is waited for, the path is planned
+//! from where the robot then is and checked whole, and the motion task plays
+//! it like any other law.
+
+use super::joint_path::JointPath;
+use super::*;
+
+/// Which path module plans a DEPLACER form.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(super) enum PathKind {
+    Cartesian,
+    Circle,
+    Table,
+    Via,
+}
+
+/// The path module of `form`, or `None` for a free or joint move.
+pub(super) fn path_kind(form: &str) -> Option<PathKind> {
+    let f = form.strip_prefix("IMMEDIAT ").unwrap_or(form);
+    if f.starts_with("A CARTESIEN") || f.starts_with("DE CARTESIEN") {
+        Some(PathKind::Cartesian)
+    } else if f.starts_with("SUIVANT CERCLE") {
+        Some(PathKind::Circle)
+    } else if f.starts_with("SUIVANT") {
+        Some(PathKind::Table)
+    } else if f.starts_with("VIA") {
+        Some(PathKind::Via)
+    } else {
+        None
+    }
+}
+
+/// How the program waits for a path motion.
+struct Flow {
+    immediate: bool,
+    nowait: bool,
+    /// JUSQUA: evaluated every this period [s]
+    watch: Option<Real>,
+}
+
+impl Executive {
+    /// `DEPLACER` of a path form.
+    pub(super) fn path_motion(
+        &mut self,
+        r: &PhysicalRequest,
+        kind: PathKind,
+    ) -> Result<Real, ErrorKind> {
+        let words: Vec<&str> = r.form.split_whitespace().collect();
+        let immediate = words.first() == Some(&"IMMEDIAT");
+        let words = &words[immediate as usize..];
+        let valued = |w: &str| matches!(w, "VITESSE" | "DUREE" | "FREQUENCE");
+        let mut kept = Vec::with_capacity(words.len());
+        let (mut nowait, mut until, mut frequency_at) = (false, false, None);
+        for (i, &w) in words.iter().enumerate() {
+            match w {
+                "SANS" => {}
+                "ATTENTE" => nowait = true,
+                "JUSQUA" => until = true,
+                "FREQUENCE" => {
+                    // the option values come last, in their order
+                    let after = words[i..].iter().filter(|w| valued(w)).count();
+                    frequency_at = Some(r.scalars.len().checked_sub(after).ok_or_else(|| {
+                        motion_err(r.statement, "unexpected operands")
+                    })?);
+                }
+                _ => kept.push(w),
+            }
+        }
+        let mut scalars = r.scalars.to_vec();
+        let frequency = frequency_at.map(|i| scalars.remove(i));
+        let watch = match (until, frequency) {
+            (false, Some(_)) => {
+                return Err(motion_err(
+                    r.statement,
+                    "AVEC FREQUENCE sets how often a JUSQUA condition is evaluated: this motion has none",
+                ))
+            }
+            (false, None) => None,
+            (true, _) if nowait => {
+                return Err(ErrorKind::NotAvailable {
+                    what: "JUSQUA with SANS ATTENTE (a monitor running beside the program)"
+                        .into(),
+                })
+            }
+            (true, None) => Some(self.config.trajectory_period),
+            (true, Some(f)) if f.is_finite() && f > 0.0 => Some(1.0 / f),
+            (true, Some(f)) => {
+                return Err(motion_err(
+                    r.statement,
+                    format!("AVEC FREQUENCE {f} is not a positive number of Hz"),
+                ))
+            }
+        };
+        let flow = Flow {
+            immediate,
+            nowait,
+            watch,
+        };
+        let form = kept.join(" ");
+        let moved = self.moved_frame(r)?;
+        let robot = moved.robot;
+        let mut t = r.now;
+        if self.robots[robot].task.moving() {
+            if flow.immediate {
+                return Err(ErrorKind::NotAvailable {
+                    what: format!(
+                        "DEPLACER IMMEDIAT … {} while the robot moves (its path starts at rest)",
+                        kept.first().copied().unwrap_or("")
+                    ),
+                });
+            }
+            t = self.wait_for(robot, t)?;
+        }
+        // the moved frame is where the robot has brought it by now
+        let rs = &self.robots[robot];
+        let mut frame_poses = r.frame_poses.to_vec();
+        if let Some(first) = frame_poses.first_mut() {
+            *first = Some(rs.arm.robot_in_station(&rs.q) * moved.robot_in_frame.inverse());
+        }
+        let request = PhysicalRequest {
+            statement: r.statement,
+            form: &form,
+            scalars: &scalars,
+            vectors: r.vectors,
+            transforms: r.transforms,
+            frames: r.frames,
+            frame_poses: &frame_poses,
+            table: r.table.clone(),
+            line: r.line,
+            now: t,
+        };
+        let path = match kind {
+            PathKind::Cartesian => self.cartesian_move(&request),
+            PathKind::Circle => self.circle_move(&request),
+            PathKind::Table => self.follow_table(&request),
+            PathKind::Via => self.via_move(&request),
+        }?;
+        let (kind, planned) = (path.kind, path.planned);
+        let law = Law::path(path, self.robots[robot].q);
+        self.start(robot, kind, law, planned, r.line, t);
+        if let Some(period) = flow.watch {
+            self.watch = Some(Watch {
+                robot: robot as u32 + 1,
+                period,
+            });
+        } else if !flow.nowait {
+            t = self.wait_for(robot, t)?;
+        }
+        Ok(t - r.now)
+    }
+}
+
+/// What a motion task plays: a synchronised profile (free and joint moves,
+/// stops, replacements) or a checked joint path.
+#[derive(Clone, Debug)]
+pub(super) enum Law {
+    Profile(SyncProfile),
+    Path {
+        path: std::rc::Rc<JointPath>,
+        /// the joints at its start (the path's samples begin after it)
+        from: JointVec,
+    },
+}
+
+impl Law {
+    pub(super) fn path(path: JointPath, from: JointVec) -> Law {
+        Law::Path {
+            path: std::rc::Rc::new(path),
+            from,
+        }
+    }
+
+    /// [s]
+    pub(super) fn duration(&self) -> Real {
+        match self {
+            Law::Profile(p) => p.duration(),
+            Law::Path { path, .. } => path.samples.last().map_or(0.0, |s| s.t),
+        }
+    }
+
+    /// Its own sampling period, if it has one [s] (a table's PERIODE).
+    pub(super) fn period(&self) -> Option<Real> {
+        match self {
+            Law::Profile(_) => None,
+            Law::Path { path, .. } => Some(path.period),
+        }
+    }
+
+    pub(super) fn is_path(&self) -> bool {
+        matches!(self, Law::Path { .. })
+    }
+
+    /// The state of every axis at `t` [s] from the law's start: a path's
+    /// own samples at their times, linear in between (the servo's
+    /// interpolation of trajectory generation's set points).
+    pub(super) fn sample_into(&self, t: Real, out: &mut [State]) {
+        match self {
+            Law::Profile(p) => p.sample_into(t, out),
+            Law::Path { path, from } => {
+                let s = &path.samples;
+                let eps = 1e-9 * path.period;
+                let i = s.partition_point(|x| x.t < t - eps);
+                let Some(b) = s.get(i) else {
+                    if let Some(last) = s.last() {
+                        for (j, o) in out.iter_mut().enumerate() {
+                            *o = State { pos: last.q[j], vel: 0.0, acc: 0.0 };
+                        }
+                    }
+                    return;
+                };
+                if (b.t - t).abs() <= eps {
+                    for (j, o) in out.iter_mut().enumerate() {
+                        *o = State { pos: b.q[j], vel: b.qd[j], acc: b.qdd[j] };
+                    }
+                    return;
+                }
+                let (ta, qa, va) = match i.checked_sub(1).map(|k| &s[k]) {
+                    Some(a) => (a.t, a.q, a.qd),
+                    None => (0.0, *from, path_zero(from)),
+                };
+                let u = ((t - ta) / (b.t - ta)).clamp(0.0, 1.0);
+                for (j, o) in out.iter_mut().enumerate() {
+                    *o = State { pos: qa[j] + u * (b.q[j] - qa[j]), vel: va[j] + u * (b.qd[j] - va[j]), acc: b.qdd[j] };
+                }
+            }
+        }
+    }
+
+    /// The joints at its end.
+    pub(super) fn end_into(&self, q: &mut JointVec) {
+        match self {
+            Law::Profile(p) => {
+                for (j, law) in p.profiles().iter().enumerate() {
+                    q[j] = law.end().pos;
+                }
+            }
+            Law::Path { path, .. } => {
+                if let Some(last) = path.samples.last() {
+                    *q = last.q;
+                }
+            }
+        }
+    }
+}
+
+/// Zero joint speeds shaped like `q`.
+fn path_zero(q: &JointVec) -> JointVec {
+    let mut z = *q;
+    z.as_mut_slice().fill(0.0);
+    z
+}

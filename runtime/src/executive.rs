@@ -41,8 +41,8 @@ use crate::robot::{
 };
 use crate::vm::host::Watch;
 use crate::vm::{ErrorKind, Host, PhysicalRequest, SensorValue};
-pub use scheduler::MotionTask;
 use path_motion::{path_kind, Law};
+pub use scheduler::MotionTask;
 use scheduler::{Motion, Pending};
 use servo::SecondOrderAxis;
 

@@ -154,3 +154,46 @@ fn frequence_without_jusqua_and_jusqua_with_sans_attente_are_errors() {
         r.stderr
     );
 }
+
+#[test]
+fn path_motions_take_jusqua_sans_attente_and_arreter_too() {
+    let r = run_src(
+        "PROGRAMME CART;\nDEBUT\nFIXER VITESSE A 0.4;\n\
+         DEPLACER ROBOT(1) DE TRANSLAT(VZ, 80.) EN CARTESIEN JUSQUA TEMPS_DEPL(1) > 0.3;\n\
+         ECRIRE EN_DEPL(1);\n\
+         DEPLACER ROBOT(1) DE TRANSLAT(VX, 50.) EN CARTESIEN SANS ATTENTE;\n\
+         ECRIRE EN_DEPL(1);\n\
+         TANTQUE TEMPS_DEPL(1) < 0.2 FAIRE FINFAIRE;\n\
+         ARRETER ROBOT;\nFIN;\n",
+        "path-flow",
+    );
+    assert!(r.ok, "{}", r.stderr);
+    assert_eq!(r.stdout, "FAUX\nVRAI\n");
+    let m = motions(&r);
+    assert_eq!(r.report["motions"][0]["kind"], "cartesien");
+    assert_eq!((m[0].4, m[1].4), (Some(4), Some(9)), "{m:?}");
+    for k in 0..2 {
+        assert!(
+            m[k].3 < m[k].1 + m[k].2 - 0.1,
+            "motion {k} cut short: {m:?}"
+        );
+    }
+    // at rest at the end, and no joint speed jumps past its acceleration
+    let lim = limits();
+    let qd = r.column("qd1");
+    let t = r.column("t");
+    for w in r.trace.windows(2) {
+        let dt = w[1][t] - w[0][t];
+        for (j, l) in lim.iter().enumerate() {
+            let dv = (w[1][qd + j] - w[0][qd + j]).abs();
+            assert!(
+                dv <= l.1 * dt * (1.0 + 1e-6) + 1e-9,
+                "joint {} at {}",
+                j + 1,
+                w[1][t]
+            );
+        }
+    }
+    let last = r.trace.last().unwrap();
+    assert!((0..lim.len()).all(|j| last[qd + j].abs() < 1e-9));
+}

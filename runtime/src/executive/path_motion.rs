@@ -62,9 +62,12 @@ impl Executive {
                 "FREQUENCE" => {
                     // the option values come last, in their order
                     let after = words[i..].iter().filter(|w| valued(w)).count();
-                    frequency_at = Some(r.scalars.len().checked_sub(after).ok_or_else(|| {
-                        motion_err(r.statement, "unexpected operands")
-                    })?);
+                    frequency_at = Some(
+                        r.scalars
+                            .len()
+                            .checked_sub(after)
+                            .ok_or_else(|| motion_err(r.statement, "unexpected operands"))?,
+                    );
                 }
                 _ => kept.push(w),
             }
@@ -206,14 +209,22 @@ impl Law {
                 let Some(b) = s.get(i) else {
                     if let Some(last) = s.last() {
                         for (j, o) in out.iter_mut().enumerate() {
-                            *o = State { pos: last.q[j], vel: 0.0, acc: 0.0 };
+                            *o = State {
+                                pos: last.q[j],
+                                vel: 0.0,
+                                acc: 0.0,
+                            };
                         }
                     }
                     return;
                 };
                 if (b.t - t).abs() <= eps {
                     for (j, o) in out.iter_mut().enumerate() {
-                        *o = State { pos: b.q[j], vel: b.qd[j], acc: b.qdd[j] };
+                        *o = State {
+                            pos: b.q[j],
+                            vel: b.qd[j],
+                            acc: b.qdd[j],
+                        };
                     }
                     return;
                 }
@@ -223,7 +234,11 @@ impl Law {
                 };
                 let u = ((t - ta) / (b.t - ta)).clamp(0.0, 1.0);
                 for (j, o) in out.iter_mut().enumerate() {
-                    *o = State { pos: qa[j] + u * (b.q[j] - qa[j]), vel: va[j] + u * (b.qd[j] - va[j]), acc: b.qdd[j] };
+                    *o = State {
+                        pos: qa[j] + u * (b.q[j] - qa[j]),
+                        vel: va[j] + u * (b.qd[j] - va[j]),
+                        acc: b.qdd[j],
+                    };
                 }
             }
         }

@@ -153,13 +153,7 @@ impl Executive {
     /// servo period on the set points of the profile (which trajectory
     /// generation would interpolate between its samples); `from` and `to`
     /// are plan-local times [s].
-    pub(super) fn servo_ticks(
-        &mut self,
-        robot: usize,
-        profile: &Law,
-        from: Real,
-        to: Real,
-    ) {
+    pub(super) fn servo_ticks(&mut self, robot: usize, profile: &Law, from: Real, to: Real) {
         let dt = self.config.servo_period;
         let anticipate = self.config.anticipation;
         let rs = &mut self.robots[robot];

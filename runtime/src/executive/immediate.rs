@@ -36,8 +36,7 @@ impl Executive {
                 }
             }
             Pending::Speed { c } => {
-                let timing = Timing::Fastest { speed: c };
-                m.plan = Law::Profile(self.plan_from(robot, &from, &m.goal, timing, "FIXER")?);
+                m.plan = Law::Profile(self.slow_down(robot, &from, &m.goal, c)?);
             }
             Pending::Replace {
                 goal,
@@ -74,6 +73,43 @@ impl Executive {
         }
         m.origin = t;
         Ok(())
+    }
+
+    /// The running motion re-planned to its goal at coefficient `c`: speeds
+    /// × c and accelerations × c², unless braking at a·c² from the current
+    /// speeds would carry a joint past its goal; then the joints brake at
+    /// their full accelerations (a programmer slowing a motion down does not
+    /// expect it to overshoot).
+    fn slow_down(
+        &self,
+        robot: usize,
+        from: &[AxisState],
+        goal: &JointVec,
+        c: Real,
+    ) -> Result<SyncProfile, ErrorKind> {
+        let full = &self.robots[robot].limits;
+        let mut limits = Vec::with_capacity(full.len());
+        for l in full {
+            limits.push(
+                l.scaled(c)
+                    .map_err(|e| motion_err("FIXER", e.to_string()))?,
+            );
+        }
+        let overshoots = from
+            .iter()
+            .zip(goal.iter())
+            .zip(&limits)
+            .any(|((s, &g), l)| {
+                let ahead = (g - s.pos) * s.vel.signum();
+                s.vel != 0.0 && s.vel * s.vel / (2.0 * l.acceleration) > ahead
+            });
+        if overshoots {
+            for (l, f) in limits.iter_mut().zip(full) {
+                l.acceleration = f.acceleration;
+            }
+        }
+        let timing = Timing::Fastest { speed: 1.0 };
+        self.plan_within(robot, from, goal, &limits, timing, "FIXER")
     }
 
     /// The free stop module: every axis brought to rest along the current

@@ -33,6 +33,20 @@ impl Executive {
         timing: Timing,
         statement: &str,
     ) -> Result<SyncProfile, ErrorKind> {
+        let limits = self.robots[robot].limits.clone();
+        self.plan_within(robot, from, goal, &limits, timing, statement)
+    }
+
+    /// [`plan_from`](Self::plan_from) under the given joint limits.
+    pub(super) fn plan_within(
+        &self,
+        robot: usize,
+        from: &[AxisState],
+        goal: &[Real],
+        limits: &[Limits],
+        timing: Timing,
+        statement: &str,
+    ) -> Result<SyncProfile, ErrorKind> {
         let rs = &self.robots[robot];
         let (min, max): (Vec<Real>, Vec<Real>) = rs
             .arm
@@ -64,7 +78,7 @@ impl Executive {
             timing,
             period: None,
         };
-        SyncProfile::plan(&moves, &rs.limits, &options).map_err(|e| match e {
+        SyncProfile::plan(&moves, limits, &options).map_err(|e| match e {
             SyncError::DurationTooShort {
                 requested,
                 shortest,

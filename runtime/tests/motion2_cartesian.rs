@@ -24,7 +24,8 @@ fn a_cartesian_segment_keeps_to_the_line_and_takes_the_longer_axis_time() {
     let rows = run.segment(1);
     let t = run.col("t");
     let turn = (goal.rotation * depart.rotation.inverse()).scaled_axis();
-    let (c, vmax, amax) = (0.4, 500.0, 2000.0);
+    let limits = default_cell().robots[0].cartesian;
+    let (c, vmax, amax) = (0.4, limits.speed, limits.acceleration);
     // average velocities over each interval are the velocities at their
     // middles (the laws are piecewise constant in acceleration)
     let mut prev = (run.motion(0, "start_s"), a);
@@ -52,9 +53,18 @@ fn a_cartesian_segment_keeps_to_the_line_and_takes_the_longer_axis_time() {
         .fold(0.0, Real::max);
     assert!(top_speed <= vmax * c * (1.0 + 1e-6), "{top_speed}");
     assert!(top_acc <= amax * c * c * (1.0 + 1e-6), "{top_acc}");
-    // 107.7 mm is a triangle at 320 mm/s² (it would need 125 mm to cruise);
-    // 0.3 rad at 1.6 rad/s² takes 0.87 s, less
-    let want = 2.0 * (length / (amax * c * c)).sqrt();
+    // the trapezoid time of the longer of the two virtual axes: 107.7 mm
+    // along the line, 0.3 rad about the fixed axis
+    let trapezoid = |d: Real, v: Real, a: Real| {
+        if d >= v * v / a {
+            d / v + v / a
+        } else {
+            2.0 * (d / a).sqrt()
+        }
+    };
+    let along = trapezoid(length, vmax * c, amax * c * c);
+    let about = trapezoid(0.3, limits.rot_speed * c, limits.rot_acceleration * c * c);
+    let want = along.max(about);
     let planned = run.motion(0, "planned_s");
     assert!((planned - want).abs() < 1e-9, "{planned} vs {want}");
     let last = rows.last().unwrap();
@@ -105,9 +115,8 @@ fn joint_limits_and_unreachable_paths_name_the_sample_before_moving() {
     // rotation, before any row of the second motion is traced
     assert!(run.segment(2).is_empty());
     assert_eq!(run.segment(1).len(), run.rows.len());
-    // at C = 0.5 the rotation axis ramps at 2.5 rad/s² to 1.5 rad/s (0.45 rad
-    // in 0.6 s), then cruises: |q6| = 3 + 1.6426 at t = 0.6 + 1.1926 / 1.5
-    // = 1.395 s, so the first sample past the limit is the 70th (1.40 s)
+    // at C = 0.5 the rotation axis ramps at ω̇·C² to ω·C, then cruises:
+    // the first sample past the limit is the first after |q6| = 4.6426
     let k: usize = m["sample ".len()..]
         .split(' ')
         .next()
@@ -115,7 +124,11 @@ fn joint_limits_and_unreachable_paths_name_the_sample_before_moving() {
         .parse()
         .unwrap();
     let limit: Real = 4.642575810304916;
-    let t_limit = 0.6 + (limit - 3.0 - 0.45) / 1.5;
+    let cart = default_cell().robots[0].cartesian;
+    let (w, al) = (cart.rot_speed * 0.5, cart.rot_acceleration * 0.25);
+    let (t_ramp, d_ramp) = (w / al, w * w / (2.0 * al));
+    assert!(2.5 > 2.0 * d_ramp && limit - 3.0 > d_ramp);
+    let t_limit = t_ramp + (limit - 3.0 - d_ramp) / w;
     assert_eq!(k, (t_limit / 0.02).ceil() as usize, "{m}");
 
     // 600 mm further out along the tool axis is out of the arm's reach
@@ -137,7 +150,10 @@ fn joint_limits_and_unreachable_paths_name_the_sample_before_moving() {
                DEPLACER ROBOT(1) DE TRANSLAT(VZ, -50.) EN CARTESIEN AVEC DUREE = 0.1;\nFIN;\n";
     let run = run_src(src, &[], "dur");
     let m = run.report["errors"][0]["message"].as_str().unwrap();
-    assert!(m.contains("too short") && m.contains("0.316228"), "{m}");
+    // 50 mm at full acceleration is a triangle: 2√(d/a)
+    let a = default_cell().robots[0].cartesian.acceleration;
+    let shortest = format!("{:.6}", 2.0 * (50.0 / a).sqrt());
+    assert!(m.contains("too short") && m.contains(&shortest), "{m}");
 }
 
 #[test]

@@ -32,10 +32,11 @@ fn the_deplacer_examples_run_with_their_kinds_times_and_end_poses() {
     let end2 = run.pose(run.segment(2).last().unwrap());
     assert!((end2.translation.vector - p).norm() < 1e-6);
 
-    // 9: joint 2 by 25° at C = 0.2, a triangle under 3 × 0.04 rad/s²
+    // 9: joint 2 by 25° at C = 0.2, a triangle under a₂ × 0.04
     let d = 25.0 * PI / 180.0;
     let t9 = run.motion(2, "planned_s");
-    assert!((t9 - 2.0 * (d / (3.0 * 0.04)).sqrt()).abs() < 1e-9, "{t9}");
+    let a2 = default_cell().robots[0].joint_acceleration[1];
+    assert!((t9 - 2.0 * (d / (a2 * 0.04)).sqrt()).abs() < 1e-9, "{t9}");
     let q2 = run.col("q2");
     let last9 = run.segment(3).last().unwrap()[q2];
     let home2 = default_cell().robots[0].home[1];

@@ -1,15 +1,21 @@
 //! LM-GEO speed: one situation of four relations solved (budget ≤ 5 µs),
 //! and a 1,000-situation program translated to LM (budget < 10 ms).
+//!
+//! `LM_BENCH_CLOCK=thread-cpu` measures the benchmark thread's CPU time
+//! instead of wall time: on a machine shared with other builds the thread
+//! is often descheduled, and wall time then counts the waiting too.
 
 #[global_allocator]
 static GLOBAL: mimalloc::MiMalloc = mimalloc::MiMalloc;
 
-use criterion::{criterion_group, criterion_main, Criterion};
+use criterion::measurement::{Measurement, ValueFormatter, WallTime};
+use criterion::Criterion;
 use lm::math::Vec3;
 use lm_geo::solve::{solve, Constraint, Entity, Relation, SolveOptions};
 use lm_geo::{translate, ModelSource, Options};
 use std::hint::black_box;
 use std::path::PathBuf;
+use std::time::Duration;
 
 fn plane(p: [f64; 3], n: [f64; 3]) -> Entity {
     Entity::Plane {
@@ -108,7 +114,7 @@ fn program(n: usize) -> String {
     s
 }
 
-fn geo(c: &mut Criterion) {
+fn geo<M: Measurement>(c: &mut Criterion<M>) {
     let opts = SolveOptions::default();
     let pb = prise_boite();
     let sh = shaft();
@@ -144,5 +150,45 @@ fn geo(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, geo);
-criterion_main!(benches);
+/// CPU time of the calling thread (Linux `CLOCK_THREAD_CPUTIME_ID`).
+struct ThreadCpuTime;
+
+static WALL: WallTime = WallTime;
+
+impl Measurement for ThreadCpuTime {
+    type Intermediate = Duration;
+    type Value = Duration;
+    fn start(&self) -> Duration {
+        lm_benches::thread_cpu_time()
+    }
+    fn end(&self, start: Duration) -> Duration {
+        lm_benches::thread_cpu_time().saturating_sub(start)
+    }
+    fn add(&self, a: &Duration, b: &Duration) -> Duration {
+        *a + *b
+    }
+    fn zero(&self) -> Duration {
+        Duration::ZERO
+    }
+    fn to_f64(&self, v: &Duration) -> f64 {
+        v.as_nanos() as f64
+    }
+    fn formatter(&self) -> &dyn ValueFormatter {
+        // Same unit (ns) as wall time, so the same formatting.
+        WALL.formatter()
+    }
+}
+
+fn main() {
+    if std::env::var("LM_BENCH_CLOCK").as_deref() == Ok("thread-cpu") {
+        let mut c = Criterion::default()
+            .with_measurement(ThreadCpuTime)
+            .configure_from_args();
+        geo(&mut c);
+        c.final_summary();
+    } else {
+        let mut c = Criterion::default().configure_from_args();
+        geo(&mut c);
+        c.final_summary();
+    }
+}

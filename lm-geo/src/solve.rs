@@ -308,10 +308,20 @@ fn triad(e1: &Vec3, e2: &Vec3) -> Mat3 {
     Mat3::from_columns(&[x, y, z])
 }
 
+/// What the direction equations seen so far fix of R.
 enum RotState {
     Free,
-    Axis { pair: Pair },
-    Fixed { r: Mat3, srcs: Vec<usize> },
+    /// One equation: R is known up to a turn about `first.b`.
+    Axis {
+        first: Pair,
+    },
+    /// Two independent ones fix R; they are kept to name them if a later
+    /// one disagrees.
+    Fixed {
+        r: Mat3,
+        first: Pair,
+        second: Pair,
+    },
 }
 
 /// Check the relations' entity kinds.
@@ -391,9 +401,8 @@ pub fn solve(
                 } else {
                     // Report what is left once the turn about the axis is
                     // discounted.
-                    let mut reduced = Jacobian::at(&cs, &placed);
-                    reduced.add_twist_row(&s, &v);
-                    freedoms = reduced.freedoms(&placed, opts);
+                    jac.add_twist_row(&s, &v);
+                    freedoms = jac.freedoms(&placed, opts);
                 }
             }
         }
@@ -401,8 +410,8 @@ pub fn solve(
     if !freedoms.is_empty() {
         return Err(SolveError::Underconstrained { freedoms });
     }
-    let removed = jac.removed.clone();
-    let redundant = removed
+    let redundant = jac
+        .removed
         .iter()
         .enumerate()
         .filter(|(_, &k)| k == 0)
@@ -413,7 +422,7 @@ pub fn solve(
         .collect();
     Ok(Solution {
         placed_in_reference: placed,
-        removed,
+        removed: jac.removed,
         redundant,
         symmetry_pick,
     })
@@ -428,8 +437,13 @@ fn nearest_identity_angle(q: &Rot3, s: &Vec3) -> Real {
     b.atan2(a)
 }
 
-fn direction_pairs(cs: &[Constraint]) -> Vec<Pair> {
-    let mut pairs = Vec::with_capacity(cs.len() + 2);
+/// Call `f` with every direction equation of the relations, in order:
+/// the direct ones first, then those derived from pairs of point-like
+/// relations. Nothing is collected, so a situation costs no allocation.
+fn for_each_direction_pair(
+    cs: &[Constraint],
+    mut f: impl FnMut(Pair) -> Result<(), SolveError>,
+) -> Result<(), SolveError> {
     for (i, c) in cs.iter().enumerate() {
         let (a, b) = match (c.relation, c.placed, c.reference) {
             (
@@ -449,24 +463,23 @@ fn direction_pairs(cs: &[Constraint]) -> Vec<Pair> {
             ) => (a, b),
             _ => continue,
         };
-        pairs.push(Pair {
+        f(Pair {
             a,
             b,
             src: [i, i],
             derived: false,
-        });
+        })?;
     }
     // Differences of point-like constraints eliminate the translation and
     // leave direction equations of their own.
-    let pointlike: Vec<usize> = cs
-        .iter()
-        .enumerate()
-        .filter(|(_, c)| matches!(c.relation, Relation::On | Relation::Aligned))
-        .map(|(i, _)| i)
-        .collect();
-    for (x, &k) in pointlike.iter().enumerate() {
-        for &l in &pointlike[x + 1..] {
-            let (ck, cl) = (&cs[k], &cs[l]);
+    let pointlike = |c: &Constraint| matches!(c.relation, Relation::On | Relation::Aligned);
+    for (k, ck) in cs.iter().enumerate().filter(|(_, c)| pointlike(c)) {
+        for (l, cl) in cs
+            .iter()
+            .enumerate()
+            .skip(k + 1)
+            .filter(|(_, c)| pointlike(c))
+        {
             let pair = match (ck.placed, ck.reference, cl.placed, cl.reference) {
                 (Entity::Point(q1), Entity::Point(q2), Entity::Point(r1), Entity::Point(r2)) => {
                     Some((r1 - q1, r2 - q2))
@@ -518,21 +531,24 @@ fn direction_pairs(cs: &[Constraint]) -> Vec<Pair> {
                 _ => None,
             };
             if let Some((a, b)) = pair {
-                pairs.push(Pair {
+                f(Pair {
                     a,
                     b,
                     src: [k, l],
                     derived: true,
-                });
+                })?;
             }
         }
     }
-    pairs
+    Ok(())
 }
 
 fn solve_rotation(cs: &[Constraint], opts: &SolveOptions) -> Result<Mat3, SolveError> {
     let mut state = RotState::Free;
-    for pair in direction_pairs(cs) {
+    // Two unit vectors are within tol_rad of each other exactly when their
+    // chord is within this.
+    let chord_tol = 2.0 * (opts.tol_rad / 2.0).sin();
+    for_each_direction_pair(cs, |pair| {
         let (na_, nb) = (pair.a.norm(), pair.b.norm());
         if pair.derived {
             if (na_ - nb).abs() > opts.tol_mm {
@@ -545,17 +561,23 @@ fn solve_rotation(cs: &[Constraint], opts: &SolveOptions) -> Result<Mat3, SolveE
                 });
             }
             if na_ < opts.tol_mm {
-                continue;
+                return Ok(());
             }
         }
         let (a, b) = (pair.a / na_, pair.b / nb);
         let unit = Pair { a, b, ..pair };
         state = match state {
-            RotState::Free => RotState::Axis { pair: unit },
-            RotState::Axis { pair: first } => {
-                let alpha = angle_between(&first.a, &a);
-                let beta = angle_between(&first.b, &b);
-                if (alpha - beta).abs() > opts.tol_rad {
+            RotState::Free => RotState::Axis { first: unit },
+            RotState::Axis { first } => {
+                // The angles α (placed side) and β (reference side) agree
+                // to tol_rad exactly when the points (cos, sin) on the unit
+                // circle are within the chord 2 sin(tol_rad / 2): no atan2
+                // unless they disagree.
+                let (ca, sa) = (first.a.dot(&a), first.a.cross(&a).norm());
+                let (cb, sb) = (first.b.dot(&b), first.b.cross(&b).norm());
+                if ((ca - cb).powi(2) + (sa - sb).powi(2)).sqrt() > chord_tol {
+                    let alpha = sa.atan2(ca);
+                    let beta = sb.atan2(cb);
                     return Err(SolveError::Incompatible {
                         relations: merge(first.sources(), &unit.sources()),
                         mismatch: Mismatch::Angle {
@@ -564,40 +586,47 @@ fn solve_rotation(cs: &[Constraint], opts: &SolveOptions) -> Result<Mat3, SolveE
                         },
                     });
                 }
-                if alpha.sin().abs() < opts.tol_rad {
-                    RotState::Axis { pair: first }
+                if sa < opts.tol_rad {
+                    RotState::Axis { first }
                 } else {
-                    let r = triad(&first.b, &b) * triad(&first.a, &a).transpose();
                     RotState::Fixed {
-                        r,
-                        srcs: merge(first.sources(), &unit.sources()),
+                        r: triad(&first.b, &b) * triad(&first.a, &a).transpose(),
+                        first,
+                        second: unit,
                     }
                 }
             }
-            RotState::Fixed { r, srcs } => {
-                let err = angle_between(&(r * a), &b);
-                if err > opts.tol_rad {
+            RotState::Fixed { r, first, second } => {
+                let ra = r * a;
+                if (ra - b).norm() > chord_tol {
+                    let err = angle_between(&ra, &b);
                     return Err(SolveError::Incompatible {
-                        relations: merge(srcs, &unit.sources()),
+                        relations: merge(
+                            merge(first.sources(), &second.sources()),
+                            &unit.sources(),
+                        ),
                         mismatch: Mismatch::Direction(err),
                     });
                 }
-                RotState::Fixed { r, srcs }
+                RotState::Fixed { r, first, second }
             }
         };
-    }
+        Ok(())
+    })?;
     Ok(match state {
         RotState::Free => Mat3::identity(),
-        RotState::Axis { pair } => minimal_rotation(&pair.a, &pair.b)
+        RotState::Axis { first } => minimal_rotation(&first.a, &first.b)
             .to_rotation_matrix()
             .into_inner(),
         RotState::Fixed { r, .. } => r,
     })
 }
 
-/// The linear equations `n · t = c` (n unit) of relation `c` given R.
-fn translation_rows(c: &Constraint, r: &Mat3, out: &mut Vec<(Vec3, Real)>) {
-    match (c.relation, c.placed, c.reference) {
+/// The linear equations `n · t = c` (n unit) of relation `c` given R: at
+/// most three, returned with their count.
+fn translation_rows(c: &Constraint, r: &Mat3) -> ([(Vec3, Real); 3], usize) {
+    let mut out = [(Vec3::zeros(), 0.0); 3];
+    let n = match (c.relation, c.placed, c.reference) {
         (
             Relation::Against(d) | Relation::ParallelPlanes(d),
             Entity::Plane { point: p1, .. },
@@ -605,7 +634,10 @@ fn translation_rows(c: &Constraint, r: &Mat3, out: &mut Vec<(Vec3, Real)>) {
                 point: p2,
                 normal: n2,
             },
-        ) => out.push((n2, d + n2.dot(&(p2 - r * p1)))),
+        ) => {
+            out[0] = (n2, d + n2.dot(&(p2 - r * p1)));
+            1
+        }
         (
             Relation::Aligned,
             Entity::Line { point: p1, .. },
@@ -616,81 +648,133 @@ fn translation_rows(c: &Constraint, r: &Mat3, out: &mut Vec<(Vec3, Real)>) {
         ) => {
             let (e1, e2) = orthonormal_pair(&u2);
             let w = p2 - r * p1;
-            out.push((e1, e1.dot(&w)));
-            out.push((e2, e2.dot(&w)));
+            out[0] = (e1, e1.dot(&w));
+            out[1] = (e2, e2.dot(&w));
+            2
         }
         (Relation::On, Entity::Point(q1), Entity::Point(q2)) => {
             let w = q2 - r * q1;
-            out.push((Vec3::x(), w.x));
-            out.push((Vec3::y(), w.y));
-            out.push((Vec3::z(), w.z));
+            out[0] = (Vec3::x(), w.x);
+            out[1] = (Vec3::y(), w.y);
+            out[2] = (Vec3::z(), w.z);
+            3
         }
-        _ => {}
+        _ => 0,
+    };
+    (out, n)
+}
+
+/// The translation rows of some of the relations, given R: generated on
+/// each pass rather than stored, which costs less than a buffer for
+/// situations of a few relations.
+#[derive(Clone, Copy)]
+struct Rows<'a> {
+    cs: &'a [Constraint],
+    r: &'a Mat3,
+    /// The relations taken, by index; `None` for all of them.
+    which: Option<&'a [usize]>,
+}
+
+impl Rows<'_> {
+    fn for_each(&self, mut f: impl FnMut(&Vec3, Real)) {
+        let mut one = |c: &Constraint| {
+            let (rows, n) = translation_rows(c, self.r);
+            for (nv, cv) in &rows[..n] {
+                f(nv, *cv);
+            }
+        };
+        match self.which {
+            None => self.cs.iter().for_each(&mut one),
+            Some(w) => w.iter().for_each(|&i| one(&self.cs[i])),
+        }
     }
 }
 
-/// Least squares of the rows (minimum norm where they leave freedom), and
-/// the largest residual of each row group.
-fn least_squares(rows: &[(Vec3, Real)]) -> Vec3 {
-    let mut m = Mat3::zeros();
-    let mut g = Vec3::zeros();
-    for (n, c) in rows {
-        m += n * n.transpose();
-        g += n * *c;
-    }
-    let eig = na::SymmetricEigen::new(m);
-    let pseudo_solve = |g: &Vec3| {
-        let mut t = Vec3::zeros();
-        for i in 0..3 {
-            // Rows are unit vectors: eigenvalues are counts of aligned
-            // rows, so anything this small is a missing direction.
-            if eig.eigenvalues[i] > 1e-10 {
-                let v = eig.eigenvectors.column(i);
-                t += v * (v.dot(g) / eig.eigenvalues[i]);
+/// The normal equations' matrix M, inverted or decomposed.
+enum Normal {
+    Inverse(Mat3),
+    Eigen(na::SymmetricEigen<Real, na::U3>),
+}
+
+impl Normal {
+    /// The minimum-norm solution of `M t = g`.
+    fn solve(&self, g: &Vec3) -> Vec3 {
+        match self {
+            Normal::Inverse(mi) => mi * g,
+            Normal::Eigen(eig) => {
+                let mut t = Vec3::zeros();
+                for i in 0..3 {
+                    // Rows are unit vectors: eigenvalues are counts of
+                    // aligned rows, so anything this small is a missing
+                    // direction.
+                    if eig.eigenvalues[i] > 1e-10 {
+                        let v = eig.eigenvectors.column(i);
+                        t += v * (v.dot(g) / eig.eigenvalues[i]);
+                    }
+                }
+                t
             }
         }
-        t
+    }
+}
+
+/// Least squares of the rows (minimum norm where they leave freedom).
+fn least_squares(rows: Rows) -> Vec3 {
+    let mut m = Mat3::zeros();
+    let mut g = Vec3::zeros();
+    rows.for_each(|n, c| {
+        m += n * n.transpose();
+        g += n * c;
+    });
+    // Rows are unit vectors, so the eigenvalues of M are at most its trace
+    // and the smallest is at least det / trace²: when det ≥ 1e-6 trace³, M
+    // has full rank with a condition number ≤ 1e6 and the closed-form
+    // inverse does; otherwise the eigen-decomposition finds the rank.
+    let tr = m.trace();
+    let det = m.determinant();
+    let inverse = if det > 1e-6 * tr * tr * tr {
+        m.try_inverse()
+    } else {
+        None
     };
+    let solver = match inverse {
+        Some(mi) => Normal::Inverse(mi),
+        None => Normal::Eigen(na::SymmetricEigen::new(m)),
+    };
+    let pseudo_solve = |g: &Vec3| solver.solve(g);
     let mut t = pseudo_solve(&g);
     // One step of refinement on the residuals wins back the digits the
     // normal equations lose to conditioning.
     let mut gr = Vec3::zeros();
-    for (n, c) in rows {
-        gr += n * (c - n.dot(&t));
-    }
+    rows.for_each(|n, c| gr += n * (c - n.dot(&t)));
     t += pseudo_solve(&gr);
     t
 }
 
-fn max_residual(rows: &[(Vec3, Real)], t: &Vec3) -> Real {
-    rows.iter()
-        .map(|(n, c)| (n.dot(t) - c).abs())
-        .fold(0.0, Real::max)
-}
-
-fn rows_of(cs: &[Constraint], which: &[usize], r: &Mat3) -> Vec<(Vec3, Real)> {
-    let mut rows = Vec::with_capacity(which.len() * 3);
-    for &i in which {
-        translation_rows(&cs[i], r, &mut rows);
-    }
-    rows
+fn max_residual(rows: Rows, t: &Vec3) -> Real {
+    let mut worst: Real = 0.0;
+    rows.for_each(|n, c| worst = worst.max((n.dot(t) - c).abs()));
+    worst
 }
 
 fn consistent(cs: &[Constraint], which: &[usize], r: &Mat3, tol: Real) -> bool {
-    let rows = rows_of(cs, which, r);
-    let t = least_squares(&rows);
-    max_residual(&rows, &t) <= tol
+    let rows = Rows {
+        cs,
+        r,
+        which: Some(which),
+    };
+    max_residual(rows, &least_squares(rows)) <= tol
 }
 
 fn solve_translation(cs: &[Constraint], r: &Mat3, opts: &SolveOptions) -> Result<Vec3, SolveError> {
-    let all: Vec<usize> = (0..cs.len()).collect();
-    let rows = rows_of(cs, &all, r);
-    let t = least_squares(&rows);
-    if max_residual(&rows, &t) <= opts.tol_mm {
+    let rows = Rows { cs, r, which: None };
+    let t = least_squares(rows);
+    if max_residual(rows, &t) <= opts.tol_mm {
         return Ok(t);
     }
     // Find where it first fails, then the smallest earlier group that
     // contradicts that relation.
+    let all: Vec<usize> = (0..cs.len()).collect();
     let mut first = cs.len() - 1;
     for i in 0..cs.len() {
         if !consistent(cs, &all[..=i], r, opts.tol_mm) {
@@ -710,10 +794,19 @@ fn solve_translation(cs: &[Constraint], r: &Mat3, opts: &SolveOptions) -> Result
             group.remove(k);
         }
     }
-    let base = rows_of(cs, &group, r);
-    let t0 = least_squares(&base);
-    let own = rows_of(cs, &[first], r);
-    let offset = max_residual(&own, &t0);
+    let t0 = least_squares(Rows {
+        cs,
+        r,
+        which: Some(&group),
+    });
+    let offset = max_residual(
+        Rows {
+            cs,
+            r,
+            which: Some(&[first]),
+        },
+        &t0,
+    );
     let mismatch = match (group.as_slice(), cs[first].reference) {
         ([j], Entity::Plane { normal: nb, .. })
             if matches!(cs[*j].reference, Entity::Plane { .. }) =>
@@ -763,56 +856,122 @@ fn plane_gap(ca: &Constraint, cb: &Constraint, r: &Mat3, t: &Vec3, nb: &Vec3) ->
     })
 }
 
+/// A row of the twist Jacobian: `(ω / L, v)`.
+type Row = na::Vector6<Real>;
+
+const RANK_TOL: Real = 1e-7;
+
+/// An orthonormal set of at most six rows, on the stack.
+#[derive(Clone, Copy)]
+struct Basis {
+    v: [Row; 6],
+    len: usize,
+}
+
+impl Default for Basis {
+    fn default() -> Self {
+        Basis {
+            v: [Row::zeros(); 6],
+            len: 0,
+        }
+    }
+}
+
+impl Basis {
+    fn vectors(&self) -> &[Row] {
+        &self.v[..self.len]
+    }
+
+    /// The part of `row` orthogonal to the basis. A second Gram–Schmidt
+    /// pass is made only when the first cancelled most of the row ("twice
+    /// is enough"): then orthogonality holds to working precision.
+    fn residual(&self, row: &Row) -> Row {
+        let project = |mut v: Row| {
+            for b in self.vectors() {
+                v -= b * b.dot(&v);
+            }
+            v
+        };
+        let v = project(*row);
+        if v.norm_squared() < 0.25 * row.norm_squared() {
+            project(v)
+        } else {
+            v
+        }
+    }
+
+    /// Whether `row` (unit) lies in the span, to [`RANK_TOL`].
+    fn spans(&self, row: &Row) -> bool {
+        self.len == 6 || self.residual(row).norm() <= RANK_TOL
+    }
+
+    /// Add `row` (unit) if it is independent of the basis.
+    fn add(&mut self, row: &Row) -> bool {
+        if self.len == 6 {
+            return false;
+        }
+        let v = self.residual(row);
+        let n = v.norm();
+        if n > RANK_TOL {
+            self.v[self.len] = v / n;
+            self.len += 1;
+            true
+        } else {
+            false
+        }
+    }
+}
+
+/// The Jacobian rows of one relation (at most four: an alignment's two
+/// direction and two position rows).
+#[derive(Clone, Copy)]
+struct RelationRows {
+    r: [Row; 4],
+    n: usize,
+}
+
+impl RelationRows {
+    fn rows(&self) -> &[Row] {
+        &self.r[..self.n]
+    }
+}
+
 /// The first-order equations of the relations at a placement, in twist
 /// coordinates `(ω·L, v)` of the reference frame (L a length scale so that
 /// rotation and translation columns weigh alike).
 struct Jacobian {
     /// Orthonormal basis of the row space.
-    basis: Vec<na::Vector6<Real>>,
+    basis: Basis,
     /// Rows of each relation, normalised.
-    rows: Vec<Vec<na::Vector6<Real>>>,
+    rows: Vec<RelationRows>,
     removed: Vec<u32>,
     scale: Real,
 }
 
-const RANK_TOL: Real = 1e-7;
-
-/// Add `row` to an orthonormal basis if independent of it.
-fn add_to_basis(basis: &mut Vec<na::Vector6<Real>>, row: &na::Vector6<Real>) -> bool {
-    let mut v = *row;
-    // Twice, for orthogonality to working precision.
-    for _ in 0..2 {
-        for b in basis.iter() {
-            v -= b * b.dot(&v);
-        }
-    }
-    let n = v.norm();
-    if n > RANK_TOL && basis.len() < 6 {
-        basis.push(v / n);
-        true
-    } else {
-        false
-    }
-}
-
 impl Jacobian {
     fn at(cs: &[Constraint], placed: &Iso3) -> Jacobian {
-        let world: Vec<(Entity, Entity)> = cs
+        let scale = cs
             .iter()
-            .map(|c| (c.placed.transformed(placed), c.reference))
-            .collect();
-        let scale = world
-            .iter()
-            .map(|(p, _)| p.anchor().norm())
+            .map(|c| {
+                placed
+                    .transform_point(&c.placed.anchor().into())
+                    .coords
+                    .norm()
+            })
             .fold(1.0, Real::max);
         let mut rows = Vec::with_capacity(cs.len());
-        for (c, (p, q)) in cs.iter().zip(&world) {
-            let mut rs: Vec<na::Vector6<Real>> = Vec::with_capacity(5);
+        for c in cs {
+            let p = c.placed.transformed(placed);
+            let mut rs = RelationRows {
+                r: [Row::zeros(); 4],
+                n: 0,
+            };
             let mut push = |w: Vec3, v: Vec3| {
-                let row = na::Vector6::new(w.x / scale, w.y / scale, w.z / scale, v.x, v.y, v.z);
+                let row = Row::new(w.x / scale, w.y / scale, w.z / scale, v.x, v.y, v.z);
                 let n = row.norm();
                 if n > 0.0 {
-                    rs.push(row / n);
+                    rs.r[rs.n] = row / n;
+                    rs.n += 1;
                 }
             };
             let dir_rows = |b: &Vec3, push: &mut dyn FnMut(Vec3, Vec3)| {
@@ -820,23 +979,23 @@ impl Jacobian {
                 push(b.cross(&e1), Vec3::zeros());
                 push(b.cross(&e2), Vec3::zeros());
             };
-            match (c.relation, p, q) {
+            match (c.relation, p, c.reference) {
                 (
                     Relation::Against(_) | Relation::ParallelPlanes(_),
                     Entity::Plane { point, .. },
                     Entity::Plane { normal, .. },
                 ) => {
-                    dir_rows(normal, &mut push);
-                    push(point.cross(normal), *normal);
+                    dir_rows(&normal, &mut push);
+                    push(point.cross(&normal), normal);
                 }
                 (Relation::Aligned, Entity::Line { point, .. }, Entity::Line { direction, .. }) => {
-                    dir_rows(direction, &mut push);
-                    let (e1, e2) = orthonormal_pair(direction);
+                    dir_rows(&direction, &mut push);
+                    let (e1, e2) = orthonormal_pair(&direction);
                     push(point.cross(&e1), e1);
                     push(point.cross(&e2), e2);
                 }
                 (Relation::ParallelLines, _, Entity::Line { direction, .. }) => {
-                    dir_rows(direction, &mut push);
+                    dir_rows(&direction, &mut push);
                 }
                 (Relation::On, Entity::Point(point), _) => {
                     for e in [Vec3::x(), Vec3::y(), Vec3::z()] {
@@ -847,10 +1006,10 @@ impl Jacobian {
             }
             rows.push(rs);
         }
-        let mut basis = Vec::with_capacity(6);
+        let mut basis = Basis::default();
         let removed = rows
             .iter()
-            .map(|rs| rs.iter().filter(|r| add_to_basis(&mut basis, r)).count() as u32)
+            .map(|rs| rs.rows().iter().filter(|r| basis.add(r)).count() as u32)
             .collect();
         Jacobian {
             basis,
@@ -861,19 +1020,19 @@ impl Jacobian {
     }
 
     fn null_dim(&self) -> usize {
-        6 - self.basis.len()
+        6 - self.basis.len
     }
 
-    fn null_space(&self) -> Vec<na::Vector6<Real>> {
-        let mut all = self.basis.clone();
+    fn null_space(&self) -> Vec<Row> {
+        let mut all = self.basis;
         let mut null = Vec::new();
         for i in 0..6 {
-            if all.len() == 6 {
+            if all.len == 6 {
                 break;
             }
-            let e = na::Vector6::from_fn(|r, _| if r == i { 1.0 } else { 0.0 });
-            if add_to_basis(&mut all, &e) {
-                null.push(all[all.len() - 1]);
+            let e = Row::from_fn(|r, _| if r == i { 1.0 } else { 0.0 });
+            if all.add(&e) {
+                null.push(all.v[all.len - 1]);
             }
         }
         null
@@ -881,7 +1040,7 @@ impl Jacobian {
 
     /// Whether the twist (ω, v) violates no relation to first order.
     fn is_free_twist(&self, w: &Vec3, v: &Vec3) -> bool {
-        let z = na::Vector6::new(
+        let z = Row::new(
             w.x * self.scale,
             w.y * self.scale,
             w.z * self.scale,
@@ -893,13 +1052,14 @@ impl Jacobian {
         n > 0.0
             && self
                 .basis
+                .vectors()
                 .iter()
                 .all(|b| (b.dot(&z) / n).abs() < RANK_TOL * 10.0)
     }
 
     /// Discount the twist (ω, v) as if a relation forbade it.
     fn add_twist_row(&mut self, w: &Vec3, v: &Vec3) {
-        let z = na::Vector6::new(
+        let z = Row::new(
             w.x * self.scale,
             w.y * self.scale,
             w.z * self.scale,
@@ -909,7 +1069,7 @@ impl Jacobian {
         );
         let n = z.norm();
         if n > 0.0 {
-            add_to_basis(&mut self.basis, &(z / n));
+            self.basis.add(&(z / n));
         }
     }
 
@@ -920,19 +1080,19 @@ impl Jacobian {
             return Vec::new();
         }
         // Free translations: null vectors with no rotation part.
-        let mut trans_basis: Vec<na::Vector6<Real>> = Vec::new();
-        let mut rot_basis: Vec<na::Vector6<Real>> = Vec::new();
+        let mut trans_basis: Vec<Row> = Vec::new();
+        let mut rot_basis: Vec<Row> = Vec::new();
         // Reduce: split the null space into its ω = 0 part and the rest by
         // Gram–Schmidt on the ω components.
-        let mut omegas: Vec<na::Vector6<Real>> = Vec::new();
-        let mut reduced: Vec<na::Vector6<Real>> = Vec::new();
+        let mut omegas: Vec<Row> = Vec::new();
+        let mut reduced: Vec<Row> = Vec::new();
         for z in &null {
             let mut z = *z;
             for (o, r) in omegas.iter().zip(&reduced) {
                 let k = o.dot(&z);
                 z -= r * k;
             }
-            let w = na::Vector6::new(z[0], z[1], z[2], 0.0, 0.0, 0.0);
+            let w = Row::new(z[0], z[1], z[2], 0.0, 0.0, 0.0);
             let wn = w.norm();
             if wn > RANK_TOL {
                 omegas.push(w / wn);
@@ -1009,28 +1169,30 @@ impl Jacobian {
         out
     }
 
-    fn span_rank(&self, group: &[usize], extra: Option<usize>) -> usize {
-        let mut basis = Vec::with_capacity(6);
-        for &j in group.iter().chain(extra.iter()) {
-            for r in &self.rows[j] {
-                add_to_basis(&mut basis, r);
-            }
-        }
-        basis.len()
-    }
-
-    /// The smallest set of earlier relations whose equations already hold
-    /// all of relation `i`'s.
+    /// A smallest set of earlier relations whose equations already hold
+    /// all of relation `i`'s (minimal: none of it can be left out).
+    ///
+    /// Greedy deletion among the earlier relations that removed DOF
+    /// themselves (the others add nothing to the span): each candidate is
+    /// dropped when the ones kept before it and all those after it still
+    /// imply relation `i`. The kept ones' basis grows as the scan goes, so
+    /// each test only orthogonalises the candidates after it.
     fn minimal_group(&self, i: usize) -> Vec<usize> {
-        let mut group: Vec<usize> = (0..i).collect();
-        let mut k = 0;
-        while k < group.len() {
-            let mut trial = group.clone();
-            trial.remove(k);
-            if self.span_rank(&trial, Some(i)) == self.span_rank(&trial, None) {
-                group = trial;
-            } else {
-                k += 1;
+        let candidates: Vec<usize> = (0..i).filter(|&j| self.removed[j] > 0).collect();
+        let mut kept = Basis::default();
+        let mut group = Vec::new();
+        for (k, &j) in candidates.iter().enumerate() {
+            let mut without = kept;
+            for &l in &candidates[k + 1..] {
+                for r in self.rows[l].rows() {
+                    without.add(r);
+                }
+            }
+            if !self.rows[i].rows().iter().all(|r| without.spans(r)) {
+                group.push(j);
+                for r in self.rows[j].rows() {
+                    kept.add(r);
+                }
             }
         }
         group

@@ -9,19 +9,40 @@ use lm::math::{trsf_params, Iso3, Real};
 use lm::syntax::ast::{self, DeclItem, Item, MovePath, MoveTarget, Stmt, StmtKind};
 use lm::syntax::token::{Kw, TokenKind};
 use lm::syntax::Parsed;
+use std::fmt::Write;
 
 /// A real literal that reads back to the same f64: 17 significant digits.
 pub fn literal(x: Real) -> String {
+    let mut s = String::with_capacity(24);
+    push_literal(&mut s, x);
+    s
+}
+
+/// [`literal`], appended to `out`.
+pub fn push_literal(out: &mut String, x: Real) {
     let x = if x == 0.0 { 0.0 } else { x };
-    format!("{:.16E}", x)
+    // Writing into a String cannot fail.
+    let _ = write!(out, "{:.16E}", x);
 }
 
 /// `TRSF(x,y,z,psi,theta,phi)` of a transform, exact to the last bit of
 /// each parameter.
 pub fn trsf_literal(t: &Iso3) -> String {
-    let p = trsf_params(t);
-    let parts: Vec<String> = p.iter().map(|v| literal(*v)).collect();
-    format!("TRSF({})", parts.join(","))
+    let mut s = String::with_capacity(160);
+    push_trsf_literal(&mut s, t);
+    s
+}
+
+/// [`trsf_literal`], appended to `out`.
+pub fn push_trsf_literal(out: &mut String, t: &Iso3) {
+    out.push_str("TRSF(");
+    for (k, v) in trsf_params(t).iter().enumerate() {
+        if k > 0 {
+            out.push(',');
+        }
+        push_literal(out, *v);
+    }
+    out.push(')');
 }
 
 /// The array names: OBJET and SITUATION unless the program uses them.
@@ -132,36 +153,48 @@ pub fn generate(
         .map(|d| (d.start as usize, d.end as usize))
         .collect();
     let in_decl = |s: usize| in_spans(&decl_ranges, s);
-    // The program's own OBJET / SITUATION.
-    let used = |w: &str| {
-        tokens
-            .iter()
-            .any(|t| t.kind == TokenKind::Ident && t.text == w && !in_decl(t.span.start as usize))
-    };
+    // The program's own OBJET / SITUATION: the first use of each outside
+    // the LM-GEO declarations, found in one pass over the tokens.
+    let mut own: [Option<Span>; 2] = [None, None];
+    for t in tokens {
+        if t.kind != TokenKind::Ident {
+            continue;
+        }
+        let k = match t.text.as_str() {
+            "OBJET" => 0,
+            "SITUATION" => 1,
+            _ => continue,
+        };
+        if own[k].is_none() && !in_decl(t.span.start as usize) {
+            own[k] = Some(t.span);
+            if own.iter().all(Option::is_some) {
+                break;
+            }
+        }
+    }
     let names = ArrayNames {
-        objects: if used("OBJET") {
+        objects: if own[0].is_some() {
             "OBJET_GEO".into()
         } else {
             "OBJET".into()
         },
-        situations: if used("SITUATION") {
+        situations: if own[1].is_some() {
             "SITUATION_GEO".into()
         } else {
             "SITUATION".into()
         },
     };
-    for (word, chosen) in [("OBJET", &names.objects), ("SITUATION", &names.situations)] {
-        if chosen != word {
-            if let Some(t) = tokens.iter().find(|t| {
-                t.kind == TokenKind::Ident && t.text == word && !in_decl(t.span.start as usize)
-            }) {
-                diags.push(
-                    Diagnostic::warning(
-                        t.span,
-                        format!("the program uses `{word}` itself: lmgeo's array is called `{chosen}` instead"),
-                    ),
-                );
-            }
+    for (k, (word, chosen)) in [("OBJET", &names.objects), ("SITUATION", &names.situations)]
+        .into_iter()
+        .enumerate()
+    {
+        if let Some(span) = own[k] {
+            diags.push(Diagnostic::warning(
+                span,
+                format!(
+                    "the program uses `{word}` itself: lmgeo's array is called `{chosen}` instead"
+                ),
+            ));
         }
     }
     let obj = |k: usize| format!("{}({k})", names.objects);
@@ -267,27 +300,41 @@ pub fn generate(
                     .collect::<String>()
             })
             .unwrap_or_else(|| "  ".into());
-        let mut lines: Vec<String> = Vec::new();
+        // One line each, written straight into the block: with thousands
+        // of situations, a String per line would cost more than the text.
+        let before = first_stmt.is_some_and(|s| s == at);
+        let mut block = String::with_capacity(geo.situations.len() * 200);
+        let open = |b: &mut String| {
+            if !before {
+                b.push('\n');
+                b.push_str(&indent);
+            }
+        };
+        let close = |b: &mut String| {
+            if before {
+                b.push('\n');
+                b.push_str(&indent);
+            }
+        };
+        // Writing into a String cannot fail: the results are ignored.
         for s in &geo.situations {
             if let Some(sol) = &s.solution {
-                lines.push(format!(
-                    "{} := {}; CO {};",
-                    sit(s.index),
-                    trsf_literal(&sol.placed_in_reference),
-                    s.spelling
-                ));
+                open(&mut block);
+                let _ = write!(block, "{}({}) := ", names.situations, s.index);
+                push_trsf_literal(&mut block, &sol.placed_in_reference);
+                let _ = write!(block, "; CO {};", s.spelling);
+                close(&mut block);
             }
         }
         for o in &geo.objects {
             match &o.binding {
                 Binding::Cell { object, pose } => {
                     let t = lm::math::trsf(pose[0], pose[1], pose[2], pose[3], pose[4], pose[5]);
-                    lines.push(format!(
-                        "{} := {}; CO {} as cell object {object};",
-                        obj(o.index),
-                        trsf_literal(&t),
-                        o.spelling
-                    ));
+                    open(&mut block);
+                    let _ = write!(block, "{} := ", obj(o.index));
+                    push_trsf_literal(&mut block, &t);
+                    let _ = write!(block, "; CO {} as cell object {object};", o.spelling);
+                    close(&mut block);
                 }
                 Binding::Linked { robot, by } => {
                     let r = if *robot == 1 {
@@ -295,26 +342,22 @@ pub fn generate(
                     } else {
                         format!("ROBOT({robot})")
                     };
-                    match by {
-                        Some(t) => lines.push(format!(
+                    open(&mut block);
+                    let _ = match by {
+                        Some(t) => write!(
+                            block,
                             "LIER {} A {r} PAR {t}; CO {};",
                             obj(o.index),
                             o.spelling
-                        )),
-                        None => {
-                            lines.push(format!("LIER {} A {r}; CO {};", obj(o.index), o.spelling))
-                        }
-                    }
+                        ),
+                        None => write!(block, "LIER {} A {r}; CO {};", obj(o.index), o.spelling),
+                    };
+                    close(&mut block);
                 }
                 Binding::World => {}
             }
         }
-        if !lines.is_empty() {
-            let block: String = if first_stmt.is_some_and(|s| s == at) {
-                lines.iter().map(|l| format!("{l}\n{indent}")).collect()
-            } else {
-                lines.iter().map(|l| format!("\n{indent}{l}")).collect()
-            };
+        if !block.is_empty() {
             edits.push(Edit {
                 start: at,
                 end: at,
@@ -367,12 +410,17 @@ pub fn generate(
             .span
             .start as usize;
         let to = situation.span.end as usize;
-        let goal = format!("{} * {}", obj(r), sit(s.index));
+        let goal = |lead: &str| {
+            format!(
+                "{lead}{}({r}) * {}({})",
+                names.objects, names.situations, s.index
+            )
+        };
         match target {
             None => edits.push(Edit {
                 start: from,
                 end: to,
-                text: format!("{} := {goal}", obj(p)),
+                text: goal(&format!("{} := ", obj(p))),
             }),
             Some(t) => {
                 if let Some(n) = robot_number(t) {
@@ -412,7 +460,7 @@ pub fn generate(
                 edits.push(Edit {
                     start: from,
                     end: to,
-                    text: format!("A {goal}"),
+                    text: goal("A "),
                 });
             }
         }
@@ -435,9 +483,17 @@ pub fn generate(
             keyword[k] = true;
         }
     }
+    // Tokens and skipped spans are both in source order: one cursor.
+    let mut next_skip = 0;
     for (i, t) in tokens.iter().enumerate() {
+        if t.kind != TokenKind::Ident || keyword[i] {
+            continue;
+        }
         let s = t.span.start as usize;
-        if t.kind != TokenKind::Ident || keyword[i] || in_spans(&merged, s) {
+        while next_skip < merged.len() && merged[next_skip].1 <= s {
+            next_skip += 1;
+        }
+        if merged.get(next_skip).is_some_and(|&(a, _)| a <= s) {
             continue;
         }
         if let Some(k) = geo.frame_index(&t.text) {
@@ -450,7 +506,8 @@ pub fn generate(
     }
 
     edits.sort_by_key(|e| (e.start, e.end));
-    let mut out = String::with_capacity(src.len() + 256);
+    let grown: usize = edits.iter().map(|e| e.text.len()).sum();
+    let mut out = String::with_capacity(src.len() + grown);
     let mut pos = 0;
     for e in edits {
         if e.start < pos {

@@ -10,6 +10,7 @@ use lm::diagnostic::{Diagnostic, SourceMap, Span};
 use lm::math::{Iso3, Real, Vec3};
 use lm::syntax::ast::{self, DeclItem, EntityRef, GeoDecl, RelationKind};
 use std::collections::HashMap;
+use std::hash::{BuildHasherDefault, Hasher};
 use std::path::{Path, PathBuf};
 
 /// Where models and cells are looked for.
@@ -86,9 +87,35 @@ pub struct Geometry {
     pub situations: Vec<Situation>,
     /// Spans of every geometric declaration (rewritten away).
     pub decl_spans: Vec<Span>,
-    object_at: HashMap<String, usize>,
-    situation_at: HashMap<String, usize>,
+    object_at: NameMap<usize>,
+    situation_at: NameMap<usize>,
 }
+
+/// FNV-1a over a name's bytes. Code generation looks up every identifier
+/// token of the program among the object names, and for such short keys
+/// SipHash's setup costs more than the lookup; the keys are the program's
+/// own names, so flooding them only slows its own translation.
+pub struct NameHasher(u64);
+
+impl Default for NameHasher {
+    fn default() -> Self {
+        NameHasher(0xcbf2_9ce4_8422_2325)
+    }
+}
+
+impl Hasher for NameHasher {
+    fn finish(&self) -> u64 {
+        self.0
+    }
+    fn write(&mut self, bytes: &[u8]) {
+        for b in bytes {
+            self.0 = (self.0 ^ u64::from(*b)).wrapping_mul(0x0100_0000_01b3);
+        }
+    }
+}
+
+/// A map keyed by canonical names.
+pub type NameMap<V> = HashMap<String, V, BuildHasherDefault<NameHasher>>;
 
 impl Geometry {
     pub fn object(&self, name: &str) -> Option<&Object> {
@@ -270,9 +297,9 @@ struct Builder<'a> {
     diags: Vec<Diagnostic>,
     geo: Geometry,
     cell: Option<Result<Vec<CellObject>, String>>,
-    /// Situations being solved (an assembly's situation is solved on
-    /// demand): a cycle through assemblies is an error, not a hang.
-    solving: Vec<String>,
+    /// Situations being solved, by index (an assembly's situation is
+    /// solved on demand): a cycle through assemblies is an error, not a hang.
+    solving: Vec<usize>,
 }
 
 /// Collect, resolve and solve the geometric declarations of `file`
@@ -301,25 +328,22 @@ pub fn build(
             "LM-GEO declarations must all stand in one unit (the one that uses them)",
         ));
     }
-    b.declare(&found.decls);
-    let names: Vec<String> = b.geo.situations.iter().map(|s| s.name.clone()).collect();
-    let decls: HashMap<String, &GeoDecl> = found
-        .decls
-        .iter()
-        .filter_map(|g| match g {
-            GeoDecl::Situation { name, .. } => Some((name.text.clone(), *g)),
-            _ => None,
-        })
-        .collect();
-    for n in names {
-        b.solve_named(&n, &decls);
+    let decls = b.declare(&found.decls);
+    for i in 0..decls.len() {
+        b.solve_index(i, &decls);
     }
     (b.geo, b.diags)
 }
 
+/// The declaration of each situation, by index in [`Geometry::situations`].
+type SituationDecls<'d> = [&'d GeoDecl];
+
 impl Builder<'_> {
-    fn declare(&mut self, decls: &[&GeoDecl]) {
-        for g in decls {
+    /// Declare the objects, assemblies and situations; returns the
+    /// declaration of each situation kept, in order.
+    fn declare<'d>(&mut self, decls: &[&'d GeoDecl]) -> Vec<&'d GeoDecl> {
+        let mut situations = Vec::new();
+        for &g in decls {
             self.geo.decl_spans.push(geo_span(g));
             match g {
                 GeoDecl::Object {
@@ -412,6 +436,7 @@ impl Builder<'_> {
                     }
                     let idx = self.geo.situations.len() + 1;
                     self.geo.situation_at.insert(name.text.clone(), idx - 1);
+                    situations.push(g);
                     self.geo.situations.push(Situation {
                         name: name.text.clone(),
                         spelling: text_of(self.src, name.span).to_string(),
@@ -443,6 +468,7 @@ impl Builder<'_> {
                 }
             }
         }
+        situations
     }
 
     fn ensure_object(&mut self, name: &ast::Name) {
@@ -530,18 +556,19 @@ impl Builder<'_> {
     }
 
     /// The entity `path` names, in the frame of its outermost object.
-    fn resolve(
+    fn resolve<'r>(
         &mut self,
-        r: &EntityRef,
-        decls: &HashMap<String, &GeoDecl>,
-    ) -> Option<(String, Entity)> {
+        r: &'r EntityRef,
+        decls: &SituationDecls,
+    ) -> Option<(&'r str, Entity)> {
         let path = &r.path;
         if path.len() < 2 {
             return None;
         }
-        let outer = path[path.len() - 1].text.clone();
+        let outer = path[path.len() - 1].text.as_str();
         let mut frame = Iso3::identity();
-        let mut obj = outer.clone();
+        let mut obj = outer;
+        let hit: String;
         // Inner objects, from the outside in.
         for inner in path[1..path.len() - 1].iter().rev() {
             let Some(a) = self.geo.assemblies.iter().find(|a| a.name == obj).cloned() else {
@@ -556,7 +583,7 @@ impl Builder<'_> {
             };
             let t = self.part_in_assembly(&a, &inner.text, inner.span, decls)?;
             frame *= t;
-            obj = inner.text.clone();
+            obj = &inner.text;
         }
         let ename = &path[0];
         if let Some(a) = self.geo.assemblies.iter().find(|a| a.name == obj).cloned() {
@@ -585,9 +612,10 @@ impl Builder<'_> {
             }
             let t = self.part_in_assembly(&a, &hits[0], ename.span, decls)?;
             frame *= t;
-            obj = hits[0].clone();
+            hit = hits.swap_remove(0);
+            obj = &hit;
         }
-        let o = self.geo.object(&obj)?;
+        let o = self.geo.object(obj)?;
         let m = o.model.as_ref()?;
         let Some(e) = m.entity(&ename.text) else {
             let known: Vec<&str> = m.entities.iter().map(|e| e.name.as_str()).collect();
@@ -615,7 +643,7 @@ impl Builder<'_> {
         a: &Assembly,
         part: &str,
         span: Span,
-        decls: &HashMap<String, &GeoDecl>,
+        decls: &SituationDecls,
     ) -> Option<Iso3> {
         if part == a.base {
             return Some(Iso3::identity());
@@ -627,12 +655,13 @@ impl Builder<'_> {
             ));
             return None;
         }
-        let s = self.solve_named(&a.using, decls)?;
-        let sit = self.geo.situation(&a.using)?;
+        let i = *self.geo.situation_at.get(&a.using)?;
+        let t = self.solve_index(i, decls)?;
+        let sit = &self.geo.situations[i];
         if sit.placed == a.part && sit.reference == a.base {
-            Some(s.placed_in_reference)
+            Some(t)
         } else if sit.placed == a.base && sit.reference == a.part {
-            Some(s.placed_in_reference.inverse())
+            Some(t.inverse())
         } else {
             self.diags.push(Diagnostic::error(
                 a.span,
@@ -645,44 +674,46 @@ impl Builder<'_> {
         }
     }
 
-    fn solve_named(&mut self, name: &str, decls: &HashMap<String, &GeoDecl>) -> Option<Solution> {
-        let sit = self.geo.situation(name)?;
+    /// Solve situation `i` (once) and give its transform.
+    fn solve_index(&mut self, i: usize, decls: &SituationDecls) -> Option<Iso3> {
+        let sit = &self.geo.situations[i];
         if let Some(s) = &sit.solution {
-            return Some(s.clone());
+            return Some(s.placed_in_reference);
         }
-        if self.solving.iter().any(|n| n == name) {
+        if self.solving.contains(&i) {
             let span = sit.span;
-            self.diags.push(Diagnostic::error(
-                span,
-                format!("situation `{name}` depends on itself through an assembly"),
-            ));
+            let msg = format!(
+                "situation `{}` depends on itself through an assembly",
+                sit.name
+            );
+            self.diags.push(Diagnostic::error(span, msg));
             return None;
         }
         let &GeoDecl::Situation {
             name: ref sname,
             ref relations,
             ..
-        } = *decls.get(name)?
+        } = *decls.get(i)?
         else {
             return None;
         };
-        self.solving.push(name.to_string());
+        self.solving.push(i);
         let result = self.solve_situation(sname, relations, decls);
         self.solving.pop();
         let (placed, reference, sol) = result?;
-        let i = *self.geo.situation_at.get(name)?;
+        let t = sol.placed_in_reference;
         let sit = &mut self.geo.situations[i];
         sit.placed = placed;
         sit.reference = reference;
-        sit.solution = Some(sol.clone());
-        Some(sol)
+        sit.solution = Some(sol);
+        Some(t)
     }
 
     fn solve_situation(
         &mut self,
         sname: &ast::Name,
         relations: &[ast::Relation],
-        decls: &HashMap<String, &GeoDecl>,
+        decls: &SituationDecls,
     ) -> Option<(String, String, Solution)> {
         if relations.is_empty() {
             self.diags.push(Diagnostic::error(
@@ -692,8 +723,8 @@ impl Builder<'_> {
             return None;
         }
         let mut constraints = Vec::new();
-        let mut placed_obj: Option<(String, Span)> = None;
-        let mut ref_obj: Option<(String, Span)> = None;
+        let mut placed_obj: Option<(&str, Span)> = None;
+        let mut ref_obj: Option<(&str, Span)> = None;
         let mut ok = true;
         for r in relations {
             let p = self.resolve(&r.placed, decls);
@@ -703,12 +734,12 @@ impl Builder<'_> {
                 continue;
             };
             for (slot, obj, span, side) in [
-                (&mut placed_obj, &po, r.placed.span, "placed"),
-                (&mut ref_obj, &qo, r.reference.span, "reference"),
+                (&mut placed_obj, po, r.placed.span, "placed"),
+                (&mut ref_obj, qo, r.reference.span, "reference"),
             ] {
                 match slot {
-                    None => *slot = Some((obj.clone(), span)),
-                    Some((o, first)) if o != obj => {
+                    None => *slot = Some((obj, span)),
+                    Some((o, first)) if *o != obj => {
                         self.diags.push(
                             Diagnostic::error(
                                 span,
@@ -806,24 +837,16 @@ impl Builder<'_> {
             Ok(sol) => {
                 for red in &sol.redundant {
                     let r = &relations[red.relation];
-                    let by: Vec<String> =
-                        red.implied_by.iter().map(|i| (i + 1).to_string()).collect();
                     let mut d = Diagnostic::warning(
                         r.span,
-                        format!(
-                            "relation {} of `{}` is redundant: it removes no DOF that {} {} not already remove",
-                            red.relation + 1,
-                            sname.text,
-                            plural("relation", &by),
-                            if by.len() == 1 { "does" } else { "do" }
-                        ),
+                        redundancy_message(&sname.text, red.relation, &red.implied_by),
                     );
                     for i in &red.implied_by {
                         d = d.with_label(relations[*i].span, format!("relation {}", i + 1));
                     }
                     self.diags.push(d);
                 }
-                Some((po, qo, sol))
+                Some((po.to_string(), qo.to_string(), sol))
             }
             Err(e) => {
                 self.report(sname, relations, &po, e);
@@ -951,6 +974,37 @@ impl Builder<'_> {
         };
         self.diags.push(d);
     }
+}
+
+/// "relation 3 of `S` is redundant: it removes no DOF that relation 2 does
+/// not already remove" (relations 0-based in, 1-based out), written in one
+/// buffer: a program may have thousands of these.
+fn redundancy_message(situation: &str, relation: usize, implied_by: &[usize]) -> String {
+    use std::fmt::Write;
+    let mut m = String::with_capacity(96 + situation.len());
+    // Writing into a String cannot fail: the results are ignored.
+    let _ = write!(
+        m,
+        "relation {} of `{situation}` is redundant: it removes no DOF that relation",
+        relation + 1
+    );
+    if implied_by.len() != 1 {
+        m.push('s');
+    }
+    for (k, i) in implied_by.iter().enumerate() {
+        let sep = match k {
+            0 => " ",
+            _ if k + 1 == implied_by.len() => " and ",
+            _ => ", ",
+        };
+        let _ = write!(m, "{sep}{}", i + 1);
+    }
+    m.push_str(if implied_by.len() == 1 {
+        " does not already remove"
+    } else {
+        " do not already remove"
+    });
+    m
 }
 
 fn join_and(v: &[String]) -> String {

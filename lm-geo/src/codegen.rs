@@ -350,7 +350,14 @@ pub fn generate(
                             obj(o.index),
                             o.spelling
                         ),
-                        None => write!(block, "LIER {} A {r}; CO {};", obj(o.index), o.spelling),
+                        // Without PAR the object coincides with the robot (lm-geo.md
+                        // §4); a bare LIER would keep its current, unset offset.
+                        None => write!(
+                            block,
+                            "LIER {} A {r} PAR ID; CO {};",
+                            obj(o.index),
+                            o.spelling
+                        ),
                     };
                     close(&mut block);
                 }

@@ -29,13 +29,13 @@ fn explain_shows_the_transform_the_dof_and_no_fallback() {
         std::fs::read_to_string(root().join("examples/prise_boite/main.lm")).expect("main.lm");
     assert_eq!(stdout, want);
     assert!(
-        stderr.contains("situation prise-boite = SITUATION(1)"),
+        stderr.contains("situation prise-boite = SITUATION(2)"),
         "{stderr}"
     );
     assert!(stderr.contains("— removes 3 DOF"), "{stderr}");
     assert!(stderr.contains("no numerical fallback"), "{stderr}");
     assert!(
-        stderr.contains("main.lmg:12:5: warning: relation 3"),
+        stderr.contains("main.lmg:20:5: warning: relation 3"),
         "{stderr}"
     );
 }

@@ -71,7 +71,7 @@ END;
 ");
     let lm = lm_of(&t);
     assert!(lm.contains("ARRAY(2) FRAME OBJET;"), "{lm}");
-    assert!(lm.contains("AFFIX OBJET(1) TO ROBOT;"), "{lm}");
+    assert!(lm.contains("AFFIX OBJET(1) TO ROBOT BY ID;"), "{lm}");
     assert!(
         lm.contains("MOVE OBJET(1) TO OBJET(2) * SITUATION(1);"),
         "{lm}"

@@ -12,6 +12,12 @@ echo "== make_data.py"
 "$py" "$here/make_data.py"
 echo "== timings.py"
 "$py" "$here/timings.py"
+echo "== solvespace_peer.py (LM-GEO situations: lm-geo/tests/data/solvespace.json, SOLVESPACE.md)"
+if "$py" -c "import python_solvespace" 2>/dev/null; then
+    "$py" "$here/solvespace_peer.py" --check --time
+else
+    echo "run.sh: python-solvespace is not installed (see setup.sh's output): skipped" >&2
+fi
 
 if [ "${1:-}" != "--no-cargo" ]; then
     shopt -s nullglob

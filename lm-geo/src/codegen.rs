@@ -198,34 +198,33 @@ pub fn generate(
         }
     }
     let obj = |k: usize| format!("{}({k})", names.objects);
-    let sit = |k: usize| format!("{}({k})", names.situations);
-    let mut edits: Vec<Edit> = Vec::new();
-    let mut skip: Vec<(usize, usize)> = Vec::new();
+    // One edit per declaration and about one per situation's use.
+    let mut edits: Vec<Edit> = Vec::with_capacity(2 * geo.decl_spans.len() + 8);
+    let mut skip: Vec<(usize, usize)> = Vec::with_capacity(2 * geo.decl_spans.len() + 8);
 
     // 1. Declarations: the arrays at the first one, a comment for each.
     let mut first = true;
+    let mut canon = String::new();
     for span in &geo.decl_spans {
         let text = &src[span.range()];
-        let mut comment = String::new();
-        let head: String = text
-            .split(';')
-            .next()
-            .unwrap_or("")
-            .split_whitespace()
-            .take(2)
-            .collect::<Vec<_>>()
-            .join(" ");
-        let slot = head
-            .split_whitespace()
-            .nth(1)
-            .and_then(|n| {
-                let canon = n.to_uppercase().replace('-', "_");
-                geo.object(&canon)
-                    .map(|o| obj(o.index))
-                    .or_else(|| geo.situation(&canon).map(|s| sit(s.index)))
-                    .or_else(|| geo.frame_index(&canon).map(obj))
-            })
-            .unwrap_or_default();
+        let mut comment = String::with_capacity(64);
+        // "OBJET pince", "SITUATION prise-boite": the first two words.
+        let mut words = text.split(';').next().unwrap_or("").split_whitespace();
+        let (word, name) = (words.next().unwrap_or(""), words.next());
+        let slot = name.and_then(|n| {
+            canon.clear();
+            canon.extend(n.chars().flat_map(char::to_uppercase).map(|c| {
+                if c == '-' {
+                    '_'
+                } else {
+                    c
+                }
+            }));
+            geo.object(&canon)
+                .map(|o| (&names.objects, o.index))
+                .or_else(|| geo.situation(&canon).map(|s| (&names.situations, s.index)))
+                .or_else(|| geo.frame_index(&canon).map(|k| (&names.objects, k)))
+        });
         if first {
             first = false;
             let line_start = src[..span.start as usize]
@@ -265,16 +264,23 @@ pub fn generate(
             }
             comment.push_str(&s);
         }
-        let summary = head.replace(['(', ')'], "");
-        if slot.is_empty() {
-            comment.push_str(&format!("CO lmgeo: {summary};"));
-        } else {
-            comment.push_str(&format!("CO lmgeo: {summary} is {slot};"));
+        // The words without parentheses: they would end the comment's
+        // reading as LM (`CO … ;` holds no `(`).
+        comment.push_str("CO lmgeo: ");
+        comment.extend(word.chars().filter(|c| !matches!(c, '(' | ')')));
+        if let Some(n) = name {
+            comment.push(' ');
+            comment.extend(n.chars().filter(|c| !matches!(c, '(' | ')')));
         }
+        // Writing into a String cannot fail.
+        let _ = match slot {
+            Some((array, k)) => write!(comment, " is {array}({k});"),
+            None => write!(comment, ";"),
+        };
         edits.push(Edit {
             start: span.start as usize,
             end: span.end as usize,
-            text: comment.trim_end().to_string(),
+            text: comment,
         });
         skip.push((span.start as usize, span.end as usize));
     }

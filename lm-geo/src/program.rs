@@ -342,7 +342,11 @@ impl Builder<'_> {
     /// Declare the objects, assemblies and situations; returns the
     /// declaration of each situation kept, in order.
     fn declare<'d>(&mut self, decls: &[&'d GeoDecl]) -> Vec<&'d GeoDecl> {
-        let mut situations = Vec::new();
+        // Most declarations of a large program are situations.
+        let mut situations = Vec::with_capacity(decls.len());
+        self.geo.situations.reserve(decls.len());
+        self.geo.situation_at.reserve(decls.len());
+        self.geo.decl_spans.reserve(decls.len());
         for &g in decls {
             self.geo.decl_spans.push(geo_span(g));
             match g {

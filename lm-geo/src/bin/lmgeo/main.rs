@@ -7,6 +7,10 @@ use lm_geo::{translate_path, Options};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
+// As for `lm`: a translation allocates many small names and nodes.
+#[global_allocator]
+static GLOBAL: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
 #[derive(Parser)]
 #[command(name = "lmgeo", about = "Geometric situations (LM-GEO) to plain LM")]
 struct Cli {

@@ -3,6 +3,8 @@
 //! rewritten. The rest of the text is copied byte for byte (edits are made
 //! by source spans), so comments and layout stay.
 
+pub mod literal;
+
 use crate::program::{Binding, Geometry};
 use lm::diagnostic::{Diagnostic, Span};
 use lm::math::{trsf_params, Iso3, Real};
@@ -21,8 +23,7 @@ pub fn literal(x: Real) -> String {
 /// [`literal`], appended to `out`.
 pub fn push_literal(out: &mut String, x: Real) {
     let x = if x == 0.0 { 0.0 } else { x };
-    // Writing into a String cannot fail.
-    let _ = write!(out, "{:.16E}", x);
+    literal::push_e17(out, x);
 }
 
 /// `TRSF(x,y,z,psi,theta,phi)` of a transform, exact to the last bit of

@@ -6,7 +6,7 @@
 //! For 1e-6 ≤ |x| < 1e17 the digits are computed exactly in 128-bit
 //! integers: x = m·2^e, and m·10^k·2^e (k = 16 − ⌊log10 |x|⌋ ≤ 22, so
 //! m·10^k < 2^53·10^22 < 2^127) rounded half to even, as core rounds.
-//! Other values (and zero) go to core's formatter. The output is the same
+//! Zero is written directly, other values go to core's formatter. The output is the same
 //! text byte for byte (the tests compare with `format!("{:.16E}")`).
 
 use lm::math::Real;
@@ -15,9 +15,29 @@ use std::fmt::Write;
 const TEN16: u128 = 10_000_000_000_000_000;
 const TEN17: u128 = 100_000_000_000_000_000;
 
+/// 10^0 ..= 10^22.
+const POW10: [u128; 23] = {
+    let mut p = [1u128; 23];
+    let mut i = 1;
+    while i < 23 {
+        p[i] = p[i - 1] * 10;
+        i += 1;
+    }
+    p
+};
+
 /// `format!("{:.16E}", x)`, appended to `out`.
 pub fn push_e17(out: &mut String, x: Real) {
     let a = x.abs();
+    if a == 0.0 {
+        // Solved transforms are full of zeros.
+        out.push_str(if x.is_sign_negative() {
+            "-0.0000000000000000E0"
+        } else {
+            "0.0000000000000000E0"
+        });
+        return;
+    }
     if !(1e-6..1e17).contains(&a) {
         // Writing into a String cannot fail.
         let _ = write!(out, "{:.16E}", x);
@@ -59,7 +79,8 @@ pub fn push_e17(out: &mut String, x: Real) {
         out.push('-');
     }
     let mut buf = [0u8; 17];
-    let mut d = digits;
+    // Below 10^17 < 2^57: u64 arithmetic (u128 division is a library call).
+    let mut d = digits as u64;
     for slot in buf.iter_mut().rev() {
         *slot = b'0' + (d % 10) as u8;
         d /= 10;
@@ -68,7 +89,16 @@ pub fn push_e17(out: &mut String, x: Real) {
     out.push('.');
     // The digits are ASCII.
     out.push_str(std::str::from_utf8(&buf[1..]).unwrap_or_default());
-    let _ = write!(out, "E{dec}");
+    // The exponent is in -6..=17: at most two digits.
+    out.push('E');
+    if dec < 0 {
+        out.push('-');
+    }
+    let u = dec.unsigned_abs();
+    if u >= 10 {
+        out.push(char::from(b'0' + (u / 10) as u8));
+    }
+    out.push(char::from(b'0' + (u % 10) as u8));
 }
 
 /// What was cut off below the integer part.
@@ -84,7 +114,7 @@ fn scaled(m: u128, e: i32, k: i32) -> Option<(u128, Rest)> {
     if !(0..=22).contains(&k) {
         return None;
     }
-    let n = m * 10u128.pow(k as u32);
+    let n = m * POW10[k as usize];
     if e >= 0 {
         // An integer: |x| < 1e17 < 2^57 with m ≥ 2^52 gives e ≤ 4, and
         // |x| ≥ 2^52 gives ⌊log10 |x|⌋ ≥ 15, so k ≤ 1 and n < 2^57: the

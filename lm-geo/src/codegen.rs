@@ -85,7 +85,7 @@ fn find_host<'a>(
             Some(u) => {
                 let after = decls
                     .iter()
-                    .map(|d| decl_end(d))
+                    .map(decl_end)
                     .max()
                     .unwrap_or(u.name.span.end as usize);
                 parsed
@@ -493,8 +493,9 @@ pub fn generate(
     }
     let mut keyword = vec![false; tokens.len()];
     for r in &parsed.roles {
-        for k in r.first as usize..=(r.last as usize).min(tokens.len().saturating_sub(1)) {
-            keyword[k] = true;
+        let (first, last) = (r.first as usize, r.last as usize);
+        if let Some(run) = keyword.get_mut(first..=last.min(tokens.len().saturating_sub(1))) {
+            run.fill(true);
         }
     }
     // Tokens and skipped spans are both in source order: one cursor.

@@ -136,7 +136,7 @@ impl Geometry {
     }
 }
 
-fn text_of<'a>(src: &'a str, span: Span) -> &'a str {
+fn text_of(src: &str, span: Span) -> &str {
     src.get(span.range()).unwrap_or("")
 }
 
@@ -693,9 +693,9 @@ impl Builder<'_> {
             self.diags.push(Diagnostic::error(span, msg));
             return None;
         }
-        let &GeoDecl::Situation {
-            name: ref sname,
-            ref relations,
+        let GeoDecl::Situation {
+            name: sname,
+            relations,
             ..
         } = *decls.get(i)?
         else {
@@ -834,7 +834,7 @@ impl Builder<'_> {
         }
         let symmetry = self
             .geo
-            .object(&po)
+            .object(po)
             .and_then(|o| o.model.as_ref())
             .and_then(|m| m.symmetry);
         match solve::solve(&constraints, symmetry, &self.opts.solve) {
@@ -853,7 +853,7 @@ impl Builder<'_> {
                 Some((po.to_string(), qo.to_string(), sol))
             }
             Err(e) => {
-                self.report(sname, relations, &po, e);
+                self.report(sname, relations, po, e);
                 None
             }
         }

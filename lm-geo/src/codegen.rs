@@ -198,7 +198,7 @@ pub fn generate(
             ));
         }
     }
-    let obj = |k: usize| format!("{}({k})", names.objects);
+    let obj = |k: usize| element(&names.objects, k);
     // One edit per declaration and about one per situation's use.
     let mut edits: Vec<Edit> = Vec::with_capacity(2 * geo.decl_spans.len() + 8);
     let mut skip: Vec<(usize, usize)> = Vec::with_capacity(2 * geo.decl_spans.len() + 8);
@@ -236,32 +236,45 @@ pub fn generate(
                 .chars()
                 .take_while(|c| c.is_whitespace())
                 .collect();
-            let mut s = String::new();
+            // "TABLEAU(n) REPERE OBJET; CO lmgeo: objects 1 pince, 2 boite;"
+            // and the same for the situations, written in place: the list
+            // has an entry per situation.
+            let mut s = String::with_capacity(64 + 24 * geo.situations.len());
             if !geo.objects.is_empty() {
-                let list: Vec<String> = geo
-                    .objects
-                    .iter()
-                    .map(|o| format!("{} {}", o.index, o.spelling))
-                    .collect();
-                s.push_str(&format!(
-                    "TABLEAU({}) REPERE {}; CO lmgeo: objects {};\n{indent}",
+                let _ = write!(
+                    s,
+                    "TABLEAU({}) REPERE {}; CO lmgeo: objects ",
                     geo.objects.len(),
-                    names.objects,
-                    list.join(", ")
-                ));
+                    names.objects
+                );
+                for (k, o) in geo.objects.iter().enumerate() {
+                    if k > 0 {
+                        s.push_str(", ");
+                    }
+                    push_usize(&mut s, o.index);
+                    s.push(' ');
+                    s.push_str(&o.spelling);
+                }
+                s.push_str(";\n");
+                s.push_str(&indent);
             }
             if !geo.situations.is_empty() {
-                let list: Vec<String> = geo
-                    .situations
-                    .iter()
-                    .map(|s| format!("{} {}", s.index, s.spelling))
-                    .collect();
-                s.push_str(&format!(
-                    "TABLEAU({}) TRSF {}; CO lmgeo: situations {};\n{indent}",
+                let _ = write!(
+                    s,
+                    "TABLEAU({}) TRSF {}; CO lmgeo: situations ",
                     geo.situations.len(),
-                    names.situations,
-                    list.join(", ")
-                ));
+                    names.situations
+                );
+                for (k, sit) in geo.situations.iter().enumerate() {
+                    if k > 0 {
+                        s.push_str(", ");
+                    }
+                    push_usize(&mut s, sit.index);
+                    s.push(' ');
+                    s.push_str(&sit.spelling);
+                }
+                s.push_str(";\n");
+                s.push_str(&indent);
             }
             comment.push_str(&s);
         }
@@ -424,17 +437,20 @@ pub fn generate(
             .span
             .start as usize;
         let to = situation.span.end as usize;
+        // `OBJET(r) * SITUATION(j)` after `lead`.
         let goal = |lead: &str| {
-            format!(
-                "{lead}{}({r}) * {}({})",
-                names.objects, names.situations, s.index
-            )
+            let mut g = String::with_capacity(lead.len() + 40);
+            g.push_str(lead);
+            push_element(&mut g, &names.objects, r);
+            g.push_str(" * ");
+            push_element(&mut g, &names.situations, s.index);
+            g
         };
         match target {
             None => edits.push(Edit {
                 start: from,
                 end: to,
-                text: goal(&format!("{} := ", obj(p))),
+                text: goal(&(obj(p) + " := ")),
             }),
             Some(t) => {
                 if let Some(n) = robot_number(t) {
@@ -534,6 +550,38 @@ pub fn generate(
     }
     out.push_str(&src[pos..]);
     (out, names, diags)
+}
+
+/// `ARRAY(k)`.
+fn element(array: &str, k: usize) -> String {
+    let mut s = String::with_capacity(array.len() + 8);
+    push_element(&mut s, array, k);
+    s
+}
+
+/// [`element`], appended to `out`: with no formatting machinery, as code
+/// generation writes thousands of these.
+fn push_element(out: &mut String, array: &str, k: usize) {
+    out.push_str(array);
+    out.push('(');
+    push_usize(out, k);
+    out.push(')');
+}
+
+/// The decimal digits of `k`, appended to `out`.
+fn push_usize(out: &mut String, mut k: usize) {
+    let mut buf = [0u8; 20];
+    let mut i = buf.len();
+    loop {
+        i -= 1;
+        buf[i] = b'0' + (k % 10) as u8;
+        k /= 10;
+        if k == 0 {
+            break;
+        }
+    }
+    // ASCII digits.
+    out.push_str(std::str::from_utf8(&buf[i..]).unwrap_or_default());
 }
 
 /// Whether `s` lies in one of the sorted, disjoint `[start, end)` spans.

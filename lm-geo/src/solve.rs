@@ -884,7 +884,9 @@ impl Basis {
 
     /// The part of `row` orthogonal to the basis. A second Gram–Schmidt
     /// pass is made only when the first cancelled most of the row ("twice
-    /// is enough"): then orthogonality holds to working precision.
+    /// is enough": then orthogonality holds to working precision) but not
+    /// all of it: a projection never lengthens a vector, so a residual
+    /// already below [`RANK_TOL`] stays below it.
     fn residual(&self, row: &Row) -> Row {
         let project = |mut v: Row| {
             for b in self.vectors() {
@@ -893,7 +895,8 @@ impl Basis {
             v
         };
         let v = project(*row);
-        if v.norm_squared() < 0.25 * row.norm_squared() {
+        let n2 = v.norm_squared();
+        if n2 < 0.25 * row.norm_squared() && n2 > RANK_TOL * RANK_TOL {
             project(v)
         } else {
             v
@@ -974,10 +977,11 @@ impl Jacobian {
                     rs.n += 1;
                 }
             };
-            let dir_rows = |b: &Vec3, push: &mut dyn FnMut(Vec3, Vec3)| {
-                let (e1, e2) = orthonormal_pair(b);
-                push(b.cross(&e1), Vec3::zeros());
-                push(b.cross(&e2), Vec3::zeros());
+            // R b fixed: no turn about the two axes across b, e1 and
+            // e2 = b × e1 (the rows of b × e1 and b × e2, i.e. e2 and −e1).
+            let dir_rows = |e1: &Vec3, e2: &Vec3, push: &mut dyn FnMut(Vec3, Vec3)| {
+                push(*e2, Vec3::zeros());
+                push(-e1, Vec3::zeros());
             };
             match (c.relation, p, c.reference) {
                 (
@@ -985,17 +989,19 @@ impl Jacobian {
                     Entity::Plane { point, .. },
                     Entity::Plane { normal, .. },
                 ) => {
-                    dir_rows(&normal, &mut push);
+                    let (e1, e2) = orthonormal_pair(&normal);
+                    dir_rows(&e1, &e2, &mut push);
                     push(point.cross(&normal), normal);
                 }
                 (Relation::Aligned, Entity::Line { point, .. }, Entity::Line { direction, .. }) => {
-                    dir_rows(&direction, &mut push);
                     let (e1, e2) = orthonormal_pair(&direction);
+                    dir_rows(&e1, &e2, &mut push);
                     push(point.cross(&e1), e1);
                     push(point.cross(&e2), e2);
                 }
                 (Relation::ParallelLines, _, Entity::Line { direction, .. }) => {
-                    dir_rows(&direction, &mut push);
+                    let (e1, e2) = orthonormal_pair(&direction);
+                    dir_rows(&e1, &e2, &mut push);
                 }
                 (Relation::On, Entity::Point(point), _) => {
                     for e in [Vec3::x(), Vec3::y(), Vec3::z()] {

@@ -42,6 +42,7 @@ import argparse
 import json
 import math
 import os
+import random
 import sys
 import time
 import timeit
@@ -132,7 +133,8 @@ def rel(kind, placed, reference, distance=None):
 
 def situations():
     """The closed-form situations of lm-geo/tests/situations.rs, with their
-    under-constrained variants, and the benchmark's shaft."""
+    under-constrained variants, the benchmark's shaft, and seeded random
+    placements."""
     out = {}
     # A peg in a hole (no SYMETRIE here: SolveSpace has none, the turn about
     # the axis is a freedom for both).
@@ -194,12 +196,75 @@ def situations():
     out["shaft_with_point"] = out["shaft_in_bore"] + [
         rel("on", point([0, 0, 0]), point([10, -5, 100])),
     ]
+    out.update(random_situations())
     # A point-only placement: three points on three points.
     out["three_points"] = [
         rel("on", point([0, 0, 0]), point([10, 20, 30])),
         rel("on", point([50, 0, 0]), point([10, 70, 30])),
         rel("on", point([0, 0, 40]), point([-30, 20, 30])),
     ]
+    return out
+
+
+def random_situations(seed=8, count=8):
+    """Complete situations that hold at a random placement T (seeded): the
+    placed object's entities at random, the reference's made from them
+    through T, so both solvers must find T."""
+    rng = random.Random(seed)
+
+    def rvec(r):
+        return [rng.uniform(-r, r) for _ in range(3)]
+
+    def runit():
+        while True:
+            v = rvec(1.0)
+            if 0.1 < norm(v) <= 1.0:
+                return unit(v)
+
+    out = {}
+    for k in range(count):
+        rot = axis_angle(runit(), rng.uniform(-math.pi, math.pi))
+        t = rvec(200.0)
+
+        def world(p):
+            return add(rot_apply(rot, p), t)
+
+        def planes(kind, n_rel):
+            rels = []
+            for _ in range(n_rel):
+                p1, n1 = rvec(50.0), runit()
+                d = round(rng.uniform(-30.0, 30.0), 3)
+                m = rot_apply(rot, n1)
+                n2 = mul(m, -1.0) if kind == "against" else m
+                e1, e2 = orthonormal_pair(n2)
+                slide = add(mul(e1, rng.uniform(-40, 40)), mul(e2, rng.uniform(-40, 40)))
+                p2 = add(sub(world(p1), mul(n2, d)), slide)
+                rels.append(rel(kind, plane(p1, n1), plane(p2, n2), d))
+            return rels
+
+        def aligned():
+            p1, u1 = rvec(50.0), runit()
+            u2 = rot_apply(rot, u1)
+            return rel("aligned", line(p1, u1), line(add(world(p1), mul(u2, rng.uniform(-40, 40))), u2))
+
+        def parallel_lines():
+            p1, u1 = rvec(50.0), runit()
+            return rel("parallel_lines", line(p1, u1), line(rvec(100.0), rot_apply(rot, u1)))
+
+        def on():
+            q1 = rvec(60.0)
+            return rel("on", point(q1), point(world(q1)))
+
+        pattern = k % 4
+        if pattern == 0:
+            cs = planes("against", 3)
+        elif pattern == 1:
+            cs = [aligned()] + planes("parallel_planes", 1)
+        elif pattern == 2:
+            cs = [aligned(), parallel_lines()] + planes("against", 1)
+        else:
+            cs = [on(), on(), on()]
+        out[f"random_{k}"] = cs
     return out
 
 

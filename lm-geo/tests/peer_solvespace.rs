@@ -113,7 +113,7 @@ fn situations_agree_with_solvespace() {
     }
     // The data file holds both kinds; an emptied one fails here.
     assert!(
-        complete >= 5 && free >= 4,
+        complete >= 13 && free >= 5,
         "{complete} complete, {free} free"
     );
 }

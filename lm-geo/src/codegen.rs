@@ -3,25 +3,47 @@
 //! rewritten. The rest of the text is copied byte for byte (edits are made
 //! by source spans), so comments and layout stay.
 
+pub mod literal;
+
 use crate::program::{Binding, Geometry};
 use lm::diagnostic::{Diagnostic, Span};
 use lm::math::{trsf_params, Iso3, Real};
 use lm::syntax::ast::{self, DeclItem, Item, MovePath, MoveTarget, Stmt, StmtKind};
 use lm::syntax::token::{Kw, TokenKind};
 use lm::syntax::Parsed;
+use std::fmt::Write;
 
 /// A real literal that reads back to the same f64: 17 significant digits.
 pub fn literal(x: Real) -> String {
+    let mut s = String::with_capacity(24);
+    push_literal(&mut s, x);
+    s
+}
+
+/// [`literal`], appended to `out`.
+pub fn push_literal(out: &mut String, x: Real) {
     let x = if x == 0.0 { 0.0 } else { x };
-    format!("{:.16E}", x)
+    literal::push_e17(out, x);
 }
 
 /// `TRSF(x,y,z,psi,theta,phi)` of a transform, exact to the last bit of
 /// each parameter.
 pub fn trsf_literal(t: &Iso3) -> String {
-    let p = trsf_params(t);
-    let parts: Vec<String> = p.iter().map(|v| literal(*v)).collect();
-    format!("TRSF({})", parts.join(","))
+    let mut s = String::with_capacity(160);
+    push_trsf_literal(&mut s, t);
+    s
+}
+
+/// [`trsf_literal`], appended to `out`.
+pub fn push_trsf_literal(out: &mut String, t: &Iso3) {
+    out.push_str("TRSF(");
+    for (k, v) in trsf_params(t).iter().enumerate() {
+        if k > 0 {
+            out.push(',');
+        }
+        push_literal(out, *v);
+    }
+    out.push(')');
 }
 
 /// The array names: OBJET and SITUATION unless the program uses them.
@@ -63,7 +85,7 @@ fn find_host<'a>(
             Some(u) => {
                 let after = decls
                     .iter()
-                    .map(|d| decl_end(d))
+                    .map(decl_end)
                     .max()
                     .unwrap_or(u.name.span.end as usize);
                 parsed
@@ -132,67 +154,78 @@ pub fn generate(
         .map(|d| (d.start as usize, d.end as usize))
         .collect();
     let in_decl = |s: usize| in_spans(&decl_ranges, s);
-    // The program's own OBJET / SITUATION.
-    let used = |w: &str| {
-        tokens
-            .iter()
-            .any(|t| t.kind == TokenKind::Ident && t.text == w && !in_decl(t.span.start as usize))
-    };
+    // The program's own OBJET / SITUATION: the first use of each outside
+    // the LM-GEO declarations, found in one pass over the tokens.
+    let mut own: [Option<Span>; 2] = [None, None];
+    for t in tokens {
+        if t.kind != TokenKind::Ident {
+            continue;
+        }
+        let k = match t.text.as_str() {
+            "OBJET" => 0,
+            "SITUATION" => 1,
+            _ => continue,
+        };
+        if own[k].is_none() && !in_decl(t.span.start as usize) {
+            own[k] = Some(t.span);
+            if own.iter().all(Option::is_some) {
+                break;
+            }
+        }
+    }
     let names = ArrayNames {
-        objects: if used("OBJET") {
+        objects: if own[0].is_some() {
             "OBJET_GEO".into()
         } else {
             "OBJET".into()
         },
-        situations: if used("SITUATION") {
+        situations: if own[1].is_some() {
             "SITUATION_GEO".into()
         } else {
             "SITUATION".into()
         },
     };
-    for (word, chosen) in [("OBJET", &names.objects), ("SITUATION", &names.situations)] {
-        if chosen != word {
-            if let Some(t) = tokens.iter().find(|t| {
-                t.kind == TokenKind::Ident && t.text == word && !in_decl(t.span.start as usize)
-            }) {
-                diags.push(
-                    Diagnostic::warning(
-                        t.span,
-                        format!("the program uses `{word}` itself: lmgeo's array is called `{chosen}` instead"),
-                    ),
-                );
-            }
+    for (k, (word, chosen)) in [("OBJET", &names.objects), ("SITUATION", &names.situations)]
+        .into_iter()
+        .enumerate()
+    {
+        if let Some(span) = own[k] {
+            diags.push(Diagnostic::warning(
+                span,
+                format!(
+                    "the program uses `{word}` itself: lmgeo's array is called `{chosen}` instead"
+                ),
+            ));
         }
     }
-    let obj = |k: usize| format!("{}({k})", names.objects);
-    let sit = |k: usize| format!("{}({k})", names.situations);
-    let mut edits: Vec<Edit> = Vec::new();
-    let mut skip: Vec<(usize, usize)> = Vec::new();
+    let obj = |k: usize| element(&names.objects, k);
+    // One edit per declaration and about one per situation's use.
+    let mut edits: Vec<Edit> = Vec::with_capacity(2 * geo.decl_spans.len() + 8);
+    let mut skip: Vec<(usize, usize)> = Vec::with_capacity(2 * geo.decl_spans.len() + 8);
 
     // 1. Declarations: the arrays at the first one, a comment for each.
     let mut first = true;
+    let mut canon = String::new();
     for span in &geo.decl_spans {
         let text = &src[span.range()];
-        let mut comment = String::new();
-        let head: String = text
-            .split(';')
-            .next()
-            .unwrap_or("")
-            .split_whitespace()
-            .take(2)
-            .collect::<Vec<_>>()
-            .join(" ");
-        let slot = head
-            .split_whitespace()
-            .nth(1)
-            .and_then(|n| {
-                let canon = n.to_uppercase().replace('-', "_");
-                geo.object(&canon)
-                    .map(|o| obj(o.index))
-                    .or_else(|| geo.situation(&canon).map(|s| sit(s.index)))
-                    .or_else(|| geo.frame_index(&canon).map(obj))
-            })
-            .unwrap_or_default();
+        let mut comment = String::with_capacity(64);
+        // "OBJET pince", "SITUATION prise-boite": the first two words.
+        let mut words = text.split(';').next().unwrap_or("").split_whitespace();
+        let (word, name) = (words.next().unwrap_or(""), words.next());
+        let slot = name.and_then(|n| {
+            canon.clear();
+            canon.extend(n.chars().flat_map(char::to_uppercase).map(|c| {
+                if c == '-' {
+                    '_'
+                } else {
+                    c
+                }
+            }));
+            geo.object(&canon)
+                .map(|o| (&names.objects, o.index))
+                .or_else(|| geo.situation(&canon).map(|s| (&names.situations, s.index)))
+                .or_else(|| geo.frame_index(&canon).map(|k| (&names.objects, k)))
+        });
         if first {
             first = false;
             let line_start = src[..span.start as usize]
@@ -203,45 +236,65 @@ pub fn generate(
                 .chars()
                 .take_while(|c| c.is_whitespace())
                 .collect();
-            let mut s = String::new();
+            // "TABLEAU(n) REPERE OBJET; CO lmgeo: objects 1 pince, 2 boite;"
+            // and the same for the situations, written in place: the list
+            // has an entry per situation.
+            let mut s = String::with_capacity(64 + 24 * geo.situations.len());
             if !geo.objects.is_empty() {
-                let list: Vec<String> = geo
-                    .objects
-                    .iter()
-                    .map(|o| format!("{} {}", o.index, o.spelling))
-                    .collect();
-                s.push_str(&format!(
-                    "TABLEAU({}) REPERE {}; CO lmgeo: objects {};\n{indent}",
+                let _ = write!(
+                    s,
+                    "TABLEAU({}) REPERE {}; CO lmgeo: objects ",
                     geo.objects.len(),
-                    names.objects,
-                    list.join(", ")
-                ));
+                    names.objects
+                );
+                for (k, o) in geo.objects.iter().enumerate() {
+                    if k > 0 {
+                        s.push_str(", ");
+                    }
+                    push_usize(&mut s, o.index);
+                    s.push(' ');
+                    s.push_str(&o.spelling);
+                }
+                s.push_str(";\n");
+                s.push_str(&indent);
             }
             if !geo.situations.is_empty() {
-                let list: Vec<String> = geo
-                    .situations
-                    .iter()
-                    .map(|s| format!("{} {}", s.index, s.spelling))
-                    .collect();
-                s.push_str(&format!(
-                    "TABLEAU({}) TRSF {}; CO lmgeo: situations {};\n{indent}",
+                let _ = write!(
+                    s,
+                    "TABLEAU({}) TRSF {}; CO lmgeo: situations ",
                     geo.situations.len(),
-                    names.situations,
-                    list.join(", ")
-                ));
+                    names.situations
+                );
+                for (k, sit) in geo.situations.iter().enumerate() {
+                    if k > 0 {
+                        s.push_str(", ");
+                    }
+                    push_usize(&mut s, sit.index);
+                    s.push(' ');
+                    s.push_str(&sit.spelling);
+                }
+                s.push_str(";\n");
+                s.push_str(&indent);
             }
             comment.push_str(&s);
         }
-        let summary = head.replace(['(', ')'], "");
-        if slot.is_empty() {
-            comment.push_str(&format!("CO lmgeo: {summary};"));
-        } else {
-            comment.push_str(&format!("CO lmgeo: {summary} is {slot};"));
+        // The words without parentheses: they would end the comment's
+        // reading as LM (`CO … ;` holds no `(`).
+        comment.push_str("CO lmgeo: ");
+        comment.extend(word.chars().filter(|c| !matches!(c, '(' | ')')));
+        if let Some(n) = name {
+            comment.push(' ');
+            comment.extend(n.chars().filter(|c| !matches!(c, '(' | ')')));
         }
+        // Writing into a String cannot fail.
+        let _ = match slot {
+            Some((array, k)) => write!(comment, " is {array}({k});"),
+            None => write!(comment, ";"),
+        };
         edits.push(Edit {
             start: span.start as usize,
             end: span.end as usize,
-            text: comment.trim_end().to_string(),
+            text: comment,
         });
         skip.push((span.start as usize, span.end as usize));
     }
@@ -267,27 +320,41 @@ pub fn generate(
                     .collect::<String>()
             })
             .unwrap_or_else(|| "  ".into());
-        let mut lines: Vec<String> = Vec::new();
+        // One line each, written straight into the block: with thousands
+        // of situations, a String per line would cost more than the text.
+        let before = first_stmt.is_some_and(|s| s == at);
+        let mut block = String::with_capacity(geo.situations.len() * 200);
+        let open = |b: &mut String| {
+            if !before {
+                b.push('\n');
+                b.push_str(&indent);
+            }
+        };
+        let close = |b: &mut String| {
+            if before {
+                b.push('\n');
+                b.push_str(&indent);
+            }
+        };
+        // Writing into a String cannot fail: the results are ignored.
         for s in &geo.situations {
             if let Some(sol) = &s.solution {
-                lines.push(format!(
-                    "{} := {}; CO {};",
-                    sit(s.index),
-                    trsf_literal(&sol.placed_in_reference),
-                    s.spelling
-                ));
+                open(&mut block);
+                let _ = write!(block, "{}({}) := ", names.situations, s.index);
+                push_trsf_literal(&mut block, &sol.placed_in_reference);
+                let _ = write!(block, "; CO {};", s.spelling);
+                close(&mut block);
             }
         }
         for o in &geo.objects {
             match &o.binding {
                 Binding::Cell { object, pose } => {
                     let t = lm::math::trsf(pose[0], pose[1], pose[2], pose[3], pose[4], pose[5]);
-                    lines.push(format!(
-                        "{} := {}; CO {} as cell object {object};",
-                        obj(o.index),
-                        trsf_literal(&t),
-                        o.spelling
-                    ));
+                    open(&mut block);
+                    let _ = write!(block, "{} := ", obj(o.index));
+                    push_trsf_literal(&mut block, &t);
+                    let _ = write!(block, "; CO {} as cell object {object};", o.spelling);
+                    close(&mut block);
                 }
                 Binding::Linked { robot, by } => {
                     let r = if *robot == 1 {
@@ -295,26 +362,29 @@ pub fn generate(
                     } else {
                         format!("ROBOT({robot})")
                     };
-                    match by {
-                        Some(t) => lines.push(format!(
+                    open(&mut block);
+                    let _ = match by {
+                        Some(t) => write!(
+                            block,
                             "LIER {} A {r} PAR {t}; CO {};",
                             obj(o.index),
                             o.spelling
-                        )),
-                        None => {
-                            lines.push(format!("LIER {} A {r}; CO {};", obj(o.index), o.spelling))
-                        }
-                    }
+                        ),
+                        // Without PAR the object coincides with the robot (lm-geo.md
+                        // §4); a bare LIER would keep its current, unset offset.
+                        None => write!(
+                            block,
+                            "LIER {} A {r} PAR ID; CO {};",
+                            obj(o.index),
+                            o.spelling
+                        ),
+                    };
+                    close(&mut block);
                 }
                 Binding::World => {}
             }
         }
-        if !lines.is_empty() {
-            let block: String = if first_stmt.is_some_and(|s| s == at) {
-                lines.iter().map(|l| format!("{l}\n{indent}")).collect()
-            } else {
-                lines.iter().map(|l| format!("\n{indent}{l}")).collect()
-            };
+        if !block.is_empty() {
             edits.push(Edit {
                 start: at,
                 end: at,
@@ -367,12 +437,20 @@ pub fn generate(
             .span
             .start as usize;
         let to = situation.span.end as usize;
-        let goal = format!("{} * {}", obj(r), sit(s.index));
+        // `OBJET(r) * SITUATION(j)` after `lead`.
+        let goal = |lead: &str| {
+            let mut g = String::with_capacity(lead.len() + 40);
+            g.push_str(lead);
+            push_element(&mut g, &names.objects, r);
+            g.push_str(" * ");
+            push_element(&mut g, &names.situations, s.index);
+            g
+        };
         match target {
             None => edits.push(Edit {
                 start: from,
                 end: to,
-                text: format!("{} := {goal}", obj(p)),
+                text: goal(&(obj(p) + " := ")),
             }),
             Some(t) => {
                 if let Some(n) = robot_number(t) {
@@ -412,7 +490,7 @@ pub fn generate(
                 edits.push(Edit {
                     start: from,
                     end: to,
-                    text: format!("A {goal}"),
+                    text: goal("A "),
                 });
             }
         }
@@ -431,13 +509,22 @@ pub fn generate(
     }
     let mut keyword = vec![false; tokens.len()];
     for r in &parsed.roles {
-        for k in r.first as usize..=(r.last as usize).min(tokens.len().saturating_sub(1)) {
-            keyword[k] = true;
+        let (first, last) = (r.first as usize, r.last as usize);
+        if let Some(run) = keyword.get_mut(first..=last.min(tokens.len().saturating_sub(1))) {
+            run.fill(true);
         }
     }
+    // Tokens and skipped spans are both in source order: one cursor.
+    let mut next_skip = 0;
     for (i, t) in tokens.iter().enumerate() {
+        if t.kind != TokenKind::Ident || keyword[i] {
+            continue;
+        }
         let s = t.span.start as usize;
-        if t.kind != TokenKind::Ident || keyword[i] || in_spans(&merged, s) {
+        while next_skip < merged.len() && merged[next_skip].1 <= s {
+            next_skip += 1;
+        }
+        if merged.get(next_skip).is_some_and(|&(a, _)| a <= s) {
             continue;
         }
         if let Some(k) = geo.frame_index(&t.text) {
@@ -450,7 +537,8 @@ pub fn generate(
     }
 
     edits.sort_by_key(|e| (e.start, e.end));
-    let mut out = String::with_capacity(src.len() + 256);
+    let grown: usize = edits.iter().map(|e| e.text.len()).sum();
+    let mut out = String::with_capacity(src.len() + grown);
     let mut pos = 0;
     for e in edits {
         if e.start < pos {
@@ -462,6 +550,38 @@ pub fn generate(
     }
     out.push_str(&src[pos..]);
     (out, names, diags)
+}
+
+/// `ARRAY(k)`.
+fn element(array: &str, k: usize) -> String {
+    let mut s = String::with_capacity(array.len() + 8);
+    push_element(&mut s, array, k);
+    s
+}
+
+/// [`element`], appended to `out`: with no formatting machinery, as code
+/// generation writes thousands of these.
+fn push_element(out: &mut String, array: &str, k: usize) {
+    out.push_str(array);
+    out.push('(');
+    push_usize(out, k);
+    out.push(')');
+}
+
+/// The decimal digits of `k`, appended to `out`.
+fn push_usize(out: &mut String, mut k: usize) {
+    let mut buf = [0u8; 20];
+    let mut i = buf.len();
+    loop {
+        i -= 1;
+        buf[i] = b'0' + (k % 10) as u8;
+        k /= 10;
+        if k == 0 {
+            break;
+        }
+    }
+    // ASCII digits.
+    out.push_str(std::str::from_utf8(&buf[i..]).unwrap_or_default());
 }
 
 /// Whether `s` lies in one of the sorted, disjoint `[start, end)` spans.

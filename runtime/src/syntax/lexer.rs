@@ -30,10 +30,13 @@ pub fn lex(text: &str, file: FileId) -> Lexed {
         text,
         pos: 0,
         file,
-        // About one token per four bytes of LM: avoid regrowing the vectors.
+        // Dense LM has about one token per three bytes (the 20,000-line
+        // bench: 152,000 tokens in 444 kB). Reserve for one per two bytes:
+        // a regrowth copies every token, while reserved pages that are
+        // never written cost nothing.
         out: Lexed {
-            tokens: Vec::with_capacity(text.len() / 4 + 1),
-            trivia: Vec::with_capacity(text.len() / 4 + 1),
+            tokens: Vec::with_capacity(text.len() / 2 + 1),
+            trivia: Vec::with_capacity(text.len() / 2 + 1),
             diagnostics: Vec::new(),
         },
         nl: false,

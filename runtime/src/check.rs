@@ -848,7 +848,7 @@ impl Checker<'_> {
             StmtKind::Manuel(r) => self.robot(r.as_ref()),
             StmtKind::Move(m) => self.motion(m),
             StmtKind::SetSpeed { robot, value, .. } => {
-                self.robot(robot.as_ref());
+                self.robot(robot.as_deref());
                 self.want_num(value, "the speed coefficient");
                 if let Some(v) = const_real(value) {
                     if !(v > 0.0 && v <= 1.0) {
@@ -865,7 +865,7 @@ impl Checker<'_> {
                 opts,
                 ..
             } => {
-                self.robot(robot.as_ref());
+                self.robot(robot.as_deref());
                 if let GripperAction::Spread { value, .. } = action {
                     self.want_num(value, "the opening");
                 }
@@ -881,7 +881,7 @@ impl Checker<'_> {
                 if let Some(t) = tool {
                     self.want(t, &Type::Entier, "the tool number");
                 }
-                self.robot(robot.as_ref());
+                self.robot(robot.as_deref());
                 for p in params {
                     self.want_num(p, "a tool parameter");
                 }
@@ -896,7 +896,7 @@ impl Checker<'_> {
                 if let Some(t) = tool {
                     self.want(t, &Type::Entier, "the tool number");
                 }
-                self.robot(robot.as_ref());
+                self.robot(robot.as_deref());
             }
             StmtKind::When { cond, body } => {
                 self.cond(cond, "the condition of QUAND");

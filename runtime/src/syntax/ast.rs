@@ -255,9 +255,12 @@ pub enum Decl {
     },
 }
 
+/// A statement. Statements are stored by value in their lists, so the
+/// node is kept small: the rare label and the expressions of the rarer
+/// statements are boxed (`Stmt` was 360 bytes, moved on every push).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Stmt {
-    pub label: Option<Name>,
+    pub label: Option<Box<Name>>,
     pub kind: StmtKind,
     pub span: Span,
 }
@@ -304,9 +307,9 @@ pub enum StmtKind {
     },
     For {
         var: Name,
-        from: Expr,
-        to: Expr,
-        step: Option<Expr>,
+        from: Box<Expr>,
+        to: Box<Expr>,
+        step: Option<Box<Expr>>,
         body: Vec<Stmt>,
     },
     Case {
@@ -326,13 +329,13 @@ pub enum StmtKind {
     },
     Rewind(Name),
     Lier {
-        frame: Expr,
-        to: Expr,
-        by: Option<Expr>,
+        frame: Box<Expr>,
+        to: Box<Expr>,
+        by: Option<Box<Expr>>,
     },
     Delier {
-        frame: Expr,
-        from: Option<Expr>,
+        frame: Box<Expr>,
+        from: Option<Box<Expr>>,
     },
     Pause(Vec<Guarded>),
     Cycle(Vec<Stmt>),
@@ -340,26 +343,26 @@ pub enum StmtKind {
     Move(Box<Move>),
     SetSpeed {
         immediate: bool,
-        robot: Option<RobotRef>,
-        value: Expr,
+        robot: Option<Box<RobotRef>>,
+        value: Box<Expr>,
     },
     Gripper {
         immediate: bool,
         action: GripperAction,
-        robot: Option<RobotRef>,
+        robot: Option<Box<RobotRef>>,
         opts: Vec<MoveOpt>,
     },
     Actuate {
         immediate: bool,
         tool: Option<Expr>,
-        robot: Option<RobotRef>,
+        robot: Option<Box<RobotRef>>,
         params: Vec<Expr>,
         opts: Vec<MoveOpt>,
     },
     StopRobot(Option<Expr>),
     StopTool {
         tool: Option<Expr>,
-        robot: Option<RobotRef>,
+        robot: Option<Box<RobotRef>>,
     },
     When {
         cond: Expr,
@@ -393,7 +396,7 @@ pub enum GripperAction {
     /// `ECARTER PINCE A e` (absolute, mm) or `DE e` (relative).
     Spread {
         relative: bool,
-        value: Expr,
+        value: Box<Expr>,
     },
 }
 

@@ -13,7 +13,7 @@ mod geo;
 mod motion;
 mod stmt;
 
-use super::ast::{self, Expr, ExprId, ExprKind, Name};
+use super::ast::{self, Expr, ExprId, ExprKind, Name, Stmt};
 use super::keywords::Role;
 use super::token::{Kw, Sym, Token, TokenKind};
 use super::RoleUse;
@@ -90,9 +90,12 @@ pub fn parse_tokens(tokens: &[Token]) -> (ast::File, Vec<RoleUse>, Vec<Diagnosti
         tokens,
         pos: 0,
         diags: Vec::new(),
-        roles: Vec::new(),
+        // About one keyword in eight tokens: no regrowth.
+        roles: Vec::with_capacity(tokens.len() / 4),
         next_expr: 0,
         last_error_at: None,
+        stmt_stack: Vec::with_capacity(64),
+        expr_stack: Vec::with_capacity(16),
     };
     let file = p.file();
     (file, p.roles, p.diags)
@@ -105,6 +108,10 @@ pub(crate) struct Parser<'t> {
     roles: Vec<RoleUse>,
     next_expr: u32,
     last_error_at: Option<u32>,
+    /// Statements of the lists being parsed, innermost list on top.
+    stmt_stack: Vec<Stmt>,
+    /// Arguments of the calls being parsed, innermost call on top.
+    expr_stack: Vec<Expr>,
 }
 
 /// How a token reads in a message.

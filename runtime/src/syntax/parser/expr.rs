@@ -93,16 +93,20 @@ impl Parser<'_> {
     /// `( args )` after a name; the `(` is the current token.
     pub(crate) fn call_args(&mut self) -> Vec<Expr> {
         self.bump();
-        let mut args = Vec::new();
         if self.eat_sym(Sym::RParen) {
-            return args;
+            return Vec::new();
         }
+        // On the parser's stack of expressions (see `stmts`): the list
+        // leaves it at its exact size.
+        let mark = self.expr_stack.len();
         loop {
-            args.push(self.expr());
+            let e = self.expr();
+            self.expr_stack.push(e);
             if !self.eat_sym(Sym::Comma) {
                 break;
             }
         }
+        let args: Vec<Expr> = self.expr_stack.drain(mark..).collect();
         if !self.expect_sym(Sym::RParen) {
             // Resynchronise on the parenthesis if it comes soon on this line.
             let mut depth = 0;

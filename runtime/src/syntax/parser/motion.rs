@@ -359,8 +359,8 @@ impl Parser<'_> {
                 let value = self.expr();
                 StmtKind::SetSpeed {
                     immediate,
-                    robot,
-                    value,
+                    robot: robot.map(Box::new),
+                    value: Box::new(value),
                 }
             }
             Kw::Ouvrir | Kw::Fermer | Kw::Ecarter => {
@@ -390,7 +390,7 @@ impl Parser<'_> {
                         };
                         GripperAction::Spread {
                             relative,
-                            value: self.expr(),
+                            value: Box::new(self.expr()),
                         }
                     }
                 };
@@ -398,7 +398,7 @@ impl Parser<'_> {
                 StmtKind::Gripper {
                     immediate,
                     action,
-                    robot,
+                    robot: robot.map(Box::new),
                     opts,
                 }
             }
@@ -427,7 +427,7 @@ impl Parser<'_> {
                 StmtKind::Actuate {
                     immediate,
                     tool,
-                    robot,
+                    robot: robot.map(Box::new),
                     params,
                     opts,
                 }
@@ -439,7 +439,10 @@ impl Parser<'_> {
                 } else if self.eat_word(word::OUTIL, Role::Outil).is_some() {
                     let tool = self.small_operand();
                     let robot = self.robot_ref();
-                    StmtKind::StopTool { tool, robot }
+                    StmtKind::StopTool {
+                        tool,
+                        robot: robot.map(Box::new),
+                    }
                 } else {
                     self.error_expected("`ROBOT` or `OUTIL`");
                     StmtKind::Error

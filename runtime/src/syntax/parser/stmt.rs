@@ -23,10 +23,13 @@ impl Body {
 impl Parser<'_> {
     /// Statements up to a closing word, a unit start or the end of the file.
     pub(crate) fn stmts(&mut self) -> Vec<Stmt> {
-        let mut out = Vec::new();
+        // The list grows on the parser's stack of statements (nested lists
+        // above it) and leaves it at its exact size: no regrowth copies
+        // and no spare capacity left in the tree.
+        let mark = self.stmt_stack.len();
         loop {
             if self.at_eof() || self.at_any_kw(BLOCK_CLOSERS) || self.at_any_kw(UNIT_START) {
-                return out;
+                return self.stmt_stack.drain(mark..).collect();
             }
             if self.at_any_kw(DECL_START) {
                 let t = self.peek();
@@ -40,7 +43,8 @@ impl Parser<'_> {
                 continue;
             }
             let before = self.pos;
-            out.push(self.stmt());
+            let s = self.stmt();
+            self.stmt_stack.push(s);
             if self.pos == before {
                 // Nothing consumed: skip the token so parsing always progresses.
                 self.bump();
@@ -73,7 +77,7 @@ impl Parser<'_> {
             self.eat_sym(Sym::Semi);
         }
         Stmt {
-            label,
+            label: label.map(Box::new),
             kind: body.kind,
             span,
         }
@@ -220,7 +224,11 @@ impl Parser<'_> {
                 } else {
                     None
                 };
-                simple(StmtKind::Lier { frame, to, by })
+                simple(StmtKind::Lier {
+                    frame: Box::new(frame),
+                    to: Box::new(to),
+                    by: by.map(Box::new),
+                })
             }
             Kw::Delier => {
                 self.eat_kw(Kw::Delier, Role::Delier);
@@ -232,7 +240,10 @@ impl Parser<'_> {
                 } else {
                     None
                 };
-                simple(StmtKind::Delier { frame, from })
+                simple(StmtKind::Delier {
+                    frame: Box::new(frame),
+                    from: from.map(Box::new),
+                })
             }
             Kw::Manuel => {
                 self.eat_kw(Kw::Manuel, Role::Manuel);
@@ -363,9 +374,9 @@ impl Parser<'_> {
         Body {
             kind: StmtKind::For {
                 var,
-                from,
-                to,
-                step,
+                from: Box::new(from),
+                to: Box::new(to),
+                step: step.map(Box::new),
                 body,
             },
             closed,

@@ -169,18 +169,41 @@ const RESERVED: &[(&str, Kw, Lang)] = &[
 
 /// The reserved word spelled `folded`, if it is one.
 pub fn reserved(folded: &str) -> Option<(Kw, Lang)> {
-    type Table =
-        std::collections::HashMap<&'static str, (Kw, Lang), std::hash::BuildHasherDefault<Fnv>>;
+    // Every reserved word is 2 to 14 letters A-Z, so a word packs into a
+    // u128 key (letters are never 0, so keys of different lengths differ)
+    // and the look-up is a binary search over integers: no hashing, no
+    // string comparison. The lexer asks for every word of the program.
+    type Table = Vec<(u128, Kw, Lang)>;
     static TABLE: std::sync::OnceLock<Table> = std::sync::OnceLock::new();
-    let table = TABLE.get_or_init(|| RESERVED.iter().map(|&(w, k, l)| (w, (k, l))).collect());
-    // No reserved word is longer than 14 letters: skip the hash for long names.
-    if folded.len() > 14 {
-        return None;
-    }
-    table.get(folded).copied()
+    let key = pack_word(folded.as_bytes())?;
+    let table = TABLE.get_or_init(|| {
+        let mut t: Table = RESERVED
+            .iter()
+            .filter_map(|&(w, k, l)| Some((pack_word(w.as_bytes())?, k, l)))
+            .collect();
+        t.sort_by_key(|e| e.0);
+        t
+    });
+    let i = table.binary_search_by_key(&key, |e| e.0).ok()?;
+    Some((table[i].1, table[i].2))
 }
 
-/// FNV-1a for the keyword table: short keys, no adversary.
+/// The key of a word that could be reserved (2 to 14 letters A-Z).
+fn pack_word(w: &[u8]) -> Option<u128> {
+    if !(2..=14).contains(&w.len()) {
+        return None;
+    }
+    let mut key = 0u128;
+    for &b in w {
+        if !b.is_ascii_uppercase() {
+            return None;
+        }
+        key = key << 8 | u128::from(b);
+    }
+    Some(key)
+}
+
+/// FNV-1a for tables of short names (the checker's scopes): no adversary.
 #[derive(Default, Clone, Copy)]
 pub struct Fnv(u64);
 
@@ -405,7 +428,15 @@ mod tests {
 
     #[test]
     fn every_reserved_word_is_found() {
+        for &(w, k, l) in RESERVED {
+            assert_eq!(reserved(w), Some((k, l)), "{w}");
+        }
         assert_eq!(reserved("FINSI"), Some((Kw::Finsi, Lang::Fr)));
+        assert_eq!(reserved("FINS"), None);
+        assert_eq!(reserved("FINSIX"), None);
+        assert_eq!(reserved("FIN_SI"), None);
+        assert_eq!(reserved("X"), None);
+        assert_eq!(reserved("TRANSFORMATIONS"), None);
         assert_eq!(reserved("ENDIF"), Some((Kw::Finsi, Lang::En)));
         assert_eq!(reserved("ROBOT"), None);
     }

@@ -156,11 +156,13 @@ impl Lexer<'_> {
     /// A name, a keyword, or a `CO … ;` comment.
     fn word(&mut self, start: usize) {
         let bytes = self.text.as_bytes();
+        let mut ascii = bytes[start].is_ascii();
         loop {
             loop {
                 match bytes.get(self.pos) {
                     Some(b) if b.is_ascii_alphanumeric() || *b == b'_' => self.pos += 1,
                     Some(b) if *b >= 0x80 && self.peek().is_some_and(is_ident_continue) => {
+                        ascii = false;
                         self.bump();
                     }
                     _ => break,
@@ -175,7 +177,7 @@ impl Lexer<'_> {
             break;
         }
         let raw = &self.text[start..self.pos];
-        let folded = fold(raw);
+        let folded = if ascii { fold_ascii(raw) } else { fold(raw) };
         if folded == "CO" {
             self.comment(start);
             return;
@@ -253,14 +255,18 @@ impl Lexer<'_> {
             return;
         }
         if is_real {
-            let v: f64 = raw.parse().unwrap_or(f64::INFINITY);
-            if !v.is_finite() {
+            // Without an exponent, fewer than 300 digits cannot exceed
+            // f64::MAX (about 1.8e308): only longer or exponent forms are
+            // parsed here (the parser reads the value).
+            let may_overflow = raw.len() >= 300 || raw.contains(['e', 'E']);
+            if may_overflow && !raw.parse::<f64>().unwrap_or(f64::INFINITY).is_finite() {
                 let span = self.span(start);
                 self.error(span, format!("real constant `{raw}` is too large"));
             }
             self.push(TokenKind::Real, start, raw, Lang::Fr);
         } else {
-            if raw.parse::<i64>().is_err() {
+            // 18 digits always fit in an i64.
+            if raw.len() > 18 && raw.parse::<i64>().is_err() {
                 let span = self.span(start);
                 self.error(
                     span,
@@ -341,6 +347,17 @@ impl Lexer<'_> {
         // A symbol's text is its kind: no allocation.
         self.push(TokenKind::Sym(sym), start, String::new(), Lang::Fr);
     }
+}
+
+/// [`fold`] of a word of ASCII letters, digits, `_` and `-`, in one pass
+/// (the lexer folds every word of the program).
+fn fold_ascii(raw: &str) -> String {
+    let mut out = String::with_capacity(raw.len());
+    out.extend(raw.bytes().map(|b| match b {
+        b'-' => '_',
+        b => char::from(b.to_ascii_uppercase()),
+    }));
+    out
 }
 
 /// The end (after its `;`) of a file's header comment, when the ordinary
@@ -467,6 +484,13 @@ mod tests {
         let k = kinds(r#""a""b" "x"#);
         assert_eq!(k[0], (TokenKind::Str, "a\"b".to_string()));
         assert_eq!(lex(r#""x"#, FileId(0)).diagnostics.len(), 1);
+    }
+
+    #[test]
+    fn ascii_fold_agrees_with_fold() {
+        for w in ["trou-cube", "Abc_9", "X", "a-b-c", "DEBUT"] {
+            assert_eq!(fold_ascii(w), fold(w), "{w}");
+        }
     }
 
     #[test]

@@ -157,13 +157,17 @@ pub fn check(files: &[&File], opts: &CheckOptions) -> Checked {
     // Top-level units of every file, for EXT matching.
     let mut tops = Vec::new();
     for f in files {
-        // The expression table of the file, sized once.
+        // The expression table of the file, sized once: `record` then
+        // only writes its slot.
         if let Some(file) = first_file_id(f) {
             let i = file.0 as usize;
             if c.out.exprs.len() <= i {
                 c.out.exprs.resize_with(i + 1, Vec::new);
             }
-            c.out.exprs[i].reserve_exact(f.expr_count as usize);
+            let table = &mut c.out.exprs[i];
+            if table.len() < f.expr_count as usize {
+                table.resize_with(f.expr_count as usize, || None);
+            }
         }
         for item in &f.items {
             match item {
@@ -419,7 +423,13 @@ impl Checker<'_> {
                 .insert(u.name.text.clone(), (Sym::Unit(id), u.name.span));
             self.frames.push(own);
         }
-        self.frames.push(Frame::default());
+        // Sized for the parameters and about two names a declaration: the
+        // map is not rehashed while the unit declares them.
+        let expected = u.params.len() + 2 * u.decls.len();
+        self.frames.push(Frame {
+            names: FastMap::with_capacity_and_hasher(expected, Default::default()),
+            ..Frame::default()
+        });
         for (p, (_, ty)) in u.params.iter().zip(params_sig) {
             if p.mode == ParamMode::Etat && matches!(ty, Type::Array(..)) {
                 self.error(
@@ -1413,6 +1423,14 @@ impl Checker<'_> {
 
     fn record(&mut self, e: &Expr, ty: Type, res: Option<Resolution>) -> Type {
         let (file, id) = (e.span.file.0 as usize, e.id.0 as usize);
+        if let Some(slot) = self.out.exprs.get_mut(file).and_then(|f| f.get_mut(id)) {
+            *slot = Some(ExprInfo {
+                ty: ty.clone(),
+                res,
+            });
+            return ty;
+        }
+        // An included file's expressions: its table grows here.
         if self.out.exprs.len() <= file {
             self.out.exprs.resize_with(file + 1, Vec::new);
         }

@@ -97,6 +97,29 @@ impl Lexer<'_> {
         self.out.diagnostics.push(Diagnostic::error(span, msg));
     }
 
+    /// A run of white space (the character at `start` is one).
+    fn white_space(&mut self, start: usize) {
+        let bytes = self.text.as_bytes();
+        loop {
+            match bytes.get(self.pos) {
+                Some(b'\n') => {
+                    self.nl = true;
+                    self.pos += 1;
+                }
+                // The ASCII white space of `char::is_whitespace`.
+                Some(b' ' | b'\t' | b'\r' | 0x0b | 0x0c) => self.pos += 1,
+                Some(b) if *b >= 0x80 && self.peek().is_some_and(char::is_whitespace) => {
+                    self.bump();
+                }
+                _ => break,
+            }
+        }
+        self.out.trivia.push(Trivia {
+            span: self.span(start),
+            is_comment: false,
+        });
+    }
+
     fn trivia(&mut self, start: usize, is_comment: bool) {
         if self.text[start..self.pos].contains('\n') {
             self.nl = true;
@@ -108,38 +131,30 @@ impl Lexer<'_> {
     }
 
     fn run(&mut self) {
-        loop {
+        // Dispatch on the byte: nearly all of LM is ASCII, and only a
+        // non-ASCII byte pays for decoding its character.
+        let bytes = self.text.as_bytes();
+        while let Some(&b) = bytes.get(self.pos) {
             let start = self.pos;
-            let Some(c) = self.peek() else { break };
-            if c.is_whitespace() {
-                let bytes = self.text.as_bytes();
-                loop {
-                    match bytes.get(self.pos) {
-                        Some(b'\n') => {
-                            self.nl = true;
-                            self.pos += 1;
-                        }
-                        Some(b) if b.is_ascii_whitespace() => self.pos += 1,
-                        Some(b) if *b >= 0x80 && self.peek().is_some_and(char::is_whitespace) => {
-                            self.bump();
-                        }
-                        _ => break,
+            match b {
+                b' ' | b'\t' | b'\n' | b'\r' | 0x0b | 0x0c => self.white_space(start),
+                b'A'..=b'Z' | b'a'..=b'z' => self.word(start),
+                b'0'..=b'9' => self.number(start),
+                b'.' if bytes.get(start + 1).is_some_and(u8::is_ascii_digit) => self.number(start),
+                b'"' => self.string(start),
+                0..=0x7f => self.symbol(start, char::from(b)),
+                _ => {
+                    let Some(c) = self.text[start..].chars().next() else {
+                        break;
+                    };
+                    if c.is_whitespace() {
+                        self.white_space(start);
+                    } else if is_ident_start(c) {
+                        self.word(start);
+                    } else {
+                        self.symbol(start, c);
                     }
                 }
-                self.out.trivia.push(Trivia {
-                    span: self.span(start),
-                    is_comment: false,
-                });
-            } else if is_ident_start(c) {
-                self.word(start);
-            } else if c.is_ascii_digit()
-                || (c == '.' && self.peek_at(1).is_some_and(|d| d.is_ascii_digit()))
-            {
-                self.number(start);
-            } else if c == '"' {
-                self.string(start);
-            } else {
-                self.symbol(start, c);
             }
         }
         let end = self.text.len();
@@ -484,6 +499,17 @@ mod tests {
         let k = kinds(r#""a""b" "x"#);
         assert_eq!(k[0], (TokenKind::Str, "a\"b".to_string()));
         assert_eq!(lex(r#""x"#, FileId(0)).diagnostics.len(), 1);
+    }
+
+    #[test]
+    fn every_white_space_character_is_trivia() {
+        // A vertical tab is white space for `char::is_whitespace`; the
+        // lexer once stopped making progress on it.
+        let l = lex("A\u{b}B\u{c}\tC\u{a0}D\r\nE", FileId(0));
+        let texts: Vec<_> = l.tokens.iter().map(|t| t.spelling()).collect();
+        assert_eq!(texts, ["A", "B", "C", "D", "E", ""]);
+        assert!(l.tokens[4].nl_before && !l.tokens[3].nl_before);
+        assert!(l.diagnostics.is_empty());
     }
 
     #[test]

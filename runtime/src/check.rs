@@ -1184,7 +1184,7 @@ impl Checker<'_> {
     fn lvalue(&mut self, e: &Expr, what: &str) -> Type {
         let (name, args) = match &e.kind {
             ExprKind::Name(n) => (n, None),
-            ExprKind::Call { name, args } => (name, Some(args)),
+            ExprKind::Call { name, args } => (&**name, Some(args)),
             ExprKind::Error => return Type::Error,
             _ => {
                 self.expr(e);
@@ -1403,7 +1403,8 @@ impl Checker<'_> {
 
     fn lvalue_or_state(&mut self, a: &Expr) -> Type {
         let name = match &a.kind {
-            ExprKind::Name(n) | ExprKind::Call { name: n, .. } => n,
+            ExprKind::Name(n) => n,
+            ExprKind::Call { name, .. } => &**name,
             _ => return self.expr(a),
         };
         if self.lookup(&name.text).is_none()

@@ -563,9 +563,10 @@ pub enum ExprKind {
     Name(Name),
     /// `f(args)`: a function call, an array element, a state function
     /// (`ROBOT(2)`, `FZ(1)`), or a built-in (`TRSF(…)`, `VECT(…)`). The
-    /// checker tells which.
+    /// checker tells which. The name is boxed so that every expression
+    /// is the size of a bare name (56 bytes, not 80).
     Call {
-        name: Name,
+        name: Box<Name>,
         args: Vec<Expr>,
     },
     Unary {

@@ -164,7 +164,13 @@ impl Parser<'_> {
                 };
                 let args = self.call_args();
                 let span = span.to(self.prev_span());
-                self.mk_expr(ExprKind::Call { name, args }, span)
+                self.mk_expr(
+                    ExprKind::Call {
+                        name: Box::new(name),
+                        args,
+                    },
+                    span,
+                )
             }
             TokenKind::Ident => {
                 self.bump();
@@ -175,7 +181,13 @@ impl Parser<'_> {
                 if self.at_sym(Sym::LParen) {
                     let args = self.call_args();
                     let span = span.to(self.prev_span());
-                    self.mk_expr(ExprKind::Call { name, args }, span)
+                    self.mk_expr(
+                        ExprKind::Call {
+                            name: Box::new(name),
+                            args,
+                        },
+                        span,
+                    )
                 } else {
                     self.mk_expr(ExprKind::Name(name), span)
                 }

@@ -131,7 +131,13 @@ impl Parser<'_> {
         if self.eat_sym(Sym::Assign) {
             let target_span = name.span.to(self.prev_span());
             let target = match args {
-                Some(args) => self.mk_expr(ExprKind::Call { name, args }, target_span),
+                Some(args) => self.mk_expr(
+                    ExprKind::Call {
+                        name: Box::new(name),
+                        args,
+                    },
+                    target_span,
+                ),
                 None => self.mk_expr(ExprKind::Name(name), target_span),
             };
             let value = self.expr();
@@ -307,7 +313,13 @@ impl Parser<'_> {
         if self.at_sym(Sym::LParen) {
             let args = self.call_args();
             let span = t.span.to(self.prev_span());
-            self.mk_expr(ExprKind::Call { name, args }, span)
+            self.mk_expr(
+                ExprKind::Call {
+                    name: Box::new(name),
+                    args,
+                },
+                span,
+            )
         } else {
             self.mk_expr(ExprKind::Name(name), t.span)
         }

@@ -82,14 +82,12 @@ impl Lexer<'_> {
     }
 
     fn push(&mut self, kind: TokenKind, start: usize, text: String, lang: Lang) {
-        self.out.tokens.push(Token {
-            kind,
-            span: self.span(start),
-            text,
-            lang,
-            nl_before: std::mem::take(&mut self.nl),
-            bad: std::mem::take(&mut self.bad),
-        });
+        let span = self.span(start);
+        let nl_before = std::mem::take(&mut self.nl);
+        let bad = std::mem::take(&mut self.bad);
+        self.out
+            .tokens
+            .push(Token::new(kind, span, text, lang, nl_before, bad));
     }
 
     fn error(&mut self, span: Span, msg: impl Into<String>) {
@@ -158,14 +156,14 @@ impl Lexer<'_> {
             }
         }
         let end = self.text.len();
-        self.out.tokens.push(Token {
-            kind: TokenKind::Eof,
-            span: Span::new(self.file, end, end),
-            text: String::new(),
-            lang: Lang::Fr,
-            nl_before: true,
-            bad: false,
-        });
+        self.out.tokens.push(Token::new(
+            TokenKind::Eof,
+            Span::new(self.file, end, end),
+            String::new(),
+            Lang::Fr,
+            true,
+            false,
+        ));
     }
 
     /// A name, a keyword, or a `CO … ;` comment.
@@ -508,7 +506,7 @@ mod tests {
         let l = lex("A\u{b}B\u{c}\tC\u{a0}D\r\nE", FileId(0));
         let texts: Vec<_> = l.tokens.iter().map(|t| t.spelling()).collect();
         assert_eq!(texts, ["A", "B", "C", "D", "E", ""]);
-        assert!(l.tokens[4].nl_before && !l.tokens[3].nl_before);
+        assert!(l.tokens[4].nl_before() && !l.tokens[3].nl_before());
         assert!(l.diagnostics.is_empty());
     }
 

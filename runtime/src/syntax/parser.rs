@@ -250,7 +250,7 @@ impl<'t> Parser<'t> {
             return;
         }
         // The lexer has already spoken about a malformed token.
-        if self.peek().bad || (self.pos > 0 && self.tokens[self.pos - 1].bad) {
+        if self.peek().bad() || (self.pos > 0 && self.tokens[self.pos - 1].bad()) {
             return;
         }
         self.last_error_at = Some(d.span.start);
@@ -311,7 +311,7 @@ impl<'t> Parser<'t> {
         if self.eat_kw(kw, role).is_some() {
             return true;
         }
-        let lang = opener.lang;
+        let lang = opener.lang();
         let closer = role.spelling(lang);
         let t = self.peek();
         let d = Diagnostic::error(

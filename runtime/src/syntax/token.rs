@@ -158,19 +158,61 @@ pub enum TokenKind {
 /// One token. `text` is canonical: upper case, accents folded, `-` inside a
 /// name as `_`, for identifiers and keywords; the decoded value for strings;
 /// the source text for numbers; empty for symbols (see [`Sym::text`]).
-#[derive(Clone, Debug, PartialEq)]
+///
+/// The language and the two marks share one byte (see the accessors): a
+/// file has a token every three bytes or so, and this keeps a token at 40
+/// bytes rather than 48.
+#[derive(Clone, PartialEq)]
 pub struct Token {
     pub kind: TokenKind,
     pub span: Span,
     pub text: String,
-    pub lang: Lang,
-    /// A line break stands between this token and the previous one.
-    pub nl_before: bool,
-    /// The lexer already reported this token as malformed.
-    pub bad: bool,
+    flags: u8,
 }
 
+const FLAG_EN: u8 = 1;
+const FLAG_NL_BEFORE: u8 = 2;
+const FLAG_BAD: u8 = 4;
+
 impl Token {
+    pub fn new(
+        kind: TokenKind,
+        span: Span,
+        text: String,
+        lang: Lang,
+        nl_before: bool,
+        bad: bool,
+    ) -> Token {
+        let flags = if lang == Lang::En { FLAG_EN } else { 0 }
+            | if nl_before { FLAG_NL_BEFORE } else { 0 }
+            | if bad { FLAG_BAD } else { 0 };
+        Token {
+            kind,
+            span,
+            text,
+            flags,
+        }
+    }
+
+    /// The table a keyword was spelled from (`Fr` for other tokens).
+    pub fn lang(&self) -> Lang {
+        if self.flags & FLAG_EN != 0 {
+            Lang::En
+        } else {
+            Lang::Fr
+        }
+    }
+
+    /// A line break stands between this token and the previous one.
+    pub fn nl_before(&self) -> bool {
+        self.flags & FLAG_NL_BEFORE != 0
+    }
+
+    /// The lexer already reported this token as malformed.
+    pub fn bad(&self) -> bool {
+        self.flags & FLAG_BAD != 0
+    }
+
     pub fn is_kw(&self, kw: Kw) -> bool {
         self.kind == TokenKind::Kw(kw)
     }
@@ -198,4 +240,17 @@ impl Token {
 pub struct Trivia {
     pub span: Span,
     pub is_comment: bool,
+}
+
+impl std::fmt::Debug for Token {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Token")
+            .field("kind", &self.kind)
+            .field("span", &self.span)
+            .field("text", &self.text)
+            .field("lang", &self.lang())
+            .field("nl_before", &self.nl_before())
+            .field("bad", &self.bad())
+            .finish()
+    }
 }

@@ -121,7 +121,7 @@ impl Parser<'_> {
         self.tokens[start..self.pos]
             .iter()
             .find_map(|t| match t.kind {
-                TokenKind::Kw(k) if kw_has_distinct_english(k) => Some(t.lang),
+                TokenKind::Kw(k) if kw_has_distinct_english(k) => Some(t.lang()),
                 _ => None,
             })
             .unwrap_or(Lang::Fr)

@@ -67,7 +67,7 @@ impl Parser<'_> {
                 self.expect_sym(Sym::Semi);
                 // A new line that starts a statement: only the `;` was
                 // missing. Anything else on the same line is junk.
-                if !(self.at_recovery() || (self.peek().nl_before && self.at_stmt_start())) {
+                if !(self.at_recovery() || (self.peek().nl_before() && self.at_stmt_start())) {
                     self.recover_to_semi();
                 }
             } else {

@@ -90,7 +90,8 @@ pub fn parse_tokens(tokens: &[Token]) -> (ast::File, Vec<RoleUse>, Vec<Diagnosti
         tokens,
         pos: 0,
         diags: Vec::new(),
-        // About one keyword in eight tokens: no regrowth.
+        // About one keyword in eight tokens; room for one in four, so the
+        // vector does not regrow.
         roles: Vec::with_capacity(tokens.len() / 4),
         next_expr: 0,
         last_error_at: None,

@@ -157,13 +157,17 @@ pub fn check(files: &[&File], opts: &CheckOptions) -> Checked {
     // Top-level units of every file, for EXT matching.
     let mut tops = Vec::new();
     for f in files {
-        // The expression table of the file, sized once.
+        // The expression table of the file, sized once: `record` then
+        // only writes its slot.
         if let Some(file) = first_file_id(f) {
             let i = file.0 as usize;
             if c.out.exprs.len() <= i {
                 c.out.exprs.resize_with(i + 1, Vec::new);
             }
-            c.out.exprs[i].reserve_exact(f.expr_count as usize);
+            let table = &mut c.out.exprs[i];
+            if table.len() < f.expr_count as usize {
+                table.resize_with(f.expr_count as usize, || None);
+            }
         }
         for item in &f.items {
             match item {
@@ -419,7 +423,13 @@ impl Checker<'_> {
                 .insert(u.name.text.clone(), (Sym::Unit(id), u.name.span));
             self.frames.push(own);
         }
-        self.frames.push(Frame::default());
+        // Sized for the parameters and about two names a declaration: the
+        // map is not rehashed while the unit declares them.
+        let expected = u.params.len() + 2 * u.decls.len();
+        self.frames.push(Frame {
+            names: FastMap::with_capacity_and_hasher(expected, Default::default()),
+            ..Frame::default()
+        });
         for (p, (_, ty)) in u.params.iter().zip(params_sig) {
             if p.mode == ParamMode::Etat && matches!(ty, Type::Array(..)) {
                 self.error(
@@ -848,7 +858,7 @@ impl Checker<'_> {
             StmtKind::Manuel(r) => self.robot(r.as_ref()),
             StmtKind::Move(m) => self.motion(m),
             StmtKind::SetSpeed { robot, value, .. } => {
-                self.robot(robot.as_ref());
+                self.robot(robot.as_deref());
                 self.want_num(value, "the speed coefficient");
                 if let Some(v) = const_real(value) {
                     if !(v > 0.0 && v <= 1.0) {
@@ -865,7 +875,7 @@ impl Checker<'_> {
                 opts,
                 ..
             } => {
-                self.robot(robot.as_ref());
+                self.robot(robot.as_deref());
                 if let GripperAction::Spread { value, .. } = action {
                     self.want_num(value, "the opening");
                 }
@@ -881,7 +891,7 @@ impl Checker<'_> {
                 if let Some(t) = tool {
                     self.want(t, &Type::Entier, "the tool number");
                 }
-                self.robot(robot.as_ref());
+                self.robot(robot.as_deref());
                 for p in params {
                     self.want_num(p, "a tool parameter");
                 }
@@ -896,7 +906,7 @@ impl Checker<'_> {
                 if let Some(t) = tool {
                     self.want(t, &Type::Entier, "the tool number");
                 }
-                self.robot(robot.as_ref());
+                self.robot(robot.as_deref());
             }
             StmtKind::When { cond, body } => {
                 self.cond(cond, "the condition of QUAND");
@@ -1174,7 +1184,7 @@ impl Checker<'_> {
     fn lvalue(&mut self, e: &Expr, what: &str) -> Type {
         let (name, args) = match &e.kind {
             ExprKind::Name(n) => (n, None),
-            ExprKind::Call { name, args } => (name, Some(args)),
+            ExprKind::Call { name, args } => (&**name, Some(args)),
             ExprKind::Error => return Type::Error,
             _ => {
                 self.expr(e);
@@ -1393,7 +1403,8 @@ impl Checker<'_> {
 
     fn lvalue_or_state(&mut self, a: &Expr) -> Type {
         let name = match &a.kind {
-            ExprKind::Name(n) | ExprKind::Call { name: n, .. } => n,
+            ExprKind::Name(n) => n,
+            ExprKind::Call { name, .. } => &**name,
             _ => return self.expr(a),
         };
         if self.lookup(&name.text).is_none()
@@ -1413,6 +1424,14 @@ impl Checker<'_> {
 
     fn record(&mut self, e: &Expr, ty: Type, res: Option<Resolution>) -> Type {
         let (file, id) = (e.span.file.0 as usize, e.id.0 as usize);
+        if let Some(slot) = self.out.exprs.get_mut(file).and_then(|f| f.get_mut(id)) {
+            *slot = Some(ExprInfo {
+                ty: ty.clone(),
+                res,
+            });
+            return ty;
+        }
+        // An included file's expressions: its table grows here.
         if self.out.exprs.len() <= file {
             self.out.exprs.resize_with(file + 1, Vec::new);
         }

@@ -30,10 +30,13 @@ pub fn lex(text: &str, file: FileId) -> Lexed {
         text,
         pos: 0,
         file,
-        // About one token per four bytes of LM: avoid regrowing the vectors.
+        // Dense LM has about one token per three bytes (the 20,000-line
+        // bench: 152,000 tokens in 444 kB). Reserve for one per two bytes:
+        // a regrowth copies every token, while reserved pages that are
+        // never written cost nothing.
         out: Lexed {
-            tokens: Vec::with_capacity(text.len() / 4 + 1),
-            trivia: Vec::with_capacity(text.len() / 4 + 1),
+            tokens: Vec::with_capacity(text.len() / 2 + 1),
+            trivia: Vec::with_capacity(text.len() / 2 + 1),
             diagnostics: Vec::new(),
         },
         nl: false,
@@ -79,19 +82,40 @@ impl Lexer<'_> {
     }
 
     fn push(&mut self, kind: TokenKind, start: usize, text: String, lang: Lang) {
-        self.out.tokens.push(Token {
-            kind,
-            span: self.span(start),
-            text,
-            lang,
-            nl_before: std::mem::take(&mut self.nl),
-            bad: std::mem::take(&mut self.bad),
-        });
+        let span = self.span(start);
+        let nl_before = std::mem::take(&mut self.nl);
+        let bad = std::mem::take(&mut self.bad);
+        self.out
+            .tokens
+            .push(Token::new(kind, span, text, lang, nl_before, bad));
     }
 
     fn error(&mut self, span: Span, msg: impl Into<String>) {
         self.bad = true;
         self.out.diagnostics.push(Diagnostic::error(span, msg));
+    }
+
+    /// A run of white space (the character at `start` is one).
+    fn white_space(&mut self, start: usize) {
+        let bytes = self.text.as_bytes();
+        loop {
+            match bytes.get(self.pos) {
+                Some(b'\n') => {
+                    self.nl = true;
+                    self.pos += 1;
+                }
+                // The ASCII white space of `char::is_whitespace`.
+                Some(b' ' | b'\t' | b'\r' | 0x0b | 0x0c) => self.pos += 1,
+                Some(b) if *b >= 0x80 && self.peek().is_some_and(char::is_whitespace) => {
+                    self.bump();
+                }
+                _ => break,
+            }
+        }
+        self.out.trivia.push(Trivia {
+            span: self.span(start),
+            is_comment: false,
+        });
     }
 
     fn trivia(&mut self, start: usize, is_comment: bool) {
@@ -105,59 +129,53 @@ impl Lexer<'_> {
     }
 
     fn run(&mut self) {
-        loop {
+        // Dispatch on the byte: nearly all of LM is ASCII, and only a
+        // non-ASCII byte pays for decoding its character.
+        let bytes = self.text.as_bytes();
+        while let Some(&b) = bytes.get(self.pos) {
             let start = self.pos;
-            let Some(c) = self.peek() else { break };
-            if c.is_whitespace() {
-                let bytes = self.text.as_bytes();
-                loop {
-                    match bytes.get(self.pos) {
-                        Some(b'\n') => {
-                            self.nl = true;
-                            self.pos += 1;
-                        }
-                        Some(b) if b.is_ascii_whitespace() => self.pos += 1,
-                        Some(b) if *b >= 0x80 && self.peek().is_some_and(char::is_whitespace) => {
-                            self.bump();
-                        }
-                        _ => break,
+            match b {
+                b' ' | b'\t' | b'\n' | b'\r' | 0x0b | 0x0c => self.white_space(start),
+                b'A'..=b'Z' | b'a'..=b'z' => self.word(start),
+                b'0'..=b'9' => self.number(start),
+                b'.' if bytes.get(start + 1).is_some_and(u8::is_ascii_digit) => self.number(start),
+                b'"' => self.string(start),
+                0..=0x7f => self.symbol(start, char::from(b)),
+                _ => {
+                    let Some(c) = self.text[start..].chars().next() else {
+                        break;
+                    };
+                    if c.is_whitespace() {
+                        self.white_space(start);
+                    } else if is_ident_start(c) {
+                        self.word(start);
+                    } else {
+                        self.symbol(start, c);
                     }
                 }
-                self.out.trivia.push(Trivia {
-                    span: self.span(start),
-                    is_comment: false,
-                });
-            } else if is_ident_start(c) {
-                self.word(start);
-            } else if c.is_ascii_digit()
-                || (c == '.' && self.peek_at(1).is_some_and(|d| d.is_ascii_digit()))
-            {
-                self.number(start);
-            } else if c == '"' {
-                self.string(start);
-            } else {
-                self.symbol(start, c);
             }
         }
         let end = self.text.len();
-        self.out.tokens.push(Token {
-            kind: TokenKind::Eof,
-            span: Span::new(self.file, end, end),
-            text: String::new(),
-            lang: Lang::Fr,
-            nl_before: true,
-            bad: false,
-        });
+        self.out.tokens.push(Token::new(
+            TokenKind::Eof,
+            Span::new(self.file, end, end),
+            String::new(),
+            Lang::Fr,
+            true,
+            false,
+        ));
     }
 
     /// A name, a keyword, or a `CO … ;` comment.
     fn word(&mut self, start: usize) {
         let bytes = self.text.as_bytes();
+        let mut ascii = bytes[start].is_ascii();
         loop {
             loop {
                 match bytes.get(self.pos) {
                     Some(b) if b.is_ascii_alphanumeric() || *b == b'_' => self.pos += 1,
                     Some(b) if *b >= 0x80 && self.peek().is_some_and(is_ident_continue) => {
+                        ascii = false;
                         self.bump();
                     }
                     _ => break,
@@ -172,7 +190,7 @@ impl Lexer<'_> {
             break;
         }
         let raw = &self.text[start..self.pos];
-        let folded = fold(raw);
+        let folded = if ascii { fold_ascii(raw) } else { fold(raw) };
         if folded == "CO" {
             self.comment(start);
             return;
@@ -250,14 +268,18 @@ impl Lexer<'_> {
             return;
         }
         if is_real {
-            let v: f64 = raw.parse().unwrap_or(f64::INFINITY);
-            if !v.is_finite() {
+            // Without an exponent, fewer than 300 digits cannot exceed
+            // f64::MAX (about 1.8e308): only longer or exponent forms are
+            // parsed here (the parser reads the value).
+            let may_overflow = raw.len() >= 300 || raw.contains(['e', 'E']);
+            if may_overflow && !raw.parse::<f64>().unwrap_or(f64::INFINITY).is_finite() {
                 let span = self.span(start);
                 self.error(span, format!("real constant `{raw}` is too large"));
             }
             self.push(TokenKind::Real, start, raw, Lang::Fr);
         } else {
-            if raw.parse::<i64>().is_err() {
+            // 18 digits always fit in an i64.
+            if raw.len() > 18 && raw.parse::<i64>().is_err() {
                 let span = self.span(start);
                 self.error(
                     span,
@@ -338,6 +360,17 @@ impl Lexer<'_> {
         // A symbol's text is its kind: no allocation.
         self.push(TokenKind::Sym(sym), start, String::new(), Lang::Fr);
     }
+}
+
+/// [`fold`] of a word of ASCII letters, digits, `_` and `-`, in one pass
+/// (the lexer folds every word of the program).
+fn fold_ascii(raw: &str) -> String {
+    let mut out = String::with_capacity(raw.len());
+    out.extend(raw.bytes().map(|b| match b {
+        b'-' => '_',
+        b => char::from(b.to_ascii_uppercase()),
+    }));
+    out
 }
 
 /// The end (after its `;`) of a file's header comment, when the ordinary
@@ -464,6 +497,24 @@ mod tests {
         let k = kinds(r#""a""b" "x"#);
         assert_eq!(k[0], (TokenKind::Str, "a\"b".to_string()));
         assert_eq!(lex(r#""x"#, FileId(0)).diagnostics.len(), 1);
+    }
+
+    #[test]
+    fn every_white_space_character_is_trivia() {
+        // A vertical tab is white space for `char::is_whitespace`; the
+        // lexer once stopped making progress on it.
+        let l = lex("A\u{b}B\u{c}\tC\u{a0}D\r\nE", FileId(0));
+        let texts: Vec<_> = l.tokens.iter().map(|t| t.spelling()).collect();
+        assert_eq!(texts, ["A", "B", "C", "D", "E", ""]);
+        assert!(l.tokens[4].nl_before() && !l.tokens[3].nl_before());
+        assert!(l.diagnostics.is_empty());
+    }
+
+    #[test]
+    fn ascii_fold_agrees_with_fold() {
+        for w in ["trou-cube", "Abc_9", "X", "a-b-c", "DEBUT"] {
+            assert_eq!(fold_ascii(w), fold(w), "{w}");
+        }
     }
 
     #[test]

@@ -13,7 +13,7 @@ mod geo;
 mod motion;
 mod stmt;
 
-use super::ast::{self, Expr, ExprId, ExprKind, Name};
+use super::ast::{self, Expr, ExprId, ExprKind, Name, Stmt};
 use super::keywords::Role;
 use super::token::{Kw, Sym, Token, TokenKind};
 use super::RoleUse;
@@ -90,9 +90,13 @@ pub fn parse_tokens(tokens: &[Token]) -> (ast::File, Vec<RoleUse>, Vec<Diagnosti
         tokens,
         pos: 0,
         diags: Vec::new(),
-        roles: Vec::new(),
+        // About one keyword in eight tokens; room for one in four, so the
+        // vector does not regrow.
+        roles: Vec::with_capacity(tokens.len() / 4),
         next_expr: 0,
         last_error_at: None,
+        stmt_stack: Vec::with_capacity(64),
+        expr_stack: Vec::with_capacity(16),
     };
     let file = p.file();
     (file, p.roles, p.diags)
@@ -105,6 +109,10 @@ pub(crate) struct Parser<'t> {
     roles: Vec<RoleUse>,
     next_expr: u32,
     last_error_at: Option<u32>,
+    /// Statements of the lists being parsed, innermost list on top.
+    stmt_stack: Vec<Stmt>,
+    /// Arguments of the calls being parsed, innermost call on top.
+    expr_stack: Vec<Expr>,
 }
 
 /// How a token reads in a message.
@@ -243,7 +251,7 @@ impl<'t> Parser<'t> {
             return;
         }
         // The lexer has already spoken about a malformed token.
-        if self.peek().bad || (self.pos > 0 && self.tokens[self.pos - 1].bad) {
+        if self.peek().bad() || (self.pos > 0 && self.tokens[self.pos - 1].bad()) {
             return;
         }
         self.last_error_at = Some(d.span.start);
@@ -304,7 +312,7 @@ impl<'t> Parser<'t> {
         if self.eat_kw(kw, role).is_some() {
             return true;
         }
-        let lang = opener.lang;
+        let lang = opener.lang();
         let closer = role.spelling(lang);
         let t = self.peek();
         let d = Diagnostic::error(

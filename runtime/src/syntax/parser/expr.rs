@@ -93,16 +93,20 @@ impl Parser<'_> {
     /// `( args )` after a name; the `(` is the current token.
     pub(crate) fn call_args(&mut self) -> Vec<Expr> {
         self.bump();
-        let mut args = Vec::new();
         if self.eat_sym(Sym::RParen) {
-            return args;
+            return Vec::new();
         }
+        // On the parser's stack of expressions (see `stmts`): the list
+        // leaves it at its exact size.
+        let mark = self.expr_stack.len();
         loop {
-            args.push(self.expr());
+            let e = self.expr();
+            self.expr_stack.push(e);
             if !self.eat_sym(Sym::Comma) {
                 break;
             }
         }
+        let args: Vec<Expr> = self.expr_stack.drain(mark..).collect();
         if !self.expect_sym(Sym::RParen) {
             // Resynchronise on the parenthesis if it comes soon on this line.
             let mut depth = 0;
@@ -160,7 +164,13 @@ impl Parser<'_> {
                 };
                 let args = self.call_args();
                 let span = span.to(self.prev_span());
-                self.mk_expr(ExprKind::Call { name, args }, span)
+                self.mk_expr(
+                    ExprKind::Call {
+                        name: Box::new(name),
+                        args,
+                    },
+                    span,
+                )
             }
             TokenKind::Ident => {
                 self.bump();
@@ -171,7 +181,13 @@ impl Parser<'_> {
                 if self.at_sym(Sym::LParen) {
                     let args = self.call_args();
                     let span = span.to(self.prev_span());
-                    self.mk_expr(ExprKind::Call { name, args }, span)
+                    self.mk_expr(
+                        ExprKind::Call {
+                            name: Box::new(name),
+                            args,
+                        },
+                        span,
+                    )
                 } else {
                     self.mk_expr(ExprKind::Name(name), span)
                 }

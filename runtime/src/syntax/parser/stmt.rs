@@ -23,10 +23,13 @@ impl Body {
 impl Parser<'_> {
     /// Statements up to a closing word, a unit start or the end of the file.
     pub(crate) fn stmts(&mut self) -> Vec<Stmt> {
-        let mut out = Vec::new();
+        // The list grows on the parser's stack of statements (nested lists
+        // above it) and leaves it at its exact size: no regrowth copies
+        // and no spare capacity left in the tree.
+        let mark = self.stmt_stack.len();
         loop {
             if self.at_eof() || self.at_any_kw(BLOCK_CLOSERS) || self.at_any_kw(UNIT_START) {
-                return out;
+                return self.stmt_stack.drain(mark..).collect();
             }
             if self.at_any_kw(DECL_START) {
                 let t = self.peek();
@@ -40,7 +43,8 @@ impl Parser<'_> {
                 continue;
             }
             let before = self.pos;
-            out.push(self.stmt());
+            let s = self.stmt();
+            self.stmt_stack.push(s);
             if self.pos == before {
                 // Nothing consumed: skip the token so parsing always progresses.
                 self.bump();
@@ -63,7 +67,7 @@ impl Parser<'_> {
                 self.expect_sym(Sym::Semi);
                 // A new line that starts a statement: only the `;` was
                 // missing. Anything else on the same line is junk.
-                if !(self.at_recovery() || (self.peek().nl_before && self.at_stmt_start())) {
+                if !(self.at_recovery() || (self.peek().nl_before() && self.at_stmt_start())) {
                     self.recover_to_semi();
                 }
             } else {
@@ -73,7 +77,7 @@ impl Parser<'_> {
             self.eat_sym(Sym::Semi);
         }
         Stmt {
-            label,
+            label: label.map(Box::new),
             kind: body.kind,
             span,
         }
@@ -127,7 +131,13 @@ impl Parser<'_> {
         if self.eat_sym(Sym::Assign) {
             let target_span = name.span.to(self.prev_span());
             let target = match args {
-                Some(args) => self.mk_expr(ExprKind::Call { name, args }, target_span),
+                Some(args) => self.mk_expr(
+                    ExprKind::Call {
+                        name: Box::new(name),
+                        args,
+                    },
+                    target_span,
+                ),
                 None => self.mk_expr(ExprKind::Name(name), target_span),
             };
             let value = self.expr();
@@ -220,7 +230,11 @@ impl Parser<'_> {
                 } else {
                     None
                 };
-                simple(StmtKind::Lier { frame, to, by })
+                simple(StmtKind::Lier {
+                    frame: Box::new(frame),
+                    to: Box::new(to),
+                    by: by.map(Box::new),
+                })
             }
             Kw::Delier => {
                 self.eat_kw(Kw::Delier, Role::Delier);
@@ -232,7 +246,10 @@ impl Parser<'_> {
                 } else {
                     None
                 };
-                simple(StmtKind::Delier { frame, from })
+                simple(StmtKind::Delier {
+                    frame: Box::new(frame),
+                    from: from.map(Box::new),
+                })
             }
             Kw::Manuel => {
                 self.eat_kw(Kw::Manuel, Role::Manuel);
@@ -296,7 +313,13 @@ impl Parser<'_> {
         if self.at_sym(Sym::LParen) {
             let args = self.call_args();
             let span = t.span.to(self.prev_span());
-            self.mk_expr(ExprKind::Call { name, args }, span)
+            self.mk_expr(
+                ExprKind::Call {
+                    name: Box::new(name),
+                    args,
+                },
+                span,
+            )
         } else {
             self.mk_expr(ExprKind::Name(name), t.span)
         }
@@ -363,9 +386,9 @@ impl Parser<'_> {
         Body {
             kind: StmtKind::For {
                 var,
-                from,
-                to,
-                step,
+                from: Box::new(from),
+                to: Box::new(to),
+                step: step.map(Box::new),
                 body,
             },
             closed,

@@ -10,7 +10,7 @@ use lm::math::{Iso3, Real, Vec3};
 use lm::traj::{TrajRow, TrajTable};
 use motion2::*;
 
-/// An arc of radius 200 mm in the frame's x-y plane at up to 100 mm/s,
+/// An arc of radius 300 mm in the frame's x-y plane at up to 100 mm/s,
 /// speeding up and slowing down at 1000 mm/s² (10 mm/s per 10 ms row).
 fn arc_table() -> TrajTable {
     let period = 0.01;
@@ -23,9 +23,9 @@ fn arc_table() -> TrajTable {
     for v in speeds {
         // the distance of the row at the mean speed of its period
         let d = 0.5 * (v + v_prev) * period;
-        let turn = d / 200.0;
+        let turn = d / 300.0;
         let step = Iso3::from_parts(
-            Vec3::new(200.0 * turn.sin(), 200.0 * (1.0 - turn.cos()), 0.0).into(),
+            Vec3::new(300.0 * turn.sin(), 300.0 * (1.0 - turn.cos()), 0.0).into(),
             lm::math::Rot3::from_axis_angle(&Vec3::z_axis(), turn),
         );
         let next = prev * step;
@@ -33,7 +33,7 @@ fn arc_table() -> TrajTable {
             &prev,
             &next,
             Vec3::new(v, 0.0, 0.0),
-            Vec3::new(0.0, 0.0, v / 200.0),
+            Vec3::new(0.0, 0.0, v / 300.0),
         ));
         prev = next;
         v_prev = v;
@@ -118,14 +118,15 @@ fn every_error_of_a_table_names_its_line() {
 
 #[test]
 fn a_table_past_a_joint_limit_is_refused_at_its_sample() {
-    // ROBOT(1) turns about its own z (joint 6's axis) at up to 2.5 rad/s,
-    // speeding up at 5 rad/s²: joint 6 passes its limit of 4.6426 rad
+    // ROBOT(1) turns about its own z (joint 6's axis) at up to 1.8 rad/s,
+    // speeding up at 3 rad/s² (within the cell's rotation limits): joint 6
+    // passes its limit of 4.6426 rad
     let period = 0.01;
     let mut rows = Vec::new();
     let (mut w_prev, mut angle): (Real, Real) = (0.0, 0.0);
     let mut first_past = None;
-    for k in 1..=250 {
-        let w = (0.05 * k as Real).min(2.5);
+    for k in 1..=400 {
+        let w = (0.03 * k as Real).min(1.8);
         let turn = 0.5 * (w + w_prev) * period;
         angle += turn;
         if angle > 4.642575810304916 && first_past.is_none() {

@@ -76,7 +76,8 @@ fn a_cartesian_via_chain_blends_without_stopping() {
     let end = run.pose(run.segment(1).last().unwrap());
     assert!((end.translation.vector - goal.translation.vector).norm() < 1e-6);
     // shorter than the three segments one after the other
-    let line = |a: Real| 2.0 * (a / (2000.0 * 0.16)).sqrt();
+    let acc = default_cell().robots[0].cartesian.acceleration;
+    let line = |a: Real| 2.0 * (a / (acc * 0.16)).sqrt();
     let stops = line(80.0) + line(80.0) + line(100.0);
     assert!(run.motion(0, "planned_s") < stops - 0.2);
 }
@@ -112,10 +113,11 @@ fn a_sharp_corner_is_slowed_down_to_keep_the_cartesian_acceleration() {
         .windows(2)
         .map(|w| (w[1].1 - w[0].1).norm() / (w[1].0 - w[0].0))
         .fold(0.0, Real::max);
-    assert!(top <= 2000.0 * (1.0 + 1e-3), "{top} mm/s²");
-    // (planned at full speed, the blend reaches 3864 mm/s² at 0.38 s: the
-    // executive slowed both segments down until it kept the limit)
     let cell = lm::cell::Cell::load(&cell_file, &lm::cell::CellOptions::default()).unwrap();
+    let limit = cell.robots[0].cartesian.acceleration;
+    assert!(top <= limit * (1.0 + 1e-3), "{top} mm/s² above {limit}");
+    // (planned at full speed, the blend goes well past the limit: the
+    // executive slowed both segments down until it kept it)
     let d = home_pose();
     let via = (d * lm::math::trsf(0.0, 100.0, 0.0, 0.0, 0.0, 0.0))
         .translation

@@ -197,3 +197,50 @@ fn path_motions_take_jusqua_sans_attente_and_arreter_too() {
     let last = r.trace.last().unwrap();
     assert!((0..lim.len()).all(|j| last[qd + j].abs() < 1e-9));
 }
+
+#[test]
+fn a_stopped_cartesian_motion_brakes_on_its_line() {
+    let r = run_src(
+        "PROGRAMME LIGNE;\nDEBUT\n\
+         DEPLACER ROBOT(1) DE TRANSLAT(VECT(1., 1., 0.), 100.) EN CARTESIEN JUSQUA TEMPS_DEPL(1) > 0.2;\n\
+         FIN;\n",
+        "cart-stop",
+    );
+    assert!(r.ok, "{}", r.stderr);
+    let m = motions(&r);
+    assert_eq!(m[0].4, Some(3), "{m:?}");
+    assert!(m[0].3 < m[0].1 + m[0].2 - 0.05, "cut short: {m:?}");
+    let (x, y, z) = (r.column("x"), r.column("y"), r.column("z"));
+    let p = |row: &Vec<f64>| [row[x], row[y], row[z]];
+    // the line of the motion: from its first sample towards its last (the
+    // relative TRANSLAT is in ROBOT(1)'s own frame)
+    let a = p(&r.trace[0]);
+    let b = p(r.trace.last().unwrap());
+    let len = ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2) + (b[2] - a[2]).powi(2)).sqrt();
+    let u = [
+        (b[0] - a[0]) / len,
+        (b[1] - a[1]) / len,
+        (b[2] - a[2]) / len,
+    ];
+    let mut travelled: f64 = 0.0;
+    for row in &r.trace {
+        let q = p(row);
+        let d = [q[0] - a[0], q[1] - a[1], q[2] - a[2]];
+        let along = d[0] * u[0] + d[1] * u[1] + d[2] * u[2];
+        let off = ((d[0] - along * u[0]).powi(2)
+            + (d[1] - along * u[1]).powi(2)
+            + (d[2] - along * u[2]).powi(2))
+        .sqrt();
+        assert!(
+            off < 1e-6,
+            "{off} mm off the line at t = {}",
+            row[r.column("t")]
+        );
+        assert!(along >= travelled - 1e-9, "it never goes back");
+        travelled = along;
+    }
+    assert!(travelled < 99.0, "stopped before the goal: {travelled}");
+    let qd = r.column("qd1");
+    let last = r.trace.last().unwrap();
+    assert!((0..6).all(|j| last[qd + j].abs() < 1e-9), "at rest");
+}

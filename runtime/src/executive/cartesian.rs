@@ -2,7 +2,9 @@
 //! CARTESIEN` as a straight line of r on the two virtual axes, turned into
 //! checked joint set points by the inverse changer n°2.
 
-use super::joint_path::{segment_timing, trailing_options, JointPath, PATH_SLACK};
+use super::joint_path::{
+    segment_timing, trailing_options, Braking, BrakingPath, JointPath, PATH_SLACK,
+};
 use super::*;
 use crate::path::Line;
 
@@ -34,7 +36,12 @@ impl Executive {
         let limits = self.path_settings(frame.robot)?.virtual_limits();
         let line = Line::plan(&frame.frame, &goal, &limits, timing)
             .map_err(|e| path_error(r.statement, e))?;
-        self.joints_along(&frame, &line, "cartesien", Some(PATH_SLACK))
+        let mut path = self.joints_along(&frame, &line, "cartesien", Some(PATH_SLACK))?;
+        path.braking = Some(std::rc::Rc::new(Braking {
+            path: BrakingPath::Line(line),
+            frame,
+        }));
+        Ok(path)
     }
 }
 

@@ -3,7 +3,9 @@
 //! set points by the inverse changer n°2.
 
 use super::cartesian::path_error;
-use super::joint_path::{segment_timing, trailing_options, JointPath, PATH_SLACK};
+use super::joint_path::{
+    segment_timing, trailing_options, Braking, BrakingPath, JointPath, PATH_SLACK,
+};
 use super::*;
 use crate::path::{Circle, CircleSpec};
 
@@ -41,6 +43,11 @@ impl Executive {
         };
         let circle = Circle::plan(&frame.frame, &spec, &limits, timing)
             .map_err(|e| path_error(r.statement, e))?;
-        self.joints_along(&frame, &circle, "cercle", Some(PATH_SLACK))
+        let mut path = self.joints_along(&frame, &circle, "cercle", Some(PATH_SLACK))?;
+        path.braking = Some(std::rc::Rc::new(Braking {
+            path: BrakingPath::Circle(circle),
+            frame,
+        }));
+        Ok(path)
     }
 }

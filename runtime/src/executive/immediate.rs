@@ -5,7 +5,28 @@
 //! the current positions and velocities, so the set points stay continuous
 //! and within the acceleration limits.
 
+use super::joint_path::{Braking, BrakingPath, JointPath};
 use super::*;
+use crate::path::{sample_times, CartesianPath, PathPoint, Stop, VirtualPath};
+
+/// The samples of `path` braked from its time `at`: (duration, points);
+/// `None` when it is already at rest there.
+fn stop_points<P: VirtualPath>(
+    path: &P,
+    at: Real,
+    period: Real,
+) -> Option<(Real, Vec<(Real, PathPoint)>)> {
+    let stop = Stop::new(path, at).ok()?;
+    let duration = stop.duration();
+    if duration <= 0.0 {
+        return None;
+    }
+    let points = sample_times(duration, period)
+        .into_iter()
+        .map(|t| (t, stop.sample(t)))
+        .collect();
+    Some((duration, points))
+}
 
 impl Executive {
     /// Applies `request` to the motion `m` of robot `robot` at time `t` [s].
@@ -29,7 +50,24 @@ impl Executive {
             .collect();
         match request {
             Pending::Stop { line } => {
-                m.plan = Law::Profile(self.free_stop(robot, &from)?);
+                let braking = match &m.plan {
+                    Law::Path { path, .. } => path.braking.clone(),
+                    Law::Profile(_) => None,
+                };
+                let mut q = self.robots[robot].q;
+                let mut qd = q;
+                for (j, s) in states[..n].iter().enumerate() {
+                    q[j] = s.pos;
+                    qd[j] = s.vel;
+                }
+                // STOP CARTESIEN along a line or a circle; the free stop when
+                // the path has none, or when braking along it at full
+                // cartesian deceleration would break a joint limit
+                let along = braking.and_then(|b| self.cartesian_stop(&b, t - m.origin, &q, &qd));
+                m.plan = match along {
+                    Some(path) => Law::path(path, q),
+                    None => Law::Profile(self.free_stop(robot, &from)?),
+                };
                 m.plan.end_into(&mut m.goal);
                 if let Some(rec) = self.motions.get_mut(m.record) {
                     rec.stopped_by = Some(line);
@@ -110,6 +148,28 @@ impl Executive {
         }
         let timing = Timing::Fastest { speed: 1.0 };
         self.plan_within(robot, from, goal, &limits, timing, "FIXER")
+    }
+
+    /// The cartesian stop module (thesis ch. 3 §16): the path's two
+    /// virtual axes braked at full deceleration from its time `at` [s],
+    /// turned into checked joint set points from the joints (`q`, `qd`)
+    /// there; `None` when that cannot be followed.
+    fn cartesian_stop(
+        &self,
+        braking: &Braking,
+        at: Real,
+        q: &JointVec,
+        qd: &JointVec,
+    ) -> Option<JointPath> {
+        let (duration, points) = match &braking.path {
+            BrakingPath::Line(l) => stop_points(l, at, self.config.trajectory_period)?,
+            BrakingPath::Circle(c) => stop_points(c, at, self.config.trajectory_period)?,
+        };
+        let mut path = self
+            .joints_moving(&braking.frame, q, qd, &points, "cartesien")
+            .ok()?;
+        path.planned = duration;
+        Some(path)
     }
 
     /// The free stop module: every axis brought to rest along the current

@@ -17,7 +17,7 @@ pub(super) const PATH_SLACK: Real = 1e-6;
 pub(super) const TABLE_SLACK: Real = 0.01;
 
 /// A motion as joint set points, every period (and at the exact end).
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug)]
 pub struct JointPath {
     /// the report's motion kind: `cartesien`, `cercle`, `via`, `suivant`
     pub kind: &'static str,
@@ -30,6 +30,22 @@ pub struct JointPath {
     pub robot: usize,
     /// the duration the profiles planned [s]
     pub planned: Real,
+    /// what STOP CARTESIEN brakes along, for a line or a circle
+    pub(super) braking: Option<std::rc::Rc<Braking>>,
+}
+
+/// A line's or circle's geometry and the moved frame, kept with its joint
+/// path so that a stop (ARRETER, JUSQUA) brakes along the path itself.
+#[derive(Clone, Debug)]
+pub(super) struct Braking {
+    pub(super) path: BrakingPath,
+    pub(super) frame: MovedFrame,
+}
+
+#[derive(Clone, Debug)]
+pub(super) enum BrakingPath {
+    Line(crate::path::Line),
+    Circle(crate::path::Circle),
 }
 
 /// One joint set point.
@@ -94,6 +110,7 @@ impl RobotPathSettings {
 
 /// The moved frame of a request: the robot that carries it, where it is and
 /// where ROBOT(i) is relative to it.
+#[derive(Clone, Debug)]
 pub(super) struct MovedFrame {
     pub(super) robot: usize,
     /// r in STATION now
@@ -229,12 +246,38 @@ impl Executive {
         self.joints_from(frame, &from, points, kind, cartesian_slack)
     }
 
+    /// [`joints_from`](Self::joints_from) from joints that move at `from_qd`
+    /// (a path braked while it runs).
+    pub(super) fn joints_moving(
+        &self,
+        frame: &MovedFrame,
+        from: &JointVec,
+        from_qd: &JointVec,
+        points: &[(Real, crate::path::PathPoint)],
+        kind: &'static str,
+    ) -> Result<JointPath, ErrorKind> {
+        self.joints_track(frame, from, from_qd, points, kind, Some(PATH_SLACK))
+    }
+
     /// [`joints_for`](Self::joints_for) from the joints `from` (at rest)
     /// rather than the robot's own.
     pub(super) fn joints_from(
         &self,
         frame: &MovedFrame,
         from: &JointVec,
+        points: &[(Real, crate::path::PathPoint)],
+        kind: &'static str,
+        cartesian_slack: Option<Real>,
+    ) -> Result<JointPath, ErrorKind> {
+        let zero = self.robots[frame.robot].arm.chain.zero();
+        self.joints_track(frame, from, &zero, points, kind, cartesian_slack)
+    }
+
+    fn joints_track(
+        &self,
+        frame: &MovedFrame,
+        from: &JointVec,
+        from_qd: &JointVec,
         points: &[(Real, crate::path::PathPoint)],
         kind: &'static str,
         cartesian_slack: Option<Real>,
@@ -246,7 +289,7 @@ impl Executive {
         let wanted = rs.arm.ik.configuration_of(&rs.arm.chain, from);
         let base_inv = rs.arm.base_in_station.inverse();
         let mut prev_q = *from;
-        let mut prev_qd = rs.arm.chain.zero();
+        let mut prev_qd = *from_qd;
         let mut prev_t = 0.0;
         let mut samples = Vec::with_capacity(points.len());
         let last = points.len();
@@ -349,6 +392,7 @@ impl Executive {
             samples,
             robot,
             planned: points.last().map_or(0.0, |p| p.0),
+            braking: None,
         };
         self.check_joint_path(&path)?;
         Ok(path)

@@ -253,6 +253,7 @@ impl Executive {
             samples,
             robot: frame.robot,
             planned: blend.duration(),
+            braking: None,
         };
         Ok(match self.check_joint_path(&path) {
             Ok(()) => Ok(path),

@@ -9,22 +9,8 @@
 mod run;
 use run::*;
 
-/// (line, start_s, planned_s, end_s, stopped_by) of each motion.
 fn motions(r: &Run) -> Vec<(u64, f64, f64, f64, Option<u64>)> {
-    r.report["motions"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|m| {
-            (
-                m["line"].as_u64().unwrap(),
-                m["start_s"].as_f64().unwrap(),
-                m["planned_s"].as_f64().unwrap(),
-                m["end_s"].as_f64().unwrap(),
-                m["stopped_by"].as_u64(),
-            )
-        })
-        .collect()
+    motion_rows(r)
 }
 
 /// (t, q1, qd1) of every trace row.

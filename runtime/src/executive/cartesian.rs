@@ -49,13 +49,7 @@ impl Executive {
 /// is too short keeps its own kind).
 pub(super) fn path_error(statement: &str, e: crate::path::PathError) -> ErrorKind {
     match e {
-        crate::path::PathError::Profile(SyncError::DurationTooShort {
-            requested,
-            shortest,
-        }) => ErrorKind::DurationTooShort {
-            requested,
-            shortest,
-        },
+        crate::path::PathError::Profile(e) => super::travel::sync_error(statement, e),
         other => motion_err(statement, other.to_string()),
     }
 }

@@ -161,28 +161,13 @@ impl Executive {
             (None, Some(t)) => Some(Timing::Duration(t)),
             (None, None) => None,
         };
-        let watch = match (until, frequency) {
-            (false, Some(_)) => {
-                return Err(motion_err(
-                    r.statement,
-                    "AVEC FREQUENCE sets how often a JUSQUA condition is evaluated: this motion has none",
-                ))
-            }
-            (false, None) => None,
-            (true, _) if nowait => {
-                return Err(ErrorKind::NotAvailable {
-                    what: "JUSQUA with SANS ATTENTE (a monitor running beside the program)".into(),
-                })
-            }
-            (true, None) => Some(self.config.trajectory_period),
-            (true, Some(f)) if f.is_finite() && f > 0.0 => Some(1.0 / f),
-            (true, Some(f)) => {
-                return Err(motion_err(
-                    r.statement,
-                    format!("AVEC FREQUENCE {f} is not a positive number of Hz"),
-                ))
-            }
-        };
+        let watch = watch_period(
+            r.statement,
+            until,
+            frequency,
+            nowait,
+            self.config.trajectory_period,
+        )?;
         let fixed = r.scalars.len() - opt_values;
         if axes {
             let robot = match fixed.checked_sub(2 * goals) {
@@ -285,4 +270,35 @@ impl Executive {
             }
         }
     }
+}
+
+/// How often a JUSQUA condition is evaluated [s] (`None`: no JUSQUA): every
+/// trajectory period, or 1 / AVEC FREQUENCE.
+pub(super) fn watch_period(
+    statement: &str,
+    until: bool,
+    frequency: Option<Real>,
+    nowait: bool,
+    trajectory_period: Real,
+) -> Result<Option<Real>, ErrorKind> {
+    Ok(match (until, frequency) {
+        (false, Some(_)) => return Err(motion_err(
+            statement,
+            "AVEC FREQUENCE sets how often a JUSQUA condition is evaluated: this motion has none",
+        )),
+        (false, None) => None,
+        (true, _) if nowait => {
+            return Err(ErrorKind::NotAvailable {
+                what: "JUSQUA with SANS ATTENTE (a monitor running beside the program)".into(),
+            })
+        }
+        (true, None) => Some(trajectory_period),
+        (true, Some(f)) if f.is_finite() && f > 0.0 => Some(1.0 / f),
+        (true, Some(f)) => {
+            return Err(motion_err(
+                statement,
+                format!("AVEC FREQUENCE {f} is not a positive number of Hz"),
+            ))
+        }
+    })
 }

@@ -5,6 +5,7 @@
 //! from where the robot then is and checked whole, and the motion task plays
 //! it like any other law.
 
+use super::free_move::watch_period;
 use super::joint_path::JointPath;
 use super::*;
 
@@ -74,29 +75,13 @@ impl Executive {
         }
         let mut scalars = r.scalars.to_vec();
         let frequency = frequency_at.map(|i| scalars.remove(i));
-        let watch = match (until, frequency) {
-            (false, Some(_)) => {
-                return Err(motion_err(
-                    r.statement,
-                    "AVEC FREQUENCE sets how often a JUSQUA condition is evaluated: this motion has none",
-                ))
-            }
-            (false, None) => None,
-            (true, _) if nowait => {
-                return Err(ErrorKind::NotAvailable {
-                    what: "JUSQUA with SANS ATTENTE (a monitor running beside the program)"
-                        .into(),
-                })
-            }
-            (true, None) => Some(self.config.trajectory_period),
-            (true, Some(f)) if f.is_finite() && f > 0.0 => Some(1.0 / f),
-            (true, Some(f)) => {
-                return Err(motion_err(
-                    r.statement,
-                    format!("AVEC FREQUENCE {f} is not a positive number of Hz"),
-                ))
-            }
-        };
+        let watch = watch_period(
+            r.statement,
+            until,
+            frequency,
+            nowait,
+            self.config.trajectory_period,
+        )?;
         let flow = Flow {
             immediate,
             nowait,

@@ -78,15 +78,21 @@ impl Executive {
             timing,
             period: None,
         };
-        SyncProfile::plan(&moves, limits, &options).map_err(|e| match e {
-            SyncError::DurationTooShort {
-                requested,
-                shortest,
-            } => ErrorKind::DurationTooShort {
-                requested,
-                shortest,
-            },
-            other => motion_err(statement, other.to_string()),
-        })
+        SyncProfile::plan(&moves, limits, &options).map_err(|e| sync_error(statement, e))
+    }
+}
+
+/// A profile's error as the executive reports it (an imposed duration that
+/// is too short keeps its own kind, with the shortest possible).
+pub(super) fn sync_error(statement: &str, e: SyncError) -> ErrorKind {
+    match e {
+        SyncError::DurationTooShort {
+            requested,
+            shortest,
+        } => ErrorKind::DurationTooShort {
+            requested,
+            shortest,
+        },
+        other => motion_err(statement, other.to_string()),
     }
 }

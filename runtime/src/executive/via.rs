@@ -167,16 +167,7 @@ impl Executive {
                         period: None,
                     },
                 )
-                .map_err(|e| match e {
-                    SyncError::DurationTooShort {
-                        requested,
-                        shortest,
-                    } => ErrorKind::DurationTooShort {
-                        requested,
-                        shortest,
-                    },
-                    other => motion_err(statement, other.to_string()),
-                })?;
+                .map_err(|e| super::travel::sync_error(statement, e))?;
                 let n = goal.len();
                 let mut states = [State::default(); MAX_JOINTS];
                 let samples = crate::path::sample_times(profile.duration(), period)

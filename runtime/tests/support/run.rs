@@ -85,3 +85,22 @@ impl Run {
             .unwrap_or_else(|| panic!("no column {name} in {:?}", self.header))
     }
 }
+
+/// (line, start_s, planned_s, end_s, stopped_by) of each motion of the
+/// report.
+pub fn motion_rows(r: &Run) -> Vec<(u64, f64, f64, f64, Option<u64>)> {
+    r.report["motions"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|m| {
+            (
+                m["line"].as_u64().unwrap(),
+                m["start_s"].as_f64().unwrap(),
+                m["planned_s"].as_f64().unwrap(),
+                m["end_s"].as_f64().unwrap(),
+                m["stopped_by"].as_u64(),
+            )
+        })
+        .collect()
+}

@@ -71,7 +71,7 @@ fn free_moves_example_takes_the_analytic_times() {
     // at least the sum of the motions
     let seg = r.header.iter().position(|h| h == "segment").unwrap();
     let q1 = r.header.iter().position(|h| h == "q1").unwrap();
-    let last1 = r.trace.iter().filter(|row| row[seg] == 1.0).last().unwrap();
+    let last1 = r.trace.iter().rfind(|row| row[seg] == 1.0).unwrap();
     assert!((last1[q1] - 0.5).abs() < 1e-12);
     assert!((last1[0] - m[0].2).abs() < 1e-12);
     let total: f64 = m.iter().map(|x| x.1).sum();
@@ -194,8 +194,7 @@ fn assert_analytic(r: &Run, c: &[f64]) {
         let end = r
             .trace
             .iter()
-            .filter(|row| row[seg] == (k + 1) as f64)
-            .last()
+            .rfind(|row| row[seg] == (k + 1) as f64)
             .unwrap();
         let goal = &end[q1..q1 + n];
         let t = (0..n)

@@ -32,10 +32,10 @@ fn assert_accelerations_within_limits(r: &Run) {
     let s = speeds(r);
     for w in s.windows(2) {
         let dt = w[1].0 - w[0].0;
-        for j in 0..lim.len() {
+        for (j, l) in lim.iter().enumerate() {
             let dv = (w[1].1[j] - w[0].1[j]).abs();
             assert!(
-                dv <= lim[j].1 * dt * (1.0 + 1e-9) + 1e-12,
+                dv <= l.1 * dt * (1.0 + 1e-9) + 1e-12,
                 "joint {} speed jumps by {dv} over {dt} s at t = {}",
                 j + 1,
                 w[1].0

@@ -143,6 +143,9 @@ impl Executive {
 
 /// What a motion task plays: a synchronised profile (free and joint moves,
 /// stops, replacements) or a checked joint path.
+// One law per robot, replaced in place: the profile's size costs nothing,
+// and boxing it would put an allocation on every free move.
+#[allow(clippy::large_enum_variant)]
 #[derive(Clone, Debug)]
 pub(super) enum Law {
     Profile(SyncProfile),

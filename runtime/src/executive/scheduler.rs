@@ -88,7 +88,7 @@ impl Executive {
         let mut best: Option<(usize, Real)> = None;
         for (i, r) in self.robots.iter().enumerate() {
             if let Some(c) = r.task.clock {
-                if c <= until && best.map_or(true, |(_, b)| c < b) {
+                if c <= until && best.is_none_or(|(_, b)| c < b) {
                     best = Some((i, c));
                 }
             }

@@ -296,6 +296,18 @@ impl<'t> Parser<'t> {
                 describe(t)
             );
             self.error(t.span, msg);
+            // followed by what follows a name, the word stands for the name:
+            // taking it keeps one mistake from cascading into others
+            if let TokenKind::Sym(
+                Sym::Semi | Sym::LParen | Sym::Colon | Sym::Comma | Sym::Assign | Sym::RParen,
+            ) = self.nth(1).kind
+            {
+                self.bump();
+                return Name {
+                    text: t.text.clone(),
+                    span: t.span,
+                };
+            }
         } else {
             self.error_expected(what);
         }

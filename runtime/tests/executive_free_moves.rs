@@ -308,3 +308,27 @@ fn run_weak(tag: &str, src: &str) -> (String, String, Value, String) {
         std::fs::read_to_string(&t).unwrap(),
     )
 }
+
+/// A program that does not compile never runs, but `--report` still says
+/// why, at the source position, for a pipeline that reads only the report.
+#[test]
+fn a_program_that_does_not_compile_still_writes_its_report() {
+    let dir = std::env::temp_dir().join(format!("lm-exec-nocompile-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let src = dir.join("main.lm");
+    std::fs::write(&src, "PROGRAMME P;\nREEL X;\nDEBUT\nX := Y + 1.;\nFIN;\n").unwrap();
+    let report = dir.join("r.json");
+    let out = Command::new(env!("CARGO_BIN_EXE_lm"))
+        .arg("run")
+        .arg(&src)
+        .arg("--report")
+        .arg(&report)
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    let r: Value = serde_json::from_str(&std::fs::read_to_string(&report).unwrap()).unwrap();
+    assert_eq!(r["status"], "error");
+    assert_eq!(r["errors"][0]["line"], 4);
+    assert_eq!(r["errors"][0]["column"], 6);
+    assert!(r["motions"].as_array().unwrap().is_empty());
+}

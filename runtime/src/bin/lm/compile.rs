@@ -20,16 +20,32 @@ pub struct CompileArgs {
 /// Checks and compiles source files together (so units in one may call
 /// units in another), one object per file; diagnostics go to stderr.
 pub fn objects_of(files: &[PathBuf]) -> Result<Vec<ObjectFile>, ExitCode> {
+    objects_or_errors(files).map_err(|_| ExitCode::from(1))
+}
+
+/// The object files of `files`, or the errors that stopped them as (line,
+/// column, message) of the source (diagnostics are written to stderr either
+/// way).
+pub fn objects_or_errors(files: &[PathBuf]) -> Result<Vec<ObjectFile>, Vec<(u32, u32, String)>> {
     let c = compile_paths(files, Depth::Check, &CheckOptions::default());
     if !c.diagnostics.is_empty() {
         eprint!("{}", render::human(&c.sources, &c.diagnostics));
     }
+    let located = |ds: &[lm::diagnostic::Diagnostic]| -> Vec<(u32, u32, String)> {
+        ds.iter()
+            .filter(|d| d.is_error())
+            .map(|d| {
+                let (_, line, col) = c.sources.locate(d.span);
+                (line, col, d.message.clone())
+            })
+            .collect()
+    };
     if c.has_errors() {
-        return Err(ExitCode::from(1));
+        return Err(located(&c.diagnostics));
     }
     lm::codegen::compile_all(&c).map_err(|d| {
-        eprint!("{}", render::human(&c.sources, &[d]));
-        ExitCode::from(1)
+        eprint!("{}", render::human(&c.sources, std::slice::from_ref(&d)));
+        located(&[d])
     })
 }
 

@@ -92,6 +92,27 @@ fn json_str(s: &str) -> String {
     serde_json::to_string(s).unwrap_or_else(|_| "\"\"".into())
 }
 
+/// The report of a program that did not compile: status `error`, its
+/// errors, nothing run.
+fn write_compile_report(path: &Path, errors: &[(u32, u32, String)]) -> std::io::Result<()> {
+    let errors: Vec<String> = errors
+        .iter()
+        .map(|(line, col, m)| {
+            format!(
+                "{{ \"line\": {line}, \"column\": {col}, \"message\": {} }}",
+                json_str(m)
+            )
+        })
+        .collect();
+    std::fs::write(
+        path,
+        format!(
+            "{{ \"status\": \"error\", \"duration_s\": 0, \"errors\": [{}], \"warnings\": [], \"collisions\": [],\n  \"robots\": [],\n  \"motions\": [] }}\n",
+            errors.join(", ")
+        ),
+    )
+}
+
 fn write_report(
     path: &Path,
     result: &Result<vm::RunSummary, RuntimeError>,
@@ -265,9 +286,18 @@ pub fn run(args: RunArgs) -> ExitCode {
             }
         }
     } else {
-        let objects = match crate::compile::objects_of(&args.files) {
+        let objects = match crate::compile::objects_or_errors(&args.files) {
             Ok(o) => o,
-            Err(c) => return c,
+            Err(errors) => {
+                // the run never started, but a pipeline reading the report
+                // still learns why
+                if let Some(r) = &args.report {
+                    if let Err(e) = write_compile_report(r, &errors) {
+                        eprintln!("{}: error: cannot write the report: {e}", r.display());
+                    }
+                }
+                return ExitCode::from(1);
+            }
         };
         match link_inputs(&objects, &[]) {
             Ok(x) => x,

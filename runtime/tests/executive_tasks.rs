@@ -234,3 +234,62 @@ fn the_same_program_gives_the_same_trace() {
     assert_eq!(a.trace, b.trace);
     assert_eq!(a.stdout, b.stdout);
 }
+
+#[test]
+fn deplacer_immediat_onto_a_cartesian_line_blends_without_stopping() {
+    let r = run_src(
+        "PROGRAMME IMC;\nTRSF D;\nDEBUT\nD := ROBOT(1);\n\
+         DEPLACER ROBOT(1) A D * TRANSLAT(VX, 100.) EN CARTESIEN SANS ATTENTE;\n\
+         TANTQUE TEMPS_DEPL(1) < 0.25 FAIRE FINFAIRE;\n\
+         DEPLACER IMMEDIAT ROBOT(1) A D * TRANSLAT(VY, 100.) EN CARTESIEN;\n\
+         ECRIRE DISTANCE(ROBOT(1), D * TRANSLAT(VY, 100.)) < 0.001;\nFIN;\n",
+        "immediat-line",
+    );
+    assert!(r.ok, "{}", r.stderr);
+    assert_eq!(r.stdout, "VRAI\n");
+    let m = motions(&r);
+    assert_eq!(m.len(), 2, "{m:?}");
+    assert_eq!(m[0].4, Some(7));
+    assert_eq!(r.report["motions"][1]["kind"], "cartesien");
+    assert!((m[1].1 - m[0].3).abs() < 1e-12);
+    // the TCP's velocity over each period, from the trace's poses
+    let (t, x, y, z) = (r.column("t"), r.column("x"), r.column("y"), r.column("z"));
+    let v: Vec<(f64, [f64; 3])> = r
+        .trace
+        .windows(2)
+        .map(|w| {
+            let dt = w[1][t] - w[0][t];
+            (
+                0.5 * (w[0][t] + w[1][t]),
+                [
+                    (w[1][x] - w[0][x]) / dt,
+                    (w[1][y] - w[0][y]) / dt,
+                    (w[1][z] - w[0][z]) / dt,
+                ],
+            )
+        })
+        .collect();
+    let speed = |v: &[f64; 3]| (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+    // it does not stop at the switch
+    let switch = m[1].1;
+    for (tm, vm) in v.iter().filter(|(tm, _)| (tm - switch).abs() < 0.1) {
+        assert!(speed(vm) > 20.0, "{} mm/s at {tm}", speed(vm));
+    }
+    // and no velocity change is sharper than the cartesian acceleration
+    let cell = lm::cell::Cell::load(
+        &root().join("models/cells/default.toml"),
+        &lm::cell::CellOptions::default(),
+    )
+    .unwrap();
+    let a = cell.robots[0].cartesian.acceleration;
+    for w in v.windows(2) {
+        let dv = [
+            w[1].1[0] - w[0].1[0],
+            w[1].1[1] - w[0].1[1],
+            w[1].1[2] - w[0].1[2],
+        ];
+        let acc = speed(&dv) / (w[1].0 - w[0].0);
+        assert!(acc <= a * (1.0 + 1e-6), "{acc} mm/s² at {}", w[1].0);
+    }
+    assert_accelerations_within_limits(&r);
+}

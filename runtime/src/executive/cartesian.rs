@@ -3,7 +3,7 @@
 //! checked joint set points by the inverse changer n°2.
 
 use super::joint_path::{
-    segment_timing, trailing_options, Braking, BrakingPath, JointPath, PATH_SLACK,
+    segment_timing, trailing_options, Braking, BrakingPath, JointPath, MovedFrame, PATH_SLACK,
 };
 use super::*;
 use crate::path::Line;
@@ -11,6 +11,24 @@ use crate::path::Line;
 impl Executive {
     /// `DEPLACER r (A | DE) e EN CARTESIEN [AVEC VITESSE | DUREE]`.
     pub(super) fn cartesian_move(&self, r: &PhysicalRequest) -> Result<JointPath, ErrorKind> {
+        let (frame, goal, timing) = self.line_goal(r)?;
+        let limits = self.path_settings(frame.robot)?.virtual_limits();
+        let line = Line::plan(&frame.frame, &goal, &limits, timing)
+            .map_err(|e| path_error(r.statement, e))?;
+        let mut path = self.joints_along(&frame, &line, "cartesien", Some(PATH_SLACK))?;
+        path.braking = Some(std::rc::Rc::new(Braking {
+            path: BrakingPath::Line(line),
+            frame,
+        }));
+        Ok(path)
+    }
+
+    /// The moved frame, the goal of r in STATION and the timing of a
+    /// cartesian move, before it is planned.
+    pub(super) fn line_goal(
+        &self,
+        r: &PhysicalRequest,
+    ) -> Result<(MovedFrame, Iso3, Timing), ErrorKind> {
         let words: Vec<&str> = r.form.split_whitespace().collect();
         let (relative, rest) = match words.as_slice() {
             ["A", "CARTESIEN", rest @ ..] => (false, rest),
@@ -33,15 +51,7 @@ impl Executive {
         };
         let c = self.robots[frame.robot].speed;
         let timing = segment_timing(r.statement, speed, duration, c)?;
-        let limits = self.path_settings(frame.robot)?.virtual_limits();
-        let line = Line::plan(&frame.frame, &goal, &limits, timing)
-            .map_err(|e| path_error(r.statement, e))?;
-        let mut path = self.joints_along(&frame, &line, "cartesien", Some(PATH_SLACK))?;
-        path.braking = Some(std::rc::Rc::new(Braking {
-            path: BrakingPath::Line(line),
-            frame,
-        }));
-        Ok(path)
+        Ok((frame, goal, timing))
     }
 }
 

@@ -5,18 +5,19 @@
 //! the current positions and velocities, so the set points stay continuous
 //! and within the acceleration limits.
 
-use super::joint_path::{Braking, BrakingPath, JointPath};
+use super::cartesian::path_error;
+use super::joint_path::{Braking, BrakingPath, JointPath, MovedFrame};
 use super::*;
-use crate::path::{sample_times, CartesianPath, PathPoint, Stop, VirtualPath};
+use crate::path::{sample_times, Blend, CartesianPath, Line, PathPoint, Stop, VirtualPath};
 
 /// The samples of `path` braked from its time `at`: (duration, points);
 /// `None` when it is already at rest there.
-fn stop_points<P: VirtualPath>(
+fn stop_points<P: VirtualPath + Clone>(
     path: &P,
     at: Real,
     period: Real,
 ) -> Option<(Real, Vec<(Real, PathPoint)>)> {
-    let stop = Stop::new(path, at).ok()?;
+    let stop = Stop::new(path.clone(), at).ok()?;
     let duration = stop.duration();
     if duration <= 0.0 {
         return None;
@@ -72,6 +73,52 @@ impl Executive {
                 if let Some(rec) = self.motions.get_mut(m.record) {
                     rec.stopped_by = Some(line);
                 }
+            }
+            Pending::ReplaceLine {
+                frame,
+                goal,
+                timing,
+                line,
+            } => {
+                let braking = match &m.plan {
+                    Law::Path { path, .. } => path.braking.clone(),
+                    Law::Profile(_) => None,
+                };
+                let Some(braking) = braking else {
+                    return Err(ErrorKind::NotAvailable {
+                        what: "DEPLACER IMMEDIAT … EN CARTESIEN once the motion is no line".into(),
+                    });
+                };
+                let mut q = self.robots[robot].q;
+                let mut qd = q;
+                for (j, s) in states[..n].iter().enumerate() {
+                    q[j] = s.pos;
+                    qd[j] = s.vel;
+                }
+                let path =
+                    self.blend_onto(&braking, t - m.origin, &frame, &goal, timing, &q, &qd)?;
+                if let Some(rec) = self.motions.get_mut(m.record) {
+                    rec.stopped_by = Some(line);
+                    rec.end_s = t;
+                }
+                m.record = self.motions.len();
+                m.segment = m.record as u32 + 1;
+                m.line = line;
+                self.motions.push(MotionRecord {
+                    robot: robot as u32 + 1,
+                    line,
+                    kind: "cartesien",
+                    start_s: t,
+                    planned_s: path.planned,
+                    end_s: t,
+                    stopped_by: None,
+                });
+                m.plan = Law::path(path, q);
+                m.period = self.config.trajectory_period;
+                m.plan.end_into(&mut m.goal);
+                let rs = &mut self.robots[robot];
+                rs.moves += 1;
+                rs.last_start = t;
             }
             Pending::Speed { c } => {
                 m.plan = Law::Profile(self.slow_down(robot, &from, &m.goal, c)?);
@@ -170,6 +217,77 @@ impl Executive {
             .ok()?;
         path.planned = duration;
         Some(path)
+    }
+
+    /// A new line to `goal` blended with the braking of the running path
+    /// from its time `at` (thesis ch. 3 §12 steps 3–8: VTD/VRD of the
+    /// current motion plus VTA/VRA of the new one), from the joints
+    /// (`q`, `qd`) there. The current path brakes at half its deceleration;
+    /// the new line is slowed down by 0.8 up to ten times when the blend
+    /// would break a limit.
+    #[allow(clippy::too_many_arguments)]
+    fn blend_onto(
+        &self,
+        braking: &Braking,
+        at: Real,
+        frame: &MovedFrame,
+        goal: &Iso3,
+        timing: Timing,
+        q: &JointVec,
+        qd: &JointVec,
+    ) -> Result<JointPath, ErrorKind> {
+        let limits = self.path_settings(frame.robot)?.virtual_limits();
+        let period = self.config.trajectory_period;
+        let mut factor = 1.0;
+        let mut attempt = 0;
+        loop {
+            attempt += 1;
+            // the current path brakes at half its full deceleration, so the
+            // new line has room to speed up beside it
+            let gentle = |mut l: [Limits; 2]| {
+                for x in l.iter_mut() {
+                    x.acceleration *= 0.5;
+                }
+                l
+            };
+            let stop: Box<dyn CartesianPath> = match &braking.path {
+                BrakingPath::Line(l) => Box::new(
+                    Stop::within(l.clone(), at, &gentle(l.braking_limits()))
+                        .map_err(|e| path_error("DEPLACER", e))?,
+                ),
+                BrakingPath::Circle(c) => Box::new(
+                    Stop::within(c.clone(), at, &gentle(c.braking_limits()))
+                        .map_err(|e| path_error("DEPLACER", e))?,
+                ),
+            };
+            let from = stop.sample(stop.duration()).pose;
+            let tm = match timing {
+                Timing::Fastest { speed } => Timing::Fastest {
+                    speed: speed * factor,
+                },
+                Timing::Duration(d) => Timing::Duration(d / factor),
+            };
+            let line =
+                Line::plan(&from, goal, &limits, tm).map_err(|e| path_error("DEPLACER", e))?;
+            let mut chain = Blend::new(stop);
+            chain.push(0.0, Box::new(line));
+            let points: Vec<_> = sample_times(chain.duration(), period)
+                .into_iter()
+                .map(|t| (t, chain.sample(t)))
+                .collect();
+            match self.joints_moving(frame, q, qd, &points, "cartesien") {
+                Ok(mut path) => {
+                    path.planned = chain.duration();
+                    return Ok(path);
+                }
+                Err(ErrorKind::CartesianLimit { .. } | ErrorKind::PathJointRate { .. })
+                    if attempt <= 10 =>
+                {
+                    factor *= 0.8
+                }
+                Err(e) => return Err(e),
+            }
+        }
     }
 
     /// The free stop module: every axis brought to rest along the current

@@ -91,11 +91,56 @@ impl Executive {
         let moved = self.moved_frame(r)?;
         let robot = moved.robot;
         let mut t = r.now;
+        if self.robots[robot].task.moving() && flow.immediate && kind == PathKind::Cartesian {
+            // onto a running line or circle of the same frame: the new line
+            // is blended with its braking (VTD/VRD + VTA/VRA)
+            let braking = match &self.robots[robot].task.motion {
+                Some(m) => match &m.plan {
+                    Law::Path { path, .. } => path.braking.clone(),
+                    Law::Profile(_) => None,
+                },
+                None => None,
+            };
+            let same_frame = braking.as_ref().is_some_and(|b| {
+                let d = b.frame.robot_in_frame.inverse() * moved.robot_in_frame;
+                d.translation.vector.norm() < 1e-9 && d.rotation.angle() < 1e-12
+            });
+            if same_frame {
+                let request = PhysicalRequest {
+                    statement: r.statement,
+                    form: &kept.join(" "),
+                    scalars: &scalars,
+                    vectors: r.vectors,
+                    transforms: r.transforms,
+                    frames: r.frames,
+                    frame_poses: r.frame_poses,
+                    table: r.table.clone(),
+                    line: r.line,
+                    now: t,
+                };
+                let (frame, goal, timing) = self.line_goal(&request)?;
+                self.robots[robot].task.pending = Some(Pending::ReplaceLine {
+                    frame,
+                    goal,
+                    timing,
+                    line: r.line,
+                });
+                if let Some(period) = flow.watch {
+                    self.watch = Some(Watch {
+                        robot: robot as u32 + 1,
+                        period,
+                    });
+                } else if !flow.nowait {
+                    t = self.wait_for(robot, t)?;
+                }
+                return Ok(t - r.now);
+            }
+        }
         if self.robots[robot].task.moving() {
             if flow.immediate {
                 return Err(ErrorKind::NotAvailable {
                     what: format!(
-                        "DEPLACER IMMEDIAT … {} while the robot moves (its path starts at rest)",
+                        "DEPLACER IMMEDIAT … {} while the robot moves, other than a line onto a running line or circle of the same frame",
                         kept.first().copied().unwrap_or("")
                     ),
                 });

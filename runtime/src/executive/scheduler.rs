@@ -26,8 +26,28 @@ pub(super) enum Pending {
         kind: &'static str,
         line: u32,
     },
+    /// `DEPLACER IMMEDIAT … EN CARTESIEN` onto a running line or circle:
+    /// the new line blended with the braking of the current path.
+    ReplaceLine {
+        frame: super::joint_path::MovedFrame,
+        goal: Iso3,
+        timing: Timing,
+        line: u32,
+    },
     /// `FIXER IMMEDIAT VITESSE`: the same goal at a new coefficient C.
     Speed { c: Real },
+}
+
+impl Pending {
+    /// The line of the statement that asked for it (0: not known).
+    pub(super) fn line(&self) -> u32 {
+        match self {
+            Pending::Stop { line }
+            | Pending::Replace { line, .. }
+            | Pending::ReplaceLine { line, .. } => *line,
+            Pending::Speed { .. } => 0,
+        }
+    }
 }
 
 /// The motion under way on one robot.

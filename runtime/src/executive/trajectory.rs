@@ -71,7 +71,15 @@ impl Executive {
         // the set points after it follow the new law
         if let Some(p) = self.robots[robot].task.pending.take() {
             let since = m.t_prev;
-            self.take_request(robot, &mut m, p, since)?;
+            let asked_at = p.line();
+            if let Err(e) = self.take_request(robot, &mut m, p, since) {
+                self.robots[robot].task.motion = Some(m);
+                // the statement that asked for the change is the one to blame
+                return Err(ErrorKind::InMotion {
+                    line: asked_at,
+                    error: Box::new(e),
+                });
+            }
         }
         if !self.robots[robot].axes.is_empty() {
             self.servo_ticks(robot, &m.plan, m.t_prev - m.origin, t - m.origin);

@@ -7,24 +7,32 @@
 
 use super::{CartesianPath, PathError, PathPoint, VirtualPath};
 use crate::math::Real;
-use crate::profile::{State, SyncProfile};
+use crate::profile::{Limits, State, SyncProfile};
 
-/// A path braked to rest from the instant `from` [s] of its own time.
-pub struct Stop<'a, P: VirtualPath> {
-    path: &'a P,
+/// A path braked to rest from the instant `from` [s] of its own time (it
+/// owns the path, so it can be blended with what follows).
+pub struct Stop<P: VirtualPath> {
+    path: P,
     profile: SyncProfile,
 }
 
-impl<'a, P: VirtualPath> Stop<'a, P> {
+impl<P: VirtualPath> Stop<P> {
     /// The braking of `path` from its state at `from` [s]; this path's time
     /// 0 is that instant.
-    pub fn new(path: &'a P, from: Real) -> Result<Stop<'a, P>, PathError> {
-        let profile = SyncProfile::stop(&path.virtual_state(from), &path.braking_limits())?;
+    pub fn new(path: P, from: Real) -> Result<Stop<P>, PathError> {
+        let limits = path.braking_limits();
+        Self::within(path, from, &limits)
+    }
+
+    /// The braking of `path` under the given limits of its two virtual axes
+    /// (a gentler braking leaves room for a motion blended onto it).
+    pub fn within(path: P, from: Real, limits: &[Limits; 2]) -> Result<Stop<P>, PathError> {
+        let profile = SyncProfile::stop(&path.virtual_state(from), limits)?;
         Ok(Stop { path, profile })
     }
 }
 
-impl<P: VirtualPath> CartesianPath for Stop<'_, P> {
+impl<P: VirtualPath> CartesianPath for Stop<P> {
     fn duration(&self) -> Real {
         self.profile.duration()
     }
@@ -62,7 +70,7 @@ mod tests {
         let line = Line::plan(&a, &b, &limits(), Timing::Fastest { speed: 0.5 }).unwrap();
         let from = 0.6;
         let state = line.sample(from);
-        let stop = Stop::new(&line, from).unwrap();
+        let stop = Stop::new(line.clone(), from).unwrap();
         // from 250 mm/s (cruising) at 2000 mm/s²: 0.125 s
         assert!((state.v.norm() - 250.0).abs() < 1e-9, "{}", state.v.norm());
         assert!(
@@ -97,7 +105,7 @@ mod tests {
             tangent: true,
         };
         let c = Circle::plan(&start, &spec, &limits(), Timing::Fastest { speed: 1.0 }).unwrap();
-        let stop = Stop::new(&c, 0.5 * c.duration()).unwrap();
+        let stop = Stop::new(c.clone(), 0.5 * c.duration()).unwrap();
         assert!(stop.duration() > 0.0);
         for k in 0..=50 {
             let p = stop.sample(stop.duration() * k as Real / 50.0);

@@ -144,6 +144,19 @@ pub fn plan_spec(spec: TrajSpec, cfg: &PlanConfig) -> Result<Plan, Vec<Diagnosti
                 "the motion stalls: the speed is zero over a stretch of the path",
             )]
         })?;
+        // a table too long to write is refused before it is sampled (a
+        // nonsensical path would otherwise ask for all of memory)
+        let total = times.last().copied().unwrap_or(0.0);
+        let rows = (total / spec.period).ceil();
+        if !(rows <= cfg.max_points as f64) {
+            return Err(vec![Diagnostic::error(
+                seg_span,
+                format!(
+                    "the table would have {rows:.3e} rows ({total:.6e} s at PERIODE {} s), more than the {} allowed: shorten the path, raise V or PERIODE",
+                    spec.period, cfg.max_points
+                ),
+            )]);
+        }
         let sampled =
             sample::resample(&path, &prof, &times, &spec.name, spec.period).map_err(|d| vec![d])?;
         let excess = check::excesses(&sampled.table, &spec.limits);

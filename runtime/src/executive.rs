@@ -291,16 +291,32 @@ impl Executive {
             let planned = plan.duration();
             self.start(robot, mv.kind, Law::Profile(plan), planned, r.line, t);
         }
-        if let Some(period) = mv.watch {
-            // the VM's monitor evaluates the condition while it runs
+        t = self.hand_over(robot, mv.watch, mv.nowait, t)?;
+        Ok(t - r.now)
+    }
+
+    /// What the program does once a motion of `robot` has started at `t`:
+    /// hand the VM its JUSQUA watch (the VM's monitor evaluates the
+    /// condition while it runs), go on at once (SANS ATTENTE), or wait for
+    /// the end. Returns the time the program goes on [s].
+    fn hand_over(
+        &mut self,
+        robot: usize,
+        watch: Option<Real>,
+        nowait: bool,
+        t: Real,
+    ) -> Result<Real, ErrorKind> {
+        if let Some(period) = watch {
             self.watch = Some(Watch {
                 robot: robot as u32 + 1,
                 period,
             });
-        } else if !mv.nowait {
-            t = self.wait_for(robot, t)?;
+            Ok(t)
+        } else if nowait {
+            Ok(t)
+        } else {
+            self.wait_for(robot, t)
         }
-        Ok(t - r.now)
     }
 
     /// `ARRETER ROBOT [n]`: the free stop of its motion; the program goes on

@@ -49,18 +49,14 @@ impl Executive {
                 vel: s.vel,
             })
             .collect();
+        let (mut q, mut qd) = (self.robots[robot].q, self.robots[robot].q);
+        for (j, s) in states[..n].iter().enumerate() {
+            q[j] = s.pos;
+            qd[j] = s.vel;
+        }
         match request {
             Pending::Stop { line } => {
-                let braking = match &m.plan {
-                    Law::Path { path, .. } => path.braking.clone(),
-                    Law::Profile(_) => None,
-                };
-                let mut q = self.robots[robot].q;
-                let mut qd = q;
-                for (j, s) in states[..n].iter().enumerate() {
-                    q[j] = s.pos;
-                    qd[j] = s.vel;
-                }
+                let braking = m.plan.braking();
                 // STOP CARTESIEN along a line or a circle; the free stop when
                 // the path has none, or when braking along it at full
                 // cartesian deceleration would break a joint limit
@@ -80,21 +76,11 @@ impl Executive {
                 timing,
                 line,
             } => {
-                let braking = match &m.plan {
-                    Law::Path { path, .. } => path.braking.clone(),
-                    Law::Profile(_) => None,
-                };
-                let Some(braking) = braking else {
+                let Some(braking) = m.plan.braking() else {
                     return Err(ErrorKind::NotAvailable {
                         what: "DEPLACER IMMEDIAT … EN CARTESIEN once the motion is no line".into(),
                     });
                 };
-                let mut q = self.robots[robot].q;
-                let mut qd = q;
-                for (j, s) in states[..n].iter().enumerate() {
-                    q[j] = s.pos;
-                    qd[j] = s.vel;
-                }
                 let path =
                     self.blend_onto(&braking, t - m.origin, &frame, &goal, timing, &q, &qd)?;
                 if let Some(rec) = self.motions.get_mut(m.record) {

@@ -34,14 +34,6 @@ pub(super) fn path_kind(form: &str) -> Option<PathKind> {
     }
 }
 
-/// How the program waits for a path motion.
-struct Flow {
-    immediate: bool,
-    nowait: bool,
-    /// JUSQUA: evaluated every this period [s]
-    watch: Option<Real>,
-}
-
 impl Executive {
     /// `DEPLACER` of a path form.
     pub(super) fn path_motion(
@@ -82,76 +74,42 @@ impl Executive {
             nowait,
             self.config.trajectory_period,
         )?;
-        let flow = Flow {
-            immediate,
-            nowait,
-            watch,
-        };
         let form = kept.join(" ");
         let moved = self.moved_frame(r)?;
         let robot = moved.robot;
-        let mut t = r.now;
-        if self.robots[robot].task.moving() && flow.immediate && kind == PathKind::Cartesian {
-            // onto a running line or circle of the same frame: the new line
-            // is blended with its braking (VTD/VRD + VTA/VRA)
-            let braking = match &self.robots[robot].task.motion {
-                Some(m) => match &m.plan {
-                    Law::Path { path, .. } => path.braking.clone(),
-                    Law::Profile(_) => None,
-                },
-                None => None,
-            };
-            let same_frame = braking.as_ref().is_some_and(|b| {
+        let moving = self.robots[robot].task.moving();
+        // a line onto a running line or circle of the same frame is blended
+        // with its braking (VTD/VRD + VTA/VRA); any other path starts at rest
+        let blend = moving && immediate && kind == PathKind::Cartesian && {
+            let braking = self.robots[robot]
+                .task
+                .motion
+                .as_ref()
+                .and_then(|m| m.plan.braking());
+            braking.is_some_and(|b| {
                 let d = b.frame.robot_in_frame.inverse() * moved.robot_in_frame;
                 d.translation.vector.norm() < 1e-9 && d.rotation.angle() < 1e-12
-            });
-            if same_frame {
-                let request = PhysicalRequest {
-                    statement: r.statement,
-                    form: &kept.join(" "),
-                    scalars: &scalars,
-                    vectors: r.vectors,
-                    transforms: r.transforms,
-                    frames: r.frames,
-                    frame_poses: r.frame_poses,
-                    table: r.table.clone(),
-                    line: r.line,
-                    now: t,
-                };
-                let (frame, goal, timing) = self.line_goal(&request)?;
-                self.robots[robot].task.pending = Some(Pending::ReplaceLine {
-                    frame,
-                    goal,
-                    timing,
-                    line: r.line,
-                });
-                if let Some(period) = flow.watch {
-                    self.watch = Some(Watch {
-                        robot: robot as u32 + 1,
-                        period,
-                    });
-                } else if !flow.nowait {
-                    t = self.wait_for(robot, t)?;
-                }
-                return Ok(t - r.now);
-            }
-        }
-        if self.robots[robot].task.moving() {
-            if flow.immediate {
-                return Err(ErrorKind::NotAvailable {
-                    what: format!(
-                        "DEPLACER IMMEDIAT … {} while the robot moves, other than a line onto a running line or circle of the same frame",
-                        kept.first().copied().unwrap_or("")
-                    ),
-                });
-            }
-            t = self.wait_for(robot, t)?;
-        }
-        // the moved frame is where the robot has brought it by now
-        let rs = &self.robots[robot];
+            })
+        };
+        let mut t = r.now;
         let mut frame_poses = r.frame_poses.to_vec();
-        if let Some(first) = frame_poses.first_mut() {
-            *first = Some(rs.arm.robot_in_station(&rs.q) * moved.robot_in_frame.inverse());
+        if !blend {
+            if moving {
+                if immediate {
+                    return Err(ErrorKind::NotAvailable {
+                        what: format!(
+                            "DEPLACER IMMEDIAT … {} while the robot moves, other than a line onto a running line or circle of the same frame",
+                            kept.first().copied().unwrap_or("")
+                        ),
+                    });
+                }
+                t = self.wait_for(robot, t)?;
+            }
+            // the moved frame is where the robot has brought it by now
+            let rs = &self.robots[robot];
+            if let Some(first) = frame_poses.first_mut() {
+                *first = Some(rs.arm.robot_in_station(&rs.q) * moved.robot_in_frame.inverse());
+            }
         }
         let request = PhysicalRequest {
             statement: r.statement,
@@ -165,23 +123,26 @@ impl Executive {
             line: r.line,
             now: t,
         };
-        let path = match kind {
-            PathKind::Cartesian => self.cartesian_move(&request),
-            PathKind::Circle => self.circle_move(&request),
-            PathKind::Table => self.follow_table(&request),
-            PathKind::Via => self.via_move(&request),
-        }?;
-        let (kind, planned) = (path.kind, path.planned);
-        let law = Law::path(path, self.robots[robot].q);
-        self.start(robot, kind, law, planned, r.line, t);
-        if let Some(period) = flow.watch {
-            self.watch = Some(Watch {
-                robot: robot as u32 + 1,
-                period,
+        if blend {
+            let (frame, goal, timing) = self.line_goal(&request)?;
+            self.robots[robot].task.pending = Some(Pending::ReplaceLine {
+                frame,
+                goal,
+                timing,
+                line: r.line,
             });
-        } else if !flow.nowait {
-            t = self.wait_for(robot, t)?;
+        } else {
+            let path = match kind {
+                PathKind::Cartesian => self.cartesian_move(&request),
+                PathKind::Circle => self.circle_move(&request),
+                PathKind::Table => self.follow_table(&request),
+                PathKind::Via => self.via_move(&request),
+            }?;
+            let (kind, planned) = (path.kind, path.planned);
+            let law = Law::path(path, self.robots[robot].q);
+            self.start(robot, kind, law, planned, r.line, t);
         }
+        t = self.hand_over(robot, watch, nowait, t)?;
         Ok(t - r.now)
     }
 }
@@ -222,6 +183,14 @@ impl Law {
         match self {
             Law::Profile(_) => None,
             Law::Path { path, .. } => Some(path.period),
+        }
+    }
+
+    /// The geometry a stop or a blend brakes along (a line or a circle).
+    pub(super) fn braking(&self) -> Option<std::rc::Rc<super::joint_path::Braking>> {
+        match self {
+            Law::Path { path, .. } => path.braking.clone(),
+            Law::Profile(_) => None,
         }
     }
 

@@ -75,3 +75,34 @@ pub fn thread_cpu_time() -> std::time::Duration {
     assert_eq!(rc, 0, "clock_gettime(CLOCK_THREAD_CPUTIME_ID) failed");
     std::time::Duration::new(ts.tv_sec as u64, ts.tv_nsec as u32)
 }
+
+/// Criterion's measurement of the calling thread's CPU time
+/// ([`thread_cpu_time`]), for `LM_BENCH_CLOCK=thread-cpu` runs on a shared
+/// machine; in nanoseconds, formatted as wall time is.
+pub struct ThreadCpuTime;
+
+static WALL: criterion::measurement::WallTime = criterion::measurement::WallTime;
+
+impl criterion::measurement::Measurement for ThreadCpuTime {
+    type Intermediate = std::time::Duration;
+    type Value = std::time::Duration;
+    fn start(&self) -> std::time::Duration {
+        thread_cpu_time()
+    }
+    fn end(&self, start: std::time::Duration) -> std::time::Duration {
+        thread_cpu_time().saturating_sub(start)
+    }
+    fn add(&self, a: &std::time::Duration, b: &std::time::Duration) -> std::time::Duration {
+        *a + *b
+    }
+    fn zero(&self) -> std::time::Duration {
+        std::time::Duration::ZERO
+    }
+    fn to_f64(&self, v: &std::time::Duration) -> f64 {
+        v.as_nanos() as f64
+    }
+    fn formatter(&self) -> &dyn criterion::measurement::ValueFormatter {
+        // Same unit (ns) as wall time, so the same formatting.
+        WALL.formatter()
+    }
+}

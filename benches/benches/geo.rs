@@ -8,14 +8,13 @@
 #[global_allocator]
 static GLOBAL: mimalloc::MiMalloc = mimalloc::MiMalloc;
 
-use criterion::measurement::{Measurement, ValueFormatter, WallTime};
+use criterion::measurement::Measurement;
 use criterion::Criterion;
 use lm::math::Vec3;
 use lm_geo::solve::{solve, Constraint, Entity, Relation, SolveOptions};
 use lm_geo::{translate, ModelSource, Options};
 use std::hint::black_box;
 use std::path::PathBuf;
-use std::time::Duration;
 
 fn plane(p: [f64; 3], n: [f64; 3]) -> Entity {
     Entity::Plane {
@@ -150,39 +149,10 @@ fn geo<M: Measurement>(c: &mut Criterion<M>) {
     g.finish();
 }
 
-/// CPU time of the calling thread (Linux `CLOCK_THREAD_CPUTIME_ID`).
-struct ThreadCpuTime;
-
-static WALL: WallTime = WallTime;
-
-impl Measurement for ThreadCpuTime {
-    type Intermediate = Duration;
-    type Value = Duration;
-    fn start(&self) -> Duration {
-        lm_benches::thread_cpu_time()
-    }
-    fn end(&self, start: Duration) -> Duration {
-        lm_benches::thread_cpu_time().saturating_sub(start)
-    }
-    fn add(&self, a: &Duration, b: &Duration) -> Duration {
-        *a + *b
-    }
-    fn zero(&self) -> Duration {
-        Duration::ZERO
-    }
-    fn to_f64(&self, v: &Duration) -> f64 {
-        v.as_nanos() as f64
-    }
-    fn formatter(&self) -> &dyn ValueFormatter {
-        // Same unit (ns) as wall time, so the same formatting.
-        WALL.formatter()
-    }
-}
-
 fn main() {
     if std::env::var("LM_BENCH_CLOCK").as_deref() == Ok("thread-cpu") {
         let mut c = Criterion::default()
-            .with_measurement(ThreadCpuTime)
+            .with_measurement(lm_benches::ThreadCpuTime)
             .configure_from_args();
         geo(&mut c);
         c.final_summary();

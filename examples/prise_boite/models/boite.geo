@@ -2,7 +2,7 @@ CO The box of the thesis' grasp (ch. 5 §5.2). Its frame is such that
    prise-boite solves to the thesis' LM version
    TRANSLAT(VECT(-1,0,-1),12.)*ROT(VZ,PI): the grip sits 12 mm from the
    frame's origin along (-1,0,-1), hence the 6*SQRT(2) in the numbers.
-   Normals point out of the material. A box 40 mm wide between r3 and r2;
+   Normals point out of the material. A box 40 mm wide between r3 and r2,
    r5 is a ledge 52 mm from r2, for the contradictory test. The frame's z
    axis points into the box from its top r1: the box is 40 mm high, its
    bottom face dessous at z = r1 + 40;

@@ -1,4 +1,4 @@
-CO The gripper of the thesis' grasp (ch. 5 §5.2), as lm-geo.md §1 gives it;
+CO The gripper of the thesis' grasp (ch. 5 §5.2), as lm-geo.md §1 gives it:
    face_1 is fitted to the group of that name in pince.obj;
 OBJET pince;
   MAILLAGE "pince.obj";

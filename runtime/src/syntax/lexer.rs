@@ -202,13 +202,6 @@ impl Lexer<'_> {
     }
 
     fn comment(&mut self, start: usize) {
-        if self.out.tokens.is_empty() {
-            if let Some(end) = header_comment_end(self.text, start, self.pos) {
-                self.pos = end;
-                self.trivia(start, true);
-                return;
-            }
-        }
         match self.text[self.pos..].find(';') {
             Some(i) => {
                 self.pos += i + 1;
@@ -373,55 +366,6 @@ fn fold_ascii(raw: &str) -> String {
     out
 }
 
-/// The end (after its `;`) of a file's header comment, when the ordinary
-/// rule would cut it short.
-///
-/// A file that opens with a `CO` comment spread over indented continuation
-/// lines (the header of the transcribed thesis programs) may hold `;` in its
-/// prose. Such a header runs to the last `;` that ends a line before the
-/// first line starting in column 1 — unless the first `;` is followed on its
-/// line by a reserved word (`CO titre; PROGRAMME P;`), where the ordinary
-/// rule of lm.md §1 applies. See docs/decisions.md.
-fn header_comment_end(text: &str, start: usize, after_co: usize) -> Option<usize> {
-    let first_semi = after_co + text[after_co..].find(';')?;
-    let rest_of_line = text[first_semi + 1..].lines().next().unwrap_or("");
-    let next_word: String = rest_of_line
-        .trim_start()
-        .chars()
-        .take_while(|c| is_ident_continue(*c))
-        .collect();
-    if reserved(&fold(&next_word)).is_some() {
-        return None;
-    }
-    // The block: the CO line and the lines after it that start with white
-    // space (or are empty).
-    let mut block_end = text[start..]
-        .find('\n')
-        .map_or(text.len(), |i| start + i + 1);
-    while block_end < text.len() {
-        let line_end = text[block_end..]
-            .find('\n')
-            .map_or(text.len(), |i| block_end + i + 1);
-        let line = &text[block_end..line_end];
-        if line.starts_with(|c: char| !c.is_whitespace()) {
-            break;
-        }
-        block_end = line_end;
-    }
-    // The last `;` of the block that ends its line.
-    let mut best = None;
-    let mut line_start = start;
-    for line in text[start..block_end].split_inclusive('\n') {
-        let trimmed = line.trim_end();
-        if trimmed.ends_with(';') {
-            best = Some(line_start + trimmed.len());
-        }
-        line_start += line.len();
-    }
-    let end = best?;
-    (end > first_semi + 1).then_some(end)
-}
-
 /// Is this keyword one that the English table spells differently? Used to
 /// decide a unit's language from its first keyword.
 pub fn kw_has_distinct_english(kw: Kw) -> bool {
@@ -475,21 +419,6 @@ mod tests {
         assert_eq!(l.trivia.iter().filter(|t| t.is_comment).count(), 1);
         let texts: Vec<_> = l.tokens.iter().map(|t| t.spelling()).collect();
         assert_eq!(texts, ["B", ";", "COL", ""]);
-    }
-
-    #[test]
-    fn header_comment_keeps_its_prose_semicolons() {
-        let src = "CO header (a; b) and c;\n   more; text;\nPROGRAMME P;";
-        let l = lex(src, FileId(0));
-        assert!(l.diagnostics.is_empty());
-        assert_eq!(l.tokens[0].text, "PROGRAMME");
-        // A first `;` followed by code: the ordinary rule.
-        let l = lex("CO titre; PROGRAMME P;\nDEBUT", FileId(0));
-        assert_eq!(l.tokens[0].text, "PROGRAMME");
-        // Not at the file's start: the ordinary rule.
-        let l = lex("X; CO a; b;\n  c;\nY", FileId(0));
-        let texts: Vec<_> = l.tokens.iter().map(|t| t.spelling()).collect();
-        assert_eq!(texts, ["X", ";", "B", ";", "C", ";", "Y", ""]);
     }
 
     #[test]

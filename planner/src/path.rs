@@ -13,7 +13,7 @@
 use crate::expr::Expr;
 use crate::spec::{Coord, SegmentSpec, TrajSpec};
 use lm::diagnostic::{Diagnostic, Span};
-use lm::math::{trsf, Iso3, Rot3, Vec3};
+use lm::math::{angle_between, trsf, Iso3, Rot3, Vec3};
 use nalgebra as na;
 
 /// Sampling settings.
@@ -285,14 +285,6 @@ fn d1(f: &[Vec3; 3], h: f64) -> Vec3 {
 
 fn d2(f: &[Vec3; 3], h: f64) -> Vec3 {
     (f[2] - f[1] * 2.0 + f[0]) / (h * h)
-}
-
-fn angle_between(a: &Vec3, b: &Vec3) -> f64 {
-    let (na, nb) = (a.norm(), b.norm());
-    if na == 0.0 || nb == 0.0 {
-        return if na == nb { 0.0 } else { std::f64::consts::PI };
-    }
-    (a.cross(b).norm()).atan2(a.dot(b))
 }
 
 impl Path {

@@ -23,6 +23,37 @@ pub const PI: Real = std::f64::consts::PI;
 /// set to 0 (lm.md §5, printed forms).
 pub const GIMBAL_EPS: Real = 1e-9;
 
+/// The angle between two vectors [rad], in [0, π], by atan2 of the cross
+/// and dot products (accurate near 0 and π, unlike acos). Two zero vectors
+/// make 0, a zero and a non-zero one π.
+pub fn angle_between(a: &Vec3, b: &Vec3) -> Real {
+    let (na, nb) = (a.norm(), b.norm());
+    if na == 0.0 || nb == 0.0 {
+        return if na == nb { 0.0 } else { PI };
+    }
+    (a.cross(b).norm()).atan2(a.dot(b))
+}
+
+/// The part of `v` orthogonal to the unit vector `u`.
+pub fn perp(u: &Vec3, v: &Vec3) -> Vec3 {
+    v - u * u.dot(v)
+}
+
+/// Two unit vectors orthogonal to the unit vector `u` and to each other,
+/// `(e1, u × e1)`. The seed axis is the first of x, y, z that is far from
+/// `u`, so the pair depends only on `u` (the same bits every run).
+pub fn orthonormal_pair(u: &Vec3) -> (Vec3, Vec3) {
+    let seed = if u.x.abs() < 0.6 {
+        Vec3::x()
+    } else if u.y.abs() < 0.6 {
+        Vec3::y()
+    } else {
+        Vec3::z()
+    };
+    let e1 = perp(u, &seed).normalize();
+    (e1, u.cross(&e1))
+}
+
 /// `TRANSLAT(VECT(x,y,z)) * ROT(VZ,psi) * ROT(VY,theta) * ROT(VX,phi)`.
 pub fn trsf(x: Real, y: Real, z: Real, psi: Real, theta: Real, phi: Real) -> Iso3 {
     let rot = Rot3::from_axis_angle(&Vec3::z_axis(), psi)

@@ -1,9 +1,8 @@
 //! The freedoms left and the DOF each relation removed: the null space of
 //! the relations' first-order (twist) Jacobian at the solution.
 
-use super::rotation::orthonormal_pair;
 use super::{Constraint, Entity, Freedom, Relation, SolveOptions};
-use lm::math::{Iso3, Mat3, Real, Vec3};
+use lm::math::{orthonormal_pair, Iso3, Mat3, Real, Vec3};
 use nalgebra as na;
 
 /// A row of the twist Jacobian: `(ω / L, v)`.

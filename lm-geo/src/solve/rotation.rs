@@ -3,7 +3,7 @@
 //! relations) fix R as a triad, or up to a turn about one axis.
 
 use super::{Constraint, Entity, Mismatch, Relation, SolveError, SolveOptions};
-use lm::math::{Mat3, Real, Rot3, Vec3};
+use lm::math::{angle_between, orthonormal_pair, perp, Mat3, Real, Rot3, Vec3};
 use nalgebra as na;
 
 /// A direction equation `R a = b` and the relations it came from.
@@ -25,28 +25,6 @@ impl Pair {
             vec![self.src[0]]
         }
     }
-}
-
-fn angle_between(a: &Vec3, b: &Vec3) -> Real {
-    a.cross(b).norm().atan2(a.dot(b))
-}
-
-/// The part of `v` orthogonal to the unit vector `u`.
-fn perp(u: &Vec3, v: &Vec3) -> Vec3 {
-    v - u * u.dot(v)
-}
-
-/// Two unit vectors orthogonal to the unit vector `u` and to each other.
-pub(super) fn orthonormal_pair(u: &Vec3) -> (Vec3, Vec3) {
-    let seed = if u.x.abs() < 0.6 {
-        Vec3::x()
-    } else if u.y.abs() < 0.6 {
-        Vec3::y()
-    } else {
-        Vec3::z()
-    };
-    let e1 = perp(u, &seed).normalize();
-    (e1, u.cross(&e1))
 }
 
 fn merge(mut a: Vec<usize>, b: &[usize]) -> Vec<usize> {

@@ -2,9 +2,8 @@
 //! linear in t (`n · t = c`), solved by least squares with rank detection;
 //! when they disagree, the smallest group of relations that does.
 
-use super::rotation::orthonormal_pair;
 use super::{Constraint, Entity, Mismatch, Relation, SolveError, SolveOptions};
-use lm::math::{Mat3, Real, Vec3};
+use lm::math::{orthonormal_pair, Mat3, Real, Vec3};
 use nalgebra as na;
 
 /// The linear equations `n · t = c` (n unit) of relation `c` given R: at

@@ -6,11 +6,11 @@
 
 use crate::model::{self, Model};
 use crate::solve::{self, Constraint, Entity, Freedom, Mismatch, Relation, Solution, SolveError};
+use lm::cell::{CellFile, ObjectSection};
+use lm::check::builtins::Constant;
 use lm::diagnostic::{Diagnostic, SourceMap, Span};
 use lm::math::{Iso3, Real, Vec3};
 use lm::syntax::ast::{self, DeclItem, EntityRef, GeoDecl, RelationKind};
-use std::collections::HashMap;
-use std::hash::{BuildHasherDefault, Hasher};
 use std::path::{Path, PathBuf};
 
 /// Where models and cells are looked for.
@@ -91,31 +91,11 @@ pub struct Geometry {
     situation_at: NameMap<usize>,
 }
 
-/// FNV-1a over a name's bytes. Code generation looks up every identifier
-/// token of the program among the object names, and for such short keys
-/// SipHash's setup costs more than the lookup; the keys are the program's
-/// own names, so flooding them only slows its own translation.
-pub struct NameHasher(u64);
-
-impl Default for NameHasher {
-    fn default() -> Self {
-        NameHasher(0xcbf2_9ce4_8422_2325)
-    }
-}
-
-impl Hasher for NameHasher {
-    fn finish(&self) -> u64 {
-        self.0
-    }
-    fn write(&mut self, bytes: &[u8]) {
-        for b in bytes {
-            self.0 = (self.0 ^ u64::from(*b)).wrapping_mul(0x0100_0000_01b3);
-        }
-    }
-}
-
 /// A map keyed by canonical names.
-pub type NameMap<V> = HashMap<String, V, BuildHasherDefault<NameHasher>>;
+///
+/// Code generation looks up every identifier token of the program among
+/// the object names: FNV, not SipHash.
+pub type NameMap<V> = lm::hash::FnvMap<String, V>;
 
 impl Geometry {
     pub fn object(&self, name: &str) -> Option<&Object> {
@@ -161,7 +141,8 @@ fn constant(e: &ast::Expr) -> Option<Real> {
     match &e.kind {
         K::Int(i) => Some(*i as Real),
         K::Real(r) => Some(*r),
-        K::Name(n) if n.text == "PI" => Some(lm::math::PI),
+        // PI and the unit constants (MM, CM, DG, …): the checker's table.
+        K::Name(n) => Constant::lookup(&n.text).and_then(Constant::real_value),
         K::Unary {
             op: ast::UnOp::Neg,
             operand,
@@ -276,19 +257,6 @@ impl ModelSource for FsModels {
     }
 }
 
-#[derive(serde::Deserialize)]
-struct CellFile {
-    #[serde(default)]
-    object: Vec<CellObject>,
-}
-
-#[derive(serde::Deserialize)]
-struct CellObject {
-    name: String,
-    #[serde(default)]
-    pose: Option<[Real; 6]>,
-}
-
 struct Builder<'a> {
     src: &'a str,
     sources: &'a mut SourceMap,
@@ -296,7 +264,7 @@ struct Builder<'a> {
     opts: &'a Options,
     diags: Vec<Diagnostic>,
     geo: Geometry,
-    cell: Option<Result<Vec<CellObject>, String>>,
+    cell: Option<Result<Vec<ObjectSection>, String>>,
     /// Situations being solved, by index (an assembly's situation is
     /// solved on demand): a cycle through assemblies is an error, not a hang.
     solving: Vec<usize>,
@@ -542,9 +510,10 @@ impl Builder<'_> {
     fn cell_pose(&mut self, object: &str) -> Result<[Real; 6], String> {
         if self.cell.is_none() {
             let loaded = self.models.cell().and_then(|(path, text)| {
-                toml::from_str::<CellFile>(&text)
-                    .map(|c| c.object)
-                    .map_err(|e| format!("the cell {} does not read: {e}", path.display()))
+                // The cell as `lm run` reads it (lm::cell's schema).
+                CellFile::parse(&text, &path)
+                    .map(|c| c.objects)
+                    .map_err(|e| format!("the cell does not read: {e}"))
             });
             self.cell = Some(loaded);
         }
@@ -552,7 +521,7 @@ impl Builder<'_> {
             Some(Ok(objs)) => objs
                 .iter()
                 .find(|o| o.name == object)
-                .map(|o| o.pose.unwrap_or([0.0; 6]))
+                .map(|o| o.pose)
                 .ok_or_else(|| format!("the cell has no object named \"{object}\"")),
             Some(Err(e)) => Err(e.clone()),
             None => Err("no cell".into()),

@@ -6,6 +6,7 @@
 //! equation tens of thousands of times, so the RPN is turned into a flat
 //! program with names resolved once (LM unit constants folded to numbers).
 
+use lm::check::builtins::Constant;
 use meval::tokenizer::{Operation, Token};
 use meval::{ParseError, RPNError};
 
@@ -40,19 +41,9 @@ pub struct ExprError {
     pub message: String,
 }
 
-/// LM unit constants (lm.md §2; same values as the checker's).
+/// LM unit constants (lm.md §2): the checker's table, any letter case.
 pub fn constant(name: &str) -> Option<f64> {
-    use std::f64::consts::PI;
-    Some(match name.to_ascii_uppercase().as_str() {
-        "MM" | "S" | "N" | "KG" | "RD" => 1.0,
-        "CM" => 10.0,
-        "M" => 1000.0,
-        "MS" => 0.001,
-        "MN" => 60.0,
-        "DG" => PI / 180.0,
-        "PI" => PI,
-        _ => return None,
-    })
+    Constant::lookup(&name.to_ascii_uppercase()).and_then(Constant::real_value)
 }
 
 fn function(name: &str, nargs: usize) -> Option<Op> {

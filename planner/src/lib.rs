@@ -18,7 +18,6 @@ pub mod profile;
 pub mod report;
 pub mod sample;
 pub mod spec;
-pub mod table;
 
 use lm::diagnostic::{Diagnostic, FileId, Span};
 use lm::math::trsf_params;
@@ -80,7 +79,7 @@ impl Plan {
 
     /// The table's `.traj` text.
     pub fn table_text(&self) -> String {
-        table::write(&self.sampled.table)
+        self.sampled.table.write()
     }
 
     /// A joint-space failure of this plan's table as a diagnostic at the

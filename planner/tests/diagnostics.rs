@@ -1,7 +1,7 @@
 //! Malformed `.lmt` and `.traj` files are refused with their line: each
 //! file of tests/data/lmt_errors and tests/data/traj_errors sits next to a
 //! `.expected` holding the rendered diagnostics (`LINE:COL: error: …`).
-//! `LMTRAJ_BLESS=1 cargo test -p lm-planner --test diagnostics` rewrites them.
+//! `LM_BLESS=1 cargo test -p lm-planner --test diagnostics` rewrites them.
 
 use lm::diagnostic::SourceMap;
 use lm::traj::TrajTable;
@@ -24,7 +24,7 @@ fn files(dir: &str, ext: &str) -> Vec<PathBuf> {
 
 fn compare(path: &Path, got: &str) -> Option<String> {
     let exp = path.with_extension("expected");
-    if std::env::var_os("LMTRAJ_BLESS").is_some() {
+    if std::env::var("LM_BLESS").is_ok_and(|v| v == "1") {
         std::fs::write(&exp, got).unwrap();
         return None;
     }

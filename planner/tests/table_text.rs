@@ -1,10 +1,9 @@
-//! The table text lmtraj writes (`lm_planner::table`, zmij digits) reads back
-//! as the same table, bit for bit, with the header `lm::traj` writes: on
-//! random rows (tiny, huge, negative, zero, −0) and on planned tables.
+//! The table text lmtraj writes (`lm::traj::TrajTable::write`, zmij digits)
+//! reads back as the same table, bit for bit: on random rows (tiny, huge,
+//! negative, zero, −0) and on planned tables.
 
 use lm::math::Vec3;
 use lm::traj::{TrajRow, TrajTable};
-use lm_planner::table;
 use proptest::prelude::*;
 
 fn same(a: &TrajTable, b: &TrajTable) {
@@ -41,13 +40,6 @@ fn same(a: &TrajTable, b: &TrajTable) {
 
 /// The header lines but DUREE (which `table` writes in full where 9
 /// decimals would not read back; `lm::traj` writes those unreadable).
-fn header(text: &str) -> Vec<&str> {
-    text.lines()
-        .take(6)
-        .filter(|l| !l.starts_with("DUREE"))
-        .collect()
-}
-
 fn number() -> impl Strategy<Value = f64> {
     prop_oneof![
         Just(0.0),
@@ -84,11 +76,8 @@ proptest! {
                 })
                 .collect(),
         };
-        let text = table::write(&t);
-        let back = TrajTable::parse(&text).unwrap();
+        let back = TrajTable::parse(&t.write()).unwrap();
         same(&t, &back);
-        let theirs = t.write();
-        prop_assert_eq!(header(&text), header(&theirs));
     }
 }
 
@@ -102,12 +91,6 @@ fn planned_tables_read_back_as_planned() {
         let plan = lm_planner::plan(&text, lm::diagnostic::FileId(0), &Default::default()).unwrap();
         let ours = plan.table_text();
         same(plan.table(), &TrajTable::parse(&ours).unwrap());
-        same(
-            &TrajTable::parse(&plan.table().write()).unwrap(),
-            &TrajTable::parse(&ours).unwrap(),
-        );
-        let theirs = plan.table().write();
-        assert_eq!(header(&ours), header(&theirs));
         n += 1;
     }
     assert!(n >= 5);
@@ -130,6 +113,6 @@ fn an_odd_period_still_reads_back() {
             46
         ],
     };
-    let back = TrajTable::parse(&table::write(&t)).unwrap();
+    let back = TrajTable::parse(&t.write()).unwrap();
     same(&t, &back);
 }

@@ -49,6 +49,15 @@ pub struct CellFile {
     pub manual: Option<ManualSection>,
 }
 
+impl CellFile {
+    /// Cell `text` (as if read from `file`) read against the schema: TOML
+    /// types and keys only, no value checked and no robot loaded. For tools
+    /// that need a section of the cell (lmgeo's objects) and no robot.
+    pub fn parse(text: &str, file: &Path) -> Result<CellFile, CellError> {
+        toml::from_str(text).map_err(|e| syntax_error(text, file, &e))
+    }
+}
+
 /// Where a cell is read from and what the environment adds.
 #[derive(Clone, Debug, Default)]
 pub struct CellOptions {
@@ -220,7 +229,7 @@ impl Cell {
 
     /// Check cell `text` as if read from `file`.
     pub fn parse(text: &str, file: &Path, options: &CellOptions) -> Result<Cell, CellError> {
-        let raw: CellFile = toml::from_str(text).map_err(|e| syntax_error(text, file, &e))?;
+        let raw = CellFile::parse(text, file)?;
         let dir = file.parent().unwrap_or(Path::new("."));
         let mut ctx = Ctx {
             file,

@@ -221,7 +221,7 @@ enum Sym {
 }
 
 /// Scope look-ups hash short names all the time: FNV, not SipHash.
-type FastMap<K, V> = HashMap<K, V, std::hash::BuildHasherDefault<crate::syntax::keywords::Fnv>>;
+type FastMap<K, V> = crate::hash::FnvMap<K, V>;
 
 #[derive(Default)]
 struct Frame {
@@ -1262,7 +1262,7 @@ impl Checker<'_> {
                 let d = if strip(cand) == strip(name) {
                     0
                 } else {
-                    edit_distance(cand, name)
+                    strsim::levenshtein(cand, name)
                 };
                 if d <= 2 && d < name.len() / 2 + 1 && best.as_ref().is_none_or(|(bd, _)| d < *bd) {
                     best = Some((d, cand.clone()));
@@ -1629,21 +1629,6 @@ fn first_file_id(f: &File) -> Option<crate::diagnostic::FileId> {
         Item::Unit(u) => u.span.file,
         Item::Fragment(fr) => fr.span.file,
     })
-}
-
-fn edit_distance(a: &str, b: &str) -> usize {
-    let a: Vec<char> = a.chars().collect();
-    let b: Vec<char> = b.chars().collect();
-    let mut prev: Vec<usize> = (0..=b.len()).collect();
-    for i in 1..=a.len() {
-        let mut cur = vec![i; b.len() + 1];
-        for j in 1..=b.len() {
-            let sub = prev[j - 1] + usize::from(a[i - 1] != b[j - 1]);
-            cur[j] = sub.min(prev[j] + 1).min(cur[j - 1] + 1);
-        }
-        prev = cur;
-    }
-    prev[b.len()]
 }
 
 fn d_span(d: &Decl) -> Span {

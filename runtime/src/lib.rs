@@ -10,10 +10,13 @@ pub mod diagnostic;
 pub mod executive;
 pub mod fmt;
 pub mod frontend;
+pub mod hash;
 pub mod link;
 pub mod lme;
 pub mod math;
 pub mod path;
+/// Charts for `lm run --plot`: plotters is a dependency of the binary only.
+#[cfg(feature = "cli")]
 pub mod plot;
 pub mod profile;
 pub mod render;

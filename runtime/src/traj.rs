@@ -338,33 +338,38 @@ impl TrajTable {
 
     /// The table as text, French headers, shortest round-trip numbers (so
     /// composing the rows read back gives the same poses bit for bit).
+    ///
+    /// The rows' numbers are formatted by zmij: the shortest digits that
+    /// read back to the same f64, like `Display`, about five times faster,
+    /// which matters when the text of a 1,000-row table is a fifth of a
+    /// whole lmtraj run. They may come out in exponent form (`1.5e-7`); the
+    /// reader takes both.
     pub fn write(&self) -> String {
-        let mut out = String::with_capacity(64 + self.rows.len() * 200);
+        let mut out = String::with_capacity(160 + self.rows.len() * 12 * 24);
         let _ = writeln!(out, "LMTRAJ {VERSION}");
         let _ = writeln!(out, "NOM {}", self.name);
         let _ = writeln!(out, "PERIODE {}", self.period);
         let _ = writeln!(out, "POINTS {}", self.rows.len());
-        let _ = writeln!(out, "DUREE {}", duration_text(self.duration()));
+        let _ = writeln!(out, "DUREE {}", duration_text(self.duration(), self.period));
         out.push_str("# dx dy dz rx ry rz vx vy vz wx wy wz\n");
+        let mut buf = zmij::Buffer::new();
         for r in &self.rows {
-            let v = [
+            let fields = [
                 r.translation,
                 r.rotation,
                 r.linear_velocity,
                 r.angular_velocity,
             ];
-            let mut first = true;
-            for c in v.iter().flat_map(|v| v.iter()) {
-                if !first {
+            for (k, c) in fields.iter().flat_map(|v| v.iter()).enumerate() {
+                if k > 0 {
                     out.push(' ');
                 }
-                first = false;
                 // Zeros are most fields of many tables: skip the formatter
                 // (and −0 would print as "-0").
                 if *c == 0.0 {
                     out.push('0');
                 } else {
-                    let _ = write!(out, "{c}");
+                    out.push_str(buf.format(*c));
                 }
             }
             out.push('\n');
@@ -419,13 +424,15 @@ pub fn short(x: Real) -> String {
     }
 }
 
-/// DUREE as [`short`] prints it when that reads back within the reader's
-/// tolerance, else in full (a PERIODE such as `10*MS/3` needs more than 9
-/// decimals).
-fn duration_text(d: Real) -> String {
+/// DUREE as [`short`] prints it when that reads back within a tenth of the
+/// reader's tolerance (measured as the reader measures it, against
+/// `max(DUREE, PERIODE)`), else in full: a PERIODE such as `10*MS/3` needs
+/// more than 9 decimals, and a short table's POINTS × PERIODE would
+/// otherwise be refused.
+fn duration_text(d: Real, period: Real) -> String {
     let s = short(d);
     match s.parse::<Real>() {
-        Ok(back) if (back - d).abs() <= DURATION_TOL * 0.5 * d.abs() => s,
+        Ok(back) if (back - d).abs() <= 0.1 * DURATION_TOL * d.max(period) => s,
         _ => format!("{d}"),
     }
 }

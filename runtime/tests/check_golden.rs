@@ -1,11 +1,14 @@
 //! Data-driven checker tests: every `tests/check/*.lm` is checked (parse
 //! only for `*.syntax.lm`) and its diagnostics compared with the `.expected`
-//! file beside it. `LM_BLESS=1 cargo test` rewrites the expected files;
-//! review the diff by hand before committing.
+//! file beside it, one test per file. `LM_BLESS=1 cargo test` rewrites the
+//! expected files; review the diff by hand before committing.
 
 use lm::check::CheckOptions;
 use lm::frontend::{compile_paths, Depth};
 use std::path::{Path, PathBuf};
+
+#[path = "support/golden.rs"]
+mod golden;
 
 fn render(path: &Path) -> String {
     let depth = if path.to_string_lossy().ends_with(".syntax.lm") {
@@ -50,32 +53,15 @@ fn render(path: &Path) -> String {
     out
 }
 
-#[test]
-fn check_golden() {
+fn main() {
     let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/check");
-    let mut files: Vec<PathBuf> = std::fs::read_dir(&dir)
-        .expect("tests/check exists")
-        .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| p.extension().is_some_and(|x| x == "lm"))
+    let tests = golden::files(&dir, "lm", 10)
+        .into_iter()
+        .map(|f| {
+            let name = golden::name_of(&f);
+            let test = move || golden::compare(&f.with_extension("expected"), &render(&f), false);
+            (name, Box::new(test) as golden::Test)
+        })
         .collect();
-    files.sort();
-    assert!(files.len() >= 10, "the golden folder lost its files");
-    let bless = std::env::var_os("LM_BLESS").is_some();
-    let mut failures = Vec::new();
-    for f in &files {
-        let got = render(f);
-        let exp_path = f.with_extension("expected");
-        if bless {
-            std::fs::write(&exp_path, &got).expect("write expected");
-            continue;
-        }
-        let want = std::fs::read_to_string(&exp_path).unwrap_or_default();
-        if got != want {
-            failures.push(format!(
-                "--- {}\n=== expected:\n{want}=== got:\n{got}",
-                f.display()
-            ));
-        }
-    }
-    assert!(failures.is_empty(), "{}", failures.join("\n"));
+    golden::run(tests)
 }

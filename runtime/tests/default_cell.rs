@@ -34,7 +34,7 @@ fn from_home_the_tool_moves_100_mm_every_way_cartesian_and_free() {
         }
     }
     src += "ECRIRE DISTANCE(ROBOT(1), HOME) < 0.001;\nFIN;\n";
-    let r = run_src(&src, "hundred");
+    let r = run_src(&src, &[]);
     assert!(r.ok, "{}", r.stderr);
     assert_eq!(r.stdout, "VRAI\n");
     assert_eq!(
@@ -55,7 +55,7 @@ fn from_home_the_tool_turns_half_a_radian_about_every_axis() {
         src += "DEPLACER ROBOT(1) A HOME EN CARTESIEN;\n";
     }
     src += "ECRIRE DISTANCE(ROBOT(1), HOME) < 0.001;\nFIN;\n";
-    let r = run_src(&src, "turn");
+    let r = run_src(&src, &[]);
     assert!(r.ok, "{}", r.stderr);
     assert_eq!(r.stdout, "VRAI\n");
 }

@@ -40,7 +40,7 @@ fn motions(r: &Run) -> Vec<(f64, f64, f64)> {
 
 #[test]
 fn free_moves_example_takes_the_analytic_times() {
-    let r = run_file(&root().join("examples/free_moves/main.lm"), "example");
+    let r = run_file(&root().join("examples/free_moves/main.lm"), &[]);
     assert!(r.ok, "{}", r.stderr);
     assert_eq!(
         r.stdout,
@@ -71,7 +71,7 @@ fn free_moves_example_takes_the_analytic_times() {
     // at least the sum of the motions
     let seg = r.header.iter().position(|h| h == "segment").unwrap();
     let q1 = r.header.iter().position(|h| h == "q1").unwrap();
-    let last1 = r.trace.iter().rfind(|row| row[seg] == 1.0).unwrap();
+    let last1 = r.rows.iter().rfind(|row| row[seg] == 1.0).unwrap();
     assert!((last1[q1] - 0.5).abs() < 1e-12);
     assert!((last1[0] - m[0].2).abs() < 1e-12);
     let total: f64 = m.iter().map(|x| x.1).sum();
@@ -80,13 +80,13 @@ fn free_moves_example_takes_the_analytic_times() {
 
 #[test]
 fn every_trace_sample_respects_speed_and_acceleration() {
-    let r = run_file(&root().join("examples/free_moves/main.lm"), "limits");
+    let r = run_file(&root().join("examples/free_moves/main.lm"), &[]);
     assert!(r.ok, "{}", r.stderr);
     let lim = limits();
     let n = lim.len();
     let qd0 = r.header.iter().position(|h| h == "qd1").unwrap();
     let seg = r.header.iter().position(|h| h == "segment").unwrap();
-    for w in r.trace.windows(2) {
+    for w in r.rows.windows(2) {
         for j in 0..n {
             let (v, a) = lim[j];
             assert!(w[1][qd0 + j].abs() <= v * (1.0 + 1e-9));
@@ -107,7 +107,7 @@ fn every_trace_sample_respects_speed_and_acceleration() {
 fn too_short_a_duration_is_an_error_with_the_shortest_time() {
     let r = run_src(
         "PROGRAMME COURT;\nDEBUT\nDEPLACER AXE 1 A 0.5;\nDEPLACER AXE 1 A 0. AVEC DUREE = 0.1;\nFIN;\n",
-        "short",
+        &[],
     );
     assert!(!r.ok);
     let lim = limits();
@@ -117,15 +117,12 @@ fn too_short_a_duration_is_an_error_with_the_shortest_time() {
     assert_eq!(r.report["status"], "error");
     assert_eq!(r.report["errors"][0]["line"], 4);
     // the trace keeps the first move
-    assert!(!r.trace.is_empty());
+    assert!(!r.rows.is_empty());
 }
 
 #[test]
 fn a_joint_beyond_its_stop_is_an_error_naming_it() {
-    let r = run_src(
-        "PROGRAMME LOIN;\nDEBUT\nDEPLACER AXE 2 A 4.;\nFIN;\n",
-        "stop",
-    );
+    let r = run_src("PROGRAMME LOIN;\nDEBUT\nDEPLACER AXE 2 A 4.;\nFIN;\n", &[]);
     assert!(!r.ok);
     assert!(r.stderr.contains("joint 2 of robot 1"), "{}", r.stderr);
     assert!(r.stderr.contains(":3:"), "{}", r.stderr);
@@ -192,7 +189,7 @@ fn assert_analytic(r: &Run, c: &[f64]) {
     let mut q: Vec<f64> = cell.robots[0].home.iter().copied().collect();
     for (k, m) in motions(r).iter().enumerate() {
         let end = r
-            .trace
+            .rows
             .iter()
             .rfind(|row| row[seg] == (k + 1) as f64)
             .unwrap();
@@ -213,7 +210,7 @@ fn free_moves_of_robot_frames_take_the_time_of_their_slowest_joint() {
          DEPLACER ROBOT(1) A D AVEC VITESSE = 0.5;\n\
          DEPLACER ROBOT(1) DE TRANSLAT(VX, 60.) * ROT(VZ, 0.3) AVEC VITESSE = 0.5;\n\
          ECRIRE TEMPS_DEPL(1) >= 0.;\nFIN;\n",
-        "libre",
+        &[],
     );
     assert!(r.ok, "{}", r.stderr);
     assert_analytic(&r, &[1.0, 0.5, 0.5]);

@@ -15,11 +15,8 @@ fn motions(r: &Run) -> Vec<(u64, f64, f64, f64, Option<u64>)> {
 
 /// (t, q1, qd1) of every trace row.
 fn axis1(r: &Run) -> Vec<(f64, f64, f64)> {
-    let (t, q, qd) = (r.column("t"), r.column("q1"), r.column("qd1"));
-    r.trace
-        .iter()
-        .map(|row| (row[t], row[q], row[qd]))
-        .collect()
+    let (t, q, qd) = (r.col("t"), r.col("q1"), r.col("qd1"));
+    r.rows.iter().map(|row| (row[t], row[q], row[qd])).collect()
 }
 
 #[test]
@@ -28,7 +25,7 @@ fn jusqua_brakes_from_the_first_sample_where_the_condition_holds() {
         "PROGRAMME JUSQU;\nDEBUT\n\
          DEPLACER AXE 1 DE 1.5 JUSQUA AXE(1, 1) > 0.3;\n\
          ECRIRE AXE(1, 1);\nFIN;\n",
-        "jusqua",
+        &[],
     );
     assert!(r.ok, "{}", r.stderr);
     let m = motions(&r);
@@ -61,7 +58,7 @@ fn a_condition_that_never_holds_lets_the_motion_end() {
         "PROGRAMME JAMAIS;\nDEBUT\n\
          DEPLACER AXE 1 DE 0.5 JUSQUA TEMPS_DEPL(1) > 100.;\n\
          ECRIRE AXE(1, 1);\nFIN;\n",
-        "never",
+        &[],
     );
     assert!(r.ok, "{}", r.stderr);
     let m = motions(&r);
@@ -75,7 +72,7 @@ fn avec_frequence_sets_the_evaluation_period() {
     let r = run_src(
         "PROGRAMME FREQ;\nDEBUT\n\
          DEPLACER AXE 1 DE 1.5 JUSQUA AXE(1, 1) > 0.3 AVEC FREQUENCE = 10;\nFIN;\n",
-        "frequence",
+        &[],
     );
     assert!(r.ok, "{}", r.stderr);
     let m = motions(&r);
@@ -103,7 +100,7 @@ fn a_slow_condition_is_a_warning_of_the_watchdog() {
          RETOUR AXE(1, 1) > 0.3;\nFIN;\n\
          DEBUT\n\
          DEPLACER AXE 1 DE 1.5 JUSQUA LOIN;\nFIN;\n",
-        "watchdog",
+        &[],
     );
     assert!(r.ok, "{}", r.stderr);
     assert!(
@@ -121,7 +118,7 @@ fn a_slow_condition_is_a_warning_of_the_watchdog() {
 fn frequence_without_jusqua_and_jusqua_with_sans_attente_are_errors() {
     let r = run_src(
         "PROGRAMME F;\nDEBUT\nDEPLACER AXE 1 DE 0.2 AVEC FREQUENCE = 10;\nFIN;\n",
-        "freq-alone",
+        &[],
     );
     assert!(!r.ok);
     assert!(
@@ -131,7 +128,7 @@ fn frequence_without_jusqua_and_jusqua_with_sans_attente_are_errors() {
     );
     let r = run_src(
         "PROGRAMME F;\nDEBUT\nDEPLACER AXE 1 DE 0.2 JUSQUA AXE(1, 1) > 0.1 SANS ATTENTE;\nFIN;\n",
-        "jusqua-nowait",
+        &[],
     );
     assert!(!r.ok);
     assert!(
@@ -151,7 +148,7 @@ fn path_motions_take_jusqua_sans_attente_and_arreter_too() {
          ECRIRE EN_DEPL(1);\n\
          TANTQUE TEMPS_DEPL(1) < 0.2 FAIRE FINFAIRE;\n\
          ARRETER ROBOT;\nFIN;\n",
-        "path-flow",
+        &[],
     );
     assert!(r.ok, "{}", r.stderr);
     assert_eq!(r.stdout, "FAUX\nVRAI\n");
@@ -166,9 +163,9 @@ fn path_motions_take_jusqua_sans_attente_and_arreter_too() {
     }
     // at rest at the end, and no joint speed jumps past its acceleration
     let lim = limits();
-    let qd = r.column("qd1");
-    let t = r.column("t");
-    for w in r.trace.windows(2) {
+    let qd = r.col("qd1");
+    let t = r.col("t");
+    for w in r.rows.windows(2) {
         let dt = w[1][t] - w[0][t];
         for (j, l) in lim.iter().enumerate() {
             let dv = (w[1][qd + j] - w[0][qd + j]).abs();
@@ -180,7 +177,7 @@ fn path_motions_take_jusqua_sans_attente_and_arreter_too() {
             );
         }
     }
-    let last = r.trace.last().unwrap();
+    let last = r.rows.last().unwrap();
     assert!((0..lim.len()).all(|j| last[qd + j].abs() < 1e-9));
 }
 
@@ -190,18 +187,18 @@ fn a_stopped_cartesian_motion_brakes_on_its_line() {
         "PROGRAMME LIGNE;\nDEBUT\n\
          DEPLACER ROBOT(1) DE TRANSLAT(VECT(1., 1., 0.), 100.) EN CARTESIEN JUSQUA TEMPS_DEPL(1) > 0.2;\n\
          FIN;\n",
-        "cart-stop",
+        &[],
     );
     assert!(r.ok, "{}", r.stderr);
     let m = motions(&r);
     assert_eq!(m[0].4, Some(3), "{m:?}");
     assert!(m[0].3 < m[0].1 + m[0].2 - 0.05, "cut short: {m:?}");
-    let (x, y, z) = (r.column("x"), r.column("y"), r.column("z"));
+    let (x, y, z) = (r.col("x"), r.col("y"), r.col("z"));
     let p = |row: &Vec<f64>| [row[x], row[y], row[z]];
     // the line of the motion: from its first sample towards its last (the
     // relative TRANSLAT is in ROBOT(1)'s own frame)
-    let a = p(&r.trace[0]);
-    let b = p(r.trace.last().unwrap());
+    let a = p(&r.rows[0]);
+    let b = p(r.rows.last().unwrap());
     let len = ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2) + (b[2] - a[2]).powi(2)).sqrt();
     let u = [
         (b[0] - a[0]) / len,
@@ -209,7 +206,7 @@ fn a_stopped_cartesian_motion_brakes_on_its_line() {
         (b[2] - a[2]) / len,
     ];
     let mut travelled: f64 = 0.0;
-    for row in &r.trace {
+    for row in &r.rows {
         let q = p(row);
         let d = [q[0] - a[0], q[1] - a[1], q[2] - a[2]];
         let along = d[0] * u[0] + d[1] * u[1] + d[2] * u[2];
@@ -220,13 +217,13 @@ fn a_stopped_cartesian_motion_brakes_on_its_line() {
         assert!(
             off < 1e-6,
             "{off} mm off the line at t = {}",
-            row[r.column("t")]
+            row[r.col("t")]
         );
         assert!(along >= travelled - 1e-9, "it never goes back");
         travelled = along;
     }
     assert!(travelled < 99.0, "stopped before the goal: {travelled}");
-    let qd = r.column("qd1");
-    let last = r.trace.last().unwrap();
+    let qd = r.col("qd1");
+    let last = r.rows.last().unwrap();
     assert!((0..6).all(|j| last[qd + j].abs() < 1e-9), "at rest");
 }

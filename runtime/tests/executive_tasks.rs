@@ -17,9 +17,9 @@ fn motions(r: &Run) -> Vec<(u64, f64, f64, f64, Option<u64>)> {
 
 /// The trace rows' (t, qd1..qdn) for robot 1.
 fn speeds(r: &Run) -> Vec<(f64, Vec<f64>)> {
-    let (t, qd1) = (r.column("t"), r.column("qd1"));
+    let (t, qd1) = (r.col("t"), r.col("qd1"));
     let n = limits().len();
-    r.trace
+    r.rows
         .iter()
         .map(|row| (row[t], row[qd1..qd1 + n].to_vec()))
         .collect()
@@ -53,7 +53,7 @@ fn sans_attente_lets_the_program_run_while_the_robot_moves() {
          TANTQUE EN_DEPL(1) FAIRE N := N + 1; FINFAIRE;\n\
          ECRIRE B, \" \", N > 1000, \" \", TEMPS;\n\
          DEPLACER AXE 2 DE 0.3;\nFIN;\n",
-        "sans-attente",
+        &[],
     );
     assert!(r.ok, "{}", r.stderr);
     let m = motions(&r);
@@ -78,7 +78,7 @@ fn a_new_motion_waits_for_the_running_one() {
          DEPLACER AXE 1 DE 0.4 SANS ATTENTE;\n\
          DEPLACER AXE 1 DE -0.4 SANS ATTENTE;\n\
          FIN;\n",
-        "wait",
+        &[],
     );
     assert!(r.ok, "{}", r.stderr);
     let m = motions(&r);
@@ -87,8 +87,8 @@ fn a_new_motion_waits_for_the_running_one() {
     assert!((m[1].1 - m[0].3).abs() < 1e-12, "{m:?}");
     let duration = r.report["duration_s"].as_f64().unwrap();
     assert!(duration >= m[1].3 - 1e-12, "{duration} {m:?}");
-    let q1 = r.column("q1");
-    let last = r.trace.last().unwrap();
+    let q1 = r.col("q1");
+    let last = r.rows.last().unwrap();
     assert!(last[q1].abs() < 1e-9, "q1 ends at {}", last[q1]);
 }
 
@@ -96,7 +96,7 @@ fn a_new_motion_waits_for_the_running_one() {
 fn the_program_end_waits_for_its_motions() {
     let r = run_src(
         "PROGRAMME FIN_ATTEND;\nDEBUT\nDEPLACER AXE 1 DE 0.5 SANS ATTENTE;\nFIN;\n",
-        "end",
+        &[],
     );
     assert!(r.ok, "{}", r.stderr);
     let m = motions(&r);
@@ -112,7 +112,7 @@ fn arreter_stops_the_robot_along_its_direction_at_full_deceleration() {
          TANTQUE TEMPS_DEPL(1) < 0.3 FAIRE FINFAIRE;\n\
          ARRETER ROBOT;\n\
          ECRIRE EN_DEPL(1);\nFIN;\n",
-        "arreter",
+        &[],
     );
     assert!(r.ok, "{}", r.stderr);
     assert_eq!(r.stdout.trim(), "FAUX");
@@ -161,7 +161,7 @@ fn deplacer_immediat_replaces_the_motion_with_continuous_speeds() {
          TANTQUE TEMPS_DEPL(1) < 0.5 FAIRE FINFAIRE;\n\
          DEPLACER IMMEDIAT AXE 1 A -0.3;\n\
          ECRIRE AXE(1, 1);\nFIN;\n",
-        "immediat",
+        &[],
     );
     assert!(r.ok, "{}", r.stderr);
     let m = motions(&r);
@@ -187,8 +187,8 @@ fn fixer_immediat_vitesse_slows_the_running_motion() {
              {change}\nFIN;\n"
         )
     };
-    let fast = run_src(&src("FIXER VITESSE A 0.25;"), "vitesse-later");
-    let slow = run_src(&src("FIXER IMMEDIAT VITESSE A 0.25;"), "vitesse-now");
+    let fast = run_src(&src("FIXER VITESSE A 0.25;"), &[]);
+    let slow = run_src(&src("FIXER IMMEDIAT VITESSE A 0.25;"), &[]);
     assert!(fast.ok && slow.ok, "{} {}", fast.stderr, slow.stderr);
     let (f, s) = (motions(&fast), motions(&slow));
     // FIXER VITESSE is for the next motions; IMMEDIAT changes this one
@@ -215,7 +215,7 @@ fn fixer_immediat_vitesse_slows_the_running_motion() {
 fn arreter_on_a_robot_at_rest_does_nothing() {
     let r = run_src(
         "PROGRAMME REPOS;\nDEBUT\nARRETER ROBOT;\nDEPLACER AXE 1 DE 0.1;\nFIN;\n",
-        "rest",
+        &[],
     );
     assert!(r.ok, "{}", r.stderr);
     assert_eq!(motions(&r)[0].4, None);
@@ -228,10 +228,10 @@ fn the_same_program_gives_the_same_trace() {
                TANTQUE TEMPS_DEPL(1) < 0.4 FAIRE N := N + 1; FINFAIRE;\n\
                DEPLACER IMMEDIAT AXE 1 DE -0.2, AXE 3 DE 0.2;\n\
                ECRIRE N;\nFIN;\n";
-    let a = run_src(src, "det-a");
-    let b = run_src(src, "det-b");
+    let a = run_src(src, &[]);
+    let b = run_src(src, &[]);
     assert!(a.ok, "{}", a.stderr);
-    assert_eq!(a.trace, b.trace);
+    assert_eq!(a.rows, b.rows);
     assert_eq!(a.stdout, b.stdout);
 }
 
@@ -243,7 +243,7 @@ fn deplacer_immediat_onto_a_cartesian_line_blends_without_stopping() {
          TANTQUE TEMPS_DEPL(1) < 0.25 FAIRE FINFAIRE;\n\
          DEPLACER IMMEDIAT ROBOT(1) A D * TRANSLAT(VY, 100.) EN CARTESIEN;\n\
          ECRIRE DISTANCE(ROBOT(1), D * TRANSLAT(VY, 100.)) < 0.001;\nFIN;\n",
-        "immediat-line",
+        &[],
     );
     assert!(r.ok, "{}", r.stderr);
     assert_eq!(r.stdout, "VRAI\n");
@@ -253,9 +253,9 @@ fn deplacer_immediat_onto_a_cartesian_line_blends_without_stopping() {
     assert_eq!(r.report["motions"][1]["kind"], "cartesien");
     assert!((m[1].1 - m[0].3).abs() < 1e-12);
     // the TCP's velocity over each period, from the trace's poses
-    let (t, x, y, z) = (r.column("t"), r.column("x"), r.column("y"), r.column("z"));
+    let (t, x, y, z) = (r.col("t"), r.col("x"), r.col("y"), r.col("z"));
     let v: Vec<(f64, [f64; 3])> = r
-        .trace
+        .rows
         .windows(2)
         .map(|w| {
             let dt = w[1][t] - w[0][t];

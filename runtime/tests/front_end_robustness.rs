@@ -1,6 +1,11 @@
 //! The front end never panics and always ends, whatever the input: random
 //! soups of LM tokens (which reach far more of the parser than random
-//! bytes), random bytes, and truncations of real programs.
+//! bytes), random bytes, and truncations of real programs. On every input
+//! it also keeps the architecture's invariants: every span (of a
+//! diagnostic and of its labels) lies inside the text on character
+//! boundaries; the syntax reports at most one error per token position;
+//! and on text without syntax errors `lm fmt` round-trips, fr→en→fr and
+//! en→fr→en giving back the text in each table.
 
 use lm::check::CheckOptions;
 use lm::diagnostic::FileId;
@@ -154,17 +159,67 @@ const WORDS: &[&str] = &[
     "@",
 ];
 
+fn span_inside(text: &str, span: lm::diagnostic::Span, what: &str) {
+    let (a, b) = (span.start as usize, span.end as usize);
+    assert_eq!(span.file, FileId(0), "{what}: a span outside the only file");
+    assert!(
+        a <= b && b <= text.len(),
+        "{what}: span {a}..{b} outside the text ({} bytes)",
+        text.len()
+    );
+    assert!(
+        text.is_char_boundary(a) && text.is_char_boundary(b),
+        "{what}: span {a}..{b} cuts a character"
+    );
+}
+
+fn tr(text: &str, lang: Lang) -> String {
+    lm::fmt::translate(text, &lm::syntax::parse(text, FileId(0)), lang)
+}
+
 fn run_all(text: &str) {
     let files = vec![("t.lm".to_string(), text.to_string())];
     for depth in [Depth::Syntax, Depth::Check] {
         let c = compile_sources(&files, depth, &CheckOptions::default(), &mut NoFiles);
         for d in &c.diagnostics {
-            assert!(d.span.start <= d.span.end && d.span.end as usize <= text.len());
+            span_inside(text, d.span, &d.message);
+            for (s, m) in &d.labels {
+                span_inside(text, *s, m);
+            }
         }
     }
     let parsed = lm::syntax::parse(text, FileId(0));
-    for lang in [Lang::Fr, Lang::En] {
-        let _ = lm::fmt::translate(text, &parsed, lang);
+    // At most one syntax error per token position (a missing word is
+    // reported once; the lexer's reports are not echoed by the parser).
+    let mut starts: Vec<u32> = parsed
+        .diagnostics
+        .iter()
+        .filter(|d| d.is_error())
+        .map(|d| d.span.start)
+        .collect();
+    starts.sort_unstable();
+    if let Some(w) = starts.windows(2).find(|w| w[0] == w[1]) {
+        let at: Vec<&str> = parsed
+            .diagnostics
+            .iter()
+            .filter(|d| d.span.start == w[0])
+            .map(|d| d.message.as_str())
+            .collect();
+        panic!("two syntax errors at byte {}: {at:?}", w[0]);
+    }
+    let fr = lm::fmt::translate(text, &parsed, Lang::Fr);
+    let en = lm::fmt::translate(text, &parsed, Lang::En);
+    if !parsed.diagnostics.iter().any(|d| d.is_error()) {
+        assert_eq!(
+            tr(&tr(&fr, Lang::En), Lang::Fr),
+            fr,
+            "fr→en→fr changed the text"
+        );
+        assert_eq!(
+            tr(&tr(&en, Lang::Fr), Lang::En),
+            en,
+            "en→fr→en changed the text"
+        );
     }
 }
 
@@ -192,6 +247,11 @@ fn every_prefix_of_a_real_program_is_handled() {
         "returns.lm",
     ] {
         let text = std::fs::read_to_string(dir.join(name)).expect("golden input");
+        // The whole program has no syntax error, so it also round-trips.
+        assert!(!lm::syntax::parse(&text, FileId(0))
+            .diagnostics
+            .iter()
+            .any(|d| d.is_error()));
         let mut cut = 0;
         while cut <= text.len() {
             if text.is_char_boundary(cut) {

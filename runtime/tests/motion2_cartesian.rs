@@ -4,17 +4,17 @@
 //! axis; joint limits and unreachable paths are errors naming the sample,
 //! found before the robot moves.
 
-#[path = "support/motion2.rs"]
-mod motion2;
+#[path = "support/run.rs"]
+mod run;
 
 use lm::math::{trsf, Real, PI};
-use motion2::*;
+use run::*;
 
 #[test]
 fn a_cartesian_segment_keeps_to_the_line_and_takes_the_longer_axis_time() {
     let src = "PROGRAMME L;\nTRSF D;\nDEBUT\nD := ROBOT(1);\nFIXER VITESSE A 0.4;\n\
                DEPLACER ROBOT(1) A D * TRSF(-40., 60., -80., 0.3, 0, 0) EN CARTESIEN;\nFIN;\n";
-    let run = run_src(src, &[], "line");
+    let run = run_src(src, &[]);
     assert!(run.ok, "{}", run.stderr);
     let depart = home_pose();
     let goal = depart * trsf(-40.0, 60.0, -80.0, 0.3, 0.0, 0.0);
@@ -79,7 +79,7 @@ fn a_cartesian_segment_keeps_to_the_line_and_takes_the_longer_axis_time() {
 fn a_rotation_of_seven_quarters_turns_a_quarter_back() {
     let src = "PROGRAMME R;\nDEBUT\nFIXER VITESSE A 0.5;\n\
                DEPLACER ROBOT(1) DE ROT(VZ, 7*PI/4) EN CARTESIEN;\nFIN;\n";
-    let run = run_src(src, &[], "rot");
+    let run = run_src(src, &[]);
     assert!(run.ok, "{}", run.stderr);
     let depart = home_pose();
     let goal = depart * trsf(0.0, 0.0, 0.0, 7.0 * PI / 4.0, 0.0, 0.0);
@@ -102,7 +102,7 @@ fn joint_limits_and_unreachable_paths_name_the_sample_before_moving() {
     let src = "PROGRAMME J;\nDEBUT\nFIXER VITESSE A 0.5;\n\
                DEPLACER ROBOT(1) DE ROT(VZ, 3.) EN CARTESIEN;\n\
                DEPLACER ROBOT(1) DE ROT(VZ, 2.5) EN CARTESIEN;\nFIN;\n";
-    let run = run_src(src, &[], "jlim");
+    let run = run_src(src, &[]);
     assert!(!run.ok);
     let e = &run.report["errors"][0];
     assert_eq!(e["line"], 5);
@@ -134,7 +134,7 @@ fn joint_limits_and_unreachable_paths_name_the_sample_before_moving() {
     // 600 mm further out along the tool axis is out of the arm's reach
     let src = "PROGRAMME U;\nDEBUT\nFIXER VITESSE A 0.5;\n\
                DEPLACER ROBOT(1) DE TRANSLAT(VZ, 600.) EN CARTESIEN;\nFIN;\n";
-    let run = run_src(src, &[], "reach");
+    let run = run_src(src, &[]);
     assert!(!run.ok);
     let e = &run.report["errors"][0];
     assert_eq!(e["line"], 4);
@@ -148,7 +148,7 @@ fn joint_limits_and_unreachable_paths_name_the_sample_before_moving() {
     // an imposed duration shorter than the trapezoid time
     let src = "PROGRAMME D;\nDEBUT\n\
                DEPLACER ROBOT(1) DE TRANSLAT(VZ, -50.) EN CARTESIEN AVEC DUREE = 0.1;\nFIN;\n";
-    let run = run_src(src, &[], "dur");
+    let run = run_src(src, &[]);
     let m = run.report["errors"][0]["message"].as_str().unwrap();
     // 50 mm at full acceleration is a triangle: 2√(d/a)
     let a = default_cell().robots[0].cartesian.acceleration;
@@ -167,7 +167,7 @@ fn a_path_across_the_wrist_singularity_is_refused_at_its_sample() {
              DEPLACER ROBOT(1) DE ROT(VY, {angle}) EN CARTESIEN;\nFIN;\n"
         )
     };
-    let run = run_src(&src("1.2"), &[], "singular");
+    let run = run_src(&src("1.2"), &[]);
     assert!(!run.ok);
     let e = &run.report["errors"][0];
     assert_eq!(e["line"], 4);
@@ -177,7 +177,7 @@ fn a_path_across_the_wrist_singularity_is_refused_at_its_sample() {
         "{m}"
     );
     assert!(run.rows.is_empty(), "the robot moved");
-    let run = run_src(&src("-1.2"), &[], "wrist-limit");
+    let run = run_src(&src("-1.2"), &[]);
     let m = run.report["errors"][0]["message"].as_str().unwrap();
     assert!(
         m.starts_with("sample ") && m.contains("joint 5 of robot 1: position"),

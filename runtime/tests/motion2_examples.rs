@@ -2,16 +2,16 @@
 //! the glue-bead replay (examples/colle_semelle): motion kinds, times and
 //! end poses read from the trace and the report.
 
-#[path = "support/motion2.rs"]
-mod motion2;
+#[path = "support/run.rs"]
+mod run;
 
 use lm::math::{trsf, Vec3, PI};
 use lm::traj::TrajTable;
-use motion2::*;
+use run::*;
 
 #[test]
 fn the_deplacer_examples_run_with_their_kinds_times_and_end_poses() {
-    let run = run_file(&root().join("examples/deplacer/main.lm"), "deplacer", &[]);
+    let run = run_file(&root().join("examples/deplacer/main.lm"), &[]);
     assert!(run.ok, "{}", run.stderr);
     let kinds: Vec<String> = run
         .motions()
@@ -99,11 +99,7 @@ fn the_deplacer_examples_run_with_their_kinds_times_and_end_poses() {
 fn the_glue_bead_follows_the_planned_table_to_a_micrometre() {
     let dir = root().join("examples/colle_semelle");
     let cell = dir.join("cell.toml");
-    let run = run_file(
-        &dir.join("colle.lm"),
-        "colle",
-        &["--cell", cell.to_str().unwrap()],
-    );
+    let run = run_file(&dir.join("colle.lm"), &["--cell", cell.to_str().unwrap()]);
     assert!(run.ok, "{}", run.stderr);
     assert_eq!(run.stdout, "RETOUR = VRAI\n");
     let k = run
@@ -140,7 +136,6 @@ fn plot_draws_the_run_as_one_svg() {
     let svg = dir.join("run.svg");
     let run = run_file(
         &root().join("examples/deplacer/main.lm"),
-        "plot",
         &["--plot", svg.to_str().unwrap()],
     );
     assert!(run.ok, "{}", run.stderr);

@@ -3,12 +3,12 @@
 //! format names its line; a joint passing its limit names the sample, and
 //! nothing moves.
 
-#[path = "support/motion2.rs"]
-mod motion2;
+#[path = "support/run.rs"]
+mod run;
 
 use lm::math::{Iso3, Real, Vec3};
 use lm::traj::{TrajRow, TrajTable};
-use motion2::*;
+use run::*;
 
 /// An arc of radius 300 mm in the frame's x-y plane at up to 100 mm/s,
 /// speeding up and slowing down at 1000 mm/s² (10 mm/s per 10 ms row).
@@ -50,7 +50,7 @@ fn a_hand_written_table_is_followed_from_the_frames_pose() {
     let table = arc_table();
     let src = "PROGRAMME S;\nREPERE B;\nDEBUT\nLIER B A ROBOT PAR TRSF(0, 0, 20., 0, 0, 0);\n\
                DEPLACER B SUIVANT \"arc.traj\";\nFIN;\n";
-    let run = run_src(src, &[("arc.traj", &table.write())], "arc");
+    let run = run_src(src, &[("arc.traj", &table.write())]);
     assert!(run.ok, "{}", run.stderr);
     assert_eq!(run.motions()[0]["kind"], "suivant");
     let offset = lm::math::trsf(0.0, 0.0, 20.0, 0.0, 0.0, 0.0);
@@ -94,7 +94,7 @@ fn every_error_of_a_table_names_its_line() {
     ];
     let src = "PROGRAMME E;\nDEBUT\n\nDEPLACER ROBOT(1) SUIVANT \"bad.traj\";\nFIN;\n";
     for (i, (text, line, what)) in cases.iter().enumerate() {
-        let run = run_src(src, &[("bad.traj", text)], &format!("bad{i}"));
+        let run = run_src(src, &[("bad.traj", text)]);
         assert!(!run.ok);
         let e = &run.report["errors"][0];
         assert_eq!(e["line"], 4, "the statement's line");
@@ -105,13 +105,13 @@ fn every_error_of_a_table_names_its_line() {
     }
     // a missing table, and a period that is not a whole number of servo
     // periods
-    let run = run_src(src, &[], "missing");
+    let run = run_src(src, &[]);
     let m = run.report["errors"][0]["message"].as_str().unwrap();
     assert!(m.contains("bad.traj"), "{m}");
     let odd = good
         .replace("PERIODE 0.01", "PERIODE 0.0105")
         .replace("DUREE 0.4", "DUREE 0.42");
-    let run = run_src(src, &[("bad.traj", &odd)], "period");
+    let run = run_src(src, &[("bad.traj", &odd)]);
     let m = run.report["errors"][0]["message"].as_str().unwrap();
     assert!(m.contains("whole number of servo periods"), "{m}");
 }
@@ -147,7 +147,7 @@ fn a_table_past_a_joint_limit_is_refused_at_its_sample() {
         rows,
     };
     let src = "PROGRAMME J;\nDEBUT\nDEPLACER ROBOT(1) SUIVANT \"spin.traj\";\nFIN;\n";
-    let run = run_src(src, &[("spin.traj", &table.write())], "spin");
+    let run = run_src(src, &[("spin.traj", &table.write())]);
     assert!(!run.ok);
     let e = &run.report["errors"][0];
     assert_eq!(e["line"], 3);
@@ -165,7 +165,7 @@ fn a_fichier_variable_names_the_table_and_its_speed_is_checked() {
     let table = arc_table();
     let src = "PROGRAMME F;\nFICHIER ENTREE CHEMIN = \"arc.traj\";\nDEBUT\n\
                DEPLACER ROBOT(1) SUIVANT CHEMIN;\nFIN;\n";
-    let run = run_src(src, &[("arc.traj", &table.write())], "fichier");
+    let run = run_src(src, &[("arc.traj", &table.write())]);
     assert!(run.ok, "{}", run.stderr);
     assert_eq!(run.segment(1).len(), table.rows.len());
     // a straight line speeding up at 1000 mm/s² up to 600 mm/s: sample 51
@@ -186,7 +186,7 @@ fn a_fichier_variable_names_the_table_and_its_speed_is_checked() {
         period: 0.01,
         rows,
     };
-    let run = run_src(src, &[("arc.traj", &fast.write())], "fast");
+    let run = run_src(src, &[("arc.traj", &fast.write())]);
     assert!(!run.ok);
     let e = &run.report["errors"][0];
     assert_eq!(e["line"], 4);

@@ -4,11 +4,11 @@
 //! over the period; a corner that would break the cartesian acceleration
 //! limit is slowed down instead.
 
-#[path = "support/motion2.rs"]
-mod motion2;
+#[path = "support/run.rs"]
+mod run;
 
 use lm::math::{Real, Vec3};
-use motion2::*;
+use run::*;
 
 /// Joint acceleration limits of the cell's robot.
 fn joint_acc(cell: &lm::cell::Cell) -> Vec<Real> {
@@ -62,7 +62,7 @@ fn a_cartesian_via_chain_blends_without_stopping() {
                DEPLACER ROBOT(1) VIA D * TRANSLAT(VECT(0, 80., 0)) EN CARTESIEN,\n\
                D * TRANSLAT(VECT(80., 80., 0)) EN CARTESIEN\n\
                A D * TRANSLAT(VECT(80., 0, -60.)) EN CARTESIEN;\nFIN;\n";
-    let run = run_src(src, &[], "via");
+    let run = run_src(src, &[]);
     assert!(run.ok, "{}", run.stderr);
     assert_eq!(run.motions()[0]["kind"], "via");
     let d = home_pose();
@@ -95,7 +95,6 @@ fn a_sharp_corner_is_slowed_down_to_keep_the_cartesian_acceleration() {
     std::fs::write(dir.join("main.lm"), src).unwrap();
     let run = run_file(
         &dir.join("main.lm"),
-        "corner",
         &["--cell", cell_file.to_str().unwrap()],
     );
     assert!(run.ok, "{}", run.stderr);
@@ -130,7 +129,7 @@ fn a_free_then_cartesian_chain_blends_in_joint_space_without_stopping() {
     let src = "PROGRAMME M;\nTRSF D;\nDEBUT\nD := ROBOT(1);\nFIXER VITESSE A 0.4;\n\
                DEPLACER ROBOT(1) VIA D * TRANSLAT(VECT(0, 0, -80.)) EN LIBRE\n\
                A D * TRANSLAT(VECT(0, 100., -80.)) EN CARTESIEN;\nFIN;\n";
-    let run = run_src(src, &[], "mixed");
+    let run = run_src(src, &[]);
     assert!(run.ok, "{}", run.stderr);
     let d = home_pose();
     let via = (d * lm::math::trsf(0.0, 0.0, -80.0, 0.0, 0.0, 0.0))

@@ -62,12 +62,7 @@ fn corrupt(detail: impl Into<String>) -> LoadError {
 /// FNV-1a, 32 bits: cheap and enough to catch a damaged file (not an
 /// integrity guarantee against a forger; the loader validates anyway).
 pub fn checksum(bytes: &[u8]) -> u32 {
-    let mut h: u32 = 0x811c_9dc5;
-    for &b in bytes {
-        h ^= b as u32;
-        h = h.wrapping_mul(0x0100_0193);
-    }
-    h
+    crate::hash::fnv1a_32(bytes)
 }
 
 struct Writer {

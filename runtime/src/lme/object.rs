@@ -223,6 +223,14 @@ pub struct LineEntry {
     pub col: u32,
 }
 
+/// The source position (line, column) of code word `word` in a line table
+/// sorted by code word: the last entry at or before it; `None` before the
+/// first entry.
+pub fn line_at(lines: &[LineEntry], word: u32) -> Option<(u32, u32)> {
+    let i = lines.partition_point(|e| e.code <= word);
+    i.checked_sub(1).map(|i| (lines[i].line, lines[i].col))
+}
+
 /// A local variable's name, for `lm dis`.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct LocalName {
@@ -289,13 +297,7 @@ impl Unit {
     /// The source position of code word `index`: the last line entry at or
     /// before it.
     pub fn line_of(&self, index: u32) -> Option<(u32, u32)> {
-        let i = self.lines.partition_point(|e| e.code <= index);
-        if i == 0 {
-            None
-        } else {
-            let e = self.lines[i - 1];
-            Some((e.line, e.col))
-        }
+        line_at(&self.lines, index)
     }
 
     pub fn signature(&self) -> String {

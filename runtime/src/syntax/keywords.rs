@@ -203,28 +203,6 @@ fn pack_word(w: &[u8]) -> Option<u128> {
     Some(key)
 }
 
-/// FNV-1a for tables of short names (the checker's scopes): no adversary.
-#[derive(Default, Clone, Copy)]
-pub struct Fnv(u64);
-
-impl std::hash::Hasher for Fnv {
-    fn finish(&self) -> u64 {
-        self.0
-    }
-    fn write(&mut self, bytes: &[u8]) {
-        let mut h = if self.0 == 0 {
-            0xcbf2_9ce4_8422_2325
-        } else {
-            self.0
-        };
-        for b in bytes {
-            h ^= u64::from(*b);
-            h = h.wrapping_mul(0x0100_0000_01b3);
-        }
-        self.0 = h;
-    }
-}
-
 /// A keyword in its grammatical place, with its spelling in each table.
 /// Multi-word spellings (`SANS ATTENTE`) cover several tokens.
 macro_rules! roles {

@@ -184,12 +184,7 @@ pub struct LoadedUnit {
 impl LoadedUnit {
     pub fn position(&self, op_index: usize) -> (u32, u32) {
         let word = self.origin.get(op_index).copied().unwrap_or(0);
-        let i = self.lines.partition_point(|e| e.code <= word);
-        if i == 0 {
-            (0, 0)
-        } else {
-            (self.lines[i - 1].line, self.lines[i - 1].col)
-        }
+        crate::lme::object::line_at(&self.lines, word).unwrap_or((0, 0))
     }
 
     pub fn local_name(&self, ar: usize, index: u32) -> Option<&str> {

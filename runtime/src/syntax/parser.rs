@@ -94,7 +94,7 @@ pub fn parse_tokens(tokens: &[Token]) -> (ast::File, Vec<RoleUse>, Vec<Diagnosti
         // vector does not regrow.
         roles: Vec::with_capacity(tokens.len() / 4),
         next_expr: 0,
-        last_error_at: None,
+        error_starts: Default::default(),
         stmt_stack: Vec::with_capacity(64),
         expr_stack: Vec::with_capacity(16),
     };
@@ -108,7 +108,10 @@ pub(crate) struct Parser<'t> {
     diags: Vec<Diagnostic>,
     roles: Vec<RoleUse>,
     next_expr: u32,
-    last_error_at: Option<u32>,
+    /// Where errors were reported: one per place (a recovery that reports
+    /// again at a place already reported, even after an error elsewhere,
+    /// such as a `;` expected at the previous token's end, is silent).
+    error_starts: std::collections::HashSet<u32, std::hash::BuildHasherDefault<crate::hash::Fnv>>,
     /// Statements of the lists being parsed, innermost list on top.
     stmt_stack: Vec<Stmt>,
     /// Arguments of the calls being parsed, innermost call on top.
@@ -247,14 +250,14 @@ impl<'t> Parser<'t> {
 
     pub(crate) fn push_diag(&mut self, d: Diagnostic) {
         // One error per place: a slip must not cascade.
-        if self.last_error_at == Some(d.span.start) {
+        if self.error_starts.contains(&d.span.start) {
             return;
         }
         // The lexer has already spoken about a malformed token.
         if self.peek().bad() || (self.pos > 0 && self.tokens[self.pos - 1].bad()) {
             return;
         }
-        self.last_error_at = Some(d.span.start);
+        self.error_starts.insert(d.span.start);
         self.diags.push(d);
     }
 

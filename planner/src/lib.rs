@@ -13,6 +13,8 @@ pub mod expr;
 pub mod joints;
 pub mod optimal;
 pub mod path;
+/// `--plot`: plotters is a dependency of the binary only.
+#[cfg(feature = "cli")]
 pub mod plot;
 pub mod profile;
 pub mod report;

@@ -1,75 +1,25 @@
-//! `--plot`: the path (top view, x–y) and the speed profile against time, as
-//! a self-contained SVG written by hand (no plotting dependency needed for
-//! two polylines and their axes).
+//! `--plot`: the path (top view, x–y, equal scales) and the speed profile
+//! against time, drawn with plotters (the SVG backend lm's `--plot` uses):
+//! labelled ticks and a grid on both charts, so values read off the chart.
 
 use crate::Plan;
-use std::fmt::Write;
+use plotters::prelude::*;
 
-const W: f64 = 480.0;
-const H: f64 = 360.0;
-const M: f64 = 40.0;
-
-struct Frame {
-    x0: f64,
-    y0: f64,
-    xmin: f64,
-    xmax: f64,
-    ymin: f64,
-    ymax: f64,
+/// Why the charts could not be drawn.
+#[derive(Debug, thiserror::Error)]
+pub enum PlotError {
+    #[error("drawing the charts: {reason}")]
+    Draw { reason: String },
 }
 
-impl Frame {
-    fn map(&self, x: f64, y: f64) -> (f64, f64) {
-        let sx = (W - 2.0 * M) / (self.xmax - self.xmin).max(1e-12);
-        let sy = (H - 2.0 * M) / (self.ymax - self.ymin).max(1e-12);
-        (
-            self.x0 + M + (x - self.xmin) * sx,
-            self.y0 + H - M - (y - self.ymin) * sy,
-        )
-    }
-
-    fn polyline(&self, out: &mut String, pts: &[(f64, f64)], style: &str) {
-        let _ = write!(out, "<polyline fill=\"none\" {style} points=\"");
-        for &(x, y) in pts {
-            let (px, py) = self.map(x, y);
-            let _ = write!(out, "{px:.2},{py:.2} ");
-        }
-        out.push_str("\"/>\n");
-    }
-
-    fn axes(&self, out: &mut String, title: &str, xl: &str, yl: &str) {
-        let _ = writeln!(
-            out,
-            "<rect x=\"{:.1}\" y=\"{:.1}\" width=\"{:.1}\" height=\"{:.1}\" fill=\"none\" stroke=\"#888\"/>",
-            self.x0 + M,
-            self.y0 + M,
-            W - 2.0 * M,
-            H - 2.0 * M
-        );
-        let _ = writeln!(
-            out,
-            "<text x=\"{:.1}\" y=\"{:.1}\" font-size=\"13\" text-anchor=\"middle\">{title}</text>",
-            self.x0 + W / 2.0,
-            self.y0 + M - 12.0
-        );
-        let _ = writeln!(
-            out,
-            "<text x=\"{:.1}\" y=\"{:.1}\" font-size=\"10\" text-anchor=\"middle\">{xl}: {:.4} … {:.4}</text>",
-            self.x0 + W / 2.0,
-            self.y0 + H - M + 16.0,
-            self.xmin,
-            self.xmax
-        );
-        let _ = writeln!(
-            out,
-            "<text x=\"{:.1}\" y=\"{:.1}\" font-size=\"10\">{yl}: {:.4} … {:.4}</text>",
-            self.x0 + M,
-            self.y0 + H - 6.0,
-            self.ymin,
-            self.ymax
-        );
+fn draw_err<E: std::fmt::Debug>(e: E) -> PlotError {
+    PlotError::Draw {
+        reason: format!("{e:?}"),
     }
 }
+
+/// Size of one chart [px]; the two stand side by side.
+const CHART: (u32, u32) = (480, 400);
 
 fn bounds(pts: &[(f64, f64)]) -> (f64, f64, f64, f64) {
     pts.iter().fold(
@@ -78,40 +28,29 @@ fn bounds(pts: &[(f64, f64)]) -> (f64, f64, f64, f64) {
     )
 }
 
+/// A range that is never empty nor infinite.
+fn span(lo: f64, hi: f64) -> std::ops::Range<f64> {
+    if !(lo.is_finite() && hi.is_finite()) {
+        return 0.0..1.0;
+    }
+    if hi - lo < 1e-9 {
+        return (lo - 0.5)..(hi + 0.5);
+    }
+    lo..hi
+}
+
 /// The SVG text for a plan.
-pub fn svg(plan: &Plan) -> String {
+pub fn svg(plan: &Plan) -> Result<String, PlotError> {
     let s = &plan.sampled.samples;
     let path: Vec<(f64, f64)> = s
         .iter()
         .map(|p| (p.pose.translation.vector.x, p.pose.translation.vector.y))
         .collect();
     let speed: Vec<(f64, f64)> = s.iter().map(|p| (p.t, p.linear_velocity.norm())).collect();
-    let mut out = String::new();
-    let _ = writeln!(
-        out,
-        "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{}\" height=\"{}\" font-family=\"sans-serif\">",
-        2.0 * W,
-        H
-    );
     let (xmin, xmax, ymin, ymax) = bounds(&path);
-    // Equal scales on both axes for the top view.
-    let span = (xmax - xmin).max(ymax - ymin).max(1e-9);
+    // Equal scales on both axes for the top view, with a margin.
+    let side = (xmax - xmin).max(ymax - ymin).max(1e-9) * 1.1;
     let (cx, cy) = (0.5 * (xmin + xmax), 0.5 * (ymin + ymax));
-    let f = Frame {
-        x0: 0.0,
-        y0: 0.0,
-        xmin: cx - span / 2.0,
-        xmax: cx + span / 2.0,
-        ymin: cy - span / 2.0,
-        ymax: cy + span / 2.0,
-    };
-    f.axes(
-        &mut out,
-        &format!("{}: path (top view)", plan.spec.name),
-        "x [mm]",
-        "y [mm]",
-    );
-    f.polyline(&mut out, &path, "stroke=\"#1f77b4\" stroke-width=\"1.5\"");
     let (_, tmax, _, vmax) = bounds(&speed);
     let lim = plan.spec.limits.speed;
     let top = vmax.max(if lim.is_finite() {
@@ -119,15 +58,6 @@ pub fn svg(plan: &Plan) -> String {
     } else {
         vmax
     }) * 1.05;
-    let g = Frame {
-        x0: W,
-        y0: 0.0,
-        xmin: 0.0,
-        xmax: tmax.max(1e-9),
-        ymin: 0.0,
-        ymax: top.max(1e-9),
-    };
-    g.axes(&mut out, "speed |v| against time", "t [s]", "|v| [mm/s]");
     // V (wanted) at each sample, where the path has a linear speed.
     let wanted: Vec<(f64, f64)> = s
         .iter()
@@ -143,19 +73,91 @@ pub fn svg(plan: &Plan) -> String {
             (p.t, v.min(top))
         })
         .collect();
-    g.polyline(
-        &mut out,
-        &wanted,
-        "stroke=\"#999\" stroke-dasharray=\"4 3\"",
-    );
-    if lim.is_finite() && lim <= top {
-        g.polyline(
-            &mut out,
-            &[(0.0, lim), (g.xmax, lim)],
-            "stroke=\"#d62728\" stroke-dasharray=\"2 2\"",
-        );
+    let mut out = String::new();
+    {
+        let root = SVGBackend::with_string(&mut out, (2 * CHART.0, CHART.1)).into_drawing_area();
+        root.fill(&WHITE).map_err(draw_err)?;
+        let (left, right) = root.split_horizontally(CHART.0);
+
+        let mut top_view = ChartBuilder::on(&left)
+            .caption(
+                format!("{}: path (top view)", plan.spec.name),
+                ("sans-serif", 16),
+            )
+            .margin(10)
+            .x_label_area_size(35)
+            .y_label_area_size(60)
+            .build_cartesian_2d(
+                span(cx - side / 2.0, cx + side / 2.0),
+                span(cy - side / 2.0, cy + side / 2.0),
+            )
+            .map_err(draw_err)?;
+        top_view
+            .configure_mesh()
+            .x_desc("x [mm]")
+            .y_desc("y [mm]")
+            .draw()
+            .map_err(draw_err)?;
+        top_view
+            .draw_series(LineSeries::new(
+                path.iter().copied(),
+                RGBColor(0x1f, 0x77, 0xb4).stroke_width(2),
+            ))
+            .map_err(draw_err)?;
+
+        let mut profile = ChartBuilder::on(&right)
+            .caption("speed |v| against time", ("sans-serif", 16))
+            .margin(10)
+            .x_label_area_size(35)
+            .y_label_area_size(60)
+            .build_cartesian_2d(span(0.0, tmax.max(1e-9)), span(0.0, top.max(1e-9)))
+            .map_err(draw_err)?;
+        profile
+            .configure_mesh()
+            .x_desc("t [s]")
+            .y_desc("|v| [mm/s]")
+            .draw()
+            .map_err(draw_err)?;
+        let grey = RGBColor(0x99, 0x99, 0x99);
+        profile
+            .draw_series(DashedLineSeries::new(
+                wanted.iter().copied(),
+                4,
+                3,
+                grey.into(),
+            ))
+            .map_err(draw_err)?
+            .label("V wanted")
+            .legend(move |(x, y)| PathElement::new([(x, y), (x + 15, y)], grey));
+        if lim.is_finite() && lim <= top {
+            let red = RGBColor(0xd6, 0x27, 0x28);
+            profile
+                .draw_series(DashedLineSeries::new(
+                    [(0.0, lim), (tmax.max(1e-9), lim)],
+                    2,
+                    2,
+                    red.into(),
+                ))
+                .map_err(draw_err)?
+                .label("speed limit")
+                .legend(move |(x, y)| PathElement::new([(x, y), (x + 15, y)], red));
+        }
+        let green = RGBColor(0x2c, 0xa0, 0x2c);
+        profile
+            .draw_series(LineSeries::new(
+                speed.iter().copied(),
+                green.stroke_width(2),
+            ))
+            .map_err(draw_err)?
+            .label("|v|")
+            .legend(move |(x, y)| PathElement::new([(x, y), (x + 15, y)], green));
+        profile
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.8))
+            .border_style(BLACK)
+            .draw()
+            .map_err(draw_err)?;
+        root.present().map_err(draw_err)?;
     }
-    g.polyline(&mut out, &speed, "stroke=\"#2ca02c\" stroke-width=\"1.5\"");
-    out.push_str("</svg>\n");
-    out
+    Ok(out)
 }

@@ -117,7 +117,15 @@ fn a_plan_writes_its_table_and_the_report_cli_md_asks_for() {
         assert!(s["segment"].is_u64() && s["from"].is_number() && s["to"].is_number());
         assert!(s["reason"].is_string());
     }
-    assert!(std::fs::read_to_string(&plot).unwrap().starts_with("<svg"));
+    let svg = std::fs::read_to_string(&plot).unwrap();
+    assert!(svg.starts_with("<svg"), "{svg}");
+    // Both charts have their axis names, tick labels and a grid, so values
+    // read off the chart.
+    for label in ["x [mm]", "y [mm]", "t [s]", "|v| [mm/s]"] {
+        assert!(svg.contains(label), "no {label} in the plot");
+    }
+    assert!(svg.matches("<text").count() > 20, "too few labels: {svg}");
+    assert!(svg.matches("<line").count() + svg.matches("<polyline").count() > 20);
     // --check reads it back.
     let (code, so, _) = lmtraj(&["--check", out.to_str().unwrap()]);
     assert_eq!(code, 0);

@@ -298,7 +298,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
         std::fs::write(r, json + "\n").with_context(|| format!("writing {}", r.display()))?;
     }
     if let Some(p) = &cli.plot {
-        std::fs::write(p, lm_planner::plot::svg(&plan))
+        std::fs::write(p, lm_planner::plot::svg(&plan)?)
             .with_context(|| format!("writing {}", p.display()))?;
     }
     // A closed pipe (`lmtraj … | head`) is not an error of the planning.

@@ -13,12 +13,13 @@ pub mod expr;
 pub mod joints;
 pub mod optimal;
 pub mod path;
+/// `--plot`: plotters is a dependency of the binary only.
+#[cfg(feature = "cli")]
 pub mod plot;
 pub mod profile;
 pub mod report;
 pub mod sample;
 pub mod spec;
-pub mod table;
 
 use lm::diagnostic::{Diagnostic, FileId, Span};
 use lm::math::trsf_params;
@@ -80,7 +81,7 @@ impl Plan {
 
     /// The table's `.traj` text.
     pub fn table_text(&self) -> String {
-        table::write(&self.sampled.table)
+        self.sampled.table.write()
     }
 
     /// A joint-space failure of this plan's table as a diagnostic at the

@@ -29,6 +29,7 @@ mod travel;
 mod via;
 
 use crate::cell::{Cell, Servo};
+use crate::lme::motion::{Mode, Motion as MotionKind, Slot, Statement};
 use crate::lme::opcode::Sensor;
 use crate::math::{trsf_params, Iso3, Real};
 use crate::profile::{
@@ -41,7 +42,7 @@ use crate::robot::{
 };
 use crate::vm::host::Watch;
 use crate::vm::{ErrorKind, Host, PhysicalRequest, SensorValue};
-use path_motion::{path_kind, Law};
+use path_motion::{Law, PathKind};
 pub use scheduler::MotionTask;
 use scheduler::{Motion, Pending};
 use servo::SecondOrderAxis;
@@ -164,6 +165,20 @@ pub struct Executive {
     ws: DynamicsWorkspace,
 }
 
+/// The statement of `r` is not run by this executive yet.
+pub(crate) fn not_implemented(r: &PhysicalRequest) -> ErrorKind {
+    ErrorKind::NotAvailable {
+        what: r.desc.to_string(),
+    }
+}
+
+/// The scalar operand in `slot` (the loader has checked that every slot of
+/// a descriptor is among its operands).
+pub(crate) fn operand(r: &PhysicalRequest, slot: Slot) -> Result<Real, ErrorKind> {
+    r.scalar(Some(slot))
+        .ok_or_else(|| motion_err(r.statement(), "unexpected operands"))
+}
+
 pub(crate) fn motion_err(statement: &str, reason: impl Into<String>) -> ErrorKind {
     ErrorKind::Motion {
         statement: statement.to_string(),
@@ -278,7 +293,7 @@ impl Executive {
         if !replace {
             t = self.wait_for(robot, t)?;
         }
-        let goal = self.resolve(&mv, r.statement)?;
+        let goal = self.resolve(&mv, r.statement())?;
         if replace {
             self.robots[robot].task.pending = Some(Pending::Replace {
                 goal,
@@ -287,7 +302,7 @@ impl Executive {
                 line: r.line,
             });
         } else {
-            let plan = self.plan(robot, &goal, mv.timing, r.statement)?;
+            let plan = self.plan(robot, &goal, mv.timing, r.statement())?;
             let planned = plan.duration();
             self.start(robot, mv.kind, Law::Profile(plan), planned, r.line, t);
         }
@@ -322,13 +337,15 @@ impl Executive {
     /// `ARRETER ROBOT [n]`: the free stop of its motion; the program goes on
     /// once the robot is at rest.
     fn arreter(&mut self, r: &PhysicalRequest) -> Result<Real, ErrorKind> {
-        let robot = match r.scalars {
-            [] => 0,
-            [n] => self.robot_index(r.statement, *n)?,
-            _ => return Err(motion_err(r.statement, "unexpected operands")),
+        let Statement::StopRobot { robot } = r.desc.kind else {
+            return Err(not_implemented(r));
+        };
+        let robot = match robot {
+            None => 0,
+            Some(s) => self.robot_index(r.statement(), operand(r, s)?)?,
         };
         if self.robots.get(robot).is_none() {
-            return Err(motion_err(r.statement, "the cell has no robot"));
+            return Err(motion_err(r.statement(), "the cell has no robot"));
         }
         if !self.robots[robot].task.moving() {
             return Ok(0.0);
@@ -340,16 +357,30 @@ impl Executive {
 
 impl Host for Executive {
     fn physical(&mut self, r: &PhysicalRequest) -> Result<Real, ErrorKind> {
-        match (r.statement, r.form) {
-            ("FIXER", "VITESSE") | ("FIXER", "IMMEDIAT VITESSE") => self.set_speed(r),
-            ("DEPLACER", _) if !self.robots.is_empty() => match path_kind(r.form) {
-                Some(kind) => self.path_motion(r, kind),
-                None => self.deplacer(r),
+        match &r.desc.kind {
+            Statement::Speed { .. } => self.set_speed(r),
+            Statement::Move(m) if !self.robots.is_empty() => match m {
+                MotionKind::Axes { .. }
+                | MotionKind::Frame {
+                    mode: Mode::Free, ..
+                } => self.deplacer(r),
+                MotionKind::Frame {
+                    mode: Mode::Cartesian,
+                    ..
+                } => self.path_motion(r, PathKind::Cartesian),
+                MotionKind::Circle { .. } => self.path_motion(r, PathKind::Circle),
+                MotionKind::Follow(_) => self.path_motion(r, PathKind::Table),
+                MotionKind::Via { .. } => self.path_motion(r, PathKind::Via),
+                // collision-free motions come with the collision checker
+                MotionKind::Frame {
+                    mode: Mode::Avoiding { .. },
+                    ..
+                } => Err(not_implemented(r)),
             },
-            ("ARRETER", "ROBOT") if !self.robots.is_empty() => self.arreter(r),
-            _ => Err(ErrorKind::NotAvailable {
-                what: format!("{} {}", r.statement, r.form).trim().to_string(),
-            }),
+            Statement::StopRobot { .. } if !self.robots.is_empty() => self.arreter(r),
+            // tools, QUAND, CODEBUT and the messages between tasks have no
+            // executive yet
+            _ => Err(not_implemented(r)),
         }
     }
 

@@ -11,14 +11,15 @@
 
 pub mod codec;
 pub mod dis;
+pub mod motion;
 pub mod object;
 pub mod opcode;
 
 pub use codec::LoadError;
+pub use motion::MotionDesc;
 pub use object::{
     area, ArrayDecl, CallRef, Const, Executable, FileDecl, FileDir, GlobalDef, GlobalRef, Library,
-    LineEntry, LinkedUnit, LocalName, MotionDesc, ObjectFile, ParamMode, ParamSig, Type, Unit,
-    UnitKind,
+    LineEntry, LinkedUnit, LocalName, ObjectFile, ParamMode, ParamSig, Type, Unit, UnitKind,
 };
 pub use opcode::{ArgKind, Family, Opcode};
 

@@ -6,7 +6,8 @@
 use super::{internal, UnitCompiler};
 use crate::check::Resolution;
 use crate::diagnostic::Diagnostic;
-use crate::lme::object::{Const, MotionDesc, Type};
+use crate::lme::motion::{Grip, Mode, Motion, MotionDesc, Slot, Statement, Table, ViaPoint};
+use crate::lme::object::{Const, Type};
 use crate::lme::Opcode as O;
 use crate::syntax::ast::*;
 
@@ -298,8 +299,9 @@ impl UnitCompiler<'_> {
                 self.em.op(O::CycEnd, top);
             }
             StmtKind::Manuel(r) => {
-                let values: Vec<&Expr> = r.iter().filter_map(|r| r.number.as_ref()).collect();
-                self.physical(O::Manuel, "MANUEL", String::new(), &values, &[], &[])?;
+                let mut ops = Operands::default();
+                let robot = ops.robot(r.as_ref());
+                self.physical(O::Manuel, MotionDesc::new(Statement::Manual { robot }), ops)?;
             }
             StmtKind::Move(m) => self.motion(m)?,
             StmtKind::SetSpeed {
@@ -307,15 +309,12 @@ impl UnitCompiler<'_> {
                 robot,
                 value,
             } => {
-                let mut values: Vec<&Expr> =
-                    robot.iter().filter_map(|r| r.number.as_ref()).collect();
-                values.push(value);
-                let form = if *immediate {
-                    "IMMEDIAT VITESSE"
-                } else {
-                    "VITESSE"
-                };
-                self.physical(O::Fixer, "FIXER", form.into(), &values, &[], &[])?;
+                let mut ops = Operands::default();
+                let robot = ops.robot(robot.as_deref());
+                let value = ops.scalar(value);
+                let mut d = MotionDesc::new(Statement::Speed { robot, value });
+                d.immediate = *immediate;
+                self.physical(O::Fixer, d, ops)?;
             }
             StmtKind::Gripper {
                 immediate,
@@ -323,26 +322,20 @@ impl UnitCompiler<'_> {
                 robot,
                 opts,
             } => {
-                let mut values: Vec<&Expr> =
-                    robot.iter().filter_map(|r| r.number.as_ref()).collect();
-                let stmt = match action {
-                    GripperAction::Open => "OUVRIR",
-                    GripperAction::Close => "FERMER",
-                    GripperAction::Spread { relative, value } => {
-                        values.push(value);
-                        if *relative {
-                            "ECARTER DE"
-                        } else {
-                            "ECARTER A"
-                        }
-                    }
+                let mut ops = Operands::default();
+                let robot = ops.robot(robot.as_deref());
+                let action = match action {
+                    GripperAction::Open => Grip::Open,
+                    GripperAction::Close => Grip::Close,
+                    GripperAction::Spread { relative, value } => Grip::Spread {
+                        relative: *relative,
+                        width: ops.scalar(value),
+                    },
                 };
-                let form = if *immediate {
-                    "IMMEDIAT PINCE"
-                } else {
-                    "PINCE"
-                };
-                self.physical_opts(O::Pince, stmt, form.into(), values, vec![], opts)?;
+                let mut d = MotionDesc::new(Statement::Gripper { action, robot });
+                d.immediate = *immediate;
+                ops.options(&mut d, opts);
+                self.physical(O::Pince, d, ops)?;
             }
             StmtKind::Actuate {
                 immediate,
@@ -351,34 +344,55 @@ impl UnitCompiler<'_> {
                 params,
                 opts,
             } => {
-                let mut values: Vec<&Expr> = tool.iter().collect();
-                values.extend(robot.iter().filter_map(|r| r.number.as_ref()));
-                values.extend(params.iter());
-                let form = if *immediate {
-                    "IMMEDIAT OUTIL"
-                } else {
-                    "OUTIL"
-                };
-                self.physical_opts(O::Actionner, "ACTIONNER", form.into(), values, vec![], opts)?;
+                let mut ops = Operands::default();
+                let tool = tool.as_ref().map(|t| ops.scalar(t));
+                let robot = ops.robot(robot.as_deref());
+                let mut d = MotionDesc::new(Statement::Actuate {
+                    tool,
+                    robot,
+                    params: params.len() as u32,
+                });
+                d.immediate = *immediate;
+                ops.options(&mut d, opts);
+                // last, so that the slots before them do not depend on
+                // their types
+                ops.values.extend(params.iter());
+                self.physical(O::Actionner, d, ops)?;
             }
             StmtKind::StopRobot(n) => {
-                let values: Vec<&Expr> = n.iter().collect();
-                self.physical(O::Arreter, "ARRETER", "ROBOT".into(), &values, &[], &[])?;
+                let mut ops = Operands::default();
+                let robot = n.as_ref().map(|n| ops.scalar(n));
+                self.physical(
+                    O::Arreter,
+                    MotionDesc::new(Statement::StopRobot { robot }),
+                    ops,
+                )?;
             }
             StmtKind::StopTool { tool, robot } => {
-                let mut values: Vec<&Expr> = tool.iter().collect();
-                values.extend(robot.iter().filter_map(|r| r.number.as_ref()));
-                self.physical(O::Arreter, "ARRETER", "OUTIL".into(), &values, &[], &[])?;
+                let mut ops = Operands::default();
+                let tool = tool.as_ref().map(|t| ops.scalar(t));
+                let robot = ops.robot(robot.as_deref());
+                let d = MotionDesc::new(Statement::StopTool { tool, robot });
+                self.physical(O::Arreter, d, ops)?;
             }
             StmtKind::When { cond, body } => {
-                let blocks = vec![(cond, Some(&**body))];
-                self.physical(O::Parallel, "QUAND", String::new(), &[], &[], &blocks)?;
+                let ops = Operands {
+                    blocks: vec![(cond, Some(&**body))],
+                    ..Operands::default()
+                };
+                self.physical(O::Parallel, MotionDesc::new(Statement::When), ops)?;
             }
             StmtKind::Enable(n) => {
-                self.physical(O::Parallel, "ACTIVER", n.text.clone(), &[], &[], &[])?
+                let d = MotionDesc::new(Statement::Enable {
+                    name: n.text.clone(),
+                });
+                self.physical(O::Parallel, d, Operands::default())?
             }
             StmtKind::Disable(n) => {
-                self.physical(O::Parallel, "DESACTIVER", n.text.clone(), &[], &[], &[])?
+                let d = MotionDesc::new(Statement::Disable {
+                    name: n.text.clone(),
+                });
+                self.physical(O::Parallel, d, Operands::default())?
             }
             StmtKind::Cobegin(blocks) => {
                 // Each block is compiled as a code block for its own task.
@@ -392,23 +406,30 @@ impl UnitCompiler<'_> {
                 }
                 self.em.place(skip);
                 self.mark(s.span);
-                let d = self.em.motion(MotionDesc {
-                    statement: "CODEBUT".into(),
-                    form: format!("{} blocks", blocks.len()),
-                    pops: [0; 4],
-                    blocks: starts,
-                });
+                let mut d = MotionDesc::new(Statement::Cobegin);
+                d.blocks = starts;
+                let d = self.em.motion(d);
                 self.em.op(O::Parallel, d);
             }
             StmtKind::Send { value, to } => {
-                let values: Vec<&Expr> = value.iter().collect();
-                let form = format!("A {}", to.text);
-                self.physical(O::Parallel, "ENVOYER", form, &values, &[], &[])?;
+                let ops = Operands {
+                    values: value.iter().collect(),
+                    ..Operands::default()
+                };
+                let d = MotionDesc::new(Statement::Send {
+                    to: to.text.clone(),
+                });
+                self.physical(O::Parallel, d, ops)?;
             }
             StmtKind::Receive { target, from } => {
-                let addrs: Vec<&Expr> = target.iter().collect();
-                let form = format!("DE {}", from.text);
-                self.physical(O::Parallel, "RECEVOIR", form, &[], &addrs, &[])?;
+                let ops = Operands {
+                    addrs: target.iter().collect(),
+                    ..Operands::default()
+                };
+                let d = MotionDesc::new(Statement::Receive {
+                    from: from.text.clone(),
+                });
+                self.physical(O::Parallel, d, ops)?;
             }
             StmtKind::Empty => {}
             StmtKind::Error => return Err(internal(s.span, "a statement that did not parse")),
@@ -422,21 +443,13 @@ impl UnitCompiler<'_> {
     /// A physical or parallel statement: its operands are pushed (values,
     /// then addresses), each condition (with its QUAND statement) becomes a
     /// code block jumped over here and run by a monitor task, and the
-    /// instruction names a descriptor.
-    fn physical(
-        &mut self,
-        op: O,
-        statement: &str,
-        form: String,
-        values: &[&Expr],
-        addrs: &[&Expr],
-        blocks: &[(&Expr, Option<&Stmt>)],
-    ) -> Result<(), Diagnostic> {
+    /// instruction names the descriptor `d`, whose slots `ops` counted.
+    fn physical(&mut self, op: O, mut d: MotionDesc, ops: Operands) -> Result<(), Diagnostic> {
         let mut starts = Vec::new();
-        if !blocks.is_empty() {
+        if !ops.blocks.is_empty() {
             let skip = self.em.new_label();
             self.em.op(O::Br, skip);
-            for (c, body) in blocks {
+            for (c, body) in &ops.blocks {
                 starts.push(self.em.label_here());
                 self.expr(c)?;
                 match body {
@@ -451,7 +464,9 @@ impl UnitCompiler<'_> {
             self.em.place(skip);
         }
         let mut pops = [0u32; 4];
-        for v in values {
+        let mut span = None;
+        for v in &ops.values {
+            span.get_or_insert(v.span);
             let mut t = self.expr(v)?;
             if t == Type::Int {
                 // the executive reads every scalar operand as a REEL
@@ -465,144 +480,162 @@ impl UnitCompiler<'_> {
             };
             pops[k] += 1;
         }
-        for a in addrs {
+        for a in &ops.addrs {
+            span.get_or_insert(a.span);
             self.addr(a)?;
             pops[3] += 1;
         }
-        let d = self.em.motion(MotionDesc {
-            statement: statement.to_string(),
-            form: form.trim().to_string(),
-            pops,
-            blocks: starts,
-        });
+        d.pops = pops;
+        d.blocks = starts;
+        // the slots were counted from the grammar: a scalar operand the
+        // checker typed otherwise would shift them
+        if let (Some(span), true) = (span, pops[0] < ops.scalars) {
+            return Err(internal(span, &format!("the scalar operands of {d}")));
+        }
+        let d = self.em.motion(d);
         self.em.op(op, d);
         Ok(())
     }
 
-    fn physical_opts<'e>(
-        &mut self,
-        op: O,
-        statement: &str,
-        mut form: String,
-        mut values: Vec<&'e Expr>,
-        addrs: Vec<&'e Expr>,
-        opts: &'e [MoveOpt],
-    ) -> Result<(), Diagnostic> {
-        let mut blocks: Vec<(&'e Expr, Option<&'e Stmt>)> = Vec::new();
-        for o in opts {
-            match &o.kind {
-                MoveOptKind::Speed(e) => {
-                    form.push_str(" VITESSE");
-                    values.push(e)
-                }
-                MoveOptKind::Duration(e) => {
-                    form.push_str(" DUREE");
-                    values.push(e)
-                }
-                MoveOptKind::Frequency(e) => {
-                    form.push_str(" FREQUENCE");
-                    values.push(e)
-                }
-                MoveOptKind::Until(c) => {
-                    form.push_str(" JUSQUA");
-                    blocks.push((c, None))
-                }
-                MoveOptKind::NoWait => form.push_str(" SANS ATTENTE"),
-                MoveOptKind::When { cond, body } => {
-                    form.push_str(" QUAND");
-                    blocks.push((cond, Some(&**body)))
-                }
-            }
-        }
-        self.physical(op, statement, form, &values, &addrs, &blocks)
-    }
-
     fn motion(&mut self, m: &Move) -> Result<(), Diagnostic> {
-        let mut form = String::new();
-        if m.immediate {
-            form.push_str("IMMEDIAT ");
-        }
-        let mut values: Vec<&Expr> = Vec::new();
-        let mut addrs: Vec<&Expr> = Vec::new();
-        let mode_word = |m: &Option<ModeSpec>| match m.as_ref().map(|m| &m.mode) {
-            None | Some(MoveMode::Libre) => "LIBRE",
-            Some(MoveMode::Cartesien) => "CARTESIEN",
-            Some(MoveMode::Evitant { .. }) => "EVITANT",
-        };
-        let margin = |m: &Option<ModeSpec>| match m.as_ref().map(|m| &m.mode) {
-            Some(MoveMode::Evitant { margin: Some(e) }) => Some(e.clone()),
-            _ => None,
-        };
-        let mut margins: Vec<Expr> = Vec::new();
-        match &m.target {
-            MoveTarget::Frame(f) => addrs.push(f),
-            MoveTarget::Axes { goals, robot } => {
-                form.push_str("AXE ");
+        let mut ops = Operands::default();
+        let kind = match (&m.target, &m.path) {
+            (MoveTarget::Axes { goals, robot }, MovePath::Axes) => {
                 for g in goals {
-                    values.push(&g.joint);
-                    values.push(&g.value);
-                    form.push_str(if g.relative { "DE " } else { "A " });
+                    ops.scalar(&g.joint);
+                    ops.scalar(&g.value);
                 }
-                values.extend(robot.iter().filter_map(|r| r.number.as_ref()));
+                Motion::Axes {
+                    relative: goals.iter().map(|g| g.relative).collect(),
+                    robot: ops.robot(robot.as_ref()),
+                }
             }
-        }
-        match &m.path {
-            MovePath::To { goal, mode } => {
-                values.push(goal);
-                form.push_str(&format!("A {}", mode_word(mode)));
-                margins.extend(margin(mode));
-            }
-            MovePath::By { delta, mode } => {
-                values.push(delta);
-                form.push_str(&format!("DE {}", mode_word(mode)));
-                margins.extend(margin(mode));
-            }
-            MovePath::Via { points, goal, mode } => {
-                for p in points {
-                    values.push(&p.point);
-                    form.push_str(&format!("VIA {} ", mode_word(&p.mode)));
-                    for o in &p.opts {
-                        match &o.kind {
-                            MoveOptKind::Speed(e) => {
-                                form.push_str("VITESSE ");
-                                values.push(e)
-                            }
-                            MoveOptKind::Duration(e) => {
-                                form.push_str("DUREE ");
-                                values.push(e)
-                            }
-                            _ => {}
+            (MoveTarget::Frame(f), path) => {
+                ops.addrs.push(f);
+                match path {
+                    MovePath::To { goal, mode } | MovePath::By { delta: goal, mode } => {
+                        ops.values.push(goal);
+                        Motion::Frame {
+                            relative: matches!(path, MovePath::By { .. }),
+                            mode: ops.mode(mode.as_ref()),
                         }
                     }
+                    MovePath::Via { points, goal, mode } => {
+                        let mut via = Vec::with_capacity(points.len());
+                        for p in points {
+                            ops.values.push(&p.point);
+                            let mut v = ViaPoint {
+                                mode: ops.mode(p.mode.as_ref()),
+                                speed: None,
+                                duration: None,
+                            };
+                            for o in &p.opts {
+                                match &o.kind {
+                                    MoveOptKind::Speed(e) => v.speed = Some(ops.scalar(e)),
+                                    MoveOptKind::Duration(e) => v.duration = Some(ops.scalar(e)),
+                                    _ => {}
+                                }
+                            }
+                            via.push(v);
+                        }
+                        ops.values.push(goal);
+                        Motion::Via {
+                            points: via,
+                            mode: ops.mode(mode.as_ref()),
+                        }
+                    }
+                    MovePath::Circle {
+                        tangent,
+                        arc,
+                        p1,
+                        p2,
+                    } => {
+                        let arc = arc.as_ref().map(|a| ops.scalar(a));
+                        ops.values.push(p1);
+                        ops.values.push(p2);
+                        Motion::Circle {
+                            tangent: *tangent,
+                            arc,
+                        }
+                    }
+                    MovePath::Table(TableSource::File(f)) => {
+                        Motion::Follow(Table::File(f.text.clone()))
+                    }
+                    MovePath::Table(TableSource::Path(p, _)) => {
+                        Motion::Follow(Table::Path(p.clone()))
+                    }
+                    MovePath::Axes | MovePath::Error => {
+                        return Err(internal(m.span, "a motion that did not parse"))
+                    }
+                    MovePath::Achieve(_) => {
+                        return Err(internal(m.span, "an LM-GEO motion (lmgeo rewrites it)"))
+                    }
                 }
-                values.push(goal);
-                form.push_str(&format!("A {}", mode_word(mode)));
-                margins.extend(margin(mode));
             }
-            MovePath::Circle {
-                tangent,
-                arc,
-                p1,
-                p2,
-            } => {
-                form.push_str("SUIVANT CERCLE");
-                if *tangent {
-                    form.push_str(" TANGENT");
+            (MoveTarget::Axes { .. }, _) => {
+                return Err(internal(m.span, "a joint motion with a path"))
+            }
+        };
+        let mut d = MotionDesc::new(Statement::Move(kind));
+        d.immediate = m.immediate;
+        ops.options(&mut d, &m.opts);
+        self.physical(O::Deplacer, d, ops)
+    }
+}
+
+/// The operands of a physical statement as codegen gathers them: values in
+/// source order (counting the scalar ones, whose positions are the
+/// descriptor's slots), addresses, and condition blocks.
+#[derive(Default)]
+struct Operands<'e> {
+    values: Vec<&'e Expr>,
+    addrs: Vec<&'e Expr>,
+    blocks: Vec<(&'e Expr, Option<&'e Stmt>)>,
+    /// scalar values so far
+    scalars: u32,
+}
+
+impl<'e> Operands<'e> {
+    /// Pushes a scalar operand; returns its slot.
+    fn scalar(&mut self, e: &'e Expr) -> Slot {
+        self.values.push(e);
+        self.scalars += 1;
+        self.scalars - 1
+    }
+
+    /// `[DU] ROBOT n`: the slot of n, if given.
+    fn robot(&mut self, r: Option<&'e RobotRef>) -> Option<Slot> {
+        r.and_then(|r| r.number.as_ref()).map(|n| self.scalar(n))
+    }
+
+    /// `EN mode` (LIBRE when absent), with the slot of EVITANT's MARGE.
+    fn mode(&mut self, m: Option<&'e ModeSpec>) -> Mode {
+        match m.map(|m| &m.mode) {
+            None | Some(MoveMode::Libre) => Mode::Free,
+            Some(MoveMode::Cartesien) => Mode::Cartesian,
+            Some(MoveMode::Evitant { margin }) => Mode::Avoiding {
+                margin: margin.as_ref().map(|e| self.scalar(e)),
+            },
+        }
+    }
+
+    /// The AVEC options, JUSQUA, QUAND and SANS ATTENTE of a statement.
+    fn options(&mut self, d: &mut MotionDesc, opts: &'e [MoveOpt]) {
+        for o in opts {
+            match &o.kind {
+                MoveOptKind::Speed(e) => d.speed = Some(self.scalar(e)),
+                MoveOptKind::Duration(e) => d.duration = Some(self.scalar(e)),
+                MoveOptKind::Frequency(e) => d.frequency = Some(self.scalar(e)),
+                MoveOptKind::Until(c) => {
+                    d.until = Some(self.blocks.len() as u32);
+                    self.blocks.push((c, None))
                 }
-                values.extend(arc.iter());
-                values.push(p1);
-                values.push(p2);
-            }
-            MovePath::Table(TableSource::File(f)) => form.push_str(&format!("SUIVANT {}", f.text)),
-            MovePath::Table(TableSource::Path(p, _)) => form.push_str(&format!("SUIVANT \"{p}\"")),
-            MovePath::Axes => {}
-            MovePath::Error => return Err(internal(m.span, "a motion that did not parse")),
-            MovePath::Achieve(_) => {
-                return Err(internal(m.span, "an LM-GEO motion (lmgeo rewrites it)"))
+                MoveOptKind::NoWait => d.no_wait = true,
+                MoveOptKind::When { cond, body } => {
+                    d.when.push(self.blocks.len() as u32);
+                    self.blocks.push((cond, Some(&**body)))
+                }
             }
         }
-        let margins_ref: Vec<&Expr> = margins.iter().collect();
-        values.extend(margins_ref);
-        self.physical_opts(O::Deplacer, "DEPLACER", form, values, addrs, &m.opts)
     }
 }

@@ -3,7 +3,7 @@
 //! checked joint set points by the inverse changer n°2.
 
 use super::joint_path::{
-    segment_timing, trailing_options, Braking, BrakingPath, JointPath, MovedFrame, PATH_SLACK,
+    segment_options, segment_timing, Braking, BrakingPath, JointPath, MovedFrame, PATH_SLACK,
 };
 use super::*;
 use crate::path::Line;
@@ -14,7 +14,7 @@ impl Executive {
         let (frame, goal, timing) = self.line_goal(r)?;
         let limits = self.path_settings(frame.robot)?.virtual_limits();
         let line = Line::plan(&frame.frame, &goal, &limits, timing)
-            .map_err(|e| path_error(r.statement, e))?;
+            .map_err(|e| path_error(r.statement(), e))?;
         let mut path = self.joints_along(&frame, &line, "cartesien", Some(PATH_SLACK))?;
         path.braking = Some(std::rc::Rc::new(Braking {
             path: BrakingPath::Line(line),
@@ -29,19 +29,16 @@ impl Executive {
         &self,
         r: &PhysicalRequest,
     ) -> Result<(MovedFrame, Iso3, Timing), ErrorKind> {
-        let words: Vec<&str> = r.form.split_whitespace().collect();
-        let (relative, rest) = match words.as_slice() {
-            ["A", "CARTESIEN", rest @ ..] => (false, rest),
-            ["DE", "CARTESIEN", rest @ ..] => (true, rest),
-            _ => {
-                return Err(ErrorKind::NotAvailable {
-                    what: format!("DEPLACER {}", r.form),
-                })
-            }
+        let Statement::Move(MotionKind::Frame {
+            relative,
+            mode: Mode::Cartesian,
+        }) = r.desc.kind
+        else {
+            return Err(not_implemented(r));
         };
-        let (speed, duration, _) = trailing_options(r, rest)?;
+        let (speed, duration) = segment_options(r)?;
         let [target] = r.transforms else {
-            return Err(motion_err(r.statement, "unexpected operands"));
+            return Err(motion_err(r.statement(), "unexpected operands"));
         };
         let frame = self.moved_frame(r)?;
         let goal = if relative {
@@ -50,7 +47,7 @@ impl Executive {
             *target
         };
         let c = self.robots[frame.robot].speed;
-        let timing = segment_timing(r.statement, speed, duration, c)?;
+        let timing = segment_timing(r.statement(), speed, duration, c)?;
         Ok((frame, goal, timing))
     }
 }

@@ -4,7 +4,7 @@
 
 use super::cartesian::path_error;
 use super::joint_path::{
-    segment_timing, trailing_options, Braking, BrakingPath, JointPath, PATH_SLACK,
+    segment_options, segment_timing, Braking, BrakingPath, JointPath, PATH_SLACK,
 };
 use super::*;
 use crate::path::{Circle, CircleSpec};
@@ -12,28 +12,17 @@ use crate::path::{Circle, CircleSpec};
 impl Executive {
     /// `DEPLACER r SUIVANT CERCLE [TANGENT] [(arc)] PAR [p1, p2] [opts]`.
     pub(super) fn circle_move(&self, r: &PhysicalRequest) -> Result<JointPath, ErrorKind> {
-        let words: Vec<&str> = r.form.split_whitespace().collect();
-        let (tangent, rest) = match words.as_slice() {
-            ["SUIVANT", "CERCLE", "TANGENT", rest @ ..] => (true, rest),
-            ["SUIVANT", "CERCLE", rest @ ..] => (false, rest),
-            _ => {
-                return Err(ErrorKind::NotAvailable {
-                    what: format!("DEPLACER {}", r.form),
-                })
-            }
+        let Statement::Move(MotionKind::Circle { tangent, arc }) = r.desc.kind else {
+            return Err(not_implemented(r));
         };
-        let (speed, duration, fixed) = trailing_options(r, rest)?;
-        let arc = match fixed {
-            0 => None,
-            1 => Some(r.scalars[0]),
-            _ => return Err(motion_err(r.statement, "unexpected operands")),
-        };
+        let (speed, duration) = segment_options(r)?;
+        let arc = arc.map(|s| operand(r, s)).transpose()?;
         let [p1, p2] = r.transforms else {
-            return Err(motion_err(r.statement, "unexpected operands"));
+            return Err(motion_err(r.statement(), "unexpected operands"));
         };
         let frame = self.moved_frame(r)?;
         let c = self.robots[frame.robot].speed;
-        let timing = segment_timing(r.statement, speed, duration, c)?;
+        let timing = segment_timing(r.statement(), speed, duration, c)?;
         let limits = self.path_settings(frame.robot)?.virtual_limits();
         let spec = CircleSpec {
             through: p1.translation.vector,
@@ -42,7 +31,7 @@ impl Executive {
             tangent,
         };
         let circle = Circle::plan(&frame.frame, &spec, &limits, timing)
-            .map_err(|e| path_error(r.statement, e))?;
+            .map_err(|e| path_error(r.statement(), e))?;
         let mut path = self.joints_along(&frame, &circle, "cercle", Some(PATH_SLACK))?;
         path.braking = Some(std::rc::Rc::new(Braking {
             path: BrakingPath::Circle(circle),

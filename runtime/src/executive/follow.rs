@@ -11,23 +11,16 @@ use crate::traj::TrajTable;
 impl Executive {
     /// `DEPLACER r SUIVANT (f | "path")`.
     pub(super) fn follow_table(&self, r: &PhysicalRequest) -> Result<JointPath, ErrorKind> {
-        let words: Vec<&str> = r.form.split_whitespace().collect();
-        if let Some(w) = words
-            .iter()
-            .find(|w| matches!(**w, "VITESSE" | "DUREE" | "JUSQUA" | "QUAND" | "SANS"))
-        {
-            return Err(match *w {
-                "VITESSE" | "DUREE" => motion_err(
-                    r.statement,
+        for (given, w) in [(r.desc.speed, "VITESSE"), (r.desc.duration, "DUREE")] {
+            if given.is_some() {
+                return Err(motion_err(
+                    r.statement(),
                     format!("a table is played at its own PERIODE: AVEC {w} does not apply"),
-                ),
-                other => ErrorKind::NotAvailable {
-                    what: format!("DEPLACER … SUIVANT … {other}"),
-                },
-            });
+                ));
+            }
         }
         let Some(file) = &r.table else {
-            return Err(motion_err(r.statement, "SUIVANT names no table file"));
+            return Err(motion_err(r.statement(), "SUIVANT names no table file"));
         };
         let shown = file.display().to_string();
         let text = std::fs::read_to_string(file).map_err(|e| ErrorKind::FileIo {
@@ -48,7 +41,7 @@ impl Executive {
         })?;
         let frame = self.moved_frame(r)?;
         let replay = TableReplay::new(&table, &frame.frame, self.config.servo_period)
-            .map_err(|e| motion_err(r.statement, format!("{shown}: {e}")))?;
+            .map_err(|e| motion_err(r.statement(), format!("{shown}: {e}")))?;
         let points: Vec<_> = replay
             .points
             .iter()

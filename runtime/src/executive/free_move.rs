@@ -39,23 +39,26 @@ impl Executive {
     /// `FIXER [IMMEDIAT] VITESSE [DU ROBOT n] = c`: the robot's coefficient C
     /// for its next motions.
     pub(super) fn set_speed(&mut self, r: &PhysicalRequest) -> Result<Real, ErrorKind> {
-        let (robot, c) = match r.scalars {
-            [c] => (0, *c),
-            [n, c] => (self.robot_index(r.statement, *n)?, *c),
-            _ => return Err(motion_err(r.statement, "unexpected operands")),
+        let Statement::Speed { robot, value } = r.desc.kind else {
+            return Err(not_implemented(r));
+        };
+        let c = operand(r, value)?;
+        let robot = match robot {
+            None => 0,
+            Some(s) => self.robot_index(r.statement(), operand(r, s)?)?,
         };
         if !(c > 0.0 && c <= 1.0) {
             return Err(motion_err(
-                r.statement,
+                r.statement(),
                 format!("VITESSE {c} is not in (0, 1]"),
             ));
         }
         let Some(rs) = self.robots.get_mut(robot) else {
-            return Err(motion_err(r.statement, "the cell has no robot"));
+            return Err(motion_err(r.statement(), "the cell has no robot"));
         };
         rs.speed = c;
         // FIXER IMMEDIAT VITESSE also changes the motion under way
-        if r.form.starts_with("IMMEDIAT") {
+        if r.desc.immediate {
             if let Some(m) = &rs.task.motion {
                 if m.plan.is_path() {
                     return Err(ErrorKind::NotAvailable {
@@ -72,87 +75,31 @@ impl Executive {
     /// Free move: decodes `DEPLACER r A|DE t LIBRE` and `DEPLACER AXE …`
     /// into joint goals (inverse changer n°1 for frame goals).
     pub(super) fn free_move(&mut self, r: &PhysicalRequest) -> Result<FreeMove, ErrorKind> {
-        let words: Vec<&str> = r.form.split_whitespace().collect();
-        let mut w = &words[..];
-        let immediate = w.first() == Some(&"IMMEDIAT");
-        if immediate {
-            w = &w[1..];
-        }
-        let mut nowait = false;
-        let axes = w.first() == Some(&"AXE");
-        if axes {
-            w = &w[1..];
-        }
-        let mut goals = 0;
-        let mut relative = Vec::new();
-        let mut mode = None;
-        while let Some(&k) = w.first() {
-            match k {
-                "A" | "DE" => {
-                    relative.push(k == "DE");
-                    goals += 1;
-                    w = &w[1..];
-                    if !axes {
-                        mode = w.first().copied();
-                        w = &w[1..];
-                        break;
-                    }
-                }
-                _ => break,
-            }
-        }
-        if !axes && mode != Some("LIBRE") {
+        let d = r.desc;
+        let Statement::Move(motion) = &d.kind else {
+            return Err(not_implemented(r));
+        };
+        let (immediate, nowait) = (d.immediate, d.no_wait);
+        if !d.when.is_empty() {
             return Err(ErrorKind::NotAvailable {
-                what: format!("DEPLACER {}", r.form),
+                what: "DEPLACER … QUAND".into(),
             });
         }
-        let mut speed = None;
-        let mut duration = None;
-        let mut frequency = None;
-        let mut until = false;
-        let opt_values = w
-            .iter()
-            .filter(|k| matches!(**k, "VITESSE" | "DUREE" | "FREQUENCE"))
-            .count();
-        if r.scalars.len() < opt_values {
-            return Err(motion_err(r.statement, "unexpected operands"));
-        }
-        let mut next = r.scalars.len() - opt_values;
-        for k in w {
-            match *k {
-                "SANS" => {}
-                "ATTENTE" => nowait = true,
-                "VITESSE" => {
-                    speed = Some(r.scalars[next]);
-                    next += 1;
-                }
-                "DUREE" => {
-                    duration = Some(r.scalars[next]);
-                    next += 1;
-                }
-                "FREQUENCE" => {
-                    frequency = Some(r.scalars[next]);
-                    next += 1;
-                }
-                "JUSQUA" => until = true,
-                _ => {
-                    return Err(ErrorKind::NotAvailable {
-                        what: format!("DEPLACER … {k}"),
-                    })
-                }
-            }
-        }
+        let speed = d.speed.map(|s| operand(r, s)).transpose()?;
+        let duration = d.duration.map(|s| operand(r, s)).transpose()?;
+        let frequency = d.frequency.map(|s| operand(r, s)).transpose()?;
+        let until = d.until.is_some();
         let timing = match (speed, duration) {
             (Some(_), Some(_)) => {
                 return Err(motion_err(
-                    r.statement,
+                    r.statement(),
                     "AVEC VITESSE and AVEC DUREE together",
                 ))
             }
             (Some(c), None) => {
                 if !(c > 0.0 && c <= 1.0) {
                     return Err(motion_err(
-                        r.statement,
+                        r.statement(),
                         format!("VITESSE {c} is not in (0, 1]"),
                     ));
                 }
@@ -162,52 +109,57 @@ impl Executive {
             (None, None) => None,
         };
         let watch = watch_period(
-            r.statement,
+            r.statement(),
             until,
             frequency,
             nowait,
             self.config.trajectory_period,
         )?;
-        let fixed = r.scalars.len() - opt_values;
-        if axes {
-            let robot = match fixed.checked_sub(2 * goals) {
-                Some(0) => 0,
-                Some(1) => self.robot_index(r.statement, r.scalars[2 * goals])?,
-                _ => return Err(motion_err(r.statement, "unexpected operands")),
-            };
-            let rs = self
-                .robots
-                .get(robot)
-                .ok_or_else(|| motion_err(r.statement, "the cell has no robot"))?;
-            let mut goals = Vec::with_capacity(goals);
-            for (g, &relative) in relative.iter().enumerate() {
-                let j = r.scalars[2 * g];
-                let v = r.scalars[2 * g + 1];
-                if j.fract() != 0.0 || j < 1.0 || j as usize > rs.q.len() {
-                    return Err(motion_err(
-                        r.statement,
-                        format!(
-                            "AXE {j}: robot {} has joints 1 to {}",
-                            robot + 1,
-                            rs.q.len()
-                        ),
-                    ));
+        let relative = match motion {
+            MotionKind::Axes { relative, robot } => {
+                let robot = match robot {
+                    None => 0,
+                    Some(s) => self.robot_index(r.statement(), operand(r, *s)?)?,
+                };
+                let rs = self
+                    .robots
+                    .get(robot)
+                    .ok_or_else(|| motion_err(r.statement(), "the cell has no robot"))?;
+                let mut goals = Vec::with_capacity(relative.len());
+                for (g, &relative) in relative.iter().enumerate() {
+                    let j = operand(r, 2 * g as Slot)?;
+                    let v = operand(r, 2 * g as Slot + 1)?;
+                    if j.fract() != 0.0 || j < 1.0 || j as usize > rs.q.len() {
+                        return Err(motion_err(
+                            r.statement(),
+                            format!(
+                                "AXE {j}: robot {} has joints 1 to {}",
+                                robot + 1,
+                                rs.q.len()
+                            ),
+                        ));
+                    }
+                    goals.push((j as usize - 1, v, relative));
                 }
-                goals.push((j as usize - 1, v, relative));
+                return Ok(FreeMove {
+                    robot,
+                    goal: Goal::Axes(goals),
+                    timing,
+                    kind: "axes",
+                    immediate,
+                    nowait,
+                    watch,
+                });
             }
-            return Ok(FreeMove {
-                robot,
-                goal: Goal::Axes(goals),
-                timing,
-                kind: "axes",
-                immediate,
-                nowait,
-                watch,
-            });
-        }
+            MotionKind::Frame {
+                relative,
+                mode: Mode::Free,
+            } => *relative,
+            _ => return Err(not_implemented(r)),
+        };
         let (Some(robot), [target]) = (r.frames.first().copied().flatten(), r.transforms) else {
             return Err(motion_err(
-                r.statement,
+                r.statement(),
                 "the frame is not carried by a robot (LIER it to ROBOT first)",
             ));
         };
@@ -215,7 +167,7 @@ impl Executive {
         let rs = self
             .robots
             .get(robot)
-            .ok_or_else(|| motion_err(r.statement, "the cell has no robot"))?;
+            .ok_or_else(|| motion_err(r.statement(), "the cell has no robot"))?;
         let robot_now = rs.arm.robot_in_station(&rs.q);
         let frame_now = r
             .frame_poses
@@ -230,7 +182,7 @@ impl Executive {
                 // this offset
                 robot_in_frame: frame_now.inverse() * robot_now,
                 target: *target,
-                relative: relative[0],
+                relative,
             },
             timing,
             kind: "libre",

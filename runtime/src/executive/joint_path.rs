@@ -145,35 +145,14 @@ pub(super) fn segment_timing(
     }
 }
 
-/// The trailing options of a DEPLACER form (`VITESSE`, `DUREE`, read from
-/// the last scalars); anything the blocking executive cannot do yet is "not
-/// available".
-pub(super) fn trailing_options<'w>(
+/// A path motion's own `AVEC VITESSE` and `AVEC DUREE` (of its last
+/// segment, for VIA).
+pub(super) fn segment_options(
     r: &PhysicalRequest,
-    words: &'w [&'w str],
-) -> Result<(Option<Real>, Option<Real>, usize), ErrorKind> {
-    let (mut speed, mut duration) = (None, None);
-    let count = words
-        .iter()
-        .filter(|k| matches!(**k, "VITESSE" | "DUREE"))
-        .count();
-    let first = r
-        .scalars
-        .len()
-        .checked_sub(count)
-        .ok_or_else(|| motion_err(r.statement, "unexpected operands"))?;
-    for (next, w) in (first..).zip(words) {
-        match *w {
-            "VITESSE" => speed = Some(r.scalars[next]),
-            "DUREE" => duration = Some(r.scalars[next]),
-            other => {
-                return Err(ErrorKind::NotAvailable {
-                    what: format!("DEPLACER … {other}"),
-                })
-            }
-        }
-    }
-    Ok((speed, duration, first))
+) -> Result<(Option<Real>, Option<Real>), ErrorKind> {
+    let speed = r.desc.speed.map(|s| operand(r, s)).transpose()?;
+    let duration = r.desc.duration.map(|s| operand(r, s)).transpose()?;
+    Ok((speed, duration))
 }
 
 impl Executive {
@@ -181,14 +160,14 @@ impl Executive {
     pub(super) fn moved_frame(&self, r: &PhysicalRequest) -> Result<MovedFrame, ErrorKind> {
         let Some(robot) = r.frames.first().copied().flatten() else {
             return Err(motion_err(
-                r.statement,
+                r.statement(),
                 "the frame is not carried by a robot (LIER it to ROBOT first)",
             ));
         };
         let rs = (robot as usize)
             .checked_sub(1)
             .and_then(|i| self.robots.get(i))
-            .ok_or_else(|| motion_err(r.statement, "the cell has no such robot"))?;
+            .ok_or_else(|| motion_err(r.statement(), "the cell has no such robot"))?;
         let robot = robot as usize - 1;
         let robot_now = rs.arm.robot_in_station(&rs.q);
         let frame = r

@@ -1,15 +1,15 @@
 //! The motions planned as joint paths (CARTESIEN, CERCLE, VIA, SUIVANT) as
 //! the motion task runs them: the request's flow options (IMMEDIAT, SANS
-//! ATTENTE, JUSQUA with its FREQUENCE) are taken off before the path modules
-//! see it, the robot's running motion is waited for, the path is planned
-//! from where the robot then is and checked whole, and the motion task plays
-//! it like any other law.
+//! ATTENTE, JUSQUA with its FREQUENCE) are taken here (the path modules read
+//! only their geometry and timing), the robot's running motion is waited
+//! for, the path is planned from where the robot then is and checked whole,
+//! and the motion task plays it like any other law.
 
 use super::free_move::watch_period;
 use super::joint_path::JointPath;
 use super::*;
 
-/// Which path module plans a DEPLACER form.
+/// Which path module plans a DEPLACER.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub(super) enum PathKind {
     Cartesian,
@@ -18,63 +18,29 @@ pub(super) enum PathKind {
     Via,
 }
 
-/// The path module of `form`, or `None` for a free or joint move.
-pub(super) fn path_kind(form: &str) -> Option<PathKind> {
-    let f = form.strip_prefix("IMMEDIAT ").unwrap_or(form);
-    if f.starts_with("A CARTESIEN") || f.starts_with("DE CARTESIEN") {
-        Some(PathKind::Cartesian)
-    } else if f.starts_with("SUIVANT CERCLE") {
-        Some(PathKind::Circle)
-    } else if f.starts_with("SUIVANT") {
-        Some(PathKind::Table)
-    } else if f.starts_with("VIA") {
-        Some(PathKind::Via)
-    } else {
-        None
-    }
-}
-
 impl Executive {
-    /// `DEPLACER` of a path form.
+    /// `DEPLACER` of a path motion.
     pub(super) fn path_motion(
         &mut self,
         r: &PhysicalRequest,
         kind: PathKind,
     ) -> Result<Real, ErrorKind> {
-        let words: Vec<&str> = r.form.split_whitespace().collect();
-        let immediate = words.first() == Some(&"IMMEDIAT");
-        let words = &words[immediate as usize..];
-        let valued = |w: &str| matches!(w, "VITESSE" | "DUREE" | "FREQUENCE");
-        let mut kept = Vec::with_capacity(words.len());
-        let (mut nowait, mut until, mut frequency_at) = (false, false, None);
-        for (i, &w) in words.iter().enumerate() {
-            match w {
-                "SANS" => {}
-                "ATTENTE" => nowait = true,
-                "JUSQUA" => until = true,
-                "FREQUENCE" => {
-                    // the option values come last, in their order
-                    let after = words[i..].iter().filter(|w| valued(w)).count();
-                    frequency_at = Some(
-                        r.scalars
-                            .len()
-                            .checked_sub(after)
-                            .ok_or_else(|| motion_err(r.statement, "unexpected operands"))?,
-                    );
-                }
-                _ => kept.push(w),
-            }
+        let d = r.desc;
+        let immediate = d.immediate;
+        let nowait = d.no_wait;
+        if !d.when.is_empty() {
+            return Err(ErrorKind::NotAvailable {
+                what: "DEPLACER … QUAND".into(),
+            });
         }
-        let mut scalars = r.scalars.to_vec();
-        let frequency = frequency_at.map(|i| scalars.remove(i));
+        let frequency = d.frequency.map(|s| operand(r, s)).transpose()?;
         let watch = watch_period(
-            r.statement,
-            until,
+            r.statement(),
+            d.until.is_some(),
             frequency,
             nowait,
             self.config.trajectory_period,
         )?;
-        let form = kept.join(" ");
         let moved = self.moved_frame(r)?;
         let robot = moved.robot;
         let moving = self.robots[robot].task.moving();
@@ -98,8 +64,7 @@ impl Executive {
                 if immediate {
                     return Err(ErrorKind::NotAvailable {
                         what: format!(
-                            "DEPLACER IMMEDIAT … {} while the robot moves, other than a line onto a running line or circle of the same frame",
-                            kept.first().copied().unwrap_or("")
+                            "{d} while the robot moves, other than a line onto a running line or circle of the same frame"
                         ),
                     });
                 }
@@ -112,9 +77,8 @@ impl Executive {
             }
         }
         let request = PhysicalRequest {
-            statement: r.statement,
-            form: &form,
-            scalars: &scalars,
+            desc: d,
+            scalars: r.scalars,
             vectors: r.vectors,
             transforms: r.transforms,
             frames: r.frames,

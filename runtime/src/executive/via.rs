@@ -39,7 +39,7 @@ impl Executive {
         let mut factors = vec![1.0; segments.len()];
         let mut tries = 0;
         loop {
-            let chain = self.plan_chain(r.statement, &frame, &segments, &factors)?;
+            let chain = self.plan_chain(r.statement(), &frame, &segments, &factors)?;
             let failure = match chain {
                 Ok(path) => return Ok(path),
                 Err(failure) => failure,
@@ -268,61 +268,39 @@ fn sample_time(e: &ErrorKind) -> Option<Real> {
     }
 }
 
-/// The segments of a VIA form, with the operands they take (in source
-/// order: each via point's options, then the final ones).
+/// The segments of a VIA motion: one per via point with its own options,
+/// then the goal with the statement's (the goals are the transforms, in
+/// source order).
 fn via_segments(r: &PhysicalRequest) -> Result<Vec<Segment>, ErrorKind> {
-    let words: Vec<&str> = r.form.split_whitespace().collect();
-    let mut segments: Vec<Segment> = Vec::new();
-    let mut scalars = r.scalars.iter();
-    let mut goals = r.transforms.iter();
-    let mut i = 0;
-    while i < words.len() {
-        match words[i] {
-            "VIA" | "A" => {
-                let mode = words.get(i + 1).copied().unwrap_or("");
-                let cartesian = match mode {
-                    "CARTESIEN" => true,
-                    "LIBRE" => false,
-                    other => {
-                        return Err(ErrorKind::NotAvailable {
-                            what: format!("DEPLACER … VIA … {other}"),
-                        })
-                    }
-                };
-                let goal = goals
-                    .next()
-                    .ok_or_else(|| motion_err(r.statement, "unexpected operands"))?;
-                segments.push(Segment {
-                    goal: *goal,
-                    cartesian,
-                    speed: None,
-                    duration: None,
-                });
-                i += 2;
-            }
-            w @ ("VITESSE" | "DUREE") => {
-                let v = *scalars
-                    .next()
-                    .ok_or_else(|| motion_err(r.statement, "unexpected operands"))?;
-                let Some(s) = segments.last_mut() else {
-                    return Err(motion_err(r.statement, "unexpected operands"));
-                };
-                if w == "VITESSE" {
-                    s.speed = Some(v);
-                } else {
-                    s.duration = Some(v);
-                }
-                i += 1;
-            }
-            other => {
-                return Err(ErrorKind::NotAvailable {
-                    what: format!("DEPLACER … VIA … {other}"),
-                })
-            }
-        }
+    let Statement::Move(MotionKind::Via { points, mode }) = &r.desc.kind else {
+        return Err(not_implemented(r));
+    };
+    if r.transforms.len() != points.len() + 1 {
+        return Err(motion_err(r.statement(), "unexpected operands"));
     }
-    if segments.len() < 2 || goals.next().is_some() || scalars.next().is_some() {
-        return Err(motion_err(r.statement, "unexpected operands"));
+    let cartesian = |mode: &Mode| match mode {
+        Mode::Cartesian => Ok(true),
+        Mode::Free => Ok(false),
+        Mode::Avoiding { .. } => Err(ErrorKind::NotAvailable {
+            what: "DEPLACER … VIA … EVITANT".into(),
+        }),
+    };
+    let slot = |s: Option<Slot>| s.map(|s| operand(r, s)).transpose();
+    let mut segments = Vec::with_capacity(points.len() + 1);
+    for (p, goal) in points.iter().zip(r.transforms) {
+        segments.push(Segment {
+            goal: *goal,
+            cartesian: cartesian(&p.mode)?,
+            speed: slot(p.speed)?,
+            duration: slot(p.duration)?,
+        });
     }
+    let (speed, duration) = super::joint_path::segment_options(r)?;
+    segments.push(Segment {
+        goal: r.transforms[points.len()],
+        cartesian: cartesian(mode)?,
+        speed,
+        duration,
+    });
     Ok(segments)
 }

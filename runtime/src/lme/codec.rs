@@ -6,11 +6,13 @@
 //! truncated, corrupt or foreign file gives a [`LoadError`], never a panic;
 //! a loaded executable can be run without re-checking its code.
 
+use super::motion::{Grip, Mode, Motion, MotionDesc, Slot, Statement, Table, ViaPoint};
 use super::object::*;
 use super::{decode, ArgKind, DecodeError, Opcode};
 use crate::lme::opcode::Sensor;
 
-pub const VERSION: u16 = 1;
+/// Version 2: motion descriptors are typed ([`MotionDesc`]), not text forms.
+pub const VERSION: u16 = 2;
 pub const MAGIC_OBJECT: [u8; 4] = *b"LM-O";
 pub const MAGIC_EXECUTABLE: [u8; 4] = *b"LM-X";
 pub const MAGIC_LIBRARY: [u8; 4] = *b"LM-L";
@@ -395,13 +397,7 @@ fn put_unit(w: &mut Writer, u: &Unit) {
         w.u32(c.line);
     }
     w.len(u.motions.len());
-    for m in &u.motions {
-        w.str(&m.statement);
-        w.str(&m.form);
-        m.pops.iter().for_each(|&p| w.u32(p));
-        w.len(m.blocks.len());
-        m.blocks.iter().for_each(|&b| w.u32(b));
-    }
+    u.motions.iter().for_each(|m| put_motion(w, m));
     w.len(u.lines.len());
     for l in &u.lines {
         w.u32(l.code);
@@ -415,6 +411,245 @@ fn put_unit(w: &mut Writer, u: &Unit) {
         w.str(&n.name);
     }
     w.str(&u.source);
+}
+
+/// `None` as `u32::MAX`, so an absent slot costs no tag byte.
+fn put_slot(w: &mut Writer, s: Option<Slot>) {
+    w.u32(s.unwrap_or(u32::MAX));
+}
+
+fn get_slot(r: &mut Reader) -> Result<Option<Slot>, LoadError> {
+    let s = r.u32("an operand slot")?;
+    Ok((s != u32::MAX).then_some(s))
+}
+
+fn put_mode(w: &mut Writer, m: Mode) {
+    match m {
+        Mode::Free => w.u8(0),
+        Mode::Cartesian => w.u8(1),
+        Mode::Avoiding { margin } => {
+            w.u8(2);
+            put_slot(w, margin);
+        }
+    }
+}
+
+fn get_mode(r: &mut Reader) -> Result<Mode, LoadError> {
+    Ok(match r.u8("a motion mode")? {
+        0 => Mode::Free,
+        1 => Mode::Cartesian,
+        2 => Mode::Avoiding {
+            margin: get_slot(r)?,
+        },
+        t => return Err(corrupt(format!("motion mode {t}"))),
+    })
+}
+
+fn put_motion(w: &mut Writer, m: &MotionDesc) {
+    match &m.kind {
+        Statement::Move(mv) => {
+            w.u8(0);
+            match mv {
+                Motion::Frame { relative, mode } => {
+                    w.u8(0);
+                    w.u8(*relative as u8);
+                    put_mode(w, *mode);
+                }
+                Motion::Axes { relative, robot } => {
+                    w.u8(1);
+                    w.len(relative.len());
+                    relative.iter().for_each(|&r| w.u8(r as u8));
+                    put_slot(w, *robot);
+                }
+                Motion::Via { points, mode } => {
+                    w.u8(2);
+                    w.len(points.len());
+                    for p in points {
+                        put_mode(w, p.mode);
+                        put_slot(w, p.speed);
+                        put_slot(w, p.duration);
+                    }
+                    put_mode(w, *mode);
+                }
+                Motion::Circle { tangent, arc } => {
+                    w.u8(3);
+                    w.u8(*tangent as u8);
+                    put_slot(w, *arc);
+                }
+                Motion::Follow(Table::File(name)) => {
+                    w.u8(4);
+                    w.str(name);
+                }
+                Motion::Follow(Table::Path(path)) => {
+                    w.u8(5);
+                    w.str(path);
+                }
+            }
+        }
+        Statement::Speed { robot, value } => {
+            w.u8(1);
+            put_slot(w, *robot);
+            w.u32(*value);
+        }
+        Statement::Gripper { action, robot } => {
+            w.u8(2);
+            match action {
+                Grip::Open => w.u8(0),
+                Grip::Close => w.u8(1),
+                Grip::Spread { relative, width } => {
+                    w.u8(2 + *relative as u8);
+                    w.u32(*width);
+                }
+            }
+            put_slot(w, *robot);
+        }
+        Statement::Actuate {
+            tool,
+            robot,
+            params,
+        } => {
+            w.u8(3);
+            put_slot(w, *tool);
+            put_slot(w, *robot);
+            w.u32(*params);
+        }
+        Statement::StopRobot { robot } => {
+            w.u8(4);
+            put_slot(w, *robot);
+        }
+        Statement::StopTool { tool, robot } => {
+            w.u8(5);
+            put_slot(w, *tool);
+            put_slot(w, *robot);
+        }
+        Statement::Manual { robot } => {
+            w.u8(6);
+            put_slot(w, *robot);
+        }
+        Statement::When => w.u8(7),
+        Statement::Enable { name } => {
+            w.u8(8);
+            w.str(name);
+        }
+        Statement::Disable { name } => {
+            w.u8(9);
+            w.str(name);
+        }
+        Statement::Cobegin => w.u8(10),
+        Statement::Send { to } => {
+            w.u8(11);
+            w.str(to);
+        }
+        Statement::Receive { from } => {
+            w.u8(12);
+            w.str(from);
+        }
+    }
+    w.u8(m.immediate as u8);
+    w.u8(m.no_wait as u8);
+    put_slot(w, m.speed);
+    put_slot(w, m.duration);
+    put_slot(w, m.frequency);
+    put_slot(w, m.until);
+    w.len(m.when.len());
+    m.when.iter().for_each(|&b| w.u32(b));
+    m.pops.iter().for_each(|&p| w.u32(p));
+    w.len(m.blocks.len());
+    m.blocks.iter().for_each(|&b| w.u32(b));
+}
+
+fn get_motion(r: &mut Reader) -> Result<MotionDesc, LoadError> {
+    let kind = match r.u8("a statement tag")? {
+        0 => Statement::Move(match r.u8("a motion tag")? {
+            0 => Motion::Frame {
+                relative: r.bool("a motion flag")?,
+                mode: get_mode(r)?,
+            },
+            1 => Motion::Axes {
+                relative: r.list("axis goals", |r| r.bool("an axis goal"))?,
+                robot: get_slot(r)?,
+            },
+            2 => Motion::Via {
+                points: r.list("via points", |r| {
+                    Ok(ViaPoint {
+                        mode: get_mode(r)?,
+                        speed: get_slot(r)?,
+                        duration: get_slot(r)?,
+                    })
+                })?,
+                mode: get_mode(r)?,
+            },
+            3 => Motion::Circle {
+                tangent: r.bool("a motion flag")?,
+                arc: get_slot(r)?,
+            },
+            4 => Motion::Follow(Table::File(r.str("a table file")?)),
+            5 => Motion::Follow(Table::Path(r.str("a table path")?)),
+            t => return Err(corrupt(format!("motion tag {t}"))),
+        }),
+        1 => Statement::Speed {
+            robot: get_slot(r)?,
+            value: r.u32("an operand slot")?,
+        },
+        2 => {
+            let action = match r.u8("a gripper action")? {
+                0 => Grip::Open,
+                1 => Grip::Close,
+                t @ (2 | 3) => Grip::Spread {
+                    relative: t == 3,
+                    width: r.u32("an operand slot")?,
+                },
+                t => return Err(corrupt(format!("gripper action {t}"))),
+            };
+            Statement::Gripper {
+                action,
+                robot: get_slot(r)?,
+            }
+        }
+        3 => Statement::Actuate {
+            tool: get_slot(r)?,
+            robot: get_slot(r)?,
+            params: r.u32("a parameter count")?,
+        },
+        4 => Statement::StopRobot {
+            robot: get_slot(r)?,
+        },
+        5 => Statement::StopTool {
+            tool: get_slot(r)?,
+            robot: get_slot(r)?,
+        },
+        6 => Statement::Manual {
+            robot: get_slot(r)?,
+        },
+        7 => Statement::When,
+        8 => Statement::Enable {
+            name: r.str("a task name")?,
+        },
+        9 => Statement::Disable {
+            name: r.str("a task name")?,
+        },
+        10 => Statement::Cobegin,
+        11 => Statement::Send {
+            to: r.str("a task name")?,
+        },
+        12 => Statement::Receive {
+            from: r.str("a task name")?,
+        },
+        t => return Err(corrupt(format!("statement tag {t}"))),
+    };
+    let mut m = MotionDesc::new(kind);
+    m.immediate = r.bool("a statement flag")?;
+    m.no_wait = r.bool("a statement flag")?;
+    m.speed = get_slot(r)?;
+    m.duration = get_slot(r)?;
+    m.frequency = get_slot(r)?;
+    m.until = get_slot(r)?;
+    m.when = r.list("QUAND blocks", |r| r.u32("a block index"))?;
+    for p in m.pops.iter_mut() {
+        *p = r.u32("a pop count")?;
+    }
+    m.blocks = r.list("blocks", |r| r.u32("a block"))?;
+    Ok(m)
 }
 
 fn get_unit(r: &mut Reader) -> Result<Unit, LoadError> {
@@ -458,20 +693,7 @@ fn get_unit(r: &mut Reader) -> Result<Unit, LoadError> {
             line: r.u32("a line")?,
         })
     })?;
-    u.motions = r.list("motion descriptors", |r| {
-        let statement = r.str("a statement")?;
-        let form = r.str("a form")?;
-        let mut pops = [0u32; 4];
-        for p in pops.iter_mut() {
-            *p = r.u32("a pop count")?;
-        }
-        Ok(MotionDesc {
-            statement,
-            form,
-            pops,
-            blocks: r.list("blocks", |r| r.u32("a block"))?,
-        })
-    })?;
+    u.motions = r.list("motion descriptors", get_motion)?;
     u.lines = r.list("line table", |r| {
         Ok(LineEntry {
             code: r.u32("a line entry")?,
@@ -569,6 +791,19 @@ pub fn validate_unit(u: &Unit) -> Result<(), LoadError> {
             return Err(corrupt(format!(
                 "unit {}: block branch {b} is missing",
                 u.name
+            )));
+        }
+        if let Some(k) = m.block_indices().find(|&k| k as usize >= m.blocks.len()) {
+            return Err(corrupt(format!(
+                "unit {}: condition {k} of {m} is not among its {} blocks",
+                u.name,
+                m.blocks.len()
+            )));
+        }
+        if let Some(s) = m.slots().into_iter().find(|&s| s >= m.pops[0]) {
+            return Err(corrupt(format!(
+                "unit {}: operand slot {s} of {m} is past its {} scalars",
+                u.name, m.pops[0]
             )));
         }
     }

@@ -125,9 +125,7 @@ fn operand_text(u: &Unit, op: Opcode, arg: u32) -> String {
             None => format!("c{a}"),
         },
         ArgKind::Desc => match u.motions.get(a) {
-            Some(m) => format!("d{a}  ; {} {}", m.statement, m.form)
-                .trim_end()
-                .to_string(),
+            Some(m) => format!("d{a}  ; {m}"),
             None => format!("d{a}"),
         },
         ArgKind::Sensor => match Sensor::from_code(arg) {

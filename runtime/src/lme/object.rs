@@ -3,6 +3,8 @@
 //! executables (linked units with every reference resolved and the global
 //! memory laid out).
 
+pub use super::motion::MotionDesc;
+
 /// Static types of LM values as the object files record them.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Type {
@@ -199,20 +201,6 @@ pub struct CallRef {
     pub params: Vec<ParamSig>,
     /// line of the `EXT` header or first call, for the linker's messages
     pub line: u32,
-}
-
-/// Operands of a physical or parallel statement too rich for one word: what
-/// it pops, its form, and the code blocks of its stop conditions.
-#[derive(Clone, Debug, PartialEq, Eq)]
-pub struct MotionDesc {
-    /// the statement's keyword, e.g. `DEPLACER`
-    pub statement: String,
-    /// the rest of its form, e.g. `A CARTESIEN JUSQUA`
-    pub form: String,
-    /// values popped: scalar, vector, transform, address stacks
-    pub pops: [u32; 4],
-    /// branch numbers of JUSQUA / QUAND condition blocks
-    pub blocks: Vec<u32>,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

@@ -47,8 +47,10 @@ pub enum ErrorKind {
         dir: &'static str,
         action: &'static str,
     },
-    #[error("{what} is not available in this build (the motion executive and the cell are not part of it yet)")]
+    #[error("{what} is not implemented yet")]
     NotAvailable { what: String },
+    #[error("{what} needs a cell and the motion executive, and this run has none")]
+    NoHost { what: String },
     #[error("{statement}: {reason}")]
     Motion { statement: String, reason: String },
     #[error("joint {joint} of robot {robot}: position {value:.6} outside [{min:.6}, {max:.6}]")]

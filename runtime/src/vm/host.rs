@@ -4,17 +4,18 @@
 
 use super::error::ErrorKind;
 use crate::lme::opcode::Sensor;
+use crate::lme::MotionDesc;
 use crate::math::{Iso3, Vec3};
 
 /// A physical statement with the operands the VM popped, in source order.
 #[derive(Clone, Debug)]
 pub struct PhysicalRequest<'a> {
-    /// the statement's keyword, e.g. `DEPLACER`
-    pub statement: &'a str,
-    /// the rest of its form, e.g. `AXE A DE VITESSE`
-    pub form: &'a str,
+    /// what the statement is and where its operands are (its `Display`
+    /// names it in messages, e.g. `DEPLACER AXE A DE VITESSE`)
+    pub desc: &'a MotionDesc,
     /// ENTIER, REEL and BOOLEEN operands as reals (codegen converts ENTIER
-    /// operands of physical statements to REEL)
+    /// operands of physical statements to REEL), indexed by the
+    /// descriptor's slots
     pub scalars: &'a [f64],
     pub vectors: &'a [Vec3],
     pub transforms: &'a [Iso3],
@@ -30,6 +31,18 @@ pub struct PhysicalRequest<'a> {
     pub line: u32,
     /// executive time when the statement starts [s]
     pub now: f64,
+}
+
+impl PhysicalRequest<'_> {
+    /// The scalar operand in `slot`, if the descriptor names one.
+    pub fn scalar(&self, slot: Option<crate::lme::motion::Slot>) -> Option<f64> {
+        slot.and_then(|s| self.scalars.get(s as usize).copied())
+    }
+
+    /// The statement's keyword, for messages (`DEPLACER`).
+    pub fn statement(&self) -> &'static str {
+        self.desc.kind.keyword()
+    }
 }
 
 /// A sensor's value.
@@ -77,8 +90,8 @@ pub trait Host {
         let _ = now;
         Ok(())
     }
-    /// The watch the last physical statement asked for (its form has
-    /// `JUSQUA`), taken once.
+    /// The watch the last physical statement asked for (its descriptor has
+    /// `until`), taken once.
     fn watch(&mut self) -> Option<Watch> {
         None
     }
@@ -112,14 +125,15 @@ pub trait Host {
     }
 }
 
-/// No physical world: every physical statement is "not available".
+/// No physical world: every physical statement is refused (it needs a
+/// cell and the motion executive, which `vm::run` does not have).
 #[derive(Clone, Copy, Debug, Default)]
 pub struct NoHost;
 
 impl Host for NoHost {
     fn physical(&mut self, request: &PhysicalRequest) -> Result<f64, ErrorKind> {
-        Err(ErrorKind::NotAvailable {
-            what: request.statement.to_string(),
+        Err(ErrorKind::NoHost {
+            what: request.desc.to_string(),
         })
     }
 

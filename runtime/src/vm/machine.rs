@@ -10,6 +10,7 @@ use super::print;
 use super::program::{IntOp, LoadedUnit, Op, ParamPlan, Program, Src};
 use super::world::{World, WorldError, STATION};
 use super::RunConfig;
+use crate::lme::motion::{Motion, MotionDesc, Statement, Table};
 use crate::lme::object::{area, Type};
 use crate::lme::opcode::Sensor;
 use crate::lme::Opcode;
@@ -398,30 +399,24 @@ impl<'a> Machine<'a> {
         self.count as f64 / self.config.controller_ips + self.waited
     }
 
-    /// The table file a `SUIVANT` form names (`SUIVANT "path"` or the
+    /// The table file of a `SUIVANT` motion (`SUIVANT "path"` or the
     /// FICHIER variable of `SUIVANT f`), resolved by the file policy; `None`
-    /// for any other form.
-    fn table_path(&self, form: &str) -> Result<Option<std::path::PathBuf>, ErrorKind> {
-        let Some((_, rest)) = form.split_once("SUIVANT ") else {
+    /// for any other statement.
+    fn table_path(&self, d: &MotionDesc) -> Result<Option<std::path::PathBuf>, ErrorKind> {
+        let Statement::Move(Motion::Follow(table)) = &d.kind else {
             return Ok(None);
         };
-        if rest.starts_with("CERCLE") {
-            return Ok(None);
-        }
-        let path = match rest.strip_prefix('"') {
-            Some(quoted) => quoted.split('"').next().unwrap_or("").to_string(),
-            None => {
-                let name = rest.split_whitespace().next().unwrap_or("");
-                match self
-                    .files
-                    .iter()
-                    .rev()
-                    .find(|f| f.decl.name.eq_ignore_ascii_case(name))
-                {
-                    Some(f) => f.decl.path.clone(),
-                    None => name.to_ascii_lowercase(),
-                }
-            }
+        let path = match table {
+            Table::Path(p) => p.clone(),
+            Table::File(name) => match self
+                .files
+                .iter()
+                .rev()
+                .find(|f| f.decl.name.eq_ignore_ascii_case(name))
+            {
+                Some(f) => f.decl.path.clone(),
+                None => name.to_ascii_lowercase(),
+            },
         };
         self.policy.resolve(&path).map(Some)
     }
@@ -452,10 +447,9 @@ impl<'a> Machine<'a> {
             frame_poses.push(self.world.pose(a).ok());
         }
         let (line, _) = u.position(pc.saturating_sub(1) as usize);
-        let table = self.table_path(&m.form)?;
+        let table = self.table_path(m)?;
         let request = PhysicalRequest {
-            statement: &m.statement,
-            form: &m.form,
+            desc: m,
             scalars: &scalars,
             vectors: &self.vs[v0..],
             transforms: &self.ts[t0..],
@@ -481,17 +475,11 @@ impl<'a> Machine<'a> {
         let Some(watch) = self.host.watch() else {
             return Ok(None);
         };
-        // the JUSQUA block among the statement's condition blocks, which
-        // come in the order of their options
+        // the JUSQUA block among the statement's condition blocks
         let u = &self.prog.units[unit as usize];
-        let m = &u.motions[d as usize];
-        let k = m
-            .form
-            .split_whitespace()
-            .filter(|w| matches!(*w, "JUSQUA" | "QUAND"))
-            .position(|w| w == "JUSQUA");
-        let block = k
-            .and_then(|k| u.blocks.get(d as usize)?.get(k).copied())
+        let block = u.motions[d as usize]
+            .until
+            .and_then(|k| u.blocks.get(d as usize)?.get(k as usize).copied())
             .ok_or_else(|| corrupt("a JUSQUA without its condition block"))?;
         self.watching = Some(Watching {
             watch,
@@ -744,11 +732,6 @@ impl<'a> Machine<'a> {
 
     fn robot_frame(&self, i: i64) -> Result<u32, ErrorKind> {
         let n = self.config.robots.len();
-        if n == 0 {
-            return Err(ErrorKind::NotAvailable {
-                what: format!("ROBOT({i})"),
-            });
-        }
         if i < 1 || i as usize > n {
             return Err(ErrorKind::NoRobot { index: i, count: n });
         }

@@ -16,6 +16,7 @@
 mod cartesian;
 mod circle;
 mod dynamics;
+pub mod error;
 mod follow;
 mod free_move;
 mod immediate;
@@ -37,11 +38,10 @@ use crate::profile::{
 };
 use crate::robot::arm::Arm;
 use crate::robot::racord::{AxisError, IdealAxes};
-use crate::robot::{
-    AxisLevel, AxisSample, DynamicsError, DynamicsWorkspace, IkConfig, JointVec, MAX_JOINTS,
-};
+use crate::robot::{AxisLevel, AxisSample, DynamicsWorkspace, IkConfig, JointVec, MAX_JOINTS};
 use crate::vm::host::Watch;
 use crate::vm::{ErrorKind, Host, PhysicalRequest, SensorValue};
+pub use error::{JointRef, MotionError, Quantity, SampleAt};
 use path_motion::{Law, PathKind};
 pub use scheduler::MotionTask;
 use scheduler::{Motion, Pending};
@@ -120,6 +120,19 @@ pub struct RobotState {
     pub task: MotionTask,
 }
 
+impl RobotState {
+    /// Joint `j` (from 0) of robot `rid` (from 1), as messages name it.
+    pub fn joint_ref(&self, rid: u32, j: usize) -> JointRef {
+        let joint = &self.arm.chain.joints[j];
+        JointRef {
+            robot: rid,
+            index: j + 1,
+            name: joint.name.clone(),
+            prismatic: joint.kind.is_prismatic(),
+        }
+    }
+}
+
 /// Settings of the executive (the cell's `[executive]`).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ExecutiveConfig {
@@ -166,21 +179,21 @@ pub struct Executive {
 }
 
 /// The statement of `r` is not run by this executive yet.
-pub(crate) fn not_implemented(r: &PhysicalRequest) -> ErrorKind {
-    ErrorKind::NotAvailable {
+pub(crate) fn not_implemented(r: &PhysicalRequest) -> MotionError {
+    MotionError::NotImplemented {
         what: r.desc.to_string(),
     }
 }
 
 /// The scalar operand in `slot` (the loader has checked that every slot of
 /// a descriptor is among its operands).
-pub(crate) fn operand(r: &PhysicalRequest, slot: Slot) -> Result<Real, ErrorKind> {
+pub(crate) fn operand(r: &PhysicalRequest, slot: Slot) -> Result<Real, MotionError> {
     r.scalar(Some(slot))
         .ok_or_else(|| motion_err(r.statement(), "unexpected operands"))
 }
 
-pub(crate) fn motion_err(statement: &str, reason: impl Into<String>) -> ErrorKind {
-    ErrorKind::Motion {
+pub(crate) fn motion_err(statement: &str, reason: impl Into<String>) -> MotionError {
+    MotionError::Statement {
         statement: statement.to_string(),
         reason: reason.into(),
     }
@@ -265,10 +278,10 @@ impl Executive {
             .collect()
     }
 
-    fn robot_index(&self, statement: &str, n: Real) -> Result<usize, ErrorKind> {
+    fn robot_index(&self, statement: &str, n: Real) -> Result<usize, MotionError> {
         let i = n.round();
         if i < 1.0 || i as usize > self.robots.len() || i != n {
-            return Err(ErrorKind::NoRobot {
+            return Err(MotionError::NoRobot {
                 index: i as i64,
                 count: self.robots.len(),
             })
@@ -285,7 +298,7 @@ impl Executive {
     /// `DEPLACER`: waits for the robot's running motion unless IMMEDIAT,
     /// starts the new one, and waits for it unless SANS ATTENTE. Returns the
     /// executive time the background task was held [s].
-    fn deplacer(&mut self, r: &PhysicalRequest) -> Result<Real, ErrorKind> {
+    fn deplacer(&mut self, r: &PhysicalRequest) -> Result<Real, MotionError> {
         let mv = self.free_move(r)?;
         let robot = mv.robot;
         let mut t = r.now;
@@ -320,7 +333,7 @@ impl Executive {
         watch: Option<Real>,
         nowait: bool,
         t: Real,
-    ) -> Result<Real, ErrorKind> {
+    ) -> Result<Real, MotionError> {
         if let Some(period) = watch {
             self.watch = Some(Watch {
                 robot: robot as u32 + 1,
@@ -336,7 +349,7 @@ impl Executive {
 
     /// `ARRETER ROBOT [n]`: the free stop of its motion; the program goes on
     /// once the robot is at rest.
-    fn arreter(&mut self, r: &PhysicalRequest) -> Result<Real, ErrorKind> {
+    fn arreter(&mut self, r: &PhysicalRequest) -> Result<Real, MotionError> {
         let Statement::StopRobot { robot } = r.desc.kind else {
             return Err(not_implemented(r));
         };
@@ -355,8 +368,9 @@ impl Executive {
     }
 }
 
-impl Host for Executive {
-    fn physical(&mut self, r: &PhysicalRequest) -> Result<Real, ErrorKind> {
+impl Executive {
+    /// Runs a physical statement (the VM's [`Host::physical`]).
+    fn dispatch(&mut self, r: &PhysicalRequest) -> Result<Real, MotionError> {
         match &r.desc.kind {
             Statement::Speed { .. } => self.set_speed(r),
             Statement::Move(m) if !self.robots.is_empty() => match m {
@@ -384,12 +398,56 @@ impl Host for Executive {
         }
     }
 
+    /// Reads a sensor (the VM's [`Host::sensor`]).
+    fn read_sensor(
+        &mut self,
+        s: Sensor,
+        args: [i64; 2],
+        now: Real,
+    ) -> Option<Result<SensorValue, MotionError>> {
+        let robot = |i: i64| -> Result<&RobotState, MotionError> {
+            if i < 1 || i as usize > self.robots.len() {
+                return Err(MotionError::NoRobot {
+                    index: i,
+                    count: self.robots.len(),
+                });
+            }
+            Ok(&self.robots[i as usize - 1])
+        };
+        Some(match s {
+            Sensor::Robot => {
+                robot(args[0]).map(|r| SensorValue::Trsf(r.arm.robot_in_station(&r.q)))
+            }
+            Sensor::Axe => robot(args[1]).and_then(|r| {
+                let j = args[0];
+                if j < 1 || j as usize > r.q.len() {
+                    Err(motion_err(
+                        "AXE",
+                        format!("joint {j}: the robot has joints 1 to {}", r.q.len()),
+                    ))
+                } else {
+                    Ok(SensorValue::Real(r.q[j as usize - 1]))
+                }
+            }),
+            Sensor::EnDepl => robot(args[0]).map(|r| SensorValue::Bool(r.task.moving())),
+            Sensor::TempsDepl => robot(args[0]).map(|r| SensorValue::Real(now - r.last_start)),
+            _ => return None,
+        })
+    }
+}
+
+// The executive's errors cross into the VM as `ErrorKind::Host` (`?` converts them).
+impl Host for Executive {
+    fn physical(&mut self, r: &PhysicalRequest) -> Result<Real, ErrorKind> {
+        Ok(self.dispatch(r)?)
+    }
+
     fn next_event(&self) -> Real {
         self.next_wake()
     }
 
     fn advance(&mut self, now: Real) -> Result<(), ErrorKind> {
-        self.run_tasks(now)
+        Ok(self.run_tasks(now)?)
     }
 
     fn watch(&mut self) -> Option<Watch> {
@@ -403,7 +461,7 @@ impl Host for Executive {
 
     fn wait_until(&mut self, robot: u32, until: Real) -> Result<Real, ErrorKind> {
         match (robot as usize).checked_sub(1) {
-            Some(i) if i < self.robots.len() => self.wait_for_until(i, until),
+            Some(i) if i < self.robots.len() => Ok(self.wait_for_until(i, until)?),
             _ => Ok(until),
         }
     }
@@ -440,34 +498,8 @@ impl Host for Executive {
         args: [i64; 2],
         now: Real,
     ) -> Option<Result<SensorValue, ErrorKind>> {
-        let robot = |i: i64| -> Result<&RobotState, ErrorKind> {
-            if i < 1 || i as usize > self.robots.len() {
-                return Err(ErrorKind::NoRobot {
-                    index: i,
-                    count: self.robots.len(),
-                });
-            }
-            Ok(&self.robots[i as usize - 1])
-        };
-        Some(match s {
-            Sensor::Robot => {
-                robot(args[0]).map(|r| SensorValue::Trsf(r.arm.robot_in_station(&r.q)))
-            }
-            Sensor::Axe => robot(args[1]).and_then(|r| {
-                let j = args[0];
-                if j < 1 || j as usize > r.q.len() {
-                    Err(motion_err(
-                        "AXE",
-                        format!("joint {j}: the robot has joints 1 to {}", r.q.len()),
-                    ))
-                } else {
-                    Ok(SensorValue::Real(r.q[j as usize - 1]))
-                }
-            }),
-            Sensor::EnDepl => robot(args[0]).map(|r| SensorValue::Bool(r.task.moving())),
-            Sensor::TempsDepl => robot(args[0]).map(|r| SensorValue::Real(now - r.last_start)),
-            _ => return None,
-        })
+        self.read_sensor(s, args, now)
+            .map(|r| r.map_err(ErrorKind::from))
     }
 
     fn robot_pose(&self, robot: u32) -> Option<Iso3> {

@@ -46,6 +46,22 @@ pub fn translat(v: &Vec3) -> Iso3 {
     Iso3::from_parts(na::Translation3::from(*v), Rot3::identity())
 }
 
+/// A REEL's printed form (lm.md §5): fixed notation rounded to 6 decimals,
+/// trailing zeros dropped, the point kept; `0.` for anything that rounds to
+/// zero, never `-0.`. Here, below both the VM (ECRIRE) and LM-E (`lm dis`).
+pub fn print_real(x: Real) -> String {
+    let mut s = format!("{x:.6}");
+    if s.contains('.') {
+        while s.ends_with('0') {
+            s.pop();
+        }
+    }
+    if s == "-0." {
+        s = "0.".to_string();
+    }
+    s
+}
+
 /// Wrap an angle into (−π, π]; within [`GIMBAL_EPS`] of −π it becomes π so
 /// that printed forms never show −π.
 pub fn wrap_angle(a: Real) -> Real {

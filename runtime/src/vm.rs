@@ -4,8 +4,11 @@
 //! located through the line table, and the cost model of lm.md §9.
 //!
 //! Physical statements and sensors go to a [`Host`] (the motion executive);
-//! with [`NoHost`] they end the run with a "not available in this build"
-//! error at their line.
+//! with [`NoHost`] they end the run with a "needs a cell and the motion
+//! executive" error at their line. The VM knows its host only through the
+//! [`Host`] trait: the host's errors travel as [`ErrorKind::Host`], whose
+//! [`HostError`] the VM locates (at the DEPLACER that started a failing
+//! motion, through [`HostFailure::started_at`]) without knowing its type.
 
 pub mod error;
 pub mod files;
@@ -18,7 +21,7 @@ pub mod world;
 
 pub use error::{ErrorKind, RuntimeError};
 pub use files::FilePolicy;
-pub use host::{Host, NoHost, PhysicalRequest, SensorValue};
+pub use host::{Host, HostError, HostFailure, NoHost, PhysicalRequest, SensorValue};
 pub use machine::RunSummary;
 pub use program::Program;
 

@@ -127,7 +127,7 @@ fn a_joint_beyond_its_stop_is_an_error_naming_it() {
         "stop",
     );
     assert!(!r.ok);
-    assert!(r.stderr.contains("joint 2 of robot 1"), "{}", r.stderr);
+    assert!(r.stderr.contains("joint 2 '"), "{}", r.stderr);
     assert!(r.stderr.contains(":3:"), "{}", r.stderr);
     assert_eq!(r.report["status"], "error");
 }
@@ -235,7 +235,15 @@ fn a_torque_beyond_the_urdf_effort_is_an_error_at_its_line() {
     );
     assert_eq!(stdout, "avant\n");
     assert!(
-        stderr.contains(":4:") && stderr.contains("joint 2 of robot 1: torque"),
+        stderr.contains(":4:")
+            && stderr.contains("joint 2 '")
+            && stderr.contains("of robot 1: torque "),
+        "{stderr}"
+    );
+    // the torque in its unit, and the obvious fix
+    assert!(stderr.contains(" N·mm above its limit "), "{stderr}");
+    assert!(
+        stderr.contains("help: lower the speed coefficient"),
         "{stderr}"
     );
     assert_eq!(report["status"], "error");
@@ -254,7 +262,9 @@ fn a_failing_motion_under_sans_attente_names_its_own_line() {
     );
     assert_eq!(stdout, "avant\napres\n");
     assert!(
-        stderr.contains(":4:1:") && stderr.contains("joint 2 of robot 1: torque"),
+        stderr.contains(":4:1:")
+            && stderr.contains("joint 2 '")
+            && stderr.contains("of robot 1: torque "),
         "{stderr}"
     );
     assert_eq!(report["errors"][0]["line"], 4);

@@ -206,7 +206,10 @@ fn damaged_files_are_refused() {
         fails(&d, &["run", "v9.lmx"])
     };
     assert!(
-        v.contains("format version 9; this lm reads version 1"),
+        v.contains(&format!(
+            "format version 9; this lm reads version {}",
+            lm::lme::codec::VERSION
+        )),
         "{v}"
     );
 }

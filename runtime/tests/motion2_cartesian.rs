@@ -108,7 +108,10 @@ fn joint_limits_and_unreachable_paths_name_the_sample_before_moving() {
     assert_eq!(e["line"], 5);
     let m = e["message"].as_str().unwrap();
     assert!(
-        m.starts_with("sample ") && m.contains("joint 6 of robot 1: position"),
+        m.starts_with("sample ")
+            && m.contains("joint 6 '")
+            && m.contains("of robot 1:")
+            && m.contains(" rad outside ["),
         "{m}"
     );
     // the error sample: the first where |q6| passes 4.6426 on the planned
@@ -140,7 +143,7 @@ fn joint_limits_and_unreachable_paths_name_the_sample_before_moving() {
     assert_eq!(e["line"], 4);
     let m = e["message"].as_str().unwrap();
     assert!(
-        m.starts_with("sample ") && m.contains("cannot follow the path"),
+        m.starts_with("sample ") && m.contains("leaves its workspace"),
         "{m}"
     );
     assert!(run.rows.is_empty());
@@ -180,7 +183,10 @@ fn a_path_across_the_wrist_singularity_is_refused_at_its_sample() {
     let run = run_src(&src("-1.2"), &[], "wrist-limit");
     let m = run.report["errors"][0]["message"].as_str().unwrap();
     assert!(
-        m.starts_with("sample ") && m.contains("joint 5 of robot 1: position"),
+        m.starts_with("sample ")
+            && m.contains("joint 5 '")
+            && m.contains("of robot 1:")
+            && m.contains(" rad outside ["),
         "{m}"
     );
 }

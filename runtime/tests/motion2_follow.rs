@@ -154,7 +154,10 @@ fn a_table_past_a_joint_limit_is_refused_at_its_sample() {
     let m = e["message"].as_str().unwrap();
     let k = first_past.unwrap();
     assert!(
-        m.starts_with(&format!("sample {k} ")) && m.contains("joint 6 of robot 1: position"),
+        m.starts_with(&format!("sample {k} "))
+            && m.contains("joint 6 '")
+            && m.contains("of robot 1:")
+            && m.contains(" rad outside ["),
         "sample {k} expected: {m}"
     );
     assert!(run.rows.is_empty(), "the robot moved");

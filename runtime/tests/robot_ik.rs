@@ -177,11 +177,13 @@ fn joint_limit_is_an_error_naming_the_joint() {
     match ik.solve(&chain, &target, &start, &IkConfig::default()) {
         Err(IkError::OutOfLimit {
             joint,
+            index,
             value,
             min,
             max,
         }) => {
             assert_eq!(joint, "joint1");
+            assert_eq!(index, 0);
             assert!(value > max || value < min, "{value} [{min}, {max}]");
         }
         other => panic!("{other:?}"),

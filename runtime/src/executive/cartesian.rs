@@ -10,7 +10,7 @@ use crate::path::Line;
 
 impl Executive {
     /// `DEPLACER r (A | DE) e EN CARTESIEN [AVEC VITESSE | DUREE]`.
-    pub(super) fn cartesian_move(&self, r: &PhysicalRequest) -> Result<JointPath, ErrorKind> {
+    pub(super) fn cartesian_move(&self, r: &PhysicalRequest) -> Result<JointPath, MotionError> {
         let (frame, goal, timing) = self.line_goal(r)?;
         let limits = self.path_settings(frame.robot)?.virtual_limits();
         let line = Line::plan(&frame.frame, &goal, &limits, timing)
@@ -28,7 +28,7 @@ impl Executive {
     pub(super) fn line_goal(
         &self,
         r: &PhysicalRequest,
-    ) -> Result<(MovedFrame, Iso3, Timing), ErrorKind> {
+    ) -> Result<(MovedFrame, Iso3, Timing), MotionError> {
         let Statement::Move(MotionKind::Frame {
             relative,
             mode: Mode::Cartesian,
@@ -54,7 +54,7 @@ impl Executive {
 
 /// A planning error as the executive reports it (an imposed duration that
 /// is too short keeps its own kind).
-pub(super) fn path_error(statement: &str, e: crate::path::PathError) -> ErrorKind {
+pub(super) fn path_error(statement: &str, e: crate::path::PathError) -> MotionError {
     match e {
         crate::path::PathError::Profile(e) => super::travel::sync_error(statement, e),
         other => motion_err(statement, other.to_string()),

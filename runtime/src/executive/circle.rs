@@ -11,7 +11,7 @@ use crate::path::{Circle, CircleSpec};
 
 impl Executive {
     /// `DEPLACER r SUIVANT CERCLE [TANGENT] [(arc)] PAR [p1, p2] [opts]`.
-    pub(super) fn circle_move(&self, r: &PhysicalRequest) -> Result<JointPath, ErrorKind> {
+    pub(super) fn circle_move(&self, r: &PhysicalRequest) -> Result<JointPath, MotionError> {
         let Statement::Move(MotionKind::Circle { tangent, arc }) = r.desc.kind else {
             return Err(not_implemented(r));
         };

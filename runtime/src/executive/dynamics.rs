@@ -11,7 +11,7 @@ impl Executive {
         robot: usize,
         states: &[State],
         line: u32,
-    ) -> Result<(), ErrorKind> {
+    ) -> Result<(), MotionError> {
         let _ = line;
         let rs = &mut self.robots[robot];
         let rid = robot as u32 + 1;
@@ -22,9 +22,8 @@ impl Executive {
             let lim = &rs.arm.chain.joints[j].limits;
             let slack = LIMIT_SLACK * (1.0 + lim.max.abs().max(lim.min.abs()).min(1e12));
             if s.pos < lim.min - slack || s.pos > lim.max + slack {
-                return Err(ErrorKind::JointLimit {
-                    robot: rid,
-                    joint: j + 1,
+                return Err(MotionError::JointLimit {
+                    joint: rs.joint_ref(rid, j),
                     value: s.pos,
                     min: lim.min,
                     max: lim.max,
@@ -34,19 +33,17 @@ impl Executive {
             let vr = s.vel.abs() / l.velocity;
             let ar = s.acc.abs() / l.acceleration;
             if vr > 1.0 + LIMIT_SLACK {
-                return Err(ErrorKind::JointRate {
-                    robot: rid,
-                    joint: j + 1,
-                    what: "speed",
+                return Err(MotionError::JointRate {
+                    joint: rs.joint_ref(rid, j),
+                    what: Quantity::Speed,
                     value: s.vel.abs(),
                     limit: l.velocity,
                 });
             }
             if ar > 1.0 + LIMIT_SLACK {
-                return Err(ErrorKind::JointRate {
-                    robot: rid,
-                    joint: j + 1,
-                    what: "acceleration",
+                return Err(MotionError::JointRate {
+                    joint: rs.joint_ref(rid, j),
+                    what: Quantity::Acceleration,
                     value: s.acc.abs(),
                     limit: l.acceleration,
                 });
@@ -68,29 +65,20 @@ impl Executive {
         for (j, &t) in tau.iter().enumerate() {
             rs.peak_torque[j] = rs.peak_torque[j].max(t.abs());
         }
-        rs.arm.chain.check_efforts(&tau).map_err(|e| match e {
-            DynamicsError::EffortLimit {
-                joint,
-                effort,
-                limit,
-                ..
-            } => {
-                let k = rs
-                    .arm
-                    .chain
-                    .joints
-                    .iter()
-                    .position(|j| j.name == joint)
-                    .unwrap_or(0);
-                ErrorKind::JointRate {
-                    robot: rid,
-                    joint: k + 1,
-                    what: "torque",
-                    value: effort.abs(),
-                    limit,
+        // the effort limits by joint index (the chain's check names the
+        // joint only by its URDF name)
+        for (j, (joint, &effort)) in rs.arm.chain.joints.iter().zip(tau.iter()).enumerate() {
+            if let Some(limit) = joint.limits.effort {
+                if effort.abs() > limit {
+                    return Err(MotionError::JointRate {
+                        joint: rs.joint_ref(rid, j),
+                        what: Quantity::Torque,
+                        value: effort.abs(),
+                        limit,
+                    });
                 }
             }
-            other => motion_err("DEPLACER", other.to_string()),
-        })
+        }
+        Ok(())
     }
 }

@@ -10,7 +10,7 @@ use crate::traj::TrajTable;
 
 impl Executive {
     /// `DEPLACER r SUIVANT (f | "path")`.
-    pub(super) fn follow_table(&self, r: &PhysicalRequest) -> Result<JointPath, ErrorKind> {
+    pub(super) fn follow_table(&self, r: &PhysicalRequest) -> Result<JointPath, MotionError> {
         for (given, w) in [(r.desc.speed, "VITESSE"), (r.desc.duration, "DUREE")] {
             if given.is_some() {
                 return Err(motion_err(
@@ -23,14 +23,14 @@ impl Executive {
             return Err(motion_err(r.statement(), "SUIVANT names no table file"));
         };
         let shown = file.display().to_string();
-        let text = std::fs::read_to_string(file).map_err(|e| ErrorKind::FileIo {
+        let text = std::fs::read_to_string(file).map_err(|e| MotionError::FileIo {
             path: shown.clone(),
             reason: e.to_string(),
         })?;
         let table = TrajTable::parse(&text).map_err(|e| {
             let message = e.to_string();
             let prefix = format!("line {}: ", e.line());
-            ErrorKind::Table {
+            MotionError::Table {
                 path: shown.clone(),
                 line: e.line(),
                 reason: message
@@ -54,26 +54,31 @@ impl Executive {
         if let Some(last) = replay.points.last() {
             let c = self.path_settings(frame.robot)?.cartesian;
             let slack = 1.0 + TABLE_SLACK;
-            for (what, value, limit) in [
+            for (what, value, limit, unit) in [
                 (
                     "deceleration to rest after the last row",
                     last.v.norm() / replay.period,
                     c.acceleration,
+                    "mm/s²",
                 ),
                 (
                     "rotation deceleration to rest after the last row",
                     last.w.norm() / replay.period,
                     c.rot_acceleration,
+                    "rad/s²",
                 ),
             ] {
                 if value > limit * slack {
-                    return Err(ErrorKind::CartesianLimit {
+                    return Err(MotionError::CartesianLimit {
+                        at: SampleAt {
+                            sample: replay.points.len(),
+                            t: replay.duration(),
+                        },
                         robot: frame.robot as u32 + 1,
-                        sample: replay.points.len(),
-                        t: replay.duration(),
                         what,
                         value,
                         limit,
+                        unit,
                     });
                 }
             }

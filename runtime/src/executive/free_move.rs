@@ -38,7 +38,7 @@ pub(super) struct FreeMove {
 impl Executive {
     /// `FIXER [IMMEDIAT] VITESSE [DU ROBOT n] = c`: the robot's coefficient C
     /// for its next motions.
-    pub(super) fn set_speed(&mut self, r: &PhysicalRequest) -> Result<Real, ErrorKind> {
+    pub(super) fn set_speed(&mut self, r: &PhysicalRequest) -> Result<Real, MotionError> {
         let Statement::Speed { robot, value } = r.desc.kind else {
             return Err(not_implemented(r));
         };
@@ -61,7 +61,7 @@ impl Executive {
         if r.desc.immediate {
             if let Some(m) = &rs.task.motion {
                 if m.plan.is_path() {
-                    return Err(ErrorKind::NotAvailable {
+                    return Err(MotionError::NotImplemented {
                         what: "FIXER IMMEDIAT VITESSE during a CARTESIEN, CERCLE, VIA or SUIVANT motion"
                             .into(),
                     });
@@ -74,14 +74,14 @@ impl Executive {
 
     /// Free move: decodes `DEPLACER r A|DE t LIBRE` and `DEPLACER AXE …`
     /// into joint goals (inverse changer n°1 for frame goals).
-    pub(super) fn free_move(&mut self, r: &PhysicalRequest) -> Result<FreeMove, ErrorKind> {
+    pub(super) fn free_move(&mut self, r: &PhysicalRequest) -> Result<FreeMove, MotionError> {
         let d = r.desc;
         let Statement::Move(motion) = &d.kind else {
             return Err(not_implemented(r));
         };
         let (immediate, nowait) = (d.immediate, d.no_wait);
         if !d.when.is_empty() {
-            return Err(ErrorKind::NotAvailable {
+            return Err(MotionError::NotImplemented {
                 what: "DEPLACER … QUAND".into(),
             });
         }
@@ -194,7 +194,7 @@ impl Executive {
 
     /// Inverse changer n°1: the joint goals of `mv` from the robot's joints
     /// now (IK keeping the configuration, nearest the current joints).
-    pub(super) fn resolve(&self, mv: &FreeMove, statement: &str) -> Result<JointVec, ErrorKind> {
+    pub(super) fn resolve(&self, mv: &FreeMove, statement: &str) -> Result<JointVec, MotionError> {
         let rs = &self.robots[mv.robot];
         match &mv.goal {
             Goal::Axes(goals) => {
@@ -218,7 +218,7 @@ impl Executive {
                 let robot_goal = frame_goal * robot_in_frame;
                 rs.arm
                     .solve_robot(&robot_goal, &rs.q, &self.ik)
-                    .map_err(|e| motion_err(statement, format!("the goal is out of reach: {e}")))
+                    .map_err(|e| out_of_reach(statement, rs, mv.robot, e))
             }
         }
     }
@@ -232,7 +232,7 @@ pub(super) fn watch_period(
     frequency: Option<Real>,
     nowait: bool,
     trajectory_period: Real,
-) -> Result<Option<Real>, ErrorKind> {
+) -> Result<Option<Real>, MotionError> {
     Ok(match (until, frequency) {
         (false, Some(_)) => return Err(motion_err(
             statement,
@@ -240,7 +240,7 @@ pub(super) fn watch_period(
         )),
         (false, None) => None,
         (true, _) if nowait => {
-            return Err(ErrorKind::NotAvailable {
+            return Err(MotionError::NotImplemented {
                 what: "JUSQUA with SANS ATTENTE (a monitor running beside the program)".into(),
             })
         }
@@ -253,4 +253,54 @@ pub(super) fn watch_period(
             ))
         }
     })
+}
+
+/// The goal of a free move that IK cannot reach, said once: a joint limit
+/// by its joint, an arm with fewer than six joints by the orientation it
+/// cannot hold, else the IK's own words without their "pose out of reach"
+/// prefix.
+pub(super) fn out_of_reach(
+    statement: &str,
+    rs: &RobotState,
+    robot: usize,
+    e: crate::robot::IkError,
+) -> MotionError {
+    use crate::robot::IkError;
+    let rid = robot as u32 + 1;
+    let reason = match e {
+        IkError::OutOfLimit {
+            index,
+            value,
+            min,
+            max,
+            ..
+        } => {
+            return MotionError::JointLimit {
+                joint: rs.joint_ref(rid, index),
+                value,
+                min,
+                max,
+            }
+        }
+        IkError::Unreachable {
+            what,
+            needed,
+            available,
+        } => format!("{what} needs {needed:.3} but the arm gives at most {available:.3}"),
+        IkError::UnreachableOrientation { angle } => format!(
+            "its axes cannot hold the orientation asked ({angle:.3} rad from the nearest they give)"
+        ),
+        IkError::NoConvergence { angle_error, .. } if rs.q.len() < 6 && angle_error > 1e-6 => {
+            format!(
+                "an arm of {} joints cannot hold that orientation at that position (the nearest pose it reaches is {angle_error:.3} rad off)",
+                rs.q.len()
+            )
+        }
+        other => other.to_string(),
+    };
+    MotionError::OutOfReach {
+        statement: statement.to_string(),
+        robot: rid,
+        reason,
+    }
 }

@@ -37,7 +37,7 @@ impl Executive {
         m: &mut Motion,
         request: Pending,
         t: Real,
-    ) -> Result<(), ErrorKind> {
+    ) -> Result<(), MotionError> {
         let n = self.robots[robot].q.len();
         let mut states = [State::default(); MAX_JOINTS];
         m.plan
@@ -77,7 +77,7 @@ impl Executive {
                 line,
             } => {
                 let Some(braking) = m.plan.braking() else {
-                    return Err(ErrorKind::NotAvailable {
+                    return Err(MotionError::NotImplemented {
                         what: "DEPLACER IMMEDIAT … EN CARTESIEN once the motion is no line".into(),
                     });
                 };
@@ -157,7 +157,7 @@ impl Executive {
         from: &[AxisState],
         goal: &JointVec,
         c: Real,
-    ) -> Result<SyncProfile, ErrorKind> {
+    ) -> Result<SyncProfile, MotionError> {
         let full = &self.robots[robot].limits;
         let mut limits = Vec::with_capacity(full.len());
         for l in full {
@@ -221,7 +221,7 @@ impl Executive {
         timing: Timing,
         q: &JointVec,
         qd: &JointVec,
-    ) -> Result<JointPath, ErrorKind> {
+    ) -> Result<JointPath, MotionError> {
         let limits = self.path_settings(frame.robot)?.virtual_limits();
         let period = self.config.trajectory_period;
         let mut factor = 1.0;
@@ -266,7 +266,7 @@ impl Executive {
                     path.planned = chain.duration();
                     return Ok(path);
                 }
-                Err(ErrorKind::CartesianLimit { .. } | ErrorKind::PathJointRate { .. })
+                Err(MotionError::CartesianLimit { .. } | MotionError::PathJointRate { .. })
                     if attempt <= 10 =>
                 {
                     factor *= 0.8
@@ -283,7 +283,7 @@ impl Executive {
         &self,
         robot: usize,
         from: &[AxisState],
-    ) -> Result<SyncProfile, ErrorKind> {
+    ) -> Result<SyncProfile, MotionError> {
         SyncProfile::stop(from, &self.robots[robot].limits)
             .map_err(|e| motion_err("ARRETER", e.to_string()))
     }

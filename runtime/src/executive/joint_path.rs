@@ -125,7 +125,7 @@ pub(super) fn segment_timing(
     speed: Option<Real>,
     duration: Option<Real>,
     c: Real,
-) -> Result<Timing, ErrorKind> {
+) -> Result<Timing, MotionError> {
     match (speed, duration) {
         (Some(_), Some(_)) => Err(motion_err(
             statement,
@@ -149,7 +149,7 @@ pub(super) fn segment_timing(
 /// segment, for VIA).
 pub(super) fn segment_options(
     r: &PhysicalRequest,
-) -> Result<(Option<Real>, Option<Real>), ErrorKind> {
+) -> Result<(Option<Real>, Option<Real>), MotionError> {
     let speed = r.desc.speed.map(|s| operand(r, s)).transpose()?;
     let duration = r.desc.duration.map(|s| operand(r, s)).transpose()?;
     Ok((speed, duration))
@@ -157,7 +157,7 @@ pub(super) fn segment_options(
 
 impl Executive {
     /// The moved frame of `r` (its first frame operand).
-    pub(super) fn moved_frame(&self, r: &PhysicalRequest) -> Result<MovedFrame, ErrorKind> {
+    pub(super) fn moved_frame(&self, r: &PhysicalRequest) -> Result<MovedFrame, MotionError> {
         let Some(robot) = r.frames.first().copied().flatten() else {
             return Err(motion_err(
                 r.statement(),
@@ -184,7 +184,7 @@ impl Executive {
     }
 
     /// The cartesian settings of robot `robot` (0-based).
-    pub(super) fn path_settings(&self, robot: usize) -> Result<RobotPathSettings, ErrorKind> {
+    pub(super) fn path_settings(&self, robot: usize) -> Result<RobotPathSettings, MotionError> {
         self.paths.robots.get(robot).copied().ok_or_else(|| {
             motion_err(
                 "DEPLACER",
@@ -204,7 +204,7 @@ impl Executive {
         path: &dyn CartesianPath,
         kind: &'static str,
         cartesian_slack: Option<Real>,
-    ) -> Result<JointPath, ErrorKind> {
+    ) -> Result<JointPath, MotionError> {
         let period = self.config.trajectory_period;
         let times = sample_times(path.duration(), period);
         let points: Vec<_> = times.iter().map(|&t| (t, path.sample(t))).collect();
@@ -220,7 +220,7 @@ impl Executive {
         points: &[(Real, crate::path::PathPoint)],
         kind: &'static str,
         cartesian_slack: Option<Real>,
-    ) -> Result<JointPath, ErrorKind> {
+    ) -> Result<JointPath, MotionError> {
         let from = self.robots[frame.robot].q;
         self.joints_from(frame, &from, points, kind, cartesian_slack)
     }
@@ -234,7 +234,7 @@ impl Executive {
         from_qd: &JointVec,
         points: &[(Real, crate::path::PathPoint)],
         kind: &'static str,
-    ) -> Result<JointPath, ErrorKind> {
+    ) -> Result<JointPath, MotionError> {
         self.joints_track(frame, from, from_qd, points, kind, Some(PATH_SLACK))
     }
 
@@ -247,7 +247,7 @@ impl Executive {
         points: &[(Real, crate::path::PathPoint)],
         kind: &'static str,
         cartesian_slack: Option<Real>,
-    ) -> Result<JointPath, ErrorKind> {
+    ) -> Result<JointPath, MotionError> {
         let zero = self.robots[frame.robot].arm.chain.zero();
         self.joints_track(frame, from, &zero, points, kind, cartesian_slack)
     }
@@ -260,7 +260,7 @@ impl Executive {
         points: &[(Real, crate::path::PathPoint)],
         kind: &'static str,
         cartesian_slack: Option<Real>,
-    ) -> Result<JointPath, ErrorKind> {
+    ) -> Result<JointPath, MotionError> {
         let robot = frame.robot;
         let rs = &self.robots[robot];
         let rid = robot as u32 + 1;
@@ -275,24 +275,25 @@ impl Executive {
         for (i, (t, p)) in points.iter().enumerate() {
             let (sample, t) = (i + 1, *t);
             if let Some(slack) = cartesian_slack {
-                for (what, value, limit) in [
-                    ("speed", p.v.norm(), limits.speed),
-                    ("acceleration", p.a.norm(), limits.acceleration),
-                    ("rotation speed", p.w.norm(), limits.rot_speed),
+                for (what, value, limit, unit) in [
+                    ("speed", p.v.norm(), limits.speed, "mm/s"),
+                    ("acceleration", p.a.norm(), limits.acceleration, "mm/s²"),
+                    ("rotation speed", p.w.norm(), limits.rot_speed, "rad/s"),
                     (
                         "rotation acceleration",
                         p.alpha.norm(),
                         limits.rot_acceleration,
+                        "rad/s²",
                     ),
                 ] {
                     if value > limit * (1.0 + slack) {
-                        return Err(ErrorKind::CartesianLimit {
+                        return Err(MotionError::CartesianLimit {
+                            at: SampleAt { sample, t },
                             robot: rid,
-                            sample,
-                            t,
                             what,
                             value,
                             limit,
+                            unit,
                         });
                     }
                 }
@@ -317,11 +318,9 @@ impl Executive {
                     && (near - prev_q[j]).abs() < (q[j] - prev_q[j]).abs()
                 {
                     if near < lim.min || near > lim.max {
-                        return Err(ErrorKind::PathJointLimit {
-                            robot: rid,
-                            sample,
-                            t,
-                            joint: j + 1,
+                        return Err(MotionError::PathJointLimit {
+                            at: SampleAt { sample, t },
+                            joint: rs.joint_ref(rid, j),
                             value: near,
                             min: lim.min,
                             max: lim.max,
@@ -351,14 +350,11 @@ impl Executive {
                 let step = (q[j] - prev_q[j]).abs();
                 let most = 1.5 * rs.limits[j].velocity * dt + 1e-9;
                 if step > most {
-                    return Err(ErrorKind::PathUnreachable {
+                    return Err(MotionError::LeavesWorkspace {
+                        at: SampleAt { sample, t },
                         robot: rid,
-                        sample,
-                        t,
-                        reason: format!(
-                            "joint {} jumps by {step:.6} in {dt:.3} s (a singularity or a change of configuration on the path)",
-                            j + 1
-                        ),
+                        joint: rs.joint_ref(rid, j),
+                        jump: step,
                     });
                 }
             }
@@ -389,14 +385,14 @@ impl Executive {
         wanted: Option<crate::robot::ik::Configuration>,
         e: crate::robot::IkError,
         (sample, t): (usize, Real),
-    ) -> ErrorKind {
+    ) -> MotionError {
         use crate::robot::IkError;
         let rs = &self.robots[robot];
         let rid = robot as u32 + 1;
-        let singular = || ErrorKind::Singular {
+        let at = SampleAt { sample, t };
+        let singular = || MotionError::Singular {
+            at,
             robot: rid,
-            sample,
-            t,
             measure: rs.arm.chain.singularity_measure(prev_q),
         };
         if let IkError::Singular { .. } = e {
@@ -421,29 +417,21 @@ impl Executive {
         }
         match e {
             IkError::OutOfLimit {
-                joint,
+                index,
                 value,
                 min,
                 max,
-            } => ErrorKind::PathJointLimit {
-                robot: rid,
-                sample,
-                t,
-                joint: rs
-                    .arm
-                    .chain
-                    .joints
-                    .iter()
-                    .position(|j| j.name == joint)
-                    .map_or(0, |k| k + 1),
+                ..
+            } => MotionError::PathJointLimit {
+                at,
+                joint: rs.joint_ref(rid, index),
                 value,
                 min,
                 max,
             },
-            other => ErrorKind::PathUnreachable {
+            other => MotionError::PathUnreachable {
+                at,
                 robot: rid,
-                sample,
-                t,
                 reason: other.to_string(),
             },
         }
@@ -451,7 +439,7 @@ impl Executive {
 
     /// Joint position, speed, acceleration and torque limits on every
     /// sample, before the robot moves.
-    pub(super) fn check_joint_path(&self, path: &JointPath) -> Result<(), ErrorKind> {
+    pub(super) fn check_joint_path(&self, path: &JointPath) -> Result<(), MotionError> {
         let rs = &self.robots[path.robot];
         let robot = path.robot as u32 + 1;
         let gravity = rs.arm.gravity_in_base();
@@ -462,11 +450,9 @@ impl Executive {
                 let lim = &rs.arm.chain.joints[j].limits;
                 let slack = LIMIT_SLACK * (1.0 + lim.max.abs().max(lim.min.abs()).min(1e12));
                 if s.q[j] < lim.min - slack || s.q[j] > lim.max + slack {
-                    return Err(ErrorKind::PathJointLimit {
-                        robot,
-                        sample,
-                        t,
-                        joint: j + 1,
+                    return Err(MotionError::PathJointLimit {
+                        at: SampleAt { sample, t },
+                        joint: rs.joint_ref(robot, j),
                         value: s.q[j],
                         min: lim.min,
                         max: lim.max,
@@ -474,15 +460,13 @@ impl Executive {
                 }
                 let l = rs.limits[j];
                 for (what, value, limit) in [
-                    ("speed", s.qd[j].abs(), l.velocity),
-                    ("acceleration", s.qdd[j].abs(), l.acceleration),
+                    (Quantity::Speed, s.qd[j].abs(), l.velocity),
+                    (Quantity::Acceleration, s.qdd[j].abs(), l.acceleration),
                 ] {
                     if value > limit * (1.0 + LIMIT_SLACK) {
-                        return Err(ErrorKind::PathJointRate {
-                            robot,
-                            sample,
-                            t,
-                            joint: j + 1,
+                        return Err(MotionError::PathJointRate {
+                            at: SampleAt { sample, t },
+                            joint: rs.joint_ref(robot, j),
                             what,
                             value,
                             limit,
@@ -497,12 +481,10 @@ impl Executive {
             for (j, (joint, &effort)) in rs.arm.chain.joints.iter().zip(tau.iter()).enumerate() {
                 if let Some(limit) = joint.limits.effort {
                     if effort.abs() > limit {
-                        return Err(ErrorKind::PathJointRate {
-                            robot,
-                            sample,
-                            t,
-                            joint: j + 1,
-                            what: "torque",
+                        return Err(MotionError::PathJointRate {
+                            at: SampleAt { sample, t },
+                            joint: rs.joint_ref(robot, j),
+                            what: Quantity::Torque,
                             value: effort.abs(),
                             limit,
                         });

@@ -24,12 +24,12 @@ impl Executive {
         &mut self,
         r: &PhysicalRequest,
         kind: PathKind,
-    ) -> Result<Real, ErrorKind> {
+    ) -> Result<Real, MotionError> {
         let d = r.desc;
         let immediate = d.immediate;
         let nowait = d.no_wait;
         if !d.when.is_empty() {
-            return Err(ErrorKind::NotAvailable {
+            return Err(MotionError::NotImplemented {
                 what: "DEPLACER … QUAND".into(),
             });
         }
@@ -62,7 +62,7 @@ impl Executive {
         if !blend {
             if moving {
                 if immediate {
-                    return Err(ErrorKind::NotAvailable {
+                    return Err(MotionError::NotImplemented {
                         what: format!(
                             "{d} while the robot moves, other than a line onto a running line or circle of the same frame"
                         ),

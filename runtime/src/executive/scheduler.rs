@@ -117,7 +117,7 @@ impl Executive {
     }
 
     /// Runs every motion task activation due by `until` [s].
-    pub(super) fn run_tasks(&mut self, until: Real) -> Result<(), ErrorKind> {
+    pub(super) fn run_tasks(&mut self, until: Real) -> Result<(), MotionError> {
         while let Some(i) = self.due(until) {
             self.activate(i)?;
         }
@@ -126,7 +126,7 @@ impl Executive {
 
     /// Runs the motion tasks until robot `robot` is at rest; returns when
     /// that happened [s] (`now` if it was not moving).
-    pub(super) fn wait_for(&mut self, robot: usize, now: Real) -> Result<Real, ErrorKind> {
+    pub(super) fn wait_for(&mut self, robot: usize, now: Real) -> Result<Real, MotionError> {
         let mut end = now;
         while self.robots[robot].task.motion.is_some() {
             let Some(i) = self.due(Real::INFINITY) else {
@@ -141,7 +141,11 @@ impl Executive {
 
     /// Runs the motion tasks until robot `robot` is at rest or the clock
     /// reaches `until`; returns the time reached [s].
-    pub(super) fn wait_for_until(&mut self, robot: usize, until: Real) -> Result<Real, ErrorKind> {
+    pub(super) fn wait_for_until(
+        &mut self,
+        robot: usize,
+        until: Real,
+    ) -> Result<Real, MotionError> {
         // at rest already (a sensor read may have run its last sample):
         // when its last motion ended
         let mut at = self
@@ -164,7 +168,7 @@ impl Executive {
     }
 
     /// Runs the motion tasks until no robot moves; returns when [s].
-    pub(super) fn wait_all(&mut self, now: Real) -> Result<Real, ErrorKind> {
+    pub(super) fn wait_all(&mut self, now: Real) -> Result<Real, MotionError> {
         let mut end = now;
         while let Some(i) = self.due(Real::INFINITY) {
             let at = self.robots[i].task.clock.unwrap_or(now);
@@ -177,7 +181,7 @@ impl Executive {
     /// One activation of robot `i`'s motion task: one trajectory sample. A
     /// failing sample stops the robot where it is, and the error names the
     /// statement that started the motion.
-    fn activate(&mut self, i: usize) -> Result<(), ErrorKind> {
+    fn activate(&mut self, i: usize) -> Result<(), MotionError> {
         let line = self.robots[i].task.motion.as_ref().map_or(0, |m| m.line);
         self.sample(i).map_err(|e| {
             let rs = &mut self.robots[i];
@@ -188,7 +192,7 @@ impl Executive {
                 }
             }
             rs.task.pending = None;
-            ErrorKind::InMotion {
+            MotionError::InMotion {
                 line,
                 error: Box::new(e),
             }

@@ -58,7 +58,7 @@ impl Executive {
     }
 
     /// One activation of robot `robot`'s motion task at its clock.
-    pub(super) fn sample(&mut self, robot: usize) -> Result<(), ErrorKind> {
+    pub(super) fn sample(&mut self, robot: usize) -> Result<(), MotionError> {
         let n = self.robots[robot].q.len();
         let Some(t) = self.robots[robot].task.clock else {
             return Ok(());
@@ -75,7 +75,7 @@ impl Executive {
             if let Err(e) = self.take_request(robot, &mut m, p, since) {
                 self.robots[robot].task.motion = Some(m);
                 // the statement that asked for the change is the one to blame
-                return Err(ErrorKind::InMotion {
+                return Err(MotionError::InMotion {
                     line: asked_at,
                     error: Box::new(e),
                 });

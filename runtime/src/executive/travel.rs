@@ -13,7 +13,7 @@ impl Executive {
         goal: &JointVec,
         timing: Option<Timing>,
         statement: &str,
-    ) -> Result<SyncProfile, ErrorKind> {
+    ) -> Result<SyncProfile, MotionError> {
         let rs = &self.robots[robot];
         let from: Vec<AxisState> =
             rs.q.iter()
@@ -32,7 +32,7 @@ impl Executive {
         goal: &[Real],
         timing: Timing,
         statement: &str,
-    ) -> Result<SyncProfile, ErrorKind> {
+    ) -> Result<SyncProfile, MotionError> {
         let limits = self.robots[robot].limits.clone();
         self.plan_within(robot, from, goal, &limits, timing, statement)
     }
@@ -46,7 +46,7 @@ impl Executive {
         limits: &[Limits],
         timing: Timing,
         statement: &str,
-    ) -> Result<SyncProfile, ErrorKind> {
+    ) -> Result<SyncProfile, MotionError> {
         let rs = &self.robots[robot];
         let (min, max): (Vec<Real>, Vec<Real>) = rs
             .arm
@@ -57,9 +57,8 @@ impl Executive {
             .unzip();
         for (k, &g) in goal.iter().enumerate() {
             if g < min[k] - LIMIT_SLACK || g > max[k] + LIMIT_SLACK {
-                return Err(ErrorKind::JointLimit {
-                    robot: robot as u32 + 1,
-                    joint: k + 1,
+                return Err(MotionError::JointLimit {
+                    joint: rs.joint_ref(robot as u32 + 1, k),
                     value: g,
                     min: min[k],
                     max: max[k],
@@ -84,12 +83,12 @@ impl Executive {
 
 /// A profile's error as the executive reports it (an imposed duration that
 /// is too short keeps its own kind, with the shortest possible).
-pub(super) fn sync_error(statement: &str, e: SyncError) -> ErrorKind {
+pub(super) fn sync_error(statement: &str, e: SyncError) -> MotionError {
     match e {
         SyncError::DurationTooShort {
             requested,
             shortest,
-        } => ErrorKind::DurationTooShort {
+        } => MotionError::DurationTooShort {
             requested,
             shortest,
         },

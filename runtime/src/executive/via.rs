@@ -29,11 +29,11 @@ struct Segment {
 
 /// A chain that broke a limit: the error, the time of its sample and the
 /// blend windows (start of the blend, end of the braking segment) [s].
-type Failure = (ErrorKind, Real, Vec<(Real, Real)>);
+type Failure = (MotionError, Real, Vec<(Real, Real)>);
 
 impl Executive {
     /// `DEPLACER r VIA … A …`.
-    pub(super) fn via_move(&self, r: &PhysicalRequest) -> Result<JointPath, ErrorKind> {
+    pub(super) fn via_move(&self, r: &PhysicalRequest) -> Result<JointPath, MotionError> {
         let segments = via_segments(r)?;
         let frame = self.moved_frame(r)?;
         let mut factors = vec![1.0; segments.len()];
@@ -67,13 +67,13 @@ impl Executive {
         frame: &MovedFrame,
         segments: &[Segment],
         factors: &[Real],
-    ) -> Result<Result<JointPath, Failure>, ErrorKind> {
+    ) -> Result<Result<JointPath, Failure>, MotionError> {
         let rs = &self.robots[frame.robot];
         let settings = self.path_settings(frame.robot)?;
         let limits = settings.virtual_limits();
         let via = settings.via;
         let period = self.config.trajectory_period;
-        let timing = |s: &Segment, f: Real| -> Result<Timing, ErrorKind> {
+        let timing = |s: &Segment, f: Real| -> Result<Timing, MotionError> {
             Ok(
                 match segment_timing(statement, s.speed, s.duration, rs.speed)? {
                     Timing::Fastest { speed } => Timing::Fastest { speed: speed * f },
@@ -257,21 +257,14 @@ impl Executive {
 }
 
 /// The time of the sample a path error is about.
-fn sample_time(e: &ErrorKind) -> Option<Real> {
-    match *e {
-        ErrorKind::PathJointLimit { t, .. }
-        | ErrorKind::PathJointRate { t, .. }
-        | ErrorKind::CartesianLimit { t, .. }
-        | ErrorKind::PathUnreachable { t, .. }
-        | ErrorKind::Singular { t, .. } => Some(t),
-        _ => None,
-    }
+fn sample_time(e: &MotionError) -> Option<Real> {
+    e.at().map(|at| at.t)
 }
 
 /// The segments of a VIA motion: one per via point with its own options,
 /// then the goal with the statement's (the goals are the transforms, in
 /// source order).
-fn via_segments(r: &PhysicalRequest) -> Result<Vec<Segment>, ErrorKind> {
+fn via_segments(r: &PhysicalRequest) -> Result<Vec<Segment>, MotionError> {
     let Statement::Move(MotionKind::Via { points, mode }) = &r.desc.kind else {
         return Err(not_implemented(r));
     };
@@ -281,7 +274,7 @@ fn via_segments(r: &PhysicalRequest) -> Result<Vec<Segment>, ErrorKind> {
     let cartesian = |mode: &Mode| match mode {
         Mode::Cartesian => Ok(true),
         Mode::Free => Ok(false),
-        Mode::Avoiding { .. } => Err(ErrorKind::NotAvailable {
+        Mode::Avoiding { .. } => Err(MotionError::NotImplemented {
             what: "DEPLACER … VIA … EVITANT".into(),
         }),
     };

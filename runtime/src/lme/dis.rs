@@ -107,7 +107,7 @@ fn operand_text(u: &Unit, op: Opcode, arg: u32) -> String {
         ArgKind::Count => format!("{arg}"),
         ArgKind::Const => match u.consts.get(a) {
             Some(Const::Int(i)) => format!("k{a}  ; {i}"),
-            Some(Const::Real(x)) => format!("k{a}  ; {}", crate::vm::print::real(*x)),
+            Some(Const::Real(x)) => format!("k{a}  ; {}", crate::math::print_real(*x)),
             Some(Const::Bool(b)) => format!("k{a}  ; {}", if *b { "VRAI" } else { "FAUX" }),
             Some(Const::Str(s)) => format!("k{a}  ; \"{}\"", s.replace('"', "\"\"")),
             None => format!("k{a}"),

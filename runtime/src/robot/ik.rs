@@ -81,6 +81,8 @@ pub enum IkError {
     #[error("joint `{joint}` would be {value:.6}, outside its limits [{min:.6}, {max:.6}]")]
     OutOfLimit {
         joint: String,
+        /// the joint's index in the chain, from 0
+        index: usize,
         value: Real,
         min: Real,
         max: Real,
@@ -830,6 +832,7 @@ pub fn fit_to_limits(
                 };
                 return Err(IkError::OutOfLimit {
                     joint: j.name.clone(),
+                    index: i,
                     value: shown,
                     min: j.limits.min,
                     max: j.limits.max,

@@ -51,26 +51,11 @@ pub enum ErrorKind {
     NotAvailable { what: String },
     #[error("{what} needs a cell and the motion executive, and this run has none")]
     NoHost { what: String },
-    #[error("{statement}: {reason}")]
-    Motion { statement: String, reason: String },
-    #[error("joint {joint} of robot {robot}: position {value:.6} outside [{min:.6}, {max:.6}]")]
-    JointLimit {
-        robot: u32,
-        joint: usize,
-        value: f64,
-        min: f64,
-        max: f64,
-    },
-    #[error("joint {joint} of robot {robot}: {what} {value:.6} above its limit {limit:.6}")]
-    JointRate {
-        robot: u32,
-        joint: usize,
-        what: &'static str,
-        value: f64,
-        limit: f64,
-    },
-    #[error("AVEC DUREE {requested} s is too short: the shortest possible is {shortest:.6} s")]
-    DurationTooShort { requested: f64, shortest: f64 },
+    /// An error of the host (the motion executive): joint limits and
+    /// rates, unreachable goals, path errors, errors of a motion running
+    /// while the program goes on.
+    #[error("{0}")]
+    Host(super::host::HostError),
     #[error("ROBOT({index}): the cell has {count} robot(s)")]
     NoRobot { index: i64, count: usize },
     #[error("the run exceeded --max-time {seconds} s of executive time")]
@@ -87,63 +72,8 @@ pub enum ErrorKind {
     OutOfMemory { cells: u64 },
     #[error("writing the output: {reason}")]
     Output { reason: String },
-    /// An error of a motion task, which names the statement that started
-    /// the motion (not the one the program had reached).
-    #[error("{error}")]
-    InMotion { line: u32, error: Box<ErrorKind> },
     #[error("corrupt code: {detail}")]
     Corrupt { detail: String },
-    #[error("sample {sample} (t = {t:.3} s): joint {joint} of robot {robot}: position {value:.6} outside [{min:.6}, {max:.6}]")]
-    PathJointLimit {
-        robot: u32,
-        sample: usize,
-        t: f64,
-        joint: usize,
-        value: f64,
-        min: f64,
-        max: f64,
-    },
-    #[error("sample {sample} (t = {t:.3} s): joint {joint} of robot {robot}: {what} {value:.6} above its limit {limit:.6}")]
-    PathJointRate {
-        robot: u32,
-        sample: usize,
-        t: f64,
-        joint: usize,
-        what: &'static str,
-        value: f64,
-        limit: f64,
-    },
-    #[error("sample {sample} (t = {t:.3} s): cartesian {what} of robot {robot} {value:.6} above its limit {limit:.6}")]
-    CartesianLimit {
-        robot: u32,
-        sample: usize,
-        t: f64,
-        what: &'static str,
-        value: f64,
-        limit: f64,
-    },
-    #[error("sample {sample} (t = {t:.3} s): robot {robot} cannot follow the path: {reason}")]
-    PathUnreachable {
-        robot: u32,
-        sample: usize,
-        t: f64,
-        reason: String,
-    },
-    #[error(
-        "sample {sample} (t = {t:.3} s): robot {robot} at a singularity (measure {measure:.3e})"
-    )]
-    Singular {
-        robot: u32,
-        sample: usize,
-        t: f64,
-        measure: f64,
-    },
-    #[error("{path}:{line}: {reason}")]
-    Table {
-        path: String,
-        line: usize,
-        reason: String,
-    },
 }
 
 /// A runtime error at a source position.
@@ -159,6 +89,16 @@ pub struct RuntimeError {
     pub unit: String,
     /// executive time at the error [s]
     pub time_s: f64,
+}
+
+impl ErrorKind {
+    /// A `help:` line for the error, where the fix is obvious.
+    pub fn help(&self) -> Option<String> {
+        match self {
+            ErrorKind::Host(e) => e.help(),
+            _ => None,
+        }
+    }
 }
 
 pub(crate) fn corrupt(detail: &str) -> ErrorKind {

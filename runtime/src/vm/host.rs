@@ -45,6 +45,60 @@ impl PhysicalRequest<'_> {
     }
 }
 
+/// What a host's error type offers the VM beyond its message.
+pub trait HostFailure: std::error::Error + Send + Sync + 'static {
+    /// The line of the statement that started the motion that failed, when
+    /// the motion ran while the program went on (the VM reports the error
+    /// there rather than at the statement it had reached).
+    fn started_at(&self) -> Option<u32> {
+        None
+    }
+    /// A `help:` line, where the fix is obvious.
+    fn help(&self) -> Option<String> {
+        None
+    }
+}
+
+/// An error of the host (the motion executive), carried through the VM in
+/// [`ErrorKind::Host`] without the VM knowing its type. Consumers that know
+/// the host's error type get it back with [`downcast_ref`](Self::downcast_ref).
+#[derive(Clone, Debug)]
+pub struct HostError(std::sync::Arc<dyn HostFailure>);
+
+impl HostError {
+    pub fn new(e: impl HostFailure) -> HostError {
+        HostError(std::sync::Arc::new(e))
+    }
+
+    /// The host's own error, when it is a `T`.
+    pub fn downcast_ref<T: HostFailure>(&self) -> Option<&T> {
+        let e: &(dyn std::error::Error + 'static) = &*self.0;
+        e.downcast_ref::<T>()
+    }
+
+    pub fn started_at(&self) -> Option<u32> {
+        self.0.started_at()
+    }
+
+    pub fn help(&self) -> Option<String> {
+        self.0.help()
+    }
+}
+
+impl std::fmt::Display for HostError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        self.0.fmt(f)
+    }
+}
+
+/// Two host errors are equal when they say the same (the VM compares
+/// errors only in tests).
+impl PartialEq for HostError {
+    fn eq(&self, other: &HostError) -> bool {
+        self.to_string() == other.to_string() && self.started_at() == other.started_at()
+    }
+}
+
 /// A sensor's value.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum SensorValue {

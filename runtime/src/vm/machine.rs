@@ -847,13 +847,11 @@ impl<'a> Machine<'a> {
                 let u = &self.prog.units[unit as usize];
                 let (mut line, mut col) = u.position(pc.saturating_sub(1) as usize);
                 // a motion's error is reported at the statement that started it
-                let mut kind = kind;
-                while let ErrorKind::InMotion { line: at, error } = kind {
-                    if at != line && at != 0 {
+                if let ErrorKind::Host(e) = &kind {
+                    if let Some(at) = e.started_at().filter(|&at| at != line && at != 0) {
                         line = at;
                         col = 1;
                     }
-                    kind = *error;
                 }
                 Err(RuntimeError {
                     kind,

@@ -1,22 +1,11 @@
 //! The printed forms of LM values (lm.md §5): what ECRIRE writes, chosen so
 //! that LIRE and the compiler can read it back.
 
-use crate::math::{trsf_params, Iso3, Real, Vec3};
+use crate::math::{trsf_params, Iso3, Vec3};
 
-/// A REEL: fixed notation rounded to 6 decimals, trailing zeros dropped,
-/// the point kept; `0.` for anything that rounds to zero, never `-0.`.
-pub fn real(x: Real) -> String {
-    let mut s = format!("{x:.6}");
-    if s.contains('.') {
-        while s.ends_with('0') {
-            s.pop();
-        }
-    }
-    if s == "-0." {
-        s = "0.".to_string();
-    }
-    s
-}
+/// A REEL as ECRIRE writes it ([`crate::math::print_real`], which `lm dis`
+/// shares).
+pub use crate::math::print_real as real;
 
 pub fn vect(v: &Vec3) -> String {
     format!("VECT({},{},{})", real(v.x), real(v.y), real(v.z))

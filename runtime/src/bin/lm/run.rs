@@ -235,7 +235,11 @@ fn cell_path(a: &RunArgs) -> PathBuf {
 /// The runtime error as a diagnostic on its source line, when the source
 /// can be read; else just the first line.
 fn render_runtime(e: &RuntimeError) -> String {
-    let first = format!("{}:{}:{}: error: {}\n", e.file, e.line, e.col, e.kind);
+    let help = e.kind.help();
+    let mut first = format!("{}:{}:{}: error: {}\n", e.file, e.line, e.col, e.kind);
+    if let Some(h) = &help {
+        first.push_str(&format!("help: {h}\n"));
+    }
     let Ok(text) = std::fs::read_to_string(&e.file) else {
         return first;
     };
@@ -256,13 +260,16 @@ fn render_runtime(e: &RuntimeError) -> String {
         + f.text[begin..]
             .find(|c: char| c == ';' || c == '\n')
             .unwrap_or(0);
-    let d = Diagnostic::error(Span::new(id, begin, end.max(begin)), e.kind.to_string());
+    let mut d = Diagnostic::error(Span::new(id, begin, end.max(begin)), e.kind.to_string());
+    if let Some(h) = help {
+        d = d.with_note(format!("help: {h}"));
+    }
     render::human(&map, &[d])
 }
 
 pub fn run(args: RunArgs) -> ExitCode {
     if let Some(opt) = unavailable(&args) {
-        eprintln!("error: {opt} is not available in this build (the cell and the motion executive are not part of it yet)");
+        eprintln!("error: {opt} is not implemented yet");
         return ExitCode::from(1);
     }
     if !(args.max_time > 0.0) {

@@ -14,6 +14,7 @@ pub mod dis;
 pub mod motion;
 pub mod object;
 pub mod opcode;
+pub mod validate;
 
 pub use codec::LoadError;
 pub use motion::MotionDesc;

@@ -895,7 +895,9 @@ impl<'a> Machine<'a> {
     }
 
     /// The dispatch loop; returns the outcome with the unit and op index
-    /// (one past the failing op) where it ended.
+    /// (one past the failing op) where it ended. Out of line, so that its
+    /// code does not depend on what `run` does with the outcome.
+    #[inline(never)]
     fn exec(
         &mut self,
         start: u32,

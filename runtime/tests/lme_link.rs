@@ -213,3 +213,68 @@ fn damaged_files_are_refused() {
         "{v}"
     );
 }
+
+/// A DEPLACER's typed descriptor: what codegen records, that it survives
+/// the object file, and that the loader refuses a slot past the operands.
+#[test]
+fn motion_descriptors_are_typed_round_trip_and_are_checked_at_load() {
+    use lm::lme::codec::{read_object, write_object};
+    use lm::lme::motion::{Mode, Motion, Statement};
+    let src = "PROGRAMME D;\nREEL C;\nDEBUT\nC := 0.5;\n\
+               DEPLACER IMMEDIAT ROBOT(1) DE TRANSLAT(VZ, 10.) EN CARTESIEN \
+               AVEC VITESSE = C JUSQUA FAUX AVEC FREQUENCE = 50;\n\
+               DEPLACER AXE 2 A 0.3, AXE 3 DE 0.1 DU ROBOT 1 SANS ATTENTE;\nFIN;\n";
+    let c = lm::frontend::compile_sources(
+        &[("d.lm".to_string(), src.to_string())],
+        lm::frontend::Depth::Check,
+        &lm::check::CheckOptions::default(),
+        &mut lm::frontend::FsLoader,
+    );
+    assert!(!c.has_errors(), "{:?}", c.diagnostics);
+    let objects = lm::codegen::compile_all(&c).unwrap();
+    let unit = &objects[0].units[0];
+    let [line, axes] = &unit.motions[..] else {
+        panic!("{:?}", unit.motions)
+    };
+    assert_eq!(
+        line.kind,
+        Statement::Move(Motion::Frame {
+            relative: true,
+            mode: Mode::Cartesian
+        })
+    );
+    assert!(line.immediate && !line.no_wait);
+    assert_eq!(
+        (line.speed, line.frequency, line.until),
+        (Some(0), Some(1), Some(0))
+    );
+    assert_eq!(line.pops, [2, 0, 1, 1]);
+    assert_eq!(
+        line.to_string(),
+        "DEPLACER IMMEDIAT DE CARTESIEN VITESSE JUSQUA FREQUENCE"
+    );
+    // joint k's number in slot 2k, its value in 2k + 1, then the robot
+    assert_eq!(
+        axes.kind,
+        Statement::Move(Motion::Axes {
+            relative: vec![false, true],
+            robot: Some(4)
+        })
+    );
+    assert!(axes.no_wait && axes.until.is_none());
+    assert_eq!(axes.to_string(), "DEPLACER AXE A DE SANS ATTENTE");
+
+    let bytes = write_object(&objects[0]);
+    assert_eq!(read_object(&bytes).unwrap(), objects[0]);
+    let mut bad = objects[0].clone();
+    bad.units[0].motions[0].speed = Some(7);
+    let e = read_object(&write_object(&bad)).unwrap_err().to_string();
+    assert!(
+        e.contains("operand slot 7") && e.contains("past its 2 scalars"),
+        "{e}"
+    );
+    let mut bad = objects[0].clone();
+    bad.units[0].motions[0].until = Some(3);
+    let e = read_object(&write_object(&bad)).unwrap_err().to_string();
+    assert!(e.contains("condition 3") && e.contains("1 blocks"), "{e}");
+}

@@ -1,0 +1,222 @@
+//! Physical statements and sensors: the operands popped and handed to the
+//! host, the JUSQUA monitor's STOPTEST, the robots' state frames brought
+//! up to date.
+
+use super::*;
+
+impl Machine<'_> {
+    /// Gives the host's tasks their turn up to the background task's clock
+    /// and brings the robots' state frames up to date.
+    pub(super) fn sync_host(&mut self) -> Result<(), ErrorKind> {
+        self.host.advance(self.time())?;
+        self.refresh_robots();
+        self.limit = self.event_limit();
+        Ok(())
+    }
+
+    pub(super) fn refresh_robots(&mut self) {
+        for r in 1..=self.config.robots.len() as u32 {
+            if let Some(p) = self.host.robot_pose(r) {
+                self.world.move_robot(r, p);
+            }
+        }
+    }
+
+    /// The table file of a `SUIVANT` motion (`SUIVANT "path"` or the
+    /// FICHIER variable of `SUIVANT f`), resolved by the file policy; `None`
+    /// for any other statement.
+    pub(super) fn table_path(
+        &self,
+        d: &MotionDesc,
+    ) -> Result<Option<std::path::PathBuf>, ErrorKind> {
+        let Statement::Move(Motion::Follow(table)) = &d.kind else {
+            return Ok(None);
+        };
+        let path = match table {
+            Table::Path(p) => p.clone(),
+            Table::File(name) => match self
+                .files
+                .iter()
+                .rev()
+                .find(|f| f.decl.name.eq_ignore_ascii_case(name))
+            {
+                Some(f) => f.decl.path.clone(),
+                None => name.to_ascii_lowercase(),
+            },
+        };
+        self.policy.resolve(&path).map(Some)
+    }
+
+    /// Pops a physical statement's operands, hands it to the host, and
+    /// brings the robots' state frames up to date.
+    pub(super) fn physical(
+        &mut self,
+        unit: u32,
+        pc: u32,
+        d: u32,
+    ) -> Result<Option<u32>, ErrorKind> {
+        // the motions already under way have reached now: the operands'
+        // frames are read where the robots are
+        self.sync_host()?;
+        let u = &self.prog.units[unit as usize];
+        let m = &u.motions[d as usize];
+        let [ns, nv, nt, na] = m.pops.map(|n| n as usize);
+        let take = |len: usize, n: usize| len.checked_sub(n).ok_or_else(underflow);
+        let s0 = take(self.s.len(), ns)?;
+        let v0 = take(self.vs.len(), nv)?;
+        let t0 = take(self.ts.len(), nt)?;
+        let a0 = take(self.adr.len(), na)?;
+        let scalars: Vec<f64> = self.s[s0..].iter().map(|&b| f64::from_bits(b)).collect();
+        let n = self.world.len();
+        let mut frames = Vec::with_capacity(na);
+        let mut frame_poses = Vec::with_capacity(na);
+        for &a in &self.adr[a0..] {
+            if a >= n {
+                return Err(corrupt("address outside memory"));
+            }
+            frames.push(self.world.robot_of(a));
+            frame_poses.push(self.world.pose(a).ok());
+        }
+        let (line, _) = u.position(pc.saturating_sub(1) as usize);
+        let table = self.table_path(m)?;
+        let request = PhysicalRequest {
+            desc: m,
+            scalars: &scalars,
+            vectors: &self.vs[v0..],
+            transforms: &self.ts[t0..],
+            frames: &frames,
+            frame_poses: &frame_poses,
+            table,
+            line,
+            now: self.time(),
+        };
+        let took = self.host.physical(&request)?;
+        self.s.truncate(s0);
+        self.vs.truncate(v0);
+        self.ts.truncate(t0);
+        self.adr.truncate(a0);
+        self.waited += took;
+        self.refresh_robots();
+        self.limit = self.event_limit();
+        if self.time() > self.config.max_time {
+            return Err(ErrorKind::MaxTime {
+                seconds: self.config.max_time,
+            });
+        }
+        let Some(watch) = self.host.watch() else {
+            return Ok(None);
+        };
+        // the JUSQUA block among the statement's condition blocks
+        let u = &self.prog.units[unit as usize];
+        let block = u.motions[d as usize]
+            .until
+            .and_then(|k| u.blocks.get(d as usize)?.get(k as usize).copied())
+            .ok_or_else(|| corrupt("a JUSQUA without its condition block"))?;
+        self.watching = Some(Watching {
+            watch,
+            next: self.time(),
+            block,
+            resume: pc,
+            line,
+            unit,
+            late: false,
+        });
+        Ok(Some(block))
+    }
+
+    /// The end of a stop condition's evaluation (STOPTEST) with its value:
+    /// brakes the robot when true; otherwise lets the motion run to the
+    /// next evaluation. Returns where the background task goes on: the
+    /// block again, or the op after the statement.
+    pub(super) fn stop_test(&mut self, value: bool) -> Result<u32, ErrorKind> {
+        let Some(mut w) = self.watching.take() else {
+            return Err(corrupt("STOPTEST outside a stop condition"));
+        };
+        let now = self.time();
+        let robot = w.watch.robot;
+        if value {
+            let took = self.host.stop(robot, w.line, now)?;
+            self.waited += took;
+            self.refresh_robots();
+            self.limit = self.event_limit();
+            return Ok(w.resume);
+        }
+        w.next += w.watch.period;
+        if now > w.next {
+            // the watchdog (thesis ch. 2 §3.5)
+            if !w.late {
+                let source = self.prog.units[w.unit as usize].source as usize;
+                let file = self.prog.sources.get(source).cloned().unwrap_or_default();
+                self.host.warning(
+                    &file,
+                    w.line,
+                    format!(
+                        "the stop condition is evaluated every {:.6} s, not every {:.6} s: one evaluation takes longer",
+                        now - (w.next - w.watch.period),
+                        w.watch.period
+                    ),
+                );
+                w.late = true;
+            }
+            w.next = now;
+        }
+        let reached = self.host.wait_until(robot, w.next)?;
+        if reached > now {
+            self.waited += reached - now;
+        }
+        self.refresh_robots();
+        self.limit = self.event_limit();
+        if self.time() > self.config.max_time {
+            return Err(ErrorKind::MaxTime {
+                seconds: self.config.max_time,
+            });
+        }
+        if !self.host.moving(robot) {
+            return Ok(w.resume);
+        }
+        let block = w.block;
+        self.watching = Some(w);
+        Ok(block)
+    }
+
+    pub(super) fn robot_frame(&self, i: i64) -> Result<u32, ErrorKind> {
+        let n = self.config.robots.len();
+        if i < 1 || i as usize > n {
+            return Err(ErrorKind::NoRobot { index: i, count: n });
+        }
+        Ok(i as u32)
+    }
+
+    pub(super) fn sensor(&mut self, s: Sensor, args: [i64; 2]) -> Result<(), ErrorKind> {
+        self.sync_host()?;
+        if let Some(v) = self.host.sensor(s, args, self.time()) {
+            match v? {
+                SensorValue::Real(x) => self.s.push(fin(x, s.name())?.to_bits()),
+                SensorValue::Bool(b) => self.s.push(b as u64),
+                SensorValue::Trsf(t) => self.ts.push(t),
+            }
+            return Ok(());
+        }
+        if s == Sensor::Robot {
+            let f = self.robot_frame(args[0])?;
+            let p = self.world.pose(f).map_err(|_| corrupt("robot frame"))?;
+            self.ts.push(p);
+            return Ok(());
+        }
+        Err(ErrorKind::NotAvailable {
+            what: format!("the sensor {}", s.name()),
+        })
+    }
+
+    pub(super) fn pop_sensor_args(&mut self, s: Sensor) -> Result<[i64; 2], ErrorKind> {
+        let mut a = [0i64; 2];
+        for k in (0..s.int_args()).rev() {
+            a[k] = self.s.pop().ok_or_else(underflow)? as i64;
+        }
+        if s == Sensor::Force {
+            self.vs.pop().ok_or_else(underflow)?;
+            self.ts.pop().ok_or_else(underflow)?;
+        }
+        Ok(a)
+    }
+}

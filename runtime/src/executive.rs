@@ -16,6 +16,7 @@
 mod cartesian;
 mod circle;
 mod dynamics;
+pub mod error;
 mod follow;
 mod free_move;
 mod immediate;
@@ -29,6 +30,7 @@ mod travel;
 mod via;
 
 use crate::cell::{Cell, Servo};
+use crate::lme::motion::{Mode, Motion as MotionKind, Slot, Statement};
 use crate::lme::opcode::Sensor;
 use crate::math::{trsf_params, Iso3, Real};
 use crate::profile::{
@@ -36,12 +38,11 @@ use crate::profile::{
 };
 use crate::robot::arm::Arm;
 use crate::robot::racord::{AxisError, IdealAxes};
-use crate::robot::{
-    AxisLevel, AxisSample, DynamicsError, DynamicsWorkspace, IkConfig, JointVec, MAX_JOINTS,
-};
+use crate::robot::{AxisLevel, AxisSample, DynamicsWorkspace, IkConfig, JointVec, MAX_JOINTS};
 use crate::vm::host::Watch;
 use crate::vm::{ErrorKind, Host, PhysicalRequest, SensorValue};
-use path_motion::{path_kind, Law};
+pub use error::{JointRef, MotionError, Quantity, SampleAt};
+use path_motion::{Law, PathKind};
 pub use scheduler::MotionTask;
 use scheduler::{Motion, Pending};
 use servo::SecondOrderAxis;
@@ -119,6 +120,19 @@ pub struct RobotState {
     pub task: MotionTask,
 }
 
+impl RobotState {
+    /// Joint `j` (from 0) of robot `rid` (from 1), as messages name it.
+    pub fn joint_ref(&self, rid: u32, j: usize) -> JointRef {
+        let joint = &self.arm.chain.joints[j];
+        JointRef {
+            robot: rid,
+            index: j + 1,
+            name: joint.name.clone(),
+            prismatic: joint.kind.is_prismatic(),
+        }
+    }
+}
+
 /// Settings of the executive (the cell's `[executive]`).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ExecutiveConfig {
@@ -164,8 +178,22 @@ pub struct Executive {
     ws: DynamicsWorkspace,
 }
 
-pub(crate) fn motion_err(statement: &str, reason: impl Into<String>) -> ErrorKind {
-    ErrorKind::Motion {
+/// The statement of `r` is not run by this executive yet.
+pub(crate) fn not_implemented(r: &PhysicalRequest) -> MotionError {
+    MotionError::NotImplemented {
+        what: r.desc.to_string(),
+    }
+}
+
+/// The scalar operand in `slot` (the loader has checked that every slot of
+/// a descriptor is among its operands).
+pub(crate) fn operand(r: &PhysicalRequest, slot: Slot) -> Result<Real, MotionError> {
+    r.scalar(Some(slot))
+        .ok_or_else(|| motion_err(r.statement(), "unexpected operands"))
+}
+
+pub(crate) fn motion_err(statement: &str, reason: impl Into<String>) -> MotionError {
+    MotionError::Statement {
         statement: statement.to_string(),
         reason: reason.into(),
     }
@@ -250,10 +278,10 @@ impl Executive {
             .collect()
     }
 
-    fn robot_index(&self, statement: &str, n: Real) -> Result<usize, ErrorKind> {
+    fn robot_index(&self, statement: &str, n: Real) -> Result<usize, MotionError> {
         let i = n.round();
         if i < 1.0 || i as usize > self.robots.len() || i != n {
-            return Err(ErrorKind::NoRobot {
+            return Err(MotionError::NoRobot {
                 index: i as i64,
                 count: self.robots.len(),
             })
@@ -270,7 +298,7 @@ impl Executive {
     /// `DEPLACER`: waits for the robot's running motion unless IMMEDIAT,
     /// starts the new one, and waits for it unless SANS ATTENTE. Returns the
     /// executive time the background task was held [s].
-    fn deplacer(&mut self, r: &PhysicalRequest) -> Result<Real, ErrorKind> {
+    fn deplacer(&mut self, r: &PhysicalRequest) -> Result<Real, MotionError> {
         let mv = self.free_move(r)?;
         let robot = mv.robot;
         let mut t = r.now;
@@ -278,7 +306,7 @@ impl Executive {
         if !replace {
             t = self.wait_for(robot, t)?;
         }
-        let goal = self.resolve(&mv, r.statement)?;
+        let goal = self.resolve(&mv, r.statement())?;
         if replace {
             self.robots[robot].task.pending = Some(Pending::Replace {
                 goal,
@@ -287,7 +315,7 @@ impl Executive {
                 line: r.line,
             });
         } else {
-            let plan = self.plan(robot, &goal, mv.timing, r.statement)?;
+            let plan = self.plan(robot, &goal, mv.timing, r.statement())?;
             let planned = plan.duration();
             self.start(robot, mv.kind, Law::Profile(plan), planned, r.line, t);
         }
@@ -305,7 +333,7 @@ impl Executive {
         watch: Option<Real>,
         nowait: bool,
         t: Real,
-    ) -> Result<Real, ErrorKind> {
+    ) -> Result<Real, MotionError> {
         if let Some(period) = watch {
             self.watch = Some(Watch {
                 robot: robot as u32 + 1,
@@ -321,14 +349,16 @@ impl Executive {
 
     /// `ARRETER ROBOT [n]`: the free stop of its motion; the program goes on
     /// once the robot is at rest.
-    fn arreter(&mut self, r: &PhysicalRequest) -> Result<Real, ErrorKind> {
-        let robot = match r.scalars {
-            [] => 0,
-            [n] => self.robot_index(r.statement, *n)?,
-            _ => return Err(motion_err(r.statement, "unexpected operands")),
+    fn arreter(&mut self, r: &PhysicalRequest) -> Result<Real, MotionError> {
+        let Statement::StopRobot { robot } = r.desc.kind else {
+            return Err(not_implemented(r));
+        };
+        let robot = match robot {
+            None => 0,
+            Some(s) => self.robot_index(r.statement(), operand(r, s)?)?,
         };
         if self.robots.get(robot).is_none() {
-            return Err(motion_err(r.statement, "the cell has no robot"));
+            return Err(motion_err(r.statement(), "the cell has no robot"));
         }
         if !self.robots[robot].task.moving() {
             return Ok(0.0);
@@ -338,19 +368,78 @@ impl Executive {
     }
 }
 
+impl Executive {
+    /// Runs a physical statement (the VM's [`Host::physical`]).
+    fn dispatch(&mut self, r: &PhysicalRequest) -> Result<Real, MotionError> {
+        match &r.desc.kind {
+            Statement::Speed { .. } => self.set_speed(r),
+            Statement::Move(m) if !self.robots.is_empty() => match m {
+                MotionKind::Axes { .. }
+                | MotionKind::Frame {
+                    mode: Mode::Free, ..
+                } => self.deplacer(r),
+                MotionKind::Frame {
+                    mode: Mode::Cartesian,
+                    ..
+                } => self.path_motion(r, PathKind::Cartesian),
+                MotionKind::Circle { .. } => self.path_motion(r, PathKind::Circle),
+                MotionKind::Follow(_) => self.path_motion(r, PathKind::Table),
+                MotionKind::Via { .. } => self.path_motion(r, PathKind::Via),
+                // collision-free motions come with the collision checker
+                MotionKind::Frame {
+                    mode: Mode::Avoiding { .. },
+                    ..
+                } => Err(not_implemented(r)),
+            },
+            Statement::StopRobot { .. } if !self.robots.is_empty() => self.arreter(r),
+            // tools, QUAND, CODEBUT and the messages between tasks have no
+            // executive yet
+            _ => Err(not_implemented(r)),
+        }
+    }
+
+    /// Reads a sensor (the VM's [`Host::sensor`]).
+    fn read_sensor(
+        &mut self,
+        s: Sensor,
+        args: [i64; 2],
+        now: Real,
+    ) -> Option<Result<SensorValue, MotionError>> {
+        let robot = |i: i64| -> Result<&RobotState, MotionError> {
+            if i < 1 || i as usize > self.robots.len() {
+                return Err(MotionError::NoRobot {
+                    index: i,
+                    count: self.robots.len(),
+                });
+            }
+            Ok(&self.robots[i as usize - 1])
+        };
+        Some(match s {
+            Sensor::Robot => {
+                robot(args[0]).map(|r| SensorValue::Trsf(r.arm.robot_in_station(&r.q)))
+            }
+            Sensor::Axe => robot(args[1]).and_then(|r| {
+                let j = args[0];
+                if j < 1 || j as usize > r.q.len() {
+                    Err(motion_err(
+                        "AXE",
+                        format!("joint {j}: the robot has joints 1 to {}", r.q.len()),
+                    ))
+                } else {
+                    Ok(SensorValue::Real(r.q[j as usize - 1]))
+                }
+            }),
+            Sensor::EnDepl => robot(args[0]).map(|r| SensorValue::Bool(r.task.moving())),
+            Sensor::TempsDepl => robot(args[0]).map(|r| SensorValue::Real(now - r.last_start)),
+            _ => return None,
+        })
+    }
+}
+
+// The executive's errors cross into the VM as `ErrorKind::Host` (`?` converts them).
 impl Host for Executive {
     fn physical(&mut self, r: &PhysicalRequest) -> Result<Real, ErrorKind> {
-        match (r.statement, r.form) {
-            ("FIXER", "VITESSE") | ("FIXER", "IMMEDIAT VITESSE") => self.set_speed(r),
-            ("DEPLACER", _) if !self.robots.is_empty() => match path_kind(r.form) {
-                Some(kind) => self.path_motion(r, kind),
-                None => self.deplacer(r),
-            },
-            ("ARRETER", "ROBOT") if !self.robots.is_empty() => self.arreter(r),
-            _ => Err(ErrorKind::NotAvailable {
-                what: format!("{} {}", r.statement, r.form).trim().to_string(),
-            }),
-        }
+        Ok(self.dispatch(r)?)
     }
 
     fn next_event(&self) -> Real {
@@ -358,7 +447,7 @@ impl Host for Executive {
     }
 
     fn advance(&mut self, now: Real) -> Result<(), ErrorKind> {
-        self.run_tasks(now)
+        Ok(self.run_tasks(now)?)
     }
 
     fn watch(&mut self) -> Option<Watch> {
@@ -372,7 +461,7 @@ impl Host for Executive {
 
     fn wait_until(&mut self, robot: u32, until: Real) -> Result<Real, ErrorKind> {
         match (robot as usize).checked_sub(1) {
-            Some(i) if i < self.robots.len() => self.wait_for_until(i, until),
+            Some(i) if i < self.robots.len() => Ok(self.wait_for_until(i, until)?),
             _ => Ok(until),
         }
     }
@@ -409,34 +498,8 @@ impl Host for Executive {
         args: [i64; 2],
         now: Real,
     ) -> Option<Result<SensorValue, ErrorKind>> {
-        let robot = |i: i64| -> Result<&RobotState, ErrorKind> {
-            if i < 1 || i as usize > self.robots.len() {
-                return Err(ErrorKind::NoRobot {
-                    index: i,
-                    count: self.robots.len(),
-                });
-            }
-            Ok(&self.robots[i as usize - 1])
-        };
-        Some(match s {
-            Sensor::Robot => {
-                robot(args[0]).map(|r| SensorValue::Trsf(r.arm.robot_in_station(&r.q)))
-            }
-            Sensor::Axe => robot(args[1]).and_then(|r| {
-                let j = args[0];
-                if j < 1 || j as usize > r.q.len() {
-                    Err(motion_err(
-                        "AXE",
-                        format!("joint {j}: the robot has joints 1 to {}", r.q.len()),
-                    ))
-                } else {
-                    Ok(SensorValue::Real(r.q[j as usize - 1]))
-                }
-            }),
-            Sensor::EnDepl => robot(args[0]).map(|r| SensorValue::Bool(r.task.moving())),
-            Sensor::TempsDepl => robot(args[0]).map(|r| SensorValue::Real(now - r.last_start)),
-            _ => return None,
-        })
+        self.read_sensor(s, args, now)
+            .map(|r| r.map_err(ErrorKind::from))
     }
 
     fn robot_pose(&self, robot: u32) -> Option<Iso3> {

@@ -3,18 +3,18 @@
 //! checked joint set points by the inverse changer n°2.
 
 use super::joint_path::{
-    segment_timing, trailing_options, Braking, BrakingPath, JointPath, MovedFrame, PATH_SLACK,
+    segment_options, segment_timing, Braking, BrakingPath, JointPath, MovedFrame, PATH_SLACK,
 };
 use super::*;
 use crate::path::Line;
 
 impl Executive {
     /// `DEPLACER r (A | DE) e EN CARTESIEN [AVEC VITESSE | DUREE]`.
-    pub(super) fn cartesian_move(&self, r: &PhysicalRequest) -> Result<JointPath, ErrorKind> {
+    pub(super) fn cartesian_move(&self, r: &PhysicalRequest) -> Result<JointPath, MotionError> {
         let (frame, goal, timing) = self.line_goal(r)?;
         let limits = self.path_settings(frame.robot)?.virtual_limits();
         let line = Line::plan(&frame.frame, &goal, &limits, timing)
-            .map_err(|e| path_error(r.statement, e))?;
+            .map_err(|e| path_error(r.statement(), e))?;
         let mut path = self.joints_along(&frame, &line, "cartesien", Some(PATH_SLACK))?;
         path.braking = Some(std::rc::Rc::new(Braking {
             path: BrakingPath::Line(line),
@@ -28,20 +28,17 @@ impl Executive {
     pub(super) fn line_goal(
         &self,
         r: &PhysicalRequest,
-    ) -> Result<(MovedFrame, Iso3, Timing), ErrorKind> {
-        let words: Vec<&str> = r.form.split_whitespace().collect();
-        let (relative, rest) = match words.as_slice() {
-            ["A", "CARTESIEN", rest @ ..] => (false, rest),
-            ["DE", "CARTESIEN", rest @ ..] => (true, rest),
-            _ => {
-                return Err(ErrorKind::NotAvailable {
-                    what: format!("DEPLACER {}", r.form),
-                })
-            }
+    ) -> Result<(MovedFrame, Iso3, Timing), MotionError> {
+        let Statement::Move(MotionKind::Frame {
+            relative,
+            mode: Mode::Cartesian,
+        }) = r.desc.kind
+        else {
+            return Err(not_implemented(r));
         };
-        let (speed, duration, _) = trailing_options(r, rest)?;
+        let (speed, duration) = segment_options(r)?;
         let [target] = r.transforms else {
-            return Err(motion_err(r.statement, "unexpected operands"));
+            return Err(motion_err(r.statement(), "unexpected operands"));
         };
         let frame = self.moved_frame(r)?;
         let goal = if relative {
@@ -50,14 +47,14 @@ impl Executive {
             *target
         };
         let c = self.robots[frame.robot].speed;
-        let timing = segment_timing(r.statement, speed, duration, c)?;
+        let timing = segment_timing(r.statement(), speed, duration, c)?;
         Ok((frame, goal, timing))
     }
 }
 
 /// A planning error as the executive reports it (an imposed duration that
 /// is too short keeps its own kind).
-pub(super) fn path_error(statement: &str, e: crate::path::PathError) -> ErrorKind {
+pub(super) fn path_error(statement: &str, e: crate::path::PathError) -> MotionError {
     match e {
         crate::path::PathError::Profile(e) => super::travel::sync_error(statement, e),
         other => motion_err(statement, other.to_string()),

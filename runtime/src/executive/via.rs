@@ -29,17 +29,17 @@ struct Segment {
 
 /// A chain that broke a limit: the error, the time of its sample and the
 /// blend windows (start of the blend, end of the braking segment) [s].
-type Failure = (ErrorKind, Real, Vec<(Real, Real)>);
+type Failure = (MotionError, Real, Vec<(Real, Real)>);
 
 impl Executive {
     /// `DEPLACER r VIA … A …`.
-    pub(super) fn via_move(&self, r: &PhysicalRequest) -> Result<JointPath, ErrorKind> {
+    pub(super) fn via_move(&self, r: &PhysicalRequest) -> Result<JointPath, MotionError> {
         let segments = via_segments(r)?;
         let frame = self.moved_frame(r)?;
         let mut factors = vec![1.0; segments.len()];
         let mut tries = 0;
         loop {
-            let chain = self.plan_chain(r.statement, &frame, &segments, &factors)?;
+            let chain = self.plan_chain(r.statement(), &frame, &segments, &factors)?;
             let failure = match chain {
                 Ok(path) => return Ok(path),
                 Err(failure) => failure,
@@ -67,13 +67,13 @@ impl Executive {
         frame: &MovedFrame,
         segments: &[Segment],
         factors: &[Real],
-    ) -> Result<Result<JointPath, Failure>, ErrorKind> {
+    ) -> Result<Result<JointPath, Failure>, MotionError> {
         let rs = &self.robots[frame.robot];
         let settings = self.path_settings(frame.robot)?;
         let limits = settings.virtual_limits();
         let via = settings.via;
         let period = self.config.trajectory_period;
-        let timing = |s: &Segment, f: Real| -> Result<Timing, ErrorKind> {
+        let timing = |s: &Segment, f: Real| -> Result<Timing, MotionError> {
             Ok(
                 match segment_timing(statement, s.speed, s.duration, rs.speed)? {
                     Timing::Fastest { speed } => Timing::Fastest { speed: speed * f },
@@ -257,72 +257,43 @@ impl Executive {
 }
 
 /// The time of the sample a path error is about.
-fn sample_time(e: &ErrorKind) -> Option<Real> {
-    match *e {
-        ErrorKind::PathJointLimit { t, .. }
-        | ErrorKind::PathJointRate { t, .. }
-        | ErrorKind::CartesianLimit { t, .. }
-        | ErrorKind::PathUnreachable { t, .. }
-        | ErrorKind::Singular { t, .. } => Some(t),
-        _ => None,
-    }
+fn sample_time(e: &MotionError) -> Option<Real> {
+    e.at().map(|at| at.t)
 }
 
-/// The segments of a VIA form, with the operands they take (in source
-/// order: each via point's options, then the final ones).
-fn via_segments(r: &PhysicalRequest) -> Result<Vec<Segment>, ErrorKind> {
-    let words: Vec<&str> = r.form.split_whitespace().collect();
-    let mut segments: Vec<Segment> = Vec::new();
-    let mut scalars = r.scalars.iter();
-    let mut goals = r.transforms.iter();
-    let mut i = 0;
-    while i < words.len() {
-        match words[i] {
-            "VIA" | "A" => {
-                let mode = words.get(i + 1).copied().unwrap_or("");
-                let cartesian = match mode {
-                    "CARTESIEN" => true,
-                    "LIBRE" => false,
-                    other => {
-                        return Err(ErrorKind::NotAvailable {
-                            what: format!("DEPLACER … VIA … {other}"),
-                        })
-                    }
-                };
-                let goal = goals
-                    .next()
-                    .ok_or_else(|| motion_err(r.statement, "unexpected operands"))?;
-                segments.push(Segment {
-                    goal: *goal,
-                    cartesian,
-                    speed: None,
-                    duration: None,
-                });
-                i += 2;
-            }
-            w @ ("VITESSE" | "DUREE") => {
-                let v = *scalars
-                    .next()
-                    .ok_or_else(|| motion_err(r.statement, "unexpected operands"))?;
-                let Some(s) = segments.last_mut() else {
-                    return Err(motion_err(r.statement, "unexpected operands"));
-                };
-                if w == "VITESSE" {
-                    s.speed = Some(v);
-                } else {
-                    s.duration = Some(v);
-                }
-                i += 1;
-            }
-            other => {
-                return Err(ErrorKind::NotAvailable {
-                    what: format!("DEPLACER … VIA … {other}"),
-                })
-            }
-        }
+/// The segments of a VIA motion: one per via point with its own options,
+/// then the goal with the statement's (the goals are the transforms, in
+/// source order).
+fn via_segments(r: &PhysicalRequest) -> Result<Vec<Segment>, MotionError> {
+    let Statement::Move(MotionKind::Via { points, mode }) = &r.desc.kind else {
+        return Err(not_implemented(r));
+    };
+    if r.transforms.len() != points.len() + 1 {
+        return Err(motion_err(r.statement(), "unexpected operands"));
     }
-    if segments.len() < 2 || goals.next().is_some() || scalars.next().is_some() {
-        return Err(motion_err(r.statement, "unexpected operands"));
+    let cartesian = |mode: &Mode| match mode {
+        Mode::Cartesian => Ok(true),
+        Mode::Free => Ok(false),
+        Mode::Avoiding { .. } => Err(MotionError::NotImplemented {
+            what: "DEPLACER … VIA … EVITANT".into(),
+        }),
+    };
+    let slot = |s: Option<Slot>| s.map(|s| operand(r, s)).transpose();
+    let mut segments = Vec::with_capacity(points.len() + 1);
+    for (p, goal) in points.iter().zip(r.transforms) {
+        segments.push(Segment {
+            goal: *goal,
+            cartesian: cartesian(&p.mode)?,
+            speed: slot(p.speed)?,
+            duration: slot(p.duration)?,
+        });
     }
+    let (speed, duration) = super::joint_path::segment_options(r)?;
+    segments.push(Segment {
+        goal: r.transforms[points.len()],
+        cartesian: cartesian(mode)?,
+        speed,
+        duration,
+    });
     Ok(segments)
 }

@@ -6,11 +6,13 @@
 //! truncated, corrupt or foreign file gives a [`LoadError`], never a panic;
 //! a loaded executable can be run without re-checking its code.
 
+use super::motion::{Grip, Mode, Motion, MotionDesc, Slot, Statement, Table, ViaPoint};
 use super::object::*;
-use super::{decode, ArgKind, DecodeError, Opcode};
-use crate::lme::opcode::Sensor;
+pub use super::validate::{local_area, validate_executable, validate_unit};
+use super::DecodeError;
 
-pub const VERSION: u16 = 1;
+/// Version 2: motion descriptors are typed ([`MotionDesc`]), not text forms.
+pub const VERSION: u16 = 2;
 pub const MAGIC_OBJECT: [u8; 4] = *b"LM-O";
 pub const MAGIC_EXECUTABLE: [u8; 4] = *b"LM-X";
 pub const MAGIC_LIBRARY: [u8; 4] = *b"LM-L";
@@ -390,13 +392,7 @@ fn put_unit(w: &mut Writer, u: &Unit) {
         w.u32(c.line);
     }
     w.len(u.motions.len());
-    for m in &u.motions {
-        w.str(&m.statement);
-        w.str(&m.form);
-        m.pops.iter().for_each(|&p| w.u32(p));
-        w.len(m.blocks.len());
-        m.blocks.iter().for_each(|&b| w.u32(b));
-    }
+    u.motions.iter().for_each(|m| put_motion(w, m));
     w.len(u.lines.len());
     for l in &u.lines {
         w.u32(l.code);
@@ -410,6 +406,245 @@ fn put_unit(w: &mut Writer, u: &Unit) {
         w.str(&n.name);
     }
     w.str(&u.source);
+}
+
+/// `None` as `u32::MAX`, so an absent slot costs no tag byte.
+fn put_slot(w: &mut Writer, s: Option<Slot>) {
+    w.u32(s.unwrap_or(u32::MAX));
+}
+
+fn get_slot(r: &mut Reader) -> Result<Option<Slot>, LoadError> {
+    let s = r.u32("an operand slot")?;
+    Ok((s != u32::MAX).then_some(s))
+}
+
+fn put_mode(w: &mut Writer, m: Mode) {
+    match m {
+        Mode::Free => w.u8(0),
+        Mode::Cartesian => w.u8(1),
+        Mode::Avoiding { margin } => {
+            w.u8(2);
+            put_slot(w, margin);
+        }
+    }
+}
+
+fn get_mode(r: &mut Reader) -> Result<Mode, LoadError> {
+    Ok(match r.u8("a motion mode")? {
+        0 => Mode::Free,
+        1 => Mode::Cartesian,
+        2 => Mode::Avoiding {
+            margin: get_slot(r)?,
+        },
+        t => return Err(corrupt(format!("motion mode {t}"))),
+    })
+}
+
+fn put_motion(w: &mut Writer, m: &MotionDesc) {
+    match &m.kind {
+        Statement::Move(mv) => {
+            w.u8(0);
+            match mv {
+                Motion::Frame { relative, mode } => {
+                    w.u8(0);
+                    w.u8(*relative as u8);
+                    put_mode(w, *mode);
+                }
+                Motion::Axes { relative, robot } => {
+                    w.u8(1);
+                    w.len(relative.len());
+                    relative.iter().for_each(|&r| w.u8(r as u8));
+                    put_slot(w, *robot);
+                }
+                Motion::Via { points, mode } => {
+                    w.u8(2);
+                    w.len(points.len());
+                    for p in points {
+                        put_mode(w, p.mode);
+                        put_slot(w, p.speed);
+                        put_slot(w, p.duration);
+                    }
+                    put_mode(w, *mode);
+                }
+                Motion::Circle { tangent, arc } => {
+                    w.u8(3);
+                    w.u8(*tangent as u8);
+                    put_slot(w, *arc);
+                }
+                Motion::Follow(Table::File(name)) => {
+                    w.u8(4);
+                    w.str(name);
+                }
+                Motion::Follow(Table::Path(path)) => {
+                    w.u8(5);
+                    w.str(path);
+                }
+            }
+        }
+        Statement::Speed { robot, value } => {
+            w.u8(1);
+            put_slot(w, *robot);
+            w.u32(*value);
+        }
+        Statement::Gripper { action, robot } => {
+            w.u8(2);
+            match action {
+                Grip::Open => w.u8(0),
+                Grip::Close => w.u8(1),
+                Grip::Spread { relative, width } => {
+                    w.u8(2 + *relative as u8);
+                    w.u32(*width);
+                }
+            }
+            put_slot(w, *robot);
+        }
+        Statement::Actuate {
+            tool,
+            robot,
+            params,
+        } => {
+            w.u8(3);
+            put_slot(w, *tool);
+            put_slot(w, *robot);
+            w.u32(*params);
+        }
+        Statement::StopRobot { robot } => {
+            w.u8(4);
+            put_slot(w, *robot);
+        }
+        Statement::StopTool { tool, robot } => {
+            w.u8(5);
+            put_slot(w, *tool);
+            put_slot(w, *robot);
+        }
+        Statement::Manual { robot } => {
+            w.u8(6);
+            put_slot(w, *robot);
+        }
+        Statement::When => w.u8(7),
+        Statement::Enable { name } => {
+            w.u8(8);
+            w.str(name);
+        }
+        Statement::Disable { name } => {
+            w.u8(9);
+            w.str(name);
+        }
+        Statement::Cobegin => w.u8(10),
+        Statement::Send { to } => {
+            w.u8(11);
+            w.str(to);
+        }
+        Statement::Receive { from } => {
+            w.u8(12);
+            w.str(from);
+        }
+    }
+    w.u8(m.immediate as u8);
+    w.u8(m.no_wait as u8);
+    put_slot(w, m.speed);
+    put_slot(w, m.duration);
+    put_slot(w, m.frequency);
+    put_slot(w, m.until);
+    w.len(m.when.len());
+    m.when.iter().for_each(|&b| w.u32(b));
+    m.pops.iter().for_each(|&p| w.u32(p));
+    w.len(m.blocks.len());
+    m.blocks.iter().for_each(|&b| w.u32(b));
+}
+
+fn get_motion(r: &mut Reader) -> Result<MotionDesc, LoadError> {
+    let kind = match r.u8("a statement tag")? {
+        0 => Statement::Move(match r.u8("a motion tag")? {
+            0 => Motion::Frame {
+                relative: r.bool("a motion flag")?,
+                mode: get_mode(r)?,
+            },
+            1 => Motion::Axes {
+                relative: r.list("axis goals", |r| r.bool("an axis goal"))?,
+                robot: get_slot(r)?,
+            },
+            2 => Motion::Via {
+                points: r.list("via points", |r| {
+                    Ok(ViaPoint {
+                        mode: get_mode(r)?,
+                        speed: get_slot(r)?,
+                        duration: get_slot(r)?,
+                    })
+                })?,
+                mode: get_mode(r)?,
+            },
+            3 => Motion::Circle {
+                tangent: r.bool("a motion flag")?,
+                arc: get_slot(r)?,
+            },
+            4 => Motion::Follow(Table::File(r.str("a table file")?)),
+            5 => Motion::Follow(Table::Path(r.str("a table path")?)),
+            t => return Err(corrupt(format!("motion tag {t}"))),
+        }),
+        1 => Statement::Speed {
+            robot: get_slot(r)?,
+            value: r.u32("an operand slot")?,
+        },
+        2 => {
+            let action = match r.u8("a gripper action")? {
+                0 => Grip::Open,
+                1 => Grip::Close,
+                t @ (2 | 3) => Grip::Spread {
+                    relative: t == 3,
+                    width: r.u32("an operand slot")?,
+                },
+                t => return Err(corrupt(format!("gripper action {t}"))),
+            };
+            Statement::Gripper {
+                action,
+                robot: get_slot(r)?,
+            }
+        }
+        3 => Statement::Actuate {
+            tool: get_slot(r)?,
+            robot: get_slot(r)?,
+            params: r.u32("a parameter count")?,
+        },
+        4 => Statement::StopRobot {
+            robot: get_slot(r)?,
+        },
+        5 => Statement::StopTool {
+            tool: get_slot(r)?,
+            robot: get_slot(r)?,
+        },
+        6 => Statement::Manual {
+            robot: get_slot(r)?,
+        },
+        7 => Statement::When,
+        8 => Statement::Enable {
+            name: r.str("a task name")?,
+        },
+        9 => Statement::Disable {
+            name: r.str("a task name")?,
+        },
+        10 => Statement::Cobegin,
+        11 => Statement::Send {
+            to: r.str("a task name")?,
+        },
+        12 => Statement::Receive {
+            from: r.str("a task name")?,
+        },
+        t => return Err(corrupt(format!("statement tag {t}"))),
+    };
+    let mut m = MotionDesc::new(kind);
+    m.immediate = r.bool("a statement flag")?;
+    m.no_wait = r.bool("a statement flag")?;
+    m.speed = get_slot(r)?;
+    m.duration = get_slot(r)?;
+    m.frequency = get_slot(r)?;
+    m.until = get_slot(r)?;
+    m.when = r.list("QUAND blocks", |r| r.u32("a block index"))?;
+    for p in m.pops.iter_mut() {
+        *p = r.u32("a pop count")?;
+    }
+    m.blocks = r.list("blocks", |r| r.u32("a block"))?;
+    Ok(m)
 }
 
 fn get_unit(r: &mut Reader) -> Result<Unit, LoadError> {
@@ -453,20 +688,7 @@ fn get_unit(r: &mut Reader) -> Result<Unit, LoadError> {
             line: r.u32("a line")?,
         })
     })?;
-    u.motions = r.list("motion descriptors", |r| {
-        let statement = r.str("a statement")?;
-        let form = r.str("a form")?;
-        let mut pops = [0u32; 4];
-        for p in pops.iter_mut() {
-            *p = r.u32("a pop count")?;
-        }
-        Ok(MotionDesc {
-            statement,
-            form,
-            pops,
-            blocks: r.list("blocks", |r| r.u32("a block"))?,
-        })
-    })?;
+    u.motions = r.list("motion descriptors", get_motion)?;
     u.lines = r.list("line table", |r| {
         Ok(LineEntry {
             code: r.u32("a line entry")?,
@@ -484,128 +706,6 @@ fn get_unit(r: &mut Reader) -> Result<Unit, LoadError> {
     u.source = r.str("a unit source")?;
     validate_unit(&u)?;
     Ok(u)
-}
-
-/// Every operand of every instruction names an existing table entry of the
-/// right kind, so the machine never indexes out of a table.
-pub fn validate_unit(u: &Unit) -> Result<(), LoadError> {
-    let code = decode(&u.code, &u.wide).map_err(|source| LoadError::Code {
-        unit: u.name.clone(),
-        source,
-    })?;
-    let bad = |i: usize, what: String| corrupt(format!("unit {}: word {i}: {what}", u.name));
-    for (i, ins) in code.iter().enumerate() {
-        let a = ins.arg as usize;
-        match ins.op.arg_kind() {
-            ArgKind::Const => {
-                let ok = match (ins.op, u.consts.get(a)) {
-                    (Opcode::WrS, Some(Const::Str(_))) => true,
-                    (Opcode::PushK, Some(c)) => !matches!(c, Const::Str(_)),
-                    _ => false,
-                };
-                if !ok {
-                    return Err(bad(
-                        i,
-                        format!("constant {a} is missing or of the wrong kind"),
-                    ));
-                }
-            }
-            ArgKind::Branch if a >= u.branches.len() => {
-                return Err(bad(i, format!("branch {a} is not in the branch table")))
-            }
-            ArgKind::Global if a >= u.globals.len() => {
-                return Err(bad(i, format!("global {a} is not in the global table")))
-            }
-            ArgKind::Call if a >= u.calls.len() => {
-                return Err(bad(i, format!("call {a} is not in the call table")))
-            }
-            ArgKind::Desc if a >= u.motions.len() => {
-                return Err(bad(i, format!("descriptor {a} is missing")))
-            }
-            ArgKind::Sensor if Sensor::from_code(ins.arg).is_none() => {
-                return Err(bad(i, format!("sensor {a} does not exist")))
-            }
-            ArgKind::Local => {
-                let ar = local_area(ins.op);
-                if a >= u.locals[ar] as usize {
-                    return Err(bad(
-                        i,
-                        format!(
-                            "{} local {a} beyond the unit's {}",
-                            area::NAMES[ar],
-                            u.locals[ar]
-                        ),
-                    ));
-                }
-            }
-            ArgKind::Count if ins.op == Opcode::AdX && !(1..=3).contains(&a) => {
-                return Err(bad(i, format!("{a} array indices")))
-            }
-            ArgKind::Count
-                if matches!(ins.op, Opcode::LdInd | Opcode::StInd)
-                    && (a > 255 || Type::from_code(a as u8).is_none()) =>
-            {
-                return Err(bad(i, format!("type code {a}")))
-            }
-            _ => {}
-        }
-    }
-    for (k, &b) in u.branches.iter().enumerate() {
-        if b as usize > code.len() {
-            return Err(corrupt(format!(
-                "unit {}: branch {k} goes to word {b}, past the code ({} words)",
-                u.name,
-                code.len()
-            )));
-        }
-    }
-    for m in &u.motions {
-        if let Some(b) = m.blocks.iter().find(|&&b| b as usize >= u.branches.len()) {
-            return Err(corrupt(format!(
-                "unit {}: block branch {b} is missing",
-                u.name
-            )));
-        }
-    }
-    let arrays_needed = u.params.iter().filter(|p| p.array).count() + u.arrays.len();
-    if u.locals[area::ARRAY] as usize != arrays_needed {
-        return Err(corrupt(format!(
-            "unit {}: {} array slots for {arrays_needed} arrays",
-            u.name,
-            u.locals[area::ARRAY]
-        )));
-    }
-    if (u.locals[area::FILE] as usize) < u.files.len() {
-        return Err(corrupt(format!("unit {}: file slots", u.name)));
-    }
-    let slots: u64 = u.locals.iter().map(|&n| n as u64).sum();
-    let elems: u64 = u
-        .arrays
-        .iter()
-        .map(|a| a.dims.iter().map(|&d| d as u64).product::<u64>())
-        .sum();
-    if slots + elems > MAX_CELLS {
-        return Err(corrupt(format!("unit {}: {slots} local slots", u.name)));
-    }
-    Ok(())
-}
-
-/// The storage area a `Local`-operand operation addresses.
-pub fn local_area(op: Opcode) -> usize {
-    use Opcode::*;
-    match op {
-        LdLI | AdLI | StLI => area::INT,
-        LdLR | AdLR | StLR => area::REAL,
-        LdLB | AdLB | StLB => area::BOOL,
-        LdLV | AdLV | StLV => area::VEC,
-        LdLT | AdLT | StLT => area::TRSF,
-        LdLF | AdLF => area::FRAME,
-        AdLFi => area::FILE,
-        AdLArr | AdAArr => area::ARRAY,
-        LdAI | LdAR | LdAB | LdAV | LdAT | LdAF | AdA | AdAFi => area::REF,
-        LdEI | LdER | LdEB | LdEV | LdET | LdEF | AdE => area::STATE,
-        _ => area::INT,
-    }
 }
 
 pub fn write_object(o: &ObjectFile) -> Vec<u8> {
@@ -731,69 +831,6 @@ pub fn read_executable(bytes: &[u8]) -> Result<Executable, LoadError> {
     };
     validate_executable(&x)?;
     Ok(x)
-}
-
-/// Cross-table checks of a linked executable: maps, slots and signatures.
-pub fn validate_executable(x: &Executable) -> Result<(), LoadError> {
-    let main = x
-        .units
-        .get(x.main as usize)
-        .ok_or_else(|| corrupt("the main unit is missing"))?;
-    if main.unit.kind != UnitKind::Program || !main.unit.params.is_empty() {
-        return Err(corrupt("the main unit is not a PROGRAMME"));
-    }
-    for g in &x.globals {
-        let size = |a: usize| x.global_sizes[a] as u64;
-        let elems: u64 = g.dims.iter().map(|&d| d as u64).product();
-        let ok = if g.dims.is_empty() {
-            (g.slot as u64) < size(area::of(g.ty))
-        } else {
-            (g.slot as u64) < size(area::ARRAY) && g.base as u64 + elems <= size(area::of(g.ty))
-        };
-        if !ok {
-            return Err(corrupt(format!(
-                "global {} lies outside global memory",
-                g.name
-            )));
-        }
-        if (g.ty == Type::File) != g.file.is_some() || (g.ty == Type::File && !g.dims.is_empty()) {
-            return Err(corrupt(format!("global {}: file declaration", g.name)));
-        }
-    }
-    if x.global_sizes.iter().map(|&n| n as u64).sum::<u64>() > MAX_CELLS {
-        return Err(corrupt("global memory is too large"));
-    }
-    for lu in &x.units {
-        let u = &lu.unit;
-        if lu.source as usize >= x.sources.len() {
-            return Err(corrupt(format!("unit {}: source index", u.name)));
-        }
-        if lu.global_map.len() != u.globals.len() || lu.call_map.len() != u.calls.len() {
-            return Err(corrupt(format!("unit {}: reference maps", u.name)));
-        }
-        for (r, &g) in u.globals.iter().zip(&lu.global_map) {
-            let d = x
-                .globals
-                .get(g as usize)
-                .ok_or_else(|| corrupt(format!("unit {}: global {}", u.name, r.name)))?;
-            if d.ty != r.ty || d.dims.is_empty() == r.array {
-                return Err(corrupt(format!("unit {}: global {} type", u.name, r.name)));
-            }
-        }
-        for (c, &t) in u.calls.iter().zip(&lu.call_map) {
-            let callee = x
-                .units
-                .get(t as usize)
-                .ok_or_else(|| corrupt(format!("unit {}: callee {}", u.name, c.name)))?;
-            if callee.unit.kind != c.kind || callee.unit.params != c.params {
-                return Err(corrupt(format!(
-                    "unit {}: callee {} signature",
-                    u.name, c.name
-                )));
-            }
-        }
-    }
-    Ok(())
 }
 
 #[cfg(test)]

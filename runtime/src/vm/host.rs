@@ -4,17 +4,18 @@
 
 use super::error::ErrorKind;
 use crate::lme::opcode::Sensor;
+use crate::lme::MotionDesc;
 use crate::math::{Iso3, Vec3};
 
 /// A physical statement with the operands the VM popped, in source order.
 #[derive(Clone, Debug)]
 pub struct PhysicalRequest<'a> {
-    /// the statement's keyword, e.g. `DEPLACER`
-    pub statement: &'a str,
-    /// the rest of its form, e.g. `AXE A DE VITESSE`
-    pub form: &'a str,
+    /// what the statement is and where its operands are (its `Display`
+    /// names it in messages, e.g. `DEPLACER AXE A DE VITESSE`)
+    pub desc: &'a MotionDesc,
     /// ENTIER, REEL and BOOLEEN operands as reals (codegen converts ENTIER
-    /// operands of physical statements to REEL)
+    /// operands of physical statements to REEL), indexed by the
+    /// descriptor's slots
     pub scalars: &'a [f64],
     pub vectors: &'a [Vec3],
     pub transforms: &'a [Iso3],
@@ -30,6 +31,72 @@ pub struct PhysicalRequest<'a> {
     pub line: u32,
     /// executive time when the statement starts [s]
     pub now: f64,
+}
+
+impl PhysicalRequest<'_> {
+    /// The scalar operand in `slot`, if the descriptor names one.
+    pub fn scalar(&self, slot: Option<crate::lme::motion::Slot>) -> Option<f64> {
+        slot.and_then(|s| self.scalars.get(s as usize).copied())
+    }
+
+    /// The statement's keyword, for messages (`DEPLACER`).
+    pub fn statement(&self) -> &'static str {
+        self.desc.kind.keyword()
+    }
+}
+
+/// What a host's error type offers the VM beyond its message.
+pub trait HostFailure: std::error::Error + Send + Sync + 'static {
+    /// The line of the statement that started the motion that failed, when
+    /// the motion ran while the program went on (the VM reports the error
+    /// there rather than at the statement it had reached).
+    fn started_at(&self) -> Option<u32> {
+        None
+    }
+    /// A `help:` line, where the fix is obvious.
+    fn help(&self) -> Option<String> {
+        None
+    }
+}
+
+/// An error of the host (the motion executive), carried through the VM in
+/// [`ErrorKind::Host`] without the VM knowing its type. Consumers that know
+/// the host's error type get it back with [`downcast_ref`](Self::downcast_ref).
+#[derive(Clone, Debug)]
+pub struct HostError(std::sync::Arc<dyn HostFailure>);
+
+impl HostError {
+    pub fn new(e: impl HostFailure) -> HostError {
+        HostError(std::sync::Arc::new(e))
+    }
+
+    /// The host's own error, when it is a `T`.
+    pub fn downcast_ref<T: HostFailure>(&self) -> Option<&T> {
+        let e: &(dyn std::error::Error + 'static) = &*self.0;
+        e.downcast_ref::<T>()
+    }
+
+    pub fn started_at(&self) -> Option<u32> {
+        self.0.started_at()
+    }
+
+    pub fn help(&self) -> Option<String> {
+        self.0.help()
+    }
+}
+
+impl std::fmt::Display for HostError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        self.0.fmt(f)
+    }
+}
+
+/// Two host errors are equal when they say the same (the VM compares
+/// errors only in tests).
+impl PartialEq for HostError {
+    fn eq(&self, other: &HostError) -> bool {
+        self.to_string() == other.to_string() && self.started_at() == other.started_at()
+    }
 }
 
 /// A sensor's value.
@@ -77,8 +144,8 @@ pub trait Host {
         let _ = now;
         Ok(())
     }
-    /// The watch the last physical statement asked for (its form has
-    /// `JUSQUA`), taken once.
+    /// The watch the last physical statement asked for (its descriptor has
+    /// `until`), taken once.
     fn watch(&mut self) -> Option<Watch> {
         None
     }
@@ -112,14 +179,15 @@ pub trait Host {
     }
 }
 
-/// No physical world: every physical statement is "not available".
+/// No physical world: every physical statement is refused (it needs a
+/// cell and the motion executive, which `vm::run` does not have).
 #[derive(Clone, Copy, Debug, Default)]
 pub struct NoHost;
 
 impl Host for NoHost {
     fn physical(&mut self, request: &PhysicalRequest) -> Result<f64, ErrorKind> {
-        Err(ErrorKind::NotAvailable {
-            what: request.statement.to_string(),
+        Err(ErrorKind::NoHost {
+            what: request.desc.to_string(),
         })
     }
 

@@ -17,9 +17,6 @@ use crate::math::{self, Iso3, Vec3};
 use std::io::{BufRead, Write};
 use std::rc::Rc;
 
-/// The ENTIER that marks an unassigned variable (so ENTIER values range
-/// over ±(2⁶³−1); a result equal to it is an overflow).
-pub const UNSET_I: i64 = i64::MIN;
 const UNSET_B: u8 = 2;
 const MAX_DEPTH: usize = 10_000;
 /// Cells of all areas together (variables and array elements of every
@@ -78,7 +75,8 @@ pub struct Machine<'a> {
     host: &'a mut dyn Host,
     /// executive time spent in physical statements [s]
     waited: f64,
-    ints: Vec<i64>,
+    /// `None`: unassigned (every ENTIER value, i64::MIN included, is a value)
+    ints: Vec<Option<i64>>,
     reals: Vec<f64>,
     bools: Vec<u8>,
     vecs: Vec<Vec3>,
@@ -181,8 +179,8 @@ fn int_op(op: IntOp, a: i64, b: i64) -> Result<i64, IntFault> {
         }
     };
     match r {
-        Some(v) if v != UNSET_I => Ok(v),
-        _ => Err(IntFault::Overflow(name)),
+        Some(v) => Ok(v),
+        None => Err(IntFault::Overflow(name)),
     }
 }
 
@@ -321,7 +319,7 @@ impl<'a> Machine<'a> {
             stdout,
             host,
             waited: 0.0,
-            ints: vec![UNSET_I; gs[area::INT] as usize],
+            ints: vec![None; gs[area::INT] as usize],
             reals: vec![unset_r(); gs[area::REAL] as usize],
             bools: vec![UNSET_B; gs[area::BOOL] as usize],
             vecs: vec![unset_v(); gs[area::VEC] as usize],
@@ -588,8 +586,7 @@ impl<'a> Machine<'a> {
             });
         }
         let n = |a: usize| (u.locals[a] + u.elems[a]) as usize;
-        self.ints
-            .resize(b[area::INT] as usize + n(area::INT), UNSET_I);
+        self.ints.resize(b[area::INT] as usize + n(area::INT), None);
         self.reals
             .resize(b[area::REAL] as usize + n(area::REAL), unset_r());
         self.bools
@@ -891,15 +888,10 @@ impl<'a> Machine<'a> {
 
     #[inline(always)]
     fn src(&self, s: Src, ib: u32) -> Option<i64> {
-        let v = match s {
+        match s {
             Src::G(g) => self.ints[g as usize],
             Src::L(n) => self.ints[(ib + n) as usize],
-            Src::K(k) => return Some(k as i64),
-        };
-        if v == UNSET_I {
-            None
-        } else {
-            Some(v)
+            Src::K(k) => Some(k as i64),
         }
     }
 
@@ -963,10 +955,9 @@ impl<'a> Machine<'a> {
             match *op {
                 Op::PushK(k) => self.s.push(k),
                 Op::LdLI(n) => {
-                    let v = self.ints[(b[area::INT] + n) as usize];
-                    if v == UNSET_I {
+                    let Some(v) = self.ints[(b[area::INT] + n) as usize] else {
                         unassigned!(self.local_name(unit, area::INT, n));
-                    }
+                    };
                     self.s.push(v as u64)
                 }
                 Op::LdLR(n) => {
@@ -984,10 +975,9 @@ impl<'a> Machine<'a> {
                     self.s.push(v as u64)
                 }
                 Op::LdGI(g) => {
-                    let v = self.ints[g as usize];
-                    if v == UNSET_I {
+                    let Some(v) = self.ints[g as usize] else {
                         unassigned!(self.global_name(area::INT, g));
-                    }
+                    };
                     self.s.push(v as u64)
                 }
                 Op::LdGR(g) => {
@@ -1006,7 +996,7 @@ impl<'a> Machine<'a> {
                 }
                 Op::StLI(n) => {
                     let v = popi!();
-                    self.ints[(b[area::INT] + n) as usize] = v
+                    self.ints[(b[area::INT] + n) as usize] = Some(v)
                 }
                 Op::StLR(n) => {
                     let v = popr!();
@@ -1018,7 +1008,7 @@ impl<'a> Machine<'a> {
                 }
                 Op::StGI(g) => {
                     let v = popi!();
-                    self.ints[g as usize] = v
+                    self.ints[g as usize] = Some(v)
                 }
                 Op::StGR(g) => {
                     let v = popr!();
@@ -1090,7 +1080,7 @@ impl<'a> Machine<'a> {
                     count += 1;
                     let c = popi!();
                     let a = popi!();
-                    self.ints[g as usize] = tri!(int_op(o, a, c), 'run)
+                    self.ints[g as usize] = Some(tri!(int_op(o, a, c), 'run))
                 }
                 Op::TopBinStG(o, y, g) => {
                     count += 2;
@@ -1098,7 +1088,7 @@ impl<'a> Machine<'a> {
                     let Some(c) = self.src(y, b[area::INT]) else {
                         break 'run Err(self.src_name(y, unit));
                     };
-                    self.ints[g as usize] = tri!(int_op(o, a, c), 'run)
+                    self.ints[g as usize] = Some(tri!(int_op(o, a, c), 'run))
                 }
                 Op::SetG(o, x, y, g) => {
                     count += 3;
@@ -1108,7 +1098,7 @@ impl<'a> Machine<'a> {
                     let Some(c) = self.src(y, b[area::INT]) else {
                         break 'run Err(self.src_name(y, unit));
                     };
-                    self.ints[g as usize] = tri!(int_op(o, a, c), 'run)
+                    self.ints[g as usize] = Some(tri!(int_op(o, a, c), 'run))
                 }
                 Op::SetL(o, x, y, l) => {
                     count += 3;
@@ -1118,7 +1108,7 @@ impl<'a> Machine<'a> {
                     let Some(c) = self.src(y, b[area::INT]) else {
                         break 'run Err(self.src_name(y, unit));
                     };
-                    self.ints[(b[area::INT] + l) as usize] = tri!(int_op(o, a, c), 'run)
+                    self.ints[(b[area::INT] + l) as usize] = Some(tri!(int_op(o, a, c), 'run))
                 }
                 Op::ForI {
                     var,
@@ -1159,10 +1149,19 @@ impl<'a> Machine<'a> {
                     let Some(s) = self.src(step, ib) else {
                         break 'run Err(self.src_name(step, unit));
                     };
-                    let n = tri!(int_op(IntOp::Add, v, s), 'run);
+                    // A step past i64's range is past any limit: the loop
+                    // ends with the variable at its last value (a POUR up to
+                    // 2⁶³−1 ends, it does not overflow).
+                    let Some(n) = v.checked_add(s) else {
+                        match code.get(top as usize) {
+                            Some(&Op::ForI { exit, .. }) => pc = exit,
+                            _ => break 'run Err(ErrorKind::Overflow { op: "+" }),
+                        }
+                        continue;
+                    };
                     match var {
-                        Src::G(g) => self.ints[g as usize] = n,
-                        Src::L(l) => self.ints[(ib + l) as usize] = n,
+                        Src::G(g) => self.ints[g as usize] = Some(n),
+                        Src::L(l) => self.ints[(ib + l) as usize] = Some(n),
                         Src::K(_) => {}
                     }
                     pc = top
@@ -1182,10 +1181,13 @@ impl<'a> Machine<'a> {
                     let Some(s) = self.src(step, ib) else {
                         break 'run Err(self.src_name(step, unit));
                     };
-                    let n = tri!(int_op(IntOp::Add, v, s), 'run);
+                    // past i64's range is past the limit: the loop ends
+                    let Some(n) = v.checked_add(s) else {
+                        continue;
+                    };
                     match var {
-                        Src::G(g) => self.ints[g as usize] = n,
-                        Src::L(l) => self.ints[(ib + l) as usize] = n,
+                        Src::G(g) => self.ints[g as usize] = Some(n),
+                        Src::L(l) => self.ints[(ib + l) as usize] = Some(n),
                         Src::K(_) => {}
                     }
                     let Some(l) = self.src(limit, ib) else {
@@ -1515,7 +1517,7 @@ impl<'a> Machine<'a> {
                     Type::Int => {
                         let v = popi!();
                         let i = cell!(at, self.ints.len());
-                        self.ints[i] = v
+                        self.ints[i] = Some(v)
                     }
                     Type::Real => {
                         let v = popr!();
@@ -1559,7 +1561,7 @@ impl<'a> Machine<'a> {
                         ParamPlan::Val(ar, slot) => {
                             let at = (nb[ar] + slot) as usize;
                             match ar {
-                                area::INT => self.ints[at] = popi!(),
+                                area::INT => self.ints[at] = Some(popi!()),
                                 area::REAL => self.reals[at] = popr!(),
                                 area::BOOL => self.bools[at] = (pop!() != 0) as u8,
                                 area::VEC => self.vecs[at] = popv!(),
@@ -1993,7 +1995,7 @@ impl<'a> Machine<'a> {
                         match v {
                             Read::I(x) => {
                                 let i = cell!(at, self.ints.len());
-                                self.ints[i] = x
+                                self.ints[i] = Some(x)
                             }
                             Read::R(x) => {
                                 let i = cell!(at, self.reals.len());
@@ -2073,10 +2075,9 @@ impl<'a> Machine<'a> {
         let unassigned = || ErrorKind::Unassigned { name: name.clone() };
         match ty {
             Type::Int => {
-                let v = *self.ints.get(i).ok_or_else(bad)?;
-                if v == UNSET_I {
+                let Some(v) = *self.ints.get(i).ok_or_else(bad)? else {
                     return Err(unassigned());
-                }
+                };
                 self.s.push(v as u64)
             }
             Type::Real => {

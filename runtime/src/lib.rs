@@ -5,6 +5,7 @@
 
 pub mod cell;
 pub mod check;
+pub mod cli;
 pub mod codegen;
 pub mod diagnostic;
 pub mod executive;

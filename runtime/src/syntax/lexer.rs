@@ -147,6 +147,11 @@ impl Lexer<'_> {
                     };
                     if c.is_whitespace() {
                         self.white_space(start);
+                    } else if c == '\u{feff}' && start == 0 {
+                        // A UTF-8 byte-order mark some editors write: trivia,
+                        // so `lm fmt` keeps it byte for byte.
+                        self.pos += c.len_utf8();
+                        self.trivia(start, false);
                     } else if is_ident_start(c) {
                         self.word(start);
                     } else {

@@ -85,6 +85,12 @@ pub const UNIT_START: &[Kw] = &[Kw::Programme, Kw::Procedure, Kw::Fonction];
 /// keyword that opens or closes something.
 pub const STMT_RECOVERY: &[&[Kw]] = &[STMT_START, BLOCK_CLOSERS, DECL_START, UNIT_START];
 
+/// How deep statements, expressions and units may nest. Far beyond any
+/// written program, and shallow enough that the recursive passes after the
+/// parser (checker, codegen, formatter, the tree's drop) stay within a
+/// thread's stack.
+pub const MAX_NESTING: u32 = 256;
+
 pub fn parse_tokens(tokens: &[Token]) -> (ast::File, Vec<RoleUse>, Vec<Diagnostic>) {
     let mut p = Parser {
         tokens,
@@ -97,6 +103,8 @@ pub fn parse_tokens(tokens: &[Token]) -> (ast::File, Vec<RoleUse>, Vec<Diagnosti
         last_error_at: None,
         stmt_stack: Vec::with_capacity(64),
         expr_stack: Vec::with_capacity(16),
+        depth: 0,
+        too_deep: false,
     };
     let file = p.file();
     (file, p.roles, p.diags)
@@ -113,6 +121,11 @@ pub(crate) struct Parser<'t> {
     stmt_stack: Vec<Stmt>,
     /// Arguments of the calls being parsed, innermost call on top.
     expr_stack: Vec<Expr>,
+    /// Statements, expressions and units open around the current token.
+    depth: u32,
+    /// [`MAX_NESTING`] was passed: the rest of the file is skipped and
+    /// nothing more is reported.
+    too_deep: bool,
 }
 
 /// How a token reads in a message.
@@ -246,6 +259,9 @@ impl<'t> Parser<'t> {
     }
 
     pub(crate) fn push_diag(&mut self, d: Diagnostic) {
+        if self.too_deep {
+            return;
+        }
         // One error per place: a slip must not cascade.
         if self.last_error_at == Some(d.span.start) {
             return;
@@ -352,6 +368,32 @@ impl<'t> Parser<'t> {
             }
             self.bump();
         }
+    }
+
+    /// Opens one level of nesting. Past [`MAX_NESTING`] it reports one
+    /// error, skips to the end of the file (every open construct then
+    /// closes there, silently) and returns false; the caller returns an
+    /// `Error` node without calling [`Parser::leave`].
+    pub(crate) fn enter(&mut self) -> bool {
+        if self.depth < MAX_NESTING {
+            self.depth += 1;
+            return true;
+        }
+        if !self.too_deep {
+            let d = Diagnostic::error(
+                self.peek().span,
+                format!("nested deeper than {MAX_NESTING} levels"),
+            )
+            .with_note("help: split the construct, e.g. into procedures or intermediate variables");
+            self.diags.push(d);
+            self.too_deep = true;
+        }
+        self.pos = self.tokens.len() - 1;
+        false
+    }
+
+    pub(crate) fn leave(&mut self) {
+        self.depth -= 1;
     }
 
     // ----- expressions ids ----------------------------------------------

@@ -2,6 +2,25 @@
 //! an LM-GEO program to plain LM (cli.md, lm-geo.md).
 
 use clap::Parser;
+// std's print macros panic on a closed or full stdout/stderr; these go
+// through `lm::cli` instead (defined before the `mod` lines so every module
+// of the binary sees them).
+macro_rules! println {
+    () => { lm::cli::out(format_args!("\n")) };
+    ($($t:tt)*) => { lm::cli::out(format_args!("{}\n", format_args!($($t)*))) };
+}
+#[allow(unused_macros)]
+macro_rules! print {
+    ($($t:tt)*) => { lm::cli::out(format_args!($($t)*)) };
+}
+macro_rules! eprintln {
+    () => { lm::cli::err(format_args!("\n")) };
+    ($($t:tt)*) => { lm::cli::err(format_args!("{}\n", format_args!($($t)*))) };
+}
+macro_rules! eprint {
+    ($($t:tt)*) => { lm::cli::err(format_args!($($t)*)) };
+}
+
 use lm_geo::program::{fmt_num, fmt_vec};
 use lm_geo::{translate_path, Options};
 use std::path::PathBuf;
@@ -32,6 +51,10 @@ struct Cli {
 }
 
 fn main() -> ExitCode {
+    lm::cli::main(command)
+}
+
+fn command() -> ExitCode {
     let cli = match Cli::try_parse() {
         Ok(c) => c,
         Err(e) => {

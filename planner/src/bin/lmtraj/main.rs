@@ -2,6 +2,25 @@
 //! table (cli.md, lmtraj.md).
 
 use anyhow::{Context, Result};
+// std's print macros panic on a closed or full stdout/stderr; these go
+// through `lm::cli` instead (defined before the `mod` lines so every module
+// of the binary sees them).
+macro_rules! println {
+    () => { lm::cli::out(format_args!("\n")) };
+    ($($t:tt)*) => { lm::cli::out(format_args!("{}\n", format_args!($($t)*))) };
+}
+#[allow(unused_macros)]
+macro_rules! print {
+    ($($t:tt)*) => { lm::cli::out(format_args!($($t)*)) };
+}
+macro_rules! eprintln {
+    () => { lm::cli::err(format_args!("\n")) };
+    ($($t:tt)*) => { lm::cli::err(format_args!("{}\n", format_args!($($t)*))) };
+}
+macro_rules! eprint {
+    ($($t:tt)*) => { lm::cli::err(format_args!($($t)*)) };
+}
+
 use clap::{CommandFactory, Parser};
 use lm::cell::{Cell, CellError, CellOptions, CellRobot};
 use lm::diagnostic::{Diagnostic, SourceMap};
@@ -301,17 +320,20 @@ fn run(cli: Cli) -> Result<ExitCode> {
         std::fs::write(p, lm_planner::plot::svg(&plan))
             .with_context(|| format!("writing {}", p.display()))?;
     }
-    // A closed pipe (`lmtraj … | head`) is not an error of the planning.
-    let mut so = std::io::stdout().lock();
-    let _ = write!(so, "{}", plan.report.summary(&plan.figures));
+    // through lm::cli: a closed pipe ends quietly, a full device is status 1
+    print!("{}", plan.report.summary(&plan.figures));
     if let Some(j) = &plan.report.joints {
-        let _ = writeln!(so, "{}", joint_summary(j));
+        println!("{}", joint_summary(j));
     }
-    let _ = writeln!(so, "  table written to {}", out.display());
+    println!("  table written to {}", out.display());
     Ok(ExitCode::SUCCESS)
 }
 
 fn main() -> ExitCode {
+    lm::cli::main(command)
+}
+
+fn command() -> ExitCode {
     match run(Cli::parse()) {
         Ok(c) => c,
         Err(e) => {

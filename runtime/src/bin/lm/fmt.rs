@@ -1,5 +1,6 @@
 //! `lm fmt [--lang fr|en] [--check] FILE...`: rewrite keywords in one
-//! table, in place; comments, layout and names are kept.
+//! table, in place; comments, layout and names are kept. A file with
+//! syntax errors is left unchanged (status 1).
 
 use clap::{Args, ValueEnum};
 use lm::diagnostic::SourceMap;
@@ -42,9 +43,12 @@ pub fn run(args: FmtArgs) -> ExitCode {
         let id = sources.add(name.clone(), text.clone());
         let parsed = lm::syntax::parse(&text, id);
         if !parsed.diagnostics.is_empty() {
-            // Keywords are still translated where the parser placed them.
+            // Where the text does not parse, a keyword's role is a guess:
+            // a rewrite could change what the program means once fixed.
             eprint!("{}", render::human(&sources, &parsed.diagnostics));
-            eprintln!("{name}: warning: the file has syntax errors; keywords inside them were translated by their usual meaning");
+            eprintln!("{name}: error: the file has syntax errors; it is left unchanged");
+            status = ExitCode::from(1);
+            continue;
         }
         let lang = match args.lang {
             Some(LangArg::Fr) => Lang::Fr,

@@ -9,6 +9,7 @@ use lm::diagnostic::{Diagnostic, SourceMap, Span};
 use lm::executive::Executive;
 use lm::render;
 use lm::vm::{self, FilePolicy, Program, RunConfig, RuntimeError};
+use serde_json::{json, Value};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -88,28 +89,32 @@ fn unavailable(a: &RunArgs) -> Option<&'static str> {
     }
 }
 
-fn json_str(s: &str) -> String {
-    serde_json::to_string(s).unwrap_or_else(|_| "\"\"".into())
+/// Writes a report (serde_json: a non-finite number is `null`, never
+/// invalid JSON; docs/decisions-executive.md).
+fn write_json(path: &Path, value: &Value) -> std::io::Result<()> {
+    let mut text = serde_json::to_string_pretty(value).map_err(std::io::Error::other)?;
+    text.push('\n');
+    std::fs::write(path, text)
 }
 
 /// The report of a program that did not compile: status `error`, its
 /// errors, nothing run.
 fn write_compile_report(path: &Path, errors: &[(u32, u32, String)]) -> std::io::Result<()> {
-    let errors: Vec<String> = errors
+    let errors: Vec<Value> = errors
         .iter()
-        .map(|(line, col, m)| {
-            format!(
-                "{{ \"line\": {line}, \"column\": {col}, \"message\": {} }}",
-                json_str(m)
-            )
-        })
+        .map(|(line, col, m)| json!({ "line": line, "column": col, "message": m }))
         .collect();
-    std::fs::write(
+    write_json(
         path,
-        format!(
-            "{{ \"status\": \"error\", \"duration_s\": 0, \"errors\": [{}], \"warnings\": [], \"collisions\": [],\n  \"robots\": [],\n  \"motions\": [] }}\n",
-            errors.join(", ")
-        ),
+        &json!({
+            "status": "error",
+            "duration_s": 0,
+            "errors": errors,
+            "warnings": [],
+            "collisions": [],
+            "robots": [],
+            "motions": [],
+        }),
     )
 }
 
@@ -119,71 +124,61 @@ fn write_report(
     exec: &Executive,
 ) -> std::io::Result<()> {
     let (status, duration, instructions, errors) = match result {
-        Ok(s) => ("ok", s.time_s, Some(s.instructions), String::new()),
+        Ok(s) => ("ok", s.time_s, Some(s.instructions), vec![]),
         Err(e) => (
             "error",
             e.time_s,
             None,
-            format!(
-                "{{ \"line\": {}, \"column\": {}, \"message\": {} }}",
-                e.line,
-                e.col,
-                json_str(&e.kind.to_string())
-            ),
+            vec![json!({ "line": e.line, "column": e.col, "message": e.kind.to_string() })],
         ),
     };
-    let robots: Vec<String> = exec
+    let robots: Vec<Value> = exec
         .robots
         .iter()
         .map(|r| {
-            let peaks: Vec<String> = r.peak_torque.iter().map(|t| format!("{t}")).collect();
-            format!(
-                "{{ \"name\": {}, \"moves\": {}, \"path_mm\": {}, \"max_joint_speed_ratio\": {}, \"max_joint_acc_ratio\": {}, \"max_tracking_error\": {}, \"peak_joint_torques\": [{}] }}",
-                json_str(&r.name),
-                r.moves,
-                r.path_mm,
-                r.max_speed_ratio,
-                r.max_acc_ratio,
-                r.max_tracking_error,
-                peaks.join(", ")
-            )
+            json!({
+                "name": r.name,
+                "moves": r.moves,
+                "path_mm": r.path_mm,
+                "max_joint_speed_ratio": r.max_speed_ratio,
+                "max_joint_acc_ratio": r.max_acc_ratio,
+                "max_tracking_error": r.max_tracking_error,
+                "peak_joint_torques": r.peak_torque,
+            })
         })
         .collect();
-    let warnings: Vec<String> = exec
+    let warnings: Vec<Value> = exec
         .warnings
         .iter()
-        .map(|w| {
-            format!(
-                "{{ \"line\": {}, \"column\": 1, \"message\": {} }}",
-                w.line,
-                json_str(&w.message)
-            )
-        })
+        .map(|w| json!({ "line": w.line, "column": 1, "message": w.message }))
         .collect();
-    let warnings = warnings.join(", ");
-    let motions: Vec<String> = exec
+    let motions: Vec<Value> = exec
         .motions
         .iter()
         .map(|m| {
-            format!(
-                "{{ \"robot\": {}, \"line\": {}, \"kind\": \"{}\", \"start_s\": {}, \"planned_s\": {}, \"end_s\": {}, \"stopped_by\": {} }}",
-                m.robot,
-                m.line,
-                m.kind,
-                m.start_s,
-                m.planned_s,
-                m.end_s,
-                m.stopped_by.map_or("null".to_string(), |l| l.to_string())
-            )
+            json!({
+                "robot": m.robot,
+                "line": m.line,
+                "kind": m.kind.to_string(),
+                "start_s": m.start_s,
+                "planned_s": m.planned_s,
+                "end_s": m.end_s,
+                "stopped_by": m.stopped_by,
+            })
         })
         .collect();
-    let text = format!(
-        "{{ \"status\": \"{status}\", \"duration_s\": {duration},{} \"errors\": [{errors}], \"warnings\": [{warnings}], \"collisions\": [],\n  \"robots\": [{}],\n  \"motions\": [\n    {}\n  ] }}\n",
-        instructions.map_or(String::new(), |n| format!(" \"instructions\": {n},")),
-        robots.join(", "),
-        motions.join(",\n    ")
-    );
-    std::fs::write(path, text)
+    let mut report = serde_json::Map::new();
+    report.insert("status".into(), json!(status));
+    report.insert("duration_s".into(), json!(duration));
+    if let Some(n) = instructions {
+        report.insert("instructions".into(), json!(n));
+    }
+    report.insert("errors".into(), json!(errors));
+    report.insert("warnings".into(), json!(warnings));
+    report.insert("collisions".into(), json!([]));
+    report.insert("robots".into(), json!(robots));
+    report.insert("motions".into(), json!(motions));
+    write_json(path, &Value::Object(report))
 }
 
 /// `--trace`: one row per trajectory sample and robot (cli.md).
@@ -214,6 +209,33 @@ fn write_trace(path: &Path, exec: &Executive) -> std::io::Result<()> {
         writeln!(out)?;
     }
     out.flush()
+}
+
+/// Whether `out` can take an output of the run: not a directory nor any
+/// other non-regular file, not one of `inputs`, and writable (opened
+/// without truncating; a file that did not exist is left created).
+fn check_output(out: &Path, inputs: &[PathBuf]) -> Result<(), String> {
+    if let Ok(meta) = std::fs::metadata(out) {
+        if meta.is_dir() {
+            return Err("it is a directory".into());
+        }
+        if !meta.is_file() {
+            return Err("it is not a regular file".into());
+        }
+        if let Ok(real) = std::fs::canonicalize(out) {
+            for i in inputs {
+                if std::fs::canonicalize(i).is_ok_and(|r| r == real) {
+                    return Err(format!("it is the program's input {}", i.display()));
+                }
+            }
+        }
+    }
+    std::fs::OpenOptions::new()
+        .append(true)
+        .create(true)
+        .open(out)
+        .map(drop)
+        .map_err(|e| e.to_string())
 }
 
 /// The cell file: `--cell`, else `models/cells/default.toml` from the
@@ -268,6 +290,35 @@ pub fn run(args: RunArgs) -> ExitCode {
     if !(args.max_time > 0.0) {
         eprintln!("error: --max-time must be a positive number of seconds");
         return ExitCode::from(2);
+    }
+    if let Some(p) = args
+        .files
+        .iter()
+        .find(|p| p.extension().is_some_and(|e| e == "lmo" || e == "lml"))
+    {
+        eprintln!(
+            "{}: error: `lm run` takes one executable (.lmx) or source files (.lm), not an object or a library",
+            p.display()
+        );
+        eprintln!(
+            "help: link it first: lm link {} -o PROGRAM.lmx",
+            p.display()
+        );
+        return ExitCode::from(1);
+    }
+    // Before anything runs (its side effects included): every output can
+    // be written and is none of the program's inputs.
+    for (what, out) in [
+        ("trace", &args.trace),
+        ("report", &args.report),
+        ("plot", &args.plot),
+    ] {
+        if let Some(out) = out {
+            if let Err(m) = check_output(out, &args.files) {
+                eprintln!("{}: error: cannot write the {what}: {m}", out.display());
+                return ExitCode::from(1);
+            }
+        }
     }
     let is_exe = args.files.len() == 1 && args.files[0].extension().is_some_and(|e| e == "lmx");
     let exe = if is_exe {

@@ -138,7 +138,11 @@ impl Parser<'_> {
             } else if self.at_geo_decl() {
                 items.push(DeclItem::Geo(self.geo_decl()));
             } else if in_unit && self.at_any_kw(UNIT_START) && !self.at_kw(Kw::Programme) {
+                if !self.enter() {
+                    return items;
+                }
                 items.push(DeclItem::Unit(self.unit()));
+                self.leave();
             } else {
                 return items;
             }

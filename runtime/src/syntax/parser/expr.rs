@@ -59,6 +59,15 @@ impl Parser<'_> {
     }
 
     fn unary_expr(&mut self) -> Expr {
+        if !self.enter() {
+            return self.error_expr();
+        }
+        let e = self.unary_inner();
+        self.leave();
+        e
+    }
+
+    fn unary_inner(&mut self) -> Expr {
         let start = self.peek().span;
         let op = if self.eat_sym(Sym::Minus) {
             UnOp::Neg

@@ -55,6 +55,19 @@ impl Parser<'_> {
     /// One statement with its label and its `;`.
     pub(crate) fn stmt(&mut self) -> Stmt {
         let start = self.peek().span;
+        if !self.enter() {
+            return Stmt {
+                label: None,
+                kind: StmtKind::Error,
+                span: start,
+            };
+        }
+        let s = self.stmt_inner(start);
+        self.leave();
+        s
+    }
+
+    fn stmt_inner(&mut self, start: crate::diagnostic::Span) -> Stmt {
         let label = self.label();
         let body = self.stmt_body();
         // The statement's span stops before its `;`, for messages.

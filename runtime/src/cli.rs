@@ -1,0 +1,99 @@
+//! What the workspace's binaries (`lm`, `lmgeo`, `lmtraj`) share around
+//! their `main`: cli.md's "no input, however bad, may make a command panic".
+//!
+//! The library itself never prints; this module is the one place the
+//! binaries' text reaches standard output and error, so that a closed pipe
+//! or a full device is handled once:
+//! - the default SIGPIPE action is restored, so `lm dis x.lmo | head -1`
+//!   ends quietly (status 141 in a shell) like any Unix tool, instead of
+//!   failing on EPIPE at the next write;
+//! - a write that fails otherwise (ENOSPC: `> /dev/full`) is remembered,
+//!   the command goes on, and [`main`] turns its status into 1 with the
+//!   reason on standard error (a full stderr cannot be told anything);
+//! - the command runs on a thread with a large stack, so that the deep
+//!   trees a generator writes (a sum of 50,000 terms) are walked by the
+//!   recursive passes instead of overflowing the main thread's 8 MiB.
+
+use std::fmt;
+use std::io::Write;
+use std::process::ExitCode;
+use std::sync::Mutex;
+
+/// The stack of the command's thread [bytes]. Only touched pages are
+/// allocated; the front end's depth limits keep well inside it.
+pub const STACK_BYTES: usize = 1 << 30;
+
+/// The first failed write to standard output, if any.
+static STDOUT_ERROR: Mutex<Option<String>> = Mutex::new(None);
+
+/// Runs `command` as the binary's main: SIGPIPE to its default action, a
+/// large stack, and status 1 when standard output could not be written.
+pub fn main(command: impl FnOnce() -> ExitCode + Send + 'static) -> ExitCode {
+    restore_sigpipe();
+    let code = match std::thread::Builder::new()
+        .name("main-command".into())
+        .stack_size(STACK_BYTES)
+        .spawn(command)
+    {
+        Ok(handle) => match handle.join() {
+            Ok(code) => code,
+            // the panic message is already on stderr
+            Err(_) => ExitCode::from(101),
+        },
+        Err(e) => {
+            err(format_args!(
+                "error: cannot start the command's thread: {e}\n"
+            ));
+            return ExitCode::from(1);
+        }
+    };
+    if let Err(e) = std::io::stdout().lock().flush() {
+        note_stdout_error(&e);
+    }
+    let failed = STDOUT_ERROR.lock().map(|g| g.clone()).unwrap_or(None);
+    match failed {
+        Some(reason) => {
+            err(format_args!(
+                "error: cannot write to standard output: {reason}\n"
+            ));
+            ExitCode::from(1)
+        }
+        None => code,
+    }
+}
+
+fn note_stdout_error(e: &std::io::Error) {
+    if let Ok(mut g) = STDOUT_ERROR.lock() {
+        g.get_or_insert_with(|| e.to_string());
+    }
+}
+
+/// Writes to standard output; a failure is remembered for [`main`].
+pub fn out(args: fmt::Arguments) {
+    if let Err(e) = std::io::stdout().lock().write_fmt(args) {
+        note_stdout_error(&e);
+    }
+}
+
+/// Writes to standard error; a failure is dropped (there is nowhere left
+/// to say it), the command's status still tells.
+pub fn err(args: fmt::Arguments) {
+    let _ = std::io::stderr().lock().write_fmt(args);
+}
+
+/// Whether a write to standard output has failed so far.
+pub fn stdout_failed() -> bool {
+    STDOUT_ERROR.lock().map(|g| g.is_some()).unwrap_or(false)
+}
+
+#[cfg(unix)]
+fn restore_sigpipe() {
+    // SAFETY: setting a signal's disposition to SIG_DFL at start-up, before
+    // any other thread exists, has no memory-safety requirement.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
+}
+
+#[cfg(not(unix))]
+fn restore_sigpipe() {}

@@ -1,0 +1,319 @@
+//! Issue #13: no input makes `lm` panic, hang or write outside its place
+//! (cli.md, lm.md §3). Each test runs the built binary on a bad input in a
+//! fresh temporary folder and asserts the exit status and the message.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output, Stdio};
+
+fn lm() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_lm"))
+}
+
+/// A fresh folder for one test.
+fn dir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("lm-robustness-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn write(d: &Path, name: &str, text: &str) -> PathBuf {
+    let p = d.join(name);
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+fn run(cmd: &mut Command) -> Output {
+    cmd.stdin(Stdio::null()).output().unwrap()
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+fn stdout(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+fn program(body: &str) -> String {
+    format!("PROGRAMME p;\nENTIER i;\nDEBUT\n{body}\nFIN;\n")
+}
+
+/// `lm check` on a deep program: one error naming the limit, status 1.
+fn assert_too_deep(name: &str, text: &str) {
+    let d = dir(name);
+    let f = write(&d, "deep.lm", text);
+    let o = run(lm().arg("check").arg(&f));
+    let e = stderr(&o);
+    assert_eq!(o.status.code(), Some(1), "{e}");
+    assert_eq!(e.matches(": error: ").count(), 1, "{e}");
+    assert!(e.contains("error: nested deeper than 256 levels"), "{e}");
+}
+
+#[test]
+fn si_nested_5000_deep_is_one_error() {
+    let n = 5000;
+    let body = "SI VRAI ALORS\n".repeat(n) + "i := 1;\n" + &"FINSI;\n".repeat(n);
+    assert_too_deep("si", &program(&body));
+}
+
+#[test]
+fn parentheses_nested_20000_deep_are_one_error() {
+    let n = 20000;
+    let body = format!("i := {}1{};", "(".repeat(n), ")".repeat(n));
+    assert_too_deep("paren", &program(&body));
+}
+
+#[test]
+fn debut_nested_10000_deep_is_one_error() {
+    let n = 10000;
+    let body = "DEBUT\n".repeat(n) + "i := 1;\n" + &"FIN;\n".repeat(n);
+    assert_too_deep("debut", &program(&body));
+}
+
+#[test]
+fn unary_minus_nested_10000_deep_is_one_error() {
+    let body = format!("i := {}1;", "- ".repeat(10000));
+    assert_too_deep("neg", &program(&body));
+}
+
+#[test]
+fn nesting_within_the_limit_works() {
+    let n = 200;
+    let body = "SI VRAI ALORS\n".repeat(n) + "i := 7; ECRIRE(i);\n" + &"FINSI;\n".repeat(n);
+    let d = dir("within");
+    let f = write(&d, "p.lm", &program(&body));
+    let o = run(lm().arg("run").arg(&f));
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(stdout(&o).trim(), "7");
+}
+
+#[test]
+fn flat_sum_of_50000_terms_runs() {
+    let body = format!("i := {};\nECRIRE(i);", vec!["1"; 50000].join("+"));
+    let d = dir("sum");
+    let f = write(&d, "p.lm", &program(&body));
+    for sub in ["check", "run"] {
+        let o = run(lm().arg(sub).arg(&f));
+        assert!(o.status.success(), "lm {sub}: {}", stderr(&o));
+    }
+    let o = run(lm().arg("run").arg(&f));
+    assert_eq!(stdout(&o).trim(), "50000");
+    let o = run(lm().args(["fmt", "--lang", "en"]).arg(&f));
+    assert!(o.status.success(), "lm fmt: {}", stderr(&o));
+    let obj = d.join("p.lmo");
+    let o = run(lm().arg("compile").arg(&f).arg("-o").arg(&obj));
+    assert!(o.status.success(), "lm compile: {}", stderr(&o));
+}
+
+/// A shell pipeline, for the tests of closed and full outputs.
+fn sh(script: &str) -> Output {
+    Command::new("sh").arg("-c").arg(script).output().unwrap()
+}
+
+fn long_object(name: &str) -> (PathBuf, PathBuf) {
+    let d = dir(name);
+    let body = "ECRIRE(1);\n".repeat(2000);
+    let f = write(&d, "p.lm", &program(&body));
+    let obj = d.join("p.lmo");
+    let o = run(lm().arg("compile").arg(&f).arg("-o").arg(&obj));
+    assert!(o.status.success(), "{}", stderr(&o));
+    (d, obj)
+}
+
+#[test]
+fn broken_pipe_ends_quietly() {
+    let (_d, obj) = long_object("pipe");
+    let o = sh(&format!(
+        "'{}' dis '{}' | head -1 >/dev/null; echo ${{PIPESTATUS:-}}",
+        env!("CARGO_BIN_EXE_lm"),
+        obj.display()
+    ));
+    let e = stderr(&o);
+    assert!(!e.contains("panicked"), "{e}");
+    assert!(e.is_empty(), "{e}");
+    // the status itself, without a shell's pipeline rules
+    let mut child = lm()
+        .arg("dis")
+        .arg(&obj)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    drop(child.stdout.take());
+    let out = child.wait_with_output().unwrap();
+    use std::os::unix::process::ExitStatusExt;
+    assert!(
+        out.status.code() == Some(0) || out.status.signal() == Some(13),
+        "{:?} {}",
+        out.status,
+        stderr(&out)
+    );
+    assert!(!stderr(&out).contains("panicked"));
+}
+
+#[test]
+fn full_device_is_an_error_with_status_1() {
+    if !Path::new("/dev/full").exists() {
+        return;
+    }
+    let (_d, obj) = long_object("full");
+    let full = std::fs::OpenOptions::new()
+        .write(true)
+        .open("/dev/full")
+        .unwrap();
+    let o = lm().arg("dis").arg(&obj).stdout(full).output().unwrap();
+    let e = stderr(&o);
+    assert_eq!(o.status.code(), Some(1), "{e}");
+    assert!(!e.contains("panicked"), "{e}");
+    assert!(e.contains("error: cannot write to standard output"), "{e}");
+}
+
+#[test]
+fn full_stderr_does_not_panic() {
+    if !Path::new("/dev/full").exists() {
+        return;
+    }
+    let d = dir("fullerr");
+    let f = write(&d, "p.lm", "PROGRAMME p; DEBUT x := ; FIN;\n");
+    let full = std::fs::OpenOptions::new()
+        .write(true)
+        .open("/dev/full")
+        .unwrap();
+    let o = lm().arg("check").arg(&f).stderr(full).output().unwrap();
+    // status 1 for the program's error; a panic would be 101
+    assert_eq!(o.status.code(), Some(1));
+}
+
+#[test]
+fn outputs_are_checked_before_the_run() {
+    let d = dir("outputs");
+    let f = write(&d, "p.lm", &program("ECRIRE(\"ran\");"));
+    let sub = d.join("sub");
+    std::fs::create_dir_all(&sub).unwrap();
+    let cases: Vec<(&str, PathBuf, &str)> = vec![
+        ("--trace", d.join("missing/t.csv"), "cannot write the trace"),
+        ("--report", sub.clone(), "it is a directory"),
+        ("--report", f.clone(), "it is the program's input"),
+        ("--plot", f.clone(), "it is the program's input"),
+    ];
+    let before = std::fs::read(&f).unwrap();
+    for (opt, path, msg) in cases {
+        let o = run(lm().arg("run").arg(&f).arg(opt).arg(&path));
+        let e = stderr(&o);
+        assert_eq!(o.status.code(), Some(1), "{opt} {}: {e}", path.display());
+        assert!(e.contains(msg), "{opt}: {e}");
+        assert!(stdout(&o).is_empty(), "the program ran: {}", stdout(&o));
+        assert_eq!(std::fs::read(&f).unwrap(), before, "the source was changed");
+    }
+}
+
+#[test]
+fn run_of_an_object_says_it_needs_an_executable_or_sources() {
+    let (_d, obj) = long_object("runlmo");
+    let o = run(lm().arg("run").arg(&obj));
+    let e = stderr(&o);
+    assert_eq!(o.status.code(), Some(1), "{e}");
+    assert!(
+        e.contains("error: `lm run` takes one executable (.lmx) or source files (.lm)"),
+        "{e}"
+    );
+    assert!(e.contains("help: link it first"), "{e}");
+}
+
+#[test]
+fn fmt_leaves_a_file_with_syntax_errors_unchanged() {
+    let d = dir("fmt");
+    let text = "PROGRAMME p;\nDEBUT\nSI ALORS;\nFIN;\n";
+    let f = write(&d, "bad.lm", text);
+    let o = run(lm().args(["fmt", "--lang", "en"]).arg(&f));
+    let e = stderr(&o);
+    assert_eq!(o.status.code(), Some(1), "{e}");
+    assert!(
+        e.contains("error: the file has syntax errors; it is left unchanged"),
+        "{e}"
+    );
+    assert_eq!(std::fs::read_to_string(&f).unwrap(), text);
+}
+
+#[test]
+fn utf8_bom_is_skipped() {
+    let d = dir("bom");
+    let text = format!("\u{feff}{}", program("ECRIRE(5);"));
+    let f = write(&d, "p.lm", &text);
+    let o = run(lm().arg("run").arg(&f));
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(stdout(&o).trim(), "5");
+    let o = run(lm().args(["fmt", "--lang", "en"]).arg(&f));
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = std::fs::read_to_string(&f).unwrap();
+    assert!(out.starts_with("\u{feff}PROGRAM p;"), "{out}");
+}
+
+#[test]
+fn integer_values_down_to_i64_min_are_values() {
+    let d = dir("imin");
+    let body = "i := -9223372036854775807 - 1;\nECRIRE(i);\nECRIRE(i + 1);";
+    let f = write(&d, "p.lm", &program(body));
+    let o = run(lm().arg("run").arg(&f));
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(
+        stdout(&o).split_whitespace().collect::<Vec<_>>(),
+        ["-9223372036854775808", "-9223372036854775807"]
+    );
+    // below it is still an overflow
+    let f = write(&d, "q.lm", &program("i := -9223372036854775807 - 2;"));
+    let o = run(lm().arg("run").arg(&f));
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("overflow"), "{}", stderr(&o));
+}
+
+#[test]
+fn unassigned_integer_is_still_reported() {
+    let d = dir("unset");
+    let f = write(
+        &d,
+        "p.lm",
+        "PROGRAMME p;\nENTIER i, j;\nDEBUT\nj := i;\nFIN;\n",
+    );
+    let o = run(lm().arg("run").arg(&f));
+    assert_eq!(o.status.code(), Some(1));
+    assert!(
+        stderr(&o).contains("error: I is read before it is given a value"),
+        "{}",
+        stderr(&o)
+    );
+}
+
+#[test]
+fn pour_up_to_i64_max_ends_without_overflow() {
+    let d = dir("pour");
+    let f = write(
+        &d,
+        "p.lm",
+        "PROGRAMME p;\nENTIER i, n;\nDEBUT\nn := 0;\n\
+         POUR i := 9223372036854775805 JUSQUA 9223372036854775807 FAIRE\nn := n + 1;\nFINFAIRE;\n\
+         ECRIRE(n);\n\
+         POUR i := -9223372036854775806 JUSQUA -9223372036854775807 - 1 PAS -1 FAIRE\nn := n + 1;\nFINFAIRE;\n\
+         ECRIRE(n);\nFIN;\n",
+    );
+    let o = run(lm().arg("run").arg(&f));
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(
+        stdout(&o).split_whitespace().collect::<Vec<_>>(),
+        ["3", "6"]
+    );
+}
+
+#[test]
+fn report_json_is_valid_with_serde() {
+    let d = dir("report");
+    let f = write(&d, "p.lm", &program("ECRIRE(1);"));
+    let r = d.join("r.json");
+    let o = run(lm().arg("run").arg(&f).arg("--report").arg(&r));
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&r).unwrap()).unwrap();
+    assert_eq!(v["status"], "ok");
+    assert!(v["instructions"].as_u64().is_some());
+    assert!(v["motions"].as_array().is_some());
+}

@@ -7,18 +7,48 @@
 use crate::check::{self, CheckOptions, Checked};
 use crate::diagnostic::{Diagnostic, FileId, SourceMap, Span};
 use crate::syntax::{self, include, Parsed};
-use std::path::{Path, PathBuf};
+use std::path::{Component, Path, PathBuf};
 
-/// Reads included files from the directory of the including file.
+/// Reads included files from the directory of the including file, and only
+/// from inside it (lm.md §1 "found next to the including file", confined
+/// like FICHIER, §3): no absolute path, no `..`, no link leading out, and
+/// only regular files (a FIFO would be opened for a wait).
 #[derive(Clone, Debug, Default)]
 pub struct FsLoader;
 
 impl include::IncludeLoader for FsLoader {
     fn load(&mut self, including: &str, path: &str) -> Result<(String, String), String> {
         let base = Path::new(including).parent().unwrap_or(Path::new(""));
-        let full: PathBuf = base.join(path);
+        let rel = Path::new(path);
+        if rel.is_absolute()
+            || rel
+                .components()
+                .any(|c| !matches!(c, Component::Normal(_) | Component::CurDir))
+        {
+            return Err(format!(
+                "{path:?} is outside the including file's folder (INCLURE takes a path inside it, without `..`)"
+            ));
+        }
+        let full: PathBuf = base.join(rel);
         let name = full.to_string_lossy().into_owned();
-        std::fs::read_to_string(&full)
+        let dir = if base.as_os_str().is_empty() {
+            Path::new(".")
+        } else {
+            base
+        };
+        let (real, root) = match (full.canonicalize(), dir.canonicalize()) {
+            (Ok(r), Ok(d)) => (r, d),
+            (Err(e), _) | (_, Err(e)) => return Err(format!("{e} (looked for {name})")),
+        };
+        if !real.starts_with(&root) {
+            return Err(format!(
+                "{path:?} leads outside the including file's folder through a link"
+            ));
+        }
+        if !std::fs::metadata(&real).is_ok_and(|m| m.is_file()) {
+            return Err(format!("{name} is not a regular file"));
+        }
+        std::fs::read_to_string(&real)
             .map(|t| (name.clone(), t))
             .map_err(|e| format!("{e} (looked for {name})"))
     }

@@ -317,3 +317,119 @@ fn report_json_is_valid_with_serde() {
     assert!(v["instructions"].as_u64().is_some());
     assert!(v["motions"].as_array().is_some());
 }
+
+#[test]
+fn dangling_symlink_does_not_let_a_write_escape() {
+    let d = dir("dangling");
+    let outside = dir("dangling-outside").join("created.txt");
+    std::os::unix::fs::symlink(&outside, d.join("out.txt")).unwrap();
+    let f = write(
+        &d,
+        "p.lm",
+        "PROGRAMME p;\nFICHIER SORTIE RES = \"out.txt\";\nDEBUT\nECRIRE 1 DANS RES;\nFIN;\n",
+    );
+    let o = run(lm().arg("run").arg(&f));
+    let e = stderr(&o);
+    assert_eq!(o.status.code(), Some(1), "{e}");
+    assert!(e.contains("is outside the program's folder"), "{e}");
+    assert!(!outside.exists(), "the write created {}", outside.display());
+    // the same through the --files folder
+    let files = dir("dangling-files");
+    std::os::unix::fs::symlink(&outside, files.join("out.txt")).unwrap();
+    let o = run(lm().arg("run").arg(&f).arg("--files").arg(&files));
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert!(!outside.exists());
+}
+
+#[test]
+fn fifo_named_by_fichier_is_refused_not_opened() {
+    let d = dir("fifo");
+    let fifo = d.join("pipe.txt");
+    let made = Command::new("mkfifo").arg(&fifo).status();
+    if !made.is_ok_and(|s| s.success()) {
+        return;
+    }
+    let f = write(
+        &d,
+        "p.lm",
+        "PROGRAMME p;\nFICHIER ENTREE DON = \"pipe.txt\";\nENTIER N;\nDEBUT\nLIRE N DANS DON;\nFIN;\n",
+    );
+    let t = std::time::Instant::now();
+    let o = run(lm().arg("run").arg(&f));
+    let e = stderr(&o);
+    assert!(t.elapsed().as_secs() < 10);
+    assert_eq!(o.status.code(), Some(1), "{e}");
+    assert!(e.contains("not a regular file"), "{e}");
+}
+
+#[test]
+fn inclure_is_confined_like_fichier() {
+    let d = dir("inclure");
+    for (inc, msg) in [
+        ("/etc/passwd", "is outside the including file's folder"),
+        ("../x.lm", "is outside the including file's folder"),
+    ] {
+        let f = write(
+            &d,
+            "p.lm",
+            &format!("PROGRAMME p;\nINCLURE \"{inc}\";\nDEBUT\nFIN;\n"),
+        );
+        let o = run(lm().arg("check").arg(&f));
+        let e = stderr(&o);
+        assert_eq!(o.status.code(), Some(1), "{e}");
+        assert!(e.contains(msg), "{e}");
+        assert!(
+            !e.contains("root:"),
+            "an outside file's lines were shown: {e}"
+        );
+    }
+    // a link in the folder that leads out
+    std::os::unix::fs::symlink("/etc/passwd", d.join("link.lm")).unwrap();
+    let f = write(
+        &d,
+        "p.lm",
+        "PROGRAMME p;\nINCLURE \"link.lm\";\nDEBUT\nFIN;\n",
+    );
+    let o = run(lm().arg("check").arg(&f));
+    let e = stderr(&o);
+    assert_eq!(o.status.code(), Some(1), "{e}");
+    assert!(
+        e.contains("leads outside the including file's folder"),
+        "{e}"
+    );
+    assert!(!e.contains("root:"), "{e}");
+    // inside is fine
+    write(&d, "decl.lm", "ENTIER j;\n");
+    let f = write(
+        &d,
+        "p.lm",
+        "PROGRAMME p;\nINCLURE \"decl.lm\";\nDEBUT\nj := 2;\nFIN;\n",
+    );
+    let o = run(lm().arg("check").arg(&f));
+    assert!(o.status.success(), "{}", stderr(&o));
+}
+
+#[test]
+fn dis_shows_source_lines_only_from_the_objects_folder() {
+    let d = dir("dis");
+    let f = write(&d, "p.lm", &program("ECRIRE(1);"));
+    let obj = d.join("p.lmo");
+    let o = run(lm().arg("compile").arg(&f).arg("-o").arg(&obj));
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = run(lm().arg("dis").arg(&obj));
+    assert!(stdout(&o).contains("ECRIRE(1)"), "{}", stdout(&o));
+    // an object naming an outside file as its source: its lines are not shown
+    let mut object = lm::lme::codec::read_object(&std::fs::read(&obj).unwrap()).unwrap();
+    let secret = dir("dis-outside").join("secret.lm");
+    std::fs::write(&secret, "SECRET LINE\n".repeat(10)).unwrap();
+    for name in [
+        secret.to_string_lossy().into_owned(),
+        "../x/secret.lm".into(),
+    ] {
+        object.source = name;
+        std::fs::write(&obj, lm::lme::codec::write_object(&object)).unwrap();
+        let o = run(lm().arg("dis").arg(&obj));
+        assert!(o.status.success(), "{}", stderr(&o));
+        assert!(!stdout(&o).contains("SECRET"), "{}", stdout(&o));
+    }
+}

@@ -22,6 +22,22 @@ pub struct FilePolicy {
 impl FilePolicy {
     /// The file `path` names, or an error when the policy forbids it.
     pub fn resolve(&self, path: &str) -> Result<PathBuf, ErrorKind> {
+        let full = self.resolve_path(path)?;
+        // A FIFO or a device would be opened for a wait (or an endless
+        // read): only regular files, and paths not there yet, are taken.
+        if let Ok(meta) = fs::metadata(&full) {
+            if !meta.is_file() {
+                return Err(ErrorKind::FileIo {
+                    path: path.to_string(),
+                    reason: "not a regular file (directories, FIFOs and devices are refused)"
+                        .to_string(),
+                });
+            }
+        }
+        Ok(full)
+    }
+
+    fn resolve_path(&self, path: &str) -> Result<PathBuf, ErrorKind> {
         let forbidden = || ErrorKind::ForbiddenPath {
             path: path.to_string(),
         };
@@ -41,9 +57,12 @@ impl FilePolicy {
             return Err(forbidden());
         }
         let full = base.join(p);
-        // Through a link: the deepest existing ancestor must stay inside a root.
+        // Through a link: the deepest existing ancestor must stay inside a
+        // root. "Existing" is the entry itself (lstat), so a dangling link
+        // is where the walk stops, and its canonical path (none) refuses
+        // it: a write through it would create a file outside.
         let mut existing = full.clone();
-        while !existing.exists() {
+        while fs::symlink_metadata(&existing).is_err() {
             if !existing.pop() {
                 return Err(forbidden());
             }
@@ -159,7 +178,6 @@ impl Scanner {
         let w = self.word(more)?;
         w.parse::<i64>()
             .ok()
-            .filter(|&i| i != i64::MIN)
             .ok_or_else(|| self.bad("an ENTIER", w))
     }
 

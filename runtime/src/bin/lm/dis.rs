@@ -4,7 +4,7 @@
 use crate::link::{read_input, Input};
 use clap::Args;
 use lm::lme::dis;
-use std::path::{Path, PathBuf};
+use std::path::{Component, Path, PathBuf};
 use std::process::ExitCode;
 
 #[derive(Args)]
@@ -12,10 +12,29 @@ pub struct DisArgs {
     file: PathBuf,
 }
 
+/// The text of a source the object names, for its lines. The name is data
+/// from the file, so it is never followed anywhere: only a relative path
+/// without `..` (from the working directory, as `lm compile` was given
+/// it) or the file of that name beside the object, and only a regular
+/// `.lm` file.
 fn source_text(name: &str, beside: &Path) -> Option<String> {
-    std::fs::read_to_string(name).ok().or_else(|| {
-        let file = Path::new(name).file_name()?;
-        std::fs::read_to_string(beside.parent()?.join(file)).ok()
+    let named = Path::new(name);
+    if named.extension().is_none_or(|e| e != "lm") {
+        return None;
+    }
+    let plain = !named.is_absolute()
+        && named
+            .components()
+            .all(|c| matches!(c, Component::Normal(_) | Component::CurDir));
+    let read = |p: &Path| {
+        std::fs::metadata(p)
+            .ok()
+            .filter(|m| m.is_file())
+            .and_then(|_| std::fs::read_to_string(p).ok())
+    };
+    plain.then(|| read(named)).flatten().or_else(|| {
+        let file = named.file_name()?;
+        read(&beside.parent()?.join(file))
     })
 }
 

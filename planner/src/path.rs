@@ -346,7 +346,7 @@ impl Path {
     fn centre(&self, geo: &Geo, u: f64) -> f64 {
         let h = self.stencil;
         match geo {
-            Geo::Segment(_) => u.clamp(h, 1.0 - h),
+            Geo::Segment(_) => u.clamp(h.min(0.5), 1.0 - h.min(0.5)),
             Geo::Blend(_) => u,
         }
     }
@@ -558,8 +558,22 @@ impl Path {
                     format!("segment {} neither moves nor turns", self.segs[i].index),
                 ));
             }
+            // Finite coordinates can still add up past f64 (X = 1E308*C):
+            // no knot, speed or time would be a number after that.
+            let len = if is_rot { len_r } else { len_p };
+            if !len.is_finite() || !moves.is_finite() || !turns.is_finite() {
+                let unit = if is_rot { "rad" } else { "mm" };
+                return Err(Diagnostic::error(
+                    self.segs[i].seg_span,
+                    format!(
+                        "segment {} is too long to plan: its length is {len} {unit} (at most {:e})",
+                        self.segs[i].index,
+                        f64::MAX
+                    ),
+                ));
+            }
             rotation.push(is_rot);
-            lengths.push(if is_rot { len_r } else { len_p });
+            lengths.push(len);
         }
         // 2. Joins: coincidence, then corner or not.
         let mut kinds = Vec::with_capacity(n.saturating_sub(1));
@@ -864,6 +878,9 @@ impl Path {
 
 /// u at local arc length `s` from a knot list, linear between knots.
 fn u_at(ks: &[(f64, f64)], s: f64) -> f64 {
+    if ks.len() < 2 {
+        return ks.first().map_or(0.0, |k| k.0);
+    }
     let i = ks.partition_point(|k| k.1 <= s).clamp(1, ks.len() - 1);
     let (a, b) = (ks[i - 1], ks[i]);
     if b.1 <= a.1 {
@@ -874,6 +891,9 @@ fn u_at(ks: &[(f64, f64)], s: f64) -> f64 {
 
 /// Local arc length at u from a knot list, linear between knots.
 fn s_at(ks: &[(f64, f64)], u: f64) -> f64 {
+    if ks.len() < 2 {
+        return ks.first().map_or(0.0, |k| k.1);
+    }
     let i = ks.partition_point(|k| k.0 <= u).clamp(1, ks.len() - 1);
     let (a, b) = (ks[i - 1], ks[i]);
     if b.0 <= a.0 {

@@ -5,6 +5,7 @@ use clap::Parser;
 // std's print macros panic on a closed or full stdout/stderr; these go
 // through `lm::cli` instead (defined before the `mod` lines so every module
 // of the binary sees them).
+#[allow(unused_macros)]
 macro_rules! println {
     () => { lm::cli::out(format_args!("\n")) };
     ($($t:tt)*) => { lm::cli::out(format_args!("{}\n", format_args!($($t)*))) };
@@ -13,10 +14,12 @@ macro_rules! println {
 macro_rules! print {
     ($($t:tt)*) => { lm::cli::out(format_args!($($t)*)) };
 }
+#[allow(unused_macros)]
 macro_rules! eprintln {
     () => { lm::cli::err(format_args!("\n")) };
     ($($t:tt)*) => { lm::cli::err(format_args!("{}\n", format_args!($($t)*))) };
 }
+#[allow(unused_macros)]
 macro_rules! eprint {
     ($($t:tt)*) => { lm::cli::err(format_args!($($t)*)) };
 }

@@ -5,6 +5,7 @@ use anyhow::{Context, Result};
 // std's print macros panic on a closed or full stdout/stderr; these go
 // through `lm::cli` instead (defined before the `mod` lines so every module
 // of the binary sees them).
+#[allow(unused_macros)]
 macro_rules! println {
     () => { lm::cli::out(format_args!("\n")) };
     ($($t:tt)*) => { lm::cli::out(format_args!("{}\n", format_args!($($t)*))) };
@@ -13,10 +14,12 @@ macro_rules! println {
 macro_rules! print {
     ($($t:tt)*) => { lm::cli::out(format_args!($($t)*)) };
 }
+#[allow(unused_macros)]
 macro_rules! eprintln {
     () => { lm::cli::err(format_args!("\n")) };
     ($($t:tt)*) => { lm::cli::err(format_args!("{}\n", format_args!($($t)*))) };
 }
+#[allow(unused_macros)]
 macro_rules! eprint {
     ($($t:tt)*) => { lm::cli::err(format_args!($($t)*)) };
 }
@@ -29,7 +32,6 @@ use lm::traj::TrajTable;
 use lm_planner::expr::Expr;
 use lm_planner::joints::{check_table, JointCheck, JointCheckConfig, JointCheckError, Placement};
 use lm_planner::{plan, Method, PlanConfig};
-use std::io::Write;
 use std::path::PathBuf;
 use std::process::ExitCode;
 

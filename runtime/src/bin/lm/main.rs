@@ -6,6 +6,7 @@
 // std's print macros panic on a closed or full stdout/stderr; these go
 // through `lm::cli` instead (defined before the `mod` lines so every module
 // of the binary sees them).
+#[allow(unused_macros)]
 macro_rules! println {
     () => { lm::cli::out(format_args!("\n")) };
     ($($t:tt)*) => { lm::cli::out(format_args!("{}\n", format_args!($($t)*))) };
@@ -14,10 +15,12 @@ macro_rules! println {
 macro_rules! print {
     ($($t:tt)*) => { lm::cli::out(format_args!($($t)*)) };
 }
+#[allow(unused_macros)]
 macro_rules! eprintln {
     () => { lm::cli::err(format_args!("\n")) };
     ($($t:tt)*) => { lm::cli::err(format_args!("{}\n", format_args!($($t)*))) };
 }
+#[allow(unused_macros)]
 macro_rules! eprint {
     ($($t:tt)*) => { lm::cli::err(format_args!($($t)*)) };
 }

@@ -156,6 +156,10 @@ pub struct Executive {
     pub controllers: Vec<AxisController>,
     /// warnings of the run
     pub warnings: Vec<RunWarning>,
+    /// `lm run --max-time` [s of executive time]: no motion task
+    /// activation runs past it (a DUREE = 1E7 motion ends the run there);
+    /// infinite by default
+    pub max_time: Real,
     /// the JUSQUA watch the last DEPLACER asks of the VM
     watch: Option<Watch>,
     /// cartesian limits and VIA radii of the robots (Motion II)
@@ -232,6 +236,7 @@ impl Executive {
             },
             robots,
             warnings: Vec::new(),
+            max_time: Real::INFINITY,
             watch: None,
             trace: Vec::new(),
             motions: Vec::new(),

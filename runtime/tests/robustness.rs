@@ -433,3 +433,42 @@ fn dis_shows_source_lines_only_from_the_objects_folder() {
         assert!(!stdout(&o).contains("SECRET"), "{}", stdout(&o));
     }
 }
+
+/// A motion longer than --max-time ends the run at --max-time with the
+/// error, and the report says so.
+fn assert_motion_bounded(name: &str, with: &str) {
+    let d = dir(name);
+    let f = write(
+        &d,
+        "p.lm",
+        &format!("PROGRAMME p;\nDEBUT\nDEPLACER AXE 1 A 0.5 AVEC {with};\nFIN;\n"),
+    );
+    let r = d.join("r.json");
+    let t = std::time::Instant::now();
+    let o = run(lm()
+        .arg("run")
+        .arg(&f)
+        .args(["--max-time", "1", "--report"])
+        .arg(&r));
+    let e = stderr(&o);
+    assert!(t.elapsed().as_secs() < 20, "took {:?}", t.elapsed());
+    assert_eq!(o.status.code(), Some(1), "{e}");
+    assert!(
+        e.contains("error: the run exceeded --max-time 1 s of executive time"),
+        "{e}"
+    );
+    let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&r).unwrap()).unwrap();
+    assert_eq!(v["status"], "error");
+    let dur = v["duration_s"].as_f64().unwrap();
+    assert!(dur <= 1.1, "duration {dur}");
+}
+
+#[test]
+fn max_time_bounds_a_motion_with_duree_1e7() {
+    assert_motion_bounded("duree", "DUREE = 1E7");
+}
+
+#[test]
+fn max_time_bounds_a_motion_with_vitesse_1e_12() {
+    assert_motion_bounded("vitesse", "VITESSE = 1E-12");
+}

@@ -178,6 +178,13 @@ impl Executive {
     /// failing sample stops the robot where it is, and the error names the
     /// statement that started the motion.
     fn activate(&mut self, i: usize) -> Result<(), ErrorKind> {
+        // --max-time bounds the motions as well as the program: past it the
+        // run ends (the trace and report keep what was done until then)
+        if self.robots[i].task.clock.is_some_and(|c| c > self.max_time) {
+            return Err(ErrorKind::MaxTime {
+                seconds: self.max_time,
+            });
+        }
         let line = self.robots[i].task.motion.as_ref().map_or(0, |m| m.line);
         self.sample(i).map_err(|e| {
             let rs = &mut self.robots[i];

@@ -383,6 +383,7 @@ pub fn run(args: RunArgs) -> ExitCode {
     };
     let mut exec = Executive::for_cell(&cell);
     exec.record_trace = args.trace.is_some() || args.plot.is_some();
+    exec.max_time = args.max_time;
     let config = RunConfig {
         max_time: args.max_time,
         controller_ips: cell.executive.controller_ips,

@@ -171,6 +171,9 @@ pub enum MotionError {
     /// motion (not at the statement the program had reached).
     #[error("{error}")]
     InMotion { line: u32, error: Box<MotionError> },
+    /// `--max-time` reached while a motion runs
+    #[error("the run exceeded --max-time {seconds} s of executive time")]
+    MaxTime { seconds: Real },
 }
 
 impl MotionError {

@@ -147,6 +147,11 @@ impl Lexer<'_> {
                     };
                     if c.is_whitespace() {
                         self.white_space(start);
+                    } else if c == '\u{feff}' && start == 0 {
+                        // A UTF-8 byte-order mark some editors write: trivia,
+                        // so `lm fmt` keeps it byte for byte.
+                        self.pos += c.len_utf8();
+                        self.trivia(start, false);
                     } else if is_ident_start(c) {
                         self.word(start);
                     } else {
@@ -202,6 +207,8 @@ impl Lexer<'_> {
     }
 
     fn comment(&mut self, start: usize) {
+        // the word `CO` as written (`CÓ` folds to it and is three bytes)
+        let word_end = self.pos;
         match self.text[self.pos..].find(';') {
             Some(i) => {
                 self.pos += i + 1;
@@ -209,7 +216,7 @@ impl Lexer<'_> {
             }
             None => {
                 self.pos = self.text.len();
-                let span = Span::new(self.file, start, start + 2);
+                let span = Span::new(self.file, start, word_end);
                 self.error(span, "comment not closed: `CO` needs a `;` to end it");
                 self.trivia(start, true);
             }

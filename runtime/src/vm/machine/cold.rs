@@ -215,7 +215,7 @@ impl Machine<'_> {
                     Type::Int => {
                         let v = popi!();
                         let i = cell!(at, self.ints.len());
-                        self.ints[i] = v
+                        self.ints[i] = Some(v)
                     }
                     Type::Real => {
                         let v = popr!();
@@ -259,7 +259,7 @@ impl Machine<'_> {
                         ParamPlan::Val(ar, slot) => {
                             let at = (nb[ar] + slot) as usize;
                             match ar {
-                                area::INT => self.ints[at] = popi!(),
+                                area::INT => self.ints[at] = Some(popi!()),
                                 area::REAL => self.reals[at] = popr!(),
                                 area::BOOL => self.bools[at] = (pop!() != 0) as u8,
                                 area::VEC => self.vecs[at] = popv!(),
@@ -693,7 +693,7 @@ impl Machine<'_> {
                         match v {
                             Read::I(x) => {
                                 let i = cell!(at, self.ints.len());
-                                self.ints[i] = x
+                                self.ints[i] = Some(x)
                             }
                             Read::R(x) => {
                                 let i = cell!(at, self.reals.len());

@@ -99,6 +99,8 @@ fn sensor_of(b: Builtin, nargs: usize) -> Option<Sensor> {
         B::SignRee => Sensor::SignRee,
         B::SignVec => Sensor::SignVec,
         B::SignTrsf => Sensor::SignTrsf,
+        B::Temps => Sensor::Temps,
+        B::Station => Sensor::Station,
         _ => return None,
     })
 }
@@ -656,7 +658,9 @@ impl UnitCompiler<'_> {
                         let ExprKind::Call { args: sargs, .. } = &a.kind else {
                             let s = sensor_of(b, 0)
                                 .ok_or_else(|| internal(a.span, "this ETAT argument"))?;
-                            self.int_arg_or_one(&[], 0)?;
+                            if s.int_args() > 0 {
+                                self.int_arg_or_one(&[], 0)?;
+                            }
                             if s == Sensor::Axe {
                                 self.em.push_const(Const::Int(1));
                             }

@@ -345,6 +345,10 @@ pub enum Sensor {
     SignRee = 19,
     SignVec = 20,
     SignTrsf = 21,
+    /// The clock (`TEMPS`) and the fixed frame (`STATION`) as ETAT
+    /// arguments: the VM reads them itself, they never reach the host.
+    Temps = 22,
+    Station = 23,
 }
 
 impl Sensor {
@@ -371,6 +375,8 @@ impl Sensor {
         Sensor::SignRee,
         Sensor::SignVec,
         Sensor::SignTrsf,
+        Sensor::Temps,
+        Sensor::Station,
     ];
 
     pub fn from_code(code: u32) -> Option<Sensor> {
@@ -401,6 +407,8 @@ impl Sensor {
             Sensor::SignRee => "SIGN_REE",
             Sensor::SignVec => "SIGN_VEC",
             Sensor::SignTrsf => "SIGN_TRSF",
+            Sensor::Temps => "TEMPS",
+            Sensor::Station => "STATION",
         }
     }
 
@@ -409,6 +417,7 @@ impl Sensor {
     pub fn int_args(self) -> usize {
         match self {
             Sensor::Axe | Sensor::VisionObj => 2,
+            Sensor::Temps | Sensor::Station => 0,
             _ => 1,
         }
     }

@@ -756,6 +756,20 @@ impl<'a> Machine<'a> {
     }
 
     fn sensor(&mut self, s: Sensor, args: [i64; 2]) -> Result<(), ErrorKind> {
+        // The clock and STATION are the VM's own, passed ETAT like sensors.
+        match s {
+            Sensor::Temps => {
+                let t = self.time();
+                self.s.push(t.to_bits());
+                return Ok(());
+            }
+            Sensor::Station => {
+                let p = self.world.pose(STATION).map_err(|_| corrupt("STATION"))?;
+                self.ts.push(p);
+                return Ok(());
+            }
+            _ => {}
+        }
         self.sync_host()?;
         if let Some(v) = self.host.sensor(s, args, self.time()) {
             match v? {
@@ -1434,7 +1448,11 @@ impl<'a> Machine<'a> {
                     StateArg::Var(at) => {
                         tri!(self.load(ty, at, &b, unit, Who::Local(area::STATE, n)), 'run);
                     }
-                    StateArg::Sensor(s, args) => tri!(self.sensor(s, args), 'run),
+                    StateArg::Sensor(s, args) => {
+                        // the sensor (and the clock) read at this word's time
+                        self.count = count;
+                        tri!(self.sensor(s, args), 'run)
+                    }
                 }
             }
             Op::LdInd(ty) => {

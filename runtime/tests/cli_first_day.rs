@@ -1,0 +1,83 @@
+//! What a newcomer meets on the first day, through the command lines: `lm
+//! check` links, state variables passed ETAT, every command documents
+//! itself, missing files are reported alike.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn fixture(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/fixtures/first_day")
+        .join(name)
+}
+
+fn thesis(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../shared/thesis-programs")
+        .join(name)
+}
+
+fn lm(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_lm"))
+        .args(args)
+        .output()
+        .unwrap()
+}
+
+fn text(b: &[u8]) -> String {
+    String::from_utf8_lossy(b).into_owned()
+}
+
+#[test]
+fn check_links_and_reports_an_undefined_ext_procedure() {
+    let demo = thesis("demo_palettisation.lm");
+    let o = lm(&["check", demo.to_str().unwrap()]);
+    let err = text(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("demo_palettisation.lm:30:5: error: PRENDRE is called by DEMO but defined in no object file or library"),
+        "{err}"
+    );
+    assert!(
+        err.contains("PRENDRE(PRISE,50.,90.);"),
+        "the source line is shown: {err}"
+    );
+    assert!(
+        err.contains("help: give `lm check` the file that defines PRENDRE"),
+        "{err}"
+    );
+
+    let with = fixture("prendre_depose.lm");
+    let o = lm(&["check", demo.to_str().unwrap(), with.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+}
+
+#[test]
+fn check_links_in_json_too() {
+    let demo = thesis("demo_palettisation.lm");
+    let o = lm(&["check", "--format", "json", demo.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(1));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v[0]["line"], 30);
+    assert_eq!(v[0]["column"], 5);
+}
+
+#[test]
+fn a_unit_file_without_programme_is_checked_not_linked() {
+    let with = fixture("prendre_depose.lm");
+    let o = lm(&["check", with.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+}
+
+#[test]
+fn state_variables_pass_as_etat_arguments() {
+    let f = fixture("etat_state_variables.lm");
+    let o = lm(&["check", f.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let o = lm(&["run", f.to_str().unwrap()]);
+    let err = text(&o.stderr);
+    assert!(o.status.success(), "{err}");
+    assert!(!err.contains("internal"), "{err}");
+    // AXE(1,1) of a robot at rest stays; TEMPS, re-read after a loop, grows.
+    assert_eq!(text(&o.stdout), "same\ngrows\nTRSF(0.,0.,0.,0.,0.,0.)\n");
+}

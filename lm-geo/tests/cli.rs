@@ -70,3 +70,17 @@ fn a_bad_command_line_exits_2() {
     let (code, _, stderr) = lmgeo(&["--no-such-flag"]);
     assert_eq!(code, 2, "{stderr}");
 }
+
+#[test]
+fn version_and_a_missing_file_like_lm() {
+    let (code, so, _) = lmgeo(&["--version"]);
+    assert_eq!(code, 0);
+    assert!(so.starts_with("lmgeo "), "{so}");
+    let (code, _, se) = lmgeo(&["/nonexistent/x.lmg"]);
+    assert_eq!(code, 1);
+    assert!(
+        se.starts_with("/nonexistent/x.lmg:1:1: error: cannot read /nonexistent/x.lmg:"),
+        "{se}"
+    );
+    assert!(!se.contains('│'), "no empty source snippet: {se}");
+}

@@ -8,7 +8,7 @@
 //! `[`, `]` and a handful of words.
 
 use crate::expr::Expr;
-use lm::diagnostic::{Diagnostic, FileId, Span};
+use lm::diagnostic::{Diagnostic, FileId, Severity, Span};
 
 /// The seven equations a segment may give.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -96,7 +96,8 @@ pub struct Equation {
     pub span: Span,
 }
 
-/// `SEGMENT c DE from A to [RAYON r]; … FINSEGMENT;`
+/// `SEGMENT c DE from A to [RAYON r]; … FINSEGMENT;` (`RAYON r` is written
+/// without brackets; the brackets are the notation of an option)
 #[derive(Clone, Debug)]
 pub struct SegmentSpec {
     /// 1-based, in file order.
@@ -125,6 +126,9 @@ pub struct TrajSpec {
     pub period: f64,
     pub limits: Limits,
     pub segments: Vec<SegmentSpec>,
+    /// Notes on a specification that is accepted as written but could be
+    /// simpler (severity note; the binary prints them).
+    pub notes: Vec<Diagnostic>,
 }
 
 #[derive(Clone, Debug, PartialEq)]
@@ -237,6 +241,7 @@ struct Parser<'a> {
     toks: Vec<Token>,
     pos: usize,
     diags: Vec<Diagnostic>,
+    notes: Vec<Diagnostic>,
 }
 
 type PResult<T> = Result<T, Diagnostic>;
@@ -482,19 +487,34 @@ impl Parser<'_> {
         self.expect_word(&["DE", "FROM"], "`DE` (or `FROM`)")?;
         let (from, _) = self.constant(&[], &["A", "TO"], "the parameter's start")?;
         self.expect_word(&["A", "TO"], "`A` (or `TO`)")?;
-        let (to, to_span) = self.constant(&['['], &[], "the parameter's end")?;
+        let (to, to_span) = self.constant(&['['], &["RAYON", "RADIUS"], "the parameter's end")?;
         if to == from {
             return Err(Diagnostic::error(
                 to_span,
                 format!("the parameter's interval is empty ({from} to {to})"),
             ));
         }
+        // `RAYON r` (lmtraj.md §1); `[RAYON r]`, the option's notation of
+        // the spec's first example, is accepted with a note.
         let mut radius = None;
-        if self.is_sym('[') {
+        if self.is_word(&["RAYON", "RADIUS"]) {
             self.bump();
+            radius = Some(self.positive(&[], &[], "the corner radius")?);
+        } else if self.is_sym('[') {
+            let open = self.bump();
+            let open = self.span_of(&open);
             self.expect_word(&["RAYON", "RADIUS"], "`RAYON` (or `RADIUS`)")?;
             radius = Some(self.positive(&[']'], &[], "the corner radius")?);
+            let close = self.peek().clone();
             self.expect_sym(']')?;
+            let close = self.span_of(&close);
+            self.notes.push(Diagnostic {
+                severity: Severity::Note,
+                span: open.to(close),
+                message: "the brackets around RAYON are not needed".into(),
+                labels: Vec::new(),
+                notes: vec!["help: write `RAYON r` (lmtraj.md §1)".into()],
+            });
         }
         self.expect_sym(';')?;
         let mut equations: [Option<Equation>; 7] = Default::default();
@@ -664,6 +684,7 @@ impl Parser<'_> {
             period,
             limits,
             segments,
+            notes: std::mem::take(&mut self.notes),
         })
     }
 }
@@ -677,6 +698,7 @@ pub fn parse(text: &str, file: FileId) -> Result<TrajSpec, Vec<Diagnostic>> {
         toks,
         pos: 0,
         diags: Vec::new(),
+        notes: Vec::new(),
     };
     let r = p.file();
     let mut diags = p.diags;

@@ -124,3 +124,57 @@ fn a_plan_writes_its_table_and_the_report_cli_md_asks_for() {
     assert!(so.contains(&format!("{} points", table.rows.len())), "{so}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn rayon_is_written_without_brackets_and_brackets_get_a_note() {
+    let dir = scratch("rayon");
+    let spec = |r: &str| {
+        format!(
+            "TRAJECTOIRE T;\nPERIODE 0.01;\nLIMITES VITESSE 300, ACCELERATION 2000;\n\
+             SEGMENT C DE 0 A 1;\n X = 40*C; Y = 0; Z = 0; V = 50;\nFINSEGMENT;\n\
+             SEGMENT C DE 0 A 1 {r};\n X = 40; Y = 40*C; Z = 0; V = 50;\nFINSEGMENT;\nFIN;\n"
+        )
+    };
+    let plain = dir.join("plain.lmt");
+    let bracketed = dir.join("bracketed.lmt");
+    std::fs::write(&plain, spec("RAYON 5")).unwrap();
+    std::fs::write(&bracketed, spec("[RAYON 5]")).unwrap();
+    let (code, so, se) = lmtraj(&[plain.to_str().unwrap()]);
+    assert_eq!(code, 0, "{se}");
+    assert!(so.contains("rounded"), "{so}");
+    assert!(se.is_empty(), "no note for the plain form: {se}");
+    let (code, _, se) = lmtraj(&[bracketed.to_str().unwrap()]);
+    assert_eq!(code, 0, "{se}");
+    let ps = bracketed.to_str().unwrap();
+    assert!(
+        se.starts_with(&format!(
+            "{ps}:7:20: note: the brackets around RAYON are not needed"
+        )),
+        "{se}"
+    );
+    assert!(se.contains("help: write `RAYON r`"), "{se}");
+    assert!(se.contains("[RAYON 5]"), "the source is shown: {se}");
+    let a = std::fs::read_to_string(plain.with_extension("traj")).unwrap();
+    let b = std::fs::read_to_string(bracketed.with_extension("traj")).unwrap();
+    assert_eq!(a, b, "both spellings give the same table");
+}
+
+#[test]
+fn version_and_a_missing_file_like_lm() {
+    let (code, so, _) = lmtraj(&["--version"]);
+    assert_eq!(code, 0);
+    assert!(so.starts_with("lmtraj "), "{so}");
+    let (code, _, se) = lmtraj(&["/nonexistent/x.lmt"]);
+    assert_eq!(code, 1);
+    assert!(
+        se.starts_with("/nonexistent/x.lmt:1:1: error: cannot read /nonexistent/x.lmt:"),
+        "{se}"
+    );
+    assert!(!se.contains('│'), "no empty source snippet: {se}");
+    let (code, _, se) = lmtraj(&["--check", "/nonexistent/x.traj"]);
+    assert_eq!(code, 1);
+    assert!(
+        se.starts_with("/nonexistent/x.traj:1:1: error: cannot read"),
+        "{se}"
+    );
+}

@@ -50,6 +50,14 @@ pub fn human(sources: &SourceMap, diags: &[Diagnostic]) -> String {
     for d in diags {
         out.push_str(&first_line(sources, d));
         out.push('\n');
+        // A file that could not be read (or is empty) has no source to
+        // show: an empty snippet would only puzzle.
+        if sources.get(d.span.file).text.is_empty() {
+            for n in &d.notes {
+                out.push_str(&format!("  = {n}\n"));
+            }
+            continue;
+        }
         let mut buf = Buffer::no_color();
         if term::emit(&mut buf, &config, &files, &to_cs(d)).is_ok() {
             let text = String::from_utf8_lossy(buf.as_slice()).into_owned();

@@ -81,3 +81,20 @@ fn state_variables_pass_as_etat_arguments() {
     // AXE(1,1) of a robot at rest stays; TEMPS, re-read after a loop, grows.
     assert_eq!(text(&o.stdout), "same\ngrows\nTRSF(0.,0.,0.,0.,0.,0.)\n");
 }
+
+#[test]
+fn version_and_a_missing_file_without_an_empty_snippet() {
+    let o = lm(&["--version"]);
+    assert!(o.status.success());
+    assert!(text(&o.stdout).starts_with("lm "));
+    for cmd in ["check", "run"] {
+        let o = lm(&[cmd, "/nonexistent/x.lm"]);
+        assert_eq!(o.status.code(), Some(1));
+        let err = text(&o.stderr);
+        assert!(
+            err.starts_with("/nonexistent/x.lm:1:1: error: cannot read /nonexistent/x.lm:"),
+            "{cmd}: {err}"
+        );
+        assert!(!err.contains('│'), "{cmd}: no empty source snippet: {err}");
+    }
+}

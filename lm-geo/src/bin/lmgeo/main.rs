@@ -12,7 +12,11 @@ use std::process::ExitCode;
 static GLOBAL: mimalloc::MiMalloc = mimalloc::MiMalloc;
 
 #[derive(Parser)]
-#[command(name = "lmgeo", about = "Geometric situations (LM-GEO) to plain LM")]
+#[command(
+    name = "lmgeo",
+    version,
+    about = "Geometric situations (LM-GEO) to plain LM"
+)]
 struct Cli {
     /// The LM-GEO program.
     input: PathBuf,

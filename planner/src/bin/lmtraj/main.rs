@@ -22,6 +22,7 @@ static GLOBAL: mimalloc::MiMalloc = mimalloc::MiMalloc;
 #[derive(Parser, Debug)]
 #[command(
     name = "lmtraj",
+    version,
     about = "LM trajectory planner: equations to time-sampled tables"
 )]
 struct Cli {
@@ -170,22 +171,40 @@ fn joint_summary(j: &JointCheck) -> String {
     )
 }
 
+/// A diagnostic as `lm` shows it: the first line, then the source.
 fn render(map: &SourceMap, d: &Diagnostic) -> String {
-    let (file, line, col) = map.locate(d.span);
-    let mut s = format!("{file}:{line}:{col}: {}: {}", d.severity, d.message);
-    for (span, label) in &d.labels {
-        let (f, l, c) = map.locate(*span);
-        s.push_str(&format!("\n{f}:{l}:{c}: note: {label}"));
+    lm::render::human(map, std::slice::from_ref(d))
+        .trim_end()
+        .to_string()
+}
+
+/// The text of an input file, or the diagnostic `lm` and `lmgeo` give for
+/// a file they cannot read (printed here).
+fn read_input(path: &std::path::Path) -> Option<String> {
+    match std::fs::read(path).map(String::from_utf8) {
+        Ok(Ok(t)) => Some(t),
+        other => {
+            let why = match other {
+                Err(e) => e.to_string(),
+                _ => "the file is not UTF-8 text".to_string(),
+            };
+            let name = path.display().to_string();
+            let mut map = SourceMap::new();
+            let id = map.add(name.clone(), String::new());
+            let d = Diagnostic::error(
+                lm::diagnostic::Span::new(id, 0, 0),
+                format!("cannot read {name}: {why}"),
+            );
+            eprintln!("{}", render(&map, &d));
+            None
+        }
     }
-    for n in &d.notes {
-        s.push_str(&format!("\n  note: {n}"));
-    }
-    s
 }
 
 fn check(cli: &Cli, path: &PathBuf) -> Result<ExitCode> {
-    let text =
-        std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+    let Some(text) = read_input(path) else {
+        return Ok(ExitCode::FAILURE);
+    };
     match TrajTable::parse(&text) {
         Ok(t) => {
             let joints = match joint_check(cli, &t) {
@@ -253,8 +272,9 @@ fn run(cli: Cli) -> Result<ExitCode> {
             )
             .exit()
     };
-    let text = std::fs::read_to_string(spec_path)
-        .with_context(|| format!("reading {}", spec_path.display()))?;
+    let Some(text) = read_input(spec_path) else {
+        return Ok(ExitCode::FAILURE);
+    };
     let mut map = SourceMap::new();
     let file = map.add(spec_path.display().to_string(), text.clone());
     let cfg = PlanConfig {
@@ -266,7 +286,12 @@ fn run(cli: Cli) -> Result<ExitCode> {
         ..PlanConfig::default()
     };
     let mut plan = match plan(&text, file, &cfg) {
-        Ok(p) => p,
+        Ok(p) => {
+            for n in &p.spec.notes {
+                eprintln!("{}", render(&map, n));
+            }
+            p
+        }
         Err(diags) => {
             for d in &diags {
                 eprintln!("{}", render(&map, d));

@@ -98,3 +98,22 @@ fn version_and_a_missing_file_without_an_empty_snippet() {
         assert!(!err.contains('│'), "{cmd}: no empty source snippet: {err}");
     }
 }
+
+#[test]
+fn every_option_of_lm_run_has_a_help_line() {
+    let o = lm(&["run", "--help"]);
+    assert!(o.status.success());
+    let help = text(&o.stdout);
+    let options: Vec<&str> = help
+        .lines()
+        .map(str::trim_start)
+        .filter(|l| l.starts_with("--") || l.starts_with("-h"))
+        .collect();
+    assert!(options.len() >= 16, "{help}");
+    for l in options {
+        // `--name <VALUE>   text`: something after the option's own words
+        let words: Vec<&str> = l.split_whitespace().collect();
+        let described = words.iter().skip(1).any(|w| !w.starts_with('<'));
+        assert!(described, "no help text: {l}");
+    }
+}

@@ -1,4 +1,5 @@
-//! Triangle meshes read from OBJ and STL (binary or ASCII) files.
+//! Triangle meshes read from OBJ (tobj), STL (binary or ASCII) and COLLADA
+//! `.dae` (mesh-loader) files.
 //!
 //! Coordinates are multiplied by a caller-given scale on load: URDF meshes
 //! are in metres (scale 1000 × the URDF `scale`), cell meshes in [mm].
@@ -31,8 +32,18 @@ pub enum MeshError {
         format: &'static str,
         message: String,
     },
-    #[error("{path}: mesh format `{extension}` is not read (expected .obj or .stl)")]
+    #[error("{path}: mesh format `{extension}` is not read (expected .obj, .stl or .dae)")]
     UnknownFormat { path: PathBuf, extension: String },
+    #[error("{path}: vertex {vertex} is not a finite point ({x}, {y}, {z})")]
+    NonFinite {
+        path: PathBuf,
+        /// 1-based, in file order (an OBJ `v` line's number among the `v`
+        /// lines).
+        vertex: usize,
+        x: f64,
+        y: f64,
+        z: f64,
+    },
     #[error("{path}: the mesh has no triangles")]
     Empty { path: PathBuf },
     #[error("{path}: triangle {triangle} uses vertex {index}, but there are {count}")]
@@ -45,7 +56,8 @@ pub enum MeshError {
 }
 
 impl TriMesh {
-    /// Read `path` (by extension: `.obj` or `.stl`), scaling each axis.
+    /// Read `path` (by extension, any case: `.obj`, `.stl` or `.dae`),
+    /// scaling each axis.
     pub fn load(path: &Path, scale: Vec3) -> Result<TriMesh, MeshError> {
         let extension = path
             .extension()
@@ -54,7 +66,8 @@ impl TriMesh {
             .unwrap_or_default();
         let mesh = match extension.as_str() {
             "obj" => load_obj(path)?,
-            "stl" => load_stl(path)?,
+            "stl" => load_with_mesh_loader(path, "STL")?,
+            "dae" => load_with_mesh_loader(path, "COLLADA")?,
             _ => {
                 return Err(MeshError::UnknownFormat {
                     path: path.to_path_buf(),
@@ -65,6 +78,22 @@ impl TriMesh {
         if mesh.triangles.is_empty() {
             return Err(MeshError::Empty {
                 path: path.to_path_buf(),
+            });
+        }
+        // A NaN or infinite vertex would poison every distance and bound
+        // computed from the mesh: refused here, naming it.
+        if let Some((i, v)) = mesh
+            .vertices
+            .iter()
+            .enumerate()
+            .find(|(_, v)| !v.iter().all(|c| c.is_finite()))
+        {
+            return Err(MeshError::NonFinite {
+                path: path.to_path_buf(),
+                vertex: i + 1,
+                x: v.x,
+                y: v.y,
+                z: v.z,
             });
         }
         let count = mesh.vertices.len();
@@ -141,42 +170,48 @@ fn load_obj(path: &Path) -> Result<TriMesh, MeshError> {
     })
 }
 
-fn load_stl(path: &Path) -> Result<TriMesh, MeshError> {
+/// STL and COLLADA through mesh-loader: every mesh of the file (COLLADA
+/// node transforms and `<unit>` applied, so vertices come in metres) joined
+/// into one.
+fn load_with_mesh_loader(path: &Path, format: &'static str) -> Result<TriMesh, MeshError> {
     let mut data = std::fs::read(path).map_err(|source| MeshError::Io {
         path: path.to_path_buf(),
         source,
     })?;
-    // Many exporters start binary files with "solid" too, which stl_io
-    // takes for ASCII: a file whose size is exactly that of a binary STL
-    // of its triangle count is binary, so its header is blanked.
-    if data.len() >= 84 && data.starts_with(b"solid") {
+    // Many exporters start binary STL files with "solid" too, which reads
+    // as ASCII: a file whose size is exactly that of a binary STL of its
+    // triangle count is binary, so its header is blanked.
+    if format == "STL" && data.len() >= 84 && data.starts_with(b"solid") {
         let count = u32::from_le_bytes([data[80], data[81], data[82], data[83]]) as usize;
         if data.len() == 84 + 50 * count {
             data[..5].copy_from_slice(b"     ");
         }
     }
-    let mut reader = std::io::Cursor::new(data);
-    let mesh = stl_io::read_stl(&mut reader).map_err(|e| MeshError::Parse {
+    let parse = |e: std::io::Error| MeshError::Parse {
         path: path.to_path_buf(),
-        format: "STL",
+        format,
         message: e.to_string(),
-    })?;
-    let vertices = mesh
-        .vertices
-        .iter()
-        .map(|v| Vec3::new(v.0[0] as Real, v.0[1] as Real, v.0[2] as Real))
-        .collect();
-    let triangles = mesh
-        .faces
-        .iter()
-        .map(|f| {
-            [
-                f.vertices[0] as u32,
-                f.vertices[1] as u32,
-                f.vertices[2] as u32,
-            ]
-        })
-        .collect();
+    };
+    let scene = match format {
+        "STL" => mesh_loader::stl::from_slice(&data),
+        _ => mesh_loader::collada::from_slice(&data),
+    }
+    .map_err(parse)?;
+    let mut vertices = Vec::new();
+    let mut triangles = Vec::new();
+    for m in scene.meshes {
+        let base = vertices.len() as u32;
+        vertices.extend(
+            m.vertices
+                .iter()
+                .map(|p| Vec3::new(p[0] as Real, p[1] as Real, p[2] as Real)),
+        );
+        triangles.extend(
+            m.faces
+                .iter()
+                .map(|f| [base + f[0], base + f[1], base + f[2]]),
+        );
+    }
     Ok(TriMesh {
         vertices,
         triangles,

@@ -32,33 +32,51 @@ pub struct RunArgs {
     /// source files (one holds the PROGRAMME) or one executable (.lmx)
     #[arg(required = true)]
     files: Vec<PathBuf>,
-    #[arg(long)]
+    /// the cell file (robots, tools, objects; cell.md); default
+    /// models/cells/default.toml
+    #[arg(long, value_name = "CELL")]
     cell: Option<PathBuf>,
-    #[arg(long)]
+    /// the seed of every random draw (cell.md); this build's runs draw
+    /// nothing at random and use the cell's [executive] seed
+    #[arg(long, value_name = "N")]
     seed: Option<u64>,
-    #[arg(long)]
+    /// write one CSV row per trajectory sample and robot (t, line, joints,
+    /// joint speeds, pose)
+    #[arg(long, value_name = "T.csv")]
     trace: Option<PathBuf>,
-    /// write a JSON report of the run
-    #[arg(long)]
+    /// write a JSON report of the run (status, errors, robots, motions)
+    #[arg(long, value_name = "R.json")]
     report: Option<PathBuf>,
-    #[arg(long)]
+    /// draw the joints, their speeds and the path of each robot (SVG)
+    #[arg(long, value_name = "P.svg")]
     plot: Option<PathBuf>,
-    #[arg(long)]
+    /// write a 3D replay of the run (one HTML file; not available in this
+    /// build)
+    #[arg(long, value_name = "R.html")]
     replay: Option<PathBuf>,
+    /// how the program is stepped: straight through (auto), or stopping
+    /// at each cycle, line or LM-E step (not available in this build)
     #[arg(long, value_enum, default_value_t = Mode::Auto)]
     mode: Mode,
-    #[arg(long)]
+    /// the keys the operator presses, read from a file (not available in
+    /// this build)
+    #[arg(long, value_name = "FILE")]
     keys: Option<PathBuf>,
     /// repeat each CYCLE N times (0: until stopped)
-    #[arg(long)]
+    #[arg(long, value_name = "N")]
     cycles: Option<u64>,
     /// end the run after S seconds of executive time
-    #[arg(long, default_value_t = 3600.0)]
+    #[arg(long, value_name = "S", default_value_t = 3600.0)]
     max_time: f64,
+    /// run at the pace of the wall clock (not available in this build)
     #[arg(long)]
     realtime: bool,
-    #[arg(long)]
+    /// with --realtime, run K times faster than the wall clock (not
+    /// available in this build)
+    #[arg(long, value_name = "K")]
     speed: Option<f64>,
+    /// a collision stops the run (error) or is only reported (warn)
+    /// (not available in this build)
     #[arg(long, value_enum)]
     collisions: Option<Collisions>,
     /// the folder where relative file paths are taken

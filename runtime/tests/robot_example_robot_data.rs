@@ -1,0 +1,98 @@
+//! Real ROS models load unchanged: the Kinova j2s6s200, Baxter and Tiago
+//! URDFs of the PyPI package example-robot-data (COLLADA meshes). The
+//! package is found through `EXAMPLE_ROBOT_DATA_SHARE` (its
+//! `share/example-robot-data` folder) or the `python3` on PATH
+//! (`pip install example-robot-data`); without it the test says so and
+//! passes.
+
+use lm::cell::{Cell, CellOptions};
+use lm::robot::Shape;
+use std::path::PathBuf;
+use std::process::Command;
+
+fn share() -> Option<PathBuf> {
+    if let Some(p) = std::env::var_os("EXAMPLE_ROBOT_DATA_SHARE") {
+        return Some(PathBuf::from(p));
+    }
+    // as benches/peers/make_data.py finds it
+    let script = "from importlib.metadata import distribution\n\
+                  from pathlib import Path\n\
+                  d = distribution('example-robot-data')\n\
+                  print(next(Path(d.locate_file(f)).parent for f in d.files \
+                  if str(f).endswith('share/example-robot-data/package.xml')))";
+    let out = Command::new("python3").args(["-c", script]).output().ok()?;
+    out.status
+        .success()
+        .then(|| PathBuf::from(String::from_utf8_lossy(&out.stdout).trim()))
+}
+
+struct Case {
+    name: &'static str,
+    urdf: &'static str,
+    flange: &'static str,
+    joints: usize,
+    home: &'static str,
+}
+
+const CASES: &[Case] = &[
+    Case {
+        name: "kinova",
+        urdf: "robots/kinova_description/robots/kinova.urdf",
+        flange: "j2s6s200_end_effector",
+        joints: 6,
+        home: "[0, 3.14, 3.14, 0, 3.14, 0]",
+    },
+    Case {
+        name: "baxter",
+        urdf: "robots/baxter_description/urdf/baxter.urdf",
+        flange: "right_hand_link",
+        joints: 7,
+        home: "[0, 0, 0, 0, 0, 0, 0]",
+    },
+    Case {
+        name: "tiago",
+        urdf: "robots/tiago_description/robots/tiago.urdf",
+        flange: "arm_tool_link",
+        joints: 8,
+        home: "[0.1, 0.2, 0, 0, 0.5, 0, 0, 0]",
+    },
+];
+
+#[test]
+fn kinova_baxter_and_tiago_load_with_their_collada_meshes() {
+    let Some(share) = share() else {
+        eprintln!("skipped: example-robot-data is not installed (pip install example-robot-data)");
+        return;
+    };
+    let dir = std::env::temp_dir().join(format!("lm-erd-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    // package://example-robot-data/… resolves from the folder above it
+    let packages = share.parent().unwrap();
+    for c in CASES {
+        let accelerations = vec!["5"; c.joints].join(", ");
+        let cell = format!(
+            "package_paths = [{packages:?}]\n[[robot]]\nname = \"{}\"\nurdf = {:?}\n\
+             flange = \"{}\"\njoint_acceleration = [{accelerations}]\nhome = {}\n\
+             cartesian = {{ speed = 200, acceleration = 1000, rot_speed = 1.0, rot_acceleration = 4.0 }}\n",
+            c.name,
+            share.join(c.urdf),
+            c.flange,
+            c.home
+        );
+        let path = dir.join(format!("{}.toml", c.name));
+        std::fs::write(&path, cell).unwrap();
+        let loaded = Cell::load(&path, &CellOptions::default())
+            .unwrap_or_else(|e| panic!("{}: {e}", c.name));
+        let chain = &loaded.robots[0].arm.chain;
+        assert_eq!(chain.joints.len(), c.joints, "{}", c.name);
+        assert_eq!(chain.flange_link, c.flange, "{}", c.name);
+        let meshes = chain
+            .bodies
+            .iter()
+            .flat_map(|b| &b.links)
+            .flat_map(|l| l.collision.iter().chain(&l.visual))
+            .filter(|g| matches!(g.shape, Shape::Mesh(_)))
+            .count();
+        assert!(meshes > 0, "{}: no mesh was read", c.name);
+    }
+}

@@ -1,5 +1,5 @@
 //! Real ROS models load unchanged: the Kinova j2s6s200, Baxter and Tiago
-//! URDFs of the PyPI package example-robot-data (COLLADA meshes). The
+//! URDFs (and Panda without a flange is refused with the candidate links) of the PyPI package example-robot-data (COLLADA meshes). The
 //! package is found through `EXAMPLE_ROBOT_DATA_SHARE` (its
 //! `share/example-robot-data` folder) or the `python3` on PATH
 //! (`pip install example-robot-data`); without it the test says so and
@@ -95,4 +95,18 @@ fn kinova_baxter_and_tiago_load_with_their_collada_meshes() {
             .count();
         assert!(meshes > 0, "{}: no mesh was read", c.name);
     }
+    // Panda without a flange: its longest chain ends on a finger.
+    let path = dir.join("panda.toml");
+    let cell = format!(
+        "package_paths = [{packages:?}]\n[[robot]]\nname = \"panda\"\nurdf = {:?}\n\
+         joint_acceleration = [5, 5, 5, 5, 5, 5, 5]\n\
+         cartesian = {{ speed = 200, acceleration = 1000, rot_speed = 1.0, rot_acceleration = 4.0 }}\n",
+        share.join("robots/panda_description/urdf/panda.urdf")
+    );
+    std::fs::write(&path, cell).unwrap();
+    let e = Cell::load(&path, &CellOptions::default())
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("a gripper finger"), "{e}");
+    assert!(e.contains("`panda_hand`"), "the candidates are listed: {e}");
 }

@@ -164,9 +164,20 @@ fn default_flange_is_the_end_of_the_longest_chain() {
         flange: None,
         ..demo_options()
     };
-    let chain = load_urdf(&demo(), &options).unwrap().chain;
+    let loaded = load_urdf(&demo(), &options).unwrap();
+    let chain = loaded.chain;
     assert_eq!(chain.flange_link, "finger");
     assert_eq!(chain.dof(), 4);
+    // the choice is named, as a note the binaries print
+    assert!(
+        loaded
+            .notes
+            .iter()
+            .any(|n| n
+                .contains("no flange given: the chain ends at link `finger` (4 moving joints)")),
+        "{:?}",
+        loaded.notes
+    );
 }
 
 #[test]

@@ -67,6 +67,10 @@ impl Checker<'_> {
             format!("the procedure `{}` is not declared", name.text),
         )
         .with_note(note);
+        let d = match self.suggest(&name.text) {
+            Some(s) => d.with_note(format!("help: did you mean `{s}`?")),
+            None => d,
+        };
         self.out.diagnostics.push(d);
     }
 

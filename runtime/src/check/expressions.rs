@@ -100,7 +100,7 @@ impl Checker<'_> {
                 if !n.text.is_empty() {
                     let mut d = Diagnostic::error(n.span, format!("`{}` is not declared", n.text));
                     if let Some(s) = self.suggest(&n.text) {
-                        d = d.with_note(format!("did you mean `{s}`?"));
+                        d = d.with_note(format!("help: did you mean `{s}`?"));
                     }
                     self.out.diagnostics.push(d);
                 }
@@ -198,10 +198,14 @@ impl Checker<'_> {
                     };
                 }
                 if !name.text.is_empty() {
-                    self.error(
+                    let mut d = Diagnostic::error(
                         name.span,
                         format!("the function or array `{}` is not declared", name.text),
                     );
+                    if let Some(s) = self.suggest(&name.text) {
+                        d = d.with_note(format!("help: did you mean `{s}`?"));
+                    }
+                    self.out.diagnostics.push(d);
                 }
                 self.record(e, Type::Error, None)
             }

@@ -87,11 +87,25 @@ pub enum UrdfError {
         element: String,
         message: String,
     },
-    #[error("{file}: no link named `{link}` ({what})")]
+    #[error("{file}: no link named `{link}` ({what}); the links are `{}`", .links.join("`, `"))]
     NoSuchLink {
         file: PathBuf,
         link: String,
         what: String,
+        /// Every link of the URDF, in file order.
+        links: Vec<String>,
+    },
+    #[error(
+        "{file}: the longest chain ends at `{end}`, a gripper finger (its joint and `{sibling}` branch off `{branch}`); give the flange in the cell (`flange = \"…\"`), e.g. one of `{}`",
+        .candidates.join("`, `")
+    )]
+    FingerFlange {
+        file: PathBuf,
+        end: String,
+        branch: String,
+        sibling: String,
+        /// The links of the chain from the branch point back to the root.
+        candidates: Vec<String>,
     },
     #[error("{file}: link `{link}` {message}: {source}")]
     CollisionMesh {
@@ -263,6 +277,7 @@ impl Builder<'_> {
                     file: self.file.to_path_buf(),
                     link: name.clone(),
                     what: "the flange".into(),
+                    links: robot.links.iter().map(|l| l.name.clone()).collect(),
                 })?,
             None => {
                 // The end of the longest chain: most moving joints, then most
@@ -273,6 +288,14 @@ impl Builder<'_> {
                         best = l;
                     }
                 }
+                self.refuse_finger(robot, best, &parent_joint, &children, &link_index)?;
+                let moving = depth[best].map_or(0, |d| d.0);
+                self.notes.push(format!(
+                    "{}: no flange given: the chain ends at link `{}` ({moving} moving joints); \
+                     give `flange = \"…\"` in the cell to choose another",
+                    self.file.display(),
+                    robot.links[best].name
+                ));
                 best
             }
         };
@@ -354,6 +377,60 @@ impl Builder<'_> {
         Ok(LoadedChain {
             chain,
             notes: self.notes,
+        })
+    }
+
+    /// A default chain that ends on a gripper finger (its last moving joint
+    /// branches off a link beside another moving joint, as Panda's two
+    /// fingers do) is refused: the flange is the hand, which the cell must
+    /// name.
+    fn refuse_finger(
+        &self,
+        robot: &urdf_rs::Robot,
+        end: usize,
+        parent_joint: &[Option<usize>],
+        children: &[Vec<usize>],
+        link_index: &HashMap<&str, usize>,
+    ) -> Result<(), UrdfError> {
+        // the last two moving joints of the path to `end` (a finger's tip
+        // may have a joint of its own, as the Kinova's have)
+        let mut l = end;
+        let mut found = None;
+        let mut seen = 0;
+        while let Some(ji) = parent_joint[l] {
+            let parent = link_index[robot.joints[ji].parent.link.as_str()];
+            if is_moving(&robot.joints[ji].joint_type) {
+                if let Some(s) = moving_beside(robot, parent, ji, children, link_index) {
+                    found = Some((parent, s));
+                    break;
+                }
+                seen += 1;
+                if seen == 2 {
+                    break;
+                }
+            }
+            l = parent;
+        }
+        let Some((branch, sibling)) = found else {
+            return Ok(());
+        };
+        let mut candidates = Vec::new();
+        let mut l = branch;
+        loop {
+            candidates.push(robot.links[l].name.clone());
+            match parent_joint[l] {
+                Some(ji) if candidates.len() < 4 => {
+                    l = link_index[robot.joints[ji].parent.link.as_str()];
+                }
+                _ => break,
+            }
+        }
+        Err(UrdfError::FingerFlange {
+            file: self.file.to_path_buf(),
+            end: robot.links[end].name.clone(),
+            branch: robot.links[branch].name.clone(),
+            sibling,
+            candidates,
         })
     }
 
@@ -670,6 +747,29 @@ impl Builder<'_> {
             self.dir.join(p)
         })
     }
+}
+
+/// A moving joint under `link` (directly or through fixed joints) other
+/// than `except`: its name.
+fn moving_beside(
+    robot: &urdf_rs::Robot,
+    link: usize,
+    except: usize,
+    children: &[Vec<usize>],
+    link_index: &HashMap<&str, usize>,
+) -> Option<String> {
+    let mut stack: Vec<usize> = children[link].clone();
+    while let Some(ji) = stack.pop() {
+        if ji == except {
+            continue;
+        }
+        let j = &robot.joints[ji];
+        if is_moving(&j.joint_type) {
+            return Some(j.name.clone());
+        }
+        stack.extend(&children[link_index[j.child.link.as_str()]]);
+    }
+    None
 }
 
 fn is_moving(t: &urdf_rs::JointType) -> bool {

@@ -123,6 +123,9 @@ fn cell_error(e: &CellError) -> String {
 /// The robot the table is checked on, from its cell.
 fn load_robot(cell_path: &std::path::Path, name: Option<&str>) -> Result<CellRobot, String> {
     let cell = Cell::load(cell_path, &CellOptions::from_env()).map_err(|e| cell_error(&e))?;
+    for n in &cell.notes {
+        eprintln!("note: {n}");
+    }
     let robot = match name {
         Some(n) => cell
             .robots

@@ -342,7 +342,13 @@ pub fn run(args: RunArgs) -> ExitCode {
         .to_path_buf();
     let cell_file = cell_path(&args);
     let cell = match Cell::load(&cell_file, &CellOptions::from_env()) {
-        Ok(c) => c,
+        Ok(c) => {
+            // remarks of the loading (default flange, skipped visual meshes)
+            for n in &c.notes {
+                eprintln!("note: {n}");
+            }
+            c
+        }
         Err(e) => {
             eprintln!("{}: error: {e}", cell_file.display());
             return ExitCode::from(1);

@@ -134,7 +134,11 @@ impl Machine<'_> {
                     StateArg::Var(at) => {
                         tri!(self.load(ty, at, &b, unit, Who::Local(area::STATE, n)), 'run);
                     }
-                    StateArg::Sensor(s, args) => tri!(self.sensor(s, args), 'run),
+                    StateArg::Sensor(s, args) => {
+                        // the sensor (and the clock) read at this word's time
+                        self.count = count;
+                        tri!(self.sensor(s, args), 'run)
+                    }
                 }
             }
             Op::LdInd(ty) => {

@@ -188,6 +188,20 @@ impl Machine<'_> {
     }
 
     pub(super) fn sensor(&mut self, s: Sensor, args: [i64; 2]) -> Result<(), ErrorKind> {
+        // The clock and STATION are the VM's own, passed ETAT like sensors.
+        match s {
+            Sensor::Temps => {
+                let t = self.time();
+                self.s.push(t.to_bits());
+                return Ok(());
+            }
+            Sensor::Station => {
+                let p = self.world.pose(STATION).map_err(|_| corrupt("STATION"))?;
+                self.ts.push(p);
+                return Ok(());
+            }
+            _ => {}
+        }
         self.sync_host()?;
         if let Some(v) = self.host.sensor(s, args, self.time()) {
             match v? {

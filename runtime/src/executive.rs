@@ -15,6 +15,7 @@
 
 mod cartesian;
 mod circle;
+pub mod contacts;
 mod dynamics;
 mod follow;
 mod free_move;
@@ -158,6 +159,8 @@ pub struct Executive {
     pub warnings: Vec<RunWarning>,
     /// the JUSQUA watch the last DEPLACER asks of the VM
     watch: Option<Watch>,
+    /// the collision world, what a contact does, contacts and clearances
+    pub contacts: contacts::Contacts,
     /// cartesian limits and VIA radii of the robots (Motion II)
     pub paths: joint_path::PathSettings,
     ik: IkConfig,
@@ -237,6 +240,7 @@ impl Executive {
             motions: Vec::new(),
             record_trace: true,
             paths: joint_path::PathSettings::for_cell(cell),
+            contacts: contacts::Contacts::for_cell(cell),
             ik: IkConfig::default(),
             ws: DynamicsWorkspace::default(),
         }

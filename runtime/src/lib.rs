@@ -6,6 +6,7 @@
 pub mod cell;
 pub mod check;
 pub mod codegen;
+pub mod collision;
 pub mod diagnostic;
 pub mod executive;
 pub mod fmt;

@@ -94,6 +94,16 @@ impl Executive {
             self.robots[robot].task.motion = Some(m);
             return Err(e);
         }
+        let mut q_new = [0.0; MAX_JOINTS];
+        for (q, s) in q_new.iter_mut().zip(&states[..n]) {
+            *q = s.pos;
+        }
+        if let Err((e, at)) = self.collide(robot, &q_new[..n], (m.t_prev, t), m.line, m.record) {
+            // the robot stops where the contact begins
+            m.t_prev = at;
+            self.robots[robot].task.motion = Some(m);
+            return Err(e);
+        }
         let rs = &mut self.robots[robot];
         let mut sample = AxisSample {
             position: rs.q,

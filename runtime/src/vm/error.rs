@@ -49,6 +49,10 @@ pub enum ErrorKind {
     },
     #[error("{what} is not available in this build (the motion executive and the cell are not part of it yet)")]
     NotAvailable { what: String },
+    /// An unexpected contact between two simulated solids (the robot's
+    /// first), beginning at executive time `t` [s].
+    #[error("collision of {a} with {b} at t = {t:.4} s")]
+    Collision { a: String, b: String, t: f64 },
     #[error("{statement}: {reason}")]
     Motion { statement: String, reason: String },
     #[error("joint {joint} of robot {robot}: position {value:.6} outside [{min:.6}, {max:.6}]")]

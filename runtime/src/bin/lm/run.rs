@@ -81,8 +81,6 @@ fn unavailable(a: &RunArgs) -> Option<&'static str> {
         Some("--realtime")
     } else if a.speed.is_some() {
         Some("--speed")
-    } else if a.collisions.is_some() {
-        Some("--collisions")
     } else {
         None
     }
@@ -135,10 +133,12 @@ fn write_report(
     let robots: Vec<String> = exec
         .robots
         .iter()
-        .map(|r| {
+        .enumerate()
+        .map(|(i, r)| {
             let peaks: Vec<String> = r.peak_torque.iter().map(|t| format!("{t}")).collect();
+            let clearance = clearance_json(exec.contacts.robot_clearance(i), "min_clearance_mm");
             format!(
-                "{{ \"name\": {}, \"moves\": {}, \"path_mm\": {}, \"max_joint_speed_ratio\": {}, \"max_joint_acc_ratio\": {}, \"max_tracking_error\": {}, \"peak_joint_torques\": [{}] }}",
+                "{{ \"name\": {}, \"moves\": {}, \"path_mm\": {}, \"max_joint_speed_ratio\": {}, \"max_joint_acc_ratio\": {}, \"max_tracking_error\": {}, \"peak_joint_torques\": [{}], {clearance} }}",
                 json_str(&r.name),
                 r.moves,
                 r.path_mm,
@@ -164,9 +164,11 @@ fn write_report(
     let motions: Vec<String> = exec
         .motions
         .iter()
-        .map(|m| {
+        .enumerate()
+        .map(|(i, m)| {
+            let clearance = clearance_json(exec.contacts.motion_clearance(i), "clearance_mm");
             format!(
-                "{{ \"robot\": {}, \"line\": {}, \"kind\": \"{}\", \"start_s\": {}, \"planned_s\": {}, \"end_s\": {}, \"stopped_by\": {} }}",
+                "{{ \"robot\": {}, \"line\": {}, \"kind\": \"{}\", \"start_s\": {}, \"planned_s\": {}, \"end_s\": {}, \"stopped_by\": {}, {clearance} }}",
                 m.robot,
                 m.line,
                 m.kind,
@@ -177,8 +179,23 @@ fn write_report(
             )
         })
         .collect();
+    let collisions: Vec<String> = exec
+        .contacts
+        .events
+        .iter()
+        .map(|c| {
+            format!(
+                "{{ \"t\": {}, \"line\": {}, \"a\": {}, \"b\": {} }}",
+                c.t,
+                c.line,
+                json_str(&c.a),
+                json_str(&c.b)
+            )
+        })
+        .collect();
+    let collisions = collisions.join(", ");
     let text = format!(
-        "{{ \"status\": \"{status}\", \"duration_s\": {duration},{} \"errors\": [{errors}], \"warnings\": [{warnings}], \"collisions\": [],\n  \"robots\": [{}],\n  \"motions\": [\n    {}\n  ] }}\n",
+        "{{ \"status\": \"{status}\", \"duration_s\": {duration},{} \"errors\": [{errors}], \"warnings\": [{warnings}], \"collisions\": [{collisions}],\n  \"robots\": [{}],\n  \"motions\": [\n    {}\n  ] }}\n",
         instructions.map_or(String::new(), |n| format!(" \"instructions\": {n},")),
         robots.join(", "),
         motions.join(",\n    ")
@@ -187,6 +204,20 @@ fn write_report(
 }
 
 /// `--trace`: one row per trajectory sample and robot (cli.md).
+/// `"key": mm, "clearance_bodies": [a, b]` (null and [] when nothing was
+/// measured).
+fn clearance_json(c: Option<lm::executive::contacts::ClearanceRecord>, key: &str) -> String {
+    match c {
+        Some(c) => format!(
+            "\"{key}\": {}, \"clearance_bodies\": [{}, {}]",
+            c.distance,
+            json_str(&c.a),
+            json_str(&c.b)
+        ),
+        None => format!("\"{key}\": null, \"clearance_bodies\": []"),
+    }
+}
+
 fn write_trace(path: &Path, exec: &Executive) -> std::io::Result<()> {
     let n = exec.robots.iter().map(|r| r.q.len()).max().unwrap_or(0);
     let mut out = std::io::BufWriter::new(std::fs::File::create(path)?);
@@ -332,6 +363,9 @@ pub fn run(args: RunArgs) -> ExitCode {
     };
     let mut exec = Executive::for_cell(&cell);
     exec.record_trace = args.trace.is_some() || args.plot.is_some();
+    if args.collisions == Some(Collisions::Warn) {
+        exec.contacts.on_contact = lm::executive::contacts::OnContact::Warn;
+    }
     let config = RunConfig {
         max_time: args.max_time,
         controller_ips: cell.executive.controller_ips,
@@ -353,6 +387,20 @@ pub fn run(args: RunArgs) -> ExitCode {
     drop(output);
     for w in &exec.warnings {
         eprintln!("{}:{}:1: warning: {}", w.file, w.line, w.message);
+    }
+    if exec.contacts.on_contact == lm::executive::contacts::OnContact::Warn {
+        // the executive knows the line of a contact, not its file: the
+        // program's first file (where a one-file program's lines are)
+        for c in &exec.contacts.events {
+            eprintln!(
+                "{}:{}:1: warning: collision of {} with {} at t = {:.4} s",
+                args.files[0].display(),
+                c.line,
+                c.a,
+                c.b,
+                c.t
+            );
+        }
     }
     if let Some(r) = &args.report {
         if let Err(e) = write_report(r, &result, &exec) {

@@ -1,0 +1,103 @@
+//! The one door to parry3d-f64: the robot module's shapes and meshes turned
+//! into parry shapes, and the queries the other files ask. parry is built on
+//! the same nalgebra as [`crate::math`], so poses cross as they are.
+
+pub use parry3d_f64::bounding_volume::Aabb;
+use parry3d_f64::math::Point;
+use parry3d_f64::query;
+use parry3d_f64::shape::SharedShape;
+
+use crate::math::{Iso3, Real, Vec3};
+use crate::robot::{Shape, TriMesh};
+
+/// A collision shape ready for the queries.
+#[derive(Clone)]
+pub struct CollisionShape {
+    shape: SharedShape,
+    /// radius of a sphere about the shape's origin holding it [mm]
+    pub radius: Real,
+}
+
+impl std::fmt::Debug for CollisionShape {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("CollisionShape")
+            .field("radius", &self.radius)
+            .finish()
+    }
+}
+
+impl CollisionShape {
+    fn new(shape: SharedShape) -> CollisionShape {
+        let s = shape.compute_local_bounding_sphere();
+        let radius = s.center().coords.norm() + s.radius();
+        CollisionShape { shape, radius }
+    }
+
+    /// A URDF shape, with the pose correction from the URDF's axis
+    /// convention (cylinders along z) to parry's (along y); `None` for a
+    /// degenerate mesh (no volume).
+    pub fn of(shape: &Shape) -> Option<(CollisionShape, Iso3)> {
+        let quarter_x = Iso3::rotation(Vec3::x() * std::f64::consts::FRAC_PI_2);
+        Some(match shape {
+            Shape::Box { half_extents } => (
+                CollisionShape::new(SharedShape::cuboid(
+                    half_extents.x,
+                    half_extents.y,
+                    half_extents.z,
+                )),
+                Iso3::identity(),
+            ),
+            Shape::Cylinder {
+                radius,
+                half_length,
+            } => (
+                CollisionShape::new(SharedShape::cylinder(*half_length, *radius)),
+                quarter_x,
+            ),
+            Shape::Capsule {
+                radius,
+                half_length,
+            } => (
+                CollisionShape::new(SharedShape::capsule_z(*half_length, *radius)),
+                Iso3::identity(),
+            ),
+            Shape::Sphere { radius } => (
+                CollisionShape::new(SharedShape::ball(*radius)),
+                Iso3::identity(),
+            ),
+            Shape::Mesh(m) => (CollisionShape::hull(m, false)?, Iso3::identity()),
+        })
+    }
+
+    /// The convex hull of a mesh [mm] (mirrored in x when `mirror`, for the
+    /// second finger of a gripper); `None` when the points span no volume.
+    pub fn hull(mesh: &TriMesh, mirror: bool) -> Option<CollisionShape> {
+        let sx = if mirror { -1.0 } else { 1.0 };
+        let points: Vec<Point<Real>> = mesh
+            .vertices
+            .iter()
+            .map(|v| Point::new(sx * v.x, v.y, v.z))
+            .collect();
+        SharedShape::convex_hull(&points).map(CollisionShape::new)
+    }
+
+    /// Its axis-aligned box in STATION at `pose`.
+    pub fn aabb(&self, pose: &Iso3) -> Aabb {
+        self.shape.compute_aabb(pose)
+    }
+}
+
+/// The distance between two placed shapes [mm] (0 when they overlap).
+pub fn distance(a: &CollisionShape, pa: &Iso3, b: &CollisionShape, pb: &Iso3) -> Real {
+    // every pair of the shapes made here (convex, primitives) is supported
+    query::distance(pa, &*a.shape.0, pb, &*b.shape.0).unwrap_or(0.0)
+}
+
+/// How deep two placed shapes overlap [mm] (0 when they only touch or are
+/// apart).
+pub fn penetration(a: &CollisionShape, pa: &Iso3, b: &CollisionShape, pb: &Iso3) -> Real {
+    match query::contact(pa, &*a.shape.0, pb, &*b.shape.0, 0.0) {
+        Ok(Some(c)) => (-c.dist).max(0.0),
+        _ => 0.0,
+    }
+}

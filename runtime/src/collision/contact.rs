@@ -1,0 +1,43 @@
+//! Contacts at the present poses: the checked pairs of a robot that touch
+//! (closer than [`CONTACT_TOLERANCE`]), with how deep they overlap.
+
+use super::adapter;
+use super::world::{SolidId, World};
+use super::CONTACT_TOLERANCE;
+use crate::math::Real;
+
+/// Two solids touching.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Contact {
+    pub a: SolidId,
+    pub b: SolidId,
+    /// how deep they overlap [mm] (0 when they only touch)
+    pub depth: Real,
+}
+
+impl World {
+    /// The checked pairs of robot `robot` touching now.
+    pub fn contacts(&self, robot: usize) -> Vec<Contact> {
+        let mut out = Vec::new();
+        for &(a, b) in self.pairs_of(robot) {
+            if let Some(c) = self.contact(a, b) {
+                out.push(c);
+            }
+        }
+        out
+    }
+
+    /// The contact of two solids now, if they touch.
+    pub fn contact(&self, a: SolidId, b: SolidId) -> Option<Contact> {
+        let (sa, sb) = (&self.solids[a], &self.solids[b]);
+        if super::broad::aabb_distance(&sa.aabb, &sb.aabb) > CONTACT_TOLERANCE {
+            return None;
+        }
+        let d = adapter::distance(&sa.shape, &sa.pose, &sb.shape, &sb.pose);
+        (d <= CONTACT_TOLERANCE).then(|| Contact {
+            a,
+            b,
+            depth: adapter::penetration(&sa.shape, &sa.pose, &sb.shape, &sb.pose),
+        })
+    }
+}

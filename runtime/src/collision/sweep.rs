@@ -1,0 +1,107 @@
+//! The swept check of one step: a robot going in a straight joint line from
+//! where it is placed to new joints, checked against every pair by
+//! conservative advancement. Each pair's distance d, with the bound v of how
+//! fast its two solids can approach (per unit of the step, from the motion
+//! rates of the world), is safe until the step's parameter has moved by
+//! d / v; the pair is measured again only there. However thin the solids
+//! and fast the motion, no contact is jumped over, and a contact is found
+//! within [`CONTACT_TOLERANCE`] of where it begins.
+
+use super::broad::may_meet;
+use super::world::{SolidId, World};
+use super::CONTACT_TOLERANCE;
+use crate::math::Real;
+use crate::robot::MAX_JOINTS;
+
+/// The first contact of a step.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SweepHit {
+    /// where along the step it begins, from 0 (the start) to 1 (the end)
+    pub s: Real,
+    pub a: SolidId,
+    pub b: SolidId,
+    /// the distance measured there [mm] (at most the tolerance)
+    pub distance: Real,
+}
+
+/// What one step found.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Sweep {
+    pub hit: Option<SweepHit>,
+    /// distance queries made (for the benches)
+    pub queries: u32,
+}
+
+impl World {
+    /// Moves robot `robot` from its placed joints to `q_end` along the
+    /// straight joint line, stopping at the first contact of a checked pair
+    /// that `skip` does not exclude. The robot is left placed at the contact
+    /// (or at `q_end` when there is none).
+    pub fn sweep(
+        &mut self,
+        robot: usize,
+        q_end: &[Real],
+        skip: &dyn Fn(SolidId, SolidId) -> bool,
+    ) -> Sweep {
+        let n = q_end.len().min(MAX_JOINTS);
+        let mut q0 = [0.0; MAX_JOINTS];
+        let mut dq = [0.0; MAX_JOINTS];
+        for j in 0..n {
+            q0[j] = self.robots[robot].q.get(j).copied().unwrap_or(q_end[j]);
+            dq[j] = q_end[j] - q0[j];
+        }
+        self.place(robot, q_end);
+        // the broad phase on the end boxes grown by each solid's travel
+        let mut active: Vec<(SolidId, SolidId, Real, Real)> = Vec::new();
+        for &(a, b) in self.pairs_of(robot) {
+            let ta = self.travel(a, &dq[..n]);
+            let tb = self.travel(b, &dq[..n]);
+            let (sa, sb) = (&self.solids[a], &self.solids[b]);
+            if may_meet(&sa.aabb, ta, &sb.aabb, tb) && !skip(a, b) {
+                // horizon 0: measured at the start
+                active.push((a, b, ta + tb, 0.0));
+            }
+        }
+        let mut out = Sweep::default();
+        if active.is_empty() {
+            return out;
+        }
+        let mut q = [0.0; MAX_JOINTS];
+        let mut s = 0.0;
+        loop {
+            for j in 0..n {
+                q[j] = q0[j] + s * dq[j];
+            }
+            self.place(robot, &q[..n]);
+            let mut next = Real::INFINITY;
+            for p in active.iter_mut() {
+                let (a, b, rate, horizon) = *p;
+                if horizon <= s {
+                    let d = self.distance(a, b);
+                    out.queries += 1;
+                    if d <= CONTACT_TOLERANCE {
+                        out.hit = Some(SweepHit {
+                            s,
+                            a,
+                            b,
+                            distance: d,
+                        });
+                        return out;
+                    }
+                    p.3 = if rate > 0.0 {
+                        s + d / rate
+                    } else {
+                        Real::INFINITY
+                    };
+                }
+                next = next.min(p.3);
+            }
+            if next >= 1.0 {
+                break;
+            }
+            s = next;
+        }
+        self.place(robot, q_end);
+        out
+    }
+}

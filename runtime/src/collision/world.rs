@@ -1,0 +1,325 @@
+//! The world of solids the checks run on: robot links (the URDF collision
+//! geometry of each chain body), the fingers of a robot's gripper, and fixed
+//! objects, each placed in STATION, with the pairs that are checked. Links
+//! of one robot joined by a joint (adjacent bodies, or one body) are never a
+//! pair; other pairs of one robot are (self-collision); fixed solids (and a
+//! robot's base, which stands still) are never checked against each other.
+
+use std::sync::Arc;
+
+use parry3d_f64::bounding_volume::Aabb;
+use thiserror::Error;
+
+use super::adapter::CollisionShape;
+use crate::math::{Iso3, Real};
+use crate::robot::{Chain, JointKind, TriMesh, MAX_JOINTS};
+
+/// Index of a solid in [`World::solids`].
+pub type SolidId = usize;
+
+/// What moves a solid.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Carrier {
+    /// Fixed in STATION.
+    Fixed,
+    /// Body `body` (0: the base) of robot `robot` (from 0).
+    Body { robot: usize, body: usize },
+}
+
+/// One convex shape in the world.
+#[derive(Clone, Debug)]
+pub struct Solid {
+    /// `robot/link` for a robot's link or finger, the object's name otherwise
+    pub name: String,
+    pub carrier: Carrier,
+    pub shape: CollisionShape,
+    /// the shape in its carrier's frame (a body frame, or STATION)
+    pub shape_in_carrier: Iso3,
+    /// the shape in STATION now
+    pub pose: Iso3,
+    /// its box in STATION now
+    pub aabb: Aabb,
+}
+
+/// A two-finger gripper on a robot's flange: one finger mesh [mm] (inner
+/// face x = 0, z along the tool axis), the other its mirror in x.
+#[derive(Clone, Debug)]
+pub struct FingerGeometry {
+    pub mesh: Arc<TriMesh>,
+    /// the gripper frame in the flange frame: ROBOT(i) moved back along its
+    /// z by the finger length, so the finger tips are at ROBOT(i)
+    pub gripper_in_flange: Iso3,
+    /// distance between the inner faces [mm]
+    pub opening: Real,
+}
+
+/// A robot as the world knows it.
+#[derive(Clone, Debug)]
+pub struct RobotGeometry {
+    pub name: String,
+    pub chain: Chain,
+    pub base_in_station: Iso3,
+    /// its solids, links first, then the fingers
+    pub solids: Vec<SolidId>,
+    /// the gripper and its two finger solids, if it has one
+    pub gripper: Option<(FingerGeometry, [SolidId; 2])>,
+    /// `rate[b][j]`: how far any point of body b can move per unit of joint
+    /// j [mm/rad | mm/mm] (0 for the joints after b)
+    pub rate: Vec<[Real; MAX_JOINTS]>,
+    /// joints of the last placement [rad | mm]
+    pub q: Vec<Real>,
+}
+
+/// Geometry the world cannot use.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum WorldError {
+    #[error("{solid}: its mesh spans no volume")]
+    FlatMesh { solid: String },
+}
+
+/// The solids and the pairs that are checked.
+#[derive(Clone, Debug, Default)]
+pub struct World {
+    pub solids: Vec<Solid>,
+    pub robots: Vec<RobotGeometry>,
+    /// per robot, the checked pairs with one of its solids first
+    pairs_of: Vec<Vec<(SolidId, SolidId)>>,
+}
+
+impl World {
+    /// An empty world.
+    pub fn new() -> World {
+        World::default()
+    }
+
+    /// Adds a fixed solid from a mesh [mm] placed at `pose` in STATION.
+    pub fn add_object(
+        &mut self,
+        name: &str,
+        mesh: &TriMesh,
+        pose: Iso3,
+    ) -> Result<SolidId, WorldError> {
+        let shape = CollisionShape::hull(mesh, false).ok_or_else(|| WorldError::FlatMesh {
+            solid: name.to_string(),
+        })?;
+        Ok(self.push(name.to_string(), Carrier::Fixed, shape, pose))
+    }
+
+    /// Adds a robot's links (and fingers) at joints `q`; returns its index.
+    pub fn add_robot(
+        &mut self,
+        name: &str,
+        chain: &Chain,
+        base_in_station: Iso3,
+        fingers: Option<&FingerGeometry>,
+        q: &[Real],
+    ) -> Result<usize, WorldError> {
+        let robot = self.robots.len();
+        let mut ids = Vec::new();
+        for (b, body) in chain.bodies.iter().enumerate() {
+            for link in &body.links {
+                for g in &link.collision {
+                    let solid = format!("{name}/{}", link.name);
+                    let Some((shape, fix)) = CollisionShape::of(&g.shape) else {
+                        return Err(WorldError::FlatMesh { solid });
+                    };
+                    let local = link.link_in_body * g.shape_in_link * fix;
+                    ids.push(self.push(solid, Carrier::Body { robot, body: b }, shape, local));
+                }
+            }
+        }
+        let last = chain.bodies.len() - 1;
+        let finger_ids = match fingers {
+            None => None,
+            Some(f) => {
+                let mut pair = [0; 2];
+                for (k, mirror) in [false, true].into_iter().enumerate() {
+                    let solid = format!("{name}/finger{}", k + 1);
+                    let shape = CollisionShape::hull(&f.mesh, mirror).ok_or_else(|| {
+                        WorldError::FlatMesh {
+                            solid: solid.clone(),
+                        }
+                    })?;
+                    let local = finger_in_body(chain, f, mirror);
+                    pair[k] = self.push(solid, Carrier::Body { robot, body: last }, shape, local);
+                    ids.push(pair[k]);
+                }
+                Some(pair)
+            }
+        };
+        let rate = motion_rates(chain, &ids, &self.solids);
+        self.robots.push(RobotGeometry {
+            name: name.to_string(),
+            chain: chain.clone(),
+            base_in_station,
+            solids: ids,
+            gripper: fingers.cloned().zip(finger_ids),
+            rate,
+            q: q.to_vec(),
+        });
+        self.place(robot, q);
+        self.pairs_of = self.make_pairs();
+        Ok(robot)
+    }
+
+    fn push(
+        &mut self,
+        name: String,
+        carrier: Carrier,
+        shape: CollisionShape,
+        local: Iso3,
+    ) -> SolidId {
+        let aabb = shape.aabb(&local);
+        self.solids.push(Solid {
+            name,
+            carrier,
+            shape,
+            shape_in_carrier: local,
+            pose: local,
+            aabb,
+        });
+        self.solids.len() - 1
+    }
+
+    /// Places robot `robot`'s solids at joints `q` [rad | mm].
+    pub fn place(&mut self, robot: usize, q: &[Real]) {
+        let r = &mut self.robots[robot];
+        let bodies = r.chain.body_poses(q);
+        r.q.clear();
+        r.q.extend_from_slice(q);
+        for &id in &r.solids {
+            let s = &mut self.solids[id];
+            if let Carrier::Body { body, .. } = s.carrier {
+                s.pose = r.base_in_station * bodies[body] * s.shape_in_carrier;
+                s.aabb = s.shape.aabb(&s.pose);
+            }
+        }
+    }
+
+    /// Sets the opening of robot `robot`'s gripper [mm] (the fingers move
+    /// symmetrically); no effect on a robot without one.
+    pub fn set_opening(&mut self, robot: usize, opening: Real) {
+        let r = &mut self.robots[robot];
+        let Some((f, ids)) = &mut r.gripper else {
+            return;
+        };
+        f.opening = opening;
+        for (k, &id) in ids.iter().enumerate() {
+            self.solids[id].shape_in_carrier = finger_in_body(&r.chain, f, k == 1);
+        }
+        let q = r.q.clone();
+        self.place(robot, &q);
+    }
+
+    /// The pairs checked when robot `robot` moves, its solid first.
+    pub fn pairs_of(&self, robot: usize) -> &[(SolidId, SolidId)] {
+        self.pairs_of.get(robot).map_or(&[], |p| p.as_slice())
+    }
+
+    /// Whether two solids are ever checked against each other.
+    pub fn checked(&self, a: SolidId, b: SolidId) -> bool {
+        match (self.solids[a].carrier, self.solids[b].carrier) {
+            (Carrier::Fixed, Carrier::Fixed) => false,
+            (
+                Carrier::Body {
+                    robot: ra,
+                    body: ba,
+                },
+                Carrier::Body {
+                    robot: rb,
+                    body: bb,
+                },
+            ) => ra != rb || ba.abs_diff(bb) > 1,
+            // a robot's base stands still in STATION like a fixed solid
+            (Carrier::Fixed, Carrier::Body { body, .. })
+            | (Carrier::Body { body, .. }, Carrier::Fixed) => body != 0,
+        }
+    }
+
+    fn make_pairs(&self) -> Vec<Vec<(SolidId, SolidId)>> {
+        let mut out = vec![Vec::new(); self.robots.len()];
+        for (r, pairs) in out.iter_mut().enumerate() {
+            for &a in &self.robots[r].solids {
+                for b in 0..self.solids.len() {
+                    // a pair within the robot is listed once
+                    let own = self.robots[r].solids.contains(&b);
+                    if (own && b <= a) || !self.checked(a, b) {
+                        continue;
+                    }
+                    pairs.push((a, b));
+                }
+            }
+        }
+        out
+    }
+
+    /// The bound of how far any point of solid `id` moves when its robot
+    /// goes in a straight joint line by `dq` [mm] (0 for a fixed solid).
+    pub fn travel(&self, id: SolidId, dq: &[Real]) -> Real {
+        match self.solids[id].carrier {
+            Carrier::Fixed => 0.0,
+            Carrier::Body { robot, body } => self.robots[robot].rate[body]
+                .iter()
+                .zip(dq)
+                .map(|(r, d)| r * d.abs())
+                .sum(),
+        }
+    }
+}
+
+/// A finger's shape in the flange's body frame.
+fn finger_in_body(chain: &Chain, f: &FingerGeometry, mirror: bool) -> Iso3 {
+    let half = 0.5 * f.opening;
+    let x = if mirror { -half } else { half };
+    chain.flange_in_body * f.gripper_in_flange * Iso3::translation(x, 0.0, 0.0)
+}
+
+/// `rate[b][j]` of [`RobotGeometry`]: a point p of body b moves by at most
+/// Σ_j |Δq_j|·|p − pivot_j| on a straight joint line (revolute j), or
+/// |Δq_j| (prismatic j); |p − pivot_j| is bounded along the chain by the
+/// joint offsets (and prismatic strokes) from joint j to body b, plus the
+/// radius of b's shapes about its frame. Configuration-independent, so a
+/// step that keeps within the distance found can never pass through a body.
+fn motion_rates(chain: &Chain, ids: &[SolidId], solids: &[Solid]) -> Vec<[Real; MAX_JOINTS]> {
+    let n = chain.bodies.len();
+    let mut radius = vec![0.0 as Real; n];
+    for &id in ids {
+        let s = &solids[id];
+        if let Carrier::Body { body, .. } = s.carrier {
+            let r = s.shape_in_carrier.translation.vector.norm() + s.shape.radius;
+            radius[body] = radius[body].max(r);
+        }
+    }
+    // the offset from body k's frame to body k+1's frame (joint k), its
+    // stroke included for a prismatic joint
+    let offset: Vec<Real> = chain
+        .joints
+        .iter()
+        .map(|j| {
+            let stroke = match j.kind {
+                JointKind::Prismatic => j.limits.min.abs().max(j.limits.max.abs()),
+                _ => 0.0,
+            };
+            j.origin.translation.vector.norm() + if stroke.is_finite() { stroke } else { 1e6 }
+        })
+        .collect();
+    let mut rate = vec![[0.0; MAX_JOINTS]; n];
+    for b in 1..n {
+        for j in 0..b.min(chain.joints.len()) {
+            rate[b][j] = match chain.joints[j].kind {
+                JointKind::Prismatic => 1.0,
+                _ => {
+                    // pivot of joint j = body j+1's origin
+                    let along: Real = offset[j + 1..b].iter().sum();
+                    along + radius[b]
+                }
+            };
+        }
+    }
+    rate
+}
+
+/// The length of a finger mesh along the tool axis: its largest z [mm].
+pub fn finger_length(mesh: &TriMesh) -> Real {
+    mesh.bounds().1.z
+}

@@ -1,0 +1,213 @@
+//! What a contact does (cell.md): every trajectory step of every motion is
+//! swept through the collision world ([`crate::collision`]) from the joints
+//! of the last sample to the new ones. An unexpected contact is a runtime
+//! error naming the two solids and the time, the robot stopped where the
+//! contact begins; with `--collisions warn` it is recorded (once per pair,
+//! until the pair separates) and the motion goes on. The clearance of each
+//! robot to every solid not its own is kept per motion and over the run.
+
+use crate::cell::Cell;
+use crate::collision::{Clearance, FingerGeometry, SolidId, World, CONTACT_TOLERANCE};
+use crate::math::Real;
+use crate::robot::MAX_JOINTS;
+
+use super::{ErrorKind, Executive};
+
+/// What an unexpected contact does (`lm run --collisions`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum OnContact {
+    /// a runtime error; the robot stops at the contact
+    #[default]
+    Error,
+    /// reported, and the run goes on
+    Warn,
+}
+
+/// One contact of the run (the report's `collisions`).
+#[derive(Clone, Debug, PartialEq)]
+pub struct CollisionEvent {
+    /// when it began [s]
+    pub t: Real,
+    /// the line of the statement whose motion made it
+    pub line: u32,
+    /// the robot's solid (`robot/link`)
+    pub a: String,
+    /// the other solid
+    pub b: String,
+}
+
+/// The closest approach of a robot to a solid not its own.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ClearanceRecord {
+    /// [mm]
+    pub distance: Real,
+    /// the robot's solid
+    pub a: String,
+    /// the other solid
+    pub b: String,
+}
+
+/// The executive's collision state.
+#[derive(Clone, Debug, Default)]
+pub struct Contacts {
+    pub world: World,
+    pub on_contact: OnContact,
+    /// contacts reported (with [`OnContact::Warn`], or the one that stopped
+    /// the run)
+    pub events: Vec<CollisionEvent>,
+    /// pairs touching now (reported, not reported again until apart)
+    touching: Vec<(SolidId, SolidId)>,
+    /// per motion record, the closest approach
+    motion: Vec<Option<Clearance>>,
+    /// per robot, the closest approach over the run
+    robot: Vec<Option<Clearance>>,
+}
+
+impl Contacts {
+    /// The world of the cell: its robots (links, fingers open) at their
+    /// home joints, and its objects.
+    pub fn for_cell(cell: &Cell) -> Contacts {
+        let mut world = World::new();
+        for o in &cell.objects {
+            // a mesh with no volume cannot touch anything: left out (the
+            // cell loader already refuses an empty mesh)
+            let _ = world.add_object(&o.name, &o.mesh, o.pose_in_station);
+        }
+        for r in &cell.robots {
+            let fingers = r.gripper.as_ref().map(|g| FingerGeometry {
+                gripper_in_flange: r.arm.tool_in_flange
+                    * crate::math::Iso3::translation(
+                        0.0,
+                        0.0,
+                        -crate::collision::world::finger_length(&g.finger),
+                    ),
+                mesh: g.finger.clone(),
+                opening: g.max_opening,
+            });
+            if world
+                .add_robot(
+                    &r.name,
+                    &r.arm.chain,
+                    r.arm.base_in_station,
+                    fingers.as_ref(),
+                    r.home.as_slice(),
+                )
+                .is_err()
+            {
+                // a finger mesh with no volume: the robot without fingers
+                let _ = world.add_robot(
+                    &r.name,
+                    &r.arm.chain,
+                    r.arm.base_in_station,
+                    None,
+                    r.home.as_slice(),
+                );
+            }
+        }
+        Contacts {
+            robot: vec![None; world.robots.len()],
+            world,
+            ..Contacts::default()
+        }
+    }
+
+    /// The closest approach during motion record `record`.
+    pub fn motion_clearance(&self, record: usize) -> Option<ClearanceRecord> {
+        self.named(self.motion.get(record).copied().flatten())
+    }
+
+    /// The closest approach of robot `robot` (from 0) over the run.
+    pub fn robot_clearance(&self, robot: usize) -> Option<ClearanceRecord> {
+        self.named(self.robot.get(robot).copied().flatten())
+    }
+
+    fn named(&self, c: Option<Clearance>) -> Option<ClearanceRecord> {
+        c.map(|c| ClearanceRecord {
+            distance: c.distance,
+            a: self.world.solids[c.a].name.clone(),
+            b: self.world.solids[c.b].name.clone(),
+        })
+    }
+
+    fn note_clearance(&mut self, robot: usize, record: usize) {
+        if self.motion.len() <= record {
+            self.motion.resize(record + 1, None);
+        }
+        let best = |c: &Option<Clearance>| c.map_or(Real::INFINITY, |c| c.distance);
+        let below = best(&self.motion[record]);
+        if let Some(c) = self.world.clearance(robot, below) {
+            self.motion[record] = Some(c);
+            if c.distance < best(&self.robot[robot]) {
+                self.robot[robot] = Some(c);
+            }
+        }
+    }
+}
+
+impl Executive {
+    /// Sweeps robot `robot` from its joints now to `q_new` over the step
+    /// from `t0` to `t1` [s] of the motion of `line` (report record
+    /// `record`). An unexpected contact in error mode leaves the robot at
+    /// the contact's joints and returns the error and the contact time.
+    pub(super) fn collide(
+        &mut self,
+        robot: usize,
+        q_new: &[Real],
+        (t0, t1): (Real, Real),
+        line: u32,
+        record: usize,
+    ) -> Result<(), (ErrorKind, Real)> {
+        let c = &mut self.contacts;
+        if robot >= c.world.robots.len() {
+            return Ok(());
+        }
+        let n = q_new.len().min(MAX_JOINTS);
+        let mut q0 = [0.0; MAX_JOINTS];
+        q0[..n].copy_from_slice(&self.robots[robot].q.as_slice()[..n]);
+        // from where the executive has the robot (a motion's exact end may
+        // differ from its last swept sample by rounding)
+        c.world.place(robot, &q0[..n]);
+        let mut s0 = 0.0;
+        loop {
+            let touching = &c.touching;
+            let skip = |a: SolidId, b: SolidId| touching.contains(&(a, b));
+            let sweep = c.world.sweep(robot, q_new, &skip);
+            let Some(hit) = sweep.hit else {
+                break;
+            };
+            // `hit.s` is along what was left of the step
+            let s = s0 + (1.0 - s0) * hit.s;
+            let t = t0 + s * (t1 - t0);
+            let event = CollisionEvent {
+                t,
+                line,
+                a: c.world.solids[hit.a].name.clone(),
+                b: c.world.solids[hit.b].name.clone(),
+            };
+            c.events.push(event.clone());
+            if c.on_contact == OnContact::Error {
+                let rs = &mut self.robots[robot];
+                for j in 0..n {
+                    rs.q[j] = q0[j] + s * (q_new[j] - q0[j]);
+                }
+                c.note_clearance(robot, record);
+                return Err((
+                    ErrorKind::Collision {
+                        a: event.a,
+                        b: event.b,
+                        t,
+                    },
+                    t,
+                ));
+            }
+            c.touching.push((hit.a, hit.b));
+            s0 = s;
+        }
+        // pairs that were touching and are now apart may be reported again
+        let world = &c.world;
+        c.touching
+            .retain(|&(a, b)| world.distance(a, b) <= CONTACT_TOLERANCE);
+        c.note_clearance(robot, record);
+        Ok(())
+    }
+}

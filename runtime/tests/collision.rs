@@ -1,0 +1,268 @@
+//! The collision world on cases with analytic answers: a probe meeting a
+//! box at the time and distance geometry gives, a thin probe crossing a thin
+//! plate in one 5 mm step caught (and the same plate 5 mm aside not), a
+//! folded arm's self-collision caught while its adjacent links, which
+//! overlap at every joint, are never reported, and clearances equal to the
+//! distances between boxes.
+
+use std::path::Path;
+
+use lm::collision::{World, CONTACT_TOLERANCE};
+use lm::math::{Iso3, Real, Vec3};
+use lm::robot::{parse_urdf, Chain, TriMesh, UrdfOptions};
+
+/// A box mesh [mm] centred on `c` with half extents `h`.
+fn box_mesh(c: Vec3, h: Vec3) -> TriMesh {
+    let mut vertices = Vec::new();
+    for k in 0..8 {
+        let sx = if k & 1 == 0 { -1.0 } else { 1.0 };
+        let sy = if k & 2 == 0 { -1.0 } else { 1.0 };
+        let sz = if k & 4 == 0 { -1.0 } else { 1.0 };
+        vertices.push(c + Vec3::new(sx * h.x, sy * h.y, sz * h.z));
+    }
+    let triangles = vec![
+        [0, 2, 1],
+        [1, 2, 3],
+        [4, 5, 6],
+        [5, 7, 6],
+        [0, 1, 4],
+        [1, 5, 4],
+        [2, 6, 3],
+        [3, 6, 7],
+        [0, 4, 2],
+        [2, 4, 6],
+        [1, 3, 5],
+        [3, 7, 5],
+    ];
+    TriMesh {
+        vertices,
+        triangles,
+    }
+}
+
+/// One prismatic joint along x carrying `geometry` (URDF, metres).
+fn probe(geometry: &str) -> Chain {
+    let urdf = format!(
+        r#"<robot name="probe">
+  <link name="rail"/>
+  <joint name="slide" type="prismatic">
+    <parent link="rail"/><child link="tip"/>
+    <origin xyz="0 0 0" rpy="0 0 0"/><axis xyz="1 0 0"/>
+    <limit lower="-10" upper="10" effort="1" velocity="10"/>
+  </joint>
+  <link name="tip"><collision><geometry>{geometry}</geometry></collision></link>
+</robot>"#
+    );
+    parse_urdf(&urdf, Path::new("probe.urdf"), &UrdfOptions::default())
+        .unwrap()
+        .chain
+}
+
+#[test]
+fn a_sphere_meets_a_box_where_geometry_says() {
+    // a sphere of radius 5 mm from x = 0 towards a 100 mm cube centred on
+    // x = 200: the surfaces meet when the centre is at x = 145
+    let mut w = World::new();
+    w.add_object(
+        "cube",
+        &box_mesh(Vec3::new(200.0, 0.0, 0.0), Vec3::repeat(50.0)),
+        Iso3::identity(),
+    )
+    .unwrap();
+    let chain = probe(r#"<sphere radius="0.005"/>"#);
+    let r = w
+        .add_robot("probe", &chain, Iso3::identity(), None, &[0.0])
+        .unwrap();
+    // one step of 300 mm: the contact is found inside it
+    let sweep = w.sweep(r, &[300.0], &|_, _| false);
+    let hit = sweep.hit.expect("the probe reaches the cube");
+    let x = hit.s * 300.0;
+    assert!((x - 145.0).abs() < 0.01, "contact at x = {x}");
+    assert!(hit.distance <= 0.01 && hit.distance <= CONTACT_TOLERANCE);
+    assert_eq!(w.solids[hit.a].name, "probe/tip");
+    assert_eq!(w.solids[hit.b].name, "cube");
+    // the robot is left where the contact begins
+    assert!((w.robots[r].q[0] - x).abs() < 1e-12);
+    // and the time along a step of 0.1 s from t = 1 s is the analytic one
+    let t = 1.0 + hit.s * 0.1;
+    assert!((t - (1.0 + 145.0 / 300.0 * 0.1)).abs() < 0.01 / 3000.0);
+}
+
+#[test]
+fn a_contact_begins_at_the_analytic_time_in_any_number_of_steps() {
+    // the same approach in steps of 7 mm: the step holding x = 145 finds it
+    let mut w = World::new();
+    w.add_object(
+        "cube",
+        &box_mesh(Vec3::new(200.0, 0.0, 0.0), Vec3::repeat(50.0)),
+        Iso3::identity(),
+    )
+    .unwrap();
+    let r = w
+        .add_robot(
+            "probe",
+            &probe(r#"<sphere radius="0.005"/>"#),
+            Iso3::identity(),
+            None,
+            &[0.0],
+        )
+        .unwrap();
+    let mut x0 = 0.0;
+    loop {
+        let x1 = x0 + 7.0;
+        if let Some(hit) = w.sweep(r, &[x1], &|_, _| false).hit {
+            let x = x0 + hit.s * 7.0;
+            assert!((x - 145.0).abs() < 0.01, "contact at x = {x}");
+            break;
+        }
+        assert!(x1 < 200.0, "missed");
+        x0 = x1;
+    }
+}
+
+/// A 0.2 mm plate across the x axis at x = 2.5 mm, `aside` mm off in y.
+fn plate_world(aside: Real) -> (World, usize) {
+    let mut w = World::new();
+    w.add_object(
+        "plate",
+        &box_mesh(Vec3::new(2.5, aside, 0.0), Vec3::new(0.1, 2.0, 2.0)),
+        Iso3::identity(),
+    )
+    .unwrap();
+    // a 0.2 mm probe (cube of 0.2 mm)
+    let r = w
+        .add_robot(
+            "probe",
+            &probe(r#"<box size="0.0002 0.0002 0.0002"/>"#),
+            Iso3::identity(),
+            None,
+            &[0.0],
+        )
+        .unwrap();
+    (w, r)
+}
+
+#[test]
+fn a_thin_probe_at_5000_mm_per_s_cannot_jump_a_thin_plate() {
+    // 5,000 mm/s for one 1 ms servo tick: 5 mm, from x = 0 to x = 5; both
+    // ends are clear of the plate, which lies between them
+    let (mut w, r) = plate_world(0.0);
+    let hit = w.sweep(r, &[5.0], &|_, _| false).hit.expect("caught");
+    // the probe's face (x + 0.1) meets the plate's (2.4)
+    let x = hit.s * 5.0;
+    assert!((x - 2.3).abs() < 0.01, "contact at x = {x}");
+    // the same plate 5 mm aside is not touched
+    let (mut w, r) = plate_world(5.0);
+    let sweep = w.sweep(r, &[5.0], &|_, _| false);
+    assert!(sweep.hit.is_none());
+    assert_eq!(w.robots[r].q[0], 5.0);
+}
+
+/// A planar three-link arm about z (URDF, metres): links of 400 mm, 300 mm
+/// and 300 mm as 40 mm boxes along x from each joint, overlapping their
+/// neighbours at the joints.
+fn folding_arm() -> Chain {
+    let link = |name: &str, len: f64| {
+        format!(
+            r#"<link name="{name}"><collision><origin xyz="{} 0 0"/><geometry><box size="{} 0.04 0.04"/></geometry></collision></link>"#,
+            len / 2.0,
+            len + 0.04
+        )
+    };
+    let joint = |name: &str, parent: &str, child: &str, x: f64| {
+        format!(
+            r#"<joint name="{name}" type="revolute"><parent link="{parent}"/><child link="{child}"/><origin xyz="{x} 0 0"/><axis xyz="0 0 1"/><limit lower="-3.2" upper="3.2" effort="1" velocity="1"/></joint>"#
+        )
+    };
+    let urdf = format!(
+        r#"<robot name="arm"><link name="base"/>{}{}{}{}{}{}</robot>"#,
+        joint("j1", "base", "l1", 0.0),
+        link("l1", 0.4),
+        joint("j2", "l1", "l2", 0.4),
+        link("l2", 0.3),
+        joint("j3", "l2", "l3", 0.3),
+        link("l3", 0.3),
+    );
+    parse_urdf(&urdf, Path::new("arm.urdf"), &UrdfOptions::default())
+        .unwrap()
+        .chain
+}
+
+#[test]
+fn a_folded_arm_hits_itself_and_adjacent_links_never_do() {
+    let chain = folding_arm();
+    let mut w = World::new();
+    let r = w
+        .add_robot("arm", &chain, Iso3::identity(), None, &[0.0, 0.0, 0.0])
+        .unwrap();
+    // stretched: l1–l2 and l2–l3 overlap at their joints, but they are
+    // joined by a joint: no contact
+    assert!(w.contacts(r).is_empty());
+    assert!(w.distance(0, 1) == 0.0, "the adjacent boxes do overlap");
+    // folding joint 3 back over l2 only brings l3 against l2 (adjacent):
+    // never reported
+    let sweep = w.sweep(r, &[0.0, 0.0, 3.1], &|_, _| false);
+    assert!(sweep.hit.is_none(), "{:?}", sweep.hit);
+    // folding joint 2 back lays l2 and l3 over l1: l3 (not adjacent to l1)
+    // meets it
+    let mut w = World::new();
+    let r = w
+        .add_robot("arm", &chain, Iso3::identity(), None, &[0.0, 0.0, 0.0])
+        .unwrap();
+    let hit = w
+        .sweep(r, &[0.0, 3.1, 0.0], &|_, _| false)
+        .hit
+        .expect("self-collision");
+    let names = [&w.solids[hit.a].name, &w.solids[hit.b].name];
+    assert!(
+        names.contains(&&"arm/l1".to_string()) && names.contains(&&"arm/l3".to_string()),
+        "{names:?}"
+    );
+    // analytic: l3 runs from the elbow back along l2's line when q2 = π;
+    // with a 40 mm width the boxes touch when the far end of l3 (tip at
+    // 300 mm from the elbow, 320 mm box end) clears l1's half width: the
+    // fold angle θ where the rotating pair reaches l1 satisfies
+    // sin(π − θ)·(l2 box reach) ≈ width; here it is enough that the fold is
+    // caught before it is complete
+    assert!(hit.s < 1.0);
+}
+
+#[test]
+fn clearance_is_the_distance_between_boxes() {
+    let mut w = World::new();
+    // a 20 mm cube probe at the origin, two boxes at known distances
+    w.add_object(
+        "face",
+        &box_mesh(Vec3::new(100.0, 0.0, 0.0), Vec3::new(10.0, 50.0, 50.0)),
+        Iso3::identity(),
+    )
+    .unwrap();
+    w.add_object(
+        "corner",
+        &box_mesh(Vec3::new(-60.0, -70.0, 0.0), Vec3::new(10.0, 10.0, 10.0)),
+        Iso3::identity(),
+    )
+    .unwrap();
+    let r = w
+        .add_robot(
+            "probe",
+            &probe(r#"<box size="0.02 0.02 0.02"/>"#),
+            Iso3::identity(),
+            None,
+            &[0.0],
+        )
+        .unwrap();
+    let c = w.clearance(r, Real::INFINITY).unwrap();
+    // face: 90 − 10 = 80; corner: edge to edge (−50 − (−10), −60 − (−10))
+    // = (40, 50) → √(40² + 50²) = 64.03…
+    let corner = (40.0f64.powi(2) + 50.0f64.powi(2)).sqrt();
+    assert!((c.distance - corner).abs() < 1e-6, "{}", c.distance);
+    assert_eq!(w.solids[c.b].name, "corner");
+    // moved 30 mm along x: the face is 50 mm away, the corner farther
+    w.place(r, &[30.0]);
+    let c = w.clearance(r, Real::INFINITY).unwrap();
+    assert!((c.distance - 50.0).abs() < 1e-6, "{}", c.distance);
+    assert_eq!(w.solids[c.b].name, "face");
+    // pairs whose boxes are farther than the bound are not measured
+    assert!(w.clearance(r, 49.0).is_none());
+}

@@ -218,13 +218,18 @@ fn a_folded_arm_hits_itself_and_adjacent_links_never_do() {
         names.contains(&&"arm/l1".to_string()) && names.contains(&&"arm/l3".to_string()),
         "{names:?}"
     );
-    // analytic: l3 runs from the elbow back along l2's line when q2 = π;
-    // with a 40 mm width the boxes touch when the far end of l3 (tip at
-    // 300 mm from the elbow, 320 mm box end) clears l1's half width: the
-    // fold angle θ where the rotating pair reaches l1 satisfies
-    // sin(π − θ)·(l2 box reach) ≈ width; here it is enough that the fold is
-    // caught before it is complete
-    assert!(hit.s < 1.0);
+    // analytic: with q3 = 0, l2 and l3 are one bar from the elbow (400, 0)
+    // at angle θ; l3's box spans 280..620 mm along it, ±20 mm across. Its
+    // lowest corner (280 mm out, 20 mm across) is at y = 280 sin θ − 20 |cos θ|
+    // and meets l1's top face y = 20 when, with θ = π − φ,
+    // 280 sin φ − 20 cos φ = 20
+    let (a, w) = (280.0f64, 20.0f64);
+    let alpha = w.atan2(a);
+    let phi = alpha + (w / a.hypot(w)).asin();
+    let theta = std::f64::consts::PI - phi;
+    let found = hit.s * 3.1;
+    // 1 µm along a 280 mm lever: 4e-6 rad
+    assert!((found - theta).abs() < 1e-5, "{found} vs {theta}");
 }
 
 #[test]

@@ -46,8 +46,8 @@ fn default_cell_loads() {
     );
     assert_eq!(puma.force.unwrap().stiffness, 50.0);
     assert_eq!(puma.servo, Servo::Ideal);
-    assert_eq!(cell.objects.len(), 1);
-    assert_eq!(cell.objects[0].name, "table");
+    let names: Vec<&str> = cell.objects.iter().map(|o| o.name.as_str()).collect();
+    assert_eq!(names, ["table", "cube", "pallet"]);
     assert_eq!(cell.executive.seed, 1);
 }
 

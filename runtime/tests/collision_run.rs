@@ -1,0 +1,141 @@
+//! `lm run` with collisions on the default cell: the tool driven 20 mm into
+//! the table is stopped at the contact with an error naming the finger, the
+//! table, the time and the line (trace and report written); with
+//! `--collisions warn` the contact is reported once and the run goes on; the
+//! report carries each motion's clearance and each robot's over the run.
+
+use serde_json::Value;
+use std::path::PathBuf;
+use std::process::Command;
+
+struct Out {
+    ok: bool,
+    stderr: String,
+    report: Value,
+    trace_rows: usize,
+}
+
+fn run(src: &str, tag: &str, extra: &[&str]) -> Out {
+    let dir = std::env::temp_dir().join(format!("lm-collision-{}-{tag}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let main = dir.join("main.lm");
+    std::fs::write(&main, src).unwrap();
+    let (t, r) = (dir.join("t.csv"), dir.join("r.json"));
+    let out = Command::new(env!("CARGO_BIN_EXE_lm"))
+        .current_dir(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(".."))
+        .arg("run")
+        .arg(&main)
+        .arg("--trace")
+        .arg(&t)
+        .arg("--report")
+        .arg(&r)
+        .args(extra)
+        .output()
+        .expect("run lm");
+    let report = serde_json::from_str(&std::fs::read_to_string(&r).unwrap()).unwrap();
+    let trace_rows = std::fs::read_to_string(&t).unwrap().lines().count() - 1;
+    Out {
+        ok: out.status.success(),
+        stderr: String::from_utf8_lossy(&out.stderr).into(),
+        report,
+        trace_rows,
+    }
+}
+
+/// Down to the table (fingers 174 mm above it), then a straight line that
+/// would put ROBOT(1), between the finger tips, 20 mm into the table top.
+const DIVE: &str = "PROGRAMME PLONGE;
+DEBUT
+DEPLACER AXE 2 DE -0.7;
+DEPLACER ROBOT(1) A TRSF(523.312066, -150.05, -20., 3.141593, 0.870793, 3.141593) EN CARTESIEN;
+DEPLACER AXE 2 DE 0.3;
+FIN;
+";
+
+#[test]
+fn a_tool_driven_into_the_table_is_stopped_with_an_error() {
+    let o = run(DIVE, "error", &[]);
+    assert!(!o.ok);
+    let first = o.stderr.lines().next().unwrap();
+    assert!(
+        first.ends_with(":4:1: error: collision of puma/finger1 with table at t = 1.2024 s"),
+        "{first}"
+    );
+    let rep = &o.report;
+    assert_eq!(rep["status"], "error");
+    let c = rep["collisions"].as_array().unwrap();
+    assert_eq!(c.len(), 1);
+    assert_eq!(c[0]["line"], 4);
+    assert_eq!(c[0]["a"], "puma/finger1");
+    assert_eq!(c[0]["b"], "table");
+    let t = c[0]["t"].as_f64().unwrap();
+    // the motion ends at the contact, the robot is at rest there
+    let m = rep["motions"].as_array().unwrap();
+    assert_eq!(m.len(), 2);
+    assert_eq!(m[1]["end_s"].as_f64().unwrap(), t);
+    assert!(m[1]["clearance_mm"].as_f64().unwrap() <= 1e-3);
+    assert_eq!(m[1]["clearance_bodies"][1], "table");
+    // the first motion kept its distance: the fingers 174 mm above the table
+    let c0 = m[0]["clearance_mm"].as_f64().unwrap();
+    assert!((c0 - 174.04).abs() < 0.01, "{c0}");
+    assert!(rep["robots"][0]["min_clearance_mm"].as_f64().unwrap() <= 1e-3);
+    // the trace is written up to the last sample before the contact
+    assert!(o.trace_rows > 10);
+}
+
+#[test]
+fn with_collisions_warn_the_contact_is_reported_and_the_run_goes_on() {
+    let o = run(DIVE, "warn", &["--collisions", "warn"]);
+    assert!(o.ok, "{}", o.stderr);
+    assert!(
+        o.stderr
+            .contains(":4:1: warning: collision of puma/finger1 with table at t = 1.2024 s"),
+        "{}",
+        o.stderr
+    );
+    let rep = &o.report;
+    assert_eq!(rep["status"], "ok");
+    let c = rep["collisions"].as_array().unwrap();
+    // finger 1 first; finger 2 reaches the table later on the same line;
+    // each pair once, however long it stays in
+    assert!(!c.is_empty());
+    let mut pairs: Vec<(String, String)> = c
+        .iter()
+        .map(|e| {
+            (
+                e["a"].as_str().unwrap().into(),
+                e["b"].as_str().unwrap().into(),
+            )
+        })
+        .collect();
+    let n = pairs.len();
+    pairs.dedup();
+    assert_eq!(pairs.len(), n, "a pair reported twice while touching");
+    assert!(c.iter().all(|e| e["line"] == 4));
+    assert_eq!(rep["motions"].as_array().unwrap().len(), 3);
+}
+
+#[test]
+fn a_run_that_touches_nothing_reports_its_clearances() {
+    let o = run(
+        "PROGRAMME LIBRE;\nDEBUT\nDEPLACER AXE 1 DE 0.3;\nDEPLACER AXE 2 DE -0.7;\nFIN;\n",
+        "free",
+        &[],
+    );
+    assert!(o.ok, "{}", o.stderr);
+    let rep = &o.report;
+    assert_eq!(rep["collisions"].as_array().unwrap().len(), 0);
+    let m = rep["motions"].as_array().unwrap();
+    let c: Vec<f64> = m
+        .iter()
+        .map(|m| m["clearance_mm"].as_f64().unwrap())
+        .collect();
+    // the second motion brings the arm down towards the table
+    assert!(c[1] < c[0], "{c:?}");
+    let min = rep["robots"][0]["min_clearance_mm"].as_f64().unwrap();
+    assert_eq!(min, c[1]);
+    assert!(rep["robots"][0]["clearance_bodies"][0]
+        .as_str()
+        .unwrap()
+        .starts_with("puma/"));
+}

@@ -7,10 +7,11 @@
 //! and fast the motion, no contact is jumped over, and a contact is found
 //! within [`CONTACT_TOLERANCE`] of where it begins.
 
+use super::adapter;
 use super::broad::may_meet;
-use super::world::{SolidId, World};
+use super::world::{Carrier, SolidId, World};
 use super::CONTACT_TOLERANCE;
-use crate::math::Real;
+use crate::math::{Iso3, Real};
 use crate::robot::MAX_JOINTS;
 
 /// The first contact of a step.
@@ -51,15 +52,15 @@ impl World {
             dq[j] = q_end[j] - q0[j];
         }
         self.place(robot, q_end);
-        // the broad phase on the end boxes grown by each solid's travel
+        // the broad phase on the end boxes grown by how far the pair can
+        // approach during the step
         let mut active: Vec<(SolidId, SolidId, Real, Real)> = Vec::new();
         for &(a, b) in self.pairs_of(robot) {
-            let ta = self.travel(a, &dq[..n]);
-            let tb = self.travel(b, &dq[..n]);
+            let rate = self.approach(a, b, &dq[..n]);
             let (sa, sb) = (&self.solids[a], &self.solids[b]);
-            if may_meet(&sa.aabb, ta, &sb.aabb, tb) && !skip(a, b) {
+            if may_meet(&sa.aabb, rate, &sb.aabb, 0.0) && !skip(a, b) {
                 // horizon 0: measured at the start
-                active.push((a, b, ta + tb, 0.0));
+                active.push((a, b, rate, 0.0));
             }
         }
         let mut out = Sweep::default();
@@ -72,12 +73,18 @@ impl World {
             for j in 0..n {
                 q[j] = q0[j] + s * dq[j];
             }
-            self.place(robot, &q[..n]);
+            // the body frames once per instant; only the pairs due are placed
+            let bodies = self.robots[robot].chain.body_poses(&q[..n]);
             let mut next = Real::INFINITY;
             for p in active.iter_mut() {
                 let (a, b, rate, horizon) = *p;
                 if horizon <= s {
-                    let d = self.distance(a, b);
+                    let (pa, pb) = (
+                        self.pose_at(a, robot, &bodies),
+                        self.pose_at(b, robot, &bodies),
+                    );
+                    let d =
+                        adapter::distance(&self.solids[a].shape, &pa, &self.solids[b].shape, &pb);
                     out.queries += 1;
                     if d <= CONTACT_TOLERANCE {
                         out.hit = Some(SweepHit {
@@ -86,6 +93,7 @@ impl World {
                             b,
                             distance: d,
                         });
+                        self.place(robot, &q[..n]);
                         return out;
                     }
                     p.3 = if rate > 0.0 {
@@ -101,7 +109,45 @@ impl World {
             }
             s = next;
         }
-        self.place(robot, q_end);
         out
+    }
+
+    /// Solid `id` in STATION with robot `robot`'s bodies at `bodies` (in
+    /// its base frame); other solids where they are.
+    fn pose_at(&self, id: SolidId, robot: usize, bodies: &[Iso3]) -> Iso3 {
+        match self.solids[id].carrier {
+            Carrier::Body { robot: r, body } if r == robot => {
+                self.robots[robot].base_in_station * bodies[body] * self.solids[id].shape_in_carrier
+            }
+            _ => self.solids[id].pose,
+        }
+    }
+
+    /// How far solids `a` (of the moving robot) and `b` can approach each
+    /// other when the robot goes by `dq` [mm]: the travel of `a` against
+    /// anything else; within one robot, only the joints between their two
+    /// bodies move one relative to the other (distance does not depend on
+    /// the frame it is measured in).
+    fn approach(&self, a: SolidId, b: SolidId, dq: &[Real]) -> Real {
+        match (self.solids[a].carrier, self.solids[b].carrier) {
+            (
+                Carrier::Body {
+                    robot: ra,
+                    body: ba,
+                },
+                Carrier::Body {
+                    robot: rb,
+                    body: bb,
+                },
+            ) if ra == rb => {
+                let (lo, hi) = (ba.min(bb), ba.max(bb));
+                self.robots[ra].rate[hi][lo..hi]
+                    .iter()
+                    .zip(&dq[lo.min(dq.len())..hi.min(dq.len())])
+                    .map(|(r, d)| r * d.abs())
+                    .sum()
+            }
+            _ => self.travel(a, dq),
+        }
     }
 }

@@ -253,6 +253,15 @@ impl World {
         out
     }
 
+    /// The largest [`World::travel`] of robot `robot`'s solids for `dq` [mm].
+    pub fn max_travel(&self, robot: usize, dq: &[Real]) -> Real {
+        self.robots[robot]
+            .solids
+            .iter()
+            .map(|&id| self.travel(id, dq))
+            .fold(0.0, Real::max)
+    }
+
     /// The bound of how far any point of solid `id` moves when its robot
     /// goes in a straight joint line by `dq` [mm] (0 for a fixed solid).
     pub fn travel(&self, id: SolidId, dq: &[Real]) -> Real {

@@ -61,6 +61,9 @@ pub struct Contacts {
     motion: Vec<Option<Clearance>>,
     /// per robot, the closest approach over the run
     robot: Vec<Option<Clearance>>,
+    /// per robot, the lower bounds of its pairs' distances
+    /// ([`World::clearance_tracked`])
+    bounds: Vec<Vec<Real>>,
 }
 
 impl Contacts {
@@ -106,6 +109,7 @@ impl Contacts {
         }
         Contacts {
             robot: vec![None; world.robots.len()],
+            bounds: vec![Vec::new(); world.robots.len()],
             world,
             ..Contacts::default()
         }
@@ -129,14 +133,19 @@ impl Contacts {
         })
     }
 
-    fn note_clearance(&mut self, robot: usize, record: usize) {
+    /// The clearance at the robot's new placement after a step of `dq`.
+    fn note_clearance(&mut self, robot: usize, record: usize, dq: &[Real]) {
         if self.motion.len() <= record {
             self.motion.resize(record + 1, None);
         }
+        let now = self
+            .world
+            .clearance_tracked(robot, dq, &mut self.bounds[robot]);
         let best = |c: &Option<Clearance>| c.map_or(Real::INFINITY, |c| c.distance);
-        let below = best(&self.motion[record]);
-        if let Some(c) = self.world.clearance(robot, below) {
-            self.motion[record] = Some(c);
+        if let Some(c) = now {
+            if c.distance < best(&self.motion[record]) {
+                self.motion[record] = Some(c);
+            }
             if c.distance < best(&self.robot[robot]) {
                 self.robot[robot] = Some(c);
             }
@@ -167,6 +176,10 @@ impl Executive {
         // from where the executive has the robot (a motion's exact end may
         // differ from its last swept sample by rounding)
         c.world.place(robot, &q0[..n]);
+        let mut dq = [0.0; MAX_JOINTS];
+        for j in 0..n {
+            dq[j] = q_new[j] - q0[j];
+        }
         let mut s0 = 0.0;
         loop {
             let touching = &c.touching;
@@ -190,7 +203,7 @@ impl Executive {
                 for j in 0..n {
                     rs.q[j] = q0[j] + s * (q_new[j] - q0[j]);
                 }
-                c.note_clearance(robot, record);
+                c.note_clearance(robot, record, &dq[..n]);
                 return Err((
                     ErrorKind::Collision {
                         a: event.a,
@@ -207,7 +220,7 @@ impl Executive {
         let world = &c.world;
         c.touching
             .retain(|&(a, b)| world.distance(a, b) <= CONTACT_TOLERANCE);
-        c.note_clearance(robot, record);
+        c.note_clearance(robot, record, &dq[..n]);
         Ok(())
     }
 }

@@ -62,12 +62,6 @@ fn world() -> (World, Vec<Vec<Real>>) {
     (w, qs)
 }
 
-/// The joint step into sample `i` of the cycle.
-fn dq(qs: &[Vec<Real>], i: usize) -> Vec<Real> {
-    let prev = &qs[(i + qs.len() - 1) % qs.len()];
-    qs[i].iter().zip(prev).map(|(a, b)| a - b).collect()
-}
-
 fn bench<M: Measurement + 'static>(c: &mut Criterion<M>) {
     let (mut w, qs) = world();
     assert_eq!(
@@ -78,14 +72,14 @@ fn bench<M: Measurement + 'static>(c: &mut Criterion<M>) {
         8
     );
     let mut i = 0usize;
-    let mut bounds = Vec::new();
+    let mut tracker = lm::collision::ClearanceTracker::default();
     w.place(0, &qs[0]);
     let mut step = |w: &mut World| {
         i = (i + 1) % qs.len();
         let hit = w.sweep(0, &qs[i], &|_, _| false).hit;
         // the clearance as the executive measures it: only pairs whose
         // lower bound is below the best found
-        let c = w.clearance_tracked(0, &dq(&qs, i), &mut bounds);
+        let c = w.clearance_tracked(0, &mut tracker);
         (hit.is_none(), c.map(|c| c.distance))
     };
     // the cycle touches nothing, and passes close

@@ -14,7 +14,7 @@ pub mod sweep;
 pub mod world;
 
 pub use contact::Contact;
-pub use distance::Clearance;
+pub use distance::{Clearance, ClearanceTracker};
 pub use sweep::{Sweep, SweepHit};
 pub use world::{Carrier, FingerGeometry, RobotGeometry, Solid, SolidId, World, WorldError};
 

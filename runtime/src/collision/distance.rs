@@ -4,7 +4,7 @@
 use super::adapter;
 use super::broad::aabb_distance;
 use super::world::{SolidId, World};
-use crate::math::Real;
+use crate::math::{Iso3, Real};
 
 /// The closest pair found and its distance [mm].
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -14,6 +14,16 @@ pub struct Clearance {
     pub a: SolidId,
     /// the other solid
     pub b: SolidId,
+}
+
+/// What [`World::clearance_tracked`] keeps between calls for one robot.
+#[derive(Clone, Debug, Default)]
+pub struct ClearanceTracker {
+    /// per pair of the robot, a lower bound of its distance [mm]
+    bounds: Vec<Real>,
+    /// per solid, its pose at the last call
+    moved: Vec<Option<Iso3>>,
+    order: Vec<(Real, usize)>,
 }
 
 impl World {
@@ -41,49 +51,58 @@ impl World {
         best
     }
 
-    /// The clearance of robot `robot` now, after a step of `dq` from its
-    /// last placement, with `bounds` the lower bounds of each pair's
-    /// distance kept from the last call (empty at first): a bound is
-    /// lowered by how far the pair could approach during the step and raised
-    /// to the distance of the pair's boxes, and only pairs whose bound is
-    /// below the best distance found are measured (the pair that was nearest
-    /// first). Exact, and far pairs cost a box test.
+    /// The clearance of robot `robot` now, with `tracker` kept from the
+    /// last call (empty at first): each pair's lower bound is lowered by how
+    /// far its solid moved since (from the two poses: translation plus
+    /// rotation angle × radius) and raised to the distance of the pair's
+    /// boxes; only pairs whose bound is below the best distance found are
+    /// measured (the nearest bound first). Exact, and far pairs cost a box
+    /// test.
     pub fn clearance_tracked(
         &self,
         robot: usize,
-        dq: &[Real],
-        bounds: &mut Vec<Real>,
+        tracker: &mut ClearanceTracker,
     ) -> Option<Clearance> {
         let pairs = self.pairs_of(robot);
-        if bounds.len() != pairs.len() {
-            *bounds = vec![0.0; pairs.len()];
+        if tracker.bounds.len() != pairs.len() {
+            tracker.bounds = vec![0.0; pairs.len()];
+            tracker.moved.clear();
         }
         let own = &self.robots[robot].solids;
-        let mut order: Vec<(Real, usize)> = Vec::with_capacity(pairs.len());
-        let mut last_a = usize::MAX;
-        let mut travel = 0.0;
+        // how far each solid of the robot moved since the last call
+        tracker.moved.resize(self.solids.len(), None);
+        let mut moved = vec![0.0; self.solids.len()];
+        for &id in own {
+            let s = &self.solids[id];
+            moved[id] = match tracker.moved[id] {
+                None => Real::INFINITY,
+                Some(prev) => {
+                    let d = prev.inv_mul(&s.pose);
+                    let shift = (s.pose.translation.vector - prev.translation.vector).norm();
+                    shift + d.rotation.angle() * s.shape.radius
+                }
+            };
+            tracker.moved[id] = Some(s.pose);
+        }
+        tracker.order.clear();
         for (k, &(a, b)) in pairs.iter().enumerate() {
             if own.contains(&b) {
                 continue;
             }
-            if a != last_a {
-                travel = self.travel(a, dq);
-                last_a = a;
-            }
             let (sa, sb) = (&self.solids[a], &self.solids[b]);
-            let lb = (bounds[k] - travel).max(aabb_distance(&sa.aabb, &sb.aabb));
-            bounds[k] = lb;
-            order.push((lb, k));
+            let lb = (tracker.bounds[k] - moved[a]).max(aabb_distance(&sa.aabb, &sb.aabb));
+            tracker.bounds[k] = lb;
+            tracker.order.push((lb, k));
         }
-        order.sort_by(|x, y| x.0.total_cmp(&y.0));
+        tracker.order.sort_by(|x, y| x.0.total_cmp(&y.0));
         let mut best: Option<Clearance> = None;
-        for (lb, k) in order {
+        for &(lb, k) in &tracker.order {
             if best.is_some_and(|c| lb >= c.distance) {
                 break;
             }
             let (a, b) = pairs[k];
             let d = self.distance(a, b);
-            bounds[k] = d;
+            tracker.bounds[k] = d;
             if best.is_none_or(|c| d < c.distance) {
                 best = Some(Clearance { distance: d, a, b });
             }

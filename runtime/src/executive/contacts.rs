@@ -7,7 +7,9 @@
 //! robot to every solid not its own is kept per motion and over the run.
 
 use crate::cell::Cell;
-use crate::collision::{Clearance, FingerGeometry, SolidId, World, CONTACT_TOLERANCE};
+use crate::collision::{
+    Clearance, ClearanceTracker, FingerGeometry, SolidId, World, CONTACT_TOLERANCE,
+};
 use crate::math::Real;
 use crate::robot::MAX_JOINTS;
 
@@ -61,9 +63,8 @@ pub struct Contacts {
     motion: Vec<Option<Clearance>>,
     /// per robot, the closest approach over the run
     robot: Vec<Option<Clearance>>,
-    /// per robot, the lower bounds of its pairs' distances
-    /// ([`World::clearance_tracked`])
-    bounds: Vec<Vec<Real>>,
+    /// per robot, what its clearance keeps between samples
+    trackers: Vec<ClearanceTracker>,
 }
 
 impl Contacts {
@@ -109,7 +110,7 @@ impl Contacts {
         }
         Contacts {
             robot: vec![None; world.robots.len()],
-            bounds: vec![Vec::new(); world.robots.len()],
+            trackers: vec![ClearanceTracker::default(); world.robots.len()],
             world,
             ..Contacts::default()
         }
@@ -133,14 +134,14 @@ impl Contacts {
         })
     }
 
-    /// The clearance at the robot's new placement after a step of `dq`.
-    fn note_clearance(&mut self, robot: usize, record: usize, dq: &[Real]) {
+    /// The clearance at the robot's new placement.
+    fn note_clearance(&mut self, robot: usize, record: usize) {
         if self.motion.len() <= record {
             self.motion.resize(record + 1, None);
         }
         let now = self
             .world
-            .clearance_tracked(robot, dq, &mut self.bounds[robot]);
+            .clearance_tracked(robot, &mut self.trackers[robot]);
         let best = |c: &Option<Clearance>| c.map_or(Real::INFINITY, |c| c.distance);
         if let Some(c) = now {
             if c.distance < best(&self.motion[record]) {
@@ -176,10 +177,6 @@ impl Executive {
         // from where the executive has the robot (a motion's exact end may
         // differ from its last swept sample by rounding)
         c.world.place(robot, &q0[..n]);
-        let mut dq = [0.0; MAX_JOINTS];
-        for j in 0..n {
-            dq[j] = q_new[j] - q0[j];
-        }
         let mut s0 = 0.0;
         loop {
             let touching = &c.touching;
@@ -203,7 +200,7 @@ impl Executive {
                 for j in 0..n {
                     rs.q[j] = q0[j] + s * (q_new[j] - q0[j]);
                 }
-                c.note_clearance(robot, record, &dq[..n]);
+                c.note_clearance(robot, record);
                 return Err((
                     ErrorKind::Collision {
                         a: event.a,
@@ -220,7 +217,7 @@ impl Executive {
         let world = &c.world;
         c.touching
             .retain(|&(a, b)| world.distance(a, b) <= CONTACT_TOLERANCE);
-        c.note_clearance(robot, record, &dq[..n]);
+        c.note_clearance(robot, record);
         Ok(())
     }
 }

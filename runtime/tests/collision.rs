@@ -271,3 +271,41 @@ fn clearance_is_the_distance_between_boxes() {
     // pairs whose boxes are farther than the bound are not measured
     assert!(w.clearance(r, 49.0).is_none());
 }
+
+/// The distances python-fcl (FCL 0.7, triangle-mesh BVHs) measures between
+/// the models' meshes at the poses of `benches/peers/collision_fcl.py`.
+#[test]
+fn distances_match_python_fcl_on_the_same_meshes() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+    let data: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(root.join("runtime/tests/data/collision_fcl.json")).unwrap(),
+    )
+    .unwrap();
+    let pose = |v: &serde_json::Value| {
+        let p: Vec<f64> = v
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|x| x.as_f64().unwrap())
+            .collect();
+        lm::math::trsf(p[0], p[1], p[2], p[3], p[4], p[5])
+    };
+    let cases = data["cases"].as_array().unwrap();
+    assert!(cases.len() >= 6);
+    for c in cases {
+        let mesh =
+            |k: &str| TriMesh::load(&root.join(c[k].as_str().unwrap()), Vec3::repeat(1.0)).unwrap();
+        let mut w = World::new();
+        let a = w.add_object("a", &mesh("a"), pose(&c["pose_a"])).unwrap();
+        let b = w.add_object("b", &mesh("b"), pose(&c["pose_b"])).unwrap();
+        let fcl = c["distance_mm"].as_f64().unwrap();
+        let ours = w.distance(a, b);
+        assert!(fcl > 1.0, "a case of separated meshes");
+        assert!(
+            (ours - fcl).abs() < 1e-6,
+            "{} – {}: {ours} vs FCL {fcl}",
+            c["a"],
+            c["b"]
+        );
+    }
+}

@@ -47,9 +47,10 @@ impl World {
         let n = q_end.len().min(MAX_JOINTS);
         let mut q0 = [0.0; MAX_JOINTS];
         let mut dq = [0.0; MAX_JOINTS];
-        for j in 0..n {
-            q0[j] = self.robots[robot].q.get(j).copied().unwrap_or(q_end[j]);
-            dq[j] = q_end[j] - q0[j];
+        let placed = &self.robots[robot].q;
+        for (j, (a, d)) in q0.iter_mut().zip(dq.iter_mut()).take(n).enumerate() {
+            *a = placed.get(j).copied().unwrap_or(q_end[j]);
+            *d = q_end[j] - *a;
         }
         self.place(robot, q_end);
         // the broad phase on the end boxes grown by how far the pair can
@@ -70,8 +71,8 @@ impl World {
         let mut q = [0.0; MAX_JOINTS];
         let mut s = 0.0;
         loop {
-            for j in 0..n {
-                q[j] = q0[j] + s * dq[j];
+            for ((q, a), d) in q.iter_mut().zip(&q0).zip(&dq).take(n) {
+                *q = a + s * d;
             }
             // the body frames once per instant; only the pairs due are placed
             let bodies = self.robots[robot].chain.body_poses(&q[..n]);

@@ -313,15 +313,12 @@ fn motion_rates(chain: &Chain, ids: &[SolidId], solids: &[Solid]) -> Vec<[Real; 
         })
         .collect();
     let mut rate = vec![[0.0; MAX_JOINTS]; n];
-    for b in 1..n {
-        for j in 0..b.min(chain.joints.len()) {
-            rate[b][j] = match chain.joints[j].kind {
+    for (b, row) in rate.iter_mut().enumerate().skip(1) {
+        for (j, (r, joint)) in row.iter_mut().zip(&chain.joints).take(b).enumerate() {
+            *r = match joint.kind {
                 JointKind::Prismatic => 1.0,
-                _ => {
-                    // pivot of joint j = body j+1's origin
-                    let along: Real = offset[j + 1..b].iter().sum();
-                    along + radius[b]
-                }
+                // pivot of joint j = body j+1's origin
+                _ => offset[j + 1..b].iter().sum::<Real>() + radius[b],
             };
         }
     }

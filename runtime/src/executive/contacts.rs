@@ -197,8 +197,8 @@ impl Executive {
             c.events.push(event.clone());
             if c.on_contact == OnContact::Error {
                 let rs = &mut self.robots[robot];
-                for j in 0..n {
-                    rs.q[j] = q0[j] + s * (q_new[j] - q0[j]);
+                for ((q, a), b) in rs.q.as_mut_slice().iter_mut().zip(&q0).zip(q_new) {
+                    *q = a + s * (b - a);
                 }
                 c.note_clearance(robot, record);
                 return Err((

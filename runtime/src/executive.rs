@@ -15,6 +15,7 @@
 
 mod cartesian;
 mod circle;
+pub mod contacts;
 mod dynamics;
 pub mod error;
 mod follow;
@@ -176,6 +177,8 @@ pub struct Executive {
     pub max_time: Real,
     /// the JUSQUA watch the last DEPLACER asks of the VM
     watch: Option<Watch>,
+    /// the collision world, what a contact does, contacts and clearances
+    pub contacts: contacts::Contacts,
     /// cartesian limits and VIA radii of the robots (Motion II)
     pub paths: joint_path::PathSettings,
     ik: IkConfig,
@@ -270,6 +273,7 @@ impl Executive {
             motions: Vec::new(),
             record_trace: true,
             paths: joint_path::PathSettings::for_cell(cell),
+            contacts: contacts::Contacts::for_cell(cell),
             ik: IkConfig::default(),
             ws: DynamicsWorkspace::default(),
         }

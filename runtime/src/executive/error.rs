@@ -171,6 +171,10 @@ pub enum MotionError {
     /// motion (not at the statement the program had reached).
     #[error("{error}")]
     InMotion { line: u32, error: Box<MotionError> },
+    /// An unexpected contact between two simulated solids (the robot's
+    /// first), beginning at executive time `t` [s].
+    #[error("collision of {a} with {b} at t = {t:.4} s")]
+    Collision { a: String, b: String, t: Real },
     /// `--max-time` reached while a motion runs
     #[error("the run exceeded --max-time {seconds} s of executive time")]
     MaxTime { seconds: Real },

@@ -100,8 +100,6 @@ fn unavailable(a: &RunArgs) -> Option<&'static str> {
         Some("--realtime")
     } else if a.speed.is_some() {
         Some("--speed")
-    } else if a.collisions.is_some() {
-        Some("--collisions")
     } else {
         None
     }
@@ -153,8 +151,9 @@ fn write_report(
     let robots: Vec<Value> = exec
         .robots
         .iter()
-        .map(|r| {
-            json!({
+        .enumerate()
+        .map(|(i, r)| {
+            let mut v = json!({
                 "name": r.name,
                 "moves": r.moves,
                 "path_mm": r.path_mm,
@@ -162,7 +161,9 @@ fn write_report(
                 "max_joint_acc_ratio": r.max_acc_ratio,
                 "max_tracking_error": r.max_tracking_error,
                 "peak_joint_torques": r.peak_torque,
-            })
+            });
+            clearance_json(&mut v, exec.contacts.robot_clearance(i), "min_clearance_mm");
+            v
         })
         .collect();
     let warnings: Vec<Value> = exec
@@ -173,8 +174,9 @@ fn write_report(
     let motions: Vec<Value> = exec
         .motions
         .iter()
-        .map(|m| {
-            json!({
+        .enumerate()
+        .map(|(i, m)| {
+            let mut v = json!({
                 "robot": m.robot,
                 "line": m.line,
                 "kind": m.kind.to_string(),
@@ -182,7 +184,9 @@ fn write_report(
                 "planned_s": m.planned_s,
                 "end_s": m.end_s,
                 "stopped_by": m.stopped_by,
-            })
+            });
+            clearance_json(&mut v, exec.contacts.motion_clearance(i), "clearance_mm");
+            v
         })
         .collect();
     let mut report = serde_json::Map::new();
@@ -193,13 +197,38 @@ fn write_report(
     }
     report.insert("errors".into(), json!(errors));
     report.insert("warnings".into(), json!(warnings));
-    report.insert("collisions".into(), json!([]));
+    let collisions: Vec<Value> = exec
+        .contacts
+        .events
+        .iter()
+        .map(|c| json!({ "t": c.t, "line": c.line, "a": c.a, "b": c.b }))
+        .collect();
+    report.insert("collisions".into(), json!(collisions));
     report.insert("robots".into(), json!(robots));
     report.insert("motions".into(), json!(motions));
     write_json(path, &Value::Object(report))
 }
 
 /// `--trace`: one row per trajectory sample and robot (cli.md).
+/// `"key": mm, "clearance_bodies": [a, b]` (null and [] when nothing was
+/// measured).
+/// The clearance `key` [mm] and the two bodies it was measured between
+/// (null and none when nothing was measured).
+fn clearance_json(
+    v: &mut Value,
+    c: Option<lm::executive::contacts::ClearanceRecord>,
+    key: &str,
+) {
+    let (d, bodies) = match c {
+        Some(c) => (json!(c.distance), json!([c.a, c.b])),
+        None => (Value::Null, json!([])),
+    };
+    if let Value::Object(m) = v {
+        m.insert(key.to_string(), d);
+        m.insert("clearance_bodies".to_string(), bodies);
+    }
+}
+
 fn write_trace(path: &Path, exec: &Executive) -> std::io::Result<()> {
     let n = exec.robots.iter().map(|r| r.q.len()).max().unwrap_or(0);
     let mut out = std::io::BufWriter::new(std::fs::File::create(path)?);
@@ -415,6 +444,9 @@ pub fn run(args: RunArgs) -> ExitCode {
     let mut exec = Executive::for_cell(&cell);
     exec.record_trace = args.trace.is_some() || args.plot.is_some();
     exec.max_time = args.max_time;
+    if args.collisions == Some(Collisions::Warn) {
+        exec.contacts.on_contact = lm::executive::contacts::OnContact::Warn;
+    }
     let config = RunConfig {
         max_time: args.max_time,
         controller_ips: cell.executive.controller_ips,
@@ -436,6 +468,20 @@ pub fn run(args: RunArgs) -> ExitCode {
     drop(output);
     for w in &exec.warnings {
         eprintln!("{}:{}:1: warning: {}", w.file, w.line, w.message);
+    }
+    if exec.contacts.on_contact == lm::executive::contacts::OnContact::Warn {
+        // the executive knows the line of a contact, not its file: the
+        // program's first file (where a one-file program's lines are)
+        for c in &exec.contacts.events {
+            eprintln!(
+                "{}:{}:1: warning: collision of {} with {} at t = {:.4} s",
+                args.files[0].display(),
+                c.line,
+                c.a,
+                c.b,
+                c.t
+            );
+        }
     }
     if let Some(r) = &args.report {
         if let Err(e) = write_report(r, &result, &exec) {

@@ -149,7 +149,7 @@ fn dropping_a_plane_of_a_corner_frees_one_slide() {
             }
         })
         .collect();
-    for skip in 0..3 {
+    for (skip, normal) in normals.iter().enumerate().take(3) {
         let some: Vec<Constraint> = (0..3).filter(|&i| i != skip).map(|i| cs[i]).collect();
         match solve(&some, None, &SolveOptions::default()) {
             Err(lm_geo::solve::SolveError::Underconstrained { freedoms }) => {
@@ -158,7 +158,7 @@ fn dropping_a_plane_of_a_corner_frees_one_slide() {
                     panic!("{freedoms:?}");
                 };
                 // The slide is along the dropped wall's normal.
-                let n = t.rotation * normals[skip];
+                let n = t.rotation * normal;
                 assert!(direction.cross(&n).norm() < 1e-9, "{direction:?} vs {n:?}");
             }
             other => panic!("{other:?}"),

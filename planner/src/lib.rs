@@ -149,7 +149,8 @@ pub fn plan_spec(spec: TrajSpec, cfg: &PlanConfig) -> Result<Plan, Vec<Diagnosti
         // nonsensical path would otherwise ask for all of memory)
         let total = times.last().copied().unwrap_or(0.0);
         let rows = (total / spec.period).ceil();
-        if !(rows <= cfg.max_points as f64) {
+        // a NaN row count (an undefined duration) is refused too
+        if rows.is_nan() || rows > cfg.max_points as f64 {
             return Err(vec![Diagnostic::error(
                 seg_span,
                 format!(

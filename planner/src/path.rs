@@ -391,6 +391,9 @@ impl Path {
     }
 
     /// Knots (u, s − s(u0)) on [u0, u1] by adaptive Simpson subdivision.
+    // the interval, its geometry and the sampling's three bounds: a struct
+    // for one private call site would only rename them
+    #[allow(clippy::too_many_arguments)]
     fn sample(
         &self,
         geo: &Geo,

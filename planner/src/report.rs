@@ -180,6 +180,8 @@ pub fn slowdowns(path: &Path, caps: &[Cap], profile: &Profile) -> Vec<Slowdown> 
     let k = &path.knots;
     let mut out: Vec<Slowdown> = Vec::new();
     let mut open: Option<(usize, String)> = None;
+    // i indexes the knots and the profile's b in step
+    #[allow(clippy::needless_range_loop)]
     for i in 0..k.len() {
         let v = k[i].v_wanted;
         let ratio = profile.b[i].max(0.0).sqrt() / v;

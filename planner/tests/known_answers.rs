@@ -320,7 +320,7 @@ fn an_ellipse_follows_its_varying_curvature() {
     // The normal acceleration alone meets the limit (0.9991 of it at the
     // worst sample) and never passes it.
     assert!(
-        worst <= 1.0 + 1e-4 && worst >= 0.99,
+        (0.99..=1.0 + 1e-4).contains(&worst),
         "normal acceleration / limit {worst}"
     );
     let bound = (amax * b * b / a).sqrt();

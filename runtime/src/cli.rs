@@ -4,9 +4,10 @@
 //! The library itself never prints; this module is the one place the
 //! binaries' text reaches standard output and error, so that a closed pipe
 //! or a full device is handled once:
-//! - the default SIGPIPE action is restored, so `lm dis x.lmo | head -1`
-//!   ends quietly (status 141 in a shell) like any Unix tool, instead of
-//!   failing on EPIPE at the next write;
+//! - a closed pipe (EPIPE: `lm dis x.lmo | head -1`) ends the command
+//!   quietly with status 141, as a Unix tool killed by SIGPIPE would (Rust
+//!   ignores SIGPIPE; restoring its default action would need `unsafe`,
+//!   which the libraries forbid);
 //! - a write that fails otherwise (ENOSPC: `> /dev/full`) is remembered,
 //!   the command goes on, and [`main`] turns its status into 1 with the
 //!   reason on standard error (a full stderr cannot be told anything);
@@ -26,10 +27,13 @@ pub const STACK_BYTES: usize = 1 << 30;
 /// The first failed write to standard output, if any.
 static STDOUT_ERROR: Mutex<Option<String>> = Mutex::new(None);
 
-/// Runs `command` as the binary's main: SIGPIPE to its default action, a
-/// large stack, and status 1 when standard output could not be written.
+/// The status of a command whose reader went away (128 + SIGPIPE).
+pub const BROKEN_PIPE_STATUS: i32 = 141;
+
+/// Runs `command` as the binary's main: a large stack, status 141 when
+/// standard output's reader went away, and status 1 when standard output
+/// could not be written otherwise.
 pub fn main(command: impl FnOnce() -> ExitCode + Send + 'static) -> ExitCode {
-    restore_sigpipe();
     let code = match std::thread::Builder::new()
         .name("main-command".into())
         .stack_size(STACK_BYTES)
@@ -63,6 +67,10 @@ pub fn main(command: impl FnOnce() -> ExitCode + Send + 'static) -> ExitCode {
 }
 
 fn note_stdout_error(e: &std::io::Error) {
+    if e.kind() == std::io::ErrorKind::BrokenPipe {
+        // nobody reads any more: end as SIGPIPE would, quietly
+        std::process::exit(BROKEN_PIPE_STATUS);
+    }
     if let Ok(mut g) = STDOUT_ERROR.lock() {
         g.get_or_insert_with(|| e.to_string());
     }
@@ -85,15 +93,3 @@ pub fn err(args: fmt::Arguments) {
 pub fn stdout_failed() -> bool {
     STDOUT_ERROR.lock().map(|g| g.is_some()).unwrap_or(false)
 }
-
-#[cfg(unix)]
-fn restore_sigpipe() {
-    // SAFETY: setting a signal's disposition to SIG_DFL at start-up, before
-    // any other thread exists, has no memory-safety requirement.
-    unsafe {
-        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
-    }
-}
-
-#[cfg(not(unix))]
-fn restore_sigpipe() {}

@@ -5,6 +5,7 @@
 
 pub mod cell;
 pub mod check;
+#[cfg(feature = "cli")]
 pub mod cli;
 pub mod codegen;
 pub mod collision;

@@ -71,6 +71,8 @@ fn unit_source<'a>(o: &'a ObjectFile, u: &'a Unit) -> &'a str {
 
 /// Links `objects` (all their units are taken) with the units of
 /// `libraries` that are needed.
+// A link error is built once, when linking stops: its size costs nothing.
+#[allow(clippy::result_large_err)]
 pub fn link(objects: &[ObjectFile], libraries: &[Library]) -> Result<Executable, LinkError> {
     let mut sources: Vec<String> = Vec::new();
     let mut units: Vec<LinkedUnit> = Vec::new();

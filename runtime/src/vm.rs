@@ -55,6 +55,8 @@ impl Default for RunConfig {
 }
 
 /// Runs a loaded program with the given terminal.
+// A run's error is built once, at its end: its size costs nothing.
+#[allow(clippy::result_large_err)]
 pub fn run(
     program: &Program,
     config: &RunConfig,
@@ -65,6 +67,8 @@ pub fn run(
 }
 
 /// Runs a loaded program whose physical statements go to `host`.
+// A run's error is built once, at its end: its size costs nothing.
+#[allow(clippy::result_large_err)]
 pub fn run_with(
     program: &Program,
     config: &RunConfig,

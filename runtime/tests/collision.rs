@@ -78,7 +78,11 @@ fn a_sphere_meets_a_box_where_geometry_says() {
     let hit = sweep.hit.expect("the probe reaches the cube");
     let x = hit.s * 300.0;
     assert!((x - 145.0).abs() < 0.01, "contact at x = {x}");
-    assert!(hit.distance <= 0.01 && hit.distance <= CONTACT_TOLERANCE);
+    assert!(
+        hit.distance <= CONTACT_TOLERANCE,
+        "distance {} at contact",
+        hit.distance
+    );
     assert_eq!(w.solids[hit.a].name, "probe/tip");
     assert_eq!(w.solids[hit.b].name, "cube");
     // the robot is left where the contact begins

@@ -6,7 +6,7 @@ use lm::diagnostic::FileId;
 use lm::frontend::{compile_paths, compile_sources, Depth, FsLoader};
 use lm::syntax::keywords::{reserved, Role};
 use lm::syntax::token::{Lang, TokenKind};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 fn thesis_dir() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../shared/thesis-programs")
@@ -27,8 +27,8 @@ fn lm_files() -> Vec<PathBuf> {
     v
 }
 
-fn diags(path: &PathBuf, depth: Depth) -> Vec<(u32, u32, String)> {
-    let c = compile_paths(&[path.clone()], depth, &CheckOptions::default());
+fn diags(path: &Path, depth: Depth) -> Vec<(u32, u32, String)> {
+    let c = compile_paths(&[path.to_path_buf()], depth, &CheckOptions::default());
     c.diagnostics
         .iter()
         .map(|d| {

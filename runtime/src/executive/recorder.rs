@@ -93,7 +93,8 @@ impl CartesianLevel for Recorder {
     }
 
     fn send_cartesian(&mut self, sample: &CartesianSample) -> Result<(), AxisError> {
-        if !(sample.period > 0.0) {
+        // NaN is refused too
+        if sample.period.is_nan() || sample.period <= 0.0 {
             return Err(AxisError::BadPeriod {
                 period: sample.period,
             });

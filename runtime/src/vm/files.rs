@@ -345,14 +345,14 @@ mod tests {
 
     #[test]
     fn scanner_reads_printed_forms() {
-        let mut s = Scanner::new("12, -3.5 VRAI\nVECT(1.,2.,3.) TRSF(1,2,3,0.,0.,3.141593)".into());
+        let mut s = Scanner::new("12, -3.5 VRAI\nVECT(1.,2.,3.) TRSF(1,2,3,0.,0.,3.25)".into());
         let mut none = || None;
         assert_eq!(s.read_int(&mut none), Ok(12));
         assert_eq!(s.read_real(&mut none), Ok(-3.5));
         assert_eq!(s.read_bool(&mut none), Ok(true));
         assert_eq!(s.read_vect(&mut none), Ok([1.0, 2.0, 3.0]));
         assert_eq!(s.line, 2);
-        assert_eq!(s.read_trsf(&mut none).unwrap()[5], 3.141593);
+        assert_eq!(s.read_trsf(&mut none).unwrap()[5], 3.25);
         assert!(s.at_end(&mut none));
         assert_eq!(s.read_int(&mut none), Err(InputError::End { line: 2 }));
     }

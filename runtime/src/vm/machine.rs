@@ -485,6 +485,8 @@ impl<'a> Machine<'a> {
     }
 
     /// Runs the PROGRAMME to its end.
+    // A run's error is built once, at its end: its size costs nothing.
+    #[allow(clippy::result_large_err)]
     pub fn run(mut self) -> Result<RunSummary, RuntimeError> {
         let main = self.prog.main;
         let (result, unit, pc) = match self.enter(&self.prog.units[main as usize]) {

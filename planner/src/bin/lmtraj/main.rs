@@ -32,7 +32,7 @@ use lm::traj::TrajTable;
 use lm_planner::expr::Expr;
 use lm_planner::joints::{check_table, JointCheck, JointCheckConfig, JointCheckError, Placement};
 use lm_planner::{plan, Method, PlanConfig};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 // The allocator of the `lm` binary, so that lmtraj runs as its benches
@@ -225,7 +225,7 @@ fn read_input(path: &std::path::Path) -> Option<String> {
     }
 }
 
-fn check(cli: &Cli, path: &PathBuf) -> Result<ExitCode> {
+fn check(cli: &Cli, path: &Path) -> Result<ExitCode> {
     let Some(text) = read_input(path) else {
         return Ok(ExitCode::FAILURE);
     };

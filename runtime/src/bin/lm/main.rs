@@ -65,7 +65,7 @@ enum Command {
     /// Keep compiled units in a library (.lml).
     Lib(librarian::LibArgs),
     /// Compile, link and run a program, or run an executable.
-    Run(run::RunArgs),
+    Run(Box<run::RunArgs>),
     /// Print LM-E readably, with source lines.
     Dis(dis::DisArgs),
 }
@@ -89,7 +89,7 @@ fn command() -> ExitCode {
         Command::Compile(a) => compile::run(a),
         Command::Link(a) => link::run(a),
         Command::Lib(a) => librarian::run(a),
-        Command::Run(a) => run::run(a),
+        Command::Run(a) => run::run(*a),
         Command::Dis(a) => dis::run(a),
     }
 }

@@ -214,11 +214,7 @@ fn write_report(
 /// measured).
 /// The clearance `key` [mm] and the two bodies it was measured between
 /// (null and none when nothing was measured).
-fn clearance_json(
-    v: &mut Value,
-    c: Option<lm::executive::contacts::ClearanceRecord>,
-    key: &str,
-) {
+fn clearance_json(v: &mut Value, c: Option<lm::executive::contacts::ClearanceRecord>, key: &str) {
     let (d, bodies) = match c {
         Some(c) => (json!(c.distance), json!([c.a, c.b])),
         None => (Value::Null, json!([])),
@@ -325,10 +321,7 @@ fn render_runtime(e: &RuntimeError) -> String {
         .map(char::len_utf8)
         .sum();
     let begin = start as usize + off;
-    let end = begin
-        + f.text[begin..]
-            .find(|c: char| c == ';' || c == '\n')
-            .unwrap_or(0);
+    let end = begin + f.text[begin..].find([';', '\n']).unwrap_or(0);
     let mut d = Diagnostic::error(Span::new(id, begin, end.max(begin)), e.kind.to_string());
     if let Some(h) = help {
         d = d.with_note(format!("help: {h}"));
@@ -341,7 +334,8 @@ pub fn run(args: RunArgs) -> ExitCode {
         eprintln!("error: {opt} is not implemented yet");
         return ExitCode::from(1);
     }
-    if !(args.max_time > 0.0) {
+    // NaN is refused too
+    if args.max_time.is_nan() || args.max_time <= 0.0 {
         eprintln!("error: --max-time must be a positive number of seconds");
         return ExitCode::from(2);
     }
@@ -457,7 +451,6 @@ pub fn run(args: RunArgs) -> ExitCode {
             files_dir: args.files_dir.clone(),
             allow_any_path: args.allow_any_path,
         },
-        ..RunConfig::default()
     };
     let stdin = std::io::stdin();
     let mut input = stdin.lock();

@@ -168,16 +168,16 @@ impl Machine<'_> {
                     });
                 }
                 let mut off: u64 = 0;
-                for k in 0..nd as usize {
+                for (k, &i) in idx.iter().enumerate().take(nd as usize) {
                     let bound = desc.dims[k];
-                    if idx[k] < 1 || idx[k] > bound as i64 {
+                    if i < 1 || i > bound as i64 {
                         return Err(ErrorKind::IndexOutOfBounds {
                             array: desc.name.to_string(),
-                            index: idx[k],
+                            index: i,
                             bound,
                         });
                     }
-                    off = off * bound as u64 + (idx[k] - 1) as u64;
+                    off = off * bound as u64 + (i - 1) as u64;
                 }
                 let at = desc.base as u64 + off;
                 self.last_elem = Some((desc.name.clone(), idx, nd));
@@ -449,7 +449,9 @@ impl Machine<'_> {
                     }
                     O::AbsI => {
                         let x = popi!();
-                        self.s.push(x.abs() as u64)
+                        // |i64::MIN| is not an ENTIER
+                        let a = x.checked_abs().ok_or(ErrorKind::Overflow { op: "ABS" })?;
+                        self.s.push(a as u64)
                     }
                     O::AbsR => {
                         let x = popr!();

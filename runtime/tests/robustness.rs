@@ -144,7 +144,8 @@ fn broken_pipe_ends_quietly() {
     let out = child.wait_with_output().unwrap();
     use std::os::unix::process::ExitStatusExt;
     assert!(
-        out.status.code() == Some(0) || out.status.signal() == Some(13),
+        // 141 = 128 + SIGPIPE: lm ends as a tool killed by SIGPIPE would
+        matches!(out.status.code(), Some(0) | Some(141)) || out.status.signal() == Some(13),
         "{:?} {}",
         out.status,
         stderr(&out)

@@ -44,7 +44,10 @@ fn program() -> Program {
         &mut FsLoader,
     );
     assert!(!c.has_errors(), "{:?}", c.diagnostics);
-    let objects = lm::codegen::compile_all(&c).expect("codegen");
+    let objects = c
+        .checked()
+        .and_then(|checked| lm::codegen::compile_all(checked, &c.sources, &c.root_files()))
+        .expect("codegen");
     let exe = lm::link::link(&objects, &[]).expect("link");
     Program::load(&exe).expect("load")
 }

@@ -17,7 +17,10 @@ fn exe(src: &str) -> Executable {
         &mut FsLoader,
     );
     assert!(!c.has_errors(), "{:?}", c.diagnostics);
-    let objs = lm::codegen::compile_all(&c).expect("compiles");
+    let objs = c
+        .checked()
+        .and_then(|checked| lm::codegen::compile_all(checked, &c.sources, &c.root_files()))
+        .expect("compiles");
     lm::link::link(&objs, &[]).expect("links")
 }
 

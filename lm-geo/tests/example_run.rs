@@ -92,7 +92,10 @@ fn the_robot_brings_the_gripper_to_the_solved_grasp_and_approach() {
     );
     let msgs: Vec<&str> = c.diagnostics.iter().map(|d| d.message.as_str()).collect();
     assert!(msgs.is_empty(), "{msgs:#?}");
-    let objects = lm::codegen::compile_all(&c).expect("compiles");
+    let objects = c
+        .checked()
+        .and_then(|checked| lm::codegen::compile_all(checked, &c.sources, &c.root_files()))
+        .expect("compiles");
     let exe = lm::link::link(&objects, &[]).expect("links");
     let program = Program::load(&exe).expect("loads");
     let cell = Cell::load(&dir.join("cell.toml"), &CellOptions::default()).expect("the cell");

@@ -409,16 +409,18 @@ impl<'a> UnitCompiler<'a> {
     }
 }
 
-/// Compiles the roots of a checked compilation, one object file each.
-pub fn compile_all(c: &crate::frontend::Compilation) -> Result<Vec<ObjectFile>, Diagnostic> {
-    let checked = c
-        .checked
-        .as_ref()
-        .ok_or_else(|| Diagnostic::error(Span::default(), "the compilation was not checked"))?;
-    let mut out = Vec::new();
-    for (i, &root) in c.roots.iter().enumerate() {
-        let name = c.sources.get(root).name.clone();
-        out.push(compile_file(checked, &c.sources, &c.parsed[i].file, &name)?);
-    }
-    Ok(out)
+/// Compiles the root files of a checked compilation, one object file each,
+/// named as `sources` names them. The caller (the front end's
+/// `Compilation::checked` and `root_files`) hands the pieces over, so that
+/// codegen depends on the checker's tables and the trees, not on how the
+/// front end gathered them.
+pub fn compile_all(
+    checked: &Checked,
+    sources: &SourceMap,
+    roots: &[(FileId, &ast::File)],
+) -> Result<Vec<ObjectFile>, Diagnostic> {
+    roots
+        .iter()
+        .map(|&(root, file)| compile_file(checked, sources, file, &sources.get(root).name))
+        .collect()
 }

@@ -79,6 +79,24 @@ impl Compilation {
     pub fn has_errors(&self) -> bool {
         self.diagnostics.iter().any(Diagnostic::is_error)
     }
+
+    /// The checker's tables, or an error if only the syntax was wanted
+    /// ([`Depth::Syntax`]): what code generation starts from.
+    pub fn checked(&self) -> Result<&Checked, Diagnostic> {
+        self.checked
+            .as_ref()
+            .ok_or_else(|| Diagnostic::error(Span::default(), "the compilation was not checked"))
+    }
+
+    /// The files given, each with its tree, in order (included files were
+    /// spliced into the tree that includes them).
+    pub fn root_files(&self) -> Vec<(FileId, &syntax::ast::File)> {
+        self.roots
+            .iter()
+            .zip(&self.parsed)
+            .map(|(&id, p)| (id, &p.file))
+            .collect()
+    }
 }
 
 /// Run the front end over in-memory sources `(name, text)`.

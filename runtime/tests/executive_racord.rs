@@ -24,7 +24,10 @@ fn the_axis_level_receives_every_trajectory_sample() {
     let main = root().join("examples/free_moves/main.lm");
     let c = compile_paths(&[main], Depth::Check, &CheckOptions::default());
     assert!(!c.has_errors(), "{:?}", c.diagnostics);
-    let objects = lm::codegen::compile_all(&c).unwrap();
+    let objects = c
+        .checked()
+        .and_then(|checked| lm::codegen::compile_all(checked, &c.sources, &c.root_files()))
+        .unwrap();
     let program = Program::load(&lm::link::link(&objects, &[]).unwrap()).unwrap();
     let cell = Cell::load(
         &root().join("models/cells/default.toml"),

@@ -231,7 +231,10 @@ fn motion_descriptors_are_typed_round_trip_and_are_checked_at_load() {
         &mut lm::frontend::FsLoader,
     );
     assert!(!c.has_errors(), "{:?}", c.diagnostics);
-    let objects = lm::codegen::compile_all(&c).unwrap();
+    let objects = c
+        .checked()
+        .and_then(|checked| lm::codegen::compile_all(checked, &c.sources, &c.root_files()))
+        .unwrap();
     let unit = &objects[0].units[0];
     let [line, axes] = &unit.motions[..] else {
         panic!("{:?}", unit.motions)

@@ -17,7 +17,10 @@ fn exe(src: &str) -> Executable {
         &mut FsLoader,
     );
     assert!(!c.has_errors(), "{:?}", c.diagnostics);
-    let objs = lm::codegen::compile_all(&c).unwrap();
+    let objs = c
+        .checked()
+        .and_then(|checked| lm::codegen::compile_all(checked, &c.sources, &c.root_files()))
+        .unwrap();
     lm::link::link(&objs, &[]).unwrap()
 }
 

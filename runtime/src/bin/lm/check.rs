@@ -70,7 +70,10 @@ fn link_diagnostic(c: &Compilation) -> Option<Diagnostic> {
     if !has_programme {
         return None;
     }
-    let objects = match lm::codegen::compile_all(c) {
+    let objects = match c
+        .checked()
+        .and_then(|checked| lm::codegen::compile_all(checked, &c.sources, &c.root_files()))
+    {
         Ok(o) => o,
         Err(d) => return Some(d),
     };

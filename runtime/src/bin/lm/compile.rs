@@ -43,10 +43,12 @@ pub fn objects_or_errors(files: &[PathBuf]) -> Result<Vec<ObjectFile>, Vec<(u32,
     if c.has_errors() {
         return Err(located(&c.diagnostics));
     }
-    lm::codegen::compile_all(&c).map_err(|d| {
-        eprint!("{}", render::human(&c.sources, std::slice::from_ref(&d)));
-        located(&[d])
-    })
+    c.checked()
+        .and_then(|checked| lm::codegen::compile_all(checked, &c.sources, &c.root_files()))
+        .map_err(|d| {
+            eprint!("{}", render::human(&c.sources, std::slice::from_ref(&d)));
+            located(&[d])
+        })
 }
 
 pub fn run(args: CompileArgs) -> ExitCode {

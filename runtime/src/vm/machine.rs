@@ -135,6 +135,12 @@ struct Watching {
     late: bool,
 }
 
+// The stack macros, one set for the dispatch loop and for `cold::slow`
+// (defined before the `mod` lines so the child modules see them). Each
+// takes the machine (`self` is not visible to a macro defined outside a
+// method) and how an error leaves: with a loop label, `break 'label
+// Err(..)` (the dispatch loop keeps its registers and has one exit); without,
+// `?` / `return` (the out-of-line handler returns a `Result`).
 macro_rules! tri {
     ($e:expr, $l:lifetime) => {
         match $e {
@@ -142,6 +148,82 @@ macro_rules! tri {
             Err(k) => break $l Err(k.into()),
         }
     };
+    ($e:expr) => {
+        $e?
+    };
+}
+
+/// Pops the operand stack (a `u64` word); the other pops name the type.
+macro_rules! pop {
+    ($m:ident $(, $l:lifetime)?) => {
+        tri!($m.s.pop().ok_or_else(underflow) $(, $l)?)
+    };
+}
+
+macro_rules! popi {
+    ($($t:tt)*) => {
+        pop!($($t)*) as i64
+    };
+}
+
+macro_rules! popr {
+    ($($t:tt)*) => {
+        f64::from_bits(pop!($($t)*))
+    };
+}
+
+macro_rules! popv {
+    ($m:ident $(, $l:lifetime)?) => {
+        tri!($m.vs.pop().ok_or_else(underflow) $(, $l)?)
+    };
+}
+
+macro_rules! popt {
+    ($m:ident $(, $l:lifetime)?) => {
+        tri!($m.ts.pop().ok_or_else(underflow) $(, $l)?)
+    };
+}
+
+macro_rules! popa {
+    ($m:ident $(, $l:lifetime)?) => {
+        tri!($m.adr.pop().ok_or_else(underflow) $(, $l)?)
+    };
+}
+
+/// Leaves with `ErrorKind::Unassigned` for the variable `$name`.
+macro_rules! unassigned {
+    ($name:expr, $l:lifetime) => {
+        break $l Err(ErrorKind::Unassigned { name: $name })
+    };
+    ($name:expr) => {
+        return Err(ErrorKind::Unassigned { name: $name })
+    };
+}
+
+/// Brings the machine's word counter up to `$count` and checks the time
+/// and word budget once `$count` passes the next checkpoint.
+macro_rules! budget {
+    ($m:ident, $count:expr $(, $l:lifetime)?) => {
+        if $count > $m.limit {
+            $m.count = $count;
+            tri!($m.checkpoint() $(, $l)?);
+        }
+    };
+}
+
+/// The comparison op `o` (EQ, NE, LT, LE, GT, GE of either type) on `x`
+/// and `y`: one body for the integer, real and fused compare-and-branch
+/// ops. Inlined, so each typed arm keeps its own compare instructions.
+#[inline(always)]
+fn compare<T: PartialOrd>(o: Opcode, x: T, y: T) -> bool {
+    match o {
+        Opcode::EqI | Opcode::EqR => x == y,
+        Opcode::NeI | Opcode::NeR => x != y,
+        Opcode::LtI | Opcode::LtR => x < y,
+        Opcode::LeI | Opcode::LeR => x <= y,
+        Opcode::GtI | Opcode::GtR => x > y,
+        _ => x >= y,
+    }
 }
 
 fn underflow() -> ErrorKind {
@@ -568,34 +650,6 @@ impl<'a> Machine<'a> {
         // date wherever something reads the time, and at the end.
         let mut count = self.count;
         let result: Result<(), ErrorKind> = 'run: loop {
-            macro_rules! pop {
-            () => {
-                tri!(self.s.pop().ok_or_else(underflow), 'run)
-            };
-        }
-            macro_rules! popi {
-                () => {
-                    pop!() as i64
-                };
-            }
-            macro_rules! popr {
-                () => {
-                    f64::from_bits(pop!())
-                };
-            }
-            macro_rules! budget {
-                () => {
-                    if count > self.limit {
-                        self.count = count;
-                        tri!(self.checkpoint(), 'run);
-                    }
-                };
-            }
-            macro_rules! unassigned {
-                ($name:expr) => {
-                    break 'run Err(ErrorKind::Unassigned { name: $name })
-                };
-            }
             let op = &code[pc as usize];
             pc += 1;
             count += 1;
@@ -603,87 +657,87 @@ impl<'a> Machine<'a> {
                 Op::PushK(k) => self.s.push(k),
                 Op::LdLI(n) => {
                     let Some(v) = self.ints[(b[area::INT] + n) as usize] else {
-                        unassigned!(self.local_name(unit, area::INT, n));
+                        unassigned!(self.local_name(unit, area::INT, n), 'run);
                     };
                     self.s.push(v as u64)
                 }
                 Op::LdLR(n) => {
                     let v = self.reals[(b[area::REAL] + n) as usize];
                     if v.is_nan() {
-                        unassigned!(self.local_name(unit, area::REAL, n));
+                        unassigned!(self.local_name(unit, area::REAL, n), 'run);
                     }
                     self.s.push(v.to_bits())
                 }
                 Op::LdLB(n) => {
                     let v = self.bools[(b[area::BOOL] + n) as usize];
                     if v == UNSET_B {
-                        unassigned!(self.local_name(unit, area::BOOL, n));
+                        unassigned!(self.local_name(unit, area::BOOL, n), 'run);
                     }
                     self.s.push(v as u64)
                 }
                 Op::LdGI(g) => {
                     let Some(v) = self.ints[g as usize] else {
-                        unassigned!(self.global_name(area::INT, g));
+                        unassigned!(self.global_name(area::INT, g), 'run);
                     };
                     self.s.push(v as u64)
                 }
                 Op::LdGR(g) => {
                     let v = self.reals[g as usize];
                     if v.is_nan() {
-                        unassigned!(self.global_name(area::REAL, g));
+                        unassigned!(self.global_name(area::REAL, g), 'run);
                     }
                     self.s.push(v.to_bits())
                 }
                 Op::LdGB(g) => {
                     let v = self.bools[g as usize];
                     if v == UNSET_B {
-                        unassigned!(self.global_name(area::BOOL, g));
+                        unassigned!(self.global_name(area::BOOL, g), 'run);
                     }
                     self.s.push(v as u64)
                 }
                 Op::StLI(n) => {
-                    let v = popi!();
+                    let v = popi!(self, 'run);
                     self.ints[(b[area::INT] + n) as usize] = Some(v)
                 }
                 Op::StLR(n) => {
-                    let v = popr!();
+                    let v = popr!(self, 'run);
                     self.reals[(b[area::REAL] + n) as usize] = v
                 }
                 Op::StLB(n) => {
-                    let v = pop!();
+                    let v = pop!(self, 'run);
                     self.bools[(b[area::BOOL] + n) as usize] = (v != 0) as u8
                 }
                 Op::StGI(g) => {
-                    let v = popi!();
+                    let v = popi!(self, 'run);
                     self.ints[g as usize] = Some(v)
                 }
                 Op::StGR(g) => {
-                    let v = popr!();
+                    let v = popr!(self, 'run);
                     self.reals[g as usize] = v
                 }
                 Op::StGB(g) => {
-                    let v = pop!();
+                    let v = pop!(self, 'run);
                     self.bools[g as usize] = (v != 0) as u8
                 }
                 Op::Br(t) => {
-                    budget!();
+                    budget!(self, count, 'run);
                     pc = t
                 }
                 Op::Brf(t) => {
-                    budget!();
-                    if pop!() == 0 {
+                    budget!(self, count, 'run);
+                    if pop!(self, 'run) == 0 {
                         pc = t
                     }
                 }
                 Op::Brt(t) => {
-                    budget!();
-                    if pop!() != 0 {
+                    budget!(self, count, 'run);
+                    if pop!(self, 'run) != 0 {
                         pc = t
                     }
                 }
                 Op::IntBin(o) => {
-                    let y = popi!();
-                    let x = popi!();
+                    let y = popi!(self, 'run);
+                    let x = popi!(self, 'run);
                     let v = tri!(int_op(o, x, y), 'run);
                     self.s.push(v as u64)
                 }
@@ -716,7 +770,7 @@ impl<'a> Machine<'a> {
                 }
                 Op::TopBin(o, y) => {
                     count += 1;
-                    let a = popi!();
+                    let a = popi!(self, 'run);
                     let Some(c) = self.src(y, b[area::INT]) else {
                         break 'run Err(self.src_name(y, unit));
                     };
@@ -725,13 +779,13 @@ impl<'a> Machine<'a> {
                 }
                 Op::BinStG(o, g) => {
                     count += 1;
-                    let c = popi!();
-                    let a = popi!();
+                    let c = popi!(self, 'run);
+                    let a = popi!(self, 'run);
                     self.ints[g as usize] = Some(tri!(int_op(o, a, c), 'run))
                 }
                 Op::TopBinStG(o, y, g) => {
                     count += 2;
-                    let a = popi!();
+                    let a = popi!(self, 'run);
                     let Some(c) = self.src(y, b[area::INT]) else {
                         break 'run Err(self.src_name(y, unit));
                     };
@@ -764,7 +818,7 @@ impl<'a> Machine<'a> {
                     exit,
                 } => {
                     count += 4;
-                    budget!();
+                    budget!(self, count, 'run);
                     let ib = b[area::INT];
                     let Some(v) = self.src(var, ib) else {
                         break 'run Err(self.src_name(var, unit));
@@ -788,7 +842,7 @@ impl<'a> Machine<'a> {
                 }
                 Op::NextI { var, step, top } => {
                     count += 4;
-                    budget!();
+                    budget!(self, count, 'run);
                     let ib = b[area::INT];
                     let Some(v) = self.src(var, ib) else {
                         break 'run Err(self.src_name(var, unit));
@@ -820,7 +874,7 @@ impl<'a> Machine<'a> {
                     body,
                 } => {
                     count += 9;
-                    budget!();
+                    budget!(self, count, 'run);
                     let ib = b[area::INT];
                     let Some(v) = self.src(var, ib) else {
                         break 'run Err(self.src_name(var, unit));
@@ -847,28 +901,20 @@ impl<'a> Machine<'a> {
                 }
                 Op::CmpBrf(c, x, y, t) => {
                     count += 3;
-                    budget!();
+                    budget!(self, count, 'run);
                     let Some(a) = self.src(x, b[area::INT]) else {
                         break 'run Err(self.src_name(x, unit));
                     };
                     let Some(d) = self.src(y, b[area::INT]) else {
                         break 'run Err(self.src_name(y, unit));
                     };
-                    let r = match c {
-                        Opcode::EqI => a == d,
-                        Opcode::NeI => a != d,
-                        Opcode::LtI => a < d,
-                        Opcode::LeI => a <= d,
-                        Opcode::GtI => a > d,
-                        _ => a >= d,
-                    };
-                    if !r {
+                    if !compare(c, a, d) {
                         pc = t
                     }
                 }
                 Op::Plain(o @ (Opcode::AddR | Opcode::SubR | Opcode::MulR | Opcode::DivR)) => {
-                    let y = popr!();
-                    let x = popr!();
+                    let y = popr!(self, 'run);
+                    let x = popr!(self, 'run);
                     let (v, name) = match o {
                         Opcode::AddR => (x + y, "+"),
                         Opcode::SubR => (x - y, "-"),
@@ -886,7 +932,7 @@ impl<'a> Machine<'a> {
                     self.s.push(v.to_bits())
                 }
                 Op::Plain(Opcode::I2R) => {
-                    let x = popi!();
+                    let x = popi!(self, 'run);
                     self.s.push((x as f64).to_bits())
                 }
                 Op::Plain(
@@ -897,17 +943,9 @@ impl<'a> Machine<'a> {
                     | Opcode::GtI
                     | Opcode::GeI),
                 ) => {
-                    let y = popi!();
-                    let x = popi!();
-                    let r = match o {
-                        Opcode::EqI => x == y,
-                        Opcode::NeI => x != y,
-                        Opcode::LtI => x < y,
-                        Opcode::LeI => x <= y,
-                        Opcode::GtI => x > y,
-                        _ => x >= y,
-                    };
-                    self.s.push(r as u64)
+                    let y = popi!(self, 'run);
+                    let x = popi!(self, 'run);
+                    self.s.push(compare(o, x, y) as u64)
                 }
                 Op::Plain(
                     o @ (Opcode::EqR
@@ -917,17 +955,9 @@ impl<'a> Machine<'a> {
                     | Opcode::GtR
                     | Opcode::GeR),
                 ) => {
-                    let y = popr!();
-                    let x = popr!();
-                    let r = match o {
-                        Opcode::EqR => x == y,
-                        Opcode::NeR => x != y,
-                        Opcode::LtR => x < y,
-                        Opcode::LeR => x <= y,
-                        Opcode::GtR => x > y,
-                        _ => x >= y,
-                    };
-                    self.s.push(r as u64)
+                    let y = popr!(self, 'run);
+                    let x = popr!(self, 'run);
+                    self.s.push(compare(o, x, y) as u64)
                 }
                 // Everything else runs out of line, so the hot arms above keep
                 // their registers.

@@ -17,59 +17,11 @@ impl Machine<'_> {
     ) -> Result<Flow, ErrorKind> {
         let prog = self.prog;
         let b = *b;
-        macro_rules! tri {
-            ($e:expr, $l:lifetime) => {
-                $e?
-            };
-        }
-        macro_rules! pop {
-            () => {
-                self.s.pop().ok_or_else(underflow)?
-            };
-        }
-        macro_rules! popi {
-            () => {
-                pop!() as i64
-            };
-        }
-        macro_rules! popr {
-            () => {
-                f64::from_bits(pop!())
-            };
-        }
-        macro_rules! popv {
-            () => {
-                self.vs.pop().ok_or_else(underflow)?
-            };
-        }
-        macro_rules! popt {
-            () => {
-                self.ts.pop().ok_or_else(underflow)?
-            };
-        }
-        macro_rules! popa {
-            () => {
-                self.adr.pop().ok_or_else(underflow)?
-            };
-        }
         macro_rules! pushr {
             ($x:expr, $op:expr) => {{
                 let x = fin($x, $op)?;
                 self.s.push(x.to_bits())
             }};
-        }
-        macro_rules! unassigned {
-            ($name:expr) => {
-                return Err(ErrorKind::Unassigned { name: $name })
-            };
-        }
-        macro_rules! budget {
-            () => {
-                if count > self.limit {
-                    self.count = count;
-                    self.checkpoint()?;
-                }
-            };
         }
         macro_rules! cell {
             ($v:expr, $len:expr) => {{
@@ -126,24 +78,24 @@ impl Machine<'_> {
             Op::AdGF(g) => self.adr.push(self.g0 + g),
             Op::LdA(ty, n) => {
                 let at = self.refs[(b[area::REF] + n) as usize];
-                tri!(self.load(ty, at, &b, unit, Who::Local(area::REF, n)), 'run);
+                tri!(self.load(ty, at, &b, unit, Who::Local(area::REF, n)));
             }
             Op::LdE(ty, n) => {
                 let st = self.states[(b[area::STATE] + n) as usize].clone();
                 match st {
                     StateArg::Var(at) => {
-                        tri!(self.load(ty, at, &b, unit, Who::Local(area::STATE, n)), 'run);
+                        tri!(self.load(ty, at, &b, unit, Who::Local(area::STATE, n)));
                     }
                     StateArg::Sensor(s, args) => {
                         // the sensor (and the clock) read at this word's time
                         self.count = count;
-                        tri!(self.sensor(s, args), 'run)
+                        tri!(self.sensor(s, args))
                     }
                 }
             }
             Op::LdInd(ty) => {
-                let at = popa!();
-                tri!(self.load(ty, at, &b, unit, Who::Elem), 'run);
+                let at = popa!(self);
+                tri!(self.load(ty, at, &b, unit, Who::Elem));
             }
             Op::AdL(ar, n) => self.adr.push(b[ar as usize] + n),
             Op::AdG(s) => self.adr.push(s),
@@ -155,9 +107,9 @@ impl Machine<'_> {
             Op::AdX(nd) => {
                 let mut idx = [1i64; 3];
                 for k in (0..nd as usize).rev() {
-                    idx[k] = popi!();
+                    idx[k] = popi!(self);
                 }
-                let d = popa!();
+                let d = popa!(self);
                 let d = cell!(d, self.arrays.len());
                 let desc = &self.arrays[d];
                 if desc.nd != nd {
@@ -184,65 +136,65 @@ impl Machine<'_> {
                 self.adr.push(at as u32)
             }
             Op::AdRobot => {
-                let i = popi!();
-                let f = tri!(self.robot_frame(i), 'run);
+                let i = popi!(self);
+                let f = tri!(self.robot_frame(i));
                 self.adr.push(f)
             }
             Op::AdStation => self.adr.push(STATION),
             Op::AdState(s) => {
-                let args = tri!(self.pop_sensor_args(s), 'run);
+                let args = tri!(self.pop_sensor_args(s));
                 self.sts.push(StateArg::Sensor(s, args))
             }
             Op::AdToState => {
-                let a = popa!();
+                let a = popa!(self);
                 self.sts.push(StateArg::Var(a))
             }
             Op::StLV(n) => {
-                let v = popv!();
+                let v = popv!(self);
                 self.vecs[(b[area::VEC] + n) as usize] = v
             }
             Op::StLT(n) => {
-                let v = popt!();
+                let v = popt!(self);
                 self.trsfs[(b[area::TRSF] + n) as usize] = v
             }
             Op::StGV(g) => {
-                let v = popv!();
+                let v = popv!(self);
                 self.vecs[g as usize] = v
             }
             Op::StGT(g) => {
-                let v = popt!();
+                let v = popt!(self);
                 self.trsfs[g as usize] = v
             }
             Op::StInd(ty) => {
-                let at = popa!();
+                let at = popa!(self);
                 match ty {
                     Type::Int => {
-                        let v = popi!();
+                        let v = popi!(self);
                         let i = cell!(at, self.ints.len());
                         self.ints[i] = Some(v)
                     }
                     Type::Real => {
-                        let v = popr!();
+                        let v = popr!(self);
                         let i = cell!(at, self.reals.len());
                         self.reals[i] = v
                     }
                     Type::Bool => {
-                        let v = pop!();
+                        let v = pop!(self);
                         let i = cell!(at, self.bools.len());
                         self.bools[i] = (v != 0) as u8
                     }
                     Type::Vec => {
-                        let v = popv!();
+                        let v = popv!(self);
                         let i = cell!(at, self.vecs.len());
                         self.vecs[i] = v
                     }
                     Type::Trsf => {
-                        let v = popt!();
+                        let v = popt!(self);
                         let i = cell!(at, self.trsfs.len());
                         self.trsfs[i] = v
                     }
                     Type::Frame => {
-                        let v = popt!();
+                        let v = popt!(self);
                         let f = cell!(at, self.world.len() as usize) as u32;
                         if let Err(e) = self.world.assign(f, v) {
                             return Err(self.world_err(unit, &b, f, e));
@@ -252,39 +204,39 @@ impl Machine<'_> {
                 }
             }
             Op::Call(target) => {
-                budget!();
+                budget!(self, count);
                 if self.calls.len() >= MAX_DEPTH {
                     return Err(ErrorKind::StackOverflow { depth: MAX_DEPTH });
                 }
                 let callee = &prog.units[target as usize];
-                let nb = tri!(self.enter(callee), 'run);
+                let nb = tri!(self.enter(callee));
                 for p in callee.params.iter().rev() {
                     match *p {
                         ParamPlan::Val(ar, slot) => {
                             let at = (nb[ar] + slot) as usize;
                             match ar {
-                                area::INT => self.ints[at] = Some(popi!()),
-                                area::REAL => self.reals[at] = popr!(),
-                                area::BOOL => self.bools[at] = (pop!() != 0) as u8,
-                                area::VEC => self.vecs[at] = popv!(),
-                                _ => self.trsfs[at] = popt!(),
+                                area::INT => self.ints[at] = Some(popi!(self)),
+                                area::REAL => self.reals[at] = popr!(self),
+                                area::BOOL => self.bools[at] = (pop!(self) != 0) as u8,
+                                area::VEC => self.vecs[at] = popv!(self),
+                                _ => self.trsfs[at] = popt!(self),
                             }
                         }
                         ParamPlan::ValFrame(slot) => {
-                            let p = popt!();
+                            let p = popt!(self);
                             self.world.frames[(nb[area::FRAME] + slot) as usize].pose = Some(p)
                         }
                         ParamPlan::Ref(slot) => {
-                            self.refs[(nb[area::REF] + slot) as usize] = popa!()
+                            self.refs[(nb[area::REF] + slot) as usize] = popa!(self)
                         }
                         ParamPlan::Array(slot) => {
-                            let d = popa!();
+                            let d = popa!(self);
                             let d = cell!(d, self.arrays.len());
                             let desc = self.arrays[d].clone();
                             self.arrays[(nb[area::ARRAY] + slot) as usize] = desc
                         }
                         ParamPlan::State(slot) => {
-                            let st = tri!(self.sts.pop().ok_or_else(underflow), 'run);
+                            let st = tri!(self.sts.pop().ok_or_else(underflow));
                             self.states[(nb[area::STATE] + slot) as usize] = st
                         }
                     }
@@ -301,7 +253,7 @@ impl Machine<'_> {
                 });
             }
             Op::CycEnd(t) => {
-                budget!();
+                budget!(self, count);
                 let key = (unit, pc);
                 let done = match self.cycles_done.iter_mut().find(|(k, _)| *k == key) {
                     Some((_, n)) => {
@@ -332,9 +284,9 @@ impl Machine<'_> {
                 .line
                 .extend_from_slice(prog.units[unit as usize].strings[k as usize].as_bytes()),
             Op::Lier(par) => {
-                let t = if par { Some(popt!()) } else { None };
-                let r2 = popa!();
-                let r1 = popa!();
+                let t = if par { Some(popt!(self)) } else { None };
+                let r2 = popa!(self);
+                let r1 = popa!(self);
                 let n = self.world.len() as usize;
                 let (r1, r2) = (cell!(r1, n) as u32, cell!(r2, n) as u32);
                 if let Err(e) = self.world.lier(r1, r2, t) {
@@ -342,8 +294,8 @@ impl Machine<'_> {
                 }
             }
             Op::Delier(de) => {
-                let r2 = if de { Some(popa!()) } else { None };
-                let r1 = popa!();
+                let r2 = if de { Some(popa!(self)) } else { None };
+                let r1 = popa!(self);
                 let n = self.world.len() as usize;
                 let r1 = cell!(r1, n) as u32;
                 let r2 = match r2 {
@@ -354,36 +306,36 @@ impl Machine<'_> {
             }
             Op::Sensor(s) => {
                 self.count = count;
-                let args = tri!(self.pop_sensor_args(s), 'run);
-                tri!(self.sensor(s, args), 'run)
+                let args = tri!(self.pop_sensor_args(s));
+                tri!(self.sensor(s, args))
             }
             Op::Plain(o) => {
                 use Opcode as O;
                 match o {
                     O::AddI | O::SubI | O::MulI | O::DivI => {
-                        let y = popi!();
-                        let x = popi!();
+                        let y = popi!(self);
+                        let x = popi!(self);
                         let op = match o {
                             O::AddI => IntOp::Add,
                             O::SubI => IntOp::Sub,
                             O::MulI => IntOp::Mul,
                             _ => IntOp::Div,
                         };
-                        let v = tri!(int_op(op, x, y), 'run);
+                        let v = tri!(int_op(op, x, y));
                         self.s.push(v as u64)
                     }
                     O::NegI => {
-                        let x = popi!();
-                        let v = tri!(int_op(IntOp::Sub, 0, x), 'run);
+                        let x = popi!(self);
+                        let v = tri!(int_op(IntOp::Sub, 0, x));
                         self.s.push(v as u64)
                     }
                     O::NegR => {
-                        let x = popr!();
+                        let x = popr!(self);
                         self.s.push((-x).to_bits())
                     }
                     O::EqB | O::NeB | O::And | O::Or => {
-                        let y = pop!() != 0;
-                        let x = pop!() != 0;
+                        let y = pop!(self) != 0;
+                        let x = pop!(self) != 0;
                         let r = match o {
                             O::EqB => x == y,
                             O::NeB => x != y,
@@ -393,54 +345,54 @@ impl Machine<'_> {
                         self.s.push(r as u64)
                     }
                     O::Not => {
-                        let x = pop!();
+                        let x = pop!(self);
                         self.s.push((x == 0) as u64)
                     }
                     O::AddV | O::SubV => {
-                        let y = popv!();
-                        let x = popv!();
+                        let y = popv!(self);
+                        let x = popv!(self);
                         let v = if o == O::AddV { x + y } else { x - y };
-                        let v = tri!(fin_v(v, if o == O::AddV { "+" } else { "-" }), 'run);
+                        let v = tri!(fin_v(v, if o == O::AddV { "+" } else { "-" }));
                         self.vs.push(v)
                     }
                     O::NegV => {
-                        let x = popv!();
+                        let x = popv!(self);
                         self.vs.push(-x)
                     }
                     O::MulRV => {
-                        let k = popr!();
-                        let v = popv!();
-                        let r = tri!(fin_v(v * k, "*"), 'run);
+                        let k = popr!(self);
+                        let v = popv!(self);
+                        let r = tri!(fin_v(v * k, "*"));
                         self.vs.push(r)
                     }
                     O::DivVR => {
-                        let k = popr!();
-                        let v = popv!();
+                        let k = popr!(self);
+                        let v = popv!(self);
                         if k == 0.0 {
                             return Err(ErrorKind::DivisionByZero);
                         }
-                        let r = tri!(fin_v(v / k, "/"), 'run);
+                        let r = tri!(fin_v(v / k, "/"));
                         self.vs.push(r)
                     }
                     O::EqV | O::NeV => {
-                        let y = popv!();
-                        let x = popv!();
+                        let y = popv!(self);
+                        let x = popv!(self);
                         self.s.push(((x == y) == (o == O::EqV)) as u64)
                     }
                     O::MulTT => {
-                        let y = popt!();
-                        let x = popt!();
-                        let r = tri!(fin_t(x * y, "*"), 'run);
+                        let y = popt!(self);
+                        let x = popt!(self);
+                        let r = tri!(fin_t(x * y, "*"));
                         self.ts.push(r)
                     }
                     O::MulTV => {
-                        let v = popv!();
-                        let t = popt!();
-                        let r = tri!(fin_v(t.transform_point(&v.into()).coords, "*"), 'run);
+                        let v = popv!(self);
+                        let t = popt!(self);
+                        let r = tri!(fin_v(t.transform_point(&v.into()).coords, "*"));
                         self.vs.push(r)
                     }
                     O::Ent => {
-                        let x = popr!();
+                        let x = popr!(self);
                         let t = x.trunc();
                         if !(-9.2e18..=9.2e18).contains(&t) {
                             return Err(ErrorKind::Overflow { op: "ENT" });
@@ -448,13 +400,13 @@ impl Machine<'_> {
                         self.s.push((t as i64) as u64)
                     }
                     O::AbsI => {
-                        let x = popi!();
+                        let x = popi!(self);
                         // |i64::MIN| is not an ENTIER
                         let a = x.checked_abs().ok_or(ErrorKind::Overflow { op: "ABS" })?;
                         self.s.push(a as u64)
                     }
                     O::AbsR => {
-                        let x = popr!();
+                        let x = popr!(self);
                         self.s.push(x.abs().to_bits())
                     }
                     O::Sqrt
@@ -466,7 +418,7 @@ impl Machine<'_> {
                     | O::Atan
                     | O::Exp
                     | O::Ln => {
-                        let x = popr!();
+                        let x = popr!(self);
                         let (v, name) = match o {
                             O::Sqrt => (x.sqrt(), "SQRT"),
                             O::Sin => (x.sin(), "SIN"),
@@ -481,45 +433,45 @@ impl Machine<'_> {
                         pushr!(v, name)
                     }
                     O::Atan2 => {
-                        let x = popr!();
-                        let y = popr!();
+                        let x = popr!(self);
+                        let y = popr!(self);
                         pushr!(y.atan2(x), "ATAN2")
                     }
                     O::MinI | O::MaxI => {
-                        let y = popi!();
-                        let x = popi!();
+                        let y = popi!(self);
+                        let x = popi!(self);
                         self.s
                             .push(if o == O::MinI { x.min(y) } else { x.max(y) } as u64)
                     }
                     O::MinR | O::MaxR => {
-                        let y = popr!();
-                        let x = popr!();
+                        let y = popr!(self);
+                        let x = popr!(self);
                         self.s
                             .push(if o == O::MinR { x.min(y) } else { x.max(y) }.to_bits())
                     }
                     O::Vect => {
-                        let z = popr!();
-                        let y = popr!();
-                        let x = popr!();
+                        let z = popr!(self);
+                        let y = popr!(self);
+                        let x = popr!(self);
                         self.vs.push(Vec3::new(x, y, z))
                     }
                     O::Ps => {
-                        let y = popv!();
-                        let x = popv!();
+                        let y = popv!(self);
+                        let x = popv!(self);
                         pushr!(x.dot(&y), "PS")
                     }
                     O::Pv => {
-                        let y = popv!();
-                        let x = popv!();
-                        let r = tri!(fin_v(x.cross(&y), "PV"), 'run);
+                        let y = popv!(self);
+                        let x = popv!(self);
+                        let r = tri!(fin_v(x.cross(&y), "PV"));
                         self.vs.push(r)
                     }
                     O::Long => {
-                        let x = popv!();
+                        let x = popv!(self);
                         pushr!(x.norm(), "LONG")
                     }
                     O::UnitV => {
-                        let x = popv!();
+                        let x = popv!(self);
                         let n = x.norm();
                         if n == 0.0 {
                             return Err(ErrorKind::ZeroVector { op: "UNIT" });
@@ -527,7 +479,7 @@ impl Machine<'_> {
                         self.vs.push(x / n)
                     }
                     O::CompX | O::CompY | O::CompZ => {
-                        let x = popv!();
+                        let x = popv!(self);
                         let c = match o {
                             O::CompX => x.x,
                             O::CompY => x.y,
@@ -536,22 +488,22 @@ impl Machine<'_> {
                         self.s.push(c.to_bits())
                     }
                     O::TranslatVD => {
-                        let d = popr!();
-                        let v = popv!();
+                        let d = popr!(self);
+                        let v = popv!(self);
                         let n = v.norm();
                         if n == 0.0 {
                             return Err(ErrorKind::ZeroVector { op: "TRANSLAT" });
                         }
-                        let t = tri!(fin_t(math::translat(&(v * (d / n))), "TRANSLAT"), 'run);
+                        let t = tri!(fin_t(math::translat(&(v * (d / n))), "TRANSLAT"));
                         self.ts.push(t)
                     }
                     O::TranslatV => {
-                        let v = popv!();
+                        let v = popv!(self);
                         self.ts.push(math::translat(&v))
                     }
                     O::Rot => {
-                        let a = popr!();
-                        let v = popv!();
+                        let a = popr!(self);
+                        let v = popv!(self);
                         match math::rot(&v, a) {
                             Some(t) if v.norm() > 0.0 => self.ts.push(t),
                             _ => return Err(ErrorKind::ZeroVector { op: "ROT" }),
@@ -560,30 +512,33 @@ impl Machine<'_> {
                     O::Trsf6 => {
                         let mut p = [0.0; 6];
                         for k in (0..6).rev() {
-                            p[k] = popr!();
+                            p[k] = popr!(self);
                         }
-                        let t = tri!(fin_t(math::trsf(p[0], p[1], p[2], p[3], p[4], p[5]), "TRSF"), 'run);
+                        let t = tri!(fin_t(
+                            math::trsf(p[0], p[1], p[2], p[3], p[4], p[5]),
+                            "TRSF"
+                        ));
                         self.ts.push(t)
                     }
                     O::Inv => {
-                        let t = popt!();
+                        let t = popt!(self);
                         self.ts.push(t.inverse())
                     }
                     O::VectTrsl => {
-                        let t = popt!();
+                        let t = popt!(self);
                         self.vs.push(t.translation.vector)
                     }
                     O::Distance => {
-                        let y = popt!();
-                        let x = popt!();
+                        let y = popt!(self);
+                        let x = popt!(self);
                         pushr!(
                             (x.translation.vector - y.translation.vector).norm(),
                             "DISTANCE"
                         )
                     }
                     O::Angle => {
-                        let y = popt!();
-                        let x = popt!();
+                        let y = popt!(self);
+                        let x = popt!(self);
                         pushr!(x.rotation.angle_to(&y.rotation), "ANGLE")
                     }
                     O::PushVX => self.vs.push(Vec3::x()),
@@ -612,48 +567,48 @@ impl Machine<'_> {
                         return Err(corrupt("execution ran past the end of the code"));
                     }
                     O::ForTestI => {
-                        let s = popi!();
-                        let l = popi!();
-                        let v = popi!();
+                        let s = popi!(self);
+                        let l = popi!(self);
+                        let v = popi!(self);
                         if s == 0 {
                             return Err(ErrorKind::ZeroStep);
                         }
                         self.s.push((if s > 0 { v <= l } else { v >= l }) as u64)
                     }
                     O::ForTestR => {
-                        let s = popr!();
-                        let l = popr!();
-                        let v = popr!();
+                        let s = popr!(self);
+                        let l = popr!(self);
+                        let v = popr!(self);
                         if s == 0.0 {
                             return Err(ErrorKind::ZeroStep);
                         }
                         self.s.push((if s > 0.0 { v <= l } else { v >= l }) as u64)
                     }
-                    O::Yield => budget!(),
+                    O::Yield => budget!(self, count),
                     O::WrI => {
-                        let x = popi!();
+                        let x = popi!(self);
                         let _ = write!(self.line, "{x}");
                     }
                     O::WrR => {
-                        let x = popr!();
+                        let x = popr!(self);
                         self.line.extend_from_slice(print::real(x).as_bytes())
                     }
                     O::WrB => {
-                        let x = pop!() != 0;
+                        let x = pop!(self) != 0;
                         let en = prog.units[unit as usize].english;
                         self.line
                             .extend_from_slice(print::boolean(x, en).as_bytes())
                     }
                     O::WrV => {
-                        let v = popv!();
+                        let v = popv!(self);
                         self.line.extend_from_slice(print::vect(&v).as_bytes())
                     }
                     O::WrT => {
-                        let t = popt!();
+                        let t = popt!(self);
                         self.line.extend_from_slice(print::trsf(&t).as_bytes())
                     }
                     O::WrFile => {
-                        let f = popa!();
+                        let f = popa!(self);
                         self.out_file = Some(cell!(f, self.files.len()) as u32)
                     }
                     O::WrEnd => {
@@ -668,7 +623,7 @@ impl Machine<'_> {
                                 }),
                         };
                         self.line.clear();
-                        tri!(r, 'run)
+                        tri!(r)
                     }
                     O::WrChan | O::RdChan => {
                         return Err(ErrorKind::NotAvailable {
@@ -681,12 +636,12 @@ impl Machine<'_> {
                         })
                     }
                     O::RdFile => {
-                        let f = popa!();
+                        let f = popa!(self);
                         self.in_file = Some(cell!(f, self.files.len()) as u32)
                     }
                     O::RdEnd => self.in_file = None,
                     O::RdI | O::RdR | O::RdB | O::RdV | O::RdT | O::RdF => {
-                        let at = popa!();
+                        let at = popa!(self);
                         let ty = match o {
                             O::RdI => Type::Int,
                             O::RdR => Type::Real,
@@ -695,7 +650,7 @@ impl Machine<'_> {
                             O::RdT => Type::Trsf,
                             _ => Type::Frame,
                         };
-                        let v = tri!(self.read_value(ty), 'run);
+                        let v = tri!(self.read_value(ty));
                         match v {
                             Read::I(x) => {
                                 let i = cell!(at, self.ints.len());
@@ -726,15 +681,15 @@ impl Machine<'_> {
                         }
                     }
                     O::Rewind => {
-                        let f = popa!();
+                        let f = popa!(self);
                         let f = cell!(f, self.files.len());
-                        tri!(self.files[f].rewind(), 'run)
+                        tri!(self.files[f].rewind())
                     }
                     O::Fdf => {
-                        let f = popa!();
+                        let f = popa!(self);
                         let f = cell!(f, self.files.len());
                         let policy = &self.policy;
-                        let scan = tri!(self.files[f].reader(policy), 'run);
+                        let scan = tri!(self.files[f].reader(policy));
                         let end = scan.at_end(&mut || None);
                         self.s.push(end as u64)
                     }
@@ -745,7 +700,7 @@ impl Machine<'_> {
                     }
                     O::StopTest => {
                         self.count = count;
-                        let value = pop!() != 0;
+                        let value = pop!(self) != 0;
                         return self.stop_test(value).map(Flow::Jump);
                     }
                     O::WhenTest => {

@@ -50,6 +50,20 @@ fn a_warped_face_and_a_bent_edge_are_errors_naming_the_group() {
 }
 
 #[test]
+fn a_non_finite_vertex_is_refused_by_the_shared_reader() {
+    let e = errors("OBJET o; MAILLAGE \"nan.obj\"; PLAN p FACE \"creux\"; FINOBJET;");
+    assert!(
+        e[0].contains("nan.obj") && e[0].contains("vertex 3 is not a finite point"),
+        "{e:?}"
+    );
+    let e = errors("OBJET o; MAILLAGE \"absent.obj\"; FINOBJET;");
+    assert!(
+        e[0].contains("absent.obj") && e[0].contains("cannot read the mesh"),
+        "{e:?}"
+    );
+}
+
+#[test]
 fn syntax_errors_point_into_the_model() {
     let e = errors("OBJET o;\n  PLAN p POINT (0, 0) NORMALE (0, 0, 1);\nFINOBJET;");
     assert_eq!(e, vec!["expected `,`, found `)`".to_string()]);

@@ -19,6 +19,6 @@ pub use chain::{Geometry, Shape, MAX_JOINTS};
 pub use dynamics::{DynamicsError, DynamicsWorkspace};
 pub use ik::{Configuration, IkConfig, IkError, IkSolver};
 pub use kinematics::Jacobian;
-pub use mesh::{MeshError, TriMesh};
+pub use mesh::{load_obj_groups, MeshError, ObjGroup, TriMesh};
 pub use racord::{AxisLevel, AxisSample, CartesianLevel, CartesianLimits, CartesianSample};
 pub use urdf::{load_urdf, parse_urdf, GeometryLoading, LoadedChain, UrdfError, UrdfOptions};

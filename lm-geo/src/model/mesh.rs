@@ -9,10 +9,12 @@ use std::path::{Path, PathBuf};
 /// How far a group's vertices may stray from its plane or line [mm].
 pub const FLATNESS_MM: Real = 0.01;
 
+/// Why a model's mesh gives no entity. Reading the file is runtime's
+/// ([`lm::robot::MeshError`]); what is added here is about the groups.
 #[derive(Debug, thiserror::Error)]
 pub enum MeshError {
-    #[error("cannot read the mesh {path}: {reason}")]
-    Load { path: PathBuf, reason: String },
+    #[error(transparent)]
+    Read(#[from] lm::robot::MeshError),
     #[error("an STL file has no groups: {path} can serve as MAILLAGE only, FACE and ARETE need an OBJ mesh")]
     NoGroups { path: PathBuf },
     #[error("no group `{group}` in the mesh {path}")]
@@ -38,7 +40,9 @@ pub enum MeshError {
     },
 }
 
-/// A group: its vertices and polygons (vertex indices into `points`).
+/// A group: its polygons' corners, one point per corner (a vertex shared
+/// by two polygons counts twice in the fit, as it weighs in both), and the
+/// polygons as indices into `points`.
 #[derive(Clone, Debug, Default)]
 struct Group {
     points: Vec<Vec3>,
@@ -59,68 +63,33 @@ impl Mesh {
             .is_some_and(|e| e.eq_ignore_ascii_case("stl"));
         if is_stl {
             // Accepted as a display/collision mesh; groups are asked for later.
-            if !path.is_file() {
-                return Err(MeshError::Load {
-                    path: path.to_path_buf(),
-                    reason: "no such file".into(),
-                });
-            }
+            std::fs::metadata(path).map_err(|source| lm::robot::MeshError::Io {
+                path: path.to_path_buf(),
+                source,
+            })?;
             return Ok(Mesh {
                 path: path.to_path_buf(),
                 groups: Vec::new(),
             });
         }
-        let opts = tobj::LoadOptions {
-            single_index: true,
-            triangulate: false,
-            ignore_points: true,
-            ignore_lines: false,
-        };
-        let (models, _) = tobj::load_obj(path, &opts).map_err(|e| MeshError::Load {
-            path: path.to_path_buf(),
-            reason: e.to_string(),
-        })?;
         let mut groups: Vec<(String, Group)> = Vec::new();
-        for m in models {
-            let pos = &m.mesh.positions;
-            let idx = &m.mesh.indices;
-            // A face that names a missing vertex is the file's error.
-            let at = |i: u32| -> Option<Vec3> {
-                let i = i as usize * 3;
-                let p = pos.get(i..i + 3)?;
-                Some(Vec3::new(p[0] as Real, p[1] as Real, p[2] as Real))
-            };
-            let gi = match groups.iter().position(|(n, _)| *n == m.name) {
+        // Blocks of one name, wherever they are in the file, make one group.
+        for block in lm::robot::load_obj_groups(path)? {
+            let gi = match groups.iter().position(|(n, _)| *n == block.name) {
                 Some(i) => i,
                 None => {
-                    groups.push((m.name.clone(), Group::default()));
+                    groups.push((block.name.clone(), Group::default()));
                     groups.len() - 1
                 }
             };
             let g = &mut groups[gi].1;
-            let mut cursor = 0usize;
-            let arities: Vec<usize> = if m.mesh.face_arities.is_empty() {
-                vec![3; idx.len() / 3]
-            } else {
-                m.mesh.face_arities.iter().map(|&a| a as usize).collect()
-            };
-            for a in arities {
-                let Some(face) = idx.get(cursor..cursor + a) else {
-                    break;
-                };
-                let mut poly = Vec::with_capacity(a);
+            for face in &block.faces {
+                let mut poly = Vec::with_capacity(face.len());
                 for &i in face {
-                    let Some(p) = at(i) else {
-                        return Err(MeshError::Load {
-                            path: path.to_path_buf(),
-                            reason: format!("a face of group `{}` names a missing vertex", m.name),
-                        });
-                    };
-                    g.points.push(p);
+                    g.points.push(block.vertices[i as usize]);
                     poly.push(g.points.len() - 1);
                 }
                 g.polygons.push(poly);
-                cursor += a;
             }
         }
         Ok(Mesh {

@@ -1,5 +1,6 @@
 //! Triangle meshes read from OBJ (tobj), STL (binary or ASCII) and COLLADA
-//! `.dae` (mesh-loader) files.
+//! `.dae` (mesh-loader) files, and the named groups of an OBJ file (the one
+//! OBJ reader of the workspace: lm-geo fits planes and lines to them).
 //!
 //! Coordinates are multiplied by a caller-given scale on load: URDF meshes
 //! are in metres (scale 1000 × the URDF `scale`), cell meshes in [mm].
@@ -49,6 +50,7 @@ pub enum MeshError {
     #[error("{path}: triangle {triangle} uses vertex {index}, but there are {count}")]
     BadIndex {
         path: PathBuf,
+        /// 0-based; for [`load_obj_groups`], the face (polygon or segment).
         triangle: usize,
         index: usize,
         count: usize,
@@ -129,11 +131,50 @@ impl TriMesh {
     }
 }
 
-fn load_obj(path: &Path) -> Result<TriMesh, MeshError> {
+/// One `g` / `o` block of an OBJ file, as written: its vertices [file
+/// units, unscaled] and its faces, each a list of indices into `vertices`
+/// with the file's winding: polygons (three corners or more) and the
+/// segments of `l` polylines (two). A name that appears in several blocks
+/// gives several `ObjGroup`s, in file order.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ObjGroup {
+    pub name: String,
+    pub vertices: Vec<Vec3>,
+    pub faces: Vec<Vec<u32>>,
+}
+
+/// The groups of the OBJ file `path`, faces untriangulated and polylines
+/// kept (what a fit to a named face or edge needs). Refuses a non-finite
+/// vertex (numbered 1-based across the groups' vertex lists in order) and a
+/// face naming a vertex the group lacks.
+pub fn load_obj_groups(path: &Path) -> Result<Vec<ObjGroup>, MeshError> {
+    let groups = read_obj(path)?;
+    let mut number = 0usize;
+    for g in &groups {
+        for v in &g.vertices {
+            number += 1;
+            if !v.iter().all(|c| c.is_finite()) {
+                return Err(MeshError::NonFinite {
+                    path: path.to_path_buf(),
+                    vertex: number,
+                    x: v.x,
+                    y: v.y,
+                    z: v.z,
+                });
+            }
+        }
+    }
+    Ok(groups)
+}
+
+/// The one reading of OBJ text (tobj), shared by [`TriMesh::load`] and
+/// [`load_obj_groups`]: polygons as written, lines kept, points dropped.
+fn read_obj(path: &Path) -> Result<Vec<ObjGroup>, MeshError> {
     let options = tobj::LoadOptions {
-        triangulate: true,
         single_index: true,
-        ..Default::default()
+        triangulate: false,
+        ignore_points: true,
+        ignore_lines: false,
     };
     let (models, _materials) = tobj::load_obj(path, &options).map_err(|e| match e {
         tobj::LoadError::OpenFileFailed => MeshError::Io {
@@ -148,21 +189,77 @@ fn load_obj(path: &Path) -> Result<TriMesh, MeshError> {
             message: other.to_string(),
         },
     })?;
+    let mut groups = Vec::with_capacity(models.len());
+    let mut face_number = 0usize;
+    for model in models {
+        let m = model.mesh;
+        let vertices: Vec<Vec3> = m
+            .positions
+            .chunks_exact(3)
+            .map(|p| Vec3::new(p[0] as Real, p[1] as Real, p[2] as Real))
+            .collect();
+        // An all-triangle block comes with no arities.
+        let arities: Vec<usize> = if m.face_arities.is_empty() {
+            vec![3; m.indices.len() / 3]
+        } else {
+            m.face_arities.iter().map(|&a| a as usize).collect()
+        };
+        let mut faces = Vec::with_capacity(arities.len());
+        let mut cursor = 0usize;
+        for a in arities {
+            let face = m
+                .indices
+                .get(cursor..cursor + a)
+                .ok_or_else(|| MeshError::Parse {
+                    path: path.to_path_buf(),
+                    format: "OBJ",
+                    message: format!("face {face_number} of group `{}` is cut short", model.name),
+                })?;
+            if let Some(&bad) = face.iter().find(|&&i| i as usize >= vertices.len()) {
+                return Err(MeshError::BadIndex {
+                    path: path.to_path_buf(),
+                    triangle: face_number,
+                    index: bad as usize,
+                    count: vertices.len(),
+                });
+            }
+            faces.push(face.to_vec());
+            cursor += a;
+            face_number += 1;
+        }
+        groups.push(ObjGroup {
+            name: model.name,
+            vertices,
+            faces,
+        });
+    }
+    Ok(groups)
+}
+
+/// The OBJ file's polygons as one triangle mesh: each polygon fanned from
+/// its first corner, `l` polylines left out, and each group's vertices kept
+/// only where a triangle uses them, in the order of first use.
+fn load_obj(path: &Path) -> Result<TriMesh, MeshError> {
     let mut vertices = Vec::new();
     let mut triangles = Vec::new();
-    for model in models {
-        let base = vertices.len() as u32;
-        let m = model.mesh;
-        vertices.extend(
-            m.positions
-                .chunks_exact(3)
-                .map(|p| Vec3::new(p[0] as Real, p[1] as Real, p[2] as Real)),
-        );
-        triangles.extend(
-            m.indices
-                .chunks_exact(3)
-                .map(|t| [base + t[0], base + t[1], base + t[2]]),
-        );
+    for group in read_obj(path)? {
+        // Group vertex index → index in the joined mesh, once used.
+        let mut joined: Vec<Option<u32>> = vec![None; group.vertices.len()];
+        let mut take = |i: u32| -> u32 {
+            *joined[i as usize].get_or_insert_with(|| {
+                vertices.push(group.vertices[i as usize]);
+                (vertices.len() - 1) as u32
+            })
+        };
+        for face in group.faces.iter().filter(|f| f.len() >= 3) {
+            let first = face[0];
+            for pair in face[1..].windows(2) {
+                let a = take(first);
+                let b = take(pair[0]);
+                let c = take(pair[1]);
+                triangles.push([a, b, c]);
+            }
+        }
     }
     Ok(TriMesh {
         vertices,

@@ -27,6 +27,12 @@ use expressions::const_real;
 use std::collections::HashMap;
 pub use types::{Dims, Type};
 
+/// Most elements one array may hold: the memory cells the executive gives a
+/// unit's activation or the global memory (LM-E's `MAX_CELLS`, which code
+/// generation asserts equal). The checker refuses a bigger array at its
+/// declaration, so that `lm check` and `lm compile` refuse the same sizes.
+pub const MAX_ARRAY_CELLS: u64 = 1 << 22;
+
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub struct UnitId(pub u32);
 

@@ -17,6 +17,9 @@ use crate::syntax::ast;
 use emitter::Emitter;
 use std::collections::HashMap;
 
+// The checker refuses arrays by the executive's own limit.
+const _: () = assert!(check::MAX_ARRAY_CELLS == crate::lme::codec::MAX_CELLS);
+
 /// Where a variable lives, as the unit being compiled sees it.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 enum Storage {
@@ -249,10 +252,15 @@ impl<'a> UnitCompiler<'a> {
                     let mut out = Vec::new();
                     for &x in d {
                         out.push(u32::try_from(x).ok().filter(|&x| x >= 1).ok_or_else(|| {
-                            Diagnostic::error(
-                                vi.span,
-                                format!("array bound {x} must be at least 1"),
-                            )
+                            let why = if x < 1 {
+                                "must be at least 1".to_string()
+                            } else {
+                                format!(
+                                    "exceeds the {} memory cells an array may hold",
+                                    check::MAX_ARRAY_CELLS
+                                )
+                            };
+                            Diagnostic::error(vi.span, format!("array bound {x} {why}"))
                         })?);
                     }
                     out

@@ -472,3 +472,39 @@ fn max_time_bounds_a_motion_with_duree_1e7() {
 fn max_time_bounds_a_motion_with_vitesse_1e_12() {
     assert_motion_bounded("vitesse", "VITESSE = 1E-12");
 }
+
+#[test]
+fn check_refuses_the_array_sizes_compile_refuses() {
+    let d = dir("array-size");
+    for (bounds, cells) in [
+        ("4294967296", "4294967296"),
+        ("5000000000", "5000000000"),
+        ("4194305", "4194305"),
+        ("100000,100000", "10000000000"),
+    ] {
+        let f = write(
+            &d,
+            "p.lm",
+            &format!("PROGRAMME p;\nTABLEAU({bounds}) ENTIER t;\nDEBUT\nFIN;\n"),
+        );
+        let want = format!(
+            "p.lm:2:9: error: this array has {cells} elements; an array holds at most 4194304 (2^22) memory cells"
+        );
+        let o = run(lm().arg("check").arg(&f));
+        let e = stderr(&o);
+        assert_eq!(o.status.code(), Some(1), "{e}");
+        assert!(e.contains(&want), "{e}");
+        let o = run(lm().arg("compile").arg(&f).arg("-o").arg(d.join("p.lmo")));
+        let e = stderr(&o);
+        assert_eq!(o.status.code(), Some(1), "{e}");
+        assert!(e.contains(&want), "{e}");
+    }
+    // within the limit both accept it
+    let f = write(
+        &d,
+        "p.lm",
+        "PROGRAMME p;\nTABLEAU(1000,1000) ENTIER t;\nDEBUT\nFIN;\n",
+    );
+    let o = run(lm().arg("check").arg(&f));
+    assert!(o.status.success(), "{}", stderr(&o));
+}

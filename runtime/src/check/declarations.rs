@@ -2,7 +2,8 @@
 //! (declare every name, then check the body) and variable declarations.
 
 use super::{
-    const_int, flow, Checker, Dims, FastMap, Frame, Signature, Sym, Type, UnitId, UnitInfo, VarKind,
+    const_int, flow, Checker, Dims, FastMap, Frame, Signature, Sym, Type, UnitId, UnitInfo,
+    VarKind, MAX_ARRAY_CELLS,
 };
 use crate::diagnostic::{Diagnostic, Span};
 use crate::syntax::ast::*;
@@ -39,6 +40,25 @@ impl Checker<'_> {
                             dims.push(1);
                         }
                     }
+                }
+                // The product saturates: 2^32 × 2^32 stays a number to name.
+                let cells = dims
+                    .iter()
+                    .fold(1u64, |acc, &n| acc.saturating_mul(n as u64));
+                if cells > MAX_ARRAY_CELLS {
+                    let span = a.dims[0].span.to(a.dims[a.dims.len() - 1].span);
+                    self.out.diagnostics.push(
+                        Diagnostic::error(
+                            span,
+                            format!(
+                                "this array has {cells} elements; an array holds at most \
+                                 {MAX_ARRAY_CELLS} (2^22) memory cells"
+                            ),
+                        )
+                        .with_note(
+                            "help: split the data over smaller arrays or keep it in a FICHIER",
+                        ),
+                    );
                 }
                 Type::Array(base, Dims::Fixed(dims))
             }

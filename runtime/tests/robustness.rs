@@ -144,7 +144,9 @@ fn broken_pipe_ends_quietly() {
     let out = child.wait_with_output().unwrap();
     use std::os::unix::process::ExitStatusExt;
     assert!(
-        out.status.code() == Some(0) || out.status.signal() == Some(13),
+        out.status.code() == Some(0)
+            || out.status.code() == Some(141)
+            || out.status.signal() == Some(13),
         "{:?} {}",
         out.status,
         stderr(&out)

@@ -129,3 +129,98 @@ pub fn excesses(table: &TrajTable, lim: &Limits) -> Vec<Excess> {
     }
     worst.into_iter().flatten().collect()
 }
+
+/// Relative allowance of a row's displacement over what its velocities
+/// cover in one period: a planned speed may peak between two samples.
+pub const JUMP_ALLOWANCE: f64 = 0.5;
+/// Absolute allowance on a row's displacement: [mm] and [rad], the digits
+/// a table is written with.
+pub const JUMP_FLOOR: f64 = 1e-6;
+
+/// What is wrong with one row of a table, before any limit is asked.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+#[serde(rename_all = "snake_case", tag = "kind")]
+pub enum RowFault {
+    /// The row's values are finite but their sizes or the composed pose
+    /// overflow (e.g. 1e308 in two fields).
+    NotFinite { row: usize },
+    /// The row moves further in one period than its velocities (and the
+    /// previous row's) allow: [mm] for translation, [rad] for rotation.
+    Jump {
+        row: usize,
+        rotation: bool,
+        moved: f64,
+        allowed: f64,
+    },
+}
+
+impl RowFault {
+    /// 1-based row.
+    pub fn row(self) -> usize {
+        match self {
+            RowFault::NotFinite { row } | RowFault::Jump { row, .. } => row,
+        }
+    }
+}
+
+impl std::fmt::Display for RowFault {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match *self {
+            RowFault::NotFinite { row } => write!(
+                f,
+                "row {row}: its values overflow: a displacement, a speed or the pose composed up to it is not finite"
+            ),
+            RowFault::Jump {
+                row,
+                rotation,
+                moved,
+                allowed,
+            } => {
+                let (what, unit) = if rotation {
+                    ("turns", "rad")
+                } else {
+                    ("moves", "mm")
+                };
+                write!(
+                    f,
+                    "row {row} {what} {} {unit} in one period, its velocities allow at most {} {unit}: the table jumps",
+                    lm::traj::short(moved),
+                    lm::traj::short(allowed)
+                )
+            }
+        }
+    }
+}
+
+/// The first row that is not finite once composed, or that jumps: moves
+/// further in one PERIODE than the larger speed of its two samples covers
+/// (sample 0 is at rest), with [`JUMP_ALLOWANCE`] and [`JUMP_FLOOR`].
+pub fn row_fault(table: &TrajTable) -> Option<RowFault> {
+    let t = table.period;
+    let mut prev = (0.0, 0.0);
+    let mut pose = lm::math::Iso3::identity();
+    for (r, row) in table.rows.iter().enumerate() {
+        let row_no = r + 1;
+        let (d, rot) = (row.translation.norm(), row.rotation.norm());
+        let (v, w) = (row.linear_velocity.norm(), row.angular_velocity.norm());
+        pose *= row.delta();
+        let composed = pose.translation.vector.norm().is_finite()
+            && pose.rotation.coords.iter().all(|c| c.is_finite());
+        if !(d.is_finite() && rot.is_finite() && v.is_finite() && w.is_finite() && composed) {
+            return Some(RowFault::NotFinite { row: row_no });
+        }
+        for (rotation, moved, speed) in [(false, d, v.max(prev.0)), (true, rot, w.max(prev.1))] {
+            let allowed = speed * t * (1.0 + JUMP_ALLOWANCE) + JUMP_FLOOR;
+            if moved > allowed {
+                return Some(RowFault::Jump {
+                    row: row_no,
+                    rotation,
+                    moved,
+                    allowed,
+                });
+            }
+        }
+        prev = (v, w);
+    }
+    None
+}

@@ -168,8 +168,14 @@ fn strip_comment(line: &str) -> &str {
     .trim()
 }
 
+/// Whether a line is a row: it starts like a number, or its first word
+/// reads as one (`NaN`, `inf`), so that a row of such values is refused as
+/// a row that is not finite, not as an unknown header.
 fn starts_numeric(s: &str) -> bool {
     matches!(s.chars().next(), Some(c) if c.is_ascii_digit() || c == '-' || c == '+' || c == '.')
+        || s.split_whitespace()
+            .next()
+            .is_some_and(|w| w.parse::<Real>().is_ok())
 }
 
 impl TrajTable {

@@ -231,6 +231,12 @@ fn check(cli: &Cli, path: &Path) -> Result<ExitCode> {
     };
     match TrajTable::parse(&text) {
         Ok(t) => {
+            if let Some(fault) = lm_planner::check::row_fault(&t) {
+                let lines = lm_planner::joints::row_lines(&text, t.rows.len());
+                let line = lines.get(fault.row() - 1).copied().unwrap_or(1);
+                eprintln!("{}:{line}:1: error: {fault}", path.display());
+                return Ok(ExitCode::FAILURE);
+            }
             let joints = match joint_check(cli, &t) {
                 None => None,
                 Some(Ok(j)) => Some(j),

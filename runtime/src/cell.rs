@@ -27,8 +27,13 @@ pub use signal::{Channel, ChannelKind, ChannelSection, ChannelValue};
 
 use crate::robot::{MeshError, UrdfError};
 
-/// The cell file as written: every section, typed, nothing checked beyond
-/// TOML types.
+/// Range of a speed limit: [rad/s] or [mm/s] (decisions.md, cell values).
+pub const SPEED_RANGE: (f64, f64) = (1e-6, 1e9);
+/// Range of an acceleration limit: [rad/s²] or [mm/s²].
+pub const ACCELERATION_RANGE: (f64, f64) = (1e-6, 1e12);
+/// Range of a loop period: [s], 1 µs to 10 s.
+pub const PERIOD_RANGE: (f64, f64) = (1e-6, 10.0);
+
 #[derive(Clone, Debug, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct CellFile {
@@ -172,6 +177,33 @@ impl Ctx<'_> {
             file: self.file.to_path_buf(),
             key: key.into(),
             expected: expected.into(),
+        }
+    }
+
+    /// `value` must lie within `[lo, hi]` (a sane floor and ceiling, so
+    /// that no later division or product under- or overflows), `unit` its
+    /// unit as written in the message.
+    pub fn within(
+        &self,
+        key: &str,
+        value: f64,
+        (lo, hi): (f64, f64),
+        unit: &str,
+    ) -> Result<f64, CellError> {
+        if value.is_finite() && (lo..=hi).contains(&value) {
+            Ok(value)
+        } else {
+            // 1e-300 as itself, not as 300 zeros
+            let found = if value != 0.0 && !(1e-4..1e15).contains(&value.abs()) {
+                format!("{value:e}")
+            } else {
+                value.to_string()
+            };
+            Err(self.invalid(
+                key,
+                format!("a number within [{lo:e}, {hi:e}] {unit}"),
+                found,
+            ))
         }
     }
 

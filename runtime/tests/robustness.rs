@@ -510,3 +510,36 @@ fn check_refuses_the_array_sizes_compile_refuses() {
     let o = run(lm().arg("check").arg(&f));
     assert!(o.status.success(), "{}", stderr(&o));
 }
+
+#[test]
+fn cell_rates_and_periods_outside_their_floor_and_ceiling_are_cell_errors() {
+    let d = dir("cell-range");
+    let f = write(&d, "p.lm", "PROGRAMME p;\nDEBUT\nFIN;\n");
+    let cells = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/cells/errors");
+    for (cell, msg) in [
+        (
+            "joint_acceleration_tiny.toml",
+            "robot[0].joint_acceleration[2]: expected a number within [1e-6, 1e12] rad/s² or mm/s², found 1e-300",
+        ),
+        (
+            "cartesian_acceleration_huge.toml",
+            "robot[0].cartesian.acceleration: expected a number within [1e-6, 1e12] mm/s², found 1e308",
+        ),
+        (
+            "executive_period_too_long.toml",
+            "executive.trajectory_period: expected a number within [1e-6, 1e1] s, found 20",
+        ),
+        (
+            "joint_speed_zero.toml",
+            "robot[0].joint_speed[0]: expected a number within [1e-6, 1e9] rad/s or mm/s, found 0",
+        ),
+    ] {
+        let t = std::time::Instant::now();
+        let o = run(lm().arg("run").arg(&f).arg("--cell").arg(cells.join(cell)));
+        let e = stderr(&o);
+        assert!(t.elapsed().as_secs() < 10);
+        assert_eq!(o.status.code(), Some(1), "{e}");
+        assert!(e.contains(&format!("{cell}: error: ")), "{e}");
+        assert!(e.contains(msg), "{e}");
+    }
+}

@@ -3,7 +3,7 @@
 
 use serde::Deserialize;
 
-use super::{CellError, Ctx};
+use super::{CellError, Ctx, PERIOD_RANGE};
 
 /// `[executive]` as written; every key has cell.md's default.
 #[derive(Clone, Debug, Deserialize)]
@@ -47,9 +47,18 @@ pub struct Executive {
 
 impl ExecutiveSection {
     pub(crate) fn check(&self, ctx: &Ctx) -> Result<Executive, CellError> {
-        let trajectory_period =
-            ctx.positive("executive.trajectory_period", self.trajectory_period)?;
-        let servo_period = ctx.positive("executive.servo_period", self.servo_period)?;
+        let trajectory_period = ctx.within(
+            "executive.trajectory_period",
+            self.trajectory_period,
+            PERIOD_RANGE,
+            "s",
+        )?;
+        let servo_period = ctx.within(
+            "executive.servo_period",
+            self.servo_period,
+            PERIOD_RANGE,
+            "s",
+        )?;
         if servo_period > trajectory_period {
             return Err(ctx.invalid(
                 "executive.servo_period",

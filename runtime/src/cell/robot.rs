@@ -9,7 +9,7 @@ use std::sync::Arc;
 
 use serde::Deserialize;
 
-use super::{pose6, CellError, CellOptions, Ctx};
+use super::{pose6, CellError, CellOptions, Ctx, ACCELERATION_RANGE, SPEED_RANGE};
 use crate::math::{Real, Vec3};
 use crate::robot::arm::Arm;
 pub use crate::robot::racord::CartesianLimits;
@@ -242,7 +242,7 @@ impl RobotSection {
             match &joint_speed {
                 Some(v) => {
                     let k = format!("{}[{j}]", key("joint_speed"));
-                    let s = ctx.positive(&k, v[j])?;
+                    let s = ctx.within(&k, v[j], SPEED_RANGE, "rad/s or mm/s")?;
                     if urdf_speed > 0.0 && s > urdf_speed {
                         return Err(ctx.invalid(
                             k,
@@ -264,7 +264,12 @@ impl RobotSection {
                 None => {}
             }
             let k = format!("{}[{j}]", key("joint_acceleration"));
-            ctx.positive(&k, joint_acceleration[j])?;
+            ctx.within(
+                &k,
+                joint_acceleration[j],
+                ACCELERATION_RANGE,
+                "rad/s² or mm/s²",
+            )?;
         }
         let home = home.unwrap_or_else(|| vec![0.0; n]);
         for (j, joint) in chain.joints.iter().enumerate() {
@@ -293,10 +298,20 @@ impl RobotSection {
             )
         })?;
         let ck = |k: &str| format!("{}.{k}", key("cartesian"));
-        ctx.positive(&ck("speed"), cartesian.speed)?;
-        ctx.positive(&ck("acceleration"), cartesian.acceleration)?;
-        ctx.positive(&ck("rot_speed"), cartesian.rot_speed)?;
-        ctx.positive(&ck("rot_acceleration"), cartesian.rot_acceleration)?;
+        ctx.within(&ck("speed"), cartesian.speed, SPEED_RANGE, "mm/s")?;
+        ctx.within(
+            &ck("acceleration"),
+            cartesian.acceleration,
+            ACCELERATION_RANGE,
+            "mm/s²",
+        )?;
+        ctx.within(&ck("rot_speed"), cartesian.rot_speed, SPEED_RANGE, "rad/s")?;
+        ctx.within(
+            &ck("rot_acceleration"),
+            cartesian.rot_acceleration,
+            ACCELERATION_RANGE,
+            "rad/s²",
+        )?;
         let via = self.via.unwrap_or_default();
         ctx.non_negative(&format!("{}.radius", key("via")), via.radius)?;
         ctx.non_negative(&format!("{}.rot_radius", key("via")), via.rot_radius)?;

@@ -543,3 +543,36 @@ fn cell_rates_and_periods_outside_their_floor_and_ceiling_are_cell_errors() {
         assert!(e.contains(msg), "{e}");
     }
 }
+
+#[test]
+fn lmx_source_naming_a_fifo_or_device_is_not_opened() {
+    let d = dir("lmx-fifo");
+    let f = write(&d, "p.lm", &program("i := 0;\ni := 1 / i;"));
+    let obj = d.join("p.lmo");
+    let exe = d.join("p.lmx");
+    let o = run(lm().arg("compile").arg(&f).arg("-o").arg(&obj));
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = run(lm().arg("link").arg(&obj).arg("-o").arg(&exe));
+    assert!(o.status.success(), "{}", stderr(&o));
+    let fifo = d.join("pipe.lm");
+    let made = Command::new("mkfifo").arg(&fifo).status();
+    let mut names = vec!["/dev/zero".to_string()];
+    if made.is_ok_and(|s| s.success()) {
+        names.push(fifo.to_string_lossy().into_owned());
+    }
+    let mut x = lm::lme::codec::read_executable(&std::fs::read(&exe).unwrap()).unwrap();
+    for name in names {
+        for s in x.sources.iter_mut() {
+            *s = name.clone();
+        }
+        std::fs::write(&exe, lm::lme::codec::write_executable(&x)).unwrap();
+        let t = std::time::Instant::now();
+        let o = run(lm().arg("run").arg(&exe));
+        let e = stderr(&o);
+        assert!(t.elapsed().as_secs() < 10, "{name}: took {:?}", t.elapsed());
+        assert_eq!(o.status.code(), Some(1), "{name}: {e}");
+        assert!(e.starts_with(&format!("{name}:5:")), "{name}: {e}");
+        assert!(e.contains(": error: "), "{e}");
+        assert!(!e.contains("panicked"), "{e}");
+    }
+}

@@ -305,7 +305,13 @@ fn render_runtime(e: &RuntimeError) -> String {
     if let Some(h) = &help {
         first.push_str(&format!("help: {h}\n"));
     }
-    let Ok(text) = std::fs::read_to_string(&e.file) else {
+    // The name comes from the executable: a FIFO or a device there would
+    // block or never end, so only a regular file is opened.
+    let Some(text) = std::fs::metadata(&e.file)
+        .ok()
+        .filter(|m| m.is_file())
+        .and_then(|_| std::fs::read_to_string(&e.file).ok())
+    else {
         return first;
     };
     let mut map = SourceMap::new();

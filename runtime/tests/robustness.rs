@@ -473,3 +473,105 @@ fn max_time_bounds_a_motion_with_duree_1e7() {
 fn max_time_bounds_a_motion_with_vitesse_1e_12() {
     assert_motion_bounded("vitesse", "VITESSE = 1E-12");
 }
+
+#[test]
+fn check_refuses_the_array_sizes_compile_refuses() {
+    let d = dir("array-size");
+    for (bounds, cells) in [
+        ("4294967296", "4294967296"),
+        ("5000000000", "5000000000"),
+        ("4194305", "4194305"),
+        ("100000,100000", "10000000000"),
+    ] {
+        let f = write(
+            &d,
+            "p.lm",
+            &format!("PROGRAMME p;\nTABLEAU({bounds}) ENTIER t;\nDEBUT\nFIN;\n"),
+        );
+        let want = format!(
+            "p.lm:2:9: error: this array has {cells} elements; an array holds at most 4194304 (2^22) memory cells"
+        );
+        let o = run(lm().arg("check").arg(&f));
+        let e = stderr(&o);
+        assert_eq!(o.status.code(), Some(1), "{e}");
+        assert!(e.contains(&want), "{e}");
+        let o = run(lm().arg("compile").arg(&f).arg("-o").arg(d.join("p.lmo")));
+        let e = stderr(&o);
+        assert_eq!(o.status.code(), Some(1), "{e}");
+        assert!(e.contains(&want), "{e}");
+    }
+    // within the limit both accept it
+    let f = write(
+        &d,
+        "p.lm",
+        "PROGRAMME p;\nTABLEAU(1000,1000) ENTIER t;\nDEBUT\nFIN;\n",
+    );
+    let o = run(lm().arg("check").arg(&f));
+    assert!(o.status.success(), "{}", stderr(&o));
+}
+
+#[test]
+fn cell_rates_and_periods_outside_their_floor_and_ceiling_are_cell_errors() {
+    let d = dir("cell-range");
+    let f = write(&d, "p.lm", "PROGRAMME p;\nDEBUT\nFIN;\n");
+    let cells = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/cells/errors");
+    for (cell, msg) in [
+        (
+            "joint_acceleration_tiny.toml",
+            "robot[0].joint_acceleration[2]: expected a number within [1e-6, 1e12] rad/s² or mm/s², found 1e-300",
+        ),
+        (
+            "cartesian_acceleration_huge.toml",
+            "robot[0].cartesian.acceleration: expected a number within [1e-6, 1e12] mm/s², found 1e308",
+        ),
+        (
+            "executive_period_too_long.toml",
+            "executive.trajectory_period: expected a number within [1e-6, 1e1] s, found 20",
+        ),
+        (
+            "joint_speed_zero.toml",
+            "robot[0].joint_speed[0]: expected a number within [1e-6, 1e9] rad/s or mm/s, found 0",
+        ),
+    ] {
+        let t = std::time::Instant::now();
+        let o = run(lm().arg("run").arg(&f).arg("--cell").arg(cells.join(cell)));
+        let e = stderr(&o);
+        assert!(t.elapsed().as_secs() < 10);
+        assert_eq!(o.status.code(), Some(1), "{e}");
+        assert!(e.contains(&format!("{cell}: error: ")), "{e}");
+        assert!(e.contains(msg), "{e}");
+    }
+}
+
+#[test]
+fn lmx_source_naming_a_fifo_or_device_is_not_opened() {
+    let d = dir("lmx-fifo");
+    let f = write(&d, "p.lm", &program("i := 0;\ni := 1 / i;"));
+    let obj = d.join("p.lmo");
+    let exe = d.join("p.lmx");
+    let o = run(lm().arg("compile").arg(&f).arg("-o").arg(&obj));
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = run(lm().arg("link").arg(&obj).arg("-o").arg(&exe));
+    assert!(o.status.success(), "{}", stderr(&o));
+    let fifo = d.join("pipe.lm");
+    let made = Command::new("mkfifo").arg(&fifo).status();
+    let mut names = vec!["/dev/zero".to_string()];
+    if made.is_ok_and(|s| s.success()) {
+        names.push(fifo.to_string_lossy().into_owned());
+    }
+    let mut x = lm::lme::codec::read_executable(&std::fs::read(&exe).unwrap()).unwrap();
+    for name in names {
+        for s in x.sources.iter_mut() {
+            *s = name.clone();
+        }
+        std::fs::write(&exe, lm::lme::codec::write_executable(&x)).unwrap();
+        let t = std::time::Instant::now();
+        let o = run(lm().arg("run").arg(&exe));
+        let e = stderr(&o);
+        assert!(t.elapsed().as_secs() < 10, "{name}: took {:?}", t.elapsed());
+        assert_eq!(o.status.code(), Some(1), "{name}: {e}");
+        assert!(e.starts_with(&format!("{name}:5:")), "{name}: {e}");
+        assert!(e.contains(": error: "), "{e}");
+        assert!(!e.contains("panicked"), "{e}");
+    }
+}

@@ -35,7 +35,7 @@ fn explain_shows_the_transform_the_dof_and_no_fallback() {
     assert!(stderr.contains("— removes 3 DOF"), "{stderr}");
     assert!(stderr.contains("no numerical fallback"), "{stderr}");
     assert!(
-        stderr.contains("main.lmg:20:5: warning: relation 3"),
+        stderr.contains("main.lmg:21:5: warning: relation 3"),
         "{stderr}"
     );
 }

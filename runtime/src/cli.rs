@@ -93,3 +93,29 @@ pub fn err(args: fmt::Arguments) {
 pub fn stdout_failed() -> bool {
     STDOUT_ERROR.lock().map(|g| g.is_some()).unwrap_or(false)
 }
+
+// The binaries' `println!`, `print!`, `eprintln!` and `eprint!`: a binary
+// that says `#[macro_use] extern crate lm;` gets these in place of std's
+// (which panic on a closed or full stream) in every one of its modules.
+
+#[macro_export]
+macro_rules! println {
+    () => { $crate::cli::out(format_args!("\n")) };
+    ($($t:tt)*) => { $crate::cli::out(format_args!("{}\n", format_args!($($t)*))) };
+}
+
+#[macro_export]
+macro_rules! print {
+    ($($t:tt)*) => { $crate::cli::out(format_args!($($t)*)) };
+}
+
+#[macro_export]
+macro_rules! eprintln {
+    () => { $crate::cli::err(format_args!("\n")) };
+    ($($t:tt)*) => { $crate::cli::err(format_args!("{}\n", format_args!($($t)*))) };
+}
+
+#[macro_export]
+macro_rules! eprint {
+    ($($t:tt)*) => { $crate::cli::err(format_args!($($t)*)) };
+}

@@ -2,27 +2,10 @@
 //! an LM-GEO program to plain LM (cli.md, lm-geo.md).
 
 use clap::Parser;
-// std's print macros panic on a closed or full stdout/stderr; these go
-// through `lm::cli` instead (defined before the `mod` lines so every module
-// of the binary sees them).
-#[allow(unused_macros)]
-macro_rules! println {
-    () => { lm::cli::out(format_args!("\n")) };
-    ($($t:tt)*) => { lm::cli::out(format_args!("{}\n", format_args!($($t)*))) };
-}
-#[allow(unused_macros)]
-macro_rules! print {
-    ($($t:tt)*) => { lm::cli::out(format_args!($($t)*)) };
-}
-#[allow(unused_macros)]
-macro_rules! eprintln {
-    () => { lm::cli::err(format_args!("\n")) };
-    ($($t:tt)*) => { lm::cli::err(format_args!("{}\n", format_args!($($t)*))) };
-}
-#[allow(unused_macros)]
-macro_rules! eprint {
-    ($($t:tt)*) => { lm::cli::err(format_args!($($t)*)) };
-}
+// std's print macros panic on a closed or full stdout/stderr: `lm::cli`'s
+// take their place in every module of the binary.
+#[macro_use]
+extern crate lm;
 
 use lm_geo::program::{fmt_num, fmt_vec};
 use lm_geo::{translate_path, Options};

@@ -10,11 +10,13 @@ pub mod adapter;
 pub mod broad;
 pub mod contact;
 pub mod distance;
+pub mod grasp;
 pub mod sweep;
 pub mod world;
 
 pub use contact::Contact;
 pub use distance::{Clearance, ClearanceTracker};
+pub use grasp::FingerMove;
 pub use sweep::{Sweep, SweepHit};
 pub use world::{Carrier, FingerGeometry, RobotGeometry, Solid, SolidId, World, WorldError};
 

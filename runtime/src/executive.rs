@@ -26,6 +26,7 @@ mod path_motion;
 pub mod recorder;
 mod scheduler;
 pub mod servo;
+mod tool;
 mod trajectory;
 mod travel;
 mod via;
@@ -40,12 +41,14 @@ use crate::profile::{
 use crate::robot::arm::Arm;
 use crate::robot::racord::{AxisError, IdealAxes};
 use crate::robot::{AxisLevel, AxisSample, DynamicsWorkspace, IkConfig, JointVec, MAX_JOINTS};
-use crate::vm::host::Watch;
+use crate::vm::host::{Watch, WatchedTask};
 use crate::vm::{ErrorKind, Host, PhysicalRequest, SensorValue};
 pub use error::{JointRef, MotionError, Quantity, SampleAt};
 use path_motion::{Law, PathKind};
 pub use scheduler::MotionTask;
 use scheduler::{Motion, Pending};
+pub use tool::ToolTask;
+use tool::TOOL_KIND;
 use servo::SecondOrderAxis;
 
 /// Relative slack when checking samples against the limits (rounding).
@@ -67,6 +70,8 @@ pub struct TraceRow {
     pub qd: Vec<Real>,
     /// ROBOT(i) in STATION: x, y, z [mm], ψ, θ, φ [rad]
     pub pose: [Real; 6],
+    /// the gripper's opening [mm] (0 without a gripper)
+    pub opening: Real,
 }
 
 /// One motion for the report.
@@ -74,7 +79,7 @@ pub struct TraceRow {
 pub struct MotionRecord {
     pub robot: u32,
     pub line: u32,
-    /// `libre` or `axes`
+    /// `libre`, `axes`, … or `outil` for a tool action
     pub kind: &'static str,
     pub start_s: Real,
     pub planned_s: Real,
@@ -119,6 +124,8 @@ pub struct RobotState {
     pub max_tracking_error: Real,
     /// the robot's motion task
     pub task: MotionTask,
+    /// the robot's tool task (its gripper or actuators)
+    pub tool: ToolTask,
 }
 
 impl RobotState {
@@ -247,6 +254,7 @@ impl Executive {
                     },
                     max_tracking_error: 0.0,
                     task: MotionTask::default(),
+                    tool: ToolTask::for_robot(r),
                 }
             })
             .collect();
@@ -347,6 +355,7 @@ impl Executive {
             self.watch = Some(Watch {
                 robot: robot as u32 + 1,
                 period,
+                task: WatchedTask::Motion,
             });
             Ok(t)
         } else if nowait {
@@ -401,7 +410,9 @@ impl Executive {
                 } => Err(not_implemented(r)),
             },
             Statement::StopRobot { .. } if !self.robots.is_empty() => self.arreter(r),
-            // tools, QUAND, CODEBUT and the messages between tasks have no
+            Statement::Gripper { .. } | Statement::Actuate { .. } => self.tool_action(r),
+            Statement::StopTool { .. } => self.arreter_outil(r),
+            // QUAND, CODEBUT and the messages between tasks have no
             // executive yet
             _ => Err(not_implemented(r)),
         }
@@ -440,6 +451,9 @@ impl Executive {
             }),
             Sensor::EnDepl => robot(args[0]).map(|r| SensorValue::Bool(r.task.moving())),
             Sensor::TempsDepl => robot(args[0]).map(|r| SensorValue::Real(now - r.last_start)),
+            Sensor::EnAct => robot(args[0]).map(|r| SensorValue::Bool(r.tool.acting())),
+            Sensor::Ecart => robot(args[0]).map(|r| SensorValue::Real(r.tool.opening)),
+            Sensor::Pression => robot(args[0]).map(|r| SensorValue::Real(r.tool.pressure)),
             _ => return None,
         })
     }
@@ -487,6 +501,39 @@ impl Host for Executive {
         }
         self.robots[i].task.pending = Some(Pending::Stop { line });
         Ok(self.wait_for(i, now)? - now)
+    }
+
+    fn watch_running(&self, watch: &Watch) -> bool {
+        let i = (watch.robot as usize).wrapping_sub(1);
+        self.robots.get(i).is_some_and(|r| match watch.task {
+            WatchedTask::Motion => r.task.moving(),
+            WatchedTask::Tool => r.tool.acting(),
+        })
+    }
+
+    fn watch_wait_until(&mut self, watch: &Watch, until: Real) -> Result<Real, ErrorKind> {
+        match (watch.task, (watch.robot as usize).checked_sub(1)) {
+            (WatchedTask::Tool, Some(i)) if i < self.robots.len() => {
+                Ok(self.wait_tool_until(i, until)?)
+            }
+            _ => self.wait_until(watch.robot, until),
+        }
+    }
+
+    fn watch_stop(&mut self, watch: &Watch, line: u32, now: Real) -> Result<Real, ErrorKind> {
+        match (watch.task, (watch.robot as usize).checked_sub(1)) {
+            (WatchedTask::Tool, Some(i)) if i < self.robots.len() => {
+                // the fingers stay at the sample the condition held at
+                self.end_tool_action(i, Some(line));
+                Ok(0.0)
+            }
+            (WatchedTask::Tool, _) => Ok(0.0),
+            _ => self.stop(watch.robot, line, now),
+        }
+    }
+
+    fn frame_carried(&mut self, name: &str, robot: Option<u32>) {
+        self.carry_named(name, robot);
     }
 
     fn warning(&mut self, file: &str, line: u32, message: String) {

@@ -60,6 +60,47 @@ pub struct GripperSection {
     /// Collision geometry of one finger (OBJ or STL [mm]); the other is
     /// its mirror image.
     pub fingers: PathBuf,
+    /// [N]: the grip force PRESSION reads while the fingers hold an object
+    /// (docs/decisions-tools.md; default [`DEFAULT_GRIP_FORCE`])
+    pub grip_force: Option<f64>,
+}
+
+/// The grip force of a gripper whose cell gives none [N].
+pub const DEFAULT_GRIP_FORCE: f64 = 10.0;
+
+/// `[[robot.actuator]]` as written: a generic tool that `ACTIONNER OUTIL j
+/// AVEC [x1, …]` drives (docs/decisions-tools.md).
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ActuatorSection {
+    pub name: String,
+    /// `j` of `ACTIONNER OUTIL j` (default: its place among the robot's
+    /// actuators, from 1)
+    pub number: Option<u32>,
+    /// the names of the `AVEC [..]` values, in order
+    #[serde(default)]
+    pub parameters: Vec<String>,
+    /// how long one action lasts: seconds, or the name of the parameter
+    /// that gives them
+    pub time: toml::Value,
+}
+
+/// How long an action of an actuator lasts.
+#[derive(Clone, Debug, PartialEq)]
+pub enum ActionTime {
+    /// [s]
+    Fixed(f64),
+    /// the value of parameter k (from 0) [s]
+    Parameter(usize),
+}
+
+/// A checked actuator.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Actuator {
+    pub name: String,
+    pub number: u32,
+    pub parameters: Vec<String>,
+    pub time: ActionTime,
 }
 
 /// A checked gripper.
@@ -71,6 +112,8 @@ pub struct Gripper {
     pub speed: f64,
     pub finger: Arc<TriMesh>,
     pub finger_path: PathBuf,
+    /// [N]
+    pub grip_force: f64,
 }
 
 /// `[robot.force]`: the simulated force sensor.
@@ -106,6 +149,7 @@ pub struct RobotSection {
     pub servo: Option<toml::Value>,
     pub gripper: Option<GripperSection>,
     pub force: Option<ForceSensor>,
+    pub actuator: Option<Vec<ActuatorSection>>,
 }
 
 /// A checked robot of the cell: ROBOT(i).
@@ -124,6 +168,8 @@ pub struct CellRobot {
     pub servo: Servo,
     pub gripper: Option<Gripper>,
     pub force: Option<ForceSensor>,
+    /// the tools ACTIONNER drives, by number
+    pub actuators: Vec<Actuator>,
 }
 
 impl RobotSection {
@@ -333,6 +379,49 @@ impl RobotSection {
                 Some(f)
             }
         };
+        let mut actuators: Vec<Actuator> = Vec::new();
+        for (k, a) in self.actuator.iter().flatten().enumerate() {
+            let ak = format!("{}[{k}]", key("actuator"));
+            let number = a.number.unwrap_or(k as u32 + 1);
+            if number == 0 || actuators.iter().any(|b| b.number == number) {
+                return Err(ctx.invalid(
+                    format!("{ak}.number"),
+                    "a tool number ≥ 1 that no other actuator of the robot has",
+                    number,
+                ));
+            }
+            let time = match &a.time {
+                toml::Value::String(p) => match a.parameters.iter().position(|q| q == p) {
+                    Some(i) => ActionTime::Parameter(i),
+                    None => {
+                        return Err(ctx.invalid(
+                            format!("{ak}.time"),
+                            "seconds, or the name of one of the actuator's parameters",
+                            format!("\"{p}\""),
+                        ))
+                    }
+                },
+                v => {
+                    let t = v.as_float().or_else(|| v.as_integer().map(|i| i as f64));
+                    match t {
+                        Some(t) => ActionTime::Fixed(ctx.non_negative(&format!("{ak}.time"), t)?),
+                        None => {
+                            return Err(ctx.invalid(
+                                format!("{ak}.time"),
+                                "seconds, or the name of one of the actuator's parameters",
+                                v,
+                            ))
+                        }
+                    }
+                }
+            };
+            actuators.push(Actuator {
+                name: a.name.clone(),
+                number,
+                parameters: a.parameters.clone(),
+                time,
+            });
+        }
         let to_vec = |v: &[f64]| JointVec::from_slice(v).unwrap_or_else(|| chain.zero());
         Ok(CellRobot {
             name,
@@ -345,6 +434,7 @@ impl RobotSection {
             servo,
             gripper,
             force,
+            actuators,
         })
     }
 }
@@ -405,9 +495,14 @@ fn gripper(ctx: &Ctx, key: &str, g: &GripperSection) -> Result<Gripper, CellErro
     let fk = format!("{key}.fingers");
     let finger_path = ctx.existing_path(&fk, &g.fingers)?;
     let finger = load_cell_mesh(ctx, &fk, &finger_path)?;
+    let grip_force = match g.grip_force {
+        None => DEFAULT_GRIP_FORCE,
+        Some(f) => ctx.non_negative(&format!("{key}.grip_force"), f)?,
+    };
     Ok(Gripper {
         max_opening,
         speed,
+        grip_force,
         finger: Arc::new(finger),
         finger_path,
     })

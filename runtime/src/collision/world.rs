@@ -68,6 +68,8 @@ pub struct RobotGeometry {
     pub rate: Vec<[Real; MAX_JOINTS]>,
     /// joints of the last placement [rad | mm]
     pub q: Vec<Real>,
+    /// the solids it holds (in `solids` too, carried by its last body)
+    pub held: Vec<SolidId>,
 }
 
 /// Geometry the world cannot use.
@@ -156,6 +158,7 @@ impl World {
             gripper: fingers.cloned().zip(finger_ids),
             rate,
             q: q.to_vec(),
+            held: Vec::new(),
         });
         self.place(robot, q);
         self.pairs_of = self.make_pairs();
@@ -234,6 +237,16 @@ impl World {
             (Carrier::Fixed, Carrier::Body { body, .. })
             | (Carrier::Body { body, .. }, Carrier::Fixed) => body != 0,
         }
+    }
+
+    /// The motion rates and checked pairs again, after a solid changed
+    /// carrier (a grasp or a release).
+    pub(super) fn rebuild(&mut self) {
+        for r in 0..self.robots.len() {
+            let rate = motion_rates(&self.robots[r].chain, &self.robots[r].solids, &self.solids);
+            self.robots[r].rate = rate;
+        }
+        self.pairs_of = self.make_pairs();
     }
 
     fn make_pairs(&self) -> Vec<Vec<(SolidId, SolidId)>> {

@@ -8,7 +8,7 @@
 
 use crate::cell::Cell;
 use crate::collision::{
-    Clearance, ClearanceTracker, FingerGeometry, SolidId, World, CONTACT_TOLERANCE,
+    Clearance, ClearanceTracker, FingerGeometry, FingerMove, SolidId, World, CONTACT_TOLERANCE,
 };
 use crate::math::Real;
 use crate::robot::MAX_JOINTS;
@@ -150,6 +150,75 @@ impl Contacts {
             if c.distance < best(&self.robot[robot]) {
                 self.robot[robot] = Some(c);
             }
+        }
+    }
+}
+
+impl Contacts {
+    /// Moves robot `robot`'s fingers towards `target` [mm] (pairs touching
+    /// already are not stopped by: they may part), stopping at the first
+    /// new contact; then forgets the touching pairs that have parted.
+    pub(super) fn move_fingers(&mut self, robot: usize, target: Real) -> FingerMove {
+        if robot >= self.world.robots.len() {
+            return FingerMove {
+                opening: target,
+                hit: None,
+            };
+        }
+        let touching = &self.touching;
+        let skip = |a: SolidId, b: SolidId| touching.contains(&(a, b));
+        let m = self.world.move_fingers(robot, target, &skip);
+        let world = &self.world;
+        self.touching
+            .retain(|&(a, b)| world.distance(a, b) <= CONTACT_TOLERANCE);
+        m
+    }
+
+    /// Robot `robot` holds solid `id`: carried from now on; the pairs it
+    /// touches as it is taken (the table it stands on) are not contacts
+    /// until they part.
+    pub(super) fn grasp(&mut self, robot: usize, id: SolidId) {
+        if robot >= self.world.robots.len() || !self.world.is_fixed(id) {
+            return;
+        }
+        self.world.hold(robot, id);
+        for &(a, b) in self.world.pairs_of(robot) {
+            if (a == id || b == id) && self.world.distance(a, b) <= CONTACT_TOLERANCE {
+                self.touching.push((a, b));
+            }
+        }
+    }
+
+    /// Solid `id` stays where it is; the pairs it touches then (the
+    /// fingers that held it) are not contacts until they part.
+    pub(super) fn release(&mut self, id: SolidId) {
+        let Some(robot) = self.world.holder(id) else {
+            return;
+        };
+        self.world.release(id);
+        self.touching.retain(|&(a, b)| a != id && b != id);
+        for &(a, b) in self.world.pairs_of(robot) {
+            if (a == id || b == id) && self.world.distance(a, b) <= CONTACT_TOLERANCE {
+                self.touching.push((a, b));
+            }
+        }
+    }
+
+    /// Records an unexpected contact of `line` at `t` [s] (the report's
+    /// `collisions`) and returns its error.
+    pub(super) fn contact_event(&mut self, (a, b): (SolidId, SolidId), t: Real, line: u32) -> MotionError {
+        let event = CollisionEvent {
+            t,
+            line,
+            a: self.world.solids[a].name.clone(),
+            b: self.world.solids[b].name.clone(),
+        };
+        self.events.push(event.clone());
+        self.touching.push((a, b));
+        MotionError::Collision {
+            a: event.a,
+            b: event.b,
+            t,
         }
     }
 }

@@ -50,6 +50,13 @@ impl Pending {
     }
 }
 
+/// The two tasks of a robot the sequencer runs (its monitors are the VM's).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(super) enum TaskKind {
+    Motion,
+    Tool,
+}
+
 /// The motion under way on one robot.
 #[derive(Clone, Debug)]
 pub(super) struct Motion {
@@ -94,34 +101,89 @@ impl MotionTask {
 }
 
 impl Executive {
-    /// The earliest clock of a motion task [s] (∞ when none runs).
+    /// The earliest clock of a motion or tool task [s] (∞ when none runs).
     pub(super) fn next_wake(&self) -> Real {
         self.robots
             .iter()
-            .filter_map(|r| r.task.clock)
+            .flat_map(|r| [r.task.clock, r.tool.clock])
+            .flatten()
             .fold(Real::INFINITY, Real::min)
     }
 
     /// The ready task of highest priority at or before `until`: the earliest
-    /// clock, ties to the lower robot number.
-    fn due(&self, until: Real) -> Option<usize> {
-        let mut best: Option<(usize, Real)> = None;
+    /// clock, ties to the lower robot number, and a robot's motion task
+    /// before its tool task (docs/decisions-executive.md).
+    fn due(&self, until: Real) -> Option<(usize, TaskKind)> {
+        let mut best: Option<(usize, TaskKind, Real)> = None;
         for (i, r) in self.robots.iter().enumerate() {
-            if let Some(c) = r.task.clock {
-                if c <= until && best.is_none_or(|(_, b)| c < b) {
-                    best = Some((i, c));
+            for (kind, clock) in [(TaskKind::Motion, r.task.clock), (TaskKind::Tool, r.tool.clock)] {
+                if let Some(c) = clock {
+                    if c <= until && best.is_none_or(|(_, _, b)| c < b) {
+                        best = Some((i, kind, c));
+                    }
                 }
             }
         }
-        best.map(|(i, _)| i)
+        best.map(|(i, k, _)| (i, k))
     }
 
-    /// Runs every motion task activation due by `until` [s].
+    /// The clock of a task [s].
+    fn clock_of(&self, (i, kind): (usize, TaskKind)) -> Option<Real> {
+        match kind {
+            TaskKind::Motion => self.robots[i].task.clock,
+            TaskKind::Tool => self.robots[i].tool.clock,
+        }
+    }
+
+    /// One activation of a task.
+    fn activate_task(&mut self, (i, kind): (usize, TaskKind)) -> Result<(), MotionError> {
+        match kind {
+            TaskKind::Motion => self.activate(i),
+            TaskKind::Tool => self.activate_tool(i),
+        }
+    }
+
+    /// Runs every motion and tool task activation due by `until` [s].
     pub(super) fn run_tasks(&mut self, until: Real) -> Result<(), MotionError> {
-        while let Some(i) = self.due(until) {
-            self.activate(i)?;
+        while let Some(task) = self.due(until) {
+            self.activate_task(task)?;
         }
         Ok(())
+    }
+
+    /// Runs the tasks until robot `robot`'s tool is at rest; returns when
+    /// that happened [s] (`now` if it was not acting).
+    pub(super) fn wait_tool(&mut self, robot: usize, now: Real) -> Result<Real, MotionError> {
+        let mut end = now;
+        while self.robots[robot].tool.acting() {
+            let Some(task) = self.due(Real::INFINITY) else {
+                break;
+            };
+            let at = self.clock_of(task).unwrap_or(now);
+            self.activate_task(task)?;
+            end = end.max(at);
+        }
+        Ok(end)
+    }
+
+    /// Runs the tasks until robot `robot`'s tool is at rest or the clock
+    /// reaches `until`; returns the time reached [s].
+    pub(super) fn wait_tool_until(&mut self, robot: usize, until: Real) -> Result<Real, MotionError> {
+        let mut at = self
+            .motions
+            .iter()
+            .rev()
+            .find(|m| m.robot as usize == robot + 1 && m.kind == TOOL_KIND)
+            .map_or(until, |m| m.end_s);
+        let due_by = until + 1e-9 * self.config.trajectory_period;
+        while self.robots[robot].tool.acting() {
+            let Some(task) = self.due(due_by) else {
+                return Ok(until);
+            };
+            at = self.clock_of(task).unwrap_or(until);
+            self.activate_task(task)?;
+        }
+        Ok(at.min(until))
     }
 
     /// Runs the motion tasks until robot `robot` is at rest; returns when
@@ -129,11 +191,11 @@ impl Executive {
     pub(super) fn wait_for(&mut self, robot: usize, now: Real) -> Result<Real, MotionError> {
         let mut end = now;
         while self.robots[robot].task.motion.is_some() {
-            let Some(i) = self.due(Real::INFINITY) else {
+            let Some(task) = self.due(Real::INFINITY) else {
                 break;
             };
-            let at = self.robots[i].task.clock.unwrap_or(now);
-            self.activate(i)?;
+            let at = self.clock_of(task).unwrap_or(now);
+            self.activate_task(task)?;
             end = end.max(at);
         }
         Ok(end)
@@ -152,17 +214,17 @@ impl Executive {
             .motions
             .iter()
             .rev()
-            .find(|m| m.robot as usize == robot + 1)
+            .find(|m| m.robot as usize == robot + 1 && m.kind != TOOL_KIND)
             .map_or(until, |m| m.end_s);
         // a sample due at `until` itself belongs before it, whatever the
         // rounding of the two clocks
         let due_by = until + 1e-9 * self.config.trajectory_period;
         while self.robots[robot].task.motion.is_some() {
-            let Some(i) = self.due(due_by) else {
+            let Some(task) = self.due(due_by) else {
                 return Ok(until);
             };
-            at = self.robots[i].task.clock.unwrap_or(until);
-            self.activate(i)?;
+            at = self.clock_of(task).unwrap_or(until);
+            self.activate_task(task)?;
         }
         Ok(at.min(until))
     }
@@ -170,9 +232,9 @@ impl Executive {
     /// Runs the motion tasks until no robot moves; returns when [s].
     pub(super) fn wait_all(&mut self, now: Real) -> Result<Real, MotionError> {
         let mut end = now;
-        while let Some(i) = self.due(Real::INFINITY) {
-            let at = self.robots[i].task.clock.unwrap_or(now);
-            self.activate(i)?;
+        while let Some(task) = self.due(Real::INFINITY) {
+            let at = self.clock_of(task).unwrap_or(now);
+            self.activate_task(task)?;
             end = end.max(at);
         }
         Ok(end)

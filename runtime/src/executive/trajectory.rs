@@ -152,6 +152,7 @@ impl Executive {
                     false => rs.axes.iter().map(|a| a.vel).collect(),
                 },
                 pose: trsf_params(&pose),
+                opening: rs.tool.opening,
             });
         }
         let rs = &mut self.robots[robot];

@@ -116,6 +116,19 @@ pub struct Watch {
     pub robot: u32,
     /// [s]: 1 / AVEC FREQUENCE, or the trajectory period
     pub period: f64,
+    /// which of the robot's tasks the condition stops
+    pub task: WatchedTask,
+}
+
+/// The task a [`Watch`]'s condition stops (thesis ch. 2 §3: a monitor per
+/// motion and one per tool action).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum WatchedTask {
+    /// the robot's motion (DEPLACER … JUSQUA)
+    #[default]
+    Motion,
+    /// its tool action (OUVRIR, FERMER, ECARTER, ACTIONNER … JUSQUA)
+    Tool,
 }
 
 /// What runs physical statements for the VM.
@@ -165,6 +178,25 @@ pub trait Host {
     fn stop(&mut self, robot: u32, line: u32, now: f64) -> Result<f64, ErrorKind> {
         let _ = (robot, line, now);
         Ok(0.0)
+    }
+    /// Whether the task `watch` stops is still running (the robot moving,
+    /// or its tool acting).
+    fn watch_running(&self, watch: &Watch) -> bool {
+        self.moving(watch.robot)
+    }
+    /// [`wait_until`](Self::wait_until) for the task `watch` stops.
+    fn watch_wait_until(&mut self, watch: &Watch, until: f64) -> Result<f64, ErrorKind> {
+        self.wait_until(watch.robot, until)
+    }
+    /// [`stop`](Self::stop) for the task `watch` stops.
+    fn watch_stop(&mut self, watch: &Watch, line: u32, now: f64) -> Result<f64, ErrorKind> {
+        self.stop(watch.robot, line, now)
+    }
+    /// The frames of one solid of the world model after a LIER or DELIER:
+    /// the frame named `name` is now carried by robot `robot` (1-based),
+    /// or by none (the host may attach a simulated object of that name).
+    fn frame_carried(&mut self, name: &str, robot: Option<u32>) {
+        let _ = (name, robot);
     }
     /// A warning of the run at `file`:`line` (e.g. a monitor that cannot
     /// keep its frequency).

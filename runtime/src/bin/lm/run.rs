@@ -206,6 +206,22 @@ fn write_report(
     report.insert("collisions".into(), json!(collisions));
     report.insert("robots".into(), json!(robots));
     report.insert("motions".into(), json!(motions));
+    // where the cell's objects are at the end, and who holds them
+    let world = &exec.contacts.world;
+    let objects: Vec<Value> = (0..world.solids.len())
+        .filter_map(|id| {
+            let held = world.holder(id);
+            (world.is_fixed(id) || held.is_some()).then(|| {
+                let s = &world.solids[id];
+                json!({
+                    "name": s.name,
+                    "pose": lm::math::trsf_params(&s.pose),
+                    "held_by": held.map(|r| r + 1),
+                })
+            })
+        })
+        .collect();
+    report.insert("objects".into(), json!(objects));
     write_json(path, &Value::Object(report))
 }
 
@@ -234,7 +250,7 @@ fn write_trace(path: &Path, exec: &Executive) -> std::io::Result<()> {
             head.push_str(&format!(",{p}{j}"));
         }
     }
-    head.push_str(",x,y,z,psi,theta,phi");
+    head.push_str(",x,y,z,psi,theta,phi,opening");
     writeln!(out, "{head}")?;
     for r in &exec.trace {
         write!(out, "{},{},{},{}", r.t, r.robot, r.line, r.segment)?;
@@ -249,6 +265,7 @@ fn write_trace(path: &Path, exec: &Executive) -> std::io::Result<()> {
         for x in r.pose {
             write!(out, ",{x}")?;
         }
+        write!(out, ",{}", r.opening)?;
         writeln!(out)?;
     }
     out.flush()

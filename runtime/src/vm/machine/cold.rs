@@ -292,6 +292,7 @@ impl Machine<'_> {
                 if let Err(e) = self.world.lier(r1, r2, t) {
                     return Err(self.world_err(unit, &b, r1, e));
                 }
+                self.tell_carried(unit, &b, &[r1]);
             }
             Op::Delier(de) => {
                 let r2 = if de { Some(popa!(self)) } else { None };
@@ -302,7 +303,11 @@ impl Machine<'_> {
                     Some(r) => Some(cell!(r, n) as u32),
                     None => None,
                 };
-                self.world.delier(r1, r2)
+                // the frames r1 was linked to: their solids may have split
+                let mut was = self.world.frames[r1 as usize].links.clone();
+                self.world.delier(r1, r2);
+                was.push(r1);
+                self.tell_carried(unit, &b, &was);
             }
             Op::Sensor(s) => {
                 self.count = count;

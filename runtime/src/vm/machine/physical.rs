@@ -133,9 +133,8 @@ impl Machine<'_> {
             return Err(corrupt("STOPTEST outside a stop condition"));
         };
         let now = self.time();
-        let robot = w.watch.robot;
         if value {
-            let took = self.host.stop(robot, w.line, now)?;
+            let took = self.host.watch_stop(&w.watch, w.line, now)?;
             self.waited += took;
             self.refresh_robots();
             self.limit = self.event_limit();
@@ -160,7 +159,7 @@ impl Machine<'_> {
             }
             w.next = now;
         }
-        let reached = self.host.wait_until(robot, w.next)?;
+        let reached = self.host.watch_wait_until(&w.watch, w.next)?;
         if reached > now {
             self.waited += reached - now;
         }
@@ -171,12 +170,36 @@ impl Machine<'_> {
                 seconds: self.config.max_time,
             });
         }
-        if !self.host.moving(robot) {
+        if !self.host.watch_running(&w.watch) {
             return Ok(w.resume);
         }
         let block = w.block;
         self.watching = Some(w);
         Ok(block)
+    }
+
+    /// After a LIER or DELIER: tells the host which robot now carries each
+    /// named frame of the solids of `frames` (it attaches or releases the
+    /// simulated objects of those names).
+    pub(super) fn tell_carried(&mut self, unit: u32, bases: &[u32; area::COUNT], frames: &[u32]) {
+        let mut seen: Vec<u32> = Vec::new();
+        for &f in frames {
+            if seen.contains(&f) {
+                continue;
+            }
+            let solid = self.world.solid(f);
+            let robot = self.world.robot_of(f);
+            for g in solid {
+                if seen.contains(&g) {
+                    continue;
+                }
+                seen.push(g);
+                if g >= self.g0 {
+                    let name = self.frame_name(unit, bases, g);
+                    self.host.frame_carried(&name, robot);
+                }
+            }
+        }
     }
 
     pub(super) fn robot_frame(&self, i: i64) -> Result<u32, ErrorKind> {

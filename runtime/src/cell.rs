@@ -22,7 +22,8 @@ use thiserror::Error;
 pub use executive::{Executive, ExecutiveSection};
 pub use manual::{Jog, Manual, ManualSection};
 pub use robot::{
-    ActionTime, Actuator, CartesianLimits, CellRobot, ForceSensor, Gripper, RobotSection, Servo, Via,
+    ActionTime, Actuator, CartesianLimits, CellRobot, ForceSensor, Gripper, RobotSection, Servo,
+    Via,
 };
 pub use scene::{Camera, CameraSection, CellObject, ObjectSection, Tracking, Uncertainty};
 pub use signal::{Channel, ChannelKind, ChannelSection, ChannelValue};

@@ -47,9 +47,9 @@ pub use error::{JointRef, MotionError, Quantity, SampleAt};
 use path_motion::{Law, PathKind};
 pub use scheduler::MotionTask;
 use scheduler::{Motion, Pending};
+use servo::SecondOrderAxis;
 pub use tool::ToolTask;
 use tool::TOOL_KIND;
-use servo::SecondOrderAxis;
 
 /// Relative slack when checking samples against the limits (rounding).
 const LIMIT_SLACK: Real = 1e-9;

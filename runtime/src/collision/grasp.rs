@@ -97,9 +97,7 @@ impl World {
 
     /// The robot holding solid `id` (from 0), if a robot holds it.
     pub fn holder(&self, id: SolidId) -> Option<usize> {
-        self.robots
-            .iter()
-            .position(|r| r.held.contains(&id))
+        self.robots.iter().position(|r| r.held.contains(&id))
     }
 
     /// Robot `robot` takes fixed solid `id` where it is: from now on it is

@@ -206,7 +206,12 @@ impl Contacts {
 
     /// Records an unexpected contact of `line` at `t` [s] (the report's
     /// `collisions`) and returns its error.
-    pub(super) fn contact_event(&mut self, (a, b): (SolidId, SolidId), t: Real, line: u32) -> MotionError {
+    pub(super) fn contact_event(
+        &mut self,
+        (a, b): (SolidId, SolidId),
+        t: Real,
+        line: u32,
+    ) -> MotionError {
         let event = CollisionEvent {
             t,
             line,

@@ -116,7 +116,10 @@ impl Executive {
     fn due(&self, until: Real) -> Option<(usize, TaskKind)> {
         let mut best: Option<(usize, TaskKind, Real)> = None;
         for (i, r) in self.robots.iter().enumerate() {
-            for (kind, clock) in [(TaskKind::Motion, r.task.clock), (TaskKind::Tool, r.tool.clock)] {
+            for (kind, clock) in [
+                (TaskKind::Motion, r.task.clock),
+                (TaskKind::Tool, r.tool.clock),
+            ] {
                 if let Some(c) = clock {
                     if c <= until && best.is_none_or(|(_, _, b)| c < b) {
                         best = Some((i, kind, c));
@@ -168,7 +171,11 @@ impl Executive {
 
     /// Runs the tasks until robot `robot`'s tool is at rest or the clock
     /// reaches `until`; returns the time reached [s].
-    pub(super) fn wait_tool_until(&mut self, robot: usize, until: Real) -> Result<Real, MotionError> {
+    pub(super) fn wait_tool_until(
+        &mut self,
+        robot: usize,
+        until: Real,
+    ) -> Result<Real, MotionError> {
         let mut at = self
             .motions
             .iter()

@@ -191,7 +191,10 @@ impl Executive {
                     }
                 };
                 let from = tool.opening;
-                Ok((ActionKind::Fingers { from, to }, (to - from).abs() / g.speed))
+                Ok((
+                    ActionKind::Fingers { from, to },
+                    (to - from).abs() / g.speed,
+                ))
             }
             Statement::Actuate {
                 tool: slot, params, ..
@@ -264,11 +267,12 @@ impl Executive {
                         format!(
                             "tool {j} ({}): an action time of {time} s (parameter {}) must be ≥ 0",
                             a.name,
-                            a.parameters.get(match a.time {
-                                ActionTime::Parameter(k) => k,
-                                ActionTime::Fixed(_) => 0,
-                            })
-                            .map_or("-", |s| s.as_str())
+                            a.parameters
+                                .get(match a.time {
+                                    ActionTime::Parameter(k) => k,
+                                    ActionTime::Fixed(_) => 0,
+                                })
+                                .map_or("-", |s| s.as_str())
                         ),
                     ));
                 }
@@ -505,18 +509,20 @@ impl Executive {
         };
         let robots = self.contacts.world.robots.len();
         let gripped = self.robots.iter().any(|r| r.tool.grasped == Some(id));
-        match robot.map(|r| r as usize - 1).filter(|&r| r < robots) {
-            Some(r) => {
-                if self.contacts.world.holder(id) != Some(r) {
-                    self.contacts.release(id);
-                    for rs in self.robots.iter_mut() {
-                        if rs.tool.grasped == Some(id) {
-                            rs.tool.grasped = None;
-                        }
+        let by = robot
+            .and_then(|r| (r as usize).checked_sub(1))
+            .filter(|&r| r < robots);
+        match by {
+            Some(r) if self.contacts.world.holder(id) != Some(r) => {
+                self.contacts.release(id);
+                for rs in self.robots.iter_mut() {
+                    if rs.tool.grasped == Some(id) {
+                        rs.tool.grasped = None;
                     }
-                    self.contacts.grasp(r, id);
                 }
+                self.contacts.grasp(r, id);
             }
+            Some(_) => {}
             None if !gripped => self.contacts.release(id),
             None => {}
         }

@@ -1,4 +1,4 @@
-//! The thesis' DEPLACER examples 1, 2, 4, 9 and 10 (examples/deplacer) and
+//! The thesis' DEPLACER examples 1, 2, 3, 4, 9 and 10 (examples/deplacer) and
 //! the glue-bead replay (examples/colle_semelle): motion kinds, times and
 //! end poses read from the trace and the report.
 
@@ -18,7 +18,27 @@ fn the_deplacer_examples_run_with_their_kinds_times_and_end_poses() {
         .iter()
         .map(|m| m["kind"].as_str().unwrap().to_string())
         .collect();
-    assert_eq!(kinds, ["libre", "libre", "axes", "axes", "via", "cercle"]);
+    // 1, 2, 9 (two), 10, then 3 (the wrist turned, above the cube, down onto
+    // it, FERMER, the transfer to the pallet) and 4 (back to the table,
+    // OUVRIR, up): the tool actions of 3 and 4 are tests/tools.rs's
+    assert_eq!(
+        kinds,
+        [
+            "libre",
+            "libre",
+            "axes",
+            "axes",
+            "cercle",
+            "axes",
+            "libre",
+            "cartesien",
+            "outil",
+            "via",
+            "via",
+            "outil",
+            "cartesien"
+        ]
+    );
     let depart = home_pose();
     let p = depart.translation.vector;
 
@@ -42,15 +62,18 @@ fn the_deplacer_examples_run_with_their_kinds_times_and_end_poses() {
     let home2 = default_cell().robots[0].home[1];
     assert!((last9 - (home2 + d)).abs() < 1e-9);
 
-    // 4: up 50 mm in 2 s (free), then without stopping in a straight line to
-    // the destination; ROBOT(1) keeps DEPART's orientation
-    let via_rows = run.segment(5);
-    let t0 = run.motion(4, "start_s");
-    let up = p + Vec3::new(0.0, 0.0, 50.0);
-    let goal = p + Vec3::new(-100.0, 150.0, 50.0);
+    // 4: the cube held at the end of 3 goes up 50 mm in 2 s (free), then
+    // without stopping in a straight line from the pallet (600, -190, 21)
+    // to the table (500, 250, 1); ROBOT(1) keeps its orientation
+    let via_rows = run.segment(11);
+    let t0 = run.motion(10, "start_s");
+    let start4 = run.pose(run.segment(10).last().unwrap());
+    let s4 = start4.translation.vector;
+    let up = s4 + Vec3::new(0.0, 0.0, 50.0);
+    let goal = s4 + Vec3::new(-100.0, 440.0, -20.0);
     let end4 = run.pose(via_rows.last().unwrap());
     assert!((end4.translation.vector - goal).norm() < 1e-6);
-    assert!(end4.rotation.angle_to(&depart.rotation) < 1e-6);
+    assert!(end4.rotation.angle_to(&start4.rotation) < 1e-6);
     let t = run.col("t");
     let closest = via_rows
         .iter()
@@ -75,9 +98,9 @@ fn the_deplacer_examples_run_with_their_kinds_times_and_end_poses() {
     assert!(on_line > 10);
 
     // 10: a quarter of the circle of centre torch − 80 z, in the plane x
-    let rows = run.segment(6);
+    let rows = run.segment(5);
     let torch = |r: &Vec<f64>| run.pose(r) * trsf(0.0, 0.0, 50.0, 0.0, 0.0, 0.0);
-    let start = torch(&run.segment(5).last().unwrap().to_vec());
+    let start = torch(&run.segment(4).last().unwrap().to_vec());
     let center = start.translation.vector - Vec3::new(0.0, 0.0, 80.0);
     for r in &rows {
         let o = torch(r).translation.vector - center;
@@ -92,7 +115,10 @@ fn the_deplacer_examples_run_with_their_kinds_times_and_end_poses() {
     assert!((turn.angle() - PI / 2.0).abs() < 1e-6);
     let axis = turn.axis().unwrap().into_inner();
     assert!((axis.x.abs() - 1.0).abs() < 1e-6, "{axis:?}");
-    assert_eq!(run.stdout, "1: VRAI\n2: VRAI\n9: VRAI\n4: VRAI\n10: VRAI\n");
+    assert_eq!(
+        run.stdout,
+        "1: VRAI\n2: VRAI\n9: VRAI\n10: VRAI\n3: tenu VRAI\n3: VRAI\n4: VRAI\n4: ouvert 80., au repos VRAI\n"
+    );
 }
 
 #[test]

@@ -454,3 +454,115 @@ fn a_program_with_tool_actions_gives_the_same_bytes_every_time() {
     assert!(a.1 == b.1, "the reports differ");
     assert!(String::from_utf8_lossy(&a.1).contains("\"outil\""));
 }
+
+/// A box mesh [mm] from `lo` to `hi`.
+fn box_mesh(lo: lm::math::Vec3, hi: lm::math::Vec3) -> lm::robot::TriMesh {
+    let vertices = (0..8)
+        .map(|k| {
+            lm::math::Vec3::new(
+                if k & 1 == 0 { lo.x } else { hi.x },
+                if k & 2 == 0 { lo.y } else { hi.y },
+                if k & 4 == 0 { lo.z } else { hi.z },
+            )
+        })
+        .collect();
+    let triangles = vec![
+        [0, 2, 1],
+        [1, 2, 3],
+        [4, 5, 6],
+        [5, 7, 6],
+        [0, 1, 4],
+        [1, 5, 4],
+        [2, 6, 3],
+        [3, 6, 7],
+        [0, 4, 2],
+        [2, 4, 6],
+        [1, 3, 5],
+        [3, 7, 5],
+    ];
+    lm::robot::TriMesh {
+        vertices,
+        triangles,
+    }
+}
+
+/// A slide along x (URDF, metres) carrying a two-finger gripper of 10 mm
+/// fingers open at 80 mm, and a 0.2 mm plate `aside` mm off the fingers' y
+/// between them.
+fn gripper_world(aside: f64) -> (lm::collision::World, usize, usize) {
+    use lm::math::Vec3;
+    let urdf = r#"<robot name="slide">
+  <link name="rail"/>
+  <joint name="slide" type="prismatic">
+    <parent link="rail"/><child link="hand"/>
+    <origin xyz="0 0 0" rpy="0 0 0"/><axis xyz="1 0 0"/>
+    <limit lower="-1" upper="1" effort="1" velocity="1"/>
+  </joint>
+  <link name="hand"/>
+</robot>"#;
+    let chain = lm::robot::parse_urdf(
+        urdf,
+        std::path::Path::new("slide.urdf"),
+        &lm::robot::UrdfOptions::default(),
+    )
+    .unwrap()
+    .chain;
+    let mut w = lm::collision::World::new();
+    let plate = w
+        .add_object(
+            "plate",
+            &box_mesh(
+                Vec3::new(-0.1, aside - 5.0, 20.0),
+                Vec3::new(0.1, aside + 5.0, 30.0),
+            ),
+            Iso3::identity(),
+        )
+        .unwrap();
+    let fingers = lm::collision::FingerGeometry {
+        mesh: std::sync::Arc::new(box_mesh(
+            Vec3::new(0.0, -10.0, 0.0),
+            Vec3::new(10.0, 10.0, 50.0),
+        )),
+        gripper_in_flange: Iso3::identity(),
+        opening: 80.0,
+    };
+    let r = w
+        .add_robot("slide", &chain, Iso3::identity(), Some(&fingers), &[0.0])
+        .unwrap();
+    (w, r, plate)
+}
+
+#[test]
+fn fingers_closing_in_one_step_stop_on_a_thin_plate_and_carry_it() {
+    // 80 mm to 0 in one call: the fingers cannot pass the 0.2 mm plate
+    let (mut w, r, plate) = gripper_world(0.0);
+    let m = w.move_fingers(r, 0.0, &|_, _| false);
+    let (finger, other) = m.hit.expect("the plate stops the fingers");
+    assert_eq!(other, plate);
+    assert!(w.robots[r].solids.contains(&finger));
+    assert!(
+        (m.opening - 0.2).abs() < 2.0 * lm::collision::CONTACT_TOLERANCE + 1e-9,
+        "{}",
+        m.opening
+    );
+    assert_eq!(w.opening(r), Some(m.opening));
+    // held: it goes with the slide, and is no pair of the fingers any more
+    w.hold(r, plate);
+    assert_eq!(w.holder(plate), Some(r));
+    assert!(w
+        .pairs_of(r)
+        .iter()
+        .all(|&(a, b)| !(a == finger && b == plate)));
+    w.place(r, &[200.0]);
+    assert!((w.solids[plate].pose.translation.x - 200.0).abs() < 1e-9);
+    // released where it is
+    w.release(plate);
+    w.place(r, &[0.0]);
+    assert!((w.solids[plate].pose.translation.x - 200.0).abs() < 1e-9);
+    assert!(w.is_fixed(plate));
+    // the same plate 30 mm aside, out of the fingers' 20 mm: closed fully
+    let (mut w, r, _) = gripper_world(30.0);
+    let m = w.move_fingers(r, 0.0, &|_, _| false);
+    assert!(m.hit.is_none());
+    assert_eq!(m.opening, 0.0);
+}

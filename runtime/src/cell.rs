@@ -33,6 +33,20 @@ pub const SPEED_RANGE: (f64, f64) = (1e-6, 1e9);
 pub const ACCELERATION_RANGE: (f64, f64) = (1e-6, 1e12);
 /// Range of a loop period: [s], 1 µs to 10 s.
 pub const PERIOD_RANGE: (f64, f64) = (1e-6, 10.0);
+/// Range of the simulated controller's speed: [LM-E words/s].
+pub const IPS_RANGE: (f64, f64) = (1.0, 1e12);
+/// Range of a length the cell sets (gripper opening, penetration): [mm].
+pub const LENGTH_RANGE: (f64, f64) = (1e-6, 1e6);
+/// Range of a contact stiffness: [N/mm].
+pub const STIFFNESS_RANGE: (f64, f64) = (1e-6, 1e9);
+/// Range of a force sensor's noise (0: none): [N].
+pub const NOISE_RANGE: (f64, f64) = (0.0, 1e9);
+/// Range of a servo's bandwidth: [rad/s].
+pub const BANDWIDTH_RANGE: (f64, f64) = (1e-6, 1e9);
+/// Range of a servo's damping ratio.
+pub const DAMPING_RANGE: (f64, f64) = (1e-6, 1e6);
+/// Range of a joint's effort limit from its URDF: [N·mm] or [N].
+pub const EFFORT_RANGE: (f64, f64) = (1e-6, 1e15);
 
 #[derive(Clone, Debug, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -199,15 +213,22 @@ impl Ctx<'_> {
             } else {
                 value.to_string()
             };
+            let bound = |x: f64| match x {
+                0.0 => "0".to_string(),
+                _ => format!("{x:e}"),
+            };
             Err(self.invalid(
                 key,
-                format!("a number within [{lo:e}, {hi:e}] {unit}"),
+                format!("a number within [{}, {}] {unit}", bound(lo), bound(hi)),
                 found,
             ))
         }
     }
 
-    /// `value` must be finite and > 0.
+    /// `value` must be finite and > 0. Every key of this tree now has a
+    /// floor and ceiling ([`Ctx::within`]); kept for the keys other
+    /// branches add (the tools' gripper keys) until they get theirs.
+    #[allow(dead_code)]
     pub fn positive(&self, key: &str, value: f64) -> Result<f64, CellError> {
         if value.is_finite() && value > 0.0 {
             Ok(value)

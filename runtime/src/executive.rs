@@ -26,6 +26,7 @@ mod path_motion;
 pub mod recorder;
 mod scheduler;
 pub mod servo;
+pub mod trace;
 mod trajectory;
 mod travel;
 mod via;
@@ -41,7 +42,7 @@ use crate::robot::arm::Arm;
 use crate::robot::racord::{AxisError, IdealAxes};
 use crate::robot::{AxisLevel, AxisSample, DynamicsWorkspace, IkConfig, JointVec, MAX_JOINTS};
 use crate::vm::host::Watch;
-use crate::vm::{ErrorKind, Host, PhysicalRequest, SensorValue};
+use crate::vm::{ErrorKind, Host, PhysicalRequest, SensorValue, StopFlag};
 pub use error::{JointRef, MotionError, Quantity, SampleAt};
 use path_motion::{Law, PathKind};
 pub use scheduler::MotionTask;
@@ -163,10 +164,17 @@ pub type AxisController = Box<dyn AxisLevel<Error = AxisError>>;
 pub struct Executive {
     pub config: ExecutiveConfig,
     pub robots: Vec<RobotState>,
+    /// the trace kept in memory, when `record_trace`
     pub trace: Vec<TraceRow>,
     pub motions: Vec<MotionRecord>,
-    /// keep trace rows (a bench may not want them)
+    /// keep trace rows in `trace` (a bench may not want them; a long run
+    /// streams them to `trace_sink` instead)
     pub record_trace: bool,
+    /// where each trace row goes as it is made (`lm run --trace`, `--plot`)
+    pub trace_sink: Option<Box<dyn trace::TraceSink + Send>>,
+    /// a stop asked from outside the run (`lm run`'s signals): the motion
+    /// tasks and the VM end the run at their next step
+    pub stop: StopFlag,
     /// one RACORD axis level per robot (ideal simulated axes by default)
     pub controllers: Vec<AxisController>,
     /// warnings of the run
@@ -272,6 +280,8 @@ impl Executive {
             trace: Vec::new(),
             motions: Vec::new(),
             record_trace: true,
+            trace_sink: None,
+            stop: StopFlag::new(),
             paths: joint_path::PathSettings::for_cell(cell),
             contacts: contacts::Contacts::for_cell(cell),
             ik: IkConfig::default(),
@@ -449,6 +459,10 @@ impl Executive {
 impl Host for Executive {
     fn physical(&mut self, r: &PhysicalRequest) -> Result<Real, ErrorKind> {
         Ok(self.dispatch(r)?)
+    }
+
+    fn stop_requested(&self) -> Option<usize> {
+        self.stop.raised()
     }
 
     fn next_event(&self) -> Real {

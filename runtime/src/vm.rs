@@ -17,6 +17,7 @@ pub mod host;
 pub mod machine;
 pub mod print;
 pub mod program;
+pub mod stop;
 pub mod world;
 
 pub use error::{ErrorKind, RuntimeError};
@@ -24,6 +25,7 @@ pub use files::FilePolicy;
 pub use host::{Host, HostError, HostFailure, NoHost, PhysicalRequest, SensorValue};
 pub use machine::RunSummary;
 pub use program::Program;
+pub use stop::StopFlag;
 
 use crate::math::Iso3;
 use std::io::{BufRead, Write};

@@ -575,3 +575,196 @@ fn lmx_source_naming_a_fifo_or_device_is_not_opened() {
         assert!(!e.contains("panicked"), "{e}");
     }
 }
+
+/// A program that never ends, moving the robot back and forth.
+const ENDLESS_MOTION: &str = "PROGRAMME p;\nDEBUT\nTANTQUE VRAI FAIRE\n  DEPLACER AXE 1 A 0.5;\n  DEPLACER AXE 1 A -0.5;\nFINFAIRE;\nFIN;\n";
+
+/// A program that never ends and never moves (the VM's own loop).
+const ENDLESS_LOOP: &str = "PROGRAMME p;\nENTIER i;\nDEBUT\ni := 0;\nTANTQUE VRAI FAIRE\n  i := i + 1;\n  SI i > 1000000 ALORS i := 0; FINSI;\nFINFAIRE;\nFIN;\n";
+
+/// Starts `lm run` on `source` with trace, report and plot; once the run
+/// is under way (the trace has rows on disk, or half a second for a
+/// program that does not move) sends `signal` and waits for the end.
+/// Returns the status, stderr, the report and the trace.
+fn run_and_signal(
+    name: &str,
+    source: &str,
+    signal: &str,
+) -> (std::process::ExitStatus, String, serde_json::Value, String) {
+    let d = dir(name);
+    let f = write(&d, "p.lm", source);
+    let (t, r, p) = (d.join("t.csv"), d.join("r.json"), d.join("p.svg"));
+    let mut child = lm()
+        .arg("run")
+        .arg(&f)
+        .arg("--trace")
+        .arg(&t)
+        .arg("--report")
+        .arg(&r)
+        .arg("--plot")
+        .arg(&p)
+        .stdin(Stdio::null())
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let start = std::time::Instant::now();
+    let moves = source.contains("DEPLACER");
+    loop {
+        std::thread::sleep(std::time::Duration::from_millis(50));
+        let under_way = match moves {
+            true => std::fs::metadata(&t).is_ok_and(|m| m.len() > 100_000),
+            false => start.elapsed().as_millis() > 500,
+        };
+        if under_way {
+            break;
+        }
+        assert!(start.elapsed().as_secs() < 30, "the run did not get going");
+        assert!(
+            child.try_wait().unwrap().is_none(),
+            "the run ended by itself"
+        );
+    }
+    let killed = Command::new("kill")
+        .arg(format!("-{signal}"))
+        .arg(child.id().to_string())
+        .status()
+        .unwrap();
+    assert!(killed.success());
+    let sent = std::time::Instant::now();
+    let status = loop {
+        if let Some(s) = child.try_wait().unwrap() {
+            break s;
+        }
+        if sent.elapsed().as_secs() > 20 {
+            let _ = child.kill();
+            panic!("the run did not end within 20 s of {signal}");
+        }
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    };
+    let mut e = String::new();
+    std::io::Read::read_to_string(child.stderr.as_mut().unwrap(), &mut e).unwrap();
+    let report = serde_json::from_str(&std::fs::read_to_string(&r).unwrap()).unwrap();
+    let trace = std::fs::read_to_string(&t).unwrap();
+    let svg = std::fs::read_to_string(&p).unwrap_or_default();
+    if moves {
+        assert!(svg.starts_with("<svg"), "no plot: {e}");
+    }
+    (status, e, report, trace)
+}
+
+/// The run ends with 128 + the signal's number, a `stopped` report naming
+/// the signal, and a trace of whole rows up to the stop.
+fn assert_stopped(name: &str, signal: &str, status: i32) {
+    let (s, e, report, trace) = run_and_signal(name, ENDLESS_MOTION, signal);
+    assert_eq!(s.code(), Some(status), "{e}");
+    assert!(
+        e.contains(&format!("note: the run was stopped by SIG{signal} at t = ")),
+        "{e}"
+    );
+    assert!(!e.contains("error"), "{e}");
+    assert_eq!(report["status"], "stopped", "{report}");
+    assert_eq!(report["stopped"]["signal"], format!("SIG{signal}"));
+    assert_eq!(report["errors"].as_array().unwrap().len(), 0);
+    let moves = report["motions"].as_array().unwrap().len();
+    assert!(moves >= 2, "{moves} motions");
+    let lines: Vec<&str> = trace.lines().collect();
+    assert!(lines.len() > 100, "{} trace lines", lines.len());
+    assert!(lines[0].starts_with("t,robot,line,segment,q1"));
+    assert!(trace.ends_with('\n'), "the last row is cut");
+    let fields = lines[0].split(',').count();
+    assert!(lines.iter().all(|l| l.split(',').count() == fields));
+    // the report's time is where the trace ends
+    let last_t: f64 = lines
+        .last()
+        .unwrap()
+        .split(',')
+        .next()
+        .unwrap()
+        .parse()
+        .unwrap();
+    let dur = report["duration_s"].as_f64().unwrap();
+    assert!(
+        (dur - last_t).abs() < 1e-9,
+        "duration {dur}, last row {last_t}"
+    );
+}
+
+#[test]
+fn sigint_stops_a_run_with_its_trace_report_and_plot() {
+    assert_stopped("sigint", "INT", 130);
+}
+
+#[test]
+fn sigterm_stops_a_run_with_its_trace_report_and_plot() {
+    assert_stopped("sigterm", "TERM", 143);
+}
+
+#[test]
+fn sighup_stops_a_run_with_its_trace_report_and_plot() {
+    assert_stopped("sighup", "HUP", 129);
+}
+
+#[test]
+fn a_signal_stops_a_loop_that_never_moves() {
+    let (s, e, report, trace) = run_and_signal("sigint-loop", ENDLESS_LOOP, "INT");
+    assert_eq!(s.code(), Some(130), "{e}");
+    assert_eq!(report["status"], "stopped", "{report}");
+    // somewhere in the loop (lines 5 to 8)
+    let line = report["stopped"]["line"].as_u64().unwrap();
+    assert!((5..=8).contains(&line), "{report}");
+    assert!(report["duration_s"].as_f64().unwrap() > 0.0);
+    // nothing moved: the trace is its header
+    assert_eq!(trace.lines().count(), 1, "{trace}");
+}
+
+/// `--trace`, `--report` and `--plot` naming a symbolic link (to a file
+/// outside, or dangling) are refused before the run; the link's target is
+/// neither written nor created.
+#[test]
+fn outputs_through_a_symlink_are_refused() {
+    let d = dir("out-link");
+    let outside = dir("out-link-outside");
+    let f = write(&d, "p.lm", &program("ECRIRE(\"ran\");"));
+    let kept = write(&outside, "kept.txt", "KEEP");
+    for opt in ["--trace", "--report", "--plot"] {
+        for (k, target) in [kept.clone(), outside.join("new.txt")].iter().enumerate() {
+            let link = d.join(format!("link{k}{opt}"));
+            std::os::unix::fs::symlink(target, &link).unwrap();
+            let o = run(lm().arg("run").arg(&f).arg(opt).arg(&link));
+            let e = stderr(&o);
+            assert_eq!(o.status.code(), Some(1), "{opt}: {e}");
+            assert!(e.contains("it is a symbolic link"), "{opt}: {e}");
+            assert!(stdout(&o).is_empty(), "the program ran");
+        }
+        assert_eq!(std::fs::read_to_string(&kept).unwrap(), "KEEP", "{opt}");
+        assert!(
+            !outside.join("new.txt").exists(),
+            "{opt} created the target"
+        );
+    }
+}
+
+/// A FICHIER written through a symbolic link: refused even when the link
+/// leads inside the folder (the file is opened with O_NOFOLLOW, so a link
+/// put there after the path was checked cannot lead the write out).
+#[test]
+fn fichier_written_through_a_symlink_is_refused() {
+    let d = dir("fichier-link");
+    let real = write(&d, "real.txt", "KEEP");
+    std::os::unix::fs::symlink(&real, d.join("out.txt")).unwrap();
+    let f = write(
+        &d,
+        "p.lm",
+        "PROGRAMME p;\nFICHIER SORTIE RES = \"out.txt\";\nDEBUT\nECRIRE 1 DANS RES;\nFIN;\n",
+    );
+    let o = run(lm().arg("run").arg(&f));
+    let e = stderr(&o);
+    assert_eq!(o.status.code(), Some(1), "{e}");
+    assert!(e.contains("out.txt: it is a symbolic link"), "{e}");
+    assert_eq!(std::fs::read_to_string(&real).unwrap(), "KEEP");
+    // --allow-any-path follows links, as asked
+    let o = run(lm().arg("run").arg(&f).arg("--allow-any-path"));
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(std::fs::read_to_string(&real).unwrap().trim(), "1");
+}

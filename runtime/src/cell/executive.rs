@@ -3,7 +3,7 @@
 
 use serde::Deserialize;
 
-use super::{CellError, Ctx, PERIOD_RANGE};
+use super::{CellError, Ctx, IPS_RANGE, PERIOD_RANGE};
 
 /// `[executive]` as written; every key has cell.md's default.
 #[derive(Clone, Debug, Deserialize)]
@@ -66,7 +66,12 @@ impl ExecutiveSection {
                 servo_period,
             ));
         }
-        let controller_ips = ctx.positive("executive.controller_ips", self.controller_ips)?;
+        let controller_ips = ctx.within(
+            "executive.controller_ips",
+            self.controller_ips,
+            IPS_RANGE,
+            "words/s",
+        )?;
         if self.quantum == 0 {
             return Err(ctx.invalid("executive.quantum", "an integer ≥ 1", 0));
         }

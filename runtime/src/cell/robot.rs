@@ -9,7 +9,10 @@ use std::sync::Arc;
 
 use serde::Deserialize;
 
-use super::{pose6, CellError, CellOptions, Ctx, ACCELERATION_RANGE, SPEED_RANGE};
+use super::{
+    pose6, CellError, CellOptions, Ctx, ACCELERATION_RANGE, BANDWIDTH_RANGE, DAMPING_RANGE,
+    EFFORT_RANGE, LENGTH_RANGE, NOISE_RANGE, SPEED_RANGE, STIFFNESS_RANGE,
+};
 use crate::math::{Real, Vec3};
 use crate::robot::arm::Arm;
 pub use crate::robot::racord::CartesianLimits;
@@ -205,6 +208,16 @@ impl RobotSection {
         for (j, joint) in chain.joints.iter_mut().enumerate() {
             let urdf_min = joint.limits.min;
             let urdf_max = joint.limits.max;
+            // the URDF's own numbers, in mm where they were m: 1e306 m is
+            // finite in the file and not once in mm
+            let uk = |what: &str| format!("{} <limit {what}> of `{}`", key("urdf"), joint.name);
+            if joint.kind != JointKind::Continuous {
+                ctx.finite(&uk("lower"), urdf_min)?;
+                ctx.finite(&uk("upper"), urdf_max)?;
+            }
+            if let Some(e) = joint.limits.effort {
+                ctx.within(&uk("effort"), e, EFFORT_RANGE, "N·mm or N")?;
+            }
             if let Some(v) = &joint_min {
                 if v[j] < urdf_min {
                     return Err(ctx.invalid(
@@ -261,7 +274,9 @@ impl RobotSection {
                         ),
                     ))
                 }
-                None => {}
+                None => {
+                    ctx.within(&uk("velocity"), urdf_speed, SPEED_RANGE, "rad/s or mm/s")?;
+                }
             }
             let k = format!("{}[{j}]", key("joint_acceleration"));
             ctx.within(
@@ -327,9 +342,14 @@ impl RobotSection {
             None => None,
             Some(f) => {
                 let fk = |k: &str| format!("{}.{k}", key("force"));
-                ctx.positive(&fk("stiffness"), f.stiffness)?;
-                ctx.non_negative(&fk("noise"), f.noise)?;
-                ctx.positive(&fk("max_penetration"), f.max_penetration)?;
+                ctx.within(&fk("stiffness"), f.stiffness, STIFFNESS_RANGE, "N/mm")?;
+                ctx.within(&fk("noise"), f.noise, NOISE_RANGE, "N")?;
+                ctx.within(
+                    &fk("max_penetration"),
+                    f.max_penetration,
+                    LENGTH_RANGE,
+                    "mm",
+                )?;
                 Some(f)
             }
         };
@@ -388,8 +408,18 @@ fn servo(ctx: &Ctx, key: &str, v: &toml::Value) -> Result<Servo, CellError> {
                         ctx.missing(format!("{key}.damping"), "the servo damping ratio")
                     })?;
                     Ok(Servo::SecondOrder {
-                        bandwidth: ctx.positive(&format!("{key}.bandwidth"), bandwidth)?,
-                        damping: ctx.positive(&format!("{key}.damping"), damping)?,
+                        bandwidth: ctx.within(
+                            &format!("{key}.bandwidth"),
+                            bandwidth,
+                            BANDWIDTH_RANGE,
+                            "rad/s",
+                        )?,
+                        damping: ctx.within(
+                            &format!("{key}.damping"),
+                            damping,
+                            DAMPING_RANGE,
+                            "(a ratio)",
+                        )?,
                     })
                 }
                 _ => Err(ctx.invalid(format!("{key}.kind"), EXPECTED, v)),
@@ -400,8 +430,13 @@ fn servo(ctx: &Ctx, key: &str, v: &toml::Value) -> Result<Servo, CellError> {
 }
 
 fn gripper(ctx: &Ctx, key: &str, g: &GripperSection) -> Result<Gripper, CellError> {
-    let max_opening = ctx.positive(&format!("{key}.max_opening"), g.max_opening)?;
-    let speed = ctx.positive(&format!("{key}.speed"), g.speed)?;
+    let max_opening = ctx.within(
+        &format!("{key}.max_opening"),
+        g.max_opening,
+        LENGTH_RANGE,
+        "mm",
+    )?;
+    let speed = ctx.within(&format!("{key}.speed"), g.speed, SPEED_RANGE, "mm/s")?;
     let fk = format!("{key}.fingers");
     let finger_path = ctx.existing_path(&fk, &g.fingers)?;
     let finger = load_cell_mesh(ctx, &fk, &finger_path)?;

@@ -178,6 +178,9 @@ pub enum MotionError {
     /// `--max-time` reached while a motion runs
     #[error("the run exceeded --max-time {seconds} s of executive time")]
     MaxTime { seconds: Real },
+    /// a stop asked from outside the run (`crate::vm::StopFlag`, its code)
+    #[error("the run was stopped")]
+    Stopped { code: usize },
 }
 
 impl MotionError {

@@ -189,6 +189,11 @@ impl Executive {
                 seconds: self.max_time,
             });
         }
+        // a stop asked from outside: the run ends before this sample (the
+        // trace keeps every sample made)
+        if let Some(code) = self.stop.raised() {
+            return Err(MotionError::Stopped { code });
+        }
         let line = self.robots[i].task.motion.as_ref().map_or(0, |m| m.line);
         self.sample(i).map_err(|e| {
             let rs = &mut self.robots[i];

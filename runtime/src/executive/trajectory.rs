@@ -136,9 +136,9 @@ impl Executive {
         if let Some(rec) = self.motions.get_mut(m.record) {
             rec.end_s = t;
         }
-        if self.record_trace {
+        if self.record_trace || self.trace_sink.is_some() {
             let rs = &self.robots[robot];
-            self.trace.push(TraceRow {
+            let row = TraceRow {
                 t,
                 robot: robot as u32 + 1,
                 line: m.line,
@@ -152,7 +152,13 @@ impl Executive {
                     false => rs.axes.iter().map(|a| a.vel).collect(),
                 },
                 pose: trsf_params(&pose),
-            });
+            };
+            if let Some(sink) = &mut self.trace_sink {
+                sink.row(&row);
+            }
+            if self.record_trace {
+                self.trace.push(row);
+            }
         }
         let rs = &mut self.robots[robot];
         if finished {

@@ -60,6 +60,10 @@ pub enum ErrorKind {
     NoRobot { index: i64, count: usize },
     #[error("the run exceeded --max-time {seconds} s of executive time")]
     MaxTime { seconds: f64 },
+    /// The run was asked to stop from outside ([`super::StopFlag`]; `lm
+    /// run`: SIGINT, SIGTERM or SIGHUP), `code` the flag's value.
+    #[error("the run was stopped")]
+    Stopped { code: usize },
     #[error("POUR with PAS 0 would never end")]
     ZeroStep,
     #[error("{op} of a zero vector")]

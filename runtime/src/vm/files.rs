@@ -82,6 +82,26 @@ impl FilePolicy {
     }
 }
 
+/// Creates (or empties) the file at `path` for writing without following
+/// a final symbolic link (`O_NOFOLLOW`): a link put there after the path
+/// was checked cannot send the write elsewhere. A link is an error
+/// ("a symbolic link: refused").
+pub fn create_no_follow(path: &Path) -> std::io::Result<fs::File> {
+    use std::os::unix::fs::OpenOptionsExt;
+    fs::OpenOptions::new()
+        .write(true)
+        .create(true)
+        .truncate(true)
+        .custom_flags(libc::O_NOFOLLOW)
+        .open(path)
+        .map_err(|e| match e.raw_os_error() {
+            Some(libc::ELOOP) => {
+                std::io::Error::other("it is a symbolic link (refused: a write would follow it)")
+            }
+            _ => e,
+        })
+}
+
 /// Why a value could not be read.
 #[derive(Debug, Clone, PartialEq)]
 pub enum InputError {
@@ -280,7 +300,13 @@ impl FileSlot {
         }
         if !matches!(self.state, State::Writing(_)) {
             let path = policy.resolve(&self.decl.path)?;
-            let f = fs::File::create(&path).map_err(|e| io_err(&self.decl.path, e))?;
+            // confined: the path was checked, and no link swapped in since
+            // may lead the write out (--allow-any-path follows links)
+            let f = match policy.allow_any_path {
+                true => fs::File::create(&path),
+                false => create_no_follow(&path),
+            }
+            .map_err(|e| io_err(&self.decl.path, e))?;
             self.state = State::Writing(BufWriter::new(f));
         }
         if let State::Writing(w) = &mut self.state {

@@ -177,6 +177,13 @@ pub trait Host {
         let _ = now;
         Ok(0.0)
     }
+    /// A stop asked from outside the run (the operator; `lm run`'s
+    /// signals through a [`super::StopFlag`]): its code, or `None`. The VM
+    /// polls it at its time checkpoints and ends the run with
+    /// [`ErrorKind::Stopped`].
+    fn stop_requested(&self) -> Option<usize> {
+        None
+    }
 }
 
 /// No physical world: every physical statement is refused (it needs a

@@ -430,7 +430,8 @@ impl<'a> Machine<'a> {
             last_elem: None,
             cycles_done: Vec::new(),
             count: 0,
-            limit,
+            // the first poll of a stop request comes early too
+            limit: limit.min(super::stop::POLL_WORDS),
             max_count: limit,
             watching: None,
         }
@@ -438,22 +439,31 @@ impl<'a> Machine<'a> {
 
     /// The word count at which the VM next calls the host: when its clock
     /// reaches the host's next event, or at the time budget.
+    /// At most [`super::stop::POLL_WORDS`] ahead, so that a stop request is seen
+    /// in a loop with no host event.
     fn event_limit(&self) -> u64 {
+        let poll = self.count.saturating_add(super::stop::POLL_WORDS);
         let next = self.host.next_event();
         if !next.is_finite() {
-            return self.max_count;
+            return self.max_count.min(poll);
         }
         let at = ((next - self.waited) * self.config.controller_ips).ceil();
         if at <= self.count as f64 {
             return self.count;
         }
-        (at.min(self.max_count as f64) as u64).min(self.max_count)
+        (at.min(self.max_count as f64) as u64)
+            .min(self.max_count)
+            .min(poll)
     }
 
-    /// The word counter has passed `limit`: the time budget is spent, or
-    /// a task of the host is due.
+    /// The word counter has passed `limit`: a stop was asked, the time
+    /// budget is spent, or a task of the host is due (or it is time to
+    /// look for a stop again: the host then has nothing to run).
     #[cold]
     fn checkpoint(&mut self) -> Result<(), ErrorKind> {
+        if let Some(code) = self.host.stop_requested() {
+            return Err(ErrorKind::Stopped { code });
+        }
         if self.count > self.max_count {
             return Err(ErrorKind::MaxTime {
                 seconds: self.config.max_time,

@@ -6,13 +6,17 @@ use crate::link::{link_inputs, read_input, Input};
 use clap::{Args, ValueEnum};
 use lm::cell::{Cell, CellOptions};
 use lm::diagnostic::{Diagnostic, SourceMap, Span};
+use lm::executive::trace::{Tee, Thinned, TraceCsv, TraceSink, PLOT_ROWS};
 use lm::executive::Executive;
 use lm::render;
-use lm::vm::{self, FilePolicy, Program, RunConfig, RuntimeError};
+use lm::vm::files::create_no_follow;
+use lm::vm::{self, FilePolicy, Program, RunConfig, RuntimeError, StopFlag};
 use serde_json::{json, Value};
-use std::io::Write;
+use std::fs::File;
+use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
+use std::sync::{Arc, Mutex};
 
 #[derive(Clone, Copy, Debug, ValueEnum, PartialEq, Eq)]
 pub enum Mode {
@@ -110,7 +114,73 @@ fn unavailable(a: &RunArgs) -> Option<&'static str> {
 fn write_json(path: &Path, value: &Value) -> std::io::Result<()> {
     let mut text = serde_json::to_string_pretty(value).map_err(std::io::Error::other)?;
     text.push('\n');
-    std::fs::write(path, text)
+    write_output(path, text.as_bytes())
+}
+
+/// Writes a whole output of the run, never through a symbolic link.
+fn write_output(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
+    let mut f = create_no_follow(path)?;
+    f.write_all(bytes)?;
+    f.flush()
+}
+
+/// The signals that stop a run (cli.md), with the names the report and
+/// the message give them. The status of a stopped run is 128 + the number.
+const STOP_SIGNALS: [(i32, &str); 3] = [
+    (signal_hook::consts::SIGINT, "SIGINT"),
+    (signal_hook::consts::SIGTERM, "SIGTERM"),
+    (signal_hook::consts::SIGHUP, "SIGHUP"),
+];
+
+/// From here on, SIGINT, SIGTERM and SIGHUP raise `stop` (with the
+/// signal's number) instead of killing the process; a second one of them
+/// kills it as if nothing were registered (a run stuck where the flag is
+/// not polled, e.g. a LIRE waiting for its terminal, can still be ended).
+fn stop_on_signals(stop: &StopFlag) -> std::io::Result<()> {
+    let armed = Arc::new(std::sync::atomic::AtomicBool::new(false));
+    for (sig, _) in STOP_SIGNALS {
+        // in this order: the first signal finds `armed` false, then arms it
+        signal_hook::flag::register_conditional_default(sig, Arc::clone(&armed))?;
+        signal_hook::flag::register(sig, Arc::clone(&armed))?;
+        signal_hook::flag::register_usize(sig, stop.shared(), sig as usize)?;
+    }
+    Ok(())
+}
+
+/// The name of stop code `code` (a signal number).
+fn signal_name(code: usize) -> &'static str {
+    STOP_SIGNALS
+        .iter()
+        .find(|(s, _)| *s as usize == code)
+        .map_or("a signal", |(_, n)| n)
+}
+
+/// The executive time a stopped run reached [s]: the VM's clock, or the
+/// last sample of a motion the stop cut short (a blocking DEPLACER's time
+/// is added to the VM's clock only at its end).
+fn stop_time(e: &RuntimeError, exec: &Executive) -> f64 {
+    exec.motions
+        .iter()
+        .map(|m| m.end_s)
+        .fold(e.time_s, f64::max)
+}
+
+/// What the run's trace rows feed: the CSV file and the plot's rows.
+#[derive(Default)]
+struct RunTrace {
+    csv: Option<TraceCsv<BufWriter<File>>>,
+    plot: Option<Thinned>,
+}
+
+impl TraceSink for RunTrace {
+    fn row(&mut self, row: &lm::executive::TraceRow) {
+        match (&mut self.csv, &mut self.plot) {
+            (Some(c), Some(p)) => Tee(c, p).row(row),
+            (Some(c), None) => c.row(row),
+            (None, Some(p)) => p.row(row),
+            (None, None) => {}
+        }
+    }
 }
 
 /// The report of a program that did not compile: status `error`, its
@@ -137,10 +207,13 @@ fn write_compile_report(path: &Path, errors: &[(u32, u32, String)]) -> std::io::
 fn write_report(
     path: &Path,
     result: &Result<vm::RunSummary, RuntimeError>,
+    stopped_by: Option<&str>,
     exec: &Executive,
 ) -> std::io::Result<()> {
     let (status, duration, instructions, errors) = match result {
         Ok(s) => ("ok", s.time_s, Some(s.instructions), vec![]),
+        // a stop is no error of the program: where it was is in `stopped`
+        Err(e) if stopped_by.is_some() => ("stopped", stop_time(e, exec), None, vec![]),
         Err(e) => (
             "error",
             e.time_s,
@@ -191,6 +264,12 @@ fn write_report(
         .collect();
     let mut report = serde_json::Map::new();
     report.insert("status".into(), json!(status));
+    if let (Some(signal), Err(e)) = (stopped_by, result) {
+        report.insert(
+            "stopped".into(),
+            json!({ "signal": signal, "line": e.line, "column": e.col }),
+        );
+    }
     report.insert("duration_s".into(), json!(duration));
     if let Some(n) = instructions {
         report.insert("instructions".into(), json!(n));
@@ -209,9 +288,6 @@ fn write_report(
     write_json(path, &Value::Object(report))
 }
 
-/// `--trace`: one row per trajectory sample and robot (cli.md).
-/// `"key": mm, "clearance_bodies": [a, b]` (null and [] when nothing was
-/// measured).
 /// The clearance `key` [mm] and the two bodies it was measured between
 /// (null and none when nothing was measured).
 fn clearance_json(v: &mut Value, c: Option<lm::executive::contacts::ClearanceRecord>, key: &str) {
@@ -225,39 +301,15 @@ fn clearance_json(v: &mut Value, c: Option<lm::executive::contacts::ClearanceRec
     }
 }
 
-fn write_trace(path: &Path, exec: &Executive) -> std::io::Result<()> {
-    let n = exec.robots.iter().map(|r| r.q.len()).max().unwrap_or(0);
-    let mut out = std::io::BufWriter::new(std::fs::File::create(path)?);
-    let mut head = String::from("t,robot,line,segment");
-    for p in ["q", "qd"] {
-        for j in 1..=n {
-            head.push_str(&format!(",{p}{j}"));
-        }
-    }
-    head.push_str(",x,y,z,psi,theta,phi");
-    writeln!(out, "{head}")?;
-    for r in &exec.trace {
-        write!(out, "{},{},{},{}", r.t, r.robot, r.line, r.segment)?;
-        for v in [&r.q, &r.qd] {
-            for j in 0..n {
-                match v.get(j) {
-                    Some(x) => write!(out, ",{x}")?,
-                    None => write!(out, ",")?,
-                }
-            }
-        }
-        for x in r.pose {
-            write!(out, ",{x}")?;
-        }
-        writeln!(out)?;
-    }
-    out.flush()
-}
-
 /// Whether `out` can take an output of the run: not a directory nor any
 /// other non-regular file, not one of `inputs`, and writable (opened
 /// without truncating; a file that did not exist is left created).
 fn check_output(out: &Path, inputs: &[PathBuf]) -> Result<(), String> {
+    // the entry itself: a link (dangling or not) could send the output
+    // anywhere, over anything
+    if std::fs::symlink_metadata(out).is_ok_and(|m| m.file_type().is_symlink()) {
+        return Err("it is a symbolic link (outputs are never written through one)".into());
+    }
     if let Ok(meta) = std::fs::metadata(out) {
         if meta.is_dir() {
             return Err("it is a directory".into());
@@ -273,9 +325,11 @@ fn check_output(out: &Path, inputs: &[PathBuf]) -> Result<(), String> {
             }
         }
     }
+    use std::os::unix::fs::OpenOptionsExt;
     std::fs::OpenOptions::new()
         .append(true)
         .create(true)
+        .custom_flags(libc::O_NOFOLLOW)
         .open(out)
         .map(drop)
         .map_err(|e| e.to_string())
@@ -442,7 +496,28 @@ pub fn run(args: RunArgs) -> ExitCode {
         }
     };
     let mut exec = Executive::for_cell(&cell);
-    exec.record_trace = args.trace.is_some() || args.plot.is_some();
+    // the rows go to the file as they are made, and the plot keeps a
+    // bounded sample of them: a long run never holds its trace
+    exec.record_trace = false;
+    let run_trace = Arc::new(Mutex::new(RunTrace::default()));
+    if let Some(t) = &args.trace {
+        let joints = exec.robots.iter().map(|r| r.q.len()).max().unwrap_or(0);
+        let csv = create_no_follow(t)
+            .and_then(|f| TraceCsv::new(BufWriter::with_capacity(1 << 16, f), joints));
+        match csv {
+            Ok(c) => lock(&run_trace).csv = Some(c),
+            Err(e) => {
+                eprintln!("{}: error: cannot write the trace: {e}", t.display());
+                return ExitCode::from(1);
+            }
+        }
+    }
+    if args.plot.is_some() {
+        lock(&run_trace).plot = Some(Thinned::new(PLOT_ROWS));
+    }
+    if args.trace.is_some() || args.plot.is_some() {
+        exec.trace_sink = Some(Box::new(Arc::clone(&run_trace)));
+    }
     exec.max_time = args.max_time;
     if args.collisions == Some(Collisions::Warn) {
         exec.contacts.on_contact = lm::executive::contacts::OnContact::Warn;
@@ -462,7 +537,16 @@ pub fn run(args: RunArgs) -> ExitCode {
     let mut input = stdin.lock();
     let stdout = std::io::stdout();
     let mut output = std::io::BufWriter::new(stdout.lock());
+    if let Err(e) = stop_on_signals(&exec.stop) {
+        eprintln!("error: cannot take SIGINT, SIGTERM and SIGHUP: {e}");
+        return ExitCode::from(1);
+    }
     let result = vm::run_with(&program, &config, &mut input, &mut output, &mut exec);
+    // a stop that ended the run (one after its end changes nothing)
+    let stopped = match &result {
+        Err(_) => exec.stop.raised(),
+        Ok(_) => None,
+    };
     let _ = output.flush();
     drop(output);
     for w in &exec.warnings {
@@ -483,30 +567,49 @@ pub fn run(args: RunArgs) -> ExitCode {
         }
     }
     if let Some(r) = &args.report {
-        if let Err(e) = write_report(r, &result, &exec) {
+        if let Err(e) = write_report(r, &result, stopped.map(signal_name), &exec) {
             eprintln!("{}: error: cannot write the report: {e}", r.display());
         }
     }
-    if let Some(t) = &args.trace {
-        if let Err(e) = write_trace(t, &exec) {
+    drop(exec.trace_sink.take());
+    let RunTrace { csv, plot } = std::mem::take(&mut *lock(&run_trace));
+    if let (Some(t), Some(csv)) = (&args.trace, csv) {
+        if let Err(e) = csv.finish() {
             eprintln!("{}: error: cannot write the trace: {e}", t.display());
         }
     }
-    if let Some(p) = &args.plot {
-        match lm::plot::svg(&exec.trace) {
+    if let (Some(p), Some(rows)) = (&args.plot, plot) {
+        match lm::plot::svg(&rows.into_rows()) {
             Ok(text) => {
-                if let Err(e) = std::fs::write(p, text) {
+                if let Err(e) = write_output(p, text.as_bytes()) {
                     eprintln!("{}: error: cannot write the plot: {e}", p.display());
                 }
             }
             Err(e) => eprintln!("{}: error: {e}", p.display()),
         }
     }
-    match result {
-        Ok(_) => ExitCode::SUCCESS,
-        Err(e) => {
+    match (result, stopped) {
+        (Ok(_), _) => ExitCode::SUCCESS,
+        (Err(e), Some(code)) => {
+            eprintln!(
+                "{}:{}:{}: note: the run was stopped by {} at t = {} s; its trace and report go up to there",
+                e.file,
+                e.line,
+                e.col,
+                signal_name(code),
+                stop_time(&e, &exec)
+            );
+            ExitCode::from((128 + code).min(255) as u8)
+        }
+        (Err(e), None) => {
             eprint!("{}", render_runtime(&e));
             ExitCode::from(1)
         }
     }
+}
+
+/// The run's trace sinks (a poisoned lock still holds them: the rows are
+/// written, whatever panicked).
+fn lock(t: &Mutex<RunTrace>) -> std::sync::MutexGuard<'_, RunTrace> {
+    t.lock().unwrap_or_else(|p| p.into_inner())
 }

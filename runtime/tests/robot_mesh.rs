@@ -39,6 +39,28 @@ fn a_nan_vertex_is_refused_naming_the_file_and_vertex() {
     assert!(m.contains("vertex 3 is not a finite point"), "{m}");
 }
 
+/// Found by the `cell` fuzz target: mesh-loader indexed an empty position
+/// array (an accessor whose parameter type is not `float`) and panicked.
+#[test]
+fn a_collada_file_whose_parts_do_not_fit_is_refused_not_a_panic() {
+    let e = TriMesh::load(&mesh("collada_bad_accessor.dae"), Vec3::repeat(1.0)).unwrap_err();
+    assert!(
+        matches!(
+            e,
+            MeshError::Parse {
+                format: "COLLADA",
+                ..
+            }
+        ),
+        "{e:?}"
+    );
+    let m = e.to_string();
+    assert!(
+        m.contains("collada_bad_accessor.dae: not a valid COLLADA mesh"),
+        "{m}"
+    );
+}
+
 #[test]
 fn an_unknown_format_names_the_formats_read() {
     let e = TriMesh::load(&mesh("model.ply"), Vec3::repeat(1.0)).unwrap_err();

@@ -289,10 +289,15 @@ fn load_with_mesh_loader(path: &Path, format: &'static str) -> Result<TriMesh, M
         format,
         message: e.to_string(),
     };
-    let scene = match format {
+    let scene = without_panic(|| match format {
         "STL" => mesh_loader::stl::from_slice(&data),
         _ => mesh_loader::collada::from_slice(&data),
-    }
+    })
+    .ok_or_else(|| MeshError::Parse {
+        path: path.to_path_buf(),
+        format,
+        message: "its elements do not fit together (an index past its data)".to_string(),
+    })?
     .map_err(parse)?;
     let mut vertices = Vec::new();
     let mut triangles = Vec::new();
@@ -313,4 +318,29 @@ fn load_with_mesh_loader(path: &Path, format: &'static str) -> Result<TriMesh, M
         vertices,
         triangles,
     })
+}
+
+/// Runs a third-party reader, its panic turned into `None` (mesh-loader's
+/// COLLADA reader indexes its arrays unchecked and has `panic!()`s on
+/// inconsistent files: found by the `cell` fuzz target). The panic hook
+/// stays silent for this thread meanwhile, so nothing reaches stderr; the
+/// hook is wrapped once, and any other panic goes to the hook there was.
+fn without_panic<T>(f: impl FnOnce() -> T) -> Option<T> {
+    use std::cell::Cell;
+    thread_local! {
+        static QUIET: Cell<bool> = const { Cell::new(false) };
+    }
+    static WRAP: std::sync::Once = std::sync::Once::new();
+    WRAP.call_once(|| {
+        let previous = std::panic::take_hook();
+        std::panic::set_hook(Box::new(move |info| {
+            if !QUIET.with(Cell::get) {
+                previous(info);
+            }
+        }));
+    });
+    let was = QUIET.with(|q| q.replace(true));
+    let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(f));
+    QUIET.with(|q| q.set(was));
+    result.ok()
 }

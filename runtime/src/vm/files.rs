@@ -370,6 +370,29 @@ mod tests {
     use super::*;
 
     #[test]
+    fn create_no_follow_refuses_a_link_and_leaves_its_target() {
+        let d = tempfile::tempdir().unwrap();
+        let target = d.path().join("target.txt");
+        fs::write(&target, "KEEP").unwrap();
+        let link = d.path().join("link.txt");
+        std::os::unix::fs::symlink(&target, &link).unwrap();
+        let e = create_no_follow(&link).unwrap_err();
+        assert!(e.to_string().contains("it is a symbolic link"), "{e}");
+        assert_eq!(fs::read_to_string(&target).unwrap(), "KEEP");
+        // a dangling link is not followed to create its target either
+        let gone = d.path().join("gone.txt");
+        let dangling = d.path().join("dangling.txt");
+        std::os::unix::fs::symlink(&gone, &dangling).unwrap();
+        assert!(create_no_follow(&dangling).is_err());
+        assert!(!gone.exists());
+        // a plain file is created, then emptied
+        let plain = d.path().join("plain.txt");
+        create_no_follow(&plain).unwrap().write_all(b"x").unwrap();
+        create_no_follow(&plain).unwrap();
+        assert_eq!(fs::read_to_string(&plain).unwrap(), "");
+    }
+
+    #[test]
     fn scanner_reads_printed_forms() {
         let mut s = Scanner::new("12, -3.5 VRAI\nVECT(1.,2.,3.) TRSF(1,2,3,0.,0.,3.25)".into());
         let mut none = || None;

@@ -244,24 +244,6 @@ fn write_report(
         .iter()
         .map(|w| json!({ "line": w.line, "column": 1, "message": w.message }))
         .collect();
-    let motions: Vec<Value> = exec
-        .motions
-        .iter()
-        .enumerate()
-        .map(|(i, m)| {
-            let mut v = json!({
-                "robot": m.robot,
-                "line": m.line,
-                "kind": m.kind.to_string(),
-                "start_s": m.start_s,
-                "planned_s": m.planned_s,
-                "end_s": m.end_s,
-                "stopped_by": m.stopped_by,
-            });
-            clearance_json(&mut v, exec.contacts.motion_clearance(i), "clearance_mm");
-            v
-        })
-        .collect();
     let mut report = serde_json::Map::new();
     report.insert("status".into(), json!(status));
     if let (Some(signal), Err(e)) = (stopped_by, result) {
@@ -284,8 +266,67 @@ fn write_report(
         .collect();
     report.insert("collisions".into(), json!(collisions));
     report.insert("robots".into(), json!(robots));
-    report.insert("motions".into(), json!(motions));
-    write_json(path, &Value::Object(report))
+    let mut out = BufWriter::new(create_no_follow(path)?);
+    serde_json::to_writer_pretty(
+        &mut out,
+        &Report {
+            rest: &report,
+            motions: Motions(exec),
+        },
+    )
+    .map_err(std::io::Error::other)?;
+    out.write_all(b"\n")?;
+    out.flush()
+}
+
+/// The report: `rest` and `motions`, keys in serde_json's sorted order
+/// (the bytes a whole `Value` would give).
+struct Report<'a> {
+    rest: &'a serde_json::Map<String, Value>,
+    motions: Motions<'a>,
+}
+
+impl serde::Serialize for Report<'_> {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::SerializeMap;
+        let mut m = s.serialize_map(Some(self.rest.len() + 1))?;
+        let mut motions = Some(&self.motions);
+        for (k, v) in self.rest {
+            if k.as_str() > "motions" {
+                if let Some(x) = motions.take() {
+                    m.serialize_entry("motions", x)?;
+                }
+            }
+            m.serialize_entry(k, v)?;
+        }
+        if let Some(x) = motions {
+            m.serialize_entry("motions", x)?;
+        }
+        m.end()
+    }
+}
+
+/// The report's `motions`, each made as it is written: a long run has
+/// tens of thousands, and a whole `Value` tree of them costs ~2 kB each.
+struct Motions<'a>(&'a Executive);
+
+impl serde::Serialize for Motions<'_> {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        let exec = self.0;
+        s.collect_seq(exec.motions.iter().enumerate().map(|(i, m)| {
+            let mut v = json!({
+                "robot": m.robot,
+                "line": m.line,
+                "kind": m.kind.to_string(),
+                "start_s": m.start_s,
+                "planned_s": m.planned_s,
+                "end_s": m.end_s,
+                "stopped_by": m.stopped_by,
+            });
+            clearance_json(&mut v, exec.contacts.motion_clearance(i), "clearance_mm");
+            v
+        }))
+    }
 }
 
 /// The clearance `key` [mm] and the two bodies it was measured between

@@ -176,7 +176,7 @@ impl TraceSink for Thinned {
             });
         }
         let k = &mut self.robots[i];
-        if k.seen % k.stride == 0 {
+        if k.seen.is_multiple_of(k.stride) {
             k.rows.push(row.clone());
             k.last = None;
             if k.rows.len() >= 2 * self.cap {

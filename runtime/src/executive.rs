@@ -27,6 +27,7 @@ pub mod recorder;
 mod scheduler;
 pub mod servo;
 mod tool;
+pub mod trace;
 mod trajectory;
 mod travel;
 mod via;
@@ -42,7 +43,7 @@ use crate::robot::arm::Arm;
 use crate::robot::racord::{AxisError, IdealAxes};
 use crate::robot::{AxisLevel, AxisSample, DynamicsWorkspace, IkConfig, JointVec, MAX_JOINTS};
 use crate::vm::host::{Watch, WatchedTask};
-use crate::vm::{ErrorKind, Host, PhysicalRequest, SensorValue};
+use crate::vm::{ErrorKind, Host, PhysicalRequest, SensorValue, StopFlag};
 pub use error::{JointRef, MotionError, Quantity, SampleAt};
 use path_motion::{Law, PathKind};
 pub use scheduler::MotionTask;
@@ -126,6 +127,10 @@ pub struct RobotState {
     pub task: MotionTask,
     /// the robot's tool task (its gripper or actuators)
     pub tool: ToolTask,
+    /// the joint speeds of its last traced motion sample [rad/s | mm/s]
+    /// (a tool sample's row shows them while the robot moves; the trace
+    /// itself is streamed, not kept)
+    pub traced_qd: Vec<Real>,
 }
 
 impl RobotState {
@@ -170,10 +175,17 @@ pub type AxisController = Box<dyn AxisLevel<Error = AxisError>>;
 pub struct Executive {
     pub config: ExecutiveConfig,
     pub robots: Vec<RobotState>,
+    /// the trace kept in memory, when `record_trace`
     pub trace: Vec<TraceRow>,
     pub motions: Vec<MotionRecord>,
-    /// keep trace rows (a bench may not want them)
+    /// keep trace rows in `trace` (a bench may not want them; a long run
+    /// streams them to `trace_sink` instead)
     pub record_trace: bool,
+    /// where each trace row goes as it is made (`lm run --trace`, `--plot`)
+    pub trace_sink: Option<Box<dyn trace::TraceSink + Send>>,
+    /// a stop asked from outside the run (`lm run`'s signals): the motion
+    /// tasks and the VM end the run at their next step
+    pub stop: StopFlag,
     /// one RACORD axis level per robot (ideal simulated axes by default)
     pub controllers: Vec<AxisController>,
     /// warnings of the run
@@ -255,6 +267,7 @@ impl Executive {
                     max_tracking_error: 0.0,
                     task: MotionTask::default(),
                     tool: ToolTask::for_robot(r),
+                    traced_qd: Vec::new(),
                 }
             })
             .collect();
@@ -280,6 +293,8 @@ impl Executive {
             trace: Vec::new(),
             motions: Vec::new(),
             record_trace: true,
+            trace_sink: None,
+            stop: StopFlag::new(),
             paths: joint_path::PathSettings::for_cell(cell),
             contacts: contacts::Contacts::for_cell(cell),
             ik: IkConfig::default(),
@@ -463,6 +478,10 @@ impl Executive {
 impl Host for Executive {
     fn physical(&mut self, r: &PhysicalRequest) -> Result<Real, ErrorKind> {
         Ok(self.dispatch(r)?)
+    }
+
+    fn stop_requested(&self) -> Option<usize> {
+        self.stop.raised()
     }
 
     fn next_event(&self) -> Real {

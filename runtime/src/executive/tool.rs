@@ -471,19 +471,14 @@ impl Executive {
 
     /// A trace row of a tool sample: the robot where it is, the opening.
     fn tool_trace_row(&mut self, i: usize, t: Real, line: u32, segment: u32) {
-        if !self.record_trace {
+        if !self.record_trace && self.trace_sink.is_none() {
             return;
         }
         let rs = &self.robots[i];
         let n = rs.q.len();
         // the joint speeds of the robot's last motion sample when it moves
-        let qd = match rs.task.moving() {
-            true => self
-                .trace
-                .iter()
-                .rev()
-                .find(|row| row.robot as usize == i + 1)
-                .map_or_else(|| vec![0.0; n], |row| row.qd.clone()),
+        let qd = match rs.task.moving() && rs.traced_qd.len() == n {
+            true => rs.traced_qd.clone(),
             false => vec![0.0; n],
         };
         let row = TraceRow {
@@ -496,7 +491,12 @@ impl Executive {
             pose: trsf_params(&rs.arm.robot_in_station(&rs.q)),
             opening: rs.tool.opening,
         };
-        self.trace.push(row);
+        if let Some(sink) = &mut self.trace_sink {
+            sink.row(&row);
+        }
+        if self.record_trace {
+            self.trace.push(row);
+        }
     }
 
     /// `LIER` / `DELIER` in the program (the VM's world model): a cell

@@ -9,7 +9,7 @@
 
 use crate::path::{Knot, Path};
 use crate::spec::Limits;
-use lm::math::Vec3;
+use lm::profile::along::{self, norm_cap, norm_range};
 
 /// What bounds the speed at a knot (the smallest of the caps).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize)]
@@ -34,25 +34,6 @@ pub struct Cap {
     pub reason: CapReason,
 }
 
-/// Interval of s̈ allowed by `|q1·a + q2·b| ≤ lim`, or None.
-fn norm_range(q1: &Vec3, q2: &Vec3, b: f64, lim: f64) -> Option<(f64, f64)> {
-    if lim.is_infinite() {
-        return Some((f64::NEG_INFINITY, f64::INFINITY));
-    }
-    let aa = q1.norm_squared();
-    let bb = q1.dot(q2) * b;
-    let cc = q2.norm_squared() * b * b - lim * lim;
-    if aa <= 1e-300 {
-        return (cc <= 0.0).then_some((f64::NEG_INFINITY, f64::INFINITY));
-    }
-    let disc = bb * bb - aa * cc;
-    if disc < 0.0 {
-        return None;
-    }
-    let r = disc.sqrt();
-    Some(((-bb - r) / aa, (-bb + r) / aa))
-}
-
 /// s̈ allowed at knot `k` when ṡ² = b: both the linear and the angular
 /// acceleration limits.
 pub fn accel_range(k: &Knot, b: f64, lim: &Limits) -> Option<(f64, f64)> {
@@ -60,22 +41,6 @@ pub fn accel_range(k: &Knot, b: f64, lim: &Limits) -> Option<(f64, f64)> {
     let (l2, h2) = norm_range(&k.w1, &k.w2, b, lim.rot_acceleration)?;
     let (lo, hi) = (l1.max(l2), h1.min(h2));
     (lo <= hi).then_some((lo, hi))
-}
-
-/// Largest b for which `|q1·a + q2·b| ≤ lim` has a solution.
-fn norm_cap(q1: &Vec3, q2: &Vec3, lim: f64) -> f64 {
-    let aa = q1.norm_squared();
-    let perp = if aa > 1e-300 {
-        *q2 - *q1 * (q1.dot(q2) / aa)
-    } else {
-        *q2
-    };
-    let n = perp.norm();
-    if n <= 1e-300 {
-        f64::INFINITY
-    } else {
-        lim / n
-    }
 }
 
 /// The caps on b at every knot.
@@ -144,76 +109,23 @@ impl Profile {
     /// Time at each knot [s]; `None` when the motion would stall (two
     /// consecutive knots at rest with distance between them).
     pub fn times(&self, path: &Path) -> Option<Vec<f64>> {
-        let mut t = Vec::with_capacity(self.b.len());
-        t.push(0.0);
-        let mut now = 0.0;
-        for i in 0..self.b.len() - 1 {
-            let ds = path.knots[i + 1].s - path.knots[i].s;
-            if ds > 0.0 {
-                let v = self.b[i].max(0.0).sqrt() + self.b[i + 1].max(0.0).sqrt();
-                if v <= 0.0 {
-                    return None;
-                }
-                now += 2.0 * ds / v;
-            }
-            t.push(now);
-        }
-        Some(t)
+        let s: Vec<f64> = path.knots.iter().map(|k| k.s).collect();
+        along::knot_times(&s, &self.b)
     }
 }
 
 /// The fastest profile under the caps by one forward and one backward
 /// sweep (each the limiting acceleration from rest, kept under the caps),
-/// then their minimum.
+/// then their minimum: the runtime's pass ([`lm::profile::along`]), which
+/// the executive's path motions share.
 pub fn forward_backward(path: &Path, caps: &[Cap], lim: &Limits) -> Profile {
-    let k = &path.knots;
-    let n = k.len();
-    let hi = |i: usize, b: f64| accel_range(&k[i], b, lim).map_or(0.0, |r| r.1);
-    let lo = |i: usize, b: f64| accel_range(&k[i], b, lim).map_or(0.0, |r| r.0);
-    let mut fwd = vec![0.0; n];
-    fwd[0] = caps[0].b;
-    for i in 0..n - 1 {
-        let ds = k[i + 1].s - k[i].s;
-        if ds <= 0.0 {
-            fwd[i + 1] = fwd[i].min(caps[i + 1].b);
-            continue;
-        }
-        let mut a = hi(i, fwd[i]).max(0.0);
-        let mut next = (fwd[i] + 2.0 * ds * a).min(caps[i + 1].b);
-        // The same s̈ must be allowed at the far knot too; the allowed
-        // maximum falls as b grows, so a few rounds settle it from above.
-        for _ in 0..4 {
-            let a_far = hi(i + 1, next);
-            if a_far >= a {
-                break;
-            }
-            a = a_far.max(0.0);
-            next = (fwd[i] + 2.0 * ds * a).min(caps[i + 1].b);
-        }
-        fwd[i + 1] = next;
-    }
-    let mut b = vec![0.0; n];
-    b[n - 1] = caps[n - 1].b.min(fwd[n - 1]);
-    let mut bwd = caps[n - 1].b;
-    for i in (0..n - 1).rev() {
-        let ds = k[i + 1].s - k[i].s;
-        let prev = if ds <= 0.0 {
-            bwd.min(caps[i].b)
-        } else {
-            let mut a = lo(i + 1, bwd).min(0.0);
-            let mut prev = (bwd - 2.0 * ds * a).min(caps[i].b);
-            for _ in 0..4 {
-                let a_near = lo(i, prev);
-                if a_near <= a {
-                    break;
-                }
-                a = a_near.min(0.0);
-                prev = (bwd - 2.0 * ds * a).min(caps[i].b);
-            }
-            prev
-        };
-        bwd = prev;
-        b[i] = bwd.min(fwd[i]);
-    }
+    let s: Vec<f64> = path.knots.iter().map(|k| k.s).collect();
+    let caps: Vec<f64> = caps.iter().map(|c| c.b).collect();
+    let b = along::forward_backward(
+        &s,
+        &caps,
+        |i, b| accel_range(&path.knots[i], b, lim),
+        &along::PassOptions::default(),
+    );
     Profile { b }
 }

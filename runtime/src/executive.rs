@@ -23,6 +23,7 @@ mod free_move;
 mod immediate;
 pub mod joint_path;
 mod path_motion;
+pub mod path_timing;
 pub mod recorder;
 mod scheduler;
 pub mod servo;

@@ -3,7 +3,7 @@
 //! checked joint set points by the inverse changer n°2.
 
 use super::joint_path::{
-    segment_options, segment_timing, Braking, BrakingPath, JointPath, MovedFrame, PATH_SLACK,
+    segment_options, segment_timing, Braking, BrakingPath, JointPath, MovedFrame,
 };
 use super::*;
 use crate::path::Line;
@@ -15,11 +15,19 @@ impl Executive {
         let limits = self.path_settings(frame.robot)?.virtual_limits();
         let line = Line::plan(&frame.frame, &goal, &limits, timing)
             .map_err(|e| path_error(r.statement(), e))?;
-        let mut path = self.joints_along(&frame, &line, "cartesien", Some(PATH_SLACK))?;
-        path.braking = Some(std::rc::Rc::new(Braking {
-            path: BrakingPath::Line(line),
-            frame,
-        }));
+        let c = match timing {
+            Timing::Fastest { speed } => speed,
+            Timing::Duration(_) => 1.0,
+        };
+        let mut path = self.joints_within_limits(&frame, &line, "cartesien", c)?;
+        // a stop brakes the line's or circle's own virtual axes: only on
+        // its own timing (a slowed one stops by the free stop)
+        if path.slowed.is_none() {
+            path.braking = Some(std::rc::Rc::new(Braking {
+                path: BrakingPath::Line(line),
+                frame,
+            }));
+        }
         Ok(path)
     }
 

@@ -4,7 +4,7 @@
 
 use super::cartesian::path_error;
 use super::joint_path::{
-    segment_options, segment_timing, Braking, BrakingPath, JointPath, PATH_SLACK,
+    segment_options, segment_timing, Braking, BrakingPath, JointPath,
 };
 use super::*;
 use crate::path::{Circle, CircleSpec};
@@ -32,11 +32,19 @@ impl Executive {
         };
         let circle = Circle::plan(&frame.frame, &spec, &limits, timing)
             .map_err(|e| path_error(r.statement(), e))?;
-        let mut path = self.joints_along(&frame, &circle, "cercle", Some(PATH_SLACK))?;
-        path.braking = Some(std::rc::Rc::new(Braking {
-            path: BrakingPath::Circle(circle),
-            frame,
-        }));
+        let c = match timing {
+            Timing::Fastest { speed } => speed,
+            Timing::Duration(_) => 1.0,
+        };
+        let mut path = self.joints_within_limits(&frame, &circle, "cercle", c)?;
+        // a stop brakes the line's or circle's own virtual axes: only on
+        // its own timing (a slowed one stops by the free stop)
+        if path.slowed.is_none() {
+            path.braking = Some(std::rc::Rc::new(Braking {
+                path: BrakingPath::Circle(circle),
+                frame,
+            }));
+        }
         Ok(path)
     }
 }

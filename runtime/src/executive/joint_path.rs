@@ -30,8 +30,11 @@ pub struct JointPath {
     pub robot: usize,
     /// the duration the profiles planned [s]
     pub planned: Real,
-    /// what STOP CARTESIEN brakes along, for a line or a circle
+    /// what STOP CARTESIEN brakes along, for a line or a circle on its
+    /// own timing
     pub(super) braking: Option<std::rc::Rc<Braking>>,
+    /// why and by how much it runs slower than its own profile (lm.md §8)
+    pub slowed: Option<super::path_timing::Slowed>,
 }
 
 /// A line's or circle's geometry and the moved frame, kept with its joint
@@ -266,7 +269,6 @@ impl Executive {
         let rid = robot as u32 + 1;
         let limits = self.path_settings(robot)?.cartesian;
         let wanted = rs.arm.ik.configuration_of(&rs.arm.chain, from);
-        let base_inv = rs.arm.base_in_station.inverse();
         let mut prev_q = *from;
         let mut prev_qd = *from_qd;
         let mut prev_t = 0.0;
@@ -298,45 +300,8 @@ impl Executive {
                     }
                 }
             }
-            let robot_pose = p.pose * frame.robot_in_frame;
-            let cp = rs.arm.cp_for_robot(&robot_pose);
-            let target = base_inv * cp;
-            let mut q = rs
-                .arm
-                .ik
-                .solve_in(&rs.arm.chain, &target, &prev_q, wanted, &self.ik)
-                .map_err(|e| self.ik_failure(robot, &target, &prev_q, wanted, e, (sample, t)))?;
-            // The IK keeps revolute joints within their limits by whole
-            // turns: a joint that would pass its limit comes back 2π away.
-            // Turned back next to the previous joints, it names the limit.
-            for j in 0..q.len() {
-                let lim = &rs.arm.chain.joints[j].limits;
-                let turns = ((prev_q[j] - q[j]) / (2.0 * PI)).round();
-                let near = q[j] + turns * 2.0 * PI;
-                if turns != 0.0
-                    && rs.arm.chain.joints[j].kind != crate::robot::JointKind::Prismatic
-                    && (near - prev_q[j]).abs() < (q[j] - prev_q[j]).abs()
-                {
-                    if near < lim.min || near > lim.max {
-                        return Err(MotionError::PathJointLimit {
-                            at: SampleAt { sample, t },
-                            joint: rs.joint_ref(rid, j),
-                            value: near,
-                            min: lim.min,
-                            max: lim.max,
-                        });
-                    }
-                    q[j] = near;
-                }
-            }
-            // CP moves with the frame: v_cp = v + ω × (cp − origin)
-            let lever = cp.translation.vector - p.pose.translation.vector;
-            let v_cp = p.v + p.w.cross(&lever);
-            let qd = if i + 1 == last && p.v.norm() == 0.0 && p.w.norm() == 0.0 {
-                rs.arm.chain.zero()
-            } else {
-                rs.arm.joint_velocity(&q, &v_cp, &p.w)
-            };
+            let rest = i + 1 == last && p.v.norm() == 0.0 && p.w.norm() == 0.0;
+            let (q, qd) = self.solve_point(frame, p, &prev_q, wanted, (sample, t), rest)?;
             let dt = t - prev_t;
             let mut qdd = qd;
             for j in 0..q.len() {
@@ -368,9 +333,68 @@ impl Executive {
             robot,
             planned: points.last().map_or(0.0, |p| p.0),
             braking: None,
+            slowed: None,
         };
         self.check_joint_path(&path)?;
         Ok(path)
+    }
+
+    /// One point of the inverse changer n°2: the joints nearest `prev_q`
+    /// in the configuration `wanted`, and their speeds from the frame's
+    /// twist (zero when `rest`).
+    pub(super) fn solve_point(
+        &self,
+        frame: &MovedFrame,
+        p: &crate::path::PathPoint,
+        prev_q: &JointVec,
+        wanted: Option<crate::robot::ik::Configuration>,
+        (sample, t): (usize, Real),
+        rest: bool,
+    ) -> Result<(JointVec, JointVec), MotionError> {
+        let robot = frame.robot;
+        let rs = &self.robots[robot];
+        let rid = robot as u32 + 1;
+        let base_inv = rs.arm.base_in_station.inverse();
+        let robot_pose = p.pose * frame.robot_in_frame;
+        let cp = rs.arm.cp_for_robot(&robot_pose);
+        let target = base_inv * cp;
+        let mut q = rs
+            .arm
+            .ik
+            .solve_in(&rs.arm.chain, &target, prev_q, wanted, &self.ik)
+            .map_err(|e| self.ik_failure(robot, &target, prev_q, wanted, e, (sample, t)))?;
+        // The IK keeps revolute joints within their limits by whole
+        // turns: a joint that would pass its limit comes back 2π away.
+        // Turned back next to the previous joints, it names the limit.
+        for j in 0..q.len() {
+            let lim = &rs.arm.chain.joints[j].limits;
+            let turns = ((prev_q[j] - q[j]) / (2.0 * PI)).round();
+            let near = q[j] + turns * 2.0 * PI;
+            if turns != 0.0
+                && rs.arm.chain.joints[j].kind != crate::robot::JointKind::Prismatic
+                && (near - prev_q[j]).abs() < (q[j] - prev_q[j]).abs()
+            {
+                if near < lim.min || near > lim.max {
+                    return Err(MotionError::PathJointLimit {
+                        at: SampleAt { sample, t },
+                        joint: rs.joint_ref(rid, j),
+                        value: near,
+                        min: lim.min,
+                        max: lim.max,
+                    });
+                }
+                q[j] = near;
+            }
+        }
+        // CP moves with the frame: v_cp = v + ω × (cp − origin)
+        let lever = cp.translation.vector - p.pose.translation.vector;
+        let v_cp = p.v + p.w.cross(&lever);
+        let qd = if rest {
+            rs.arm.chain.zero()
+        } else {
+            rs.arm.joint_velocity(&q, &v_cp, &p.w)
+        };
+        Ok((q, qd))
     }
 
     /// Why the inverse changer n°2 found no joints at a sample: a joint

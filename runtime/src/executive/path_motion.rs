@@ -102,6 +102,15 @@ impl Executive {
                 PathKind::Table => self.follow_table(&request),
                 PathKind::Via => self.via_move(&request),
             }?;
+            if let Some(slowed) = &path.slowed {
+                // the executive knows the line, not the file: the binary
+                // names the program's file for an empty one
+                self.warnings.push(RunWarning {
+                    file: String::new(),
+                    line: r.line,
+                    message: slowed.message(),
+                });
+            }
             let (kind, planned) = (path.kind, path.planned);
             let law = Law::path(path, self.robots[robot].q);
             self.start(robot, kind, law, planned, r.line, t);

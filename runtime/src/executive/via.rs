@@ -245,6 +245,7 @@ impl Executive {
             robot: frame.robot,
             planned: blend.duration(),
             braking: None,
+            slowed: None,
         };
         Ok(match self.check_joint_path(&path) {
             Ok(()) => Ok(path),

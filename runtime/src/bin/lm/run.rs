@@ -466,7 +466,14 @@ pub fn run(args: RunArgs) -> ExitCode {
     let _ = output.flush();
     drop(output);
     for w in &exec.warnings {
-        eprintln!("{}:{}:1: warning: {}", w.file, w.line, w.message);
+        // a path motion's warning knows its line, not its file: the
+        // program's first file (where a one-file program's lines are)
+        let file = if w.file.is_empty() {
+            args.files[0].display().to_string()
+        } else {
+            w.file.clone()
+        };
+        eprintln!("{}:{}:1: warning: {}", file, w.line, w.message);
     }
     if exec.contacts.on_contact == lm::executive::contacts::OnContact::Warn {
         // the executive knows the line of a contact, not its file: the

@@ -1,0 +1,344 @@
+//! Path motions timed within every limit (lm.md §8): a line, circle or
+//! cartesian VIA chain whose own profile (the thesis' trapezoids under the
+//! cartesian limits × C) would make a joint pass its speed, acceleration
+//! or torque limit is slowed along its own geometry to the fastest timing
+//! that keeps the cartesian and the joint limits, and never runs faster
+//! than its own profile anywhere.
+//!
+//! The path abscissa is the planned path's own time σ: the geometry (and
+//! with it the orientation's synchronisation with the translation) is the
+//! planned path's, only the time law σ(t) changes. On a grid of σ the joint
+//! path q(σ) comes from the inverse changer n°2, q'(σ) from the frame's
+//! twist, q''(σ) from the change of q'; each limit is then linear in
+//! (σ̈, σ̇²) and the shared forward–backward pass
+//! ([`crate::profile::along`]) gives the fastest σ̇² under them, with
+//! σ̇ ≤ 1. The result is sampled and checked like any path; a limit a
+//! sample still passes between the grid's knots is lowered by its excess
+//! and the path timed again.
+
+use super::joint_path::{JointPath, MovedFrame, PATH_SLACK};
+use super::*;
+use crate::path::{CartesianPath, PathPoint};
+use crate::profile::along::{self, intersect, linear_range, norm_range};
+
+/// How many times a path is timed again after a sample still broke a limit.
+const MAX_RETIMES: usize = 8;
+
+/// The margin under every limit the pass works to (the grid between knots
+/// and the sampling take a little of it).
+const MARGIN: Real = 1e-3;
+
+/// Grid knots per trajectory period, and the grid's bounds.
+const KNOTS_PER_PERIOD: Real = 8.0;
+const MIN_KNOTS: usize = 64;
+const MAX_KNOTS: usize = 4000;
+
+/// Why and by how much a path motion was slowed (its warning).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Slowed {
+    /// the time added to the path's own profile [s]
+    pub added: Real,
+    /// what its own profile broke: `joint 3 'elbow' acceleration`
+    pub limit: String,
+}
+
+impl Slowed {
+    /// The warning's text: `slowed by 0.070 s: joint 3 'elbow' acceleration`.
+    pub fn message(&self) -> String {
+        format!("slowed by {:.3} s: {}", self.added, self.limit)
+    }
+}
+
+/// The limit an error of a planned path names, when timing the path
+/// slower can keep it: a joint's speed, acceleration or torque, a joint
+/// stepping faster than its speed allows, a cartesian limit (a blend).
+fn slowable(e: &MotionError) -> Option<String> {
+    match e {
+        MotionError::PathJointRate { joint, what, .. } if *what != Quantity::Position => {
+            Some(format!("joint {} '{}' {what}", joint.index, joint.name))
+        }
+        MotionError::LeavesWorkspace { joint, .. } => {
+            Some(format!("joint {} '{}' speed", joint.index, joint.name))
+        }
+        MotionError::CartesianLimit { what, .. } => Some(format!("cartesian {what}")),
+        _ => None,
+    }
+}
+
+/// Factors (≤ 1) on the limits the pass works to, lowered where a sample
+/// still broke one.
+#[derive(Clone, Debug)]
+struct Scales {
+    /// per joint: speed, acceleration, torque
+    joints: Vec<[Real; 3]>,
+    /// translation speed, acceleration, rotation speed, acceleration
+    cartesian: [Real; 4],
+}
+
+impl Scales {
+    fn new(dof: usize) -> Scales {
+        Scales {
+            joints: vec![[1.0 - MARGIN; 3]; dof],
+            cartesian: [1.0 - MARGIN; 4],
+        }
+    }
+
+    /// Lower the limit `e` names by its excess; false when `e` names none.
+    fn lower(&mut self, e: &MotionError) -> bool {
+        let by = |value: Real, limit: Real| (limit / value).min(1.0) * (1.0 - MARGIN);
+        match e {
+            MotionError::PathJointRate {
+                joint,
+                what,
+                value,
+                limit,
+                ..
+            } => {
+                let k = match what {
+                    Quantity::Speed => 0,
+                    Quantity::Acceleration => 1,
+                    Quantity::Torque => 2,
+                    Quantity::Position => return false,
+                };
+                self.joints[joint.index - 1][k] *= by(*value, *limit);
+                true
+            }
+            MotionError::LeavesWorkspace { joint, .. } => {
+                self.joints[joint.index - 1][0] *= 0.8;
+                true
+            }
+            MotionError::CartesianLimit {
+                what, value, limit, ..
+            } => {
+                let k = match *what {
+                    "speed" => 0,
+                    "acceleration" => 1,
+                    "rotation speed" => 2,
+                    _ => 3,
+                };
+                self.cartesian[k] *= by(*value, *limit);
+                true
+            }
+            _ => false,
+        }
+    }
+}
+
+/// A path of the moved frame on a new time law σ(t) along its own
+/// geometry: σ̇² = `b` at the knots `sigma`, σ̈ constant in between.
+pub(super) struct Retimed<'a> {
+    path: &'a dyn CartesianPath,
+    sigma: Vec<Real>,
+    b: Vec<Real>,
+    /// the time at each knot [s]
+    t: Vec<Real>,
+}
+
+impl CartesianPath for Retimed<'_> {
+    fn duration(&self) -> Real {
+        self.t.last().copied().unwrap_or(0.0)
+    }
+
+    fn sample(&self, t: Real) -> PathPoint {
+        let n = self.sigma.len();
+        if n < 2 || t <= 0.0 {
+            return self.path.sample(0.0);
+        }
+        if t >= self.duration() {
+            return self.path.sample(self.path.duration());
+        }
+        let i = (self.t.partition_point(|&x| x <= t).max(1) - 1).min(n - 2);
+        let ds = self.sigma[i + 1] - self.sigma[i];
+        let acc = if ds > 0.0 {
+            (self.b[i + 1] - self.b[i]) / (2.0 * ds)
+        } else {
+            0.0
+        };
+        let v0 = self.b[i].max(0.0).sqrt();
+        let tau = t - self.t[i];
+        let sigma = (self.sigma[i] + v0 * tau + 0.5 * acc * tau * tau)
+            .clamp(self.sigma[i], self.sigma[i + 1]);
+        let rate = (v0 + acc * tau).max(0.0);
+        let p = self.path.sample(sigma);
+        PathPoint {
+            pose: p.pose,
+            v: p.v * rate,
+            w: p.w * rate,
+            a: p.v * acc + p.a * rate * rate,
+            alpha: p.w * acc + p.alpha * rate * rate,
+        }
+    }
+}
+
+impl Executive {
+    /// The joints along `path` (planned rest to rest under the cartesian
+    /// limits × `c`): on its own timing when that keeps every limit, else
+    /// on the fastest timing along its geometry that does (never faster
+    /// than its own), with the reason in `slowed`. An error no timing
+    /// cures (reach, joint positions, singularities) is the error of the
+    /// path's own timing.
+    pub(super) fn joints_within_limits(
+        &self,
+        frame: &MovedFrame,
+        path: &dyn CartesianPath,
+        kind: &'static str,
+        c: Real,
+    ) -> Result<JointPath, MotionError> {
+        let first = match self.joints_along(frame, path, kind, Some(PATH_SLACK)) {
+            Ok(out) => return Ok(out),
+            Err(e) => e,
+        };
+        let Some(limit) = slowable(&first) else {
+            return Err(first);
+        };
+        let dof = self.robots[frame.robot].arm.chain.dof();
+        let mut scales = Scales::new(dof);
+        for _ in 0..MAX_RETIMES {
+            let Some(timed) = self.retime(frame, path, c, &scales)? else {
+                return Err(first);
+            };
+            match self.joints_along(frame, &timed, kind, Some(PATH_SLACK)) {
+                Ok(mut out) => {
+                    out.planned = timed.duration();
+                    out.slowed = Some(Slowed {
+                        added: timed.duration() - path.duration(),
+                        limit,
+                    });
+                    return Ok(out);
+                }
+                Err(e) => {
+                    if slowable(&e).is_none() || !scales.lower(&e) {
+                        return Err(e);
+                    }
+                }
+            }
+        }
+        Err(first)
+    }
+
+    /// The fastest time law along `path` under the limits × `scales`
+    /// (`None`: the pass found none, the motion would stall).
+    fn retime<'a>(
+        &self,
+        frame: &MovedFrame,
+        path: &'a dyn CartesianPath,
+        c: Real,
+        scales: &Scales,
+    ) -> Result<Option<Retimed<'a>>, MotionError> {
+        let rs = &self.robots[frame.robot];
+        let chain = &rs.arm.chain;
+        let dof = chain.dof();
+        let total = path.duration();
+        let period = self.config.trajectory_period;
+        let n = ((total / period * KNOTS_PER_PERIOD).ceil() as usize).clamp(MIN_KNOTS, MAX_KNOTS);
+        let sigma: Vec<Real> = (0..=n).map(|i| total * i as Real / n as Real).collect();
+        let points: Vec<PathPoint> = sigma.iter().map(|&s| path.sample(s)).collect();
+        // the joint path and its first derivative along σ
+        let wanted = rs.arm.ik.configuration_of(chain, &rs.q);
+        let mut prev = rs.q;
+        let mut q = Vec::with_capacity(n + 1);
+        let mut q1 = Vec::with_capacity(n + 1);
+        for (i, p) in points.iter().enumerate() {
+            let (qi, qdi) = self.solve_point(frame, p, &prev, wanted, (i, sigma[i]), false)?;
+            q.push(qi);
+            q1.push(qdi);
+            prev = qi;
+        }
+        // its second derivative: the change of q' along σ
+        let h = total / n as Real;
+        let q2: Vec<JointVec> = (0..=n)
+            .map(|i| {
+                let (a, b) = (i.saturating_sub(1), (i + 1).min(n));
+                let mut d = q1[b];
+                for j in 0..dof {
+                    d[j] = (q1[b][j] - q1[a][j]) / ((b - a) as Real * h);
+                }
+                d
+            })
+            .collect();
+        // the torque's parts: τ = g + m·σ̈ + k·σ̇²
+        let efforts: Vec<Option<Real>> = chain.joints.iter().map(|j| j.limits.effort).collect();
+        let torques = efforts.iter().any(Option::is_some).then(|| {
+            let gravity = rs.arm.gravity_in_base();
+            let mut ws = DynamicsWorkspace::default();
+            let zero = chain.zero();
+            (0..=n)
+                .map(|i| {
+                    let g = chain.inverse_dynamics(&q[i], &zero, &zero, &gravity, &mut ws);
+                    let mut m = chain.inverse_dynamics(&q[i], &zero, &q1[i], &gravity, &mut ws);
+                    let mut k = chain.inverse_dynamics(&q[i], &q1[i], &q2[i], &gravity, &mut ws);
+                    for j in 0..dof {
+                        m[j] -= g[j];
+                        k[j] -= g[j];
+                    }
+                    (g, m, k)
+                })
+                .collect::<Vec<_>>()
+        });
+        let cart = self.path_settings(frame.robot)?.cartesian;
+        let sc = &scales.cartesian;
+        let (v_max, a_max) = (cart.speed * c * sc[0], cart.acceleration * c * c * sc[1]);
+        let (w_max, al_max) = (
+            cart.rot_speed * c * sc[2],
+            cart.rot_acceleration * c * c * sc[3],
+        );
+        // The s̈ allowed at knot j when ṡ² there is b + 2·h·s̈ (h = 0: at
+        // the knot itself; h = Δσ: the far knot of the interval from b).
+        let knot = |j: usize, b: Real, h: Real| -> Option<(Real, Real)> {
+            let p = &points[j];
+            let mut r = intersect(
+                norm_range(&(p.v + p.a * 2.0 * h), &p.a, b, a_max),
+                norm_range(&(p.w + p.alpha * 2.0 * h), &p.alpha, b, al_max),
+            );
+            for k in 0..dof {
+                let a = rs.limits[k].acceleration * scales.joints[k][1];
+                let (c1, c2) = (q1[j][k], q2[j][k]);
+                r = intersect(r, linear_range(c1 + 2.0 * h * c2, c2, 0.0, b, -a, a));
+                if let (Some(e), Some(t)) = (efforts[k], &torques) {
+                    let (g, m, kk) = &t[j];
+                    let e = e * scales.joints[k][2];
+                    let (c1, c2) = (m[k], kk[k]);
+                    r = intersect(
+                        r,
+                        linear_range(c1 + 2.0 * h * c2, c2, g[k], b, -e, e),
+                    );
+                }
+                r?;
+            }
+            r
+        };
+        // an interval's s̈ is allowed at both its knots
+        let range = |i: usize, b: Real| -> Option<(Real, Real)> {
+            let r = knot(i, b, 0.0);
+            match i + 1 < points.len() {
+                true => intersect(r, knot(i + 1, b, sigma[i + 1] - sigma[i])),
+                false => r,
+            }
+        };
+        let caps: Vec<Real> = (0..=n)
+            .map(|i| {
+                let p = &points[i];
+                // never faster than the path's own profile
+                let mut cap: Real = 1.0;
+                let mut under = |rate: Real, limit: Real| {
+                    if rate > 1e-300 {
+                        cap = cap.min((limit / rate).powi(2));
+                    }
+                };
+                under(p.v.norm(), v_max);
+                under(p.w.norm(), w_max);
+                for j in 0..dof {
+                    under(q1[i][j].abs(), rs.limits[j].velocity * scales.joints[j][0]);
+                }
+                along::largest_feasible(cap, |b| knot(i, b, 0.0).is_some())
+            })
+            .collect();
+        let Some(b) = along::reachable(&sigma, &caps, range) else {
+            return Ok(None);
+        };
+        let Some(t) = along::knot_times(&sigma, &b) else {
+            return Ok(None);
+        };
+        Ok(Some(Retimed { path, sigma, b, t }))
+    }
+}

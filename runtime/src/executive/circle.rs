@@ -3,9 +3,7 @@
 //! set points by the inverse changer n°2.
 
 use super::cartesian::path_error;
-use super::joint_path::{
-    segment_options, segment_timing, Braking, BrakingPath, JointPath,
-};
+use super::joint_path::{segment_options, segment_timing, Braking, BrakingPath, JointPath};
 use super::*;
 use crate::path::{Circle, CircleSpec};
 

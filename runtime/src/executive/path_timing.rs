@@ -194,7 +194,9 @@ impl Executive {
         let dof = self.robots[frame.robot].arm.chain.dof();
         let mut scales = Scales::new(dof);
         for _ in 0..MAX_RETIMES {
-            let Some(timed) = self.retime(frame, path, c, &scales)? else {
+            // the grid meets what no timing cures (reach, a joint's
+            // position, a singularity): the error of the path's own timing
+            let Ok(Some(timed)) = self.retime(frame, path, c, &scales) else {
                 return Err(first);
             };
             match self.joints_along(frame, &timed, kind, Some(PATH_SLACK)) {
@@ -298,10 +300,7 @@ impl Executive {
                     let (g, m, kk) = &t[j];
                     let e = e * scales.joints[k][2];
                     let (c1, c2) = (m[k], kk[k]);
-                    r = intersect(
-                        r,
-                        linear_range(c1 + 2.0 * h * c2, c2, g[k], b, -e, e),
-                    );
+                    r = intersect(r, linear_range(c1 + 2.0 * h * c2, c2, g[k], b, -e, e));
                 }
                 r?;
             }

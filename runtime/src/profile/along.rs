@@ -204,7 +204,14 @@ pub fn norm_cap(q1: &Vec3, q2: &Vec3, lim: Real) -> Real {
 }
 
 /// Interval of s̈ allowed by `lo ≤ c1·a + c2·b + c0 ≤ hi`, or None.
-pub fn linear_range(c1: Real, c2: Real, c0: Real, b: Real, lo: Real, hi: Real) -> Option<(Real, Real)> {
+pub fn linear_range(
+    c1: Real,
+    c2: Real,
+    c0: Real,
+    b: Real,
+    lo: Real,
+    hi: Real,
+) -> Option<(Real, Real)> {
     let rest = c2 * b + c0;
     if c1.abs() <= 1e-300 {
         return (rest >= lo && rest <= hi).then_some((Real::NEG_INFINITY, Real::INFINITY));
@@ -279,8 +286,14 @@ mod tests {
 
     #[test]
     fn linear_ranges_turn_with_the_sign_of_the_coefficient() {
-        assert_eq!(linear_range(2.0, 0.0, 0.0, 1.0, -4.0, 4.0), Some((-2.0, 2.0)));
-        assert_eq!(linear_range(-2.0, 1.0, 0.0, 1.0, -4.0, 4.0), Some((-1.5, 2.5)));
+        assert_eq!(
+            linear_range(2.0, 0.0, 0.0, 1.0, -4.0, 4.0),
+            Some((-2.0, 2.0))
+        );
+        assert_eq!(
+            linear_range(-2.0, 1.0, 0.0, 1.0, -4.0, 4.0),
+            Some((-1.5, 2.5))
+        );
         assert_eq!(linear_range(0.0, 1.0, 0.0, 5.0, -4.0, 4.0), None);
         assert!((largest_feasible(Real::INFINITY, |b| b <= 3.0) - 3.0).abs() < 1e-9);
     }

@@ -1,0 +1,263 @@
+//! Path motions timed within every limit (lm.md §8, issue #15) on real
+//! arms: a line the nominal trapezoid would push past a joint's
+//! acceleration runs, with a warning, stays on the line to 1e-3 mm, keeps
+//! every joint within its speed and acceleration limits on every sample
+//! (the servo interpolates the samples' speeds linearly, so its ticks stay
+//! within them too), and takes within 1 % of the time TOPP-RA gives for the
+//! same joint path and limits (benches/peers/topp_lm_lines.py, its figures
+//! in tests/data/topp_lm_lines.json). The PUMA is the project's model; the
+//! UR3 is example-robot-data's, used when the package is installed.
+//!
+//! `LM_TOPP_EXPORT=1` writes the joint paths the reference is computed
+//! from (tests/data/topp_lm_lines_input.json).
+
+#[path = "support/run.rs"]
+mod run;
+
+use lm::cell::{Cell, CellOptions};
+use lm::math::{Real, Vec3};
+use run::*;
+use serde_json::{json, Value};
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+/// example-robot-data's `share` folder, as robot_example_robot_data.rs
+/// finds it.
+fn share() -> Option<PathBuf> {
+    if let Some(p) = std::env::var_os("EXAMPLE_ROBOT_DATA_SHARE") {
+        return Some(PathBuf::from(p));
+    }
+    let script = "from importlib.metadata import distribution\n\
+                  from pathlib import Path\n\
+                  d = distribution('example-robot-data')\n\
+                  print(next(Path(d.locate_file(f)).parent for f in d.files \
+                  if str(f).endswith('share/example-robot-data/package.xml')))";
+    let out = Command::new("python3").args(["-c", script]).output().ok()?;
+    out.status
+        .success()
+        .then(|| PathBuf::from(String::from_utf8_lossy(&out.stdout).trim()))
+}
+
+/// The UR3 cell (written to `dir`), or None without example-robot-data.
+fn ur3_cell(dir: &Path) -> Option<PathBuf> {
+    let share = share()?;
+    let urdf = share.join("robots/ur_description/urdf/ur3_robot.urdf");
+    if !urdf.is_file() {
+        return None;
+    }
+    let cell = format!(
+        "package_paths = [{:?}]\n\
+         [executive]\ntrajectory_period = 0.020\nservo_period = 0.001\n\
+         controller_ips = 2.0e6\nquantum = 100\nseed = 1\n\
+         [[robot]]\nname = \"ur3\"\nurdf = {:?}\nflange = \"tool0\"\n\
+         base = [0, 0, 0, 0, 0, 0]\ntool = [0, 0, 0, 0, 0, 0]\n\
+         home = [0, -1.5708, 1.5708, -1.5708, -1.5708, 0]\n\
+         joint_acceleration = [3, 3, 3, 3, 3, 3]\n\
+         cartesian = {{ speed = 250, acceleration = 1000, rot_speed = 1.0, rot_acceleration = 4.0 }}\n\
+         via = {{ radius = 10.0, rot_radius = 0.1 }}\nservo = \"ideal\"\n",
+        share.parent().unwrap(),
+        urdf
+    );
+    let path = dir.join("ur3.toml");
+    std::fs::write(&path, cell).unwrap();
+    Some(path)
+}
+
+struct Case {
+    name: &'static str,
+    /// `DE …` of the line
+    by: &'static str,
+    /// what the warning names
+    limit: &'static str,
+}
+
+/// Runs `case` in `cell`, checks it and gives its joint path for TOPP-RA.
+fn check_line(cell_path: &Path, case: &Case) -> Value {
+    let cell = Cell::load(cell_path, &CellOptions::default()).unwrap();
+    let robot = &cell.robots[0];
+    let dir = tempfile::tempdir().unwrap();
+    let main = dir.path().join("main.lm");
+    std::fs::write(
+        &main,
+        format!(
+            "PROGRAMME L;\nDEBUT\nDEPLACER ROBOT(1) DE {} EN CARTESIEN;\nFIN;\n",
+            case.by
+        ),
+    )
+    .unwrap();
+    let run = run_file(&main, &["--cell", cell_path.to_str().unwrap()]);
+    let name = case.name;
+    assert!(run.ok, "{name}: {}", run.stderr);
+    let w = run.report["warnings"][0]["message"].as_str().unwrap_or("");
+    assert!(
+        w.starts_with("slowed by ") && w.ends_with(case.limit),
+        "{name}: {w}"
+    );
+    assert_eq!(run.report["warnings"][0]["line"], 3);
+    assert!(
+        run.stderr.contains("main.lm:3:1: warning: slowed by "),
+        "{}",
+        run.stderr
+    );
+    let start = robot.arm.robot_in_station(&robot.home);
+    let rows = run.segment(1);
+    let last = run.pose(rows.last().unwrap());
+    let (a, b) = (start.translation.vector, last.translation.vector);
+    let u = (b - a).normalize();
+    let dof = robot.arm.chain.dof();
+    let t = run.col("t");
+    let mut prev = (run.motion(0, "start_s"), vec![0.0; dof]);
+    let mut path_s = vec![0.0];
+    let mut path_q: Vec<Vec<Real>> = vec![robot.home.iter().copied().collect()];
+    let q1 = run.col("q1");
+    for r in &rows {
+        let p: Vec3 = run.pose(r).translation.vector;
+        let off = off_line(&p, &a, &u);
+        assert!(off <= 1e-6, "{name}: {off} mm off the line at t = {}", r[t]);
+        let qd = run.qd(r, dof);
+        for j in 0..dof {
+            let (v, acc) = (
+                robot.arm.chain.joints[j].limits.velocity,
+                robot.joint_acceleration[j],
+            );
+            assert!(
+                qd[j].abs() <= v * (1.0 + 1e-6),
+                "{name}: joint {} speed {}",
+                j + 1,
+                qd[j]
+            );
+            let dq = (qd[j] - prev.1[j]) / (r[t] - prev.0);
+            assert!(
+                dq.abs() <= acc * (1.0 + 1e-6),
+                "{name}: joint {} acceleration {dq} at t = {}",
+                j + 1,
+                r[t]
+            );
+        }
+        prev = (r[t], qd);
+        path_s.push((p - a).dot(&u));
+        path_q.push(r[q1..q1 + dof].to_vec());
+    }
+    let planned = run.motion(0, "planned_s");
+    let end = rows.last().unwrap()[t] - run.motion(0, "start_s");
+    assert!(
+        (planned - end).abs() < 1e-9,
+        "{name}: planned {planned}, ran {end}"
+    );
+    // slower than the trapezoid: the warning's time is the difference
+    let added: Real = w["slowed by ".len()..]
+        .split(' ')
+        .next()
+        .unwrap()
+        .parse()
+        .unwrap();
+    let c = robot.cartesian;
+    let length = (b - a).norm();
+    let trapezoid = if length >= c.speed * c.speed / c.acceleration {
+        length / c.speed + c.speed / c.acceleration
+    } else {
+        2.0 * (length / c.acceleration).sqrt()
+    };
+    assert!(
+        (planned - trapezoid - added).abs() < 1e-3,
+        "{name}: {planned} {trapezoid} {added}"
+    );
+    json!({
+        "name": name,
+        "s": path_s,
+        "q": path_q,
+        "vmax": robot.arm.chain.joints.iter().map(|j| j.limits.velocity).collect::<Vec<_>>(),
+        "amax": robot.joint_acceleration.iter().copied().collect::<Vec<_>>(),
+        "speed": c.speed,
+        "acceleration": c.acceleration,
+        "planned_s": planned,
+    })
+}
+
+/// The case's TOPP-RA time, from the kept reference data.
+fn reference(name: &str) -> Option<Real> {
+    let text =
+        std::fs::read_to_string(root().join("runtime/tests/data/topp_lm_lines.json")).ok()?;
+    let v: Value = serde_json::from_str(&text).unwrap();
+    v["cases"][name]["duration_s"].as_f64()
+}
+
+fn compare(paths: &[Value]) {
+    if std::env::var_os("LM_TOPP_EXPORT").is_some() {
+        let file = root().join("runtime/tests/data/topp_lm_lines_input.json");
+        let mut all: Value = std::fs::read_to_string(&file)
+            .ok()
+            .and_then(|t| serde_json::from_str(&t).ok())
+            .unwrap_or(json!({ "cases": {} }));
+        for p in paths {
+            all["cases"][p["name"].as_str().unwrap()] = p.clone();
+        }
+        std::fs::write(&file, serde_json::to_string(&all).unwrap()).unwrap();
+    }
+    for p in paths {
+        let name = p["name"].as_str().unwrap();
+        let planned = p["planned_s"].as_f64().unwrap();
+        let topp = reference(name).unwrap_or_else(|| panic!("{name}: no TOPP-RA reference"));
+        let gap = (planned - topp) / topp;
+        assert!(
+            gap.abs() <= 0.01,
+            "{name}: {planned} s vs TOPP-RA {topp} s ({:+.2} %)",
+            100.0 * gap
+        );
+    }
+}
+
+#[test]
+fn puma_lines_past_a_joint_acceleration_are_slowed_within_every_limit() {
+    let cell = root().join("runtime/tests/data/motion3/puma_slow.toml");
+    let cases = [
+        Case {
+            name: "puma_x150",
+            by: "TRANSLAT(VX, 150.)",
+            limit: "joint 2 'joint2' acceleration",
+        },
+        Case {
+            name: "puma_z100",
+            by: "TRANSLAT(VZ, -100.)",
+            limit: "joint 2 'joint2' acceleration",
+        },
+    ];
+    let paths: Vec<Value> = cases.iter().map(|c| check_line(&cell, c)).collect();
+    compare(&paths);
+}
+
+#[test]
+fn ur3_lines_past_a_joint_acceleration_are_slowed_within_every_limit() {
+    let dir = tempfile::tempdir().unwrap();
+    let Some(cell) = ur3_cell(dir.path()) else {
+        eprintln!("example-robot-data is not installed: the UR3 lines are not run");
+        return;
+    };
+    let cases = [
+        Case {
+            name: "ur3_z50",
+            by: "TRANSLAT(VZ, -50.)",
+            limit: "joint 3 'elbow_joint' acceleration",
+        },
+        Case {
+            name: "ur3_y100",
+            by: "TRANSLAT(VY, 100.)",
+            limit: "joint 2 'shoulder_lift_joint' acceleration",
+        },
+    ];
+    let paths: Vec<Value> = cases.iter().map(|c| check_line(&cell, c)).collect();
+    compare(&paths);
+}
+
+#[test]
+fn a_line_within_every_limit_keeps_its_trapezoid_and_warns_nothing() {
+    let src = "PROGRAMME L;\nDEBUT\nDEPLACER ROBOT(1) DE TRANSLAT(VX, 150.) EN CARTESIEN;\nFIN;\n";
+    let run = run_src(src, &[]);
+    assert!(run.ok, "{}", run.stderr);
+    assert_eq!(run.report["warnings"].as_array().unwrap().len(), 0);
+    let c = default_cell().robots[0].cartesian;
+    // 150 mm < v²/a: the triangle
+    assert!(150.0 < c.speed * c.speed / c.acceleration);
+    let want = 2.0 * (150.0 / c.acceleration).sqrt();
+    assert!((run.motion(0, "planned_s") - want).abs() < 1e-9);
+}

@@ -261,3 +261,90 @@ fn a_line_within_every_limit_keeps_its_trapezoid_and_warns_nothing() {
     let want = 2.0 * (150.0 / c.acceleration).sqrt();
     assert!((run.motion(0, "planned_s") - want).abs() < 1e-9);
 }
+
+/// Every joint within its speed and acceleration limits on every sample of
+/// robot 1's rows.
+fn within_joint_limits(run: &Run, cell: &Cell, what: &str) {
+    let robot = &cell.robots[0];
+    let dof = robot.arm.chain.dof();
+    let t = run.col("t");
+    let mut prev = (run.motion(0, "start_s"), vec![0.0; dof]);
+    for r in run.segment(1) {
+        let qd = run.qd(r, dof);
+        for j in 0..dof {
+            let (v, a) = (
+                robot.arm.chain.joints[j].limits.velocity,
+                robot.joint_acceleration[j],
+            );
+            let acc = (qd[j] - prev.1[j]) / (r[t] - prev.0);
+            assert!(
+                qd[j].abs() <= v * (1.0 + 1e-6),
+                "{what}: joint {} speed {}",
+                j + 1,
+                qd[j]
+            );
+            assert!(
+                acc.abs() <= a * (1.0 + 1e-6),
+                "{what}: joint {} acceleration {acc}",
+                j + 1
+            );
+        }
+        prev = (r[t], qd);
+    }
+}
+
+#[test]
+fn short_via_chains_of_any_mix_are_slowed_within_every_limit() {
+    let cell_path = root().join("runtime/tests/data/motion3/puma_slow.toml");
+    let cell = Cell::load(&cell_path, &CellOptions::default()).unwrap();
+    for (what, via, goal) in [
+        ("libre then cartesien", "EN LIBRE", "EN CARTESIEN"),
+        ("cartesien then libre", "EN CARTESIEN", "EN LIBRE"),
+        ("cartesien twice", "EN CARTESIEN", "EN CARTESIEN"),
+    ] {
+        let dir = tempfile::tempdir().unwrap();
+        let main = dir.path().join("main.lm");
+        std::fs::write(
+            &main,
+            format!(
+                "PROGRAMME V;\nTRSF D;\nDEBUT\nD := ROBOT(1);\n\
+                 DEPLACER ROBOT(1) VIA D * TRSF(20, 0, -20, 0, 0, 0) {via} A D * TRSF(40, 0, 0, 0, 0, 0) {goal};\nFIN;\n"
+            ),
+        )
+        .unwrap();
+        let run = run_file(&main, &["--cell", cell_path.to_str().unwrap()]);
+        assert!(run.ok, "{what}: {}", run.stderr);
+        let w = run.report["warnings"][0]["message"].as_str().unwrap_or("");
+        assert!(w.starts_with("slowed by "), "{what}: {w}");
+        within_joint_limits(&run, &cell, what);
+        let end = run.pose(run.segment(1).last().unwrap());
+        let robot = &cell.robots[0];
+        let goal =
+            robot.arm.robot_in_station(&robot.home) * lm::math::trsf(40.0, 0.0, 0.0, 0.0, 0.0, 0.0);
+        assert!(
+            (end.translation.vector - goal.translation.vector).norm() < 1e-6,
+            "{what}"
+        );
+        if what == "cartesien twice" {
+            // the blended cartesian chain keeps the cartesian acceleration:
+            // velocity changes between the rows' mean velocities
+            let t = run.col("t");
+            let rows = run.segment(1);
+            let mut mids: Vec<(Real, Vec3)> = Vec::new();
+            let mut prev = (
+                run.motion(0, "start_s"),
+                robot.arm.robot_in_station(&robot.home).translation.vector,
+            );
+            for r in &rows {
+                let p = run.pose(r).translation.vector;
+                mids.push((0.5 * (r[t] + prev.0), (p - prev.1) / (r[t] - prev.0)));
+                prev = (r[t], p);
+            }
+            let top = mids
+                .windows(2)
+                .map(|w| (w[1].1 - w[0].1).norm() / (w[1].0 - w[0].0))
+                .fold(0.0, Real::max);
+            assert!(top <= robot.cartesian.acceleration * (1.0 + 1e-3), "{top}");
+        }
+    }
+}

@@ -196,14 +196,16 @@ impl Executive {
         })
     }
 
-    /// Inverse changer n°2 along a cartesian path of the moved frame: every
+    /// Inverse changer n°2 along a cartesian path of the moved frame from
+    /// the joints `from` (at rest): every
     /// period (and at the end) the joints nearest the previous ones in the
     /// robot's configuration, and their speeds from the frame's twist; the
     /// cartesian limits (within the relative `cartesian_slack`, none: not
     /// checked) and singularities checked on every sample first.
-    pub(super) fn joints_along(
+    pub(super) fn joints_along_from(
         &self,
         frame: &MovedFrame,
+        from: &JointVec,
         path: &dyn CartesianPath,
         kind: &'static str,
         cartesian_slack: Option<Real>,
@@ -211,12 +213,12 @@ impl Executive {
         let period = self.config.trajectory_period;
         let times = sample_times(path.duration(), period);
         let points: Vec<_> = times.iter().map(|&t| (t, path.sample(t))).collect();
-        let mut out = self.joints_for(frame, &points, kind, cartesian_slack)?;
+        let mut out = self.joints_from(frame, from, &points, kind, cartesian_slack)?;
         out.planned = path.duration();
         Ok(out)
     }
 
-    /// [`joints_along`](Self::joints_along) for given (t, point) samples.
+    /// [`joints_along_from`](Self::joints_along_from) for given (t, point) samples.
     pub(super) fn joints_for(
         &self,
         frame: &MovedFrame,

@@ -52,7 +52,7 @@ impl Slowed {
 /// The limit an error of a planned path names, when timing the path
 /// slower can keep it: a joint's speed, acceleration or torque, a joint
 /// stepping faster than its speed allows, a cartesian limit (a blend).
-fn slowable(e: &MotionError) -> Option<String> {
+pub(super) fn slowable(e: &MotionError) -> Option<String> {
     match e {
         MotionError::PathJointRate { joint, what, .. } if *what != Quantity::Position => {
             Some(format!("joint {} '{}' {what}", joint.index, joint.name))
@@ -184,7 +184,22 @@ impl Executive {
         kind: &'static str,
         c: Real,
     ) -> Result<JointPath, MotionError> {
-        let first = match self.joints_along(frame, path, kind, Some(PATH_SLACK)) {
+        let from = self.robots[frame.robot].q;
+        self.joints_within_limits_from(frame, &from, path, kind, c)
+    }
+
+    /// [`joints_within_limits`](Self::joints_within_limits) from the joints
+    /// `from` (at rest) rather than the robot's own (a cartesian segment of
+    /// a VIA chain that blends in joint space).
+    pub(super) fn joints_within_limits_from(
+        &self,
+        frame: &MovedFrame,
+        from: &JointVec,
+        path: &dyn CartesianPath,
+        kind: &'static str,
+        c: Real,
+    ) -> Result<JointPath, MotionError> {
+        let first = match self.joints_along_from(frame, from, path, kind, Some(PATH_SLACK)) {
             Ok(out) => return Ok(out),
             Err(e) => e,
         };
@@ -196,10 +211,10 @@ impl Executive {
         for _ in 0..MAX_RETIMES {
             // the grid meets what no timing cures (reach, a joint's
             // position, a singularity): the error of the path's own timing
-            let Ok(Some(timed)) = self.retime(frame, path, c, &scales) else {
+            let Ok(Some(timed)) = self.retime(frame, from, path, c, &scales) else {
                 return Err(first);
             };
-            match self.joints_along(frame, &timed, kind, Some(PATH_SLACK)) {
+            match self.joints_along_from(frame, from, &timed, kind, Some(PATH_SLACK)) {
                 Ok(mut out) => {
                     out.planned = timed.duration();
                     out.slowed = Some(Slowed {
@@ -223,6 +238,7 @@ impl Executive {
     fn retime<'a>(
         &self,
         frame: &MovedFrame,
+        from: &JointVec,
         path: &'a dyn CartesianPath,
         c: Real,
         scales: &Scales,
@@ -236,8 +252,8 @@ impl Executive {
         let sigma: Vec<Real> = (0..=n).map(|i| total * i as Real / n as Real).collect();
         let points: Vec<PathPoint> = sigma.iter().map(|&s| path.sample(s)).collect();
         // the joint path and its first derivative along σ
-        let wanted = rs.arm.ik.configuration_of(chain, &rs.q);
-        let mut prev = rs.q;
+        let wanted = rs.arm.ik.configuration_of(chain, from);
+        let mut prev = *from;
         let mut q = Vec::with_capacity(n + 1);
         let mut q1 = Vec::with_capacity(n + 1);
         for (i, p) in points.iter().enumerate() {

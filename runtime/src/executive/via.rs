@@ -8,7 +8,7 @@
 //! around it are slowed down (C × 0.8) and the chain is planned again.
 
 use super::cartesian::path_error;
-use super::joint_path::{segment_timing, JointPath, MovedFrame, PathSample, PATH_SLACK};
+use super::joint_path::{segment_timing, JointPath, MovedFrame, PathSample};
 use super::*;
 use crate::path::{Blend, CartesianPath, JointBlend, JointTrack, Line};
 
@@ -27,9 +27,10 @@ struct Segment {
     duration: Option<Real>,
 }
 
-/// A chain that broke a limit: the error, the time of its sample and the
-/// blend windows (start of the blend, end of the braking segment) [s].
-type Failure = (MotionError, Real, Vec<(Real, Real)>);
+/// A chain that broke a limit: the error, the time of its sample, the
+/// blend windows (start of the blend, end of the braking segment) and the
+/// chain's duration [s].
+type Failure = (MotionError, Real, Vec<(Real, Real)>, Real);
 
 impl Executive {
     /// `DEPLACER r VIA … A …`.
@@ -38,13 +39,26 @@ impl Executive {
         let frame = self.moved_frame(r)?;
         let mut factors = vec![1.0; segments.len()];
         let mut tries = 0;
+        // what the chain at its own speeds broke, and its duration
+        let mut first: Option<(String, Real)> = None;
         loop {
             let chain = self.plan_chain(r.statement(), &frame, &segments, &factors)?;
             let failure = match chain {
-                Ok(path) => return Ok(path),
+                Ok(mut path) => {
+                    if let Some((limit, nominal)) = first {
+                        let added =
+                            path.planned - nominal + path.slowed.as_ref().map_or(0.0, |s| s.added);
+                        path.slowed = Some(super::path_timing::Slowed { added, limit });
+                    }
+                    return Ok(path);
+                }
                 Err(failure) => failure,
             };
-            let (error, t, windows) = failure;
+            let (error, t, windows, duration) = failure;
+            if first.is_none() {
+                let limit = super::path_timing::slowable(&error).unwrap_or_default();
+                first = Some((limit, duration));
+            }
             let within = windows
                 .iter()
                 .position(|&(from, until)| t >= from - 1e-9 && t <= until + 1e-9);
@@ -107,35 +121,47 @@ impl Executive {
             let Some(chain) = chain else {
                 return Err(motion_err(statement, "a VIA motion with no segment"));
             };
-            return Ok(
-                match self.joints_along(frame, &chain, "via", Some(PATH_SLACK)) {
-                    Ok(mut path) => {
-                        path.planned = chain.duration();
-                        Ok(path)
-                    }
-                    Err(e) => {
-                        let t = sample_time(&e).unwrap_or(Real::NAN);
-                        Err((e, t, windows))
-                    }
-                },
-            );
+            // a blend that breaks a limit is slowed along its own geometry
+            // (cartesian limits unscaled: each segment keeps its own C by
+            // never running faster than planned)
+            return Ok(match self.joints_within_limits(frame, &chain, "via", 1.0) {
+                Ok(path) => Ok(path),
+                Err(e) => {
+                    let t = sample_time(&e).unwrap_or(Real::NAN);
+                    Err((e, t, windows, chain.duration()))
+                }
+            });
         }
         // a LIBRE segment: every segment as a joint track, blended in joint
         // space
         let mut from_pose = frame.frame;
         let mut from_q = rs.q;
         let mut tracks = Vec::with_capacity(segments.len());
+        // the first limit a slowed cartesian segment named, and the time
+        // the slowed segments added
+        let mut slowed: Option<super::path_timing::Slowed> = None;
         for (j, s) in segments.iter().enumerate() {
             let tm = timing(s, factors[j])?;
             let track = if s.cartesian {
                 let line = Line::plan(&from_pose, &s.goal, &limits, tm)
                     .map_err(|e| path_error(statement, e))?;
-                let times = crate::path::sample_times(line.duration(), period);
-                let points: Vec<_> = times.iter().map(|&t| (t, line.sample(t))).collect();
-                let path = self.joints_from(frame, &from_q, &points, "via", Some(PATH_SLACK))?;
+                let c = match tm {
+                    Timing::Fastest { speed } => speed,
+                    Timing::Duration(_) => 1.0,
+                };
+                let path = self.joints_within_limits_from(frame, &from_q, &line, "via", c)?;
+                if let Some(s) = path.slowed.clone() {
+                    slowed = Some(match slowed {
+                        None => s,
+                        Some(mut all) => {
+                            all.added += s.added;
+                            all
+                        }
+                    });
+                }
                 JointTrack {
                     period,
-                    duration: line.duration(),
+                    duration: path.planned,
                     start: from_q.to_vec(),
                     samples: path
                         .samples
@@ -245,13 +271,13 @@ impl Executive {
             robot: frame.robot,
             planned: blend.duration(),
             braking: None,
-            slowed: None,
+            slowed,
         };
         Ok(match self.check_joint_path(&path) {
             Ok(()) => Ok(path),
             Err(e) => {
                 let t = sample_time(&e).unwrap_or(Real::NAN);
-                Err((e, t, windows))
+                Err((e, t, windows, blend.duration()))
             }
         })
     }

@@ -348,3 +348,35 @@ fn short_via_chains_of_any_mix_are_slowed_within_every_limit() {
         }
     }
 }
+
+#[test]
+fn a_circle_past_a_joint_acceleration_is_slowed_within_every_limit() {
+    let cell_path = root().join("runtime/tests/data/motion3/puma_slow.toml");
+    let cell = Cell::load(&cell_path, &CellOptions::default()).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let main = dir.path().join("main.lm");
+    std::fs::write(
+        &main,
+        "PROGRAMME C;\nTRSF D;\nDEBUT\nD := ROBOT(1);\n\
+         DEPLACER ROBOT(1) SUIVANT CERCLE PAR [D * TRSF(40, 40, 0, 0, 0, 0), D * TRSF(80, 0, 0, 0, 0, 0)];\nFIN;\n",
+    )
+    .unwrap();
+    let run = run_file(&main, &["--cell", cell_path.to_str().unwrap()]);
+    assert!(run.ok, "{}", run.stderr);
+    let w = run.report["warnings"][0]["message"].as_str().unwrap_or("");
+    assert!(
+        w.starts_with("slowed by ") && w.ends_with("acceleration"),
+        "{w}"
+    );
+    within_joint_limits(&run, &cell, "circle");
+    // on the circle through the three points: centre (40, 0, 0) from D,
+    // radius 40 mm, in D's xy plane
+    let robot = &cell.robots[0];
+    let d = robot.arm.robot_in_station(&robot.home);
+    for r in run.segment(1) {
+        let local = d.inverse() * run.pose(r);
+        let p = local.translation.vector;
+        let off = ((p - Vec3::new(40.0, 0.0, 0.0)).norm() - 40.0).abs() + p.z.abs();
+        assert!(off < 1e-6, "{off} mm off the circle");
+    }
+}

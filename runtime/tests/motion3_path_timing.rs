@@ -11,6 +11,9 @@
 //! `LM_TOPP_EXPORT=1` writes the joint paths the reference is computed
 //! from (tests/data/topp_lm_lines_input.json).
 
+// joints are indexed alike in several vectors (limits, speeds, rows)
+#![allow(clippy::needless_range_loop)]
+
 #[path = "support/run.rs"]
 mod run;
 

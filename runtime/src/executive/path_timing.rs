@@ -342,8 +342,8 @@ impl Executive {
                 };
                 under(p.v.norm(), v_max);
                 under(p.w.norm(), w_max);
-                for j in 0..dof {
-                    under(q1[i][j].abs(), rs.limits[j].velocity * scales.joints[j][0]);
+                for (j, (lim, sc)) in rs.limits.iter().zip(&scales.joints).enumerate() {
+                    under(q1[i][j].abs(), lim.velocity * sc[0]);
                 }
                 along::largest_feasible(cap, |b| knot(i, b, 0.0).is_some())
             })

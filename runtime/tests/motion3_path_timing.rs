@@ -383,3 +383,46 @@ fn a_circle_past_a_joint_acceleration_is_slowed_within_every_limit() {
         assert!(off < 1e-6, "{off} mm off the circle");
     }
 }
+
+#[test]
+fn a_line_past_a_joint_torque_is_slowed_within_it() {
+    // the PUMA with 1 N·m for joint 1 (the URDF gives 97.6): the line's
+    // trapezoid asks 1.46 N·m of it; at rest joint 1 bears no gravity
+    let dir = tempfile::tempdir().unwrap();
+    let urdf = std::fs::read_to_string(root().join("models/puma560/puma560.urdf")).unwrap();
+    let weak = urdf.replacen("effort=\"97.6\"", "effort=\"1.0\"", 1);
+    assert_ne!(weak, urdf);
+    std::fs::write(dir.path().join("puma.urdf"), weak).unwrap();
+    let default = std::fs::read_to_string(root().join("models/cells/default.toml")).unwrap();
+    let robot: String = default
+        .lines()
+        .skip_while(|l| !l.starts_with("[executive]"))
+        .take_while(|l| !l.starts_with("[robot.gripper]"))
+        .map(|l| match l.starts_with("urdf = ") {
+            true => "urdf = \"puma.urdf\"\n".to_string(),
+            false => format!("{l}\n"),
+        })
+        .collect();
+    let cell_path = dir.path().join("cell.toml");
+    std::fs::write(&cell_path, robot).unwrap();
+    let cell = Cell::load(&cell_path, &CellOptions::default()).unwrap();
+    let main = dir.path().join("main.lm");
+    std::fs::write(
+        &main,
+        "PROGRAMME L;\nDEBUT\nDEPLACER ROBOT(1) DE TRANSLAT(VZ, -100.) EN CARTESIEN;\nFIN;\n",
+    )
+    .unwrap();
+    let run = run_file(&main, &["--cell", cell_path.to_str().unwrap()]);
+    assert!(run.ok, "{}", run.stderr);
+    let w = run.report["warnings"][0]["message"].as_str().unwrap_or("");
+    assert!(
+        w.starts_with("slowed by ") && w.ends_with("joint 1 'joint1' torque"),
+        "{w}"
+    );
+    let peak = run.report["robots"][0]["peak_joint_torques"][0]
+        .as_f64()
+        .unwrap();
+    assert!(peak <= 1000.0 * (1.0 + 1e-6), "{peak} N·mm");
+    assert!(peak > 900.0, "{peak} N·mm: the torque should bind");
+    within_joint_limits(&run, &cell, "torque");
+}

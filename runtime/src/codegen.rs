@@ -8,6 +8,7 @@
 
 mod emitter;
 mod expr;
+mod guard;
 mod stmt;
 
 use crate::check::{self, Checked, Dims, Signature, UnitId, VarId, VarKind};
@@ -173,6 +174,9 @@ struct UnitCompiler<'a> {
     globals: HashMap<VarId, u32>,
     calls: HashMap<String, u32>,
     labels: HashMap<String, u32>,
+    /// while a QUAND's guard is compiled: the reads it froze, by span, with
+    /// the type and hidden local of their copy (`codegen/guard.rs`)
+    frozen: HashMap<crate::diagnostic::Span, (Type, u32)>,
     /// the PROGRAMME's own variables are globals
     is_program: bool,
 }
@@ -199,6 +203,7 @@ impl<'a> UnitCompiler<'a> {
             globals: HashMap::new(),
             calls: HashMap::new(),
             labels: HashMap::new(),
+            frozen: HashMap::new(),
             is_program: kind == UnitKind::Program,
         };
         c.layout(u)?;

@@ -177,6 +177,9 @@ pub struct Executive {
     pub max_time: Real,
     /// the JUSQUA watch the last DEPLACER asks of the VM
     watch: Option<Watch>,
+    /// the VM waits for the robots itself (`Host::leave_waits_to_vm`): a
+    /// statement hands it a watch of the robot it would wait for
+    vm_waits: bool,
     /// the collision world, what a contact does, contacts and clearances
     pub contacts: contacts::Contacts,
     /// cartesian limits and VIA radii of the robots (Motion II)
@@ -269,6 +272,7 @@ impl Executive {
             warnings: Vec::new(),
             max_time: Real::INFINITY,
             watch: None,
+            vm_waits: false,
             trace: Vec::new(),
             motions: Vec::new(),
             record_trace: true,
@@ -333,9 +337,10 @@ impl Executive {
     }
 
     /// What the program does once a motion of `robot` has started at `t`:
-    /// hand the VM its JUSQUA watch (the VM's monitor evaluates the
-    /// condition while it runs), go on at once (SANS ATTENTE), or wait for
-    /// the end. Returns the time the program goes on [s].
+    /// hand the VM its watch (JUSQUA, QUAND: the VM's monitors evaluate the
+    /// conditions while it runs), go on at once (SANS ATTENTE), or wait for
+    /// the end (the VM waits, when it asked to). Returns the time the
+    /// program goes on [s].
     fn hand_over(
         &mut self,
         robot: usize,
@@ -350,6 +355,21 @@ impl Executive {
             });
             Ok(t)
         } else if nowait {
+            Ok(t)
+        } else {
+            self.hold(robot, t)
+        }
+    }
+
+    /// The program waits until `robot` (0-based) is at rest: here, or, when
+    /// the VM waits itself, by a watch handed to it. Returns the time the
+    /// program goes on [s].
+    fn hold(&mut self, robot: usize, t: Real) -> Result<Real, MotionError> {
+        if self.vm_waits {
+            self.watch = Some(Watch {
+                robot: robot as u32 + 1,
+                period: self.config.trajectory_period,
+            });
             Ok(t)
         } else {
             self.wait_for(robot, t)
@@ -373,7 +393,7 @@ impl Executive {
             return Ok(0.0);
         }
         self.robots[robot].task.pending = Some(Pending::Stop { line: r.line });
-        Ok(self.wait_for(robot, r.now)? - r.now)
+        Ok(self.hold(robot, r.now)? - r.now)
     }
 }
 
@@ -463,6 +483,20 @@ impl Host for Executive {
         self.watch.take()
     }
 
+    fn leave_waits_to_vm(&mut self) {
+        self.vm_waits = true;
+    }
+
+    fn motion_of(&self, robot: u32) -> Option<u64> {
+        let i = (robot as usize).checked_sub(1)?;
+        let m = self.robots.get(i)?.task.motion.as_ref()?;
+        Some(m.segment as u64)
+    }
+
+    fn monitor_period(&self) -> Real {
+        self.config.trajectory_period
+    }
+
     fn moving(&self, robot: u32) -> bool {
         let i = (robot as usize).wrapping_sub(1);
         self.robots.get(i).is_some_and(|r| r.task.moving())
@@ -486,6 +520,9 @@ impl Host for Executive {
             return Ok(0.0);
         }
         self.robots[i].task.pending = Some(Pending::Stop { line });
+        if self.vm_waits {
+            return Ok(0.0);
+        }
         Ok(self.wait_for(i, now)? - now)
     }
 

@@ -115,7 +115,7 @@ fn a_slow_condition_is_a_warning_of_the_watchdog() {
 }
 
 #[test]
-fn frequence_without_jusqua_and_jusqua_with_sans_attente_are_errors() {
+fn frequence_without_jusqua_or_quand_is_an_error() {
     let r = run_src(
         "PROGRAMME F;\nDEBUT\nDEPLACER AXE 1 DE 0.2 AVEC FREQUENCE = 10;\nFIN;\n",
         &[],
@@ -123,16 +123,6 @@ fn frequence_without_jusqua_and_jusqua_with_sans_attente_are_errors() {
     assert!(!r.ok);
     assert!(
         r.stderr.contains(":3:1: error:") && r.stderr.contains("FREQUENCE"),
-        "{}",
-        r.stderr
-    );
-    let r = run_src(
-        "PROGRAMME F;\nDEBUT\nDEPLACER AXE 1 DE 0.2 JUSQUA AXE(1, 1) > 0.1 SANS ATTENTE;\nFIN;\n",
-        &[],
-    );
-    assert!(!r.ok);
-    assert!(
-        r.stderr.contains(":3:1: error:") && r.stderr.contains("SANS ATTENTE"),
         "{}",
         r.stderr
     );

@@ -271,6 +271,11 @@ impl UnitCompiler<'_> {
 
     /// Emits `e`; returns the type of the value it left (REPERE → TRSF).
     pub(super) fn expr(&mut self, e: &Expr) -> Result<Type, Diagnostic> {
+        if !self.frozen.is_empty() {
+            if let Some(t) = self.frozen_load(e) {
+                return Ok(t);
+            }
+        }
         let (ty, res) = self.info(e)?;
         let out = super::lme_type(&ty).map(|(t, _)| value_type(t));
         match &e.kind {

@@ -380,7 +380,8 @@ impl UnitCompiler<'_> {
                     blocks: vec![(cond, Some(&**body))],
                     ..Operands::default()
                 };
-                self.physical(O::Parallel, MotionDesc::new(Statement::When), ops)?;
+                let label = s.label.as_ref().map_or(String::new(), |l| l.text.clone());
+                self.physical(O::Parallel, MotionDesc::new(Statement::When { label }), ops)?;
             }
             StmtKind::Enable(n) => {
                 let d = MotionDesc::new(Statement::Enable {
@@ -447,6 +448,13 @@ impl UnitCompiler<'_> {
     fn physical(&mut self, op: O, mut d: MotionDesc, ops: Operands) -> Result<(), Diagnostic> {
         let mut starts = Vec::new();
         if !ops.blocks.is_empty() {
+            // a QUAND's guard reads the values its variables have now
+            let mut frozen = Vec::new();
+            for (c, body) in &ops.blocks {
+                if body.is_some() {
+                    frozen.extend(self.freeze(c)?);
+                }
+            }
             let skip = self.em.new_label();
             self.em.op(O::Br, skip);
             for (c, body) in &ops.blocks {
@@ -461,6 +469,7 @@ impl UnitCompiler<'_> {
                     None => self.em.op(O::StopTest, 0),
                 }
             }
+            self.thaw(&frozen);
             self.em.place(skip);
         }
         let mut pops = [0u32; 4];

@@ -80,15 +80,10 @@ impl Executive {
             return Err(not_implemented(r));
         };
         let (immediate, nowait) = (d.immediate, d.no_wait);
-        if !d.when.is_empty() {
-            return Err(MotionError::NotImplemented {
-                what: "DEPLACER … QUAND".into(),
-            });
-        }
         let speed = d.speed.map(|s| operand(r, s)).transpose()?;
         let duration = d.duration.map(|s| operand(r, s)).transpose()?;
         let frequency = d.frequency.map(|s| operand(r, s)).transpose()?;
-        let until = d.until.is_some();
+        let until = d.until.is_some() || !d.when.is_empty();
         let timing = match (speed, duration) {
             (Some(_), Some(_)) => {
                 return Err(motion_err(
@@ -112,7 +107,6 @@ impl Executive {
             r.statement(),
             until,
             frequency,
-            nowait,
             self.config.trajectory_period,
         )?;
         let relative = match motion {
@@ -224,26 +218,21 @@ impl Executive {
     }
 }
 
-/// How often a JUSQUA condition is evaluated [s] (`None`: no JUSQUA): every
-/// trajectory period, or 1 / AVEC FREQUENCE.
+/// How often the JUSQUA and QUAND conditions of a motion are evaluated [s]
+/// (`None`: it has none, `watched` false): every trajectory period, or 1 /
+/// AVEC FREQUENCE.
 pub(super) fn watch_period(
     statement: &str,
-    until: bool,
+    watched: bool,
     frequency: Option<Real>,
-    nowait: bool,
     trajectory_period: Real,
 ) -> Result<Option<Real>, MotionError> {
-    Ok(match (until, frequency) {
+    Ok(match (watched, frequency) {
         (false, Some(_)) => return Err(motion_err(
             statement,
-            "AVEC FREQUENCE sets how often a JUSQUA condition is evaluated: this motion has none",
+            "AVEC FREQUENCE sets how often a JUSQUA or QUAND condition is evaluated: this motion has none",
         )),
         (false, None) => None,
-        (true, _) if nowait => {
-            return Err(MotionError::NotImplemented {
-                what: "JUSQUA with SANS ATTENTE (a monitor running beside the program)".into(),
-            })
-        }
         (true, None) => Some(trajectory_period),
         (true, Some(f)) if f.is_finite() && f > 0.0 => Some(1.0 / f),
         (true, Some(f)) => {

@@ -28,17 +28,11 @@ impl Executive {
         let d = r.desc;
         let immediate = d.immediate;
         let nowait = d.no_wait;
-        if !d.when.is_empty() {
-            return Err(MotionError::NotImplemented {
-                what: "DEPLACER … QUAND".into(),
-            });
-        }
         let frequency = d.frequency.map(|s| operand(r, s)).transpose()?;
         let watch = watch_period(
             r.statement(),
-            d.until.is_some(),
+            d.until.is_some() || !d.when.is_empty(),
             frequency,
-            nowait,
             self.config.trajectory_period,
         )?;
         let moved = self.moved_frame(r)?;

@@ -12,7 +12,8 @@ pub use super::validate::{local_area, validate_executable, validate_unit};
 use super::DecodeError;
 
 /// Version 2: motion descriptors are typed ([`MotionDesc`]), not text forms.
-pub const VERSION: u16 = 2;
+/// Version 3: a statement-level QUAND carries its label (ACTIVER / DESACTIVER).
+pub const VERSION: u16 = 3;
 pub const MAGIC_OBJECT: [u8; 4] = *b"LM-O";
 pub const MAGIC_EXECUTABLE: [u8; 4] = *b"LM-X";
 pub const MAGIC_LIBRARY: [u8; 4] = *b"LM-L";
@@ -521,7 +522,10 @@ fn put_motion(w: &mut Writer, m: &MotionDesc) {
             w.u8(6);
             put_slot(w, *robot);
         }
-        Statement::When => w.u8(7),
+        Statement::When { label } => {
+            w.u8(7);
+            w.str(label);
+        }
         Statement::Enable { name } => {
             w.u8(8);
             w.str(name);
@@ -616,7 +620,9 @@ fn get_motion(r: &mut Reader) -> Result<MotionDesc, LoadError> {
         6 => Statement::Manual {
             robot: get_slot(r)?,
         },
-        7 => Statement::When,
+        7 => Statement::When {
+            label: r.str("a QUAND label")?,
+        },
         8 => Statement::Enable {
             name: r.str("a task name")?,
         },

@@ -101,8 +101,9 @@ pub enum Statement {
     },
     /// `MANUEL [ROBOT n]`
     Manual { robot: Option<Slot> },
-    /// `QUAND c FAIRE s` as a statement: its block is `blocks[0]`
-    When,
+    /// `[lbl:] QUAND c => s` as a statement: its block is `blocks[0]`;
+    /// `label` names it for ACTIVER / DESACTIVER (empty: no label)
+    When { label: String },
     /// `ACTIVER name`
     Enable { name: String },
     /// `DESACTIVER name`
@@ -129,7 +130,7 @@ impl Statement {
             Statement::Actuate { .. } => "ACTIONNER",
             Statement::StopRobot { .. } | Statement::StopTool { .. } => "ARRETER",
             Statement::Manual { .. } => "MANUEL",
-            Statement::When => "QUAND",
+            Statement::When { .. } => "QUAND",
             Statement::Enable { .. } => "ACTIVER",
             Statement::Disable { .. } => "DESACTIVER",
             Statement::Cobegin => "CODEBUT",
@@ -173,7 +174,7 @@ impl Statement {
                 s.extend(*robot);
             }
             Statement::StopRobot { robot } | Statement::Manual { robot } => s.extend(*robot),
-            Statement::When
+            Statement::When { .. }
             | Statement::Enable { .. }
             | Statement::Disable { .. }
             | Statement::Cobegin
@@ -319,7 +320,7 @@ impl fmt::Display for MotionDesc {
             Statement::Send { to } => write!(f, " A {to}")?,
             Statement::Receive { from } => write!(f, " DE {from}")?,
             Statement::Cobegin => write!(f, " {} blocks", self.blocks.len())?,
-            Statement::Manual { .. } | Statement::When => {}
+            Statement::Manual { .. } | Statement::When { .. } => {}
         }
         for (on, word) in [
             (self.speed.is_some(), " VITESSE"),

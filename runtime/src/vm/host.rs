@@ -107,9 +107,13 @@ pub enum SensorValue {
     Trsf(Iso3),
 }
 
-/// A motion with a stop condition (`JUSQUA c`) that the physical statement
-/// left running: the VM's monitor evaluates c every `period` while the robot
-/// moves, and stops it when c is true.
+/// A motion that the physical statement left running for the VM to watch:
+/// its stop condition (`JUSQUA c`, evaluated by a monitor every `period`
+/// while the robot moves, the robot stopped when c is true), its `QUAND`
+/// guards (evaluated every `period` while it runs), or, once the VM has
+/// asked for [`Host::leave_waits_to_vm`], the end of the motion that the
+/// statement would have waited for (the VM waits, its monitors getting
+/// their turns).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Watch {
     /// 1-based
@@ -145,9 +149,28 @@ pub trait Host {
         Ok(())
     }
     /// The watch the last physical statement asked for (its descriptor has
-    /// `until`), taken once.
+    /// `until` or `when`, or it left its wait to the VM), taken once.
     fn watch(&mut self) -> Option<Watch> {
         None
+    }
+    /// Asked once by the VM before it runs: from now on a physical statement
+    /// that would hold the program until its robot is at rest returns at
+    /// once with a [`Watch`] of that robot instead (the VM then waits with
+    /// [`wait_until`](Self::wait_until), running its monitors meanwhile),
+    /// and [`stop`](Self::stop) asks for the stop without waiting for the
+    /// robot to be at rest. A host that ignores it waits itself, which is
+    /// also correct but gives the monitors no turn during the wait.
+    fn leave_waits_to_vm(&mut self) {}
+    /// The number of the motion robot `robot` (1-based) is running (its
+    /// segment in the report), `None` at rest: a monitor of a motion ends
+    /// when the robot no longer runs that motion.
+    fn motion_of(&self, robot: u32) -> Option<u64> {
+        self.moving(robot).then_some(0)
+    }
+    /// How often a statement-level `QUAND` is evaluated [s]: the trajectory
+    /// period (lm.md §8 default 50 Hz).
+    fn monitor_period(&self) -> f64 {
+        0.02
     }
     /// Whether robot `robot` (1-based) is moving.
     fn moving(&self, robot: u32) -> bool {
@@ -161,7 +184,9 @@ pub trait Host {
         Ok(until)
     }
     /// The stop condition of `line` came true at `now` [s]: brings robot
-    /// `robot` to rest at full deceleration; returns the time that took [s].
+    /// `robot` to rest at full deceleration; returns the time that took [s]
+    /// (0 once [`leave_waits_to_vm`](Self::leave_waits_to_vm) was asked:
+    /// the stop is under way, the VM waits for the robot if it must).
     fn stop(&mut self, robot: u32, line: u32, now: f64) -> Result<f64, ErrorKind> {
         let _ = (robot, line, now);
         Ok(0.0)

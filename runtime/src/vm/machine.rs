@@ -9,7 +9,7 @@
 
 use super::error::{corrupt, ErrorKind, RuntimeError};
 use super::files::{FilePolicy, FileSlot, InputError, Scanner};
-use super::host::{Host, PhysicalRequest, SensorValue, Watch};
+use super::host::{Host, PhysicalRequest, SensorValue};
 use super::print;
 use super::program::{IntOp, LoadedUnit, Op, ParamPlan, Program, Src};
 use super::world::{World, WorldError, STATION};
@@ -112,27 +112,19 @@ pub struct Machine<'a> {
     limit: u64,
     /// word count of the `--max-time` budget
     max_count: u64,
-    /// the stop condition being monitored (JUSQUA of a running motion)
-    watching: Option<Watching>,
-}
-
-/// A motion's stop condition under evaluation (thesis ch. 2 §3.4): the VM
-/// runs the condition's block every period while the robot moves, and goes
-/// on after the statement once the condition is true (and the robot braked)
-/// or the motion has ended.
-#[derive(Clone, Copy, Debug)]
-struct Watching {
-    watch: Watch,
-    /// when the next evaluation is due [s]
-    next: f64,
-    /// op index of the condition's block, and of the op after the statement
-    block: u32,
-    resume: u32,
-    line: u32,
-    /// the statement's unit
-    unit: u32,
-    /// the watchdog has already warned
-    late: bool,
+    /// the monitor tasks (JUSQUA, QUAND) in the order they started
+    monitors: Vec<monitor::Monitor>,
+    /// a monitor is evaluating (its stacks are in the fields above)
+    in_monitor: bool,
+    /// the value of the condition the running monitor evaluated, and
+    /// whether its QUAND fired
+    outcome: Option<bool>,
+    fired: bool,
+    /// the stacks not in use, kept for the next evaluation's context
+    spare: monitor::Context,
+    /// where a monitor's evaluation failed (unit, one past the op): the
+    /// error is reported there, not where the background task was
+    fault: Option<(u32, u32)>,
 }
 
 // The stack macros, one set for the dispatch loop and for `cold::slow`
@@ -207,6 +199,11 @@ macro_rules! budget {
         if $count > $m.limit {
             $m.count = $count;
             tri!($m.checkpoint() $(, $l)?);
+            // the monitors that ran there spent words of their own
+            #[allow(unused_assignments)]
+            {
+                $count = $m.count;
+            }
         }
     };
 }
@@ -432,14 +429,22 @@ impl<'a> Machine<'a> {
             count: 0,
             limit,
             max_count: limit,
-            watching: None,
+            monitors: Vec::new(),
+            in_monitor: false,
+            outcome: None,
+            fired: false,
+            spare: monitor::Context::default(),
+            fault: None,
         }
     }
 
     /// The word count at which the VM next calls the host: when its clock
     /// reaches the host's next event, or at the time budget.
     fn event_limit(&self) -> u64 {
-        let next = self.host.next_event();
+        let mut next = self.host.next_event();
+        if !self.in_monitor && !self.monitors.is_empty() {
+            next = next.min(self.next_monitor());
+        }
         if !next.is_finite() {
             return self.max_count;
         }
@@ -571,11 +576,14 @@ impl<'a> Machine<'a> {
     #[allow(clippy::result_large_err)]
     pub fn run(mut self) -> Result<RunSummary, RuntimeError> {
         let main = self.prog.main;
+        self.host.leave_waits_to_vm();
         let (result, unit, pc) = match self.enter(&self.prog.units[main as usize]) {
-            Ok(bases) => self.exec(main, bases),
+            Ok(bases) => self.exec(main, 0, bases),
             Err(e) => (Err(e), main, 0),
         };
         let result = result.and_then(|()| {
+            // the monitors of the motions left running go on with them
+            self.finish_monitors()?;
             // the program's end waits for the motions it left running
             let took = self.host.finish(self.time())?;
             self.waited += took;
@@ -597,6 +605,7 @@ impl<'a> Machine<'a> {
                     let _ = f.close();
                 }
                 let _ = self.stdout.flush();
+                let (unit, pc) = self.fault.take().unwrap_or((unit, pc));
                 let u = &self.prog.units[unit as usize];
                 let (mut line, mut col) = u.position(pc.saturating_sub(1) as usize);
                 // a motion's error is reported at the statement that started it
@@ -632,19 +641,22 @@ impl<'a> Machine<'a> {
         }
     }
 
-    /// The dispatch loop; returns the outcome with the unit and op index
-    /// (one past the failing op) where it ended. Out of line, so that its
-    /// code does not depend on what `run` does with the outcome.
+    /// The dispatch loop, from op `start_pc` of unit `start` (the program,
+    /// or a monitor's block) until its task ends (the program's end, a
+    /// monitor's test); returns the outcome with the unit and op index (one
+    /// past the failing op) where it ended. Out of line, so that its code
+    /// does not depend on what `run` does with the outcome.
     #[inline(never)]
     fn exec(
         &mut self,
         start: u32,
+        start_pc: u32,
         start_bases: [u32; area::COUNT],
     ) -> (Result<(), ErrorKind>, u32, u32) {
         let prog = self.prog;
         let mut unit = start;
         let mut code: &[Op] = &prog.units[unit as usize].code;
-        let mut pc: u32 = 0;
+        let mut pc: u32 = start_pc;
         let mut b = start_bases;
         // The word counter lives in a register; `self.count` is brought up to
         // date wherever something reads the time, and at the end.
@@ -961,7 +973,13 @@ impl<'a> Machine<'a> {
                 }
                 // Everything else runs out of line, so the hot arms above keep
                 // their registers.
-                other => match self.slow(other, unit, pc, &b, count) {
+                other => match {
+                    // the monitors that may run in there spend words too
+                    self.count = count;
+                    let flow = self.slow(other, unit, pc, &b, count);
+                    count = self.count;
+                    flow
+                } {
                     Ok(Flow::Next) => {}
                     Ok(Flow::Jump(t)) => pc = t,
                     Ok(Flow::Switch {
@@ -1053,5 +1071,6 @@ impl<'a> Machine<'a> {
 // here, after the macros above, which they use.
 mod cold;
 mod input;
+mod monitor;
 mod names;
 mod physical;

@@ -13,7 +13,7 @@ impl Machine<'_> {
         unit: u32,
         pc: u32,
         b: &[u32; area::COUNT],
-        count: u64,
+        mut count: u64,
     ) -> Result<Flow, ErrorKind> {
         let prog = self.prog;
         let b = *b;
@@ -276,9 +276,7 @@ impl Machine<'_> {
             }
             Op::Physical(d) => {
                 self.count = count;
-                if let Some(block) = self.physical(unit, pc, d)? {
-                    return Ok(Flow::Jump(block));
-                }
+                self.physical(unit, pc, d, &b)?;
             }
             Op::WrS(k) => self
                 .line
@@ -548,11 +546,19 @@ impl Machine<'_> {
                     O::Ret | O::RetF => match self.calls.pop() {
                         Some(a) => {
                             self.leave(&b)?;
+                            if !self.monitors.is_empty() {
+                                self.end_unit_monitors(self.calls.len());
+                            }
                             return Ok(Flow::Switch {
                                 unit: a.unit,
                                 pc: a.ret_pc,
                                 bases: a.bases,
                             });
+                        }
+                        None if self.in_monitor => {
+                            return Err(ErrorKind::NotAvailable {
+                                what: "RETOUR from a QUAND's statement".into(),
+                            })
                         }
                         None => return Ok(Flow::End),
                     },
@@ -698,16 +704,8 @@ impl Machine<'_> {
                         let t = self.time();
                         self.s.push(t.to_bits())
                     }
-                    O::StopTest => {
-                        self.count = count;
-                        let value = pop!(self) != 0;
-                        return self.stop_test(value).map(Flow::Jump);
-                    }
-                    O::WhenTest => {
-                        return Err(ErrorKind::NotAvailable {
-                            what: "QUAND monitors".into(),
-                        })
-                    }
+                    O::StopTest => return self.stop_test(),
+                    O::WhenTest => return self.when_test(),
                     _ => return Err(corrupt("unexpected operation")),
                 }
             }

@@ -1,15 +1,17 @@
 //! Physical statements and sensors: the operands popped and handed to the
-//! host, the JUSQUA monitor's STOPTEST, the robots' state frames brought
+//! host, the monitors of a motion started, the robots' state frames brought
 //! up to date.
 
+use super::monitor::{Kind, Monitor};
 use super::*;
 
 impl Machine<'_> {
-    /// Gives the host's tasks their turn up to the background task's clock
-    /// and brings the robots' state frames up to date.
+    /// Gives the host's tasks and the due monitors their turn up to the
+    /// running task's clock and brings the robots' state frames up to date.
     pub(super) fn sync_host(&mut self) -> Result<(), ErrorKind> {
         self.host.advance(self.time())?;
         self.refresh_robots();
+        self.run_monitors()?;
         self.limit = self.event_limit();
         Ok(())
     }
@@ -47,19 +49,60 @@ impl Machine<'_> {
         self.policy.resolve(&path).map(Some)
     }
 
-    /// Pops a physical statement's operands, hands it to the host, and
-    /// brings the robots' state frames up to date.
+    /// Pops a physical statement's operands, hands it to the host, starts
+    /// the monitors of the motion it left running (JUSQUA, QUAND) and waits
+    /// for that motion unless SANS ATTENTE; the parallel statements QUAND,
+    /// ACTIVER and DESACTIVER are the VM's own.
     pub(super) fn physical(
         &mut self,
         unit: u32,
         pc: u32,
         d: u32,
-    ) -> Result<Option<u32>, ErrorKind> {
+        b: &[u32; area::COUNT],
+    ) -> Result<(), ErrorKind> {
         // the motions already under way have reached now: the operands'
         // frames are read where the robots are
         self.sync_host()?;
-        let u = &self.prog.units[unit as usize];
+        let prog = self.prog;
+        let u = &prog.units[unit as usize];
         let m = &u.motions[d as usize];
+        let (line, _) = u.position(pc.saturating_sub(1) as usize);
+        let block = |k: u32| {
+            u.blocks
+                .get(d as usize)
+                .and_then(|bs| bs.get(k as usize))
+                .copied()
+                .ok_or_else(|| corrupt("a condition without its block"))
+        };
+        match &m.kind {
+            Statement::When { label } => {
+                let m = Monitor {
+                    kind: Kind::When,
+                    motion: None,
+                    label: label.clone(),
+                    depth: self.calls.len(),
+                    unit,
+                    block: block(0)?,
+                    bases: *b,
+                    line,
+                    period: self.host.monitor_period(),
+                    next: self.time(),
+                    late: false,
+                    active: true,
+                };
+                self.start_monitor(m)?;
+                self.run_monitors()?;
+                self.limit = self.event_limit();
+                return Ok(());
+            }
+            Statement::Enable { name } | Statement::Disable { name } => {
+                let on = matches!(m.kind, Statement::Enable { .. });
+                self.enable(unit, name, on);
+                self.run_monitors()?;
+                return Ok(());
+            }
+            _ => {}
+        }
         let [ns, nv, nt, na] = m.pops.map(|n| n as usize);
         let take = |len: usize, n: usize| len.checked_sub(n).ok_or_else(underflow);
         let s0 = take(self.s.len(), ns)?;
@@ -77,7 +120,6 @@ impl Machine<'_> {
             frames.push(self.world.robot_of(a));
             frame_poses.push(self.world.pose(a).ok());
         }
-        let (line, _) = u.position(pc.saturating_sub(1) as usize);
         let table = self.table_path(m)?;
         let request = PhysicalRequest {
             desc: m,
@@ -104,79 +146,43 @@ impl Machine<'_> {
             });
         }
         let Some(watch) = self.host.watch() else {
-            return Ok(None);
+            return Ok(());
         };
-        // the JUSQUA block among the statement's condition blocks
-        let u = &self.prog.units[unit as usize];
-        let block = u.motions[d as usize]
-            .until
-            .and_then(|k| u.blocks.get(d as usize)?.get(k as usize).copied())
-            .ok_or_else(|| corrupt("a JUSQUA without its condition block"))?;
-        self.watching = Some(Watching {
-            watch,
-            next: self.time(),
-            block,
-            resume: pc,
-            line,
+        // a new motion of the robot ends the monitors of its last one
+        self.reap();
+        let motion = Some((watch.robot, self.host.motion_of(watch.robot)));
+        let (depth, now) = (self.calls.len(), self.time());
+        let monitor = |kind, block| Monitor {
+            kind,
+            motion,
+            label: String::new(),
+            depth,
             unit,
+            block,
+            bases: *b,
+            line,
+            period: watch.period,
+            next: now,
             late: false,
-        });
-        Ok(Some(block))
-    }
-
-    /// The end of a stop condition's evaluation (STOPTEST) with its value:
-    /// brakes the robot when true; otherwise lets the motion run to the
-    /// next evaluation. Returns where the background task goes on: the
-    /// block again, or the op after the statement.
-    pub(super) fn stop_test(&mut self, value: bool) -> Result<u32, ErrorKind> {
-        let Some(mut w) = self.watching.take() else {
-            return Err(corrupt("STOPTEST outside a stop condition"));
+            active: true,
         };
-        let now = self.time();
-        let robot = w.watch.robot;
-        if value {
-            let took = self.host.stop(robot, w.line, now)?;
-            self.waited += took;
-            self.refresh_robots();
+        let mut started = Vec::new();
+        if let Some(k) = m.until {
+            started.push(monitor(Kind::Until, block(k)?));
+        }
+        for &k in &m.when {
+            started.push(monitor(Kind::When, block(k)?));
+        }
+        for mon in started {
+            self.start_monitor(mon)?;
+        }
+        if m.no_wait {
+            self.run_monitors()?;
             self.limit = self.event_limit();
-            return Ok(w.resume);
+            Ok(())
+        } else {
+            self.hold(watch.robot)
         }
-        w.next += w.watch.period;
-        if now > w.next {
-            // the watchdog (thesis ch. 2 §3.5)
-            if !w.late {
-                let source = self.prog.units[w.unit as usize].source as usize;
-                let file = self.prog.sources.get(source).cloned().unwrap_or_default();
-                self.host.warning(
-                    &file,
-                    w.line,
-                    format!(
-                        "the stop condition is evaluated every {:.6} s, not every {:.6} s: one evaluation takes longer",
-                        now - (w.next - w.watch.period),
-                        w.watch.period
-                    ),
-                );
-                w.late = true;
-            }
-            w.next = now;
-        }
-        let reached = self.host.wait_until(robot, w.next)?;
-        if reached > now {
-            self.waited += reached - now;
-        }
-        self.refresh_robots();
-        self.limit = self.event_limit();
-        if self.time() > self.config.max_time {
-            return Err(ErrorKind::MaxTime {
-                seconds: self.config.max_time,
-            });
-        }
-        if !self.host.moving(robot) {
-            return Ok(w.resume);
-        }
-        let block = w.block;
-        self.watching = Some(w);
-        Ok(block)
     }
 
     pub(super) fn robot_frame(&self, i: i64) -> Result<u32, ErrorKind> {

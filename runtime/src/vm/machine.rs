@@ -122,6 +122,10 @@ pub struct Machine<'a> {
     fired: bool,
     /// the stacks not in use, kept for the next evaluation's context
     spare: monitor::Context,
+    /// LM-E words the monitors executed: their time is in `waited`, so that
+    /// the background task's word counter (a register of the dispatch loop)
+    /// is not changed under it
+    monitor_words: u64,
     /// where a monitor's evaluation failed (unit, one past the op): the
     /// error is reported there, not where the background task was
     fault: Option<(u32, u32)>,
@@ -199,11 +203,6 @@ macro_rules! budget {
         if $count > $m.limit {
             $m.count = $count;
             tri!($m.checkpoint() $(, $l)?);
-            // the monitors that ran there spent words of their own
-            #[allow(unused_assignments)]
-            {
-                $count = $m.count;
-            }
         }
     };
 }
@@ -434,6 +433,7 @@ impl<'a> Machine<'a> {
             outcome: None,
             fired: false,
             spare: monitor::Context::default(),
+            monitor_words: 0,
             fault: None,
         }
     }
@@ -597,7 +597,7 @@ impl<'a> Machine<'a> {
         });
         match result {
             Ok(()) => Ok(RunSummary {
-                instructions: self.count,
+                instructions: self.count + self.monitor_words,
                 time_s: self.time(),
             }),
             Err(kind) => {
@@ -973,13 +973,7 @@ impl<'a> Machine<'a> {
                 }
                 // Everything else runs out of line, so the hot arms above keep
                 // their registers.
-                other => match {
-                    // the monitors that may run in there spend words too
-                    self.count = count;
-                    let flow = self.slow(other, unit, pc, &b, count);
-                    count = self.count;
-                    flow
-                } {
+                other => match self.slow(other, unit, pc, &b, count) {
                     Ok(Flow::Next) => {}
                     Ok(Flow::Jump(t)) => pc = t,
                     Ok(Flow::Switch {

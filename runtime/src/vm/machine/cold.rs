@@ -13,7 +13,7 @@ impl Machine<'_> {
         unit: u32,
         pc: u32,
         b: &[u32; area::COUNT],
-        mut count: u64,
+        count: u64,
     ) -> Result<Flow, ErrorKind> {
         let prog = self.prog;
         let b = *b;

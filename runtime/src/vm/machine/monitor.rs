@@ -161,6 +161,7 @@ impl Machine<'_> {
             }
             self.reap();
         }
+        self.limit = self.event_limit();
         Ok(())
     }
 
@@ -174,7 +175,14 @@ impl Machine<'_> {
         self.in_monitor = true;
         self.outcome = None;
         self.fired = false;
+        // the monitor's words are the processor's time, but not the
+        // background task's counter: they go to `waited`
+        let count = self.count;
         let (result, unit, pc) = self.exec(m.unit, m.block, m.bases);
+        let words = self.count - count;
+        self.count = count;
+        self.monitor_words += words;
+        self.waited += words as f64 / self.config.controller_ips;
         self.in_monitor = false;
         self.swap_context(&mut ctx);
         ctx.clear();

@@ -180,6 +180,9 @@ pub struct Executive {
     /// the VM waits for the robots itself (`Host::leave_waits_to_vm`): a
     /// statement hands it a watch of the robot it would wait for
     vm_waits: bool,
+    /// the robot (1-based) whose running motion the last statement must
+    /// wait for before it can start (`Host::busy`), when the VM waits
+    busy: Option<u32>,
     /// the collision world, what a contact does, contacts and clearances
     pub contacts: contacts::Contacts,
     /// cartesian limits and VIA radii of the robots (Motion II)
@@ -273,6 +276,7 @@ impl Executive {
             max_time: Real::INFINITY,
             watch: None,
             vm_waits: false,
+            busy: None,
             trace: Vec::new(),
             motions: Vec::new(),
             record_trace: true,
@@ -317,6 +321,9 @@ impl Executive {
         let mut t = r.now;
         let replace = mv.immediate && self.robots[robot].task.moving();
         if !replace {
+            if self.must_wait(robot) {
+                return Ok(0.0);
+            }
             t = self.wait_for(robot, t)?;
         }
         let goal = self.resolve(&mv, r.statement())?;
@@ -359,6 +366,17 @@ impl Executive {
         } else {
             self.hold(robot, t)
         }
+    }
+
+    /// Whether a statement for `robot` (0-based), still moving, goes back to
+    /// the VM to wait for its running motion (`Host::busy`) rather than
+    /// waiting here.
+    pub(super) fn must_wait(&mut self, robot: usize) -> bool {
+        if self.vm_waits && self.robots[robot].task.moving() {
+            self.busy = Some(robot as u32 + 1);
+            return true;
+        }
+        false
     }
 
     /// The program waits until `robot` (0-based) is at rest: here, or, when
@@ -485,6 +503,10 @@ impl Host for Executive {
 
     fn leave_waits_to_vm(&mut self) {
         self.vm_waits = true;
+    }
+
+    fn busy(&mut self) -> Option<u32> {
+        self.busy.take()
     }
 
     fn motion_of(&self, robot: u32) -> Option<u64> {

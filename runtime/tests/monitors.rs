@@ -69,6 +69,25 @@ fn a_quand_on_temps_fires_during_a_blocking_motion_at_the_first_evaluation_after
 }
 
 #[test]
+fn a_quand_fires_while_the_next_motion_waits_for_the_running_one() {
+    // the second DEPLACER waits ~0.8 s for the first: the QUAND keeps its
+    // turns meanwhile
+    let r = run_src(
+        "PROGRAMME W;\nREEL T0;\nDEBUT\nT0 := TEMPS;\n\
+         DEPLACER AXE 1 DE 1.0 SANS ATTENTE;\n\
+         A: QUAND TEMPS > T0 + 0.1 => ECRIRE TEMPS;\n\
+         DEPLACER AXE 1 DE -1.0;\nFIN;\n",
+        &[],
+    );
+    assert!(r.ok, "{}", r.stderr);
+    let fired = num(r.stdout.trim());
+    assert!(fired > 0.1 && fired < 0.1 + PERIOD, "fired at {fired}");
+    let m = motion_rows(&r);
+    assert_eq!(m.len(), 2);
+    assert!(m[1].1 >= m[0].3 && m[0].3 > 0.5, "{m:?}");
+}
+
+#[test]
 fn a_desactiver_d_quand_never_fires_and_activer_gives_it_back() {
     let r = run_src(
         "PROGRAMME D;\nREEL T0;\nDEBUT\nT0 := TEMPS;\n\

@@ -62,6 +62,9 @@ impl Executive {
                         ),
                     });
                 }
+                if self.must_wait(robot) {
+                    return Ok(0.0);
+                }
                 t = self.wait_for(robot, t)?;
             }
             // the moved frame is where the robot has brought it by now

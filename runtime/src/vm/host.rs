@@ -161,6 +161,14 @@ pub trait Host {
     /// robot to be at rest. A host that ignores it waits itself, which is
     /// also correct but gives the monitors no turn during the wait.
     fn leave_waits_to_vm(&mut self) {}
+    /// Once [`leave_waits_to_vm`](Self::leave_waits_to_vm) was asked: the
+    /// robot (1-based) whose running motion the last physical statement must
+    /// wait for before it can start, taken once. The statement did nothing;
+    /// the VM waits for that robot (its monitors getting their turns) and
+    /// hands the same statement again.
+    fn busy(&mut self) -> Option<u32> {
+        None
+    }
     /// The number of the motion robot `robot` (1-based) is running (its
     /// segment in the report), `None` at rest: a monitor of a motion ends
     /// when the robot no longer runs that motion.

@@ -111,28 +111,36 @@ impl Machine<'_> {
         let a0 = take(self.adr.len(), na)?;
         let scalars: Vec<f64> = self.s[s0..].iter().map(|&b| f64::from_bits(b)).collect();
         let n = self.world.len();
-        let mut frames = Vec::with_capacity(na);
-        let mut frame_poses = Vec::with_capacity(na);
-        for &a in &self.adr[a0..] {
-            if a >= n {
-                return Err(corrupt("address outside memory"));
-            }
-            frames.push(self.world.robot_of(a));
-            frame_poses.push(self.world.pose(a).ok());
-        }
         let table = self.table_path(m)?;
-        let request = PhysicalRequest {
-            desc: m,
-            scalars: &scalars,
-            vectors: &self.vs[v0..],
-            transforms: &self.ts[t0..],
-            frames: &frames,
-            frame_poses: &frame_poses,
-            table,
-            line,
-            now: self.time(),
+        let took = loop {
+            let mut frames = Vec::with_capacity(na);
+            let mut frame_poses = Vec::with_capacity(na);
+            for &a in &self.adr[a0..] {
+                if a >= n {
+                    return Err(corrupt("address outside memory"));
+                }
+                frames.push(self.world.robot_of(a));
+                frame_poses.push(self.world.pose(a).ok());
+            }
+            let request = PhysicalRequest {
+                desc: m,
+                scalars: &scalars,
+                vectors: &self.vs[v0..],
+                transforms: &self.ts[t0..],
+                frames: &frames,
+                frame_poses: &frame_poses,
+                table: table.clone(),
+                line,
+                now: self.time(),
+            };
+            let took = self.host.physical(&request)?;
+            // the robot still runs its last motion: wait for it here, the
+            // monitors getting their turns, then hand the statement again
+            match self.host.busy() {
+                Some(robot) => self.hold(robot)?,
+                None => break took,
+            }
         };
-        let took = self.host.physical(&request)?;
         self.s.truncate(s0);
         self.vs.truncate(v0);
         self.ts.truncate(t0);

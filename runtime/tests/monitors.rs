@@ -109,7 +109,10 @@ fn a_desactiver_d_quand_never_fires_and_activer_gives_it_back() {
     // B, active again, is evaluated at the next instant of its 20 ms grid
     assert_eq!(l[1][0], "B");
     let b = num(&l[1][1]);
-    assert!(b >= end1 && b < end1 + PERIOD + 100.0 * WORD, "{b} after {end1}");
+    assert!(
+        b >= end1 && b < end1 + PERIOD + 100.0 * WORD,
+        "{b} after {end1}"
+    );
 }
 
 #[test]
@@ -247,8 +250,12 @@ fn the_watchdog_warns_once_per_monitor_at_a_low_controller_ips() {
     let w = r.report["warnings"].as_array().unwrap();
     let at: Vec<u64> = w.iter().map(|w| w["line"].as_u64().unwrap()).collect();
     assert_eq!(at, [11, 12, 14], "{w:?}");
-    assert!(r.stderr.contains(":11:1: warning: the QUAND condition is evaluated every"));
-    assert!(r.stderr.contains(":12:1: warning: the stop condition is evaluated every"));
+    assert!(r
+        .stderr
+        .contains(":11:1: warning: the QUAND condition is evaluated every"));
+    assert!(r
+        .stderr
+        .contains(":12:1: warning: the stop condition is evaluated every"));
     assert!(r.stderr.contains(":14:1: warning: the QUAND condition"));
     // the statement QUAND, starving the background task, fired
     assert_eq!(r.stdout, "A\n");
@@ -278,8 +285,14 @@ fn two_robots_each_with_its_monitors() {
     assert!(r.ok, "{}", r.stderr);
     let m = r.motions();
     assert_eq!(m.len(), 2);
-    assert_eq!((m[0]["robot"].as_u64(), m[0]["stopped_by"].as_u64()), (Some(2), Some(5)));
-    assert_eq!((m[1]["robot"].as_u64(), m[1]["stopped_by"].as_u64()), (Some(1), None));
+    assert_eq!(
+        (m[0]["robot"].as_u64(), m[0]["stopped_by"].as_u64()),
+        (Some(2), Some(5))
+    );
+    assert_eq!(
+        (m[1]["robot"].as_u64(), m[1]["stopped_by"].as_u64()),
+        (Some(1), None)
+    );
     let l = lines(&r);
     assert_eq!(l.len(), 2, "{}", r.stdout);
     // robot 1's QUAND saw robot 2 at rest at the first sample after its end
@@ -333,7 +346,11 @@ fn the_same_run_with_monitors_gives_the_same_bytes() {
             .arg(&rep)
             .output()
             .unwrap();
-        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
         (
             out.stdout,
             std::fs::read(&t).unwrap(),

@@ -67,10 +67,8 @@ impl UnitCompiler<'_> {
     fn frozen_reads<'e>(&self, e: &'e Expr, out: &mut Vec<&'e Expr>) -> Result<(), Diagnostic> {
         let (_, res) = self.info(e)?;
         match (&e.kind, res) {
-            (ExprKind::Name(_), Some(Resolution::Var(v))) => {
-                if self.frozen_var(v, false) {
-                    out.push(e);
-                }
+            (ExprKind::Name(_), Some(Resolution::Var(v))) if self.frozen_var(v, false) => {
+                out.push(e)
             }
             (ExprKind::Call { args, .. }, Some(Resolution::Element(v))) => {
                 if self.frozen_var(v, true) {

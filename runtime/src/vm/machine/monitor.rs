@@ -319,9 +319,11 @@ impl Machine<'_> {
     /// this unit; none (not met yet, fired or ended): nothing to do.
     pub(super) fn enable(&mut self, unit: u32, name: &str, on: bool) {
         let now = self.time();
-        for m in self.monitors.iter_mut().filter(|m| {
-            m.motion.is_none() && m.unit == unit && m.label.eq_ignore_ascii_case(name)
-        }) {
+        for m in self
+            .monitors
+            .iter_mut()
+            .filter(|m| m.motion.is_none() && m.unit == unit && m.label.eq_ignore_ascii_case(name))
+        {
             if on && !m.active && m.next < now {
                 // its clock kept running: the next instant of its grid
                 m.next += ((now - m.next) / m.period).ceil() * m.period;

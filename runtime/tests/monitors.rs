@@ -362,3 +362,21 @@ fn the_same_run_with_monitors_gives_the_same_bytes() {
     assert!(a.1.len() > 1000);
     assert!(a == b, "two runs differ");
 }
+
+#[test]
+fn a_monitor_inside_a_quand_statement_is_refused_at_its_line() {
+    let r = run_src(
+        "PROGRAMME N;\nDEBUT\n\
+         A: QUAND TEMPS > 0.01 => DEPLACER AXE 1 DE 0.2 JUSQUA AXE(1, 1) > 0.1;\n\
+         DEPLACER AXE 1 DE 0.5;\nFIN;\n",
+        &[],
+    );
+    assert!(!r.ok);
+    assert!(
+        r.stderr.contains("main.lm:3:")
+            && r.stderr
+                .contains("a JUSQUA or QUAND inside a QUAND's statement is not implemented yet"),
+        "{}",
+        r.stderr
+    );
+}

@@ -28,17 +28,11 @@ impl Executive {
         let d = r.desc;
         let immediate = d.immediate;
         let nowait = d.no_wait;
-        if !d.when.is_empty() {
-            return Err(MotionError::NotImplemented {
-                what: "DEPLACER … QUAND".into(),
-            });
-        }
         let frequency = d.frequency.map(|s| operand(r, s)).transpose()?;
         let watch = watch_period(
             r.statement(),
-            d.until.is_some(),
+            d.until.is_some() || !d.when.is_empty(),
             frequency,
-            nowait,
             self.config.trajectory_period,
         )?;
         let moved = self.moved_frame(r)?;
@@ -67,6 +61,9 @@ impl Executive {
                             "{d} while the robot moves, other than a line onto a running line or circle of the same frame"
                         ),
                     });
+                }
+                if self.must_wait(robot) {
+                    return Ok(0.0);
                 }
                 t = self.wait_for(robot, t)?;
             }

@@ -148,7 +148,16 @@ impl Executive {
                 task: WatchedTask::Tool,
             });
         } else if !r.desc.no_wait {
-            t = self.wait_tool(robot, t)?;
+            if self.vm_waits {
+                // the VM waits, its monitors getting their turns
+                self.watch = Some(Watch {
+                    robot: robot as u32 + 1,
+                    period: self.config.trajectory_period,
+                    task: WatchedTask::Tool,
+                });
+            } else {
+                t = self.wait_tool(robot, t)?;
+            }
         }
         Ok(t - r.now)
     }

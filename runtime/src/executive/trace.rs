@@ -220,6 +220,7 @@ mod tests {
             q: vec![k as f64, 0.5],
             qd: vec![1.0],
             pose: [k as f64, 0.0, 300.0, 0.0, 0.0, 0.1],
+            opening: 0.0,
         }
     }
 
@@ -231,8 +232,8 @@ mod tests {
         let text = String::from_utf8(csv.finish().unwrap()).unwrap();
         assert_eq!(
             text,
-            "t,robot,line,segment,q1,q2,q3,qd1,qd2,qd3,x,y,z,psi,theta,phi\n\
-             0.04,1,3,1,2,0.5,,1,,,2,0,300,0,0,0.1\n"
+            "t,robot,line,segment,q1,q2,q3,qd1,qd2,qd3,x,y,z,psi,theta,phi,opening\n\
+             0.04,1,3,1,2,0.5,,1,,,2,0,300,0,0,0.1,0\n"
         );
     }
 

@@ -1,15 +1,17 @@
 //! Physical statements and sensors: the operands popped and handed to the
-//! host, the JUSQUA monitor's STOPTEST, the robots' state frames brought
+//! host, the monitors of a motion started, the robots' state frames brought
 //! up to date.
 
+use super::monitor::{Kind, Monitor};
 use super::*;
 
 impl Machine<'_> {
-    /// Gives the host's tasks their turn up to the background task's clock
-    /// and brings the robots' state frames up to date.
+    /// Gives the host's tasks and the due monitors their turn up to the
+    /// running task's clock and brings the robots' state frames up to date.
     pub(super) fn sync_host(&mut self) -> Result<(), ErrorKind> {
         self.host.advance(self.time())?;
         self.refresh_robots();
+        self.run_monitors()?;
         self.limit = self.event_limit();
         Ok(())
     }
@@ -47,19 +49,61 @@ impl Machine<'_> {
         self.policy.resolve(&path).map(Some)
     }
 
-    /// Pops a physical statement's operands, hands it to the host, and
-    /// brings the robots' state frames up to date.
+    /// Pops a physical statement's operands, hands it to the host, starts
+    /// the monitors of the motion it left running (JUSQUA, QUAND) and waits
+    /// for that motion unless SANS ATTENTE; the parallel statements QUAND,
+    /// ACTIVER and DESACTIVER are the VM's own.
     pub(super) fn physical(
         &mut self,
         unit: u32,
         pc: u32,
         d: u32,
-    ) -> Result<Option<u32>, ErrorKind> {
+        b: &[u32; area::COUNT],
+    ) -> Result<(), ErrorKind> {
         // the motions already under way have reached now: the operands'
         // frames are read where the robots are
         self.sync_host()?;
-        let u = &self.prog.units[unit as usize];
+        let prog = self.prog;
+        let u = &prog.units[unit as usize];
         let m = &u.motions[d as usize];
+        let (line, _) = u.position(pc.saturating_sub(1) as usize);
+        let block = |k: u32| {
+            u.blocks
+                .get(d as usize)
+                .and_then(|bs| bs.get(k as usize))
+                .copied()
+                .ok_or_else(|| corrupt("a condition without its block"))
+        };
+        match &m.kind {
+            Statement::When { label } => {
+                let m = Monitor {
+                    kind: Kind::When,
+                    motion: None,
+                    task: WatchedTask::Motion,
+                    label: label.clone(),
+                    depth: self.calls.len(),
+                    unit,
+                    block: block(0)?,
+                    bases: *b,
+                    line,
+                    period: self.host.monitor_period(),
+                    next: self.time(),
+                    late: false,
+                    active: true,
+                };
+                self.start_monitor(m)?;
+                self.run_monitors()?;
+                self.limit = self.event_limit();
+                return Ok(());
+            }
+            Statement::Enable { name } | Statement::Disable { name } => {
+                let on = matches!(m.kind, Statement::Enable { .. });
+                self.enable(unit, name, on);
+                self.run_monitors()?;
+                return Ok(());
+            }
+            _ => {}
+        }
         let [ns, nv, nt, na] = m.pops.map(|n| n as usize);
         let take = |len: usize, n: usize| len.checked_sub(n).ok_or_else(underflow);
         let s0 = take(self.s.len(), ns)?;
@@ -68,29 +112,40 @@ impl Machine<'_> {
         let a0 = take(self.adr.len(), na)?;
         let scalars: Vec<f64> = self.s[s0..].iter().map(|&b| f64::from_bits(b)).collect();
         let n = self.world.len();
-        let mut frames = Vec::with_capacity(na);
-        let mut frame_poses = Vec::with_capacity(na);
-        for &a in &self.adr[a0..] {
-            if a >= n {
-                return Err(corrupt("address outside memory"));
-            }
-            frames.push(self.world.robot_of(a));
-            frame_poses.push(self.world.pose(a).ok());
-        }
-        let (line, _) = u.position(pc.saturating_sub(1) as usize);
         let table = self.table_path(m)?;
-        let request = PhysicalRequest {
-            desc: m,
-            scalars: &scalars,
-            vectors: &self.vs[v0..],
-            transforms: &self.ts[t0..],
-            frames: &frames,
-            frame_poses: &frame_poses,
-            table,
-            line,
-            now: self.time(),
+        let took = loop {
+            let mut frames = Vec::with_capacity(na);
+            let mut frame_poses = Vec::with_capacity(na);
+            for &a in &self.adr[a0..] {
+                if a >= n {
+                    return Err(corrupt("address outside memory"));
+                }
+                frames.push(self.world.robot_of(a));
+                frame_poses.push(self.world.pose(a).ok());
+            }
+            let request = PhysicalRequest {
+                desc: m,
+                scalars: &scalars,
+                vectors: &self.vs[v0..],
+                transforms: &self.ts[t0..],
+                frames: &frames,
+                frame_poses: &frame_poses,
+                table: table.clone(),
+                line,
+                now: self.time(),
+            };
+            let took = self.host.physical(&request)?;
+            // the robot still runs its last motion: wait for it here, the
+            // monitors getting their turns, then hand the statement again
+            match self.host.busy() {
+                Some(robot) => self.hold(Watch {
+                    robot,
+                    period: self.host.monitor_period(),
+                    task: WatchedTask::Motion,
+                })?,
+                None => break took,
+            }
         };
-        let took = self.host.physical(&request)?;
         self.s.truncate(s0);
         self.vs.truncate(v0);
         self.ts.truncate(t0);
@@ -104,78 +159,44 @@ impl Machine<'_> {
             });
         }
         let Some(watch) = self.host.watch() else {
-            return Ok(None);
+            return Ok(());
         };
-        // the JUSQUA block among the statement's condition blocks
-        let u = &self.prog.units[unit as usize];
-        let block = u.motions[d as usize]
-            .until
-            .and_then(|k| u.blocks.get(d as usize)?.get(k as usize).copied())
-            .ok_or_else(|| corrupt("a JUSQUA without its condition block"))?;
-        self.watching = Some(Watching {
-            watch,
-            next: self.time(),
-            block,
-            resume: pc,
-            line,
+        // a new motion of the robot ends the monitors of its last one
+        self.reap();
+        let motion = Some((watch.robot, self.host.motion_of(watch.robot)));
+        let (depth, now) = (self.calls.len(), self.time());
+        let monitor = |kind, block| Monitor {
+            kind,
+            motion,
+            task: watch.task,
+            label: String::new(),
+            depth,
             unit,
+            block,
+            bases: *b,
+            line,
+            period: watch.period,
+            next: now,
             late: false,
-        });
-        Ok(Some(block))
-    }
-
-    /// The end of a stop condition's evaluation (STOPTEST) with its value:
-    /// brakes the robot when true; otherwise lets the motion run to the
-    /// next evaluation. Returns where the background task goes on: the
-    /// block again, or the op after the statement.
-    pub(super) fn stop_test(&mut self, value: bool) -> Result<u32, ErrorKind> {
-        let Some(mut w) = self.watching.take() else {
-            return Err(corrupt("STOPTEST outside a stop condition"));
+            active: true,
         };
-        let now = self.time();
-        if value {
-            let took = self.host.watch_stop(&w.watch, w.line, now)?;
-            self.waited += took;
-            self.refresh_robots();
+        let mut started = Vec::new();
+        if let Some(k) = m.until {
+            started.push(monitor(Kind::Until, block(k)?));
+        }
+        for &k in &m.when {
+            started.push(monitor(Kind::When, block(k)?));
+        }
+        for mon in started {
+            self.start_monitor(mon)?;
+        }
+        if m.no_wait {
+            self.run_monitors()?;
             self.limit = self.event_limit();
-            return Ok(w.resume);
+            Ok(())
+        } else {
+            self.hold(watch)
         }
-        w.next += w.watch.period;
-        if now > w.next {
-            // the watchdog (thesis ch. 2 §3.5)
-            if !w.late {
-                let source = self.prog.units[w.unit as usize].source as usize;
-                let file = self.prog.sources.get(source).cloned().unwrap_or_default();
-                self.host.warning(
-                    &file,
-                    w.line,
-                    format!(
-                        "the stop condition is evaluated every {:.6} s, not every {:.6} s: one evaluation takes longer",
-                        now - (w.next - w.watch.period),
-                        w.watch.period
-                    ),
-                );
-                w.late = true;
-            }
-            w.next = now;
-        }
-        let reached = self.host.watch_wait_until(&w.watch, w.next)?;
-        if reached > now {
-            self.waited += reached - now;
-        }
-        self.refresh_robots();
-        self.limit = self.event_limit();
-        if self.time() > self.config.max_time {
-            return Err(ErrorKind::MaxTime {
-                seconds: self.config.max_time,
-            });
-        }
-        if !self.host.watch_running(&w.watch) {
-            return Ok(w.resume);
-        }
-        let block = w.block;
-        self.watching = Some(w);
-        Ok(block)
     }
 
     /// After a LIER or DELIER: tells the host which robot now carries each

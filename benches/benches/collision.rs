@@ -73,13 +73,21 @@ fn bench<M: Measurement + 'static>(c: &mut Criterion<M>) {
     );
     let mut i = 0usize;
     let mut tracker = lm::collision::ClearanceTracker::default();
+    let mut closest = Real::INFINITY;
     w.place(0, &qs[0]);
     let mut step = |w: &mut World| {
         i = (i + 1) % qs.len();
         let hit = w.sweep(0, &qs[i], &|_, _| false).hit;
         // the clearance as the executive measures it: only pairs whose
-        // lower bound is below the best found
-        let c = w.clearance_tracked(0, &mut tracker);
+        // lower bound is below the best found and below the closest
+        // approach of the motion so far (the cycle is taken as one motion)
+        if i == 0 {
+            closest = Real::INFINITY;
+        }
+        let c = w.clearance_tracked(0, &mut tracker, closest);
+        if let Some(c) = c {
+            closest = c.distance;
+        }
         (hit.is_none(), c.map(|c| c.distance))
     };
     // the cycle touches nothing, and passes close

@@ -16,6 +16,23 @@ pub struct CollisionShape {
     shape: SharedShape,
     /// radius of a sphere about the shape's origin holding it [mm]
     pub radius: Real,
+    /// how its box in STATION is found at every placement
+    boxing: Boxing,
+}
+
+/// The cheap way to a placed shape's box. parry's own `compute_aabb` goes
+/// through support points (six for a cylinder, every vertex for a hull):
+/// it was a third of the collision cost of a motion sample.
+#[derive(Clone, Copy, Debug)]
+enum Boxing {
+    /// parry's exact box (cuboids, balls and capsules are already cheap)
+    Exact,
+    /// a cylinder about its local y axis (parry's convention), radius and
+    /// half length [mm]: the exact box in closed form
+    Cylinder { radius: Real, half: Real },
+    /// the box of the local box turned with the shape (a hull): holds the
+    /// shape, at most √3 times looser, and costs one rotation
+    Turned(Aabb),
 }
 
 impl std::fmt::Debug for CollisionShape {
@@ -30,7 +47,21 @@ impl CollisionShape {
     fn new(shape: SharedShape) -> CollisionShape {
         let s = shape.compute_local_bounding_sphere();
         let radius = s.center().coords.norm() + s.radius();
-        CollisionShape { shape, radius }
+        let boxing = if let Some(c) = shape.as_cylinder() {
+            Boxing::Cylinder {
+                radius: c.radius,
+                half: c.half_height,
+            }
+        } else if shape.as_convex_polyhedron().is_some() {
+            Boxing::Turned(shape.compute_local_aabb())
+        } else {
+            Boxing::Exact
+        };
+        CollisionShape {
+            shape,
+            radius,
+            boxing,
+        }
     }
 
     /// A URDF shape, with the pose correction from the URDF's axis
@@ -83,7 +114,20 @@ impl CollisionShape {
 
     /// Its axis-aligned box in STATION at `pose`.
     pub fn aabb(&self, pose: &Iso3) -> Aabb {
-        self.shape.compute_aabb(pose)
+        match self.boxing {
+            Boxing::Exact => self.shape.compute_aabb(pose),
+            Boxing::Cylinder { radius, half } => {
+                // along STATION axis k the cylinder reaches h·|a_k| from its
+                // centre by its axis a and r·√(1 − a_k²) by its discs
+                let a = pose.rotation * Vec3::y();
+                let c = pose.translation.vector;
+                let e = Vec3::from_fn(|k, _| {
+                    half * a[k].abs() + radius * (1.0 - a[k] * a[k]).max(0.0).sqrt()
+                });
+                Aabb::new((c - e).into(), (c + e).into())
+            }
+            Boxing::Turned(local) => local.transform_by(pose),
+        }
     }
 }
 

@@ -1,8 +1,6 @@
 //! The broad phase: axis-aligned boxes, recomputed at every placement, so
 //! that pairs far apart cost one box test and no distance query.
 
-use parry3d_f64::bounding_volume::BoundingVolume;
-
 use super::adapter::Aabb;
 use crate::math::Real;
 
@@ -21,6 +19,9 @@ pub fn aabb_distance(a: &Aabb, b: &Aabb) -> Real {
 /// whose points move by at most `travel_a` and `travel_b` [mm] during it,
 /// can touch during the step (each box grown by its travel holds all the
 /// solid swept).
+#[inline]
 pub fn may_meet(a: &Aabb, travel_a: Real, b: &Aabb, travel_b: Real) -> bool {
-    a.loosened(travel_a + travel_b).intersects(b)
+    // written out: it runs for every pair of every step
+    let m = travel_a + travel_b;
+    (0..3).all(|k| a.mins[k] - m <= b.maxs[k] && b.mins[k] <= a.maxs[k] + m)
 }

@@ -23,7 +23,12 @@ pub struct ClearanceTracker {
     bounds: Vec<Real>,
     /// per solid, its pose at the last call
     moved: Vec<Option<Iso3>>,
-    order: Vec<(Real, usize)>,
+    /// per solid, how far it moved since the last call [mm]
+    shift: Vec<Real>,
+    /// the pair found closest last time
+    last: Option<usize>,
+    /// the pairs (indices in the robot's pairs) with a solid not the robot's
+    others: Vec<usize>,
 }
 
 impl World {
@@ -51,60 +56,86 @@ impl World {
         best
     }
 
-    /// The clearance of robot `robot` now, with `tracker` kept from the
-    /// last call (empty at first): each pair's lower bound is lowered by how
-    /// far its solid moved since (from the two poses: translation plus
-    /// rotation angle × radius) and raised to the distance of the pair's
-    /// boxes; only pairs whose bound is below the best distance found are
-    /// measured (the nearest bound first). Exact, and far pairs cost a box
-    /// test.
+    /// The clearance of robot `robot` now if some pair is closer than
+    /// `below` [mm] (`None` otherwise), with `tracker` kept from the last
+    /// call (empty at first): each pair's lower bound is lowered by how far
+    /// its solid moved since (from the two poses: translation plus the
+    /// chord of the rotation at the shape's radius) and raised to the
+    /// distance of the pair's boxes; only pairs whose bound is below both
+    /// `below` and the best distance found are measured, the closest pair
+    /// of the last call first. Exact, and a pair that cannot beat `below`
+    /// costs a subtraction or a box test: the executive passes the motion's
+    /// smallest clearance so far, so a sample that cannot lower it measures
+    /// nothing.
     pub fn clearance_tracked(
         &self,
         robot: usize,
         tracker: &mut ClearanceTracker,
+        below: Real,
     ) -> Option<Clearance> {
         let pairs = self.pairs_of(robot);
+        let own = &self.robots[robot].solids;
         if tracker.bounds.len() != pairs.len() {
             tracker.bounds = vec![0.0; pairs.len()];
             tracker.moved.clear();
+            tracker.last = None;
+            // the pairs with a solid not the robot's
+            tracker.others = (0..pairs.len())
+                .filter(|&k| !own.contains(&pairs[k].1))
+                .collect();
         }
-        let own = &self.robots[robot].solids;
         // how far each solid of the robot moved since the last call
         tracker.moved.resize(self.solids.len(), None);
-        let mut moved = vec![0.0; self.solids.len()];
+        tracker.shift.clear();
+        tracker.shift.resize(self.solids.len(), 0.0);
         for &id in own {
             let s = &self.solids[id];
-            moved[id] = match tracker.moved[id] {
+            tracker.shift[id] = match tracker.moved[id] {
                 None => Real::INFINITY,
+                Some(prev) if prev == s.pose => 0.0,
                 Some(prev) => {
-                    let d = prev.inv_mul(&s.pose);
+                    // a point r from the origin turned by θ moves by the
+                    // chord 2·r·sin(θ/2), and sin(θ/2) is the norm of the
+                    // relative rotation's quaternion vector part: no trig
+                    let d = prev.rotation.inverse() * s.pose.rotation;
                     let shift = (s.pose.translation.vector - prev.translation.vector).norm();
-                    shift + d.rotation.angle() * s.shape.radius
+                    shift + 2.0 * d.imag().norm() * s.shape.radius
                 }
             };
             tracker.moved[id] = Some(s.pose);
         }
-        tracker.order.clear();
-        for (k, &(a, b)) in pairs.iter().enumerate() {
-            if own.contains(&b) {
+        // each pair's bound lowered by how far its solid moved (raised to
+        // its boxes' distance below, only where that can spare a query)
+        for &k in &tracker.others {
+            tracker.bounds[k] -= tracker.shift[pairs[k].0];
+        }
+        let mut best: Option<Clearance> = None;
+        let mut limit = below;
+        // the closest pair of the last call is most likely the closest now:
+        // measured first, its distance cuts most others to a box test
+        for k in tracker
+            .last
+            .into_iter()
+            .chain(tracker.others.iter().copied())
+        {
+            // (a pair measured first has its distance as bound: not again)
+            if tracker.bounds[k] >= limit {
                 continue;
             }
-            let (sa, sb) = (&self.solids[a], &self.solids[b]);
-            let lb = (tracker.bounds[k] - moved[a]).max(aabb_distance(&sa.aabb, &sb.aabb));
-            tracker.bounds[k] = lb;
-            tracker.order.push((lb, k));
-        }
-        tracker.order.sort_by(|x, y| x.0.total_cmp(&y.0));
-        let mut best: Option<Clearance> = None;
-        for &(lb, k) in &tracker.order {
-            if best.is_some_and(|c| lb >= c.distance) {
-                break;
-            }
             let (a, b) = pairs[k];
+            let boxes = aabb_distance(&self.solids[a].aabb, &self.solids[b].aabb);
+            if boxes > tracker.bounds[k] {
+                tracker.bounds[k] = boxes;
+                if boxes >= limit {
+                    continue;
+                }
+            }
             let d = self.distance(a, b);
             tracker.bounds[k] = d;
-            if best.is_none_or(|c| d < c.distance) {
+            if d < limit {
+                limit = d;
                 best = Some(Clearance { distance: d, a, b });
+                tracker.last = Some(k);
             }
         }
         best

@@ -14,6 +14,11 @@ use super::CONTACT_TOLERANCE;
 use crate::math::{Iso3, Real};
 use crate::robot::MAX_JOINTS;
 
+/// A pair under advancement: its solids, the bound of how fast they
+/// approach per unit of the step [mm], and the step parameter up to which
+/// it is known apart.
+pub(super) type Active = (SolidId, SolidId, Real, Real);
+
 /// The first contact of a step.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SweepHit {
@@ -52,40 +57,91 @@ impl World {
             *a = placed.get(j).copied().unwrap_or(q_end[j]);
             *d = q_end[j] - *a;
         }
-        self.place(robot, q_end);
-        // the broad phase on the end boxes grown by how far the pair can
-        // approach during the step
-        let mut active: Vec<(SolidId, SolidId, Real, Real)> = Vec::new();
+        let dq = &dq[..n];
+        // how far each body's points can move during the step, once per
+        // body (not per pair)
+        let r = &self.robots[robot];
+        let mut travel = [0.0; MAX_JOINTS + 1];
+        for (t, rate) in travel.iter_mut().zip(&r.rate) {
+            *t = rate.iter().zip(dq).map(|(r, d)| r * d.abs()).sum();
+        }
+        // the broad phase on the start boxes grown by how far the pair can
+        // approach during the step (each grown box holds what its solid
+        // sweeps)
+        let mut active = std::mem::take(&mut self.active);
+        active.clear();
         for &(a, b) in self.pairs_of(robot) {
-            let rate = self.approach(a, b, &dq[..n]);
-            let (sa, sb) = (&self.solids[a], &self.solids[b]);
-            if may_meet(&sa.aabb, rate, &sb.aabb, 0.0) && !skip(a, b) {
+            let Carrier::Body { body: ba, .. } = self.solids[a].carrier else {
+                continue;
+            };
+            let rate = match self.solids[b].carrier {
+                Carrier::Body {
+                    robot: rb,
+                    body: bb,
+                } if rb == robot => {
+                    // within one robot only the joints between the two
+                    // bodies move one relative to the other
+                    let (lo, hi) = (ba.min(bb), ba.max(bb).min(n));
+                    let row = &r.rate[ba.max(bb)];
+                    let mut v = 0.0;
+                    for j in lo..hi {
+                        v += row[j] * dq[j].abs();
+                    }
+                    v
+                }
+                _ => travel[ba],
+            };
+            let (sa, sb) = (&self.solids[a].aabb, &self.solids[b].aabb);
+            if may_meet(sa, rate, sb, 0.0) && !skip(a, b) {
                 // horizon 0: measured at the start
                 active.push((a, b, rate, 0.0));
             }
         }
+        let out = self.advance(robot, &q0[..n], dq, &mut active);
+        self.active = active;
+        match out.hit {
+            Some(h) => {
+                let q: Vec<Real> = (0..n).map(|j| q0[j] + h.s * dq[j]).collect();
+                self.place(robot, &q);
+            }
+            None => self.place(robot, q_end),
+        }
+        out
+    }
+
+    /// The conservative advancement of the pairs `active` over the step
+    /// from `q0` (where the robot is placed) by `dq`; returns at the first
+    /// contact.
+    fn advance(&self, robot: usize, q0: &[Real], dq: &[Real], active: &mut [Active]) -> Sweep {
+        let n = q0.len();
         let mut out = Sweep::default();
         if active.is_empty() {
             return out;
         }
         let mut q = [0.0; MAX_JOINTS];
-        let mut s = 0.0;
+        let mut s: Real = 0.0;
         loop {
-            for ((q, a), d) in q.iter_mut().zip(&q0).zip(&dq).take(n) {
-                *q = a + s * d;
-            }
-            // the body frames once per instant; only the pairs due are placed
-            let bodies = self.robots[robot].chain.body_poses(&q[..n]);
+            // the body frames once per instant (at the start the solids are
+            // placed already); only the pairs due are placed
+            let bodies = (s > 0.0).then(|| {
+                for ((q, a), d) in q.iter_mut().zip(q0).zip(dq) {
+                    *q = a + s * d;
+                }
+                self.robots[robot].chain.body_poses(&q[..n])
+            });
             let mut next = Real::INFINITY;
             for p in active.iter_mut() {
                 let (a, b, rate, horizon) = *p;
                 if horizon <= s {
-                    let (pa, pb) = (
-                        self.pose_at(a, robot, &bodies),
-                        self.pose_at(b, robot, &bodies),
-                    );
-                    let d =
-                        adapter::distance(&self.solids[a].shape, &pa, &self.solids[b].shape, &pb);
+                    let d = match &bodies {
+                        None => self.distance(a, b),
+                        Some(bodies) => adapter::distance(
+                            &self.solids[a].shape,
+                            &self.pose_at(a, robot, bodies),
+                            &self.solids[b].shape,
+                            &self.pose_at(b, robot, bodies),
+                        ),
+                    };
                     out.queries += 1;
                     if d <= CONTACT_TOLERANCE {
                         out.hit = Some(SweepHit {
@@ -94,7 +150,6 @@ impl World {
                             b,
                             distance: d,
                         });
-                        self.place(robot, &q[..n]);
                         return out;
                     }
                     p.3 = if rate > 0.0 {
@@ -121,34 +176,6 @@ impl World {
                 self.robots[robot].base_in_station * bodies[body] * self.solids[id].shape_in_carrier
             }
             _ => self.solids[id].pose,
-        }
-    }
-
-    /// How far solids `a` (of the moving robot) and `b` can approach each
-    /// other when the robot goes by `dq` [mm]: the travel of `a` against
-    /// anything else; within one robot, only the joints between their two
-    /// bodies move one relative to the other (distance does not depend on
-    /// the frame it is measured in).
-    fn approach(&self, a: SolidId, b: SolidId, dq: &[Real]) -> Real {
-        match (self.solids[a].carrier, self.solids[b].carrier) {
-            (
-                Carrier::Body {
-                    robot: ra,
-                    body: ba,
-                },
-                Carrier::Body {
-                    robot: rb,
-                    body: bb,
-                },
-            ) if ra == rb => {
-                let (lo, hi) = (ba.min(bb), ba.max(bb));
-                self.robots[ra].rate[hi][lo..hi]
-                    .iter()
-                    .zip(&dq[lo.min(dq.len())..hi.min(dq.len())])
-                    .map(|(r, d)| r * d.abs())
-                    .sum()
-            }
-            _ => self.travel(a, dq),
         }
     }
 }

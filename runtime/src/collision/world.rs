@@ -84,6 +84,9 @@ pub struct World {
     pub robots: Vec<RobotGeometry>,
     /// per robot, the checked pairs with one of its solids first
     pairs_of: Vec<Vec<(SolidId, SolidId)>>,
+    /// the sweep's pairs under advancement, kept to spare an allocation a
+    /// step
+    pub(super) active: Vec<super::sweep::Active>,
 }
 
 impl World {

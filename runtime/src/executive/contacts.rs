@@ -139,10 +139,13 @@ impl Contacts {
         if self.motion.len() <= record {
             self.motion.resize(record + 1, None);
         }
+        let best = |c: &Option<Clearance>| c.map_or(Real::INFINITY, |c| c.distance);
+        // only a pair closer than the motion's closest so far can change a
+        // record (the run's closest is never farther than the motion's)
+        let below = best(&self.motion[record]);
         let now = self
             .world
-            .clearance_tracked(robot, &mut self.trackers[robot]);
-        let best = |c: &Option<Clearance>| c.map_or(Real::INFINITY, |c| c.distance);
+            .clearance_tracked(robot, &mut self.trackers[robot], below);
         if let Some(c) = now {
             if c.distance < best(&self.motion[record]) {
                 self.motion[record] = Some(c);
@@ -175,8 +178,11 @@ impl Executive {
         let mut q0 = [0.0; MAX_JOINTS];
         q0[..n].copy_from_slice(&self.robots[robot].q.as_slice()[..n]);
         // from where the executive has the robot (a motion's exact end may
-        // differ from its last swept sample by rounding)
-        c.world.place(robot, &q0[..n]);
+        // differ from its last swept sample by rounding); most often the
+        // world has it there already, from the last step's end
+        if c.world.robots[robot].q.as_slice() != &q0[..n] {
+            c.world.place(robot, &q0[..n]);
+        }
         let mut s0 = 0.0;
         loop {
             let touching = &c.touching;

@@ -344,6 +344,9 @@ impl Executive {
         t: Real,
     ) -> Result<Real, MotionError> {
         if let Some(period) = watch {
+            if let Some(m) = &self.robots[robot].task.motion {
+                self.contacts.watching(robot, m.record);
+            }
             self.watch = Some(Watch {
                 robot: robot as u32 + 1,
                 period,
@@ -423,10 +426,34 @@ impl Executive {
             }
             Ok(&self.robots[i as usize - 1])
         };
+        // a stop condition reading the moving robot's force or contact
+        // makes its tool's contacts expected (cell.md)
+        if matches!(
+            s,
+            Sensor::Fx
+                | Sensor::Fy
+                | Sensor::Fz
+                | Sensor::Mx
+                | Sensor::My
+                | Sensor::Mz
+                | Sensor::Force
+                | Sensor::Contact
+                | Sensor::Pression
+        ) {
+            if let Some(r) = (args[0] as usize)
+                .checked_sub(1)
+                .filter(|&i| i < self.robots.len())
+            {
+                let record = self.robots[r].task.motion.as_ref().map(|m| m.record);
+                self.contacts.sensed(r, record);
+            }
+        }
         Some(match s {
             Sensor::Robot => {
                 robot(args[0]).map(|r| SensorValue::Trsf(r.arm.robot_in_station(&r.q)))
             }
+            Sensor::Contact => robot(args[0])
+                .map(|_| SensorValue::Bool(self.contacts.tool_touches(args[0] as usize - 1))),
             Sensor::Axe => robot(args[1]).and_then(|r| {
                 let j = args[0];
                 if j < 1 || j as usize > r.q.len() {

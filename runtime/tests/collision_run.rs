@@ -139,3 +139,82 @@ fn a_run_that_touches_nothing_reports_its_clearances() {
         .unwrap()
         .starts_with("puma/"));
 }
+
+/// The DIVE's line at 5 % of the cartesian speed, with a stop condition
+/// `until` (or none): the fingers reach the table top on the way; then back
+/// 30 mm along the tool axis.
+fn guarded(until: &str) -> String {
+    format!(
+        "PROGRAMME GUIDE;
+BOOLEEN B;
+DEBUT
+B := FAUX;
+DEPLACER AXE 2 DE -0.7;
+DEPLACER ROBOT(1) A TRSF(523.312066, -150.05, -20., 3.141593, 0.870793, 3.141593) EN CARTESIEN AVEC VITESSE = 0.05{until};
+DEPLACER ROBOT(1) DE TRANSLAT(VZ, -30.) EN CARTESIEN;
+FIN;
+"
+    )
+}
+
+/// Where the unguarded approach meets the table: its collision time.
+fn touch_time() -> f64 {
+    let o = run(&guarded(""), "unguarded", &[]);
+    assert!(!o.ok);
+    assert!(
+        o.stderr
+            .contains(":6:1: error: collision of puma/finger1 with table"),
+        "{}",
+        o.stderr
+    );
+    o.report["collisions"][0]["t"].as_f64().unwrap()
+}
+
+#[test]
+fn a_guarded_approach_touches_the_table_and_stops_there() {
+    let t_touch = touch_time();
+    let o = run(&guarded(" JUSQUA CONTACT(1)"), "guarded", &[]);
+    assert!(o.ok, "{}", o.stderr);
+    let rep = &o.report;
+    assert_eq!(rep["status"], "ok");
+    assert_eq!(rep["collisions"].as_array().unwrap().len(), 0);
+    let m = rep["motions"].as_array().unwrap();
+    assert_eq!(m.len(), 3);
+    // stopped by its condition, touching the table: the monitor sees the
+    // contact at its first evaluation after the touch (every 20 ms), then
+    // the robot brakes (25 mm/s at 1,500 mm/s²: 17 ms)
+    assert_eq!(m[1]["stopped_by"], 6);
+    let end = m[1]["end_s"].as_f64().unwrap();
+    assert!(
+        end > t_touch && end < t_touch + 0.020 + 0.020,
+        "{end} vs {t_touch}"
+    );
+    assert_eq!(m[1]["clearance_mm"].as_f64().unwrap(), 0.0);
+    assert_eq!(m[1]["clearance_bodies"][1], "table");
+    // the withdrawal from an expected contact is no collision either: it
+    // runs to its end
+    assert!(m[2]["stopped_by"].is_null());
+    let took = m[2]["end_s"].as_f64().unwrap() - m[2]["start_s"].as_f64().unwrap();
+    assert!(took >= m[2]["planned_s"].as_f64().unwrap() - 1e-9);
+}
+
+#[test]
+fn an_expected_contact_deeper_than_max_penetration_is_an_error() {
+    let t_touch = touch_time();
+    // the condition reads CONTACT(1) but never holds: the tool goes on
+    let o = run(&guarded(" JUSQUA CONTACT(1) ET B"), "deep", &[]);
+    assert!(!o.ok);
+    let first = o.stderr.lines().next().unwrap();
+    assert!(
+        first.contains(
+            ":6:1: error: the tool's contact of puma/finger1 with table is 2.000 mm deep at t = "
+        ) && first.ends_with(" s, beyond max_penetration = 2 mm"),
+        "{first}"
+    );
+    let c = &o.report["collisions"][0];
+    let t = c["t"].as_f64().unwrap();
+    // 2 mm further along a line at 25 mm/s whose descent is sloped: after
+    // the touch, well within the motion
+    assert!(t > t_touch + 0.05 && t < t_touch + 1.0, "{t} vs {t_touch}");
+    assert_eq!(o.report["status"], "error");
+}

@@ -15,9 +15,9 @@ use crate::math::{Iso3, Real};
 use crate::robot::MAX_JOINTS;
 
 /// A pair under advancement: its solids, the bound of how fast they
-/// approach per unit of the step [mm], and the step parameter up to which
-/// it is known apart.
-pub(super) type Active = (SolidId, SolidId, Real, Real);
+/// approach per unit of the step [mm], the step parameter up to which it
+/// is known safe, and how deep it may overlap [mm].
+pub(super) type Active = (SolidId, SolidId, Real, Real, Real);
 
 /// The first contact of a step.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -28,6 +28,9 @@ pub struct SweepHit {
     pub b: SolidId,
     /// the distance measured there [mm] (at most the tolerance)
     pub distance: Real,
+    /// how deep the pair overlaps there [mm]: 0 for a pair allowed no
+    /// penetration, beyond its allowance for one allowed some
+    pub depth: Real,
 }
 
 /// What one step found.
@@ -48,6 +51,22 @@ impl World {
         robot: usize,
         q_end: &[Real],
         skip: &dyn Fn(SolidId, SolidId) -> bool,
+    ) -> Sweep {
+        self.sweep_with(robot, q_end, &|a, b| (!skip(a, b)).then_some(0.0))
+    }
+
+    /// [`World::sweep`] with a rule per pair: `None` skips it, `Some(p)`
+    /// lets it overlap up to `p` [mm] (an expected contact, cell.md's
+    /// `max_penetration`) and stops only where it goes deeper; `Some(0)` is
+    /// the ordinary check, stopping at the first touch. The penetration is
+    /// advanced like the distance: the signed distance (−depth when they
+    /// overlap) changes no faster than the pair's approach bound, so a
+    /// pair at signed distance σ is safe for (σ + p) / bound.
+    pub fn sweep_with(
+        &mut self,
+        robot: usize,
+        q_end: &[Real],
+        rule: &dyn Fn(SolidId, SolidId) -> Option<Real>,
     ) -> Sweep {
         let n = q_end.len().min(MAX_JOINTS);
         let mut q0 = [0.0; MAX_JOINTS];
@@ -92,9 +111,11 @@ impl World {
                 _ => travel[ba],
             };
             let (sa, sb) = (&self.solids[a].aabb, &self.solids[b].aabb);
-            if may_meet(sa, rate, sb, 0.0) && !skip(a, b) {
-                // horizon 0: measured at the start
-                active.push((a, b, rate, 0.0));
+            if may_meet(sa, rate, sb, 0.0) {
+                if let Some(allow) = rule(a, b) {
+                    // horizon 0: measured at the start
+                    active.push((a, b, rate, 0.0, allow));
+                }
             }
         }
         let out = self.advance(robot, &q0[..n], dq, &mut active);
@@ -131,29 +152,48 @@ impl World {
             });
             let mut next = Real::INFINITY;
             for p in active.iter_mut() {
-                let (a, b, rate, horizon) = *p;
+                let (a, b, rate, horizon, allow) = *p;
                 if horizon <= s {
-                    let d = match &bodies {
-                        None => self.distance(a, b),
-                        Some(bodies) => adapter::distance(
-                            &self.solids[a].shape,
-                            &self.pose_at(a, robot, bodies),
-                            &self.solids[b].shape,
-                            &self.pose_at(b, robot, bodies),
+                    let (pa, pb) = match &bodies {
+                        None => (self.solids[a].pose, self.solids[b].pose),
+                        Some(bodies) => (
+                            self.pose_at(a, robot, bodies),
+                            self.pose_at(b, robot, bodies),
                         ),
                     };
+                    let (sa, sb) = (&self.solids[a].shape, &self.solids[b].shape);
+                    let d = adapter::distance(sa, &pa, sb, &pb);
                     out.queries += 1;
-                    if d <= CONTACT_TOLERANCE {
+                    // the signed distance, and whether the pair went too far
+                    let (signed, depth, hit) = if d > CONTACT_TOLERANCE {
+                        (d, 0.0, false)
+                    } else if allow <= 0.0 {
+                        (d, 0.0, true)
+                    } else {
+                        // (the advancement aims just past the allowance, so
+                        // that a hit is at least `allow` deep)
+                        let depth = adapter::penetration(sa, &pa, sb, &pb);
+                        (-depth, depth, depth >= allow)
+                    };
+                    if hit {
                         out.hit = Some(SweepHit {
                             s,
                             a,
                             b,
                             distance: d,
+                            depth,
                         });
                         return out;
                     }
+                    // safe until the signed distance can reach −allow
+                    // (−tolerance for an ordinary pair, as d ≤ tol stops)
+                    let reach = if allow > 0.0 {
+                        allow + CONTACT_TOLERANCE
+                    } else {
+                        0.0
+                    };
                     p.3 = if rate > 0.0 {
-                        s + d / rate
+                        s + (signed + reach) / rate
                     } else {
                         Real::INFINITY
                     };

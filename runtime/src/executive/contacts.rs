@@ -8,7 +8,7 @@
 
 use crate::cell::Cell;
 use crate::collision::{
-    Clearance, ClearanceTracker, FingerGeometry, SolidId, World, CONTACT_TOLERANCE,
+    Carrier, Clearance, ClearanceTracker, FingerGeometry, SolidId, World, CONTACT_TOLERANCE,
 };
 use crate::math::Real;
 use crate::robot::MAX_JOINTS;
@@ -65,6 +65,17 @@ pub struct Contacts {
     robot: Vec<Option<Clearance>>,
     /// per robot, what its clearance keeps between samples
     trackers: Vec<ClearanceTracker>,
+    /// per robot, how deep its tool may go in an expected contact [mm]
+    /// (`[robot.force] max_penetration`; 0 without it)
+    allowance: Vec<Real>,
+    /// the robot (from 0) and motion record whose stop condition the VM is
+    /// monitoring
+    watched: Option<(usize, usize)>,
+    /// motion records whose stop condition read the moving robot's force
+    /// or contact variables: its tool's contacts are expected
+    guarded: Vec<usize>,
+    /// expected contacts still touching (allowed until they separate)
+    expected: Vec<(SolidId, SolidId)>,
 }
 
 impl Contacts {
@@ -109,11 +120,66 @@ impl Contacts {
             }
         }
         Contacts {
+            allowance: cell
+                .robots
+                .iter()
+                .map(|r| r.force.map_or(0.0, |f| f.max_penetration))
+                .collect(),
             robot: vec![None; world.robots.len()],
             trackers: vec![ClearanceTracker::default(); world.robots.len()],
             world,
             ..Contacts::default()
         }
+    }
+
+    /// The VM monitors the stop condition of motion record `record` of
+    /// robot `robot` (from 0) from now on.
+    pub(super) fn watching(&mut self, robot: usize, record: usize) {
+        self.watched = Some((robot, record));
+    }
+
+    /// The program read a force or contact variable (FX..MZ, FORCE,
+    /// CONTACT, PRESSION) of robot `robot` (from 0) while its motion
+    /// `record` runs: when that motion's stop condition is being monitored
+    /// (the VM evaluates it first when the motion starts, before any
+    /// sample), the motion is guarded and its tool's contacts are expected.
+    pub(super) fn sensed(&mut self, robot: usize, record: Option<usize>) {
+        if let (Some(w), Some(rec)) = (self.watched, record) {
+            if w == (robot, rec) && !self.guarded.contains(&rec) {
+                self.guarded.push(rec);
+            }
+        }
+    }
+
+    /// Whether motion record `record` is guarded (see [`Contacts::sensed`]).
+    pub fn guarded(&self, record: usize) -> bool {
+        self.guarded.contains(&record)
+    }
+
+    /// Whether solid `id` is robot `robot`'s tool: its fingers, or without
+    /// a gripper the solids of its flange body.
+    pub fn is_tool(&self, robot: usize, id: SolidId) -> bool {
+        let Some(r) = self.world.robots.get(robot) else {
+            return false;
+        };
+        match &r.gripper {
+            Some((_, fingers)) => fingers.contains(&id),
+            None => {
+                let last = r.chain.bodies.len().saturating_sub(1);
+                self.world.solids[id].carrier == Carrier::Body { robot, body: last }
+            }
+        }
+    }
+
+    /// `CONTACT(i)`: whether robot `robot`'s (from 0) tool touches a solid
+    /// not its own now (at its last sample).
+    pub fn tool_touches(&self, robot: usize) -> bool {
+        let Some(r) = self.world.robots.get(robot) else {
+            return false;
+        };
+        self.world.pairs_of(robot).iter().any(|&(a, b)| {
+            self.is_tool(robot, a) && !r.solids.contains(&b) && self.world.contact(a, b).is_some()
+        })
     }
 
     /// The closest approach during motion record `record`.
@@ -184,10 +250,34 @@ impl Executive {
             c.world.place(robot, &q0[..n]);
         }
         let mut s0 = 0.0;
+        // a guarded motion's tool may touch the solids not its robot's up
+        // to the allowance (cell.md, expected contacts)
+        let allow = c.allowance.get(robot).copied().unwrap_or(0.0);
+        let guarded = allow > 0.0 && c.guarded(record);
+        let (tools, own): (Vec<SolidId>, Vec<SolidId>) = if guarded {
+            let own = c.world.robots[robot].solids.clone();
+            (
+                own.iter()
+                    .copied()
+                    .filter(|&id| c.is_tool(robot, id))
+                    .collect(),
+                own,
+            )
+        } else {
+            (Vec::new(), Vec::new())
+        };
         loop {
-            let touching = &c.touching;
-            let skip = |a: SolidId, b: SolidId| touching.contains(&(a, b));
-            let sweep = c.world.sweep(robot, q_new, &skip);
+            let (touching, expected) = (&c.touching, &c.expected);
+            let rule = |a: SolidId, b: SolidId| {
+                if touching.contains(&(a, b)) {
+                    None
+                } else if (tools.contains(&a) && !own.contains(&b)) || expected.contains(&(a, b)) {
+                    Some(allow)
+                } else {
+                    Some(0.0)
+                }
+            };
+            let sweep = c.world.sweep_with(robot, q_new, &rule);
             let Some(hit) = sweep.hit else {
                 break;
             };
@@ -207,14 +297,22 @@ impl Executive {
                     *q = a + s * (b - a);
                 }
                 c.note_clearance(robot, record);
-                return Err((
+                let e = if hit.depth > 0.0 {
+                    MotionError::Penetration {
+                        a: event.a,
+                        b: event.b,
+                        t,
+                        depth: hit.depth,
+                        limit: allow,
+                    }
+                } else {
                     MotionError::Collision {
                         a: event.a,
                         b: event.b,
                         t,
-                    },
-                    t,
-                ));
+                    }
+                };
+                return Err((e, t));
             }
             c.touching.push((hit.a, hit.b));
             s0 = s;
@@ -223,6 +321,25 @@ impl Executive {
         let world = &c.world;
         c.touching
             .retain(|&(a, b)| world.distance(a, b) <= CONTACT_TOLERANCE);
+        // an expected contact stays expected until the pair separates (the
+        // motion after a guarded approach may withdraw the tool)
+        if guarded {
+            for &a in &tools {
+                for &(pa, b) in world.pairs_of(robot) {
+                    if pa == a
+                        && !own.contains(&b)
+                        && !c.expected.contains(&(a, b))
+                        && world.contact(a, b).is_some()
+                    {
+                        c.expected.push((a, b));
+                    }
+                }
+            }
+        }
+        if !c.expected.is_empty() {
+            c.expected
+                .retain(|&(a, b)| world.distance(a, b) <= CONTACT_TOLERANCE);
+        }
         c.note_clearance(robot, record);
         Ok(())
     }

@@ -175,6 +175,17 @@ pub enum MotionError {
     /// first), beginning at executive time `t` [s].
     #[error("collision of {a} with {b} at t = {t:.4} s")]
     Collision { a: String, b: String, t: Real },
+    /// An expected contact (the tool during a motion whose stop condition
+    /// reads force or contact) deeper than the cell's `max_penetration`,
+    /// from executive time `t` [s]; depth and limit [mm].
+    #[error("the tool's contact of {a} with {b} is {depth:.3} mm deep at t = {t:.4} s, beyond max_penetration = {limit} mm")]
+    Penetration {
+        a: String,
+        b: String,
+        t: Real,
+        depth: Real,
+        limit: Real,
+    },
     /// `--max-time` reached while a motion runs
     #[error("the run exceeded --max-time {seconds} s of executive time")]
     MaxTime { seconds: Real },

@@ -109,7 +109,74 @@ fn bench<M: Measurement + 'static>(c: &mut Criterion<M>) {
         min = min.min(c.unwrap_or(Real::INFINITY));
     }
     eprintln!("collision/sample: closest approach over the cycle {min:.1} mm");
+    if let Ok(path) = std::env::var("LM_COLLISION_SCENE") {
+        write_scene(&path, &w, &qs);
+    }
     c.bench_function("collision/sample", |b| b.iter(|| step(&mut w)));
+}
+
+/// The bench's world for benches/peers/collision_fcl.py: every solid
+/// (name, robot's or not, shape) and its pose in STATION at each sample of
+/// the cycle (x y z and quaternion w x y z), as JSON.
+fn write_scene(path: &str, w: &World, qs: &[Vec<Real>]) {
+    use lm::collision::adapter::ShapeDescription as D;
+    let v3 = |v: &[Real; 3]| format!("[{}, {}, {}]", v[0], v[1], v[2]);
+    let mut w = w.clone();
+    let own = w.robots[0].solids.clone();
+    let mut solids = Vec::new();
+    for (id, s) in w.solids.iter().enumerate() {
+        let shape = match s.shape.describe() {
+            D::Cuboid(h) => format!("{{\"cuboid\": {}}}", v3(&h)),
+            D::Cylinder {
+                radius,
+                half_length,
+            } => format!("{{\"cylinder_y\": [{radius}, {half_length}]}}"),
+            D::Ball(r) => format!("{{\"ball\": {r}}}"),
+            D::Capsule { a, b, radius } => {
+                format!("{{\"capsule\": [{}, {}, {radius}]}}", v3(&a), v3(&b))
+            }
+            D::Hull(p) => format!(
+                "{{\"hull\": [{}]}}",
+                p.iter().map(v3).collect::<Vec<_>>().join(", ")
+            ),
+        };
+        solids.push(format!(
+            "{{\"name\": \"{}\", \"robot\": {}, \"shape\": {shape}}}",
+            s.name,
+            own.contains(&id)
+        ));
+    }
+    // the pairs LM checks (robot's solid first)
+    let pairs: Vec<String> = w
+        .pairs_of(0)
+        .iter()
+        .map(|(a, b)| format!("[{a}, {b}]"))
+        .collect();
+    let mut samples = Vec::new();
+    for q in qs {
+        w.place(0, q);
+        let poses: Vec<String> = w
+            .solids
+            .iter()
+            .map(|s| {
+                let t = s.pose.translation.vector;
+                let r = s.pose.rotation;
+                format!(
+                    "[{}, {}, {}, {}, {}, {}, {}]",
+                    t.x, t.y, t.z, r.w, r.i, r.j, r.k
+                )
+            })
+            .collect();
+        samples.push(format!("[{}]", poses.join(", ")));
+    }
+    let json = format!(
+        "{{\"generator\": \"benches/benches/collision.rs (LM_COLLISION_SCENE)\",\n \"solids\": [{}],\n \"pairs\": [{}],\n \"samples\": [{}]}}\n",
+        solids.join(",\n  "),
+        pairs.join(", "),
+        samples.join(",\n  ")
+    );
+    std::fs::write(path, json).expect("write the scene");
+    eprintln!("collision/sample: scene written to {path}");
 }
 
 /// `LM_BENCH_CLOCK=thread-cpu` measures the thread's CPU time (a loaded

@@ -313,3 +313,50 @@ fn distances_match_python_fcl_on_the_same_meshes() {
         );
     }
 }
+
+#[test]
+fn an_allowed_penetration_stops_at_its_depth_in_any_step() {
+    // the sphere of radius 5 mm towards the cube again, the pair allowed
+    // 2 mm: it touches at x = 145 and is stopped at x = 147 (2 mm deep),
+    // whether in one 300 mm step or in steps of 0.7 mm
+    for step in [300.0, 0.7] {
+        let mut w = World::new();
+        w.add_object(
+            "cube",
+            &box_mesh(Vec3::new(200.0, 0.0, 0.0), Vec3::repeat(50.0)),
+            Iso3::identity(),
+        )
+        .unwrap();
+        let r = w
+            .add_robot(
+                "probe",
+                &probe(r#"<sphere radius="0.005"/>"#),
+                Iso3::identity(),
+                None,
+                &[0.0],
+            )
+            .unwrap();
+        let mut x0 = 0.0;
+        let hit = loop {
+            let x1 = x0 + step;
+            if let Some(hit) = w.sweep_with(r, &[x1], &|_, _| Some(2.0)).hit {
+                break (x0 + hit.s * step, hit);
+            }
+            assert!(x1 < 250.0, "missed");
+            x0 = x1;
+        };
+        let (x, h) = hit;
+        // at least the allowance deep, within the tolerance beyond it
+        let slack = CONTACT_TOLERANCE + 1e-9;
+        assert!(
+            x >= 147.0 - 1e-9 && x <= 147.0 + slack,
+            "step {step}: stopped at x = {x}"
+        );
+        assert!(h.depth >= 2.0 && h.depth <= 2.0 + slack, "{}", h.depth);
+        // the ordinary rule stops at the touch
+        w.place(r, &[0.0]);
+        let hit = w.sweep_with(r, &[300.0], &|_, _| Some(0.0)).hit.unwrap();
+        assert!((hit.s * 300.0 - 145.0).abs() < 0.01);
+        assert_eq!(hit.depth, 0.0);
+    }
+}

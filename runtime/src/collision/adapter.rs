@@ -112,6 +112,32 @@ impl CollisionShape {
         SharedShape::convex_hull(&points).map(CollisionShape::new)
     }
 
+    /// What the shape is, in its own frame [mm], for peers that rebuild it
+    /// (benches/peers): a cuboid's half extents, a cylinder (about y) or a
+    /// capsule (a segment), a ball, or a hull's vertices.
+    pub fn describe(&self) -> ShapeDescription {
+        if let Some(c) = self.shape.as_cuboid() {
+            ShapeDescription::Cuboid(c.half_extents.into())
+        } else if let Some(c) = self.shape.as_cylinder() {
+            ShapeDescription::Cylinder {
+                radius: c.radius,
+                half_length: c.half_height,
+            }
+        } else if let Some(b) = self.shape.as_ball() {
+            ShapeDescription::Ball(b.radius)
+        } else if let Some(c) = self.shape.as_capsule() {
+            ShapeDescription::Capsule {
+                a: c.segment.a.coords.into(),
+                b: c.segment.b.coords.into(),
+                radius: c.radius,
+            }
+        } else if let Some(h) = self.shape.as_convex_polyhedron() {
+            ShapeDescription::Hull(h.points().iter().map(|p| p.coords.into()).collect())
+        } else {
+            ShapeDescription::Hull(Vec::new())
+        }
+    }
+
     /// Its axis-aligned box in STATION at `pose`.
     pub fn aabb(&self, pose: &Iso3) -> Aabb {
         match self.boxing {
@@ -129,6 +155,17 @@ impl CollisionShape {
             Boxing::Turned(local) => local.transform_by(pose),
         }
     }
+}
+
+/// A collision shape in its own frame [mm] (see [`CollisionShape::describe`]).
+#[derive(Clone, Debug, PartialEq)]
+pub enum ShapeDescription {
+    Cuboid([Real; 3]),
+    /// about the local y axis
+    Cylinder { radius: Real, half_length: Real },
+    Ball(Real),
+    Capsule { a: [Real; 3], b: [Real; 3], radius: Real },
+    Hull(Vec<[Real; 3]>),
 }
 
 /// The distance between two placed shapes [mm] (0 when they overlap).

@@ -187,13 +187,17 @@ impl World {
     /// Places robot `robot`'s solids at joints `q` [rad | mm].
     pub fn place(&mut self, robot: usize, q: &[Real]) {
         let r = &mut self.robots[robot];
-        let bodies = r.chain.body_poses(q);
+        let mut bodies = r.chain.body_poses(q);
+        // each body in STATION once (a body may carry several solids)
+        for b in bodies.iter_mut().take(r.chain.bodies.len()) {
+            *b = r.base_in_station * *b;
+        }
         r.q.clear();
         r.q.extend_from_slice(q);
         for &id in &r.solids {
             let s = &mut self.solids[id];
             if let Carrier::Body { body, .. } = s.carrier {
-                s.pose = r.base_in_station * bodies[body] * s.shape_in_carrier;
+                s.pose = bodies[body] * s.shape_in_carrier;
                 s.aabb = s.shape.aabb(&s.pose);
             }
         }

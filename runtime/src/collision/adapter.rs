@@ -162,9 +162,16 @@ impl CollisionShape {
 pub enum ShapeDescription {
     Cuboid([Real; 3]),
     /// about the local y axis
-    Cylinder { radius: Real, half_length: Real },
+    Cylinder {
+        radius: Real,
+        half_length: Real,
+    },
     Ball(Real),
-    Capsule { a: [Real; 3], b: [Real; 3], radius: Real },
+    Capsule {
+        a: [Real; 3],
+        b: [Real; 3],
+        radius: Real,
+    },
     Hull(Vec<[Real; 3]>),
 }
 

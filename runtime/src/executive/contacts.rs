@@ -71,9 +71,9 @@ pub struct Contacts {
     /// the robot (from 0) and motion record whose stop condition the VM is
     /// monitoring
     watched: Option<(usize, usize)>,
-    /// motion records whose stop condition read the moving robot's force
-    /// or contact variables: its tool's contacts are expected
-    guarded: Vec<usize>,
+    /// per motion record, whether its stop condition read the moving
+    /// robot's force or contact variables: its tool's contacts are expected
+    guarded: Vec<bool>,
     /// expected contacts still touching (allowed until they separate)
     expected: Vec<(SolidId, SolidId)>,
 }
@@ -145,15 +145,18 @@ impl Contacts {
     /// sample), the motion is guarded and its tool's contacts are expected.
     pub(super) fn sensed(&mut self, robot: usize, record: Option<usize>) {
         if let (Some(w), Some(rec)) = (self.watched, record) {
-            if w == (robot, rec) && !self.guarded.contains(&rec) {
-                self.guarded.push(rec);
+            if w == (robot, rec) {
+                if self.guarded.len() <= rec {
+                    self.guarded.resize(rec + 1, false);
+                }
+                self.guarded[rec] = true;
             }
         }
     }
 
     /// Whether motion record `record` is guarded (see [`Contacts::sensed`]).
     pub fn guarded(&self, record: usize) -> bool {
-        self.guarded.contains(&record)
+        self.guarded.get(record).copied().unwrap_or(false)
     }
 
     /// Whether solid `id` is robot `robot`'s tool: its fingers, or without

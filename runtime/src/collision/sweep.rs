@@ -14,6 +14,11 @@ use super::CONTACT_TOLERANCE;
 use crate::math::{Iso3, Real};
 use crate::robot::MAX_JOINTS;
 
+/// A pair under advancement: its solids, the bound of how fast they
+/// approach per unit of the step [mm], the step parameter up to which it
+/// is known safe, and how deep it may overlap [mm].
+pub(super) type Active = (SolidId, SolidId, Real, Real, Real);
+
 /// The first contact of a step.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SweepHit {
@@ -23,6 +28,9 @@ pub struct SweepHit {
     pub b: SolidId,
     /// the distance measured there [mm] (at most the tolerance)
     pub distance: Real,
+    /// how deep the pair overlaps there [mm]: 0 for a pair allowed no
+    /// penetration, beyond its allowance for one allowed some
+    pub depth: Real,
 }
 
 /// What one step found.
@@ -44,6 +52,22 @@ impl World {
         q_end: &[Real],
         skip: &dyn Fn(SolidId, SolidId) -> bool,
     ) -> Sweep {
+        self.sweep_with(robot, q_end, &|a, b| (!skip(a, b)).then_some(0.0))
+    }
+
+    /// [`World::sweep`] with a rule per pair: `None` skips it, `Some(p)`
+    /// lets it overlap up to `p` [mm] (an expected contact, cell.md's
+    /// `max_penetration`) and stops only where it goes deeper; `Some(0)` is
+    /// the ordinary check, stopping at the first touch. The penetration is
+    /// advanced like the distance: the signed distance (−depth when they
+    /// overlap) changes no faster than the pair's approach bound, so a
+    /// pair at signed distance σ is safe for (σ + p) / bound.
+    pub fn sweep_with(
+        &mut self,
+        robot: usize,
+        q_end: &[Real],
+        rule: &dyn Fn(SolidId, SolidId) -> Option<Real>,
+    ) -> Sweep {
         let n = q_end.len().min(MAX_JOINTS);
         let mut q0 = [0.0; MAX_JOINTS];
         let mut dq = [0.0; MAX_JOINTS];
@@ -52,53 +76,124 @@ impl World {
             *a = placed.get(j).copied().unwrap_or(q_end[j]);
             *d = q_end[j] - *a;
         }
-        self.place(robot, q_end);
-        // the broad phase on the end boxes grown by how far the pair can
-        // approach during the step
-        let mut active: Vec<(SolidId, SolidId, Real, Real)> = Vec::new();
+        let dq = &dq[..n];
+        // how far each body's points can move during the step, once per
+        // body (not per pair)
+        let r = &self.robots[robot];
+        let mut travel = [0.0; MAX_JOINTS + 1];
+        for (t, rate) in travel.iter_mut().zip(&r.rate) {
+            *t = rate.iter().zip(dq).map(|(r, d)| r * d.abs()).sum();
+        }
+        // the broad phase on the start boxes grown by how far the pair can
+        // approach during the step (each grown box holds what its solid
+        // sweeps)
+        let mut active = std::mem::take(&mut self.active);
+        active.clear();
         for &(a, b) in self.pairs_of(robot) {
-            let rate = self.approach(a, b, &dq[..n]);
-            let (sa, sb) = (&self.solids[a], &self.solids[b]);
-            if may_meet(&sa.aabb, rate, &sb.aabb, 0.0) && !skip(a, b) {
-                // horizon 0: measured at the start
-                active.push((a, b, rate, 0.0));
+            let Carrier::Body { body: ba, .. } = self.solids[a].carrier else {
+                continue;
+            };
+            let rate = match self.solids[b].carrier {
+                Carrier::Body {
+                    robot: rb,
+                    body: bb,
+                } if rb == robot => {
+                    // within one robot only the joints between the two
+                    // bodies move one relative to the other
+                    let (lo, hi) = (ba.min(bb), ba.max(bb).min(n));
+                    let row = &r.rate[ba.max(bb)];
+                    let mut v = 0.0;
+                    for j in lo..hi {
+                        v += row[j] * dq[j].abs();
+                    }
+                    v
+                }
+                _ => travel[ba],
+            };
+            let (sa, sb) = (&self.solids[a].aabb, &self.solids[b].aabb);
+            if may_meet(sa, rate, sb, 0.0) {
+                if let Some(allow) = rule(a, b) {
+                    // horizon 0: measured at the start
+                    active.push((a, b, rate, 0.0, allow));
+                }
             }
         }
+        let out = self.advance(robot, &q0[..n], dq, &mut active);
+        self.active = active;
+        match out.hit {
+            Some(h) => {
+                let q: Vec<Real> = (0..n).map(|j| q0[j] + h.s * dq[j]).collect();
+                self.place(robot, &q);
+            }
+            None => self.place(robot, q_end),
+        }
+        out
+    }
+
+    /// The conservative advancement of the pairs `active` over the step
+    /// from `q0` (where the robot is placed) by `dq`; returns at the first
+    /// contact.
+    fn advance(&self, robot: usize, q0: &[Real], dq: &[Real], active: &mut [Active]) -> Sweep {
+        let n = q0.len();
         let mut out = Sweep::default();
         if active.is_empty() {
             return out;
         }
         let mut q = [0.0; MAX_JOINTS];
-        let mut s = 0.0;
+        let mut s: Real = 0.0;
         loop {
-            for ((q, a), d) in q.iter_mut().zip(&q0).zip(&dq).take(n) {
-                *q = a + s * d;
-            }
-            // the body frames once per instant; only the pairs due are placed
-            let bodies = self.robots[robot].chain.body_poses(&q[..n]);
+            // the body frames once per instant (at the start the solids are
+            // placed already); only the pairs due are placed
+            let bodies = (s > 0.0).then(|| {
+                for ((q, a), d) in q.iter_mut().zip(q0).zip(dq) {
+                    *q = a + s * d;
+                }
+                self.robots[robot].chain.body_poses(&q[..n])
+            });
             let mut next = Real::INFINITY;
             for p in active.iter_mut() {
-                let (a, b, rate, horizon) = *p;
+                let (a, b, rate, horizon, allow) = *p;
                 if horizon <= s {
-                    let (pa, pb) = (
-                        self.pose_at(a, robot, &bodies),
-                        self.pose_at(b, robot, &bodies),
-                    );
-                    let d =
-                        adapter::distance(&self.solids[a].shape, &pa, &self.solids[b].shape, &pb);
+                    let (pa, pb) = match &bodies {
+                        None => (self.solids[a].pose, self.solids[b].pose),
+                        Some(bodies) => (
+                            self.pose_at(a, robot, bodies),
+                            self.pose_at(b, robot, bodies),
+                        ),
+                    };
+                    let (sa, sb) = (&self.solids[a].shape, &self.solids[b].shape);
+                    let d = adapter::distance(sa, &pa, sb, &pb);
                     out.queries += 1;
-                    if d <= CONTACT_TOLERANCE {
+                    // the signed distance, and whether the pair went too far
+                    let (signed, depth, hit) = if d > CONTACT_TOLERANCE {
+                        (d, 0.0, false)
+                    } else if allow <= 0.0 {
+                        (d, 0.0, true)
+                    } else {
+                        // (the advancement aims just past the allowance, so
+                        // that a hit is at least `allow` deep)
+                        let depth = adapter::penetration(sa, &pa, sb, &pb);
+                        (-depth, depth, depth >= allow)
+                    };
+                    if hit {
                         out.hit = Some(SweepHit {
                             s,
                             a,
                             b,
                             distance: d,
+                            depth,
                         });
-                        self.place(robot, &q[..n]);
                         return out;
                     }
+                    // safe until the signed distance can reach −allow
+                    // (−tolerance for an ordinary pair, as d ≤ tol stops)
+                    let reach = if allow > 0.0 {
+                        allow + CONTACT_TOLERANCE
+                    } else {
+                        0.0
+                    };
                     p.3 = if rate > 0.0 {
-                        s + d / rate
+                        s + (signed + reach) / rate
                     } else {
                         Real::INFINITY
                     };
@@ -121,34 +216,6 @@ impl World {
                 self.robots[robot].base_in_station * bodies[body] * self.solids[id].shape_in_carrier
             }
             _ => self.solids[id].pose,
-        }
-    }
-
-    /// How far solids `a` (of the moving robot) and `b` can approach each
-    /// other when the robot goes by `dq` [mm]: the travel of `a` against
-    /// anything else; within one robot, only the joints between their two
-    /// bodies move one relative to the other (distance does not depend on
-    /// the frame it is measured in).
-    fn approach(&self, a: SolidId, b: SolidId, dq: &[Real]) -> Real {
-        match (self.solids[a].carrier, self.solids[b].carrier) {
-            (
-                Carrier::Body {
-                    robot: ra,
-                    body: ba,
-                },
-                Carrier::Body {
-                    robot: rb,
-                    body: bb,
-                },
-            ) if ra == rb => {
-                let (lo, hi) = (ba.min(bb), ba.max(bb));
-                self.robots[ra].rate[hi][lo..hi]
-                    .iter()
-                    .zip(&dq[lo.min(dq.len())..hi.min(dq.len())])
-                    .map(|(r, d)| r * d.abs())
-                    .sum()
-            }
-            _ => self.travel(a, dq),
         }
     }
 }

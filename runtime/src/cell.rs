@@ -9,6 +9,7 @@
 
 pub mod executive;
 pub mod manual;
+mod place;
 pub mod robot;
 pub mod scene;
 pub mod signal;
@@ -59,7 +60,30 @@ impl CellFile {
     /// types and keys only, no value checked and no robot loaded. For tools
     /// that need a section of the cell (lmgeo's objects) and no robot.
     pub fn parse(text: &str, file: &Path) -> Result<CellFile, CellError> {
-        toml::from_str(text).map_err(|e| syntax_error(text, file, &e))
+        let doc = place::Doc::parse(text).map_err(|e| {
+            syntax_error(text, file, None, e.span(), e.message().trim().to_string(), None)
+        })?;
+        CellFile::from_doc(text, file, &doc)
+    }
+
+    /// The schema's reading of a text that is TOML: first every missing
+    /// key in one error, then serde's first complaint in words.
+    fn from_doc(text: &str, file: &Path, doc: &place::Doc) -> Result<CellFile, CellError> {
+        let absent = place::absent_keys(doc);
+        if !absent.is_empty() {
+            let ctx = Ctx {
+                file,
+                dir: Path::new("."),
+                text,
+                doc: Some(doc),
+                notes: Vec::new(),
+            };
+            return Err(ctx.absent(&absent));
+        }
+        toml::from_str(text).map_err(|e| {
+            let (message, help) = place::serde_in_words(e.message());
+            syntax_error(text, file, Some(doc), e.span(), message, help)
+        })
     }
 }
 
@@ -97,87 +121,228 @@ pub struct Cell {
     pub notes: Vec<String>,
 }
 
-/// Why a cell file could not be used.
+/// Why a cell file could not be used: the file, where in it (the key's
+/// line and column when the text has the key), the key as a user reads it
+/// (`robot 1 (puma).cartesian.speed`), what is wrong and, where the fix is
+/// obvious, a help.
+#[derive(Debug)]
+pub struct CellError {
+    pub file: PathBuf,
+    /// Where in the file, when the error is about a part of its text.
+    pub at: Option<At>,
+    /// The key, robots and other arrays of tables counted from 1; empty
+    /// when the error is about the whole file.
+    pub key: String,
+    pub kind: CellErrorKind,
+    /// How to fix it, when that is obvious.
+    pub help: Option<String>,
+    /// Other places the error concerns (the other missing keys).
+    pub also: Vec<(At, String)>,
+}
+
+/// A place in the cell text.
+#[derive(Clone, Debug, PartialEq)]
+pub struct At {
+    /// 1-based line and column (columns count characters).
+    pub line: usize,
+    pub column: usize,
+    /// Byte range in the text.
+    pub span: std::ops::Range<usize>,
+}
+
+impl At {
+    fn of(text: &str, span: std::ops::Range<usize>) -> At {
+        let start = span.start.min(text.len());
+        let before = &text[..start];
+        let line = before.matches('\n').count() + 1;
+        let line_begin = before.rfind('\n').map(|i| i + 1).unwrap_or(0);
+        // a table's span covers its lines: its first line (the header) is
+        // the place
+        let line_end = text[start..].find('\n').map_or(text.len(), |i| start + i);
+        At {
+            line,
+            column: before[line_begin..].chars().count() + 1,
+            span: start..span.end.clamp(start, line_end),
+        }
+    }
+}
+
+/// What is wrong with a cell file.
 #[derive(Debug, Error)]
-pub enum CellError {
-    #[error("{file}: cannot read: {source}")]
+pub enum CellErrorKind {
+    #[error("cannot read: {source}")]
     Io {
-        file: PathBuf,
         #[source]
         source: std::io::Error,
     },
-    #[error("{file}:{line}:{column}: {key}: {message}")]
-    Syntax {
-        file: PathBuf,
-        line: usize,
-        column: usize,
-        /// The key at the error, as far as the text shows it.
-        key: String,
-        message: String,
-    },
-    #[error("{file}: {key}: expected {expected}, found {found}")]
-    Invalid {
-        file: PathBuf,
-        key: String,
-        expected: String,
-        found: String,
-    },
-    #[error("{file}: {key}: missing; expected {expected}")]
-    Missing {
-        file: PathBuf,
-        key: String,
-        expected: String,
-    },
-    #[error("{file}: {key}: {source}")]
+    /// The TOML does not read, or a key or value does not fit the schema.
+    #[error("{message}")]
+    Syntax { message: String },
+    #[error("expected {expected}, found {found}")]
+    Invalid { expected: String, found: String },
+    /// Every missing key of the file: its name and what it holds.
+    #[error("{}", missing_text(.keys))]
+    Missing { keys: Vec<(String, String)> },
+    #[error("{source}")]
     Urdf {
-        file: PathBuf,
-        key: String,
         #[source]
         source: Box<UrdfError>,
     },
-    #[error("{file}: {key}: {source}")]
+    #[error("{source}")]
     Mesh {
-        file: PathBuf,
-        key: String,
         #[source]
         source: MeshError,
     },
-    #[error("{file}: {key}: file {path} does not exist")]
-    MissingFile {
-        file: PathBuf,
-        key: String,
-        path: PathBuf,
-    },
+    #[error("file {} does not exist", .path.display())]
+    MissingFile { path: PathBuf },
 }
 
-/// What the checks of every section share: the file, its folder, notes.
+fn missing_text(keys: &[(String, String)]) -> String {
+    match keys {
+        [(k, e)] => format!("`{k}` is missing; expected {e}"),
+        _ => {
+            let list: Vec<String> = keys.iter().map(|(k, e)| format!("`{k}` ({e})")).collect();
+            format!("{} keys are missing: {}", keys.len(), list.join(", "))
+        }
+    }
+}
+
+impl std::fmt::Display for CellError {
+    /// `FILE[:LINE:COL]: [KEY: ]MESSAGE`, the file named once.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}", self.place())?;
+        if !self.key.is_empty() {
+            write!(f, ": {}", self.key)?;
+        }
+        write!(f, ": {}", self.kind)
+    }
+}
+
+impl std::error::Error for CellError {
+    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+        std::error::Error::source(&self.kind)
+    }
+}
+
+impl CellError {
+    /// `FILE:LINE:COL`, or `FILE` when no part of the text is at fault.
+    pub fn place(&self) -> String {
+        match &self.at {
+            Some(at) => format!("{}:{}:{}", self.file.display(), at.line, at.column),
+            None => self.file.display().to_string(),
+        }
+    }
+
+    /// The message after the place: `KEY: what is wrong`.
+    pub fn message(&self) -> String {
+        if self.key.is_empty() {
+            self.kind.to_string()
+        } else {
+            format!("{}: {}", self.key, self.kind)
+        }
+    }
+
+    fn bare(file: &Path, kind: CellErrorKind) -> CellError {
+        CellError {
+            file: file.to_path_buf(),
+            at: None,
+            key: String::new(),
+            kind,
+            help: None,
+            also: Vec::new(),
+        }
+    }
+}
+
+/// What the checks of every section share: the file, its folder, its
+/// text with spans (to place and name keys), notes.
 pub(crate) struct Ctx<'a> {
     pub file: &'a Path,
     pub dir: &'a Path,
+    pub text: &'a str,
+    pub doc: Option<&'a place::Doc<'a>>,
     pub notes: Vec<String>,
 }
 
 impl Ctx<'_> {
-    pub fn invalid(
-        &self,
-        key: impl Into<String>,
-        expected: impl Into<String>,
-        found: impl std::fmt::Display,
-    ) -> CellError {
-        CellError::Invalid {
+    /// An error about key `raw` (`robot[0].home[1]`), placed and named.
+    pub fn error(&self, raw: &str, kind: CellErrorKind) -> CellError {
+        let (key, span) = place::locate(self.doc, raw);
+        CellError {
             file: self.file.to_path_buf(),
-            key: key.into(),
-            expected: expected.into(),
-            found: found.to_string(),
+            at: span.map(|s| At::of(self.text, s)),
+            key,
+            kind,
+            help: None,
+            also: Vec::new(),
         }
     }
 
-    pub fn missing(&self, key: impl Into<String>, expected: impl Into<String>) -> CellError {
-        CellError::Missing {
-            file: self.file.to_path_buf(),
-            key: key.into(),
-            expected: expected.into(),
+    pub fn invalid(
+        &self,
+        key: impl AsRef<str>,
+        expected: impl Into<String>,
+        found: impl std::fmt::Display,
+    ) -> CellError {
+        self.error(
+            key.as_ref(),
+            CellErrorKind::Invalid {
+                expected: expected.into(),
+                found: found.to_string(),
+            },
+        )
+    }
+
+    /// `key` is missing (a key serde does not require but a check does).
+    pub fn missing(&self, key: impl AsRef<str>, expected: impl Into<String>) -> CellError {
+        self.absent(&[place::Absent {
+            raw: key.as_ref().to_string(),
+            expected: "",
+        }])
+        .with_expected(expected.into())
+    }
+
+    /// One error naming every absent key, at the first one's table.
+    fn absent(&self, keys: &[place::Absent]) -> CellError {
+        // the places, each with the keys missing there, in file order
+        let mut places: Vec<(At, Vec<String>)> = Vec::new();
+        let mut names = Vec::new();
+        for a in keys {
+            let (name, span) = place::locate(self.doc, &a.raw);
+            if let Some(s) = span {
+                let at = At::of(self.text, s);
+                let last = a.raw.rsplit('.').next().unwrap_or(&a.raw);
+                match places.iter_mut().find(|(p, _)| *p == at) {
+                    Some((_, ks)) => ks.push(format!("`{last}`")),
+                    None => places.push((at, vec![format!("`{last}`")])),
+                }
+            }
+            names.push((name, a.expected.to_string()));
         }
+        let mut places = places.into_iter();
+        CellError {
+            file: self.file.to_path_buf(),
+            at: places.next().map(|(at, _)| at),
+            key: String::new(),
+            kind: CellErrorKind::Missing { keys: names },
+            help: None,
+            also: places
+                .map(|(at, ks)| (at, format!("{} missing here", ks.join(", "))))
+                .collect(),
+        }
+    }
+
+    pub fn urdf(&self, key: &str, e: UrdfError) -> CellError {
+        self.error(
+            key,
+            CellErrorKind::Urdf {
+                source: Box::new(e),
+            },
+        )
+    }
+
+    pub fn mesh(&self, key: &str, source: MeshError) -> CellError {
+        self.error(key, CellErrorKind::Mesh { source })
     }
 
     /// `value` must lie within `[lo, hi]` (a sane floor and ceiling, so
@@ -240,32 +405,51 @@ impl Ctx<'_> {
         if path.exists() {
             Ok(path)
         } else {
-            Err(CellError::MissingFile {
-                file: self.file.to_path_buf(),
-                key: key.to_string(),
-                path,
-            })
+            Err(self
+                .error(key, CellErrorKind::MissingFile { path })
+                .with_help("paths in a cell file are relative to the file's folder"))
         }
+    }
+}
+
+impl CellError {
+    /// The same error with a help line.
+    pub fn with_help(mut self, help: impl Into<String>) -> CellError {
+        self.help = Some(help.into());
+        self
+    }
+
+    /// A one-key `Missing` with what the key holds.
+    fn with_expected(mut self, expected: String) -> CellError {
+        if let CellErrorKind::Missing { keys } = &mut self.kind {
+            for k in keys {
+                k.1 = expected.clone();
+            }
+        }
+        self
     }
 }
 
 impl Cell {
     /// Read and check the cell file at `file`.
     pub fn load(file: &Path, options: &CellOptions) -> Result<Cell, CellError> {
-        let text = std::fs::read_to_string(file).map_err(|source| CellError::Io {
-            file: file.to_path_buf(),
-            source,
-        })?;
+        let text = std::fs::read_to_string(file)
+            .map_err(|source| CellError::bare(file, CellErrorKind::Io { source }))?;
         Cell::parse(&text, file, options)
     }
 
     /// Check cell `text` as if read from `file`.
     pub fn parse(text: &str, file: &Path, options: &CellOptions) -> Result<Cell, CellError> {
-        let raw = CellFile::parse(text, file)?;
+        let doc = place::Doc::parse(text).map_err(|e| {
+            syntax_error(text, file, None, e.span(), e.message().trim().to_string(), None)
+        })?;
+        let raw = CellFile::from_doc(text, file, &doc)?;
         let dir = file.parent().unwrap_or(Path::new("."));
         let mut ctx = Ctx {
             file,
             dir,
+            text,
+            doc: Some(&doc),
             notes: Vec::new(),
         };
         let package_paths: Vec<PathBuf> = raw.package_paths.iter().map(|p| dir.join(p)).collect();
@@ -303,20 +487,29 @@ impl Cell {
     }
 }
 
-/// A TOML error with its place and, as far as the text shows, its key
-/// (`robot[1].base`): the table header above the error and the key on its
-/// line.
-fn syntax_error(text: &str, file: &Path, e: &toml::de::Error) -> CellError {
-    let offset = e.span().map(|s| s.start).unwrap_or(0).min(text.len());
-    let before = &text[..offset];
-    let line = before.matches('\n').count() + 1;
-    let column = offset - before.rfind('\n').map(|i| i + 1).unwrap_or(0) + 1;
-    CellError::Syntax {
+/// A TOML or schema error at byte range `span` of the text, its key (as
+/// far as the text shows it: the table header above and the key on the
+/// line) named for people when the document is at hand.
+fn syntax_error(
+    text: &str,
+    file: &Path,
+    doc: Option<&place::Doc>,
+    span: Option<std::ops::Range<usize>>,
+    message: String,
+    help: Option<String>,
+) -> CellError {
+    let span = span.unwrap_or(0..0);
+    let raw = key_at(text, span.start.min(text.len()));
+    // without the document (the text does not parse) arrays are counted
+    // from 1 all the same, only unnamed
+    let key = place::locate(doc, &raw).0;
+    CellError {
         file: file.to_path_buf(),
-        line,
-        column,
-        key: key_at(text, offset),
-        message: e.message().trim().to_string(),
+        at: Some(At::of(text, span)),
+        key,
+        kind: CellErrorKind::Syntax { message },
+        help,
+        also: Vec::new(),
     }
 }
 
@@ -363,7 +556,7 @@ fn key_at(text: &str, offset: usize) -> String {
         .filter(|k| !k.starts_with('['))
         .unwrap_or_default();
     match (table.is_empty(), key.is_empty()) {
-        (true, true) => "(top level)".to_string(),
+        (true, true) => String::new(),
         (true, false) => key,
         (false, true) => table,
         (false, false) => format!("{table}.{key}"),
@@ -386,6 +579,7 @@ mod tests {
     fn key_at_follows_array_tables_and_sub_tables() {
         let text = "seed = 1\n[[robot]]\nname = \"a\"\n[[robot]]\nbase = 3\n[robot.gripper]\nspeed = \"x\"\n";
         assert_eq!(key_at(text, 0), "seed");
+        assert_eq!(key_at("\n", 0), "");
         let base = text.find("3\n").unwrap();
         assert_eq!(key_at(text, base), "robot[1].base");
         let speed = text.find("\"x\"").unwrap();

@@ -105,3 +105,86 @@ pub fn json(sources: &SourceMap, diags: &[Diagnostic]) -> String {
         .collect();
     serde_json::to_string_pretty(&items).unwrap_or_else(|_| "[]".to_string())
 }
+
+/// A cell error for people, as the compiler's: `FILE:LINE:COL: error:
+/// KEY: message`, the key's line with a marker, the other places it
+/// concerns (every missing key) and a `help:` where the fix is obvious.
+/// The cell text is read again for the snippet; without it (or without a
+/// place) only the first line and the help are written.
+pub fn cell_error(e: &crate::cell::CellError) -> String {
+    // A URDF error with a line is shown in the URDF, the cell's key after.
+    if let crate::cell::CellErrorKind::Urdf { source } = &e.kind {
+        if source.place().is_some() {
+            let mut out = urdf_error(source);
+            out.push_str(&format!("  = note: the URDF of {}, {}\n", e.key.trim_end_matches(".urdf"), e.place()));
+            return out;
+        }
+    }
+    let text = e
+        .at
+        .as_ref()
+        .and_then(|_| std::fs::read_to_string(&e.file).ok());
+    let mut out = match (&e.at, text) {
+        (Some(at), Some(text)) if at.span.end <= text.len() => {
+            let mut sources = SourceMap::new();
+            let file = sources.add(e.file.display().to_string(), text);
+            let span = |r: &std::ops::Range<usize>| {
+                crate::diagnostic::Span::new(file, r.start, r.end.max(r.start))
+            };
+            let mut d = Diagnostic::error(span(&at.span), e.message());
+            for (at, label) in &e.also {
+                d = d.with_label(span(&at.span), label.clone());
+            }
+            if let Some(h) = &e.help {
+                d = d.with_note(format!("help: {h}"));
+            }
+            return human(&sources, &[d]);
+        }
+        _ => format!("{}: error: {}\n", e.place(), e.message()),
+    };
+    if let Some(h) = &e.help {
+        out.push_str(&format!("  = help: {h}\n"));
+    }
+    out
+}
+
+/// A URDF error for people: `FILE:LINE:COL: error: message` with the
+/// offending element's line when the error has a place in the text.
+pub fn urdf_error(e: &crate::robot::UrdfError) -> String {
+    let text = e.to_string();
+    match e.place() {
+        Some((file, line)) => {
+            let prefix = format!("{}:{line}: ", file.display());
+            let message = text.strip_prefix(&prefix).unwrap_or(&text);
+            let source = std::fs::read_to_string(file).unwrap_or_default();
+            match line_span(&source, line) {
+                Some((start, end)) => {
+                    let mut sources = SourceMap::new();
+                    let id = sources.add(file.display().to_string(), source);
+                    let span = crate::diagnostic::Span::new(id, start, end);
+                    human(&sources, &[Diagnostic::error(span, message)])
+                }
+                None => format!("{}:{line}:1: error: {message}\n", file.display()),
+            }
+        }
+        None => {
+            let file = e.file().display().to_string();
+            let message = text.strip_prefix(&format!("{file}: ")).unwrap_or(&text);
+            format!("{file}: error: {message}\n")
+        }
+    }
+}
+
+/// The first tag of line `line` (1-based) of `text`: its bytes from the
+/// first non-blank to the first `>` (the whole line without one).
+fn line_span(text: &str, line: usize) -> Option<(usize, usize)> {
+    let mut start = 0;
+    for _ in 1..line {
+        start += text[start..].find('\n')? + 1;
+    }
+    let end = text[start..].find('\n').map_or(text.len(), |i| start + i);
+    let lead = text[start..end].len() - text[start..end].trim_start().len();
+    let begin = start + lead;
+    let end = text[begin..end].find('>').map_or(end, |i| begin + i + 1);
+    Some((begin, end.max(begin)))
+}

@@ -167,38 +167,4 @@ fn every_section_is_read() {
     assert!(matches!(&cell.manual.jog, Jog::Script(p) if p.ends_with("jog.txt")));
 }
 
-/// Each file of fixtures/cells/errors fails with a message naming the
-/// file and containing the text of its `# expect: ...` line.
-#[test]
-fn wrong_cells_name_file_key_and_expectation() {
-    let dir = fixtures().join("cells/errors");
-    let mut files: Vec<PathBuf> = std::fs::read_dir(&dir)
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .collect();
-    files.sort();
-    assert!(files.len() >= 40);
-    for f in files {
-        let text = std::fs::read_to_string(&f).unwrap();
-        let expect = text
-            .lines()
-            .next()
-            .and_then(|l| l.strip_prefix("# expect: "))
-            .unwrap_or_else(|| panic!("{}: no expect line", f.display()));
-        match Cell::load(&f, &options()) {
-            Ok(_) => panic!("{}: loaded, expected {expect:?}", f.display()),
-            Err(e) => {
-                let message = e.to_string();
-                assert!(
-                    message.contains(expect),
-                    "{}:\n  got      {message}\n  expected {expect}",
-                    f.display()
-                );
-                assert!(
-                    message.contains(f.file_name().unwrap().to_str().unwrap()),
-                    "{message}: names no file"
-                );
-            }
-        }
-    }
-}
+// The files of fixtures/cells/errors are golden tests: tests/cell_errors.rs.

@@ -212,49 +212,7 @@ fn package_path_order_and_missing_packages() {
     assert!(load_urdf(&demo(), &options).is_ok());
 }
 
-/// Every file of fixtures/urdf_errors fails, with a message containing the
-/// text of its `<!-- expect: ... -->` line.
-#[test]
-fn malformed_urdfs_name_the_element() {
-    let dir = fixtures().join("urdf_errors");
-    let mut files: Vec<PathBuf> = std::fs::read_dir(&dir)
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .collect();
-    files.sort();
-    assert!(files.len() >= 15);
-    for f in files {
-        let text = std::fs::read_to_string(&f).unwrap();
-        let field = |key: &str| {
-            text.lines().find_map(|l| {
-                l.trim()
-                    .strip_prefix(&format!("<!-- {key}: "))
-                    .and_then(|r| r.strip_suffix(" -->"))
-                    .map(str::to_string)
-            })
-        };
-        let expect = field("expect").unwrap_or_else(|| panic!("{}: no expect line", f.display()));
-        let options = UrdfOptions {
-            flange: field("flange"),
-            ..UrdfOptions::default()
-        };
-        match load_urdf(&f, &options) {
-            Ok(_) => panic!("{}: loaded, expected an error with {expect:?}", f.display()),
-            Err(e) => {
-                let message = e.to_string();
-                assert!(
-                    message.contains(&expect),
-                    "{}:\n  got      {message}\n  expected {expect}",
-                    f.display()
-                );
-                assert!(
-                    message.contains(f.file_name().unwrap().to_str().unwrap()),
-                    "{message}: names no file"
-                );
-            }
-        }
-    }
-}
+// The files of fixtures/urdf_errors are golden tests: tests/cell_errors.rs.
 
 #[test]
 fn missing_file_is_an_io_error_naming_it() {

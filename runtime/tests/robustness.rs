@@ -518,11 +518,11 @@ fn cell_rates_and_periods_outside_their_floor_and_ceiling_are_cell_errors() {
     for (cell, msg) in [
         (
             "joint_acceleration_tiny.toml",
-            "robot[0].joint_acceleration[2]: expected a number within [1e-6, 1e12] rad/s² or mm/s², found 1e-300",
+            "robot 1 (puma).joint_acceleration value 3: expected a number within [1e-6, 1e12] rad/s² or mm/s², found 1e-300",
         ),
         (
             "cartesian_acceleration_huge.toml",
-            "robot[0].cartesian.acceleration: expected a number within [1e-6, 1e12] mm/s², found 1e308",
+            "robot 1 (puma).cartesian.acceleration: expected a number within [1e-6, 1e12] mm/s², found 1e308",
         ),
         (
             "executive_period_too_long.toml",
@@ -530,7 +530,7 @@ fn cell_rates_and_periods_outside_their_floor_and_ceiling_are_cell_errors() {
         ),
         (
             "joint_speed_zero.toml",
-            "robot[0].joint_speed[0]: expected a number within [1e-6, 1e9] rad/s or mm/s, found 0",
+            "robot 1 (puma).joint_speed value 1: expected a number within [1e-6, 1e9] rad/s or mm/s, found 0",
         ),
     ] {
         let t = std::time::Instant::now();
@@ -538,8 +538,10 @@ fn cell_rates_and_periods_outside_their_floor_and_ceiling_are_cell_errors() {
         let e = stderr(&o);
         assert!(t.elapsed().as_secs() < 10);
         assert_eq!(o.status.code(), Some(1), "{e}");
-        assert!(e.contains(&format!("{cell}: error: ")), "{e}");
-        assert!(e.contains(msg), "{e}");
+        // the file once, at the key's line and column
+        assert!(e.contains(&format!("{cell}:")), "{e}");
+        assert!(e.contains(&format!(": error: {msg}")), "{e}");
+        assert_eq!(e.matches(cell).count(), 2, "first line and snippet: {e}");
     }
 }
 

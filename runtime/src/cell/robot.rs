@@ -159,11 +159,7 @@ impl RobotSection {
             } else {
                 key("urdf")
             };
-            CellError::Urdf {
-                file: ctx.file.to_path_buf(),
-                key: k,
-                source: Box::new(e),
-            }
+            ctx.urdf(&k, e)
         })?;
         ctx.notes.extend(loaded.notes);
         let mut chain = loaded.chain;
@@ -203,32 +199,38 @@ impl RobotSection {
             })?;
         // Narrow the URDF limits.
         for (j, joint) in chain.joints.iter_mut().enumerate() {
+            let unit = unit_of(joint.kind);
+            let who = format!("joint {} '{}'", j + 1, joint.name);
             let urdf_min = joint.limits.min;
             let urdf_max = joint.limits.max;
             if let Some(v) = &joint_min {
                 if v[j] < urdf_min {
-                    return Err(ctx.invalid(
-                        format!("{}[{j}]", key("joint_min")),
-                        format!("at least the URDF's lower limit {urdf_min} of `{}` (a cell may only narrow)", joint.name),
-                        v[j],
-                    ));
+                    return Err(ctx
+                        .invalid(
+                            format!("{}[{j}]", key("joint_min")),
+                            format!("at least the URDF's lower limit {} {unit} of {who}", num(urdf_min)),
+                            v[j],
+                        )
+                        .with_help("a cell may only narrow the URDF's limits"));
                 }
                 joint.limits.min = v[j];
             }
             if let Some(v) = &joint_max {
                 if v[j] > urdf_max {
-                    return Err(ctx.invalid(
-                        format!("{}[{j}]", key("joint_max")),
-                        format!("at most the URDF's upper limit {urdf_max} of `{}` (a cell may only narrow)", joint.name),
-                        v[j],
-                    ));
+                    return Err(ctx
+                        .invalid(
+                            format!("{}[{j}]", key("joint_max")),
+                            format!("at most the URDF's upper limit {} {unit} of {who}", num(urdf_max)),
+                            v[j],
+                        )
+                        .with_help("a cell may only narrow the URDF's limits"));
                 }
                 joint.limits.max = v[j];
             }
             if joint.limits.min >= joint.limits.max {
                 return Err(ctx.invalid(
                     format!("{}[{j}]", key("joint_max")),
-                    format!("above joint_min {} of `{}`", joint.limits.min, joint.name),
+                    format!("above the lower limit {} {unit} of {who}", num(joint.limits.min)),
                     joint.limits.max,
                 ));
             }
@@ -244,22 +246,23 @@ impl RobotSection {
                     let k = format!("{}[{j}]", key("joint_speed"));
                     let s = ctx.within(&k, v[j], SPEED_RANGE, "rad/s or mm/s")?;
                     if urdf_speed > 0.0 && s > urdf_speed {
-                        return Err(ctx.invalid(
-                            k,
-                            format!("at most the URDF's velocity {urdf_speed} of `{}` (a cell may only narrow)", joint.name),
-                            s,
-                        ));
+                        return Err(ctx
+                            .invalid(
+                                k,
+                                format!("at most the URDF's velocity {} {unit}/s of {who}", num(urdf_speed)),
+                                s,
+                            )
+                            .with_help("a cell may only narrow the URDF's limits"));
                     }
                     joint.limits.velocity = s;
                 }
                 None if urdf_speed <= 0.0 => {
-                    return Err(ctx.missing(
-                        key("joint_speed"),
-                        format!(
-                            "speed limits: the URDF gives joint `{}` velocity 0",
-                            joint.name
-                        ),
-                    ))
+                    return Err(ctx
+                        .missing(
+                            key("joint_speed"),
+                            format!("speed limits: the URDF gives {who} velocity 0"),
+                        )
+                        .with_help(format!("add joint_speed = [...] with {n} speeds [rad/s or mm/s]")))
                 }
                 None => {}
             }
@@ -274,19 +277,25 @@ impl RobotSection {
         let home = home.unwrap_or_else(|| vec![0.0; n]);
         for (j, joint) in chain.joints.iter().enumerate() {
             if home[j] < joint.limits.min || home[j] > joint.limits.max {
-                let given = if self.home.is_some() {
-                    ""
-                } else {
-                    " (home defaults to 0)"
-                };
-                return Err(ctx.invalid(
+                let unit = unit_of(joint.kind);
+                let e = ctx.invalid(
                     format!("{}[{j}]", key("home")),
                     format!(
-                        "a value within the limits [{}, {}] of `{}`{given}",
-                        joint.limits.min, joint.limits.max, joint.name
+                        "a value within the limits [{}, {}] {unit} of joint {} '{}'",
+                        num(joint.limits.min),
+                        num(joint.limits.max),
+                        j + 1,
+                        joint.name
                     ),
                     home[j],
-                ));
+                );
+                return Err(if self.home.is_some() {
+                    e
+                } else {
+                    e.with_help(format!(
+                        "home defaults to 0 for every joint; give home = [...] with {n} values within the limits"
+                    ))
+                });
             }
         }
         let base = pose6(ctx, &key("base"), &self.base.unwrap_or([0.0; 6]))?;
@@ -347,6 +356,22 @@ impl RobotSection {
             force,
         })
     }
+}
+
+/// The unit of a joint's values.
+fn unit_of(kind: JointKind) -> &'static str {
+    if kind == JointKind::Prismatic {
+        "mm"
+    } else {
+        "rad"
+    }
+}
+
+/// A limit as people read it: at most 4 decimals.
+fn num(x: f64) -> String {
+    let s = format!("{x:.4}");
+    let s = s.trim_end_matches('0').trim_end_matches('.');
+    if s == "-0" { "0".into() } else { s.to_string() }
 }
 
 fn servo(ctx: &Ctx, key: &str, v: &toml::Value) -> Result<Servo, CellError> {
@@ -415,9 +440,5 @@ fn gripper(ctx: &Ctx, key: &str, g: &GripperSection) -> Result<Gripper, CellErro
 
 /// A mesh referenced by a cell file: [mm], no scaling.
 fn load_cell_mesh(ctx: &Ctx, key: &str, path: &Path) -> Result<TriMesh, CellError> {
-    TriMesh::load(path, Vec3::repeat(1.0 as Real)).map_err(|source| CellError::Mesh {
-        file: ctx.file.to_path_buf(),
-        key: key.to_string(),
-        source,
-    })
+    TriMesh::load(path, Vec3::repeat(1.0 as Real)).map_err(|source| ctx.mesh(key, source))
 }

@@ -74,12 +74,8 @@ pub(crate) fn check_objects(
         }
         let mesh_key = format!("{key}.mesh");
         let mesh_path = ctx.existing_path(&mesh_key, &o.mesh)?;
-        let mesh =
-            TriMesh::load(&mesh_path, Vec3::repeat(1.0)).map_err(|source| CellError::Mesh {
-                file: ctx.file.to_path_buf(),
-                key: mesh_key,
-                source,
-            })?;
+        let mesh = TriMesh::load(&mesh_path, Vec3::repeat(1.0))
+            .map_err(|source| ctx.mesh(&mesh_key, source))?;
         out.push(CellObject {
             name: o.name.clone(),
             id: o.id,

@@ -81,10 +81,12 @@ pub enum UrdfError {
     },
     #[error("{file}: malformed URDF: {message}")]
     Malformed { file: PathBuf, message: String },
-    #[error("{file}: {element}: {message}")]
+    #[error("{}: {element}: {message}", at(.file, *.line))]
     Invalid {
         file: PathBuf,
         element: String,
+        /// 1-based line of the element (or of its part the message names).
+        line: Option<usize>,
         message: String,
     },
     #[error("{file}: no link named `{link}` ({what}); the links are `{}`", .links.join("`, `"))]
@@ -107,20 +109,25 @@ pub enum UrdfError {
         /// The links of the chain from the branch point back to the root.
         candidates: Vec<String>,
     },
-    #[error("{file}: link `{link}` {message}: {source}")]
+    #[error("{}: link `{link}` {message}: {source}", at(.file, *.line))]
     CollisionMesh {
         file: PathBuf,
         link: String,
+        /// 1-based line of the `<mesh filename>`.
+        line: Option<usize>,
         message: String,
         #[source]
         source: Box<MeshError>,
     },
     #[error(
-        "{file}: link `{link}`: package `{package}` of `{uri}` not found (searched {searched:?})"
+        "{}: link `{link}`: package `{package}` of `{uri}` not found (searched {})",
+        at(.file, *.line), searched_text(.searched)
     )]
     PackageNotFound {
         file: PathBuf,
         link: String,
+        /// 1-based line of the `<mesh filename>`.
+        line: Option<usize>,
         uri: String,
         package: String,
         searched: Box<[PathBuf]>,
@@ -131,6 +138,50 @@ pub enum UrdfError {
         #[source]
         source: ChainError,
     },
+}
+
+/// `FILE:LINE` or `FILE`.
+fn at(file: &Path, line: Option<usize>) -> String {
+    match line {
+        Some(l) => format!("{}:{l}", file.display()),
+        None => file.display().to_string(),
+    }
+}
+
+fn searched_text(searched: &[PathBuf]) -> String {
+    if searched.is_empty() {
+        return "nowhere: give the cell `package_paths` or set ROS_PACKAGE_PATH".into();
+    }
+    let list: Vec<String> = searched.iter().map(|p| p.display().to_string()).collect();
+    list.join(", ")
+}
+
+impl UrdfError {
+    /// The URDF file the error is about.
+    pub fn file(&self) -> &Path {
+        match self {
+            UrdfError::Io { file, .. }
+            | UrdfError::MalformedElement { file, .. }
+            | UrdfError::Malformed { file, .. }
+            | UrdfError::Invalid { file, .. }
+            | UrdfError::NoSuchLink { file, .. }
+            | UrdfError::FingerFlange { file, .. }
+            | UrdfError::CollisionMesh { file, .. }
+            | UrdfError::PackageNotFound { file, .. }
+            | UrdfError::Chain { file, .. } => file,
+        }
+    }
+
+    /// The file and 1-based line at fault, when the error has one.
+    pub fn place(&self) -> Option<(&Path, usize)> {
+        match self {
+            UrdfError::MalformedElement { file, line, .. } => Some((file, *line)),
+            UrdfError::Invalid { file, line, .. }
+            | UrdfError::CollisionMesh { file, line, .. }
+            | UrdfError::PackageNotFound { file, line, .. } => line.map(|l| (file.as_path(), l)),
+            _ => None,
+        }
+    }
 }
 
 /// Load the URDF file at `path`.
@@ -152,6 +203,7 @@ pub fn parse_urdf(
     let robot = urdf_rs::read_from_string(text).map_err(|e| locate_malformed(text, file, e))?;
     Builder {
         file,
+        text,
         dir: file.parent().unwrap_or(Path::new(".")),
         options,
         notes: Vec::new(),
@@ -162,6 +214,8 @@ pub fn parse_urdf(
 
 struct Builder<'a> {
     file: &'a Path,
+    /// The URDF text, to find the line of an element at fault.
+    text: &'a str,
     dir: &'a Path,
     options: &'a UrdfOptions,
     notes: Vec<String>,
@@ -179,11 +233,20 @@ fn pose_to_iso(p: &urdf_rs::Pose) -> Iso3 {
 
 impl Builder<'_> {
     fn invalid(&self, element: String, message: impl Into<String>) -> UrdfError {
+        let message = message.into();
         UrdfError::Invalid {
             file: self.file.to_path_buf(),
+            line: element_line(self.text, &element, &message),
             element,
-            message: message.into(),
+            message,
         }
+    }
+
+    /// The line of the `<mesh filename="uri">` of `link`.
+    fn mesh_line(&self, link: &str, uri: &str) -> Option<usize> {
+        let (start, end) = find_element(self.text, "link", link)?;
+        let at = start + self.text[start..end].find(uri)?;
+        Some(line_of(self.text, at))
     }
 
     fn build(mut self, robot: &urdf_rs::Robot) -> Result<LoadedChain, UrdfError> {
@@ -650,21 +713,21 @@ impl Builder<'_> {
         let shape = match g {
             urdf_rs::Geometry::Box { size } => Shape::Box {
                 half_extents: Vec3::new(
-                    positive(size.0[0], "box size x")?,
-                    positive(size.0[1], "box size y")?,
-                    positive(size.0[2], "box size z")?,
+                    positive(size.0[0], "<box size> x")?,
+                    positive(size.0[1], "<box size> y")?,
+                    positive(size.0[2], "<box size> z")?,
                 ) * 0.5,
             },
             urdf_rs::Geometry::Cylinder { radius, length } => Shape::Cylinder {
-                radius: positive(*radius, "cylinder radius")?,
-                half_length: positive(*length, "cylinder length")? * 0.5,
+                radius: positive(*radius, "<cylinder radius>")?,
+                half_length: positive(*length, "<cylinder length>")? * 0.5,
             },
             urdf_rs::Geometry::Capsule { radius, length } => Shape::Capsule {
-                radius: positive(*radius, "capsule radius")?,
-                half_length: positive(*length, "capsule length")? * 0.5,
+                radius: positive(*radius, "<capsule radius>")?,
+                half_length: positive(*length, "<capsule length>")? * 0.5,
             },
             urdf_rs::Geometry::Sphere { radius } => Shape::Sphere {
-                radius: positive(*radius, "sphere radius")?,
+                radius: positive(*radius, "<sphere radius>")?,
             },
             urdf_rs::Geometry::Mesh { filename, scale } => {
                 let scale =
@@ -682,6 +745,7 @@ impl Builder<'_> {
                     Err(source) if collision => {
                         return Err(UrdfError::CollisionMesh {
                             file: self.file.to_path_buf(),
+                            line: self.mesh_line(link, filename),
                             link: link.to_string(),
                             message: format!("collision mesh `{filename}`"),
                             source: Box::new(source),
@@ -733,6 +797,7 @@ impl Builder<'_> {
             }
             return Err(UrdfError::PackageNotFound {
                 file: self.file.to_path_buf(),
+                line: self.mesh_line(link, uri),
                 link: link.to_string(),
                 uri: uri.to_string(),
                 package: package.to_string(),
@@ -798,11 +863,12 @@ fn locate_malformed(text: &str, file: &Path, error: urdf_rs::UrdfError) -> UrdfE
                 Some(name) => format!("<{tag} name=\"{name}\">"),
                 None => format!("<{tag}> (without a name)"),
             };
+            let (message, at) = malformed_words(&e.to_string(), slice);
             return UrdfError::MalformedElement {
                 file: file.to_path_buf(),
                 element,
-                line: text[..start].matches('\n').count() + 1,
-                message: e.to_string(),
+                line: line_of(text, start + at),
+                message,
             };
         }
     }
@@ -810,6 +876,115 @@ fn locate_malformed(text: &str, file: &Path, error: urdf_rs::UrdfError) -> UrdfE
         file: file.to_path_buf(),
         message,
     }
+}
+
+/// Attributes whose values are numbers (one or several).
+const NUMERIC: &[&str] = &[
+    "value", "xyz", "rpy", "ixx", "ixy", "ixz", "iyy", "iyz", "izz", "lower", "upper", "velocity",
+    "effort", "size", "radius", "length", "scale", "multiplier", "offset", "damping", "friction",
+];
+
+/// urdf-rs's message about `element` in words, without the XML and serde
+/// libraries' prefixes, and the byte offset in it of the attribute at
+/// fault when it can be found: a number attribute that does not read, or
+/// the `type` of an unknown variant.
+fn malformed_words(message: &str, element: &str) -> (String, usize) {
+    let message = message.trim();
+    let message = message.strip_prefix("custom: ").unwrap_or(message);
+    if message.contains("invalid float literal") {
+        // the first numeric attribute whose value is not numbers
+        let mut from = 0;
+        while let Some(i) = element[from..].find("=\"") {
+            let eq = from + i;
+            let name_start = element[..eq]
+                .rfind(|c: char| c.is_whitespace() || c == '<')
+                .map_or(0, |k| k + 1);
+            let name = &element[name_start..eq];
+            let value_start = eq + 2;
+            let Some(len) = element[value_start..].find('"') else { break };
+            let value = &element[value_start..value_start + len];
+            if NUMERIC.contains(&name)
+                && value.split_whitespace().any(|t| t.parse::<f64>().is_err())
+            {
+                let tag_start = element[..name_start].rfind('<').unwrap_or(0);
+                let tag = element[tag_start + 1..]
+                    .split(|c: char| c.is_whitespace() || c == '>' || c == '/')
+                    .next()
+                    .unwrap_or("");
+                return (
+                    format!("attribute `{name}` of <{tag}>: \"{value}\" is not a number"),
+                    name_start,
+                );
+            }
+            from = value_start + len;
+        }
+        return ("a number attribute does not read as a number".into(), 0);
+    }
+    if let Some(rest) = message.strip_prefix("missing field ") {
+        return (
+            format!("the attribute or element {rest} is missing"),
+            0,
+        );
+    }
+    if let Some(rest) = message.strip_prefix("unknown variant ") {
+        let (value, expected) = rest.split_once(", expected ").unwrap_or((rest, ""));
+        let at = element.find("type=").unwrap_or(0);
+        return (
+            format!(
+                "attribute `type`: unknown value {}; expected {}",
+                value.replace('`', "\""),
+                expected.replace('`', "\"")
+            ),
+            at,
+        );
+    }
+    (message.to_string(), 0)
+}
+
+/// 1-based line of byte `at`.
+fn line_of(text: &str, at: usize) -> usize {
+    text[..at.min(text.len())].matches('\n').count() + 1
+}
+
+/// The byte range of the top-level `<tag name="name">`.
+fn find_element(text: &str, tag: &str, name: &str) -> Option<(usize, usize)> {
+    top_level_elements(text).into_iter().find(|&(start, end)| {
+        let slice = &text[start..end];
+        slice[1..].starts_with(tag)
+            && slice[1 + tag.len()..].starts_with(|c: char| c.is_whitespace() || c == '>')
+            && attribute(slice, "name") == Some(name)
+    })
+}
+
+/// The line of an element named as the errors name it (`<joint
+/// name="j1">`, `<link name="b"> <collision>`): the line of the first
+/// part the element or the message names (`<limit`, `<axis`, `<mass`,
+/// `<box`) inside it, else the element's own line; `None` when the text
+/// has no such element (`<robot>`).
+fn element_line(text: &str, element: &str, message: &str) -> Option<usize> {
+    if element == "<robot>" {
+        return text.find("<robot").map(|at| line_of(text, at));
+    }
+    let rest = element.strip_prefix('<')?;
+    let tag_end = rest.find([' ', '>'])?;
+    let tag = &rest[..tag_end];
+    let name = attribute(element, "name")?;
+    let (start, end) = find_element(text, tag, name)?;
+    let slice = &text[start..end];
+    // the sub-elements named, most precise last: `<collision>` then `<box`
+    let after = element.find('>').map_or("", |i| &element[i + 1..]);
+    let mut at = start;
+    let mut from = 1;
+    for part in [after, message] {
+        if let Some(sub) = part.split('<').nth(1) {
+            let sub = sub.split([' ', '>']).next().unwrap_or("");
+            if let Some(i) = slice[from..].find(&format!("<{sub}")) {
+                from += i;
+                at = start + from;
+            }
+        }
+    }
+    Some(line_of(text, at))
 }
 
 /// The first `name="..."` attribute in the start tag of `element`.

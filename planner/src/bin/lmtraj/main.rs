@@ -103,25 +103,10 @@ fn parse_trsf(text: &str) -> Result<Iso3, String> {
     Ok(lm::math::trsf(v[0], v[1], v[2], v[3], v[4], v[5]))
 }
 
-/// A cell error as `FILE[:LINE:COL]: error: …` (its text starts with the
-/// place).
+/// A cell error as `FILE[:LINE:COL]: error: …` with its snippet, as `lm
+/// run` writes it.
 fn cell_error(e: &CellError) -> String {
-    let text = e.to_string();
-    let place = match e {
-        CellError::Syntax {
-            file, line, column, ..
-        } => format!("{}:{line}:{column}", file.display()),
-        CellError::Io { file, .. }
-        | CellError::Invalid { file, .. }
-        | CellError::Missing { file, .. }
-        | CellError::Urdf { file, .. }
-        | CellError::Mesh { file, .. }
-        | CellError::MissingFile { file, .. } => file.display().to_string(),
-    };
-    match text.strip_prefix(&format!("{place}: ")) {
-        Some(rest) => format!("{place}: error: {rest}"),
-        None => format!("{place}: error: {text}"),
-    }
+    lm::render::cell_error(e).trim_end().to_string()
 }
 
 /// The robot the table is checked on, from its cell.

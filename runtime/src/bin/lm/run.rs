@@ -437,7 +437,7 @@ pub fn run(args: RunArgs) -> ExitCode {
             c
         }
         Err(e) => {
-            eprintln!("{}: error: {e}", cell_file.display());
+            eprint!("{}", lm::render::cell_error(&e));
             return ExitCode::from(1);
         }
     };

@@ -151,4 +151,8 @@ fn plot_draws_the_run_as_one_svg() {
     ] {
         assert!(text.contains(title), "{title}");
     }
+    // the joint limits dashed, each motion's start marked with its line
+    assert!(text.matches("<line class=\"limit\"").count() >= 2);
+    assert!(text.contains("<text class=\"motion-start\""));
+    assert!(text.contains(">l."));
 }

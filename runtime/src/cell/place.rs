@@ -431,7 +431,7 @@ mod tests {
         // a key the text lacks: the deepest part it has
         let (name, span) = locate(Some(&doc), "robot[0].home");
         assert_eq!(name, "robot 1 (a).home");
-        assert_eq!(&text[span.unwrap()], "[[robot]]");
+        assert!(text[span.unwrap()].starts_with("[[robot]]\nname = \"a\""));
     }
 
     #[test]

@@ -493,7 +493,7 @@ pub fn run(args: RunArgs) -> ExitCode {
         }
     }
     if let Some(p) = &args.plot {
-        match lm::plot::svg(&exec.trace) {
+        match lm::plot::svg(&exec.trace, &lm::plot::PlotOptions::of_cell(&cell)) {
             Ok(text) => {
                 if let Err(e) = std::fs::write(p, text) {
                     eprintln!("{}: error: cannot write the plot: {e}", p.display());

@@ -67,10 +67,9 @@ struct Marks {
     equal_scale: bool,
 }
 
-/// Margin, caption and label sizes of a panel [px]: fixed, so that the
-/// plotting area's size is known before the chart is built.
+/// Margin and label sizes of a panel [px]: fixed, so that the plotting
+/// area's size is known before the chart is built.
 const MARGIN: u32 = 10;
-const CAPTION: u32 = 28;
 const X_LABELS: u32 = 35;
 const Y_LABELS: u32 = 55;
 
@@ -124,17 +123,18 @@ fn panel<DB: DrawingBackend>(
             .flat_map(|s| s.1.iter().map(|p| p.1))
             .chain(marks.hlines.iter().map(|h| h.0)),
     );
+    let titled = area.titled(title, ("sans-serif", 18)).map_err(draw_err)?;
     let (xs, ys) = if marks.equal_scale {
-        let (w, h) = area.dim_in_pixel();
+        // the plotting area: the titled area less margins and labels
+        let (w, h) = titled.dim_in_pixel();
         let plot = (
             w.saturating_sub(2 * MARGIN + Y_LABELS),
-            h.saturating_sub(2 * MARGIN + X_LABELS + CAPTION),
+            h.saturating_sub(2 * MARGIN + X_LABELS),
         );
         equal_scale(xs, ys, plot)
     } else {
         (xs, ys)
     };
-    let titled = area.titled(title, ("sans-serif", 18)).map_err(draw_err)?;
     let mut chart = ChartBuilder::on(&titled)
         .margin(MARGIN)
         .x_label_area_size(X_LABELS)
@@ -425,6 +425,35 @@ mod tests {
         assert_eq!(labels, ["l.3", "l.7", "l.3", "l.7", "l.3", "l.7"]);
         // the second motion starts later: to the right of the first
         assert!(attr(lines[1], "x1") > attr(lines[0], "x1"));
+    }
+
+    /// The path from above (panel 4: second column, second row of the
+    /// 1200 × 1200 picture) is drawn at equal scale: the rows' path y = 2x
+    /// climbs two pixels per pixel across.
+    #[test]
+    fn the_path_views_are_drawn_at_equal_scale() {
+        let text = svg(&two_motions(), &options()).unwrap();
+        let in_panel = |p: &(Real, Real)| (600.0..1200.0).contains(&p.0) && (400.0..800.0).contains(&p.1);
+        let path: Vec<(Real, Real)> = text
+            .split("<polyline")
+            .skip(1)
+            .filter_map(|e| {
+                let from = e.find("points=\"")? + 8;
+                let len = e[from..].find('"')?;
+                let points: Vec<(Real, Real)> = e[from..from + len]
+                    .split_whitespace()
+                    .filter_map(|p| {
+                        let (x, y) = p.split_once(',')?;
+                        Some((x.parse().ok()?, y.parse().ok()?))
+                    })
+                    .collect();
+                (points.len() >= 50 && points.iter().all(in_panel)).then_some(points)
+            })
+            .next()
+            .expect("the path from above");
+        let (first, last) = (path[0], path[path.len() - 1]);
+        let slope = (last.1 - first.1) / (last.0 - first.0);
+        assert!((slope + 2.0).abs() < 0.05, "{slope} px/px, not −2");
     }
 
     #[test]

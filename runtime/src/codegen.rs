@@ -93,11 +93,16 @@ fn file_decl(v: &check::VarInfo) -> obj::FileDecl {
     }
 }
 
-fn internal(span: Span, what: &str) -> Diagnostic {
-    Diagnostic::error(
-        span,
-        format!("cannot compile {what} (internal: the checker left it unresolved)"),
-    )
+/// A construct the checks accepted without the facts code generation
+/// needs (its type, its declaration, a parsed form). Code generation runs
+/// only on a program the checks passed without error, and every such
+/// construct is either refused by them (LM-GEO statements, ETAT arguments
+/// that are not state variables, wrong built-in arguments) or never built
+/// by the parser (a joint motion with a path); reaching this is a bug of
+/// lm, and the message says so and what to do, in the user's words.
+fn unresolved(span: Span, what: &str) -> Diagnostic {
+    Diagnostic::error(span, format!("lm cannot compile {what} although `lm check` accepts it"))
+        .with_note("this is a bug of lm: please report it with this program")
 }
 
 /// Compiles every unit of `file` (the tree of root `file_id`) into one
@@ -148,7 +153,7 @@ fn compile_tree(
     let id = *checked
         .unit_at
         .get(&u.name.span)
-        .ok_or_else(|| internal(u.name.span, "this unit"))?;
+        .ok_or_else(|| unresolved(u.name.span, "this unit"))?;
     let mut unit = UnitCompiler::new(checked, sources, id, u)?.compile(u)?;
     // A unit brought by INCLURE names its own file, so its lines are found.
     if u.span.file != root {
@@ -186,7 +191,7 @@ impl<'a> UnitCompiler<'a> {
     ) -> Result<UnitCompiler<'a>, Diagnostic> {
         let info = checked.unit(id);
         let (kind, params) =
-            sig_of(&info.sig).ok_or_else(|| internal(u.name.span, "this unit's signature"))?;
+            sig_of(&info.sig).ok_or_else(|| unresolved(u.name.span, "this unit's signature"))?;
         let mut unit = obj::Unit::new(info.name.clone(), kind);
         unit.params = params;
         unit.english = info.lang == crate::syntax::token::Lang::En;
@@ -246,7 +251,7 @@ impl<'a> UnitCompiler<'a> {
         for &v in &info.locals {
             let vi = self.checked.var(v).clone();
             let (ty, array) =
-                lme_type(&vi.ty).ok_or_else(|| internal(vi.span, "this variable's type"))?;
+                lme_type(&vi.ty).ok_or_else(|| unresolved(vi.span, "this variable's type"))?;
             let dims: Vec<u32> = match &vi.ty {
                 check::Type::Array(_, Dims::Fixed(d)) => {
                     let mut out = Vec::new();
@@ -318,9 +323,9 @@ impl<'a> UnitCompiler<'a> {
         }
         let vi = self.checked.var(v);
         if !matches!(vi.kind, VarKind::Global | VarKind::ExtGlobal) {
-            return Err(internal(span, &format!("the variable {}", vi.name)));
+            return Err(unresolved(span, &format!("the variable {}", vi.name)));
         }
-        let (ty, array) = lme_type(&vi.ty).ok_or_else(|| internal(span, "this variable's type"))?;
+        let (ty, array) = lme_type(&vi.ty).ok_or_else(|| unresolved(span, "this variable's type"))?;
         let k = match self.globals.get(&v) {
             Some(&k) => k,
             None => {
@@ -365,11 +370,11 @@ impl<'a> UnitCompiler<'a> {
                 }
                 (
                     name.clone(),
-                    found.ok_or_else(|| internal(span, &format!("the call of {name}")))?,
+                    found.ok_or_else(|| unresolved(span, &format!("the call of {name}")))?,
                 )
             }
         };
-        let (kind, params) = sig_of(&sig).ok_or_else(|| internal(span, "this call's signature"))?;
+        let (kind, params) = sig_of(&sig).ok_or_else(|| unresolved(span, "this call's signature"))?;
         if let Some(&k) = self.calls.get(&name) {
             return Ok((k, kind));
         }

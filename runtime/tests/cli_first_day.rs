@@ -117,3 +117,74 @@ fn every_option_of_lm_run_has_a_help_line() {
         assert!(described, "no help text: {l}");
     }
 }
+
+/// Every form of ETAT argument the checks accept compiles: a
+/// parameterless state variable, one with a robot, a joint, a frame.
+#[test]
+fn every_etat_argument_the_checks_accept_compiles() {
+    let dir = std::env::temp_dir().join(format!("lm-etat-forms-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    for arg in [
+        "SUIVRE(TEMPS)",
+        "SUIVRE(FZ)",
+        "SUIVRE(FX(1))",
+        "SUIVRE(AXE(1))",
+        "SUIVRE(AXE(1, 2))",
+        "SUIVRET(STATION)",
+        "SUIVRET(ROBOT(1))",
+        "SUIVRET(VISION(1))",
+        "SUIVRET(VISION(1, 2))",
+        "SUIVRE(X)",
+    ] {
+        let src = dir.join("etat.lm");
+        std::fs::write(
+            &src,
+            format!(
+                "PROGRAMME E;\nREEL X;\nPROCEDURE SUIVRE(ETAT REEL F);\nDEBUT ECRIRE F; FIN;\n\
+                 PROCEDURE SUIVRET(ETAT REPERE F);\nDEBUT ECRIRE F; FIN;\nDEBUT\n{arg};\nFIN;\n"
+            ),
+        )
+        .unwrap();
+        let out = dir.join("etat.lmo");
+        let o = lm(&["compile", src.to_str().unwrap(), "-o", out.to_str().unwrap()]);
+        assert!(o.status.success(), "{arg}: {}", text(&o.stderr));
+    }
+}
+
+/// No message a user can reach says "internal": the string literals of
+/// the libraries and binaries are read for it (comments may say it).
+#[test]
+fn no_message_says_internal() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+    let mut stack = vec![
+        root.join("runtime/src"),
+        root.join("lm-geo/src"),
+        root.join("planner/src"),
+    ];
+    let mut read = 0;
+    while let Some(d) = stack.pop() {
+        for e in std::fs::read_dir(&d).unwrap() {
+            let p = e.unwrap().path();
+            if p.is_dir() {
+                stack.push(p);
+            } else if p.extension().is_some_and(|x| x == "rs") {
+                read += 1;
+                let src = std::fs::read_to_string(&p).unwrap();
+                for (n, line) in src.lines().enumerate() {
+                    let code = line.split("//").next().unwrap_or("");
+                    // a string literal holding the word
+                    let quoted = code.split('"').skip(1).step_by(2);
+                    for s in quoted {
+                        assert!(
+                            !s.to_lowercase().contains("internal"),
+                            "{}:{}: {line}",
+                            p.display(),
+                            n + 1
+                        );
+                    }
+                }
+            }
+        }
+    }
+    assert!(read > 50, "read only {read} files");
+}

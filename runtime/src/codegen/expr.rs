@@ -2,7 +2,7 @@
 //! (a REPERE leaves its position, a TRSF), variable loads, stores and
 //! addresses, built-in functions, sensors and function calls.
 
-use super::{internal, Storage, UnitCompiler, VarSlot};
+use super::{unresolved, Storage, UnitCompiler, VarSlot};
 use crate::check::builtins::{Builtin, Constant};
 use crate::check::{self, Resolution};
 use crate::diagnostic::Diagnostic;
@@ -110,9 +110,9 @@ impl UnitCompiler<'_> {
         let i = self
             .checked
             .expr(e)
-            .ok_or_else(|| internal(e.span, "this expression"))?;
+            .ok_or_else(|| unresolved(e.span, "this expression"))?;
         if i.ty.is_error() {
-            return Err(internal(e.span, "this expression"));
+            return Err(unresolved(e.span, "this expression"));
         }
         Ok((i.ty.clone(), i.res.clone()))
     }
@@ -136,7 +136,7 @@ impl UnitCompiler<'_> {
     }
 
     pub(super) fn load(&mut self, s: VarSlot, span: ast::Name) -> Result<(), Diagnostic> {
-        let (op, arg) = load_op(s.storage, s.ty).ok_or_else(|| internal(span.span, "this load"))?;
+        let (op, arg) = load_op(s.storage, s.ty).ok_or_else(|| unresolved(span.span, "this load"))?;
         self.em.op(op, arg);
         Ok(())
     }
@@ -308,7 +308,7 @@ impl UnitCompiler<'_> {
                         c => {
                             let x = c
                                 .real_value()
-                                .ok_or_else(|| internal(e.span, "this constant"))?;
+                                .ok_or_else(|| unresolved(e.span, "this constant"))?;
                             self.em.push_const(Const::Real(x))
                         }
                     }
@@ -322,7 +322,7 @@ impl UnitCompiler<'_> {
                 }
                 Some(Resolution::Builtin(b)) => self.builtin(e, b, &[]),
                 Some(Resolution::Call(c)) => self.call_value(e, &c, &[]),
-                _ => Err(internal(e.span, "this name")),
+                _ => Err(unresolved(e.span, "this name")),
             },
             ExprKind::Call { args, .. } => match res {
                 Some(Resolution::Element(_)) => {
@@ -332,7 +332,7 @@ impl UnitCompiler<'_> {
                 }
                 Some(Resolution::Builtin(b)) => self.builtin(e, b, args),
                 Some(Resolution::Call(c)) => self.call_value(e, &c, args),
-                _ => Err(internal(e.span, "this call")),
+                _ => Err(unresolved(e.span, "this call")),
             },
             ExprKind::Unary { op, operand } => {
                 let t = self.expr(operand)?;
@@ -341,16 +341,16 @@ impl UnitCompiler<'_> {
                     (UnOp::Neg, Type::Real) => O::NegR,
                     (UnOp::Neg, Type::Vec) => O::NegV,
                     (UnOp::Not, Type::Bool) => O::Not,
-                    _ => return Err(internal(e.span, "this operator")),
+                    _ => return Err(unresolved(e.span, "this operator")),
                 };
                 self.em.op(o, 0);
                 Ok(t)
             }
             ExprKind::Binary { op, lhs, rhs } => {
-                let out = out.ok_or_else(|| internal(e.span, "this operator"))?;
+                let out = out.ok_or_else(|| unresolved(e.span, "this operator"))?;
                 self.binary(e, *op, lhs, rhs, out)
             }
-            ExprKind::Error => Err(internal(e.span, "this expression")),
+            ExprKind::Error => Err(unresolved(e.span, "this expression")),
         }
     }
 
@@ -358,7 +358,7 @@ impl UnitCompiler<'_> {
         let (t, _) = self.info(e)?;
         super::lme_type(&t)
             .map(|(t, _)| value_type(t))
-            .ok_or_else(|| internal(e.span, "this operand"))
+            .ok_or_else(|| unresolved(e.span, "this operand"))
     }
 
     fn binary(
@@ -451,7 +451,7 @@ impl UnitCompiler<'_> {
                     _ => O::Or,
                 }
             }
-            _ => return Err(internal(e.span, "this operator")),
+            _ => return Err(unresolved(e.span, "this operator")),
         };
         self.em.op(o, 0);
         Ok(out)
@@ -474,7 +474,7 @@ impl UnitCompiler<'_> {
         let result = super::lme_type(&ty).map(|t| value_type(t.0));
         let arg = |i: usize| {
             args.get(i)
-                .ok_or_else(|| internal(e.span, "this built-in's arguments"))
+                .ok_or_else(|| unresolved(e.span, "this built-in's arguments"))
         };
         let int_result = result == Some(Type::Int);
         let op = match b {
@@ -603,30 +603,30 @@ impl UnitCompiler<'_> {
                 self.expr(arg(1)?)?;
                 self.expr(arg(2)?)?;
                 self.em.op(O::Sensor, Sensor::Force as u32);
-                return result.ok_or_else(|| internal(e.span, "FORCE"));
+                return result.ok_or_else(|| unresolved(e.span, "FORCE"));
             }
             B::Axe => {
                 self.want(arg(0)?, Type::Int)?;
                 self.int_arg_or_one(args, 1)?;
                 self.em.op(O::Sensor, Sensor::Axe as u32);
-                return result.ok_or_else(|| internal(e.span, "AXE"));
+                return result.ok_or_else(|| unresolved(e.span, "AXE"));
             }
             B::Vision if args.len() >= 2 => {
                 self.want(arg(0)?, Type::Int)?;
                 self.want(arg(1)?, Type::Int)?;
                 self.em.op(O::Sensor, Sensor::VisionObj as u32);
-                return result.ok_or_else(|| internal(e.span, "VISION"));
+                return result.ok_or_else(|| unresolved(e.span, "VISION"));
             }
             other => {
                 let s = sensor_of(other, args.len())
-                    .ok_or_else(|| internal(e.span, "this built-in"))?;
+                    .ok_or_else(|| unresolved(e.span, "this built-in"))?;
                 self.int_arg_or_one(args, 0)?;
                 self.em.op(O::Sensor, s as u32);
-                return result.ok_or_else(|| internal(e.span, "this sensor"));
+                return result.ok_or_else(|| unresolved(e.span, "this sensor"));
             }
         };
         self.em.op(op, 0);
-        result.ok_or_else(|| internal(e.span, "this built-in"))
+        result.ok_or_else(|| unresolved(e.span, "this built-in"))
     }
 
     /// Pushes the arguments of a call as the callee's parameters take them.
@@ -657,7 +657,7 @@ impl UnitCompiler<'_> {
                     Some(Resolution::Builtin(b)) => {
                         let ExprKind::Call { args: sargs, .. } = &a.kind else {
                             let s = sensor_of(b, 0)
-                                .ok_or_else(|| internal(a.span, "this ETAT argument"))?;
+                                .ok_or_else(|| unresolved(a.span, "this ETAT argument"))?;
                             if s.int_args() > 0 {
                                 self.int_arg_or_one(&[], 0)?;
                             }
@@ -668,7 +668,7 @@ impl UnitCompiler<'_> {
                             continue;
                         };
                         let s = sensor_of(b, sargs.len())
-                            .ok_or_else(|| internal(a.span, "this ETAT argument"))?;
+                            .ok_or_else(|| unresolved(a.span, "this ETAT argument"))?;
                         match s {
                             Sensor::Force => {
                                 self.int_arg_or_one(sargs, 0)?;
@@ -707,7 +707,7 @@ impl UnitCompiler<'_> {
     ) -> Result<Type, Diagnostic> {
         let (k, kind) = self.call_index(c, e.span)?;
         let UnitKind::Function(t) = kind else {
-            return Err(internal(e.span, "this function call"));
+            return Err(unresolved(e.span, "this function call"));
         };
         let params = self.em.unit.calls[k as usize].params.clone();
         self.args(&params, args)?;

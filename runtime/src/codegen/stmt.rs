@@ -3,7 +3,7 @@
 //! parallel statements, which compile to their family's instruction with a
 //! descriptor of their operands and condition blocks.
 
-use super::{internal, UnitCompiler};
+use super::{unresolved, UnitCompiler};
 use crate::check::Resolution;
 use crate::diagnostic::Diagnostic;
 use crate::lme::motion::{Grip, Mode, Motion, MotionDesc, Slot, Statement, Table, ViaPoint};
@@ -31,7 +31,7 @@ impl UnitCompiler<'_> {
     fn var_of_name(&mut self, n: &Name) -> Result<super::VarSlot, Diagnostic> {
         match self.checked.names.get(&n.span) {
             Some(Resolution::Var(v)) => self.slot(*v, n.span),
-            _ => Err(internal(n.span, &format!("the name {}", n.text))),
+            _ => Err(unresolved(n.span, &format!("the name {}", n.text))),
         }
     }
 
@@ -66,7 +66,7 @@ impl UnitCompiler<'_> {
             StmtKind::Call { name, args } => {
                 let callee = match self.checked.names.get(&name.span) {
                     Some(Resolution::Call(c)) => c.clone(),
-                    _ => return Err(internal(name.span, &format!("the call of {}", name.text))),
+                    _ => return Err(unresolved(name.span, &format!("the call of {}", name.text))),
                 };
                 let (k, _) = self.call_index(&callee, name.span)?;
                 let params = self.em.unit.calls[k as usize].params.clone();
@@ -432,9 +432,9 @@ impl UnitCompiler<'_> {
                 self.physical(O::Parallel, d, ops)?;
             }
             StmtKind::Empty => {}
-            StmtKind::Error => return Err(internal(s.span, "a statement that did not parse")),
+            StmtKind::Error => return Err(unresolved(s.span, "a statement that did not parse")),
             StmtKind::Achieve(_) => {
-                return Err(internal(s.span, "an LM-GEO statement (lmgeo rewrites it)"))
+                return Err(unresolved(s.span, "an LM-GEO statement (lmgeo rewrites it)"))
             }
         }
         Ok(())
@@ -490,7 +490,7 @@ impl UnitCompiler<'_> {
         // the slots were counted from the grammar: a scalar operand the
         // checker typed otherwise would shift them
         if let (Some(span), true) = (span, pops[0] < ops.scalars) {
-            return Err(internal(span, &format!("the scalar operands of {d}")));
+            return Err(unresolved(span, &format!("the scalar operands of {d}")));
         }
         let d = self.em.motion(d);
         self.em.op(op, d);
@@ -565,15 +565,15 @@ impl UnitCompiler<'_> {
                         Motion::Follow(Table::Path(p.clone()))
                     }
                     MovePath::Axes | MovePath::Error => {
-                        return Err(internal(m.span, "a motion that did not parse"))
+                        return Err(unresolved(m.span, "a motion that did not parse"))
                     }
                     MovePath::Achieve(_) => {
-                        return Err(internal(m.span, "an LM-GEO motion (lmgeo rewrites it)"))
+                        return Err(unresolved(m.span, "an LM-GEO motion (lmgeo rewrites it)"))
                     }
                 }
             }
             (MoveTarget::Axes { .. }, _) => {
-                return Err(internal(m.span, "a joint motion with a path"))
+                return Err(unresolved(m.span, "a joint motion with a path"))
             }
         };
         let mut d = MotionDesc::new(Statement::Move(kind));

@@ -30,6 +30,16 @@ fn collada_is_read_with_its_unit() {
     }
 }
 
+/// A node's `<matrix>` translation is in the file's unit as its vertices
+/// are: 5 cm is 50 mm (mesh-loader alone made it 5 m, ≈ 4950 mm here).
+#[test]
+fn a_collada_node_translation_is_in_the_files_unit() {
+    let m = TriMesh::load(&mesh("cube_cm_matrix.dae"), Vec3::repeat(1000.0)).unwrap();
+    let (lo, hi) = m.bounds();
+    assert!(close(&lo, &Vec3::new(0.0, -50.0, 0.0)), "{lo}");
+    assert!(close(&hi, &Vec3::new(100.0, 50.0, 100.0)), "{hi}");
+}
+
 #[test]
 fn a_nan_vertex_is_refused_naming_the_file_and_vertex() {
     let e = TriMesh::load(&mesh("nan_vertex.obj"), Vec3::repeat(1.0)).unwrap_err();

@@ -284,6 +284,17 @@ fn load_with_mesh_loader(path: &Path, format: &'static str) -> Result<TriMesh, M
             data[..5].copy_from_slice(b"     ");
         }
     }
+    // mesh-loader 0.1 applies a COLLADA file's <unit> before the node
+    // transforms (node × unit, not unit × node), so a node's translation
+    // stays in the file's unit while its vertices are scaled: 5 cm came
+    // out as 5 m. The unit is taken out of the file here and applied to
+    // the transformed vertices instead (a uniform scale, so after the
+    // node transform is right).
+    let unit = if format == "COLLADA" {
+        take_collada_unit(&mut data)
+    } else {
+        1.0
+    };
     let parse = |e: std::io::Error| MeshError::Parse {
         path: path.to_path_buf(),
         format,
@@ -301,7 +312,7 @@ fn load_with_mesh_loader(path: &Path, format: &'static str) -> Result<TriMesh, M
         vertices.extend(
             m.vertices
                 .iter()
-                .map(|p| Vec3::new(p[0] as Real, p[1] as Real, p[2] as Real)),
+                .map(|p| Vec3::new(p[0] as Real, p[1] as Real, p[2] as Real) * unit),
         );
         triangles.extend(
             m.faces
@@ -313,4 +324,38 @@ fn load_with_mesh_loader(path: &Path, format: &'static str) -> Result<TriMesh, M
         vertices,
         triangles,
     })
+}
+
+/// The `meter` of the first `<unit>` of a COLLADA file's `<asset>` (1
+/// when there is none or it does not read), set to 1 in `data`.
+fn take_collada_unit(data: &mut Vec<u8>) -> Real {
+    let Ok(text) = std::str::from_utf8(data) else {
+        return 1.0;
+    };
+    let asset_end = text.find("</asset>").unwrap_or(0);
+    let Some(at) = text[..asset_end].find("<unit") else {
+        return 1.0;
+    };
+    let tag_end = at + text[at..].find('>').unwrap_or(0);
+    let tag = &text[at..tag_end];
+    let Some(m) = tag.find("meter=") else {
+        return 1.0;
+    };
+    let value_start = at + m + "meter=".len() + 1;
+    let quote = text.as_bytes()[value_start - 1];
+    let Some(len) = text[value_start..].find(quote as char) else {
+        return 1.0;
+    };
+    let value = &text[value_start..value_start + len];
+    match value.trim().parse::<Real>() {
+        Ok(u) if u.is_finite() && u > 0.0 => {
+            let mut out = Vec::with_capacity(data.len());
+            out.extend_from_slice(&data[..value_start]);
+            out.push(b'1');
+            out.extend_from_slice(&data[value_start + len..]);
+            *data = out;
+            u
+        }
+        _ => 1.0,
+    }
 }

@@ -61,7 +61,14 @@ impl CellFile {
     /// that need a section of the cell (lmgeo's objects) and no robot.
     pub fn parse(text: &str, file: &Path) -> Result<CellFile, CellError> {
         let doc = place::Doc::parse(text).map_err(|e| {
-            syntax_error(text, file, None, e.span(), e.message().trim().to_string(), None)
+            syntax_error(
+                text,
+                file,
+                None,
+                e.span(),
+                e.message().trim().to_string(),
+                None,
+            )
         })?;
         CellFile::from_doc(text, file, &doc)
     }
@@ -125,8 +132,15 @@ pub struct Cell {
 /// line and column when the text has the key), the key as a user reads it
 /// (`robot 1 (puma).cartesian.speed`), what is wrong and, where the fix is
 /// obvious, a help.
+///
+/// The details are boxed (reached through `Deref`) so that a `Result`
+/// carrying one stays small.
 #[derive(Debug)]
-pub struct CellError {
+pub struct CellError(pub Box<CellErrorDetails>);
+
+/// What a [`CellError`] holds.
+#[derive(Debug)]
+pub struct CellErrorDetails {
     pub file: PathBuf,
     /// Where in the file, when the error is about a part of its text.
     pub at: Option<At>,
@@ -207,6 +221,19 @@ fn missing_text(keys: &[(String, String)]) -> String {
     }
 }
 
+impl std::ops::Deref for CellError {
+    type Target = CellErrorDetails;
+    fn deref(&self) -> &CellErrorDetails {
+        &self.0
+    }
+}
+
+impl std::ops::DerefMut for CellError {
+    fn deref_mut(&mut self) -> &mut CellErrorDetails {
+        &mut self.0
+    }
+}
+
 impl std::fmt::Display for CellError {
     /// `FILE[:LINE:COL]: [KEY: ]MESSAGE`, the file named once.
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
@@ -243,14 +270,14 @@ impl CellError {
     }
 
     fn bare(file: &Path, kind: CellErrorKind) -> CellError {
-        CellError {
+        CellError(Box::new(CellErrorDetails {
             file: file.to_path_buf(),
             at: None,
             key: String::new(),
             kind,
             help: None,
             also: Vec::new(),
-        }
+        }))
     }
 }
 
@@ -268,14 +295,14 @@ impl Ctx<'_> {
     /// An error about key `raw` (`robot[0].home[1]`), placed and named.
     pub fn error(&self, raw: &str, kind: CellErrorKind) -> CellError {
         let (key, span) = place::locate(self.doc, raw);
-        CellError {
+        CellError(Box::new(CellErrorDetails {
             file: self.file.to_path_buf(),
             at: span.map(|s| At::of(self.text, s)),
             key,
             kind,
             help: None,
             also: Vec::new(),
-        }
+        }))
     }
 
     pub fn invalid(
@@ -320,7 +347,7 @@ impl Ctx<'_> {
             names.push((name, a.expected.to_string()));
         }
         let mut places = places.into_iter();
-        CellError {
+        CellError(Box::new(CellErrorDetails {
             file: self.file.to_path_buf(),
             at: places.next().map(|(at, _)| at),
             key: String::new(),
@@ -329,7 +356,7 @@ impl Ctx<'_> {
             also: places
                 .map(|(at, ks)| (at, format!("{} missing here", ks.join(", "))))
                 .collect(),
-        }
+        }))
     }
 
     pub fn urdf(&self, key: &str, e: UrdfError) -> CellError {
@@ -441,7 +468,14 @@ impl Cell {
     /// Check cell `text` as if read from `file`.
     pub fn parse(text: &str, file: &Path, options: &CellOptions) -> Result<Cell, CellError> {
         let doc = place::Doc::parse(text).map_err(|e| {
-            syntax_error(text, file, None, e.span(), e.message().trim().to_string(), None)
+            syntax_error(
+                text,
+                file,
+                None,
+                e.span(),
+                e.message().trim().to_string(),
+                None,
+            )
         })?;
         let raw = CellFile::from_doc(text, file, &doc)?;
         let dir = file.parent().unwrap_or(Path::new("."));
@@ -503,14 +537,14 @@ fn syntax_error(
     // without the document (the text does not parse) arrays are counted
     // from 1 all the same, only unnamed
     let key = place::locate(doc, &raw).0;
-    CellError {
+    CellError(Box::new(CellErrorDetails {
         file: file.to_path_buf(),
         at: Some(At::of(text, span)),
         key,
         kind: CellErrorKind::Syntax { message },
         help,
         also: Vec::new(),
-    }
+    }))
 }
 
 /// The dotted key path at byte `offset` of a TOML text.

@@ -101,8 +101,11 @@ fn file_decl(v: &check::VarInfo) -> obj::FileDecl {
 /// by the parser (a joint motion with a path); reaching this is a bug of
 /// lm, and the message says so and what to do, in the user's words.
 fn unresolved(span: Span, what: &str) -> Diagnostic {
-    Diagnostic::error(span, format!("lm cannot compile {what} although `lm check` accepts it"))
-        .with_note("this is a bug of lm: please report it with this program")
+    Diagnostic::error(
+        span,
+        format!("lm cannot compile {what} although `lm check` accepts it"),
+    )
+    .with_note("this is a bug of lm: please report it with this program")
 }
 
 /// Compiles every unit of `file` (the tree of root `file_id`) into one
@@ -325,7 +328,8 @@ impl<'a> UnitCompiler<'a> {
         if !matches!(vi.kind, VarKind::Global | VarKind::ExtGlobal) {
             return Err(unresolved(span, &format!("the variable {}", vi.name)));
         }
-        let (ty, array) = lme_type(&vi.ty).ok_or_else(|| unresolved(span, "this variable's type"))?;
+        let (ty, array) =
+            lme_type(&vi.ty).ok_or_else(|| unresolved(span, "this variable's type"))?;
         let k = match self.globals.get(&v) {
             Some(&k) => k,
             None => {
@@ -374,7 +378,8 @@ impl<'a> UnitCompiler<'a> {
                 )
             }
         };
-        let (kind, params) = sig_of(&sig).ok_or_else(|| unresolved(span, "this call's signature"))?;
+        let (kind, params) =
+            sig_of(&sig).ok_or_else(|| unresolved(span, "this call's signature"))?;
         if let Some(&k) = self.calls.get(&name) {
             return Ok((k, kind));
         }

@@ -318,9 +318,11 @@ pub fn svg(rows: &[TraceRow], options: &PlotOptions) -> Result<String, PlotError
     // the marks on top of the charts
     match out.rfind("</svg>") {
         Some(end) => out.insert_str(end, &marks),
-        None => return Err(PlotError::Draw {
-            reason: "the SVG backend wrote no closing tag".into(),
-        }),
+        None => {
+            return Err(PlotError::Draw {
+                reason: "the SVG backend wrote no closing tag".into(),
+            })
+        }
     }
     Ok(out)
 }
@@ -365,7 +367,9 @@ mod tests {
     /// The SVG elements `<NAME ... class="CLASS" ...>` of `text`.
     fn elements<'t>(text: &'t str, name: &str, class: &str) -> Vec<&'t str> {
         text.split('<')
-            .filter(|e| e.starts_with(&format!("{name} ")) && e.contains(&format!("class=\"{class}\"")))
+            .filter(|e| {
+                e.starts_with(&format!("{name} ")) && e.contains(&format!("class=\"{class}\""))
+            })
             .collect()
     }
 
@@ -433,7 +437,8 @@ mod tests {
     #[test]
     fn the_path_views_are_drawn_at_equal_scale() {
         let text = svg(&two_motions(), &options()).unwrap();
-        let in_panel = |p: &(Real, Real)| (600.0..1200.0).contains(&p.0) && (400.0..800.0).contains(&p.1);
+        let in_panel =
+            |p: &(Real, Real)| (600.0..1200.0).contains(&p.0) && (400.0..800.0).contains(&p.1);
         let path: Vec<(Real, Real)> = text
             .split("<polyline")
             .skip(1)
@@ -462,7 +467,10 @@ mod tests {
         let (xs, ys) = equal_scale(0.0..100.0, 5.0..15.0, (400, 200));
         assert_eq!(xs, 0.0..100.0);
         assert!(((ys.end - ys.start) / 200.0 - 100.0 / 400.0).abs() < 1e-12);
-        assert!((0.5 * (ys.start + ys.end) - 10.0).abs() < 1e-12, "about its middle");
+        assert!(
+            (0.5 * (ys.start + ys.end) - 10.0).abs() < 1e-12,
+            "about its middle"
+        );
         // and the other way
         let (xs, ys) = equal_scale(0.0..1.0, 0.0..100.0, (400, 200));
         assert!(((xs.end - xs.start) / 400.0 - (ys.end - ys.start) / 200.0).abs() < 1e-12);

@@ -116,14 +116,17 @@ pub fn cell_error(e: &crate::cell::CellError) -> String {
     if let crate::cell::CellErrorKind::Urdf { source } = &e.kind {
         if source.place().is_some() {
             let mut out = urdf_error(source);
-            out.push_str(&format!("  = note: the URDF of {}, {}\n", e.key.trim_end_matches(".urdf"), e.place()));
+            out.push_str(&format!(
+                "  = note: the URDF of {}, {}\n",
+                e.key.trim_end_matches(".urdf"),
+                e.place()
+            ));
             return out;
         }
     }
-    let text = e
-        .at
-        .as_ref()
-        .and_then(|_| std::fs::read_to_string(&e.file).ok());
+    let text =
+        e.at.as_ref()
+            .and_then(|_| std::fs::read_to_string(&e.file).ok());
     let mut out = match (&e.at, text) {
         (Some(at), Some(text)) if at.span.end <= text.len() => {
             let mut sources = SourceMap::new();

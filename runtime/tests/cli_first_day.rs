@@ -146,7 +146,12 @@ fn every_etat_argument_the_checks_accept_compiles() {
         )
         .unwrap();
         let out = dir.join("etat.lmo");
-        let o = lm(&["compile", src.to_str().unwrap(), "-o", out.to_str().unwrap()]);
+        let o = lm(&[
+            "compile",
+            src.to_str().unwrap(),
+            "-o",
+            out.to_str().unwrap(),
+        ]);
         assert!(o.status.success(), "{arg}: {}", text(&o.stderr));
     }
 }

@@ -278,7 +278,11 @@ pub(crate) fn serde_in_words(message: &str) -> (String, Option<String>) {
     if let Some(rest) = message.strip_prefix("invalid type: ") {
         if let Some((found, expected)) = rest.split_once(", expected ") {
             return (
-                format!("expected {}, found {}", type_words(expected), found_words(found)),
+                format!(
+                    "expected {}, found {}",
+                    type_words(expected),
+                    found_words(found)
+                ),
                 None,
             );
         }
@@ -294,7 +298,11 @@ pub(crate) fn serde_in_words(message: &str) -> (String, Option<String>) {
     if let Some(rest) = message.strip_prefix("invalid value: ") {
         if let Some((found, expected)) = rest.split_once(", expected ") {
             return (
-                format!("expected {}, found {}", type_words(expected), found_words(found)),
+                format!(
+                    "expected {}, found {}",
+                    type_words(expected),
+                    found_words(found)
+                ),
                 None,
             );
         }
@@ -319,8 +327,16 @@ pub(crate) fn serde_in_words(message: &str) -> (String, Option<String>) {
             let list: Vec<String> = known.iter().map(|s| shown(s)).collect();
             let text = match list.len() {
                 0 => format!("unknown {what} {}; there is none here", shown(name)),
-                1 => format!("unknown {what} {}; the only one is {}", shown(name), list[0]),
-                _ => format!("unknown {what} {}; expected one of {}", shown(name), list.join(", ")),
+                1 => format!(
+                    "unknown {what} {}; the only one is {}",
+                    shown(name),
+                    list[0]
+                ),
+                _ => format!(
+                    "unknown {what} {}; expected one of {}",
+                    shown(name),
+                    list.join(", ")
+                ),
             };
             let help = closest(name, &known).map(|c| format!("did you mean {}?", shown(c)));
             return (text, help);
@@ -475,7 +491,11 @@ mod tests {
         ];
         for (section, message) in cases {
             let keys = REQUIRED.iter().find(|(s, _)| *s == section).unwrap().1;
-            assert_eq!(message, format!("missing field `{}`", keys[0].0), "{section}");
+            assert_eq!(
+                message,
+                format!("missing field `{}`", keys[0].0),
+                "{section}"
+            );
         }
         assert_eq!(
             first_missing::<ManualSection>(""),

@@ -208,7 +208,10 @@ impl RobotSection {
                     return Err(ctx
                         .invalid(
                             format!("{}[{j}]", key("joint_min")),
-                            format!("at least the URDF's lower limit {} {unit} of {who}", num(urdf_min)),
+                            format!(
+                                "at least the URDF's lower limit {} {unit} of {who}",
+                                num(urdf_min)
+                            ),
                             v[j],
                         )
                         .with_help("a cell may only narrow the URDF's limits"));
@@ -220,7 +223,10 @@ impl RobotSection {
                     return Err(ctx
                         .invalid(
                             format!("{}[{j}]", key("joint_max")),
-                            format!("at most the URDF's upper limit {} {unit} of {who}", num(urdf_max)),
+                            format!(
+                                "at most the URDF's upper limit {} {unit} of {who}",
+                                num(urdf_max)
+                            ),
                             v[j],
                         )
                         .with_help("a cell may only narrow the URDF's limits"));
@@ -230,7 +236,10 @@ impl RobotSection {
             if joint.limits.min >= joint.limits.max {
                 return Err(ctx.invalid(
                     format!("{}[{j}]", key("joint_max")),
-                    format!("above the lower limit {} {unit} of {who}", num(joint.limits.min)),
+                    format!(
+                        "above the lower limit {} {unit} of {who}",
+                        num(joint.limits.min)
+                    ),
                     joint.limits.max,
                 ));
             }
@@ -249,7 +258,10 @@ impl RobotSection {
                         return Err(ctx
                             .invalid(
                                 k,
-                                format!("at most the URDF's velocity {} {unit}/s of {who}", num(urdf_speed)),
+                                format!(
+                                    "at most the URDF's velocity {} {unit}/s of {who}",
+                                    num(urdf_speed)
+                                ),
                                 s,
                             )
                             .with_help("a cell may only narrow the URDF's limits"));
@@ -262,7 +274,9 @@ impl RobotSection {
                             key("joint_speed"),
                             format!("speed limits: the URDF gives {who} velocity 0"),
                         )
-                        .with_help(format!("add joint_speed = [...] with {n} speeds [rad/s or mm/s]")))
+                        .with_help(format!(
+                            "add joint_speed = [...] with {n} speeds [rad/s or mm/s]"
+                        )))
                 }
                 None => {}
             }
@@ -371,7 +385,11 @@ fn unit_of(kind: JointKind) -> &'static str {
 fn num(x: f64) -> String {
     let s = format!("{x:.4}");
     let s = s.trim_end_matches('0').trim_end_matches('.');
-    if s == "-0" { "0".into() } else { s.to_string() }
+    if s == "-0" {
+        "0".into()
+    } else {
+        s.to_string()
+    }
 }
 
 fn servo(ctx: &Ctx, key: &str, v: &toml::Value) -> Result<Servo, CellError> {

@@ -136,7 +136,8 @@ impl UnitCompiler<'_> {
     }
 
     pub(super) fn load(&mut self, s: VarSlot, span: ast::Name) -> Result<(), Diagnostic> {
-        let (op, arg) = load_op(s.storage, s.ty).ok_or_else(|| unresolved(span.span, "this load"))?;
+        let (op, arg) =
+            load_op(s.storage, s.ty).ok_or_else(|| unresolved(span.span, "this load"))?;
         self.em.op(op, arg);
         Ok(())
     }

@@ -434,7 +434,10 @@ impl UnitCompiler<'_> {
             StmtKind::Empty => {}
             StmtKind::Error => return Err(unresolved(s.span, "a statement that did not parse")),
             StmtKind::Achieve(_) => {
-                return Err(unresolved(s.span, "an LM-GEO statement (lmgeo rewrites it)"))
+                return Err(unresolved(
+                    s.span,
+                    "an LM-GEO statement (lmgeo rewrites it)",
+                ))
             }
         }
         Ok(())

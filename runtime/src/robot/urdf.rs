@@ -86,7 +86,7 @@ pub enum UrdfError {
         file: PathBuf,
         element: String,
         /// 1-based line of the element (or of its part the message names).
-        line: Option<usize>,
+        line: Option<u32>,
         message: String,
     },
     #[error("{file}: no link named `{link}` ({what}); the links are `{}`", .links.join("`, `"))]
@@ -114,7 +114,7 @@ pub enum UrdfError {
         file: PathBuf,
         link: String,
         /// 1-based line of the `<mesh filename>`.
-        line: Option<usize>,
+        line: Option<u32>,
         message: String,
         #[source]
         source: Box<MeshError>,
@@ -127,7 +127,7 @@ pub enum UrdfError {
         file: PathBuf,
         link: String,
         /// 1-based line of the `<mesh filename>`.
-        line: Option<usize>,
+        line: Option<u32>,
         uri: String,
         package: String,
         searched: Box<[PathBuf]>,
@@ -141,7 +141,7 @@ pub enum UrdfError {
 }
 
 /// `FILE:LINE` or `FILE`.
-fn at(file: &Path, line: Option<usize>) -> String {
+fn at(file: &Path, line: Option<u32>) -> String {
     match line {
         Some(l) => format!("{}:{l}", file.display()),
         None => file.display().to_string(),
@@ -178,7 +178,9 @@ impl UrdfError {
             UrdfError::MalformedElement { file, line, .. } => Some((file, *line)),
             UrdfError::Invalid { file, line, .. }
             | UrdfError::CollisionMesh { file, line, .. }
-            | UrdfError::PackageNotFound { file, line, .. } => line.map(|l| (file.as_path(), l)),
+            | UrdfError::PackageNotFound { file, line, .. } => {
+                line.map(|l| (file.as_path(), l as usize))
+            }
             _ => None,
         }
     }
@@ -236,17 +238,17 @@ impl Builder<'_> {
         let message = message.into();
         UrdfError::Invalid {
             file: self.file.to_path_buf(),
-            line: element_line(self.text, &element, &message),
+            line: element_line(self.text, &element, &message).map(|l| l as u32),
             element,
             message,
         }
     }
 
     /// The line of the `<mesh filename="uri">` of `link`.
-    fn mesh_line(&self, link: &str, uri: &str) -> Option<usize> {
+    fn mesh_line(&self, link: &str, uri: &str) -> Option<u32> {
         let (start, end) = find_element(self.text, "link", link)?;
         let at = start + self.text[start..end].find(uri)?;
-        Some(line_of(self.text, at))
+        Some(line_of(self.text, at) as u32)
     }
 
     fn build(mut self, robot: &urdf_rs::Robot) -> Result<LoadedChain, UrdfError> {
@@ -880,8 +882,27 @@ fn locate_malformed(text: &str, file: &Path, error: urdf_rs::UrdfError) -> UrdfE
 
 /// Attributes whose values are numbers (one or several).
 const NUMERIC: &[&str] = &[
-    "value", "xyz", "rpy", "ixx", "ixy", "ixz", "iyy", "iyz", "izz", "lower", "upper", "velocity",
-    "effort", "size", "radius", "length", "scale", "multiplier", "offset", "damping", "friction",
+    "value",
+    "xyz",
+    "rpy",
+    "ixx",
+    "ixy",
+    "ixz",
+    "iyy",
+    "iyz",
+    "izz",
+    "lower",
+    "upper",
+    "velocity",
+    "effort",
+    "size",
+    "radius",
+    "length",
+    "scale",
+    "multiplier",
+    "offset",
+    "damping",
+    "friction",
 ];
 
 /// urdf-rs's message about `element` in words, without the XML and serde
@@ -901,7 +922,9 @@ fn malformed_words(message: &str, element: &str) -> (String, usize) {
                 .map_or(0, |k| k + 1);
             let name = &element[name_start..eq];
             let value_start = eq + 2;
-            let Some(len) = element[value_start..].find('"') else { break };
+            let Some(len) = element[value_start..].find('"') else {
+                break;
+            };
             let value = &element[value_start..value_start + len];
             if NUMERIC.contains(&name)
                 && value.split_whitespace().any(|t| t.parse::<f64>().is_err())
@@ -921,10 +944,7 @@ fn malformed_words(message: &str, element: &str) -> (String, usize) {
         return ("a number attribute does not read as a number".into(), 0);
     }
     if let Some(rest) = message.strip_prefix("missing field ") {
-        return (
-            format!("the attribute or element {rest} is missing"),
-            0,
-        );
+        return (format!("the attribute or element {rest} is missing"), 0);
     }
     if let Some(rest) = message.strip_prefix("unknown variant ") {
         let (value, expected) = rest.split_once(", expected ").unwrap_or((rest, ""));

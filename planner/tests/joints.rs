@@ -380,12 +380,30 @@ fn the_command_line_checks_plans_and_tables() {
         se.starts_with(&format!("{cell}: error: no robot named `scara`")),
         "{se}"
     );
-    // A cell that does not load: its place and `error:`.
+    // A cell that does not load: its place and `error:`, every missing
+    // key at once, then (the keys given) the value of the wrong type.
     let broken = dir.join("broken.toml");
     std::fs::write(&broken, "[[robot]]\nname = \"p\"\nurdf = 3\n").unwrap();
     let bs = broken.to_str().unwrap();
     let (code, _, se) = lmtraj(&[spec, "-o", outs, "--cell", bs, "--from", &from]);
     assert_eq!(code, 1, "{se}");
-    assert!(se.starts_with(&format!("{bs}:3:8: error: ")), "{se}");
+    assert!(
+        se.starts_with(&format!("{bs}:1:1: error: 2 keys are missing")),
+        "{se}"
+    );
+    std::fs::write(
+        &broken,
+        "[[robot]]\nname = \"p\"\nurdf = 3\njoint_acceleration = [1]\n\
+         cartesian = { speed = 1, acceleration = 1, rot_speed = 1, rot_acceleration = 1 }\n",
+    )
+    .unwrap();
+    let (code, _, se) = lmtraj(&[spec, "-o", outs, "--cell", bs, "--from", &from]);
+    assert_eq!(code, 1, "{se}");
+    assert!(
+        se.starts_with(&format!(
+            "{bs}:3:8: error: robot 1 (p).urdf: expected a path (a string), found the integer 3"
+        )),
+        "{se}"
+    );
     let _ = std::fs::remove_dir_all(&dir);
 }

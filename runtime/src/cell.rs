@@ -4,8 +4,9 @@
 //! [`CellFile`] sections (unknown keys and wrong types are errors there),
 //! then [`Cell::load`] checks values and ranges, resolves paths relative to
 //! the file, loads the robots' URDFs and meshes, and builds the typed
-//! [`Cell`]. Every error names the file, the key (`robot[0].joint_min[2]`)
-//! and what was expected.
+//! [`Cell`]. Every error names the file, the line and column, the key as
+//! a user reads it (`robot 1 (puma).joint_min value 3`, see `place`) and
+//! what was expected.
 
 pub mod executive;
 pub mod manual;

@@ -548,7 +548,7 @@ pub fn run(args: RunArgs) -> ExitCode {
             c
         }
         Err(e) => {
-            eprintln!("{}: error: {e}", cell_file.display());
+            eprint!("{}", lm::render::cell_error(&e));
             return ExitCode::from(1);
         }
     };
@@ -643,7 +643,7 @@ pub fn run(args: RunArgs) -> ExitCode {
         }
     }
     if let (Some(p), Some(rows)) = (&args.plot, plot) {
-        match lm::plot::svg(&rows.into_rows()) {
+        match lm::plot::svg(&rows.into_rows(), &lm::plot::PlotOptions::of_cell(&cell)) {
             Ok(text) => {
                 if let Err(e) = write_output(p, text.as_bytes()) {
                     eprintln!("{}: error: cannot write the plot: {e}", p.display());

@@ -566,3 +566,47 @@ fn fingers_closing_in_one_step_stop_on_a_thin_plate_and_carry_it() {
     assert!(m.hit.is_none());
     assert_eq!(m.opening, 0.0);
 }
+
+#[test]
+fn jusqua_with_sans_attente_stops_the_fingers_while_the_program_goes_on() {
+    // the monitor of a tool action beside the background task: the program
+    // prints at once, the fingers stop at the first sample with ECART < 40
+    // (38 mm at 0.42 s, as the blocking form)
+    let r = run_src(
+        "PROGRAMME P;\nREEL T0;\nDEBUT\n\
+         T0 := TEMPS;\n\
+         FERMER PINCE JUSQUA ECART(1) < 40 SANS ATTENTE;\n\
+         ECRIRE \"dt=\", TEMPS - T0, \" act=\", EN_ACT(1);\n\
+         TANTQUE EN_ACT(1) FAIRE FINFAIRE;\n\
+         ECRIRE \"e=\", ECART(1);\nFIN;\n",
+        &[],
+    );
+    ok(&r);
+    assert!(one(&r, "dt") < 1e-3, "{}", r.stdout);
+    assert_eq!(one(&r, "act"), 1.0);
+    assert_eq!(one(&r, "e"), 38.0);
+    let acts = tool_actions(&r);
+    assert_eq!(acts[0].4, Some(5), "{acts:?}");
+    assert!((acts[0].3 - acts[0].1 - 0.42).abs() < 1e-9, "{acts:?}");
+}
+
+#[test]
+fn a_quand_fires_during_a_blocking_tool_action() {
+    // the VM waits for the fingers itself, its monitors getting their turns:
+    // the QUAND on TEMPS fires at the first evaluation after 0.3 s, while
+    // FERMER (0.8 s) still runs, and sees the fingers moving
+    let r = run_src(
+        "PROGRAMME P;\nREEL T0;\nDEBUT\n\
+         T0 := TEMPS;\n\
+         A: QUAND TEMPS > T0 + 0.3 => ECRIRE \"q=\", TEMPS - T0, \" e=\", ECART(1);\n\
+         FERMER PINCE;\n\
+         ECRIRE \"end=\", TEMPS - T0;\nFIN;\n",
+        &[],
+    );
+    ok(&r);
+    let (q, e, end) = (one(&r, "q"), one(&r, "e"), one(&r, "end"));
+    assert!((0.3..0.3 + PERIOD + 1e-3).contains(&q), "{}", r.stdout);
+    assert!((78.0 - 100.0 * q..=82.0 - 100.0 * q).contains(&e), "{}", r.stdout);
+    assert!((end - 0.8).abs() < PERIOD + 1e-3, "{}", r.stdout);
+    assert!(r.stdout.find("q=").unwrap() < r.stdout.find("end=").unwrap());
+}

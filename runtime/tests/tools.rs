@@ -606,7 +606,11 @@ fn a_quand_fires_during_a_blocking_tool_action() {
     ok(&r);
     let (q, e, end) = (one(&r, "q"), one(&r, "e"), one(&r, "end"));
     assert!((0.3..0.3 + PERIOD + 1e-3).contains(&q), "{}", r.stdout);
-    assert!((78.0 - 100.0 * q..=82.0 - 100.0 * q).contains(&e), "{}", r.stdout);
+    assert!(
+        (78.0 - 100.0 * q..=82.0 - 100.0 * q).contains(&e),
+        "{}",
+        r.stdout
+    );
     assert!((end - 0.8).abs() < PERIOD + 1e-3, "{}", r.stdout);
     assert!(r.stdout.find("q=").unwrap() < r.stdout.find("end=").unwrap());
 }

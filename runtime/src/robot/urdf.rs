@@ -22,6 +22,10 @@ use crate::math::{Iso3, Mat3, Real, Rot3, Vec3};
 /// Metres to millimetres.
 const MM_PER_M: Real = 1000.0;
 
+/// The largest joint effort read [N·mm or N] (the cell's `EFFORT_RANGE`
+/// ceiling): beyond it a torque check means nothing.
+const MAX_EFFORT: Real = 1e15;
+
 /// Where to look for files and which link carries the tool.
 #[derive(Clone, Debug, Default)]
 pub struct UrdfOptions {
@@ -565,10 +569,28 @@ impl Builder<'_> {
                     format!("<limit> lower {} is above upper {}", lim.lower, lim.upper),
                 ));
             }
+            // 1e306 m is finite in the file, and not once in mm
+            for (what, v) in [("lower", lim.lower), ("upper", lim.upper)] {
+                if !(v * scale).is_finite() {
+                    return Err(self.invalid(
+                        element.clone(),
+                        format!("attribute `{what}` of <limit>: {v:e} m is too large (not a finite number of mm)"),
+                    ));
+                }
+            }
             (lim.lower * scale, lim.upper * scale)
         };
         // Effort: N·m → N·mm for a rotation, N stays N for a translation.
         let effort_scale = if kind.is_prismatic() { 1.0 } else { MM_PER_M };
+        if lim.effort * effort_scale > MAX_EFFORT {
+            return Err(self.invalid(
+                element,
+                format!(
+                    "attribute `effort` of <limit>: {:e} is above the largest effort read, {MAX_EFFORT:e} N·mm or N",
+                    lim.effort
+                ),
+            ));
+        }
         Ok(Joint {
             name: j.name.clone(),
             kind,

@@ -73,21 +73,27 @@ pub struct CellFile {
     pub manual: Option<ManualSection>,
 }
 
+/// Cell `text` (as if read from `file`) as a TOML document with its spans,
+/// or the TOML syntax error at its place.
+fn read_doc<'t>(text: &'t str, file: &Path) -> Result<place::Doc<'t>, CellError> {
+    place::Doc::parse(text).map_err(|e| {
+        syntax_error(
+            text,
+            file,
+            None,
+            e.span(),
+            e.message().trim().to_string(),
+            None,
+        )
+    })
+}
+
 impl CellFile {
     /// Cell `text` (as if read from `file`) read against the schema: TOML
     /// types and keys only, no value checked and no robot loaded. For tools
     /// that need a section of the cell (lmgeo's objects) and no robot.
     pub fn parse(text: &str, file: &Path) -> Result<CellFile, CellError> {
-        let doc = place::Doc::parse(text).map_err(|e| {
-            syntax_error(
-                text,
-                file,
-                None,
-                e.span(),
-                e.message().trim().to_string(),
-                None,
-            )
-        })?;
+        let doc = read_doc(text, file)?;
         CellFile::from_doc(text, file, &doc)
     }
 
@@ -492,16 +498,7 @@ impl Cell {
 
     /// Check cell `text` as if read from `file`.
     pub fn parse(text: &str, file: &Path, options: &CellOptions) -> Result<Cell, CellError> {
-        let doc = place::Doc::parse(text).map_err(|e| {
-            syntax_error(
-                text,
-                file,
-                None,
-                e.span(),
-                e.message().trim().to_string(),
-                None,
-            )
-        })?;
+        let doc = read_doc(text, file)?;
         let raw = CellFile::from_doc(text, file, &doc)?;
         let dir = file.parent().unwrap_or(Path::new("."));
         let mut ctx = Ctx {

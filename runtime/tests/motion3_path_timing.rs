@@ -17,28 +17,16 @@
 #[path = "support/run.rs"]
 mod run;
 
+#[path = "support/robot_common.rs"]
+mod robot_common;
 use lm::cell::{Cell, CellOptions};
 use lm::math::{Real, Vec3};
 use run::*;
 use serde_json::{json, Value};
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
-/// example-robot-data's `share` folder, as robot_example_robot_data.rs
-/// finds it.
 fn share() -> Option<PathBuf> {
-    if let Some(p) = std::env::var_os("EXAMPLE_ROBOT_DATA_SHARE") {
-        return Some(PathBuf::from(p));
-    }
-    let script = "from importlib.metadata import distribution\n\
-                  from pathlib import Path\n\
-                  d = distribution('example-robot-data')\n\
-                  print(next(Path(d.locate_file(f)).parent for f in d.files \
-                  if str(f).endswith('share/example-robot-data/package.xml')))";
-    let out = Command::new("python3").args(["-c", script]).output().ok()?;
-    out.status
-        .success()
-        .then(|| PathBuf::from(String::from_utf8_lossy(&out.stdout).trim()))
+    robot_common::example_robot_data_share()
 }
 
 /// The UR3 cell (written to `dir`), or None without example-robot-data.

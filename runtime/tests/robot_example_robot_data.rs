@@ -5,25 +5,14 @@
 //! (`pip install example-robot-data`); without it the test says so and
 //! passes.
 
+#[path = "support/robot_common.rs"]
+mod robot_common;
 use lm::cell::{Cell, CellOptions};
 use lm::robot::Shape;
 use std::path::PathBuf;
-use std::process::Command;
 
 fn share() -> Option<PathBuf> {
-    if let Some(p) = std::env::var_os("EXAMPLE_ROBOT_DATA_SHARE") {
-        return Some(PathBuf::from(p));
-    }
-    // as benches/peers/make_data.py finds it
-    let script = "from importlib.metadata import distribution\n\
-                  from pathlib import Path\n\
-                  d = distribution('example-robot-data')\n\
-                  print(next(Path(d.locate_file(f)).parent for f in d.files \
-                  if str(f).endswith('share/example-robot-data/package.xml')))";
-    let out = Command::new("python3").args(["-c", script]).output().ok()?;
-    out.status
-        .success()
-        .then(|| PathBuf::from(String::from_utf8_lossy(&out.stdout).trim()))
+    robot_common::example_robot_data_share()
 }
 
 struct Case {

@@ -154,19 +154,69 @@ impl Executive {
         Ok(())
     }
 
-    /// Runs the tasks until robot `robot`'s tool is at rest; returns when
-    /// that happened [s] (`now` if it was not acting).
-    pub(super) fn wait_tool(&mut self, robot: usize, now: Real) -> Result<Real, MotionError> {
+    /// Whether robot `robot`'s (from 0) `task` is still running.
+    fn running(&self, robot: usize, task: WatchedTask) -> bool {
+        let r = &self.robots[robot];
+        match task {
+            WatchedTask::Motion => r.task.motion.is_some(),
+            WatchedTask::Tool => r.tool.acting(),
+        }
+    }
+
+    /// Runs the tasks until robot `robot`'s `task` is at rest; returns when
+    /// that happened [s] (`now` if it was not running).
+    fn wait_task(
+        &mut self,
+        robot: usize,
+        task: WatchedTask,
+        now: Real,
+    ) -> Result<Real, MotionError> {
         let mut end = now;
-        while self.robots[robot].tool.acting() {
-            let Some(task) = self.due(Real::INFINITY) else {
+        while self.running(robot, task) {
+            let Some(next) = self.due(Real::INFINITY) else {
                 break;
             };
-            let at = self.clock_of(task).unwrap_or(now);
-            self.activate_task(task)?;
+            let at = self.clock_of(next).unwrap_or(now);
+            self.activate_task(next)?;
             end = end.max(at);
         }
         Ok(end)
+    }
+
+    /// Runs the tasks until robot `robot`'s `task` is at rest or the clock
+    /// reaches `until`; returns the time reached [s].
+    fn wait_task_until(
+        &mut self,
+        robot: usize,
+        task: WatchedTask,
+        until: Real,
+    ) -> Result<Real, MotionError> {
+        // at rest already (a sensor read may have run its last sample):
+        // when its last action ended
+        let tool = task == WatchedTask::Tool;
+        let mut at = self
+            .motions
+            .iter()
+            .rev()
+            .find(|m| m.robot as usize == robot + 1 && (m.kind == TOOL_KIND) == tool)
+            .map_or(until, |m| m.end_s);
+        // a sample due at `until` itself belongs before it, whatever the
+        // rounding of the two clocks
+        let due_by = until + 1e-9 * self.config.trajectory_period;
+        while self.running(robot, task) {
+            let Some(next) = self.due(due_by) else {
+                return Ok(until);
+            };
+            at = self.clock_of(next).unwrap_or(until);
+            self.activate_task(next)?;
+        }
+        Ok(at.min(until))
+    }
+
+    /// Runs the tasks until robot `robot`'s tool is at rest; returns when
+    /// that happened [s] (`now` if it was not acting).
+    pub(super) fn wait_tool(&mut self, robot: usize, now: Real) -> Result<Real, MotionError> {
+        self.wait_task(robot, WatchedTask::Tool, now)
     }
 
     /// Runs the tasks until robot `robot`'s tool is at rest or the clock
@@ -176,36 +226,13 @@ impl Executive {
         robot: usize,
         until: Real,
     ) -> Result<Real, MotionError> {
-        let mut at = self
-            .motions
-            .iter()
-            .rev()
-            .find(|m| m.robot as usize == robot + 1 && m.kind == TOOL_KIND)
-            .map_or(until, |m| m.end_s);
-        let due_by = until + 1e-9 * self.config.trajectory_period;
-        while self.robots[robot].tool.acting() {
-            let Some(task) = self.due(due_by) else {
-                return Ok(until);
-            };
-            at = self.clock_of(task).unwrap_or(until);
-            self.activate_task(task)?;
-        }
-        Ok(at.min(until))
+        self.wait_task_until(robot, WatchedTask::Tool, until)
     }
 
     /// Runs the motion tasks until robot `robot` is at rest; returns when
     /// that happened [s] (`now` if it was not moving).
     pub(super) fn wait_for(&mut self, robot: usize, now: Real) -> Result<Real, MotionError> {
-        let mut end = now;
-        while self.robots[robot].task.motion.is_some() {
-            let Some(task) = self.due(Real::INFINITY) else {
-                break;
-            };
-            let at = self.clock_of(task).unwrap_or(now);
-            self.activate_task(task)?;
-            end = end.max(at);
-        }
-        Ok(end)
+        self.wait_task(robot, WatchedTask::Motion, now)
     }
 
     /// Runs the motion tasks until robot `robot` is at rest or the clock
@@ -215,25 +242,7 @@ impl Executive {
         robot: usize,
         until: Real,
     ) -> Result<Real, MotionError> {
-        // at rest already (a sensor read may have run its last sample):
-        // when its last motion ended
-        let mut at = self
-            .motions
-            .iter()
-            .rev()
-            .find(|m| m.robot as usize == robot + 1 && m.kind != TOOL_KIND)
-            .map_or(until, |m| m.end_s);
-        // a sample due at `until` itself belongs before it, whatever the
-        // rounding of the two clocks
-        let due_by = until + 1e-9 * self.config.trajectory_period;
-        while self.robots[robot].task.motion.is_some() {
-            let Some(task) = self.due(due_by) else {
-                return Ok(until);
-            };
-            at = self.clock_of(task).unwrap_or(until);
-            self.activate_task(task)?;
-        }
-        Ok(at.min(until))
+        self.wait_task_until(robot, WatchedTask::Motion, until)
     }
 
     /// Runs the motion tasks until no robot moves; returns when [s].

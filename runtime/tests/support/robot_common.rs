@@ -7,6 +7,27 @@ use std::path::PathBuf;
 use lm::math::{Iso3, Real};
 use lm::robot::{load_urdf, Chain, JointVec, UrdfOptions};
 
+/// example-robot-data's `share/example-robot-data` folder: from
+/// `EXAMPLE_ROBOT_DATA_SHARE`, or found by the `python3` on PATH (as
+/// benches/peers/make_data.py finds it); None without the package.
+pub fn example_robot_data_share() -> Option<PathBuf> {
+    if let Some(p) = std::env::var_os("EXAMPLE_ROBOT_DATA_SHARE") {
+        return Some(PathBuf::from(p));
+    }
+    let script = "from importlib.metadata import distribution\n\
+                  from pathlib import Path\n\
+                  d = distribution('example-robot-data')\n\
+                  print(next(Path(d.locate_file(f)).parent for f in d.files \
+                  if str(f).endswith('share/example-robot-data/package.xml')))";
+    let out = std::process::Command::new("python3")
+        .args(["-c", script])
+        .output()
+        .ok()?;
+    out.status
+        .success()
+        .then(|| PathBuf::from(String::from_utf8_lossy(&out.stdout).trim()))
+}
+
 pub fn repo() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..")
 }

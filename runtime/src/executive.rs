@@ -202,7 +202,7 @@ pub struct Executive {
     vm_waits: bool,
     /// the robot (1-based) whose running motion the last statement must
     /// wait for before it can start (`Host::busy`), when the VM waits
-    busy: Option<u32>,
+    busy: Option<Watch>,
     /// the collision world, what a contact does, contacts and clearances
     pub contacts: contacts::Contacts,
     /// cartesian limits and VIA radii of the robots (Motion II)
@@ -401,7 +401,24 @@ impl Executive {
     /// waiting here.
     pub(super) fn must_wait(&mut self, robot: usize) -> bool {
         if self.vm_waits && self.robots[robot].task.moving() {
-            self.busy = Some(robot as u32 + 1);
+            self.busy = Some(Watch {
+                robot: robot as u32 + 1,
+                period: self.config.trajectory_period,
+                task: WatchedTask::Motion,
+            });
+            return true;
+        }
+        false
+    }
+
+    /// The same for a tool action of `robot` (0-based) while its tool acts.
+    pub(super) fn must_wait_tool(&mut self, robot: usize) -> bool {
+        if self.vm_waits && self.robots[robot].tool.acting() {
+            self.busy = Some(Watch {
+                robot: robot as u32 + 1,
+                period: self.config.trajectory_period,
+                task: WatchedTask::Tool,
+            });
             return true;
         }
         false
@@ -567,7 +584,7 @@ impl Host for Executive {
         self.vm_waits = true;
     }
 
-    fn busy(&mut self) -> Option<u32> {
+    fn busy(&mut self) -> Option<Watch> {
         self.busy.take()
     }
 

@@ -614,3 +614,42 @@ fn a_quand_fires_during_a_blocking_tool_action() {
     assert!((end - 0.8).abs() < PERIOD + 1e-3, "{}", r.stdout);
     assert!(r.stdout.find("q=").unwrap() < r.stdout.find("end=").unwrap());
 }
+
+#[test]
+fn two_robots_each_with_its_tool_task_and_a_wait_for_a_running_action() {
+    // robot 2 closes beside the program; robot 1's OUVRIR waits for its own
+    // FERMER under way (the VM waits, so the QUAND fires meanwhile at 0.3 s),
+    // then opens: 0.8 s + 0.8 s
+    let dir = tempfile::tempdir().unwrap();
+    let f = dir.path().join("main.lm");
+    std::fs::write(
+        &f,
+        "PROGRAMME P;\nREEL T0;\nDEBUT\n\
+         T0 := TEMPS;\n\
+         FERMER PINCE DU ROBOT 2 SANS ATTENTE;\n\
+         FERMER PINCE DU ROBOT 1 SANS ATTENTE;\n\
+         A: QUAND TEMPS > T0 + 0.3 => ECRIRE \"q=\", TEMPS - T0, \" e2=\", ECART(2);\n\
+         OUVRIR PINCE DU ROBOT 1;\n\
+         ECRIRE \"end=\", TEMPS - T0, \" e1=\", ECART(1), \" e2=\", ECART(2);\nFIN;\n",
+    )
+    .unwrap();
+    let cell = root().join("models/cells/two_robots.toml");
+    let r = run_file(&f, &["--cell", cell.to_str().unwrap()]);
+    ok(&r);
+    let q = printed(&r, "q");
+    assert_eq!(q.len(), 1, "{}", r.stdout);
+    assert!((0.3..0.3 + PERIOD + 1e-3).contains(&q[0]), "{}", r.stdout);
+    let end = one(&r, "end");
+    assert!((end - 1.6).abs() < 2.0 * PERIOD + 1e-3, "{}", r.stdout);
+    assert_eq!(one(&r, "e1"), 80.0);
+    assert_eq!(printed(&r, "e2"), vec![printed(&r, "e2")[0], 0.0]);
+    let acts = tool_actions(&r);
+    assert_eq!(acts.len(), 3, "{acts:?}");
+    let robots: Vec<u64> = r
+        .motions()
+        .iter()
+        .filter(|m| m["kind"] == "outil")
+        .map(|m| m["robot"].as_u64().unwrap())
+        .collect();
+    assert_eq!(robots, vec![2, 1, 1]);
+}

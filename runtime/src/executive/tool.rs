@@ -123,6 +123,9 @@ impl Executive {
         let mut t = r.now;
         if r.desc.immediate && self.robots[robot].tool.acting() {
             self.end_tool_action(robot, Some(r.line));
+        } else if self.must_wait_tool(robot) {
+            // the VM waits for the action under way, then hands this again
+            return Ok(0.0);
         } else {
             t = self.wait_tool(robot, t)?;
         }

@@ -175,11 +175,11 @@ pub trait Host {
     /// also correct but gives the monitors no turn during the wait.
     fn leave_waits_to_vm(&mut self) {}
     /// Once [`leave_waits_to_vm`](Self::leave_waits_to_vm) was asked: the
-    /// robot (1-based) whose running motion the last physical statement must
-    /// wait for before it can start, taken once. The statement did nothing;
-    /// the VM waits for that robot (its monitors getting their turns) and
-    /// hands the same statement again.
-    fn busy(&mut self) -> Option<u32> {
+    /// running task (a robot's motion or its tool action) the last physical
+    /// statement must wait for before it can start, taken once. The
+    /// statement did nothing; the VM waits for that task (its monitors
+    /// getting their turns) and hands the same statement again.
+    fn busy(&mut self) -> Option<Watch> {
         None
     }
     /// The number of the motion robot `robot` (1-based) is running (its

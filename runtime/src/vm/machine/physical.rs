@@ -138,11 +138,7 @@ impl Machine<'_> {
             // the robot still runs its last motion: wait for it here, the
             // monitors getting their turns, then hand the statement again
             match self.host.busy() {
-                Some(robot) => self.hold(Watch {
-                    robot,
-                    period: self.host.monitor_period(),
-                    task: WatchedTask::Motion,
-                })?,
+                Some(watch) => self.hold(watch)?,
                 None => break took,
             }
         };

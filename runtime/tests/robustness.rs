@@ -210,6 +210,27 @@ fn outputs_are_checked_before_the_run() {
 }
 
 #[test]
+fn a_program_that_does_not_compile_leaves_no_empty_trace_and_a_report_of_why() {
+    let d = dir("outputs-nocompile");
+    let f = write(&d, "p.lm", "PROGRAMME p;\nDEBUT\nX := ;\nFIN;\n");
+    let (t, r) = (d.join("t.csv"), d.join("r.json"));
+    let o = run(lm()
+        .arg("run")
+        .arg(&f)
+        .arg("--trace")
+        .arg(&t)
+        .arg("--report")
+        .arg(&r));
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    // no run, no trace; the report says why
+    assert!(!t.exists(), "an empty trace was left behind");
+    let report: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&r).unwrap()).unwrap();
+    assert_eq!(report["status"], "error");
+    assert_eq!(report["errors"][0]["line"], 3);
+}
+
+#[test]
 fn run_of_an_object_says_it_needs_an_executable_or_sources() {
     let (_d, obj) = long_object("runlmo");
     let o = run(lm().arg("run").arg(&obj));

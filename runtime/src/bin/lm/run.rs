@@ -383,13 +383,20 @@ fn check_output(out: &Path, inputs: &[PathBuf]) -> Result<(), String> {
         }
     }
     use std::os::unix::fs::OpenOptionsExt;
+    let existed = std::fs::symlink_metadata(out).is_ok();
     std::fs::OpenOptions::new()
         .append(true)
         .create(true)
         .custom_flags(libc::O_NOFOLLOW)
         .open(out)
         .map(drop)
-        .map_err(|e| e.to_string())
+        .map_err(|e| e.to_string())?;
+    // the probe leaves nothing behind: a program that then fails to compile
+    // must not leave an empty trace or report for a reader to trip on
+    if !existed {
+        let _ = std::fs::remove_file(out);
+    }
+    Ok(())
 }
 
 /// The cell file: `--cell`, else `models/cells/default.toml` from the

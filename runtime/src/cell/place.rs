@@ -275,8 +275,12 @@ pub(crate) fn absent_keys(doc: &Doc) -> Vec<Absent> {
 /// value gets a `did you mean` help when one name is close.
 pub(crate) fn serde_in_words(message: &str) -> (String, Option<String>) {
     let message = message.trim();
-    if let Some(rest) = message.strip_prefix("invalid type: ") {
-        if let Some((found, expected)) = rest.split_once(", expected ") {
+    // a wrong type and a wrong value read alike: what was expected, what was found
+    for prefix in ["invalid type: ", "invalid value: "] {
+        let pair = message
+            .strip_prefix(prefix)
+            .and_then(|rest| rest.split_once(", expected "));
+        if let Some((found, expected)) = pair {
             return (
                 format!(
                     "expected {}, found {}",
@@ -291,18 +295,6 @@ pub(crate) fn serde_in_words(message: &str) -> (String, Option<String>) {
         if let Some((n, expected)) = rest.split_once(", expected ") {
             return (
                 format!("expected {}, found {n} values", type_words(expected)),
-                None,
-            );
-        }
-    }
-    if let Some(rest) = message.strip_prefix("invalid value: ") {
-        if let Some((found, expected)) = rest.split_once(", expected ") {
-            return (
-                format!(
-                    "expected {}, found {}",
-                    type_words(expected),
-                    found_words(found)
-                ),
                 None,
             );
         }

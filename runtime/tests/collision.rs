@@ -5,6 +5,9 @@
 //! overlap at every joint, are never reported, and clearances equal to the
 //! distances between boxes.
 
+#[path = "support/robot_common.rs"]
+mod robot_common;
+
 use std::path::Path;
 
 use lm::collision::{World, CONTACT_TOLERANCE};
@@ -13,31 +16,7 @@ use lm::robot::{parse_urdf, Chain, TriMesh, UrdfOptions};
 
 /// A box mesh [mm] centred on `c` with half extents `h`.
 fn box_mesh(c: Vec3, h: Vec3) -> TriMesh {
-    let mut vertices = Vec::new();
-    for k in 0..8 {
-        let sx = if k & 1 == 0 { -1.0 } else { 1.0 };
-        let sy = if k & 2 == 0 { -1.0 } else { 1.0 };
-        let sz = if k & 4 == 0 { -1.0 } else { 1.0 };
-        vertices.push(c + Vec3::new(sx * h.x, sy * h.y, sz * h.z));
-    }
-    let triangles = vec![
-        [0, 2, 1],
-        [1, 2, 3],
-        [4, 5, 6],
-        [5, 7, 6],
-        [0, 1, 4],
-        [1, 5, 4],
-        [2, 6, 3],
-        [3, 6, 7],
-        [0, 4, 2],
-        [2, 4, 6],
-        [1, 3, 5],
-        [3, 7, 5],
-    ];
-    TriMesh {
-        vertices,
-        triangles,
-    }
+    robot_common::box_mesh(c - h, c + h)
 }
 
 /// One prismatic joint along x carrying `geometry` (URDF, metres).

@@ -4,42 +4,17 @@
 //! `--collisions warn` the contact is reported once and the run goes on; the
 //! report carries each motion's clearance and each robot's over the run.
 
-use serde_json::Value;
-use std::path::PathBuf;
-use std::process::Command;
+#[path = "support/run.rs"]
+mod run;
+use run::{run_file, Run};
 
-struct Out {
-    ok: bool,
-    stderr: String,
-    report: Value,
-    trace_rows: usize,
-}
-
-fn run(src: &str, tag: &str, extra: &[&str]) -> Out {
-    let dir = std::env::temp_dir().join(format!("lm-collision-{}-{tag}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let main = dir.join("main.lm");
+/// `src` run as `main.lm` in a fresh temporary folder with `extra`
+/// arguments (trace and report kept in the result).
+fn run(src: &str, extra: &[&str]) -> Run {
+    let dir = tempfile::tempdir().expect("a temporary folder");
+    let main = dir.path().join("main.lm");
     std::fs::write(&main, src).unwrap();
-    let (t, r) = (dir.join("t.csv"), dir.join("r.json"));
-    let out = Command::new(env!("CARGO_BIN_EXE_lm"))
-        .current_dir(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(".."))
-        .arg("run")
-        .arg(&main)
-        .arg("--trace")
-        .arg(&t)
-        .arg("--report")
-        .arg(&r)
-        .args(extra)
-        .output()
-        .expect("run lm");
-    let report = serde_json::from_str(&std::fs::read_to_string(&r).unwrap()).unwrap();
-    let trace_rows = std::fs::read_to_string(&t).unwrap().lines().count() - 1;
-    Out {
-        ok: out.status.success(),
-        stderr: String::from_utf8_lossy(&out.stderr).into(),
-        report,
-        trace_rows,
-    }
+    run_file(&main, extra)
 }
 
 /// Down to the table (fingers 174 mm above it), then a straight line that
@@ -54,7 +29,7 @@ FIN;
 
 #[test]
 fn a_tool_driven_into_the_table_is_stopped_with_an_error() {
-    let o = run(DIVE, "error", &[]);
+    let o = run(DIVE, &[]);
     assert!(!o.ok);
     let first = o.stderr.lines().next().unwrap();
     assert!(
@@ -80,12 +55,12 @@ fn a_tool_driven_into_the_table_is_stopped_with_an_error() {
     assert!((c0 - 174.04).abs() < 0.01, "{c0}");
     assert!(rep["robots"][0]["min_clearance_mm"].as_f64().unwrap() <= 1e-3);
     // the trace is written up to the last sample before the contact
-    assert!(o.trace_rows > 10);
+    assert!(o.rows.len() > 10);
 }
 
 #[test]
 fn with_collisions_warn_the_contact_is_reported_and_the_run_goes_on() {
-    let o = run(DIVE, "warn", &["--collisions", "warn"]);
+    let o = run(DIVE, &["--collisions", "warn"]);
     assert!(o.ok, "{}", o.stderr);
     assert!(
         o.stderr
@@ -119,7 +94,6 @@ fn with_collisions_warn_the_contact_is_reported_and_the_run_goes_on() {
 fn a_run_that_touches_nothing_reports_its_clearances() {
     let o = run(
         "PROGRAMME LIBRE;\nDEBUT\nDEPLACER AXE 1 DE 0.3;\nDEPLACER AXE 2 DE -0.7;\nFIN;\n",
-        "free",
         &[],
     );
     assert!(o.ok, "{}", o.stderr);
@@ -159,7 +133,7 @@ FIN;
 
 /// Where the unguarded approach meets the table: its collision time.
 fn touch_time() -> f64 {
-    let o = run(&guarded(""), "unguarded", &[]);
+    let o = run(&guarded(""), &[]);
     assert!(!o.ok);
     assert!(
         o.stderr
@@ -173,7 +147,7 @@ fn touch_time() -> f64 {
 #[test]
 fn a_guarded_approach_touches_the_table_and_stops_there() {
     let t_touch = touch_time();
-    let o = run(&guarded(" JUSQUA CONTACT(1)"), "guarded", &[]);
+    let o = run(&guarded(" JUSQUA CONTACT(1)"), &[]);
     assert!(o.ok, "{}", o.stderr);
     let rep = &o.report;
     assert_eq!(rep["status"], "ok");
@@ -202,7 +176,7 @@ fn a_guarded_approach_touches_the_table_and_stops_there() {
 fn an_expected_contact_deeper_than_max_penetration_is_an_error() {
     let t_touch = touch_time();
     // the condition reads CONTACT(1) but never holds: the tool goes on
-    let o = run(&guarded(" JUSQUA CONTACT(1) ET B"), "deep", &[]);
+    let o = run(&guarded(" JUSQUA CONTACT(1) ET B"), &[]);
     assert!(!o.ok);
     let first = o.stderr.lines().next().unwrap();
     assert!(

@@ -8,9 +8,12 @@
 //! OUVRIR leaves it where it is; ACTIONNER runs a cell actuator for its
 //! time; the same program gives the same bytes.
 
+#[path = "support/robot_common.rs"]
+mod robot_common;
 #[path = "support/run.rs"]
 mod run;
 use lm::math::{trsf, Iso3};
+use robot_common::box_mesh;
 use run::*;
 use serde_json::Value;
 
@@ -453,37 +456,6 @@ fn a_program_with_tool_actions_gives_the_same_bytes_every_time() {
     assert!(a.0 == b.0, "the traces differ");
     assert!(a.1 == b.1, "the reports differ");
     assert!(String::from_utf8_lossy(&a.1).contains("\"outil\""));
-}
-
-/// A box mesh [mm] from `lo` to `hi`.
-fn box_mesh(lo: lm::math::Vec3, hi: lm::math::Vec3) -> lm::robot::TriMesh {
-    let vertices = (0..8)
-        .map(|k| {
-            lm::math::Vec3::new(
-                if k & 1 == 0 { lo.x } else { hi.x },
-                if k & 2 == 0 { lo.y } else { hi.y },
-                if k & 4 == 0 { lo.z } else { hi.z },
-            )
-        })
-        .collect();
-    let triangles = vec![
-        [0, 2, 1],
-        [1, 2, 3],
-        [4, 5, 6],
-        [5, 7, 6],
-        [0, 1, 4],
-        [1, 5, 4],
-        [2, 6, 3],
-        [3, 6, 7],
-        [0, 4, 2],
-        [2, 4, 6],
-        [1, 3, 5],
-        [3, 7, 5],
-    ];
-    lm::robot::TriMesh {
-        vertices,
-        triangles,
-    }
 }
 
 /// A slide along x (URDF, metres) carrying a two-finger gripper of 10 mm

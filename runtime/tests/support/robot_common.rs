@@ -4,8 +4,8 @@
 
 use std::path::PathBuf;
 
-use lm::math::{Iso3, Real};
-use lm::robot::{load_urdf, Chain, JointVec, UrdfOptions};
+use lm::math::{Iso3, Real, Vec3};
+use lm::robot::{load_urdf, Chain, JointVec, TriMesh, UrdfOptions};
 
 /// example-robot-data's `share/example-robot-data` folder: from
 /// `EXAMPLE_ROBOT_DATA_SHARE`, or found by the `python3` on PATH (as
@@ -83,4 +83,35 @@ pub fn pose_diff(a: &Iso3, b: &Iso3) -> (Real, Real) {
         (a.translation.vector - b.translation.vector).norm(),
         a.rotation.angle_to(&b.rotation),
     )
+}
+
+/// A box mesh [mm] from `lo` to `hi`.
+pub fn box_mesh(lo: Vec3, hi: Vec3) -> TriMesh {
+    let vertices = (0..8)
+        .map(|k| {
+            Vec3::new(
+                if k & 1 == 0 { lo.x } else { hi.x },
+                if k & 2 == 0 { lo.y } else { hi.y },
+                if k & 4 == 0 { lo.z } else { hi.z },
+            )
+        })
+        .collect();
+    let triangles = vec![
+        [0, 2, 1],
+        [1, 2, 3],
+        [4, 5, 6],
+        [5, 7, 6],
+        [0, 1, 4],
+        [1, 5, 4],
+        [2, 6, 3],
+        [3, 6, 7],
+        [0, 4, 2],
+        [2, 4, 6],
+        [1, 3, 5],
+        [3, 7, 5],
+    ];
+    TriMesh {
+        vertices,
+        triangles,
+    }
 }

@@ -37,10 +37,9 @@ fn probe(geometry: &str) -> Chain {
         .chain
 }
 
-#[test]
-fn a_sphere_meets_a_box_where_geometry_says() {
-    // a sphere of radius 5 mm from x = 0 towards a 100 mm cube centred on
-    // x = 200: the surfaces meet when the centre is at x = 145
+/// A probe of radius 5 mm at x = 0 sliding along x, and a 100 mm cube
+/// centred on x = 200.
+fn sphere_and_cube() -> (World, usize) {
     let mut w = World::new();
     w.add_object(
         "cube",
@@ -48,10 +47,23 @@ fn a_sphere_meets_a_box_where_geometry_says() {
         Iso3::identity(),
     )
     .unwrap();
-    let chain = probe(r#"<sphere radius="0.005"/>"#);
     let r = w
-        .add_robot("probe", &chain, Iso3::identity(), None, &[0.0])
+        .add_robot(
+            "probe",
+            &probe(r#"<sphere radius="0.005"/>"#),
+            Iso3::identity(),
+            None,
+            &[0.0],
+        )
         .unwrap();
+    (w, r)
+}
+
+#[test]
+fn a_sphere_meets_a_box_where_geometry_says() {
+    // a sphere of radius 5 mm from x = 0 towards a 100 mm cube centred on
+    // x = 200: the surfaces meet when the centre is at x = 145
+    let (mut w, r) = sphere_and_cube();
     // one step of 300 mm: the contact is found inside it
     let sweep = w.sweep(r, &[300.0], &|_, _| false);
     let hit = sweep.hit.expect("the probe reaches the cube");
@@ -74,22 +86,7 @@ fn a_sphere_meets_a_box_where_geometry_says() {
 #[test]
 fn a_contact_begins_at_the_analytic_time_in_any_number_of_steps() {
     // the same approach in steps of 7 mm: the step holding x = 145 finds it
-    let mut w = World::new();
-    w.add_object(
-        "cube",
-        &box_mesh(Vec3::new(200.0, 0.0, 0.0), Vec3::repeat(50.0)),
-        Iso3::identity(),
-    )
-    .unwrap();
-    let r = w
-        .add_robot(
-            "probe",
-            &probe(r#"<sphere radius="0.005"/>"#),
-            Iso3::identity(),
-            None,
-            &[0.0],
-        )
-        .unwrap();
+    let (mut w, r) = sphere_and_cube();
     let mut x0 = 0.0;
     loop {
         let x1 = x0 + 7.0;
@@ -299,22 +296,7 @@ fn an_allowed_penetration_stops_at_its_depth_in_any_step() {
     // 2 mm: it touches at x = 145 and is stopped at x = 147 (2 mm deep),
     // whether in one 300 mm step or in steps of 0.7 mm
     for step in [300.0, 0.7] {
-        let mut w = World::new();
-        w.add_object(
-            "cube",
-            &box_mesh(Vec3::new(200.0, 0.0, 0.0), Vec3::repeat(50.0)),
-            Iso3::identity(),
-        )
-        .unwrap();
-        let r = w
-            .add_robot(
-                "probe",
-                &probe(r#"<sphere radius="0.005"/>"#),
-                Iso3::identity(),
-                None,
-                &[0.0],
-            )
-            .unwrap();
+        let (mut w, r) = sphere_and_cube();
         let mut x0 = 0.0;
         let hit = loop {
             let x1 = x0 + step;

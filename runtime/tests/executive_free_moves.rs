@@ -148,26 +148,13 @@ fn second_order_cell(tag: &str) -> PathBuf {
 
 #[test]
 fn the_second_order_servo_tracks_a_free_move_and_lags_behind_it() {
-    let dir = std::env::temp_dir().join(format!("lm-exec-so-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let (t, r) = (dir.join("t.csv"), dir.join("r.json"));
-    let out = Command::new(env!("CARGO_BIN_EXE_lm"))
-        .arg("run")
-        .arg(root().join("examples/free_moves/main.lm"))
-        .arg("--cell")
-        .arg(second_order_cell("so"))
-        .arg("--trace")
-        .arg(&t)
-        .arg("--report")
-        .arg(&r)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    let cell = second_order_cell("so");
+    let r = run_file(
+        &root().join("examples/free_moves/main.lm"),
+        &["--cell", cell.to_str().unwrap()],
     );
-    let report: Value = serde_json::from_str(&std::fs::read_to_string(&r).unwrap()).unwrap();
+    assert!(r.ok, "{}", r.stderr);
+    let report = &r.report;
     let e = report["robots"][0]["max_tracking_error"].as_f64().unwrap();
     // with anticipation the axes follow within a milliradian, not exactly
     assert!(e > 0.0 && e < 1e-3, "tracking error {e}");

@@ -332,32 +332,8 @@ fn the_same_run_with_monitors_gives_the_same_bytes() {
     let f = dir.path().join("main.lm");
     std::fs::write(&f, src).unwrap();
     let c = cell("models/cells/two_robots.toml");
-    let once = |k: u32| {
-        let (t, rep) = (
-            dir.path().join(format!("t{k}.csv")),
-            dir.path().join(format!("r{k}.json")),
-        );
-        let out = std::process::Command::new(env!("CARGO_BIN_EXE_lm"))
-            .arg("run")
-            .arg(&f)
-            .args(["--cell", c.to_str().unwrap(), "--trace"])
-            .arg(&t)
-            .arg("--report")
-            .arg(&rep)
-            .output()
-            .unwrap();
-        assert!(
-            out.status.success(),
-            "{}",
-            String::from_utf8_lossy(&out.stderr)
-        );
-        (
-            out.stdout,
-            std::fs::read(&t).unwrap(),
-            std::fs::read(&rep).unwrap(),
-        )
-    };
-    let (a, b) = (once(1), once(2));
+    let once = || run_bytes(&f, &["--cell", c.to_str().unwrap()]);
+    let (a, b) = (once(), once());
     assert_eq!(String::from_utf8_lossy(&a.0).lines().count(), 2);
     assert!(a.1.len() > 1000);
     assert!(a == b, "two runs differ");

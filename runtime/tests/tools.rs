@@ -434,28 +434,11 @@ fn a_program_with_tool_actions_gives_the_same_bytes_every_time() {
         ),
     )
     .unwrap();
-    let once = || {
-        let (t, rp) = (dir.path().join("t.csv"), dir.path().join("r.json"));
-        let out = std::process::Command::new(env!("CARGO_BIN_EXE_lm"))
-            .arg("run")
-            .arg(&main)
-            .arg("--trace")
-            .arg(&t)
-            .arg("--report")
-            .arg(&rp)
-            .output()
-            .unwrap();
-        assert!(
-            out.status.success(),
-            "{}",
-            String::from_utf8_lossy(&out.stderr)
-        );
-        (std::fs::read(&t).unwrap(), std::fs::read(&rp).unwrap())
-    };
+    let once = || run_bytes(&main, &[]);
     let (a, b) = (once(), once());
-    assert!(a.0 == b.0, "the traces differ");
-    assert!(a.1 == b.1, "the reports differ");
-    assert!(String::from_utf8_lossy(&a.1).contains("\"outil\""));
+    assert!(a.1 == b.1, "the traces differ");
+    assert!(a.2 == b.2, "the reports differ");
+    assert!(String::from_utf8_lossy(&a.2).contains("\"outil\""));
 }
 
 /// A slide along x (URDF, metres) carrying a two-finger gripper of 10 mm

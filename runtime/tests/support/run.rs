@@ -116,6 +116,33 @@ pub fn run_file(main: &Path, extra: &[&str]) -> Run {
     }
 }
 
+/// `lm run main --trace --report` plus `extra`, which must succeed: its
+/// stdout, trace and report as bytes (for tests of determinism).
+pub fn run_bytes(main: &Path, extra: &[&str]) -> (Vec<u8>, Vec<u8>, Vec<u8>) {
+    let dir = tempfile::tempdir().expect("a temporary folder");
+    let (t, r) = (dir.path().join("t.csv"), dir.path().join("r.json"));
+    let out = Command::new(env!("CARGO_BIN_EXE_lm"))
+        .arg("run")
+        .arg(main)
+        .args(extra)
+        .arg("--trace")
+        .arg(&t)
+        .arg("--report")
+        .arg(&r)
+        .output()
+        .expect("run lm");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    (
+        out.stdout,
+        std::fs::read(&t).expect("trace"),
+        std::fs::read(&r).expect("report"),
+    )
+}
+
 /// A program `src` (plus `files` beside it) run in a fresh temporary
 /// folder, removed afterwards.
 pub fn run_src(src: &str, files: &[(&str, &str)]) -> Run {

@@ -608,3 +608,51 @@ fn two_robots_each_with_its_tool_task_and_a_wait_for_a_running_action() {
         .collect();
     assert_eq!(robots, vec![2, 1, 1]);
 }
+
+/// The default cell with its cube made a fixture (`fixture = true`, as the
+/// table is), written to a temporary folder; returns the folder and the
+/// cell's path.
+fn cell_with_fixed_cube() -> (tempfile::TempDir, String) {
+    let root = root();
+    let default = std::fs::read_to_string(root.join("models/cells/default.toml")).unwrap();
+    let models = root.join("models").display().to_string();
+    let cell = default.replace("\"../", &format!("\"{models}/")).replacen(
+        "mesh = \"MODELS/objects/cube.obj\"".replace("MODELS", &models).as_str(),
+        &format!("mesh = \"{models}/objects/cube.obj\"\nfixture = true"),
+        1,
+    );
+    assert!(cell.matches("fixture = true").count() == 2, "{cell}");
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join("cell.toml");
+    std::fs::write(&p, cell).unwrap();
+    (dir, p.display().to_string())
+}
+
+#[test]
+fn fingers_closing_on_a_fixture_do_not_take_it() {
+    // the default cell's table is a fixture
+    assert!(default_cell()
+        .objects
+        .iter()
+        .any(|o| o.name == "table" && o.fixture));
+    let (dir, cell) = cell_with_fixed_cube();
+    let main = dir.path().join("main.lm");
+    std::fs::write(&main, format!("{PICK}FIN;\n")).unwrap();
+    // an unexpected contact: an error at FERMER's line naming the finger
+    // and the fixture
+    let r = run_file(&main, &["--cell", &cell]);
+    assert!(!r.ok, "{}", r.stdout);
+    assert!(r.stderr.contains("main.lm:10:"), "{}", r.stderr);
+    assert!(r.stderr.contains("cube"), "{}", r.stderr);
+    let (_, by) = cube(&r);
+    assert_eq!(by, Value::Null);
+    // with --collisions warn: reported, the fingers stop on it, nothing
+    // is held, PRESSION stays 0
+    let w = run_file(&main, &["--cell", &cell, "--collisions", "warn"]);
+    assert!(w.ok, "{}", w.stderr);
+    assert!((one(&w, "e") - 40.0).abs() < 0.01, "{}", w.stdout);
+    assert_eq!(one(&w, "p"), 0.0);
+    let (_, by) = cube(&w);
+    assert_eq!(by, Value::Null);
+    assert_eq!(w.report["collisions"].as_array().map(Vec::len), Some(1));
+}

@@ -43,6 +43,10 @@ pub struct ObjectSection {
     pub pose: [f64; 6],
     #[serde(default)]
     pub uncertainty: Uncertainty,
+    /// Part of the cell's furniture (a table, a fixture fixed in STATION):
+    /// fingers closing on it do not take it (docs/decisions-tools.md).
+    #[serde(default)]
+    pub fixture: bool,
 }
 
 /// A checked object.
@@ -54,6 +58,8 @@ pub struct CellObject {
     pub mesh_path: PathBuf,
     pub pose_in_station: Iso3,
     pub uncertainty: Uncertainty,
+    /// a fixture: never grasped by the fingers
+    pub fixture: bool,
 }
 
 pub(crate) fn check_objects(
@@ -83,6 +89,7 @@ pub(crate) fn check_objects(
             mesh_path,
             pose_in_station: pose6(ctx, &format!("{key}.pose"), &o.pose)?,
             uncertainty: o.uncertainty.check(ctx, &format!("{key}.uncertainty"))?,
+            fixture: o.fixture,
         });
     }
     Ok(out)

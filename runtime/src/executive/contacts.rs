@@ -77,6 +77,8 @@ pub struct Contacts {
     guarded: Vec<bool>,
     /// expected contacts still touching (allowed until they separate)
     expected: Vec<(SolidId, SolidId)>,
+    /// the cell's fixtures (`[[object]] fixture = true`): never grasped
+    fixtures: Vec<SolidId>,
 }
 
 impl Contacts {
@@ -84,10 +86,15 @@ impl Contacts {
     /// home joints, and its objects.
     pub fn for_cell(cell: &Cell) -> Contacts {
         let mut world = World::new();
+        let mut fixtures = Vec::new();
         for o in &cell.objects {
             // a mesh with no volume cannot touch anything: left out (the
             // cell loader already refuses an empty mesh)
-            let _ = world.add_object(&o.name, &o.mesh, o.pose_in_station);
+            if let Ok(id) = world.add_object(&o.name, &o.mesh, o.pose_in_station) {
+                if o.fixture {
+                    fixtures.push(id);
+                }
+            }
         }
         for r in &cell.robots {
             let fingers = r.gripper.as_ref().map(|g| FingerGeometry {
@@ -129,8 +136,15 @@ impl Contacts {
             robot: vec![None; world.robots.len()],
             trackers: vec![ClearanceTracker::default(); world.robots.len()],
             world,
+            fixtures,
             ..Contacts::default()
         }
+    }
+
+    /// Whether solid `id` is a cell object the fingers can take: fixed in
+    /// STATION (not held) and not one of the cell's fixtures.
+    pub fn graspable(&self, id: SolidId) -> bool {
+        self.world.is_fixed(id) && !self.fixtures.contains(&id)
     }
 
     /// The VM monitors the stop condition of motion record `record` of

@@ -452,8 +452,9 @@ impl Executive {
         };
         let line = tool.action.as_ref().map_or(0, |a| a.line);
         // a cell object between the fingers: the grasp (an expected
-        // contact, cell.md)
-        if closing && self.contacts.world.is_fixed(other) {
+        // contact, cell.md); a fixture (the table) is not taken: it is an
+        // unexpected contact like any other
+        if closing && self.contacts.graspable(other) {
             tool.pressure = tool.gripper.map_or(0.0, |g| g.grip_force);
             tool.grasped = Some(other);
             self.contacts.grasp(i, other);

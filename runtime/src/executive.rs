@@ -343,6 +343,9 @@ impl Executive {
         let mv = self.free_move(r)?;
         let robot = mv.robot;
         let mut t = r.now;
+        if mv.immediate && self.must_wait_request(robot, &mut t)? {
+            return Ok(0.0);
+        }
         let replace = mv.immediate && self.robots[robot].task.moving();
         if !replace {
             if self.must_wait(robot) {
@@ -411,6 +414,33 @@ impl Executive {
         false
     }
 
+    /// A new request to `robot`'s (0-based) running motion while its motion
+    /// task has not taken the last one yet (one request is pending at a
+    /// time, lm.md §9: the motion task takes it at its next activation):
+    /// the statement waits for that activation — by the VM (`Host::busy`,
+    /// returns `true`: the statement did nothing and is handed again), or
+    /// here, `t` moved to the activation.
+    pub(super) fn must_wait_request(
+        &mut self,
+        robot: usize,
+        t: &mut Real,
+    ) -> Result<bool, MotionError> {
+        let rs = &self.robots[robot];
+        if rs.task.motion.is_none() || rs.task.pending.is_none() {
+            return Ok(false);
+        }
+        if self.vm_waits {
+            self.busy = Some(Watch {
+                robot: robot as u32 + 1,
+                period: self.config.trajectory_period,
+                task: WatchedTask::Request,
+            });
+            return Ok(true);
+        }
+        *t = self.wait_task(robot, WatchedTask::Request, *t)?;
+        Ok(false)
+    }
+
     /// The same for a tool action of `robot` (0-based) while its tool acts.
     pub(super) fn must_wait_tool(&mut self, robot: usize) -> bool {
         if self.vm_waits && self.robots[robot].tool.acting() {
@@ -453,11 +483,15 @@ impl Executive {
         if self.robots.get(robot).is_none() {
             return Err(motion_err(r.statement(), "the cell has no robot"));
         }
-        if !self.robots[robot].task.moving() {
+        let mut t = r.now;
+        if self.must_wait_request(robot, &mut t)? {
             return Ok(0.0);
         }
+        if !self.robots[robot].task.moving() {
+            return Ok(t - r.now);
+        }
         self.robots[robot].task.pending = Some(Pending::Stop { line: r.line });
-        Ok(self.hold(robot, r.now)? - r.now)
+        Ok(self.hold(robot, t)? - r.now)
     }
 }
 
@@ -632,6 +666,7 @@ impl Host for Executive {
         self.robots.get(i).is_some_and(|r| match watch.task {
             WatchedTask::Motion => r.task.moving(),
             WatchedTask::Tool => r.tool.acting(),
+            WatchedTask::Request => r.task.motion.is_some() && r.task.pending.is_some(),
         })
     }
 
@@ -640,6 +675,10 @@ impl Host for Executive {
             (WatchedTask::Tool, Some(i)) if i < self.robots.len() => {
                 Ok(self.wait_tool_until(i, until)?)
             }
+            (WatchedTask::Request, Some(i)) if i < self.robots.len() => {
+                Ok(self.wait_task_until(i, WatchedTask::Request, until)?)
+            }
+            (WatchedTask::Request, _) => Ok(until),
             _ => self.wait_until(watch.robot, until),
         }
     }
@@ -651,7 +690,7 @@ impl Host for Executive {
                 self.end_tool_action(i, Some(line));
                 Ok(0.0)
             }
-            (WatchedTask::Tool, _) => Ok(0.0),
+            (WatchedTask::Tool | WatchedTask::Request, _) => Ok(0.0),
             _ => self.stop(watch.robot, line, now),
         }
     }

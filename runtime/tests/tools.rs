@@ -656,3 +656,37 @@ fn fingers_closing_on_a_fixture_do_not_take_it() {
     assert_eq!(by, Value::Null);
     assert_eq!(w.report["collisions"].as_array().map(Vec::len), Some(1));
 }
+
+#[test]
+fn a_second_request_to_a_running_motion_waits_for_the_motion_task_to_take_the_first() {
+    // DEPLACER IMMEDIAT leaves its replacement for the motion task's next
+    // activation; FIXER IMMEDIAT VITESSE right after it waits for that
+    // activation (the robot is busy) instead of replacing the request, so
+    // the robot goes to the IMMEDIAT goal, not to the first one. FIXER
+    // VITESSE alone does not wait (lm.md §8: it sets C for the next
+    // motions).
+    let r = run_src(
+        "PROGRAMME P;\nREEL T0, A0;\nDEBUT\n\
+         A0 := AXE(1);\n\
+         DEPLACER AXE 1 DE 0.5 SANS ATTENTE;\n\
+         T0 := TEMPS;\nFIXER VITESSE A 0.5;\n\
+         ECRIRE \"f=\", TEMPS - T0, \" d=\", EN_DEPL(1);\n\
+         DEPLACER IMMEDIAT AXE 1 DE 0.1 SANS ATTENTE;\n\
+         T0 := TEMPS;\nFIXER IMMEDIAT VITESSE A 0.8;\n\
+         ECRIRE \"w=\", TEMPS - T0;\n\
+         PAUSE NON EN_DEPL(1) -> ECRIRE \"a=\", AXE(1) - A0; FINPAUSE;\nFIN;\n",
+        &[],
+    );
+    ok(&r);
+    assert!(one(&r, "f") < 1e-3, "{}", r.stdout);
+    assert_eq!(one(&r, "d"), 1.0);
+    let w = one(&r, "w");
+    assert!(w > 0.0 && w <= PERIOD + 1e-6, "{}", r.stdout);
+    let a = one(&r, "a");
+    assert!(a > 0.1 - 1e-6 && a < 0.12, "{}", r.stdout);
+    // the IMMEDIAT motion replaced the first: two records, the first
+    // stopped by the IMMEDIAT line
+    let m = r.motions();
+    assert_eq!(m.len(), 2, "{}", r.report);
+    assert_eq!(m[0]["stopped_by"], 9);
+}

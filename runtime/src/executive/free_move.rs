@@ -53,11 +53,18 @@ impl Executive {
                 format!("VITESSE {c} is not in (0, 1]"),
             ));
         }
-        let Some(rs) = self.robots.get_mut(robot) else {
+        if self.robots.get(robot).is_none() {
             return Err(motion_err(r.statement(), "the cell has no robot"));
-        };
+        }
+        // FIXER IMMEDIAT VITESSE also changes the motion under way: after
+        // the request it may already have (FIXER VITESSE alone only sets C
+        // for the next motions and does not wait, lm.md §8)
+        let mut t = r.now;
+        if r.desc.immediate && self.must_wait_request(robot, &mut t)? {
+            return Ok(0.0);
+        }
+        let rs = &mut self.robots[robot];
         rs.speed = c;
-        // FIXER IMMEDIAT VITESSE also changes the motion under way
         if r.desc.immediate {
             if let Some(m) = &rs.task.motion {
                 if m.plan.is_path() {
@@ -69,7 +76,7 @@ impl Executive {
                 rs.task.pending = Some(Pending::Speed { c });
             }
         }
-        Ok(0.0)
+        Ok(t - r.now)
     }
 
     /// Free move: decodes `DEPLACER r A|DE t LIBRE` and `DEPLACER AXE …`

@@ -37,6 +37,11 @@ impl Executive {
         )?;
         let moved = self.moved_frame(r)?;
         let robot = moved.robot;
+        // a request already pending is taken by the motion task first
+        let mut t = r.now;
+        if immediate && self.must_wait_request(robot, &mut t)? {
+            return Ok(0.0);
+        }
         let moving = self.robots[robot].task.moving();
         // a line onto a running line or circle of the same frame is blended
         // with its braking (VTD/VRD + VTA/VRA); any other path starts at rest
@@ -51,7 +56,6 @@ impl Executive {
                 d.translation.vector.norm() < 1e-9 && d.rotation.angle() < 1e-12
             })
         };
-        let mut t = r.now;
         let mut frame_poses = r.frame_poses.to_vec();
         if !blend {
             if moving {

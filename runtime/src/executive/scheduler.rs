@@ -160,12 +160,13 @@ impl Executive {
         match task {
             WatchedTask::Motion => r.task.motion.is_some(),
             WatchedTask::Tool => r.tool.acting(),
+            WatchedTask::Request => r.task.motion.is_some() && r.task.pending.is_some(),
         }
     }
 
     /// Runs the tasks until robot `robot`'s `task` is at rest; returns when
     /// that happened [s] (`now` if it was not running).
-    fn wait_task(
+    pub(super) fn wait_task(
         &mut self,
         robot: usize,
         task: WatchedTask,
@@ -185,7 +186,7 @@ impl Executive {
 
     /// Runs the tasks until robot `robot`'s `task` is at rest or the clock
     /// reaches `until`; returns the time reached [s].
-    fn wait_task_until(
+    pub(super) fn wait_task_until(
         &mut self,
         robot: usize,
         task: WatchedTask,

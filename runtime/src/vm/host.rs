@@ -133,6 +133,11 @@ pub enum WatchedTask {
     Motion,
     /// its tool action (OUVRIR, FERMER, ECARTER, ACTIONNER … JUSQUA)
     Tool,
+    /// the request to its running motion (ARRETER, DEPLACER IMMEDIAT,
+    /// FIXER IMMEDIAT VITESSE) that its motion task has not taken yet: a
+    /// statement with another request waits (through [`Host::busy`]) for
+    /// the motion task's next activation instead of replacing it
+    Request,
 }
 
 /// What runs physical statements for the VM.

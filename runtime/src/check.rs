@@ -170,6 +170,7 @@ pub fn check(files: &[&File], opts: &CheckOptions) -> Checked {
         frames: Vec::new(),
         top_units: HashMap::new(),
         cur_unit: None,
+        when_stmt: None,
     };
     // Top-level units of every file, for EXT matching.
     let mut tops = Vec::new();
@@ -247,6 +248,9 @@ struct Frame {
     /// QUAND labels (for ACTIVER) and CODEBUT block names.
     when_labels: FastMap<String, Span>,
     blocks: FastMap<String, Span>,
+    /// labels defined inside a QUAND's statement: the span of that QUAND
+    /// (the innermost); a jump may not cross a QUAND's statement
+    in_when: FastMap<String, Span>,
 }
 
 struct Checker<'o> {
@@ -255,6 +259,9 @@ struct Checker<'o> {
     frames: Vec<Frame>,
     top_units: HashMap<String, UnitId>,
     cur_unit: Option<UnitId>,
+    /// the QUAND whose statement is being checked (innermost): RETOUR and
+    /// jumps out of it are refused (check/labels.rs)
+    when_stmt: Option<Span>,
 }
 
 impl Checker<'_> {

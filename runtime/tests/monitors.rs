@@ -339,20 +339,123 @@ fn the_same_run_with_monitors_gives_the_same_bytes() {
     assert!(a == b, "two runs differ");
 }
 
+/// The printed `word time` lines as (word, time).
+fn stamps(r: &Run) -> Vec<(String, f64)> {
+    lines(r)
+        .into_iter()
+        .map(|l| (l[0].clone(), num(&l[1])))
+        .collect()
+}
+
 #[test]
-fn a_monitor_inside_a_quand_statement_is_refused_at_its_line() {
+fn a_blocking_motion_in_a_quand_statement_leaves_the_processor_to_the_other_tasks() {
+    // A fires at 0.06 s and moves robot 1 for ~0.5 s: meanwhile the QUAND
+    // B fires on time and the background task runs its loop
+    let r = run_src(
+        "PROGRAMME W;\nREEL T0;\nDEBUT\nT0 := TEMPS;\n\
+         A: QUAND TEMPS > T0 + 0.05 => DEBUT DEPLACER AXE 1 DE 0.5; ECRIRE \"a \", TEMPS; FIN;\n\
+         B: QUAND TEMPS > T0 + 0.1 => ECRIRE \"b \", TEMPS;\n\
+         TANTQUE TEMPS < T0 + 0.3 FAIRE FINFAIRE;\nECRIRE \"bg \", TEMPS;\n\
+         PAUSE NON EN_DEPL(1) ET TEMPS > T0 + 0.4 -> ECRIRE \"fin \", TEMPS; FINPAUSE;\nFIN;\n",
+        &[],
+    );
+    assert!(r.ok, "{}", r.stderr);
+    let s = stamps(&r);
+    let words: Vec<&str> = s.iter().map(|(w, _)| w.as_str()).collect();
+    assert_eq!(words, ["b", "bg", "a", "fin"], "{}", r.stdout);
+    assert!(s[0].1 > 0.1 && s[0].1 < 0.12 + 1e-3, "{}", r.stdout);
+    assert!(s[1].1 > 0.3 && s[1].1 < 0.3 + 1e-3, "{}", r.stdout);
+    // A's statement went on when its motion ended
+    let m = motion_rows(&r);
+    assert_eq!(m.len(), 1);
+    assert!((s[2].1 - m[0].3).abs() < 1e-3, "{} {m:?}", r.stdout);
+    assert!(m[0].1 > 0.06 - 1e-3 && m[0].1 < 0.06 + 1e-3, "{m:?}");
+}
+
+#[test]
+fn a_pause_in_a_quand_statement_waits_a_period_a_round() {
+    // the PAUSE of A's statement looks at its guard every 20 ms and lets
+    // the background task run in between
+    let r = run_src(
+        "PROGRAMME W;\nREEL T0;\nDEBUT\nT0 := TEMPS;\n\
+         A: QUAND TEMPS > T0 + 0.05 => PAUSE TEMPS > T0 + 0.2 -> ECRIRE \"p \", TEMPS; FINPAUSE;\n\
+         TANTQUE TEMPS < T0 + 0.1 FAIRE FINFAIRE;\nECRIRE \"bg \", TEMPS;\n\
+         TANTQUE TEMPS < T0 + 0.3 FAIRE FINFAIRE;\nECRIRE \"fin \", TEMPS;\nFIN;\n",
+        &[],
+    );
+    assert!(r.ok, "{}", r.stderr);
+    let s = stamps(&r);
+    let words: Vec<&str> = s.iter().map(|(w, _)| w.as_str()).collect();
+    assert_eq!(words, ["bg", "p", "fin"], "{}", r.stdout);
+    assert!(s[0].1 < 0.1 + 1e-3, "{}", r.stdout);
+    assert!(s[1].1 > 0.2 && s[1].1 <= 0.2 + PERIOD + 1e-3, "{}", r.stdout);
+}
+
+#[test]
+fn a_jusqua_inside_a_quand_statement_stops_its_motion() {
     let r = run_src(
         "PROGRAMME N;\nDEBUT\n\
-         A: QUAND TEMPS > 0.01 => DEPLACER AXE 1 DE 0.2 JUSQUA AXE(1, 1) > 0.1;\n\
+         A: QUAND TEMPS > 0.01 => DEBUT DEPLACER AXE 1 DE 0.4 JUSQUA AXE(1, 1) > 0.1; ECRIRE \"a \", AXE(1, 1); FIN;\n\
+         PAUSE TEMPS > 1 -> ECRIRE \"fin \", TEMPS; FINPAUSE;\nFIN;\n",
+        &[],
+    );
+    assert!(r.ok, "{}", r.stderr);
+    let s = stamps(&r);
+    assert_eq!(s.len(), 2, "{}", r.stdout);
+    assert_eq!(s[0].0, "a");
+    // stopped past 0.1 rad, well short of 0.4
+    assert!(s[0].1 > 0.1 && s[0].1 < 0.3, "{}", r.stdout);
+    let m = motion_rows(&r);
+    assert_eq!(m[0].4, Some(3), "{m:?}");
+}
+
+#[test]
+fn a_monitor_in_a_procedure_called_from_a_quand_statement_is_refused_at_its_line() {
+    let r = run_src(
+        "PROGRAMME N;\n\
+         PROCEDURE P;\nDEBUT\nDEPLACER AXE 1 DE 0.2 JUSQUA AXE(1, 1) > 0.1;\nFIN;\n\
+         DEBUT\n\
+         A: QUAND TEMPS > 0.01 => P;\n\
          DEPLACER AXE 1 DE 0.5;\nFIN;\n",
         &[],
     );
     assert!(!r.ok);
     assert!(
-        r.stderr.contains("main.lm:3:")
-            && r.stderr
-                .contains("a JUSQUA or QUAND inside a QUAND's statement is not implemented yet"),
+        r.stderr.contains("main.lm:4:")
+            && r.stderr.contains(
+                "a JUSQUA or QUAND in a condition, or in a procedure called from a QUAND's statement is not implemented yet"
+            ),
         "{}",
         r.stderr
     );
+}
+
+#[test]
+fn retour_and_jumps_across_a_quand_statement_are_compile_errors() {
+    let r = run_src(
+        "PROGRAMME N;\n\
+         PROCEDURE P;\nDEBUT\nA: QUAND TEMPS > 0.01 => RETOUR;\nFIN;\n\
+         DEBUT\n\
+         B: QUAND TEMPS > 0.01 => DEBUT ALLERA FIN1; L: ECRIRE \"x\"; ALLERA L; FIN;\n\
+         ALLERA L;\n\
+         FIN1: P;\nFIN;\n",
+        &[],
+    );
+    assert!(!r.ok);
+    let e = &r.stderr;
+    assert!(
+        e.contains("main.lm:4:26: error: RETOUR inside the statement of a QUAND"),
+        "{e}"
+    );
+    assert!(
+        e.contains("main.lm:7:39: error: ALLERA FIN1 leaves the statement of a QUAND"),
+        "{e}"
+    );
+    assert!(
+        e.contains("main.lm:8:8: error: ALLERA L enters the statement of a QUAND"),
+        "{e}"
+    );
+    assert!(e.contains("help: "), "{e}");
+    // ALLERA L inside B's own statement is fine: three errors in all
+    assert_eq!(e.matches(": error:").count(), 3, "{e}");
 }

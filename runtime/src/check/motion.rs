@@ -39,7 +39,7 @@ impl Checker<'_> {
                 MoveOptKind::NoWait => {}
                 MoveOptKind::When { cond, body } => {
                     self.cond(cond, "the condition of QUAND");
-                    self.stmt(body);
+                    self.when_body(o.span, body);
                 }
             }
         }

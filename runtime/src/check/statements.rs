@@ -120,9 +120,22 @@ impl Checker<'_> {
                         l.span,
                         format!("the label `{}` is not defined in this unit", l.text),
                     );
+                } else if !l.text.is_empty() {
+                    self.jump_within_when(l);
                 }
             }
-            StmtKind::Return(v) => self.ret(s.span, v.as_ref()),
+            StmtKind::Return(v) => {
+                if let Some(q) = self.when_stmt {
+                    let d = Diagnostic::error(s.span, "RETOUR inside the statement of a QUAND")
+                        .with_label(q, "this QUAND's statement runs as a task of its own")
+                        .with_note(
+                            "help: the statement ends by itself; to leave the unit, test a \
+                             variable the QUAND sets after its statement",
+                        );
+                    self.out.diagnostics.push(d);
+                }
+                self.ret(s.span, v.as_ref())
+            }
             StmtKind::Write { items, target } => {
                 for it in items {
                     let t = self.expr(it);
@@ -215,7 +228,7 @@ impl Checker<'_> {
             }
             StmtKind::When { cond, body } => {
                 self.cond(cond, "the condition of QUAND");
-                self.stmt(body);
+                self.when_body(s.span, body);
             }
             StmtKind::Enable(l) | StmtKind::Disable(l) => {
                 let known = self

@@ -129,6 +129,12 @@ pub struct Machine<'a> {
     /// where a monitor's evaluation failed (unit, one past the op): the
     /// error is reported there, not where the background task was
     fault: Option<(u32, u32)>,
+    /// the fired QUAND running its statement has to wait: it gives the
+    /// processor back (`machine/monitor.rs`)
+    suspend: Option<monitor::Suspend>,
+    /// the running monitor's unit depth and period
+    monitor_depth: usize,
+    monitor_period: f64,
 }
 
 // The stack macros, one set for the dispatch loop and for `cold::slow`
@@ -436,6 +442,9 @@ impl<'a> Machine<'a> {
             spare: monitor::Context::default(),
             monitor_words: 0,
             fault: None,
+            suspend: None,
+            monitor_depth: 0,
+            monitor_period: 0.0,
         }
     }
 

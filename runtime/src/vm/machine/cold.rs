@@ -277,6 +277,11 @@ impl Machine<'_> {
             Op::Physical(d) => {
                 self.count = count;
                 self.physical(unit, pc, d, &b)?;
+                if self.suspend.is_some() {
+                    // a QUAND's statement waits: its monitor gives the
+                    // processor back and goes on from here later
+                    return Ok(Flow::End);
+                }
             }
             Op::WrS(k) => self
                 .line
@@ -594,6 +599,13 @@ impl Machine<'_> {
                             return Err(ErrorKind::ZeroStep);
                         }
                         self.s.push((if s > 0.0 { v <= l } else { v >= l }) as u64)
+                    }
+                    O::Yield if self.may_suspend() => {
+                        // a PAUSE round of a QUAND's statement found no true
+                        // guard: the next round at the monitor's next period
+                        let now = count as f64 / self.config.controller_ips + self.waited;
+                        self.suspend = Some(monitor::Suspend::until(now + self.monitor_period));
+                        return Ok(Flow::End);
                     }
                     O::Yield => budget!(self, count),
                     O::WrI => {

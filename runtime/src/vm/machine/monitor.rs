@@ -40,6 +40,58 @@ impl Context {
     }
 }
 
+/// Why a fired QUAND's statement gave the processor back, and how it
+/// goes on.
+#[derive(Debug)]
+pub(super) struct Suspend {
+    wake: Wake,
+    /// the physical statement found its robot busy: it is handed again
+    redo: bool,
+}
+
+#[derive(Clone, Copy, Debug)]
+enum Wake {
+    /// the task (a robot's motion, its tool action, a request) is at rest
+    Task(Watch),
+    /// the clock reaches this instant [s] (the next round of a PAUSE)
+    At(f64),
+}
+
+impl Suspend {
+    /// Waits for the task `watch` names, then goes on after the statement.
+    pub(super) fn after(watch: Watch) -> Suspend {
+        Suspend {
+            wake: Wake::Task(watch),
+            redo: false,
+        }
+    }
+
+    /// Waits for the task `watch` names, then hands the statement again.
+    pub(super) fn redo(watch: Watch) -> Suspend {
+        Suspend {
+            wake: Wake::Task(watch),
+            redo: true,
+        }
+    }
+
+    /// Goes on at instant `t` [s].
+    pub(super) fn until(t: f64) -> Suspend {
+        Suspend {
+            wake: Wake::At(t),
+            redo: false,
+        }
+    }
+}
+
+/// A fired QUAND's statement that waits: its stacks and where it goes on
+/// (its unit's code, with the bases of its monitor).
+#[derive(Debug)]
+pub(super) struct Resume {
+    ctx: Context,
+    pc: u32,
+    wake: Wake,
+}
+
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub(super) enum Kind {
     /// `JUSQUA c`: stops the motion when c is true
@@ -49,7 +101,7 @@ pub(super) enum Kind {
 }
 
 /// One monitor task: ENDORMI until its clock reaches `next`, then PRET.
-#[derive(Clone, Debug)]
+#[derive(Debug)]
 pub(super) struct Monitor {
     pub(super) kind: Kind,
     /// the motion it belongs to: the robot (1-based) and the motion's number
@@ -78,6 +130,9 @@ pub(super) struct Monitor {
     pub(super) late: bool,
     /// DESACTIVER'd: its evaluations are skipped
     pub(super) active: bool,
+    /// fired, its statement waiting (a blocking motion or tool action, a
+    /// PAUSE): it goes on from there when it wakes
+    pub(super) resume: Option<Box<Resume>>,
 }
 
 impl Monitor {
@@ -110,9 +165,12 @@ impl Machine<'_> {
     /// again while it still runs is restarted (with the values its guard's
     /// variables have now).
     pub(super) fn start_monitor(&mut self, m: Monitor) -> Result<(), ErrorKind> {
-        if self.in_monitor {
+        // a QUAND's statement may start monitors (they end with the unit
+        // the QUAND belongs to), not a condition or a procedure it calls
+        if self.in_monitor && !self.may_suspend() {
             return Err(ErrorKind::NotAvailable {
-                what: "a JUSQUA or QUAND inside a QUAND's statement".into(),
+                what: "a JUSQUA or QUAND in a condition, or in a procedure called from a QUAND's statement"
+                    .into(),
             });
         }
         self.monitors
@@ -121,10 +179,34 @@ impl Machine<'_> {
         Ok(())
     }
 
+    /// Whether the running task may give the processor back to wait: a
+    /// fired QUAND's statement, not inside a procedure it called (the
+    /// memory areas are stacks: a procedure's locals must be freed before
+    /// another task's call allocates above them).
+    pub(super) fn may_suspend(&self) -> bool {
+        self.in_monitor && self.fired && self.calls.is_empty()
+    }
+
+    /// The unit depth the monitors a statement starts end with: the
+    /// background task's call depth, or the depth of the QUAND whose
+    /// statement starts them.
+    pub(super) fn task_depth(&self) -> usize {
+        if self.in_monitor {
+            self.monitor_depth
+        } else {
+            self.calls.len()
+        }
+    }
+
     /// Whether a monitor's clock is at `now` (a sample of simulated time
-    /// reached by the sum of two clocks may be an ulp short).
-    fn is_due(m: &Monitor, now: f64) -> bool {
-        m.active && m.next <= now + 1e-9 * m.period
+    /// reached by the sum of two clocks may be an ulp short), or, for a
+    /// waiting statement, whether what it waits for has come.
+    fn is_due(&self, m: &Monitor, now: f64) -> bool {
+        match m.resume.as_deref().map(|r| r.wake) {
+            Some(Wake::At(t)) => t <= now + 1e-9 * m.period,
+            Some(Wake::Task(w)) => !self.host.watch_running(&w),
+            None => m.active && m.next <= now + 1e-9 * m.period,
+        }
     }
 
     /// The ready monitor of highest priority now.
@@ -133,17 +215,22 @@ impl Machine<'_> {
         let first = |k: Kind| {
             self.monitors
                 .iter()
-                .position(|m| m.kind == k && Self::is_due(m, now))
+                .position(|m| m.kind == k && self.is_due(m, now))
         };
         first(Kind::Until).or_else(|| first(Kind::When))
     }
 
-    /// When the next monitor is due [s] (∞: none).
+    /// When the next monitor is due [s] (∞: none). A statement waiting for
+    /// a task is looked at after each of the host's activations.
     pub(super) fn next_monitor(&self) -> f64 {
         self.monitors
             .iter()
-            .filter(|m| m.active)
-            .map(|m| m.next)
+            .filter_map(|m| match m.resume.as_deref().map(|r| r.wake) {
+                Some(Wake::At(t)) => Some(t),
+                Some(Wake::Task(w)) if self.host.watch_running(&w) => Some(self.host.next_event()),
+                Some(Wake::Task(_)) => Some(self.time()),
+                None => m.active.then_some(m.next),
+            })
             .fold(f64::INFINITY, f64::min)
     }
 
@@ -187,27 +274,48 @@ impl Machine<'_> {
     /// returns whether it lives on.
     fn evaluate(&mut self, m: &mut Monitor) -> Result<bool, ErrorKind> {
         let due = m.next;
-        let mut ctx = std::mem::take(&mut self.spare);
+        // a fired QUAND whose statement waited goes on where it was
+        let resumed = m.resume.take();
+        let again = resumed.is_some();
+        let (mut ctx, start) = match resumed {
+            Some(r) => (r.ctx, r.pc),
+            None => (std::mem::take(&mut self.spare), m.block),
+        };
         self.swap_context(&mut ctx);
         self.in_monitor = true;
-        self.outcome = None;
-        self.fired = false;
+        self.outcome = again.then_some(true);
+        self.fired = again;
+        self.monitor_depth = m.depth;
+        self.monitor_period = m.period;
         // the monitor's words are the processor's time, but not the
         // background task's counter: they go to `waited`
         let count = self.count;
-        let (result, unit, pc) = self.exec(m.unit, m.block, m.bases);
+        let (result, unit, pc) = self.exec(m.unit, start, m.bases);
         let words = self.count - count;
         self.count = count;
         self.monitor_words += words;
         self.waited += words as f64 / self.config.controller_ips;
         self.in_monitor = false;
         self.swap_context(&mut ctx);
-        ctx.clear();
-        self.spare = ctx;
+        let suspend = self.suspend.take();
         if let Err(e) = result {
             self.fault = Some((unit, pc));
             return Err(e);
         }
+        if let Some(s) = suspend {
+            // its statement waits: the monitor keeps its stacks and goes
+            // on from the op after the wait (or from the physical statement
+            // again when its robot was busy); other tasks run meanwhile
+            let pc = if s.redo { pc - 1 } else { pc };
+            m.resume = Some(Box::new(Resume {
+                ctx,
+                pc,
+                wake: s.wake,
+            }));
+            return Ok(true);
+        }
+        ctx.clear();
+        self.spare = ctx;
         let value = self
             .outcome
             .take()
@@ -326,10 +434,34 @@ impl Machine<'_> {
     /// The program has ended: its statement-level QUANDs end with it; the
     /// monitors of the motions it left running go on until those end.
     pub(super) fn finish_monitors(&mut self) -> Result<(), ErrorKind> {
-        self.monitors.retain(|m| m.motion.is_some());
+        // a QUAND whose statement is under way finishes it, as the motions
+        // the program left running do
+        self.monitors
+            .retain(|m| m.motion.is_some() || m.resume.is_some());
         self.reap();
-        while let Some(watch) = self.monitors.first().and_then(Monitor::watch) {
-            self.hold(watch)?;
+        while let Some(m) = self.monitors.first() {
+            let wake = m.resume.as_deref().map(|r| r.wake);
+            match (m.watch(), wake) {
+                (_, Some(Wake::Task(w))) | (Some(w), None) => self.hold(w)?,
+                (_, Some(Wake::At(t))) => {
+                    // nothing else runs: the clock goes to its next round
+                    let now = self.time();
+                    if t > now {
+                        self.waited += t - now;
+                    }
+                    self.host.advance(self.time())?;
+                    self.refresh_robots();
+                    self.run_monitors()?;
+                    if self.time() > self.config.max_time {
+                        return Err(ErrorKind::MaxTime {
+                            seconds: self.config.max_time,
+                        });
+                    }
+                }
+                (None, None) => break,
+            }
+            self.monitors
+                .retain(|m| m.motion.is_some() || m.resume.is_some());
             self.reap();
         }
         Ok(())

@@ -81,7 +81,7 @@ impl Machine<'_> {
                     motion: None,
                     task: WatchedTask::Motion,
                     label: label.clone(),
-                    depth: self.calls.len(),
+                    depth: self.task_depth(),
                     unit,
                     block: block(0)?,
                     bases: *b,
@@ -90,6 +90,7 @@ impl Machine<'_> {
                     next: self.time(),
                     late: false,
                     active: true,
+                    resume: None,
                 };
                 self.start_monitor(m)?;
                 self.run_monitors()?;
@@ -138,6 +139,12 @@ impl Machine<'_> {
             // the robot still runs its last motion: wait for it here, the
             // monitors getting their turns, then hand the statement again
             match self.host.busy() {
+                Some(watch) if self.may_suspend() => {
+                    // in a QUAND's statement: its monitor waits, the
+                    // statement handed again when it goes on
+                    self.suspend = Some(super::monitor::Suspend::redo(watch));
+                    return Ok(());
+                }
                 Some(watch) => self.hold(watch)?,
                 None => break took,
             }
@@ -160,7 +167,7 @@ impl Machine<'_> {
         // a new motion of the robot ends the monitors of its last one
         self.reap();
         let motion = Some((watch.robot, self.host.motion_of(watch.robot)));
-        let (depth, now) = (self.calls.len(), self.time());
+        let (depth, now) = (self.task_depth(), self.time());
         let monitor = |kind, block| Monitor {
             kind,
             motion,
@@ -175,6 +182,7 @@ impl Machine<'_> {
             next: now,
             late: false,
             active: true,
+            resume: None,
         };
         let mut started = Vec::new();
         if let Some(k) = m.until {
@@ -189,6 +197,9 @@ impl Machine<'_> {
         if m.no_wait {
             self.run_monitors()?;
             self.limit = self.event_limit();
+            Ok(())
+        } else if self.may_suspend() {
+            self.suspend = Some(super::monitor::Suspend::after(watch));
             Ok(())
         } else {
             self.hold(watch)

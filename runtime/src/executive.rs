@@ -13,6 +13,7 @@
 //! torque limits (RNEA); a violation stops the robot with an error at the
 //! statement's line, and the trace is kept up to it.
 
+pub mod channel;
 mod cartesian;
 mod circle;
 pub mod contacts;
@@ -44,7 +45,9 @@ use crate::robot::arm::Arm;
 use crate::robot::racord::{AxisError, IdealAxes};
 use crate::robot::{AxisLevel, AxisSample, DynamicsWorkspace, IkConfig, JointVec, MAX_JOINTS};
 use crate::vm::host::{Watch, WatchedTask};
-use crate::vm::{ErrorKind, Host, PhysicalRequest, SensorValue, StopFlag};
+use crate::vm::{
+    ChannelData, ChannelType, ErrorKind, Host, PhysicalRequest, SensorValue, StopFlag,
+};
 pub use error::{JointRef, MotionError, Quantity, SampleAt};
 use path_motion::{Law, PathKind};
 pub use scheduler::MotionTask;
@@ -205,6 +208,9 @@ pub struct Executive {
     busy: Option<Watch>,
     /// the collision world, what a contact does, contacts and clearances
     pub contacts: contacts::Contacts,
+    /// the ESVOIE channels and their devices (`ECRIRE/LIRE … SUR VOIE`,
+    /// `SIGN_…`)
+    pub channels: channel::Channels,
     /// cartesian limits and VIA radii of the robots (Motion II)
     pub paths: joint_path::PathSettings,
     ik: IkConfig,
@@ -306,6 +312,7 @@ impl Executive {
             stop: StopFlag::new(),
             paths: joint_path::PathSettings::for_cell(cell),
             contacts: contacts::Contacts::for_cell(cell),
+            channels: channel::Channels::for_cell(cell),
             ik: IkConfig::default(),
             ws: DynamicsWorkspace::default(),
         }
@@ -719,6 +726,28 @@ impl Host for Executive {
     ) -> Option<Result<SensorValue, ErrorKind>> {
         self.read_sensor(s, args, now)
             .map(|r| r.map_err(ErrorKind::from))
+    }
+
+    fn channel_read(
+        &mut self,
+        channel: i64,
+        want: ChannelType,
+        now: Real,
+    ) -> Result<ChannelData, ErrorKind> {
+        self.channels
+            .read(channel, want, now)
+            .map_err(|e| MotionError::Channel(e).into())
+    }
+
+    fn channel_write(
+        &mut self,
+        channel: i64,
+        value: ChannelData,
+        now: Real,
+    ) -> Result<(), ErrorKind> {
+        self.channels
+            .write(channel, value, now)
+            .map_err(|e| MotionError::Channel(e).into())
     }
 
     fn robot_pose(&self, robot: u32) -> Option<Iso3> {

@@ -22,7 +22,9 @@ pub mod world;
 
 pub use error::{ErrorKind, RuntimeError};
 pub use files::FilePolicy;
-pub use host::{Host, HostError, HostFailure, NoHost, PhysicalRequest, SensorValue};
+pub use host::{
+    ChannelData, ChannelType, Host, HostError, HostFailure, NoHost, PhysicalRequest, SensorValue,
+};
 pub use machine::RunSummary;
 pub use program::Program;
 pub use stop::StopFlag;

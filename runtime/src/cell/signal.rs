@@ -28,6 +28,11 @@ pub struct ChannelSection {
     /// `[[time, value], ...]`, time [s] non-decreasing.
     #[serde(default)]
     pub script: Vec<(f64, toml::Value)>,
+    /// Or a device served by another process: `[program, args...]`, the
+    /// program's path relative to the cell file (docs/decisions-tools.md,
+    /// "ESVOIE").
+    #[serde(default)]
+    pub command: Option<Vec<String>>,
 }
 
 /// One value of a channel.
@@ -50,6 +55,33 @@ pub struct Channel {
     pub kind: ChannelKind,
     /// (time [s], value), time non-decreasing.
     pub script: Vec<(f64, ChannelValue)>,
+    /// the process that serves the channel: its program (resolved against
+    /// the cell's folder) and arguments; `None` for a scripted channel
+    pub command: Option<(std::path::PathBuf, Vec<String>)>,
+}
+
+impl ChannelKind {
+    /// The LM type of the channel's values, for messages.
+    pub fn keyword(self) -> &'static str {
+        match self {
+            ChannelKind::Boolean => "BOOLEEN",
+            ChannelKind::Integer => "ENTIER",
+            ChannelKind::Real => "REEL",
+            ChannelKind::Vector => "VECTEUR",
+            ChannelKind::Transform => "TRSF",
+        }
+    }
+}
+
+/// A value of `kind` written in a cell file (a script's, or what an
+/// actuator sets), or `None` when it is not one.
+pub fn toml_value(kind: ChannelKind, v: &toml::Value) -> Option<ChannelValue> {
+    value(kind, v)
+}
+
+/// What a value of `kind` is written as in a cell file, for messages.
+pub fn expected_value(kind: ChannelKind) -> &'static str {
+    expected(kind)
 }
 
 fn numbers(v: &toml::Value) -> Option<Vec<f64>> {
@@ -133,11 +165,33 @@ pub(crate) fn check_channels(ctx: &Ctx, raw: &[ChannelSection]) -> Result<Vec<Ch
                 .ok_or_else(|| ctx.invalid(format!("{key}.script[{k}][1]"), expected(c.kind), v))?;
             script.push((t, parsed));
         }
+        let command = match &c.command {
+            None => None,
+            Some(_) if !c.script.is_empty() => {
+                return Err(ctx.invalid(
+                    format!("{key}.command"),
+                    "either a script or a command, not both",
+                    "a command beside a script",
+                ))
+            }
+            Some(words) => {
+                let Some((program, args)) = words.split_first() else {
+                    return Err(ctx.invalid(
+                        format!("{key}.command"),
+                        "[program, arguments...]",
+                        "[]",
+                    ));
+                };
+                let program = ctx.existing_path(&format!("{key}.command"), program.as_ref())?;
+                Some((program, args.to_vec()))
+            }
+        };
         out.push(Channel {
             number: c.number,
             name: c.name.clone(),
             kind: c.kind,
             script,
+            command,
         });
     }
     Ok(out)

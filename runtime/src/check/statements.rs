@@ -144,6 +144,14 @@ impl Checker<'_> {
                     }
                 }
                 self.io_target(target, true);
+                if let IoTarget::Channels(chs) = target {
+                    for it in items {
+                        if matches!(it.kind, ExprKind::Str(_)) {
+                            self.error(it.span, "a channel carries values: a string cannot be written SUR VOIE");
+                        }
+                    }
+                    self.channel_pairs(s.span, "ECRIRE", "values", items.len(), chs.len(), true);
+                }
             }
             StmtKind::Read { targets, source } => {
                 for t in targets {
@@ -153,6 +161,9 @@ impl Checker<'_> {
                     }
                 }
                 self.io_target(source, false);
+                if let IoTarget::Channels(chs) = source {
+                    self.channel_pairs(s.span, "LIRE", "variables", targets.len(), chs.len(), false);
+                }
             }
             StmtKind::Rewind(f) => {
                 self.file_name(f);
@@ -313,6 +324,33 @@ impl Checker<'_> {
             }
             (_, None) => {}
         }
+    }
+
+    /// `ECRIRE items SUR VOIE chs` / `LIRE vars SUR VOIE chs`: one value
+    /// per channel (paired in order), or every value on one channel in turn,
+    /// or (ECRIRE) one value on every channel (docs/decisions-tools.md).
+    fn channel_pairs(
+        &mut self,
+        span: Span,
+        what: &str,
+        things: &str,
+        n: usize,
+        chans: usize,
+        writing: bool,
+    ) {
+        if n == chans || chans == 1 || (writing && n == 1) {
+            return;
+        }
+        let d = Diagnostic::error(
+            span,
+            format!("{what} of {n} {things} SUR VOIE {chans} channels: they are taken in pairs"),
+        )
+        .with_note(if writing {
+            "help: give one value per channel, one channel for all the values, or one value for all the channels"
+        } else {
+            "help: give one variable per channel, or one channel for all the variables"
+        });
+        self.out.diagnostics.push(d);
     }
 
     pub(super) fn io_target(&mut self, t: &IoTarget, writing: bool) {

@@ -176,6 +176,22 @@ impl UnitCompiler<'_> {
                 (_, crate::lme::object::UnitKind::Program) => self.em.op(O::Halt, 0),
                 _ => self.em.op(O::Ret, 0),
             },
+            StmtKind::Write {
+                items,
+                target: IoTarget::Channels(chs),
+            } => {
+                // one write per (value, channel) pair: the channel number,
+                // the value, WRCHAN with the value's type (lm.md §6, ESVOIE)
+                let pairs = items.len().max(chs.len());
+                for k in 0..pairs {
+                    let it = &items[k.min(items.len() - 1)];
+                    let c = &chs[k.min(chs.len() - 1)];
+                    self.want(c, Type::Int)?;
+                    let t = self.expr(it)?;
+                    let t = if t == Type::Frame { Type::Trsf } else { t };
+                    self.em.op(O::WrChan, t.code() as u32);
+                }
+            }
             StmtKind::Write { items, target } => {
                 match target {
                     IoTarget::File(f)
@@ -206,12 +222,6 @@ impl UnitCompiler<'_> {
                     self.em.op(op, 0);
                 }
                 match target {
-                    IoTarget::Channels(chs) => {
-                        for c in chs {
-                            self.want(c, Type::Int)?;
-                        }
-                        self.em.op(O::WrChan, chs.len() as u32);
-                    }
                     IoTarget::File(f)
                         if matches!(self.checked.names.get(&f.span), Some(Resolution::Simul)) =>
                     {
@@ -226,13 +236,16 @@ impl UnitCompiler<'_> {
                     self.em.op(O::RdFile, 0);
                 }
                 if let IoTarget::Channels(chs) = source {
-                    for t in targets {
-                        self.addr(t)?;
-                    }
-                    for c in chs {
+                    // one read per (variable, channel) pair: the variable's
+                    // address, the channel number, RDCHAN with its type
+                    let pairs = targets.len().max(chs.len());
+                    for k in 0..pairs {
+                        let t = &targets[k.min(targets.len() - 1)];
+                        let c = &chs[k.min(chs.len() - 1)];
+                        let ty = self.addr(t)?;
                         self.want(c, Type::Int)?;
+                        self.em.op(O::RdChan, ty.code() as u32);
                     }
-                    self.em.op(O::RdChan, chs.len() as u32);
                     return Ok(());
                 }
                 for t in targets {

@@ -87,6 +87,9 @@ impl fmt::Display for SampleAt {
 pub enum MotionError {
     #[error("{what} is not implemented yet")]
     NotImplemented { what: String },
+    /// an ESVOIE channel could not be read or written
+    #[error(transparent)]
+    Channel(#[from] super::channel::ChannelError),
     /// what the statement asks cannot be done, and why
     #[error("{statement}: {reason}")]
     Statement { statement: String, reason: String },

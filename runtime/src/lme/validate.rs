@@ -70,7 +70,10 @@ pub fn validate_unit(u: &Unit) -> Result<(), LoadError> {
                 return Err(bad(i, format!("{a} array indices")))
             }
             ArgKind::Count
-                if matches!(ins.op, Opcode::LdInd | Opcode::StInd)
+                if matches!(
+                    ins.op,
+                    Opcode::LdInd | Opcode::StInd | Opcode::WrChan | Opcode::RdChan
+                )
                     && (a > 255 || Type::from_code(a as u8).is_none()) =>
             {
                 return Err(bad(i, format!("type code {a}")))

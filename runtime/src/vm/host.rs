@@ -107,6 +107,53 @@ pub enum SensorValue {
     Trsf(Iso3),
 }
 
+/// A value read from or written to an ESVOIE channel (lm.md §6:
+/// `ECRIRE/LIRE … SUR VOIE`, `SIGN_BOO` … `SIGN_TRSF`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum ChannelData {
+    Bool(bool),
+    Int(i64),
+    Real(f64),
+    Vec(Vec3),
+    Trsf(Iso3),
+}
+
+/// The type a channel read asks for (the variable's, or the SIGN_
+/// function's).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ChannelType {
+    Bool,
+    Int,
+    Real,
+    Vec,
+    Trsf,
+}
+
+impl ChannelType {
+    /// The LM type's keyword, for messages.
+    pub fn keyword(self) -> &'static str {
+        match self {
+            ChannelType::Bool => "BOOLEEN",
+            ChannelType::Int => "ENTIER",
+            ChannelType::Real => "REEL",
+            ChannelType::Vec => "VECTEUR",
+            ChannelType::Trsf => "TRSF",
+        }
+    }
+}
+
+impl ChannelData {
+    pub fn kind(&self) -> ChannelType {
+        match self {
+            ChannelData::Bool(_) => ChannelType::Bool,
+            ChannelData::Int(_) => ChannelType::Int,
+            ChannelData::Real(_) => ChannelType::Real,
+            ChannelData::Vec(_) => ChannelType::Vec,
+            ChannelData::Trsf(_) => ChannelType::Trsf,
+        }
+    }
+}
+
 /// A motion that the physical statement left running for the VM to watch:
 /// its stop condition (`JUSQUA c`, evaluated by a monitor every `period`
 /// while the robot moves, the robot stopped when c is true), its `QUAND`
@@ -246,6 +293,31 @@ pub trait Host {
     fn finish(&mut self, now: f64) -> Result<f64, ErrorKind> {
         let _ = now;
         Ok(0.0)
+    }
+    /// `LIRE v SUR VOIE channel`, `SIGN_…(channel)` at `now` [s]: a value of
+    /// type `want` from the channel (the ESVOIE devices of the cell).
+    fn channel_read(
+        &mut self,
+        channel: i64,
+        want: ChannelType,
+        now: f64,
+    ) -> Result<ChannelData, ErrorKind> {
+        let _ = (channel, want, now);
+        Err(ErrorKind::NotAvailable {
+            what: "ESVOIE channels (SUR VOIE) without a cell".into(),
+        })
+    }
+    /// `ECRIRE value SUR VOIE channel` at `now` [s].
+    fn channel_write(
+        &mut self,
+        channel: i64,
+        value: ChannelData,
+        now: f64,
+    ) -> Result<(), ErrorKind> {
+        let _ = (channel, value, now);
+        Err(ErrorKind::NotAvailable {
+            what: "ESVOIE channels (SUR VOIE) without a cell".into(),
+        })
     }
     /// A stop asked from outside the run (the operator; `lm run`'s
     /// signals through a [`super::StopFlag`]): its code, or `None`. The VM

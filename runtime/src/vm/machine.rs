@@ -1082,6 +1082,7 @@ impl<'a> Machine<'a> {
 
 // The machine's other parts, each an `impl Machine` of its own; declared
 // here, after the macros above, which they use.
+mod channel;
 mod cold;
 mod input;
 mod monitor;

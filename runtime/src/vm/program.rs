@@ -83,6 +83,9 @@ pub enum Op {
     CycEnd(u32),
     Physical(u32),
     WrS(u32),
+    /// ESVOIE: the value's / variable's type code
+    WrChan(u32),
+    RdChan(u32),
     Lier(bool),
     Delier(bool),
     Sensor(Sensor),
@@ -349,6 +352,8 @@ impl Program {
                     | O::Arreter
                     | O::Manuel
                     | O::Parallel => Op::Physical(a),
+                    O::WrChan => Op::WrChan(a),
+                    O::RdChan => Op::RdChan(a),
                     O::Lier => Op::Lier(a != 0),
                     O::Delier => Op::Delier(a != 0),
                     O::Sensor => Op::Sensor(Sensor::ALL[a as usize]),

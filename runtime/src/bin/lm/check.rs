@@ -27,6 +27,10 @@ pub struct CheckArgs {
     format: Format,
     #[arg(required = true)]
     files: Vec<PathBuf>,
+    /// the cell the program will run in: its channel names are ENTIER
+    /// constants (lm.md §6)
+    #[arg(long, value_name = "CELL")]
+    cell: Option<PathBuf>,
 }
 
 pub fn run(args: CheckArgs) -> ExitCode {
@@ -35,7 +39,17 @@ pub fn run(args: CheckArgs) -> ExitCode {
     } else {
         Depth::Check
     };
-    let mut c = compile_paths(&args.files, depth, &CheckOptions::default());
+    let opts = match &args.cell {
+        None => CheckOptions::default(),
+        Some(path) => match lm::cell::Cell::load(path, &lm::cell::CellOptions::from_env()) {
+            Ok(cell) => crate::compile::options_for_cell(&cell),
+            Err(e) => {
+                eprint!("{}", render::cell_error(&e));
+                return ExitCode::from(1);
+            }
+        },
+    };
+    let mut c = compile_paths(&args.files, depth, &opts);
     if depth == Depth::Check && !c.has_errors() {
         if let Some(d) = link_diagnostic(&c) {
             c.diagnostics.push(d);

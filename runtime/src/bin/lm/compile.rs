@@ -20,14 +20,30 @@ pub struct CompileArgs {
 /// Checks and compiles source files together (so units in one may call
 /// units in another), one object per file; diagnostics go to stderr.
 pub fn objects_of(files: &[PathBuf]) -> Result<Vec<ObjectFile>, ExitCode> {
-    objects_or_errors(files).map_err(|_| ExitCode::from(1))
+    objects_or_errors(files, &CheckOptions::default()).map_err(|_| ExitCode::from(1))
+}
+
+/// The checker's settings for programs run in `cell`: its channel names
+/// as predeclared ENTIER constants (lm.md §6), the front end knowing
+/// nothing of cells.
+pub fn options_for_cell(cell: &lm::cell::Cell) -> CheckOptions {
+    CheckOptions {
+        channels: cell
+            .channels
+            .iter()
+            .map(|c| (lm::syntax::keywords::fold(&c.name), c.number as i64))
+            .collect(),
+    }
 }
 
 /// The object files of `files`, or the errors that stopped them as (line,
 /// column, message) of the source (diagnostics are written to stderr either
 /// way).
-pub fn objects_or_errors(files: &[PathBuf]) -> Result<Vec<ObjectFile>, Vec<(u32, u32, String)>> {
-    let c = compile_paths(files, Depth::Check, &CheckOptions::default());
+pub fn objects_or_errors(
+    files: &[PathBuf],
+    opts: &CheckOptions,
+) -> Result<Vec<ObjectFile>, Vec<(u32, u32, String)>> {
+    let c = compile_paths(files, Depth::Check, opts);
     if !c.diagnostics.is_empty() {
         eprint!("{}", render::human(&c.sources, &c.diagnostics));
     }

@@ -492,6 +492,21 @@ pub fn run(args: RunArgs) -> ExitCode {
             }
         }
     }
+    // the cell first: its channel names are constants of the program
+    let cell_file = cell_path(&args);
+    let cell = match Cell::load(&cell_file, &CellOptions::from_env()) {
+        Ok(c) => {
+            // remarks of the loading (default flange, skipped visual meshes)
+            for n in &c.notes {
+                eprintln!("note: {n}");
+            }
+            c
+        }
+        Err(e) => {
+            eprint!("{}", lm::render::cell_error(&e));
+            return ExitCode::from(1);
+        }
+    };
     let is_exe = args.files.len() == 1 && args.files[0].extension().is_some_and(|e| e == "lmx");
     let exe = if is_exe {
         match read_input(&args.files[0]) {
@@ -509,7 +524,8 @@ pub fn run(args: RunArgs) -> ExitCode {
             }
         }
     } else {
-        let objects = match crate::compile::objects_or_errors(&args.files) {
+        let opts = crate::compile::options_for_cell(&cell);
+        let objects = match crate::compile::objects_or_errors(&args.files, &opts) {
             Ok(o) => o,
             Err(errors) => {
                 // the run never started, but a pipeline reading the report
@@ -545,20 +561,6 @@ pub fn run(args: RunArgs) -> ExitCode {
         })
         .unwrap_or(Path::new("."))
         .to_path_buf();
-    let cell_file = cell_path(&args);
-    let cell = match Cell::load(&cell_file, &CellOptions::from_env()) {
-        Ok(c) => {
-            // remarks of the loading (default flange, skipped visual meshes)
-            for n in &c.notes {
-                eprintln!("note: {n}");
-            }
-            c
-        }
-        Err(e) => {
-            eprint!("{}", lm::render::cell_error(&e));
-            return ExitCode::from(1);
-        }
-    };
     let mut exec = Executive::for_cell(&cell);
     // the rows go to the file as they are made, and the plot keeps a
     // bounded sample of them: a long run never holds its trace

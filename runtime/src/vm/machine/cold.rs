@@ -283,6 +283,14 @@ impl Machine<'_> {
                     return Ok(Flow::End);
                 }
             }
+            Op::WrChan(t) => {
+                self.count = count;
+                self.write_channel(t)?
+            }
+            Op::RdChan(t) => {
+                self.count = count;
+                self.read_channel(t, unit, &b)?
+            }
             Op::WrS(k) => self
                 .line
                 .extend_from_slice(prog.units[unit as usize].strings[k as usize].as_bytes()),
@@ -647,11 +655,6 @@ impl Machine<'_> {
                         };
                         self.line.clear();
                         tri!(r)
-                    }
-                    O::WrChan | O::RdChan => {
-                        return Err(ErrorKind::NotAvailable {
-                            what: "ESVOIE channels (SUR VOIE)".into(),
-                        })
                     }
                     O::WrSimul => {
                         return Err(ErrorKind::NotAvailable {

@@ -251,6 +251,11 @@ impl Machine<'_> {
                 self.ts.push(p);
                 return Ok(());
             }
+            Sensor::SignBoo
+            | Sensor::SignEnt
+            | Sensor::SignRee
+            | Sensor::SignVec
+            | Sensor::SignTrsf => return self.sign(s, args[0]),
             _ => {}
         }
         self.sync_host()?;

@@ -25,7 +25,7 @@ pub use executive::{Executive, ExecutiveSection};
 pub use manual::{Jog, Manual, ManualSection};
 pub use robot::{
     ActionTime, Actuator, CartesianLimits, CellRobot, ForceSensor, Gripper, RobotSection, Servo,
-    Via,
+    SetValue, Sets, SetsSection, Via,
 };
 pub use scene::{Camera, CameraSection, CellObject, ObjectSection, Tracking, Uncertainty};
 pub use signal::{Channel, ChannelKind, ChannelSection, ChannelValue};
@@ -525,6 +525,7 @@ impl Cell {
         let objects = scene::check_objects(&ctx, &raw.objects)?;
         let cameras = scene::check_cameras(&ctx, &raw.cameras, &objects)?;
         let channels = signal::check_channels(&ctx, &raw.channels)?;
+        signal::check_sets(&ctx, &raw.robots, &mut robots, &channels)?;
         let manual = match &raw.manual {
             Some(m) => m.check(&ctx)?,
             None => Manual::default(),

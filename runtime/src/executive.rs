@@ -734,6 +734,23 @@ impl Host for Executive {
         want: ChannelType,
         now: Real,
     ) -> Result<ChannelData, ErrorKind> {
+        // the force sensors' channels of lm.md §6 (2048 FX … 2053 MZ of
+        // robot 1, plus 128 per robot) come with force sensing
+        let k = channel - 2048;
+        if !self.channels.knows(channel)
+            && k >= 0
+            && k % 128 < 6
+            && ((k / 128) as usize) < self.robots.len()
+        {
+            let name = ["FX", "FY", "FZ", "MX", "MY", "MZ"][(k % 128) as usize];
+            return Err(MotionError::NotImplemented {
+                what: format!(
+                    "the force channel {channel} ({name} of robot {})",
+                    k / 128 + 1
+                ),
+            }
+            .into());
+        }
         self.channels
             .read(channel, want, now)
             .map_err(|e| MotionError::Channel(e).into())

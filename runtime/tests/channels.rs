@@ -89,6 +89,10 @@ fn unknown_channels_wrong_types_and_missing_values_are_errors_at_their_line() {
             "channel 12 (VERROU_1) carries BOOLEEN values: the ENTIER 2 (only 0 or 1) cannot be written to it",
         ),
         (
+            "ECRIRE SIGN_REE(2048 + 2);",
+            "the force channel 2050 (FZ of robot 1) is not implemented yet",
+        ),
+        (
             "ECRIRE SIGN_REE(MESURE);",
             "channel 16 (MESURE) has no value at t = 0.000 s: its script starts at 1.000 s",
         ),

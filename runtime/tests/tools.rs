@@ -690,3 +690,62 @@ fn a_second_request_to_a_running_motion_waits_for_the_motion_task_to_take_the_fi
     assert_eq!(m.len(), 2, "{}", r.report);
     assert_eq!(m[0]["stopped_by"], 9);
 }
+
+#[test]
+fn an_actuator_sets_a_channel_when_its_action_has_run_its_time() {
+    let root = root();
+    let default = std::fs::read_to_string(root.join("models/cells/default.toml")).unwrap();
+    let models = root.join("models").display().to_string();
+    let default = default.replace("\"../", &format!("\"{models}/"));
+    // the actuators right after the robot's sections, the channels at the end
+    let (robot, objects) = default.split_once("[[object]]").unwrap();
+    let cell = format!(
+        "{robot}\n[[robot.actuator]]\nname = \"visseuse\"\nparameters = [\"couple\", \"duree\"]\n\
+         time = \"duree\"\nsets = {{ channel = \"COUPLE\", value = \"couple\" }}\n\
+         [[robot.actuator]]\nname = \"souffle\"\ntime = 0.1\nsets = {{ channel = \"SOUFFLE_FAIT\", value = true }}\n\
+         \n[[object]]{objects}\n\
+         [[channel]]\nnumber = 30\nname = \"COUPLE\"\nkind = \"real\"\nscript = [[0.0, 0.0]]\n\
+         [[channel]]\nnumber = 31\nname = \"SOUFFLE_FAIT\"\nkind = \"boolean\"\nscript = [[0.0, false]]\n"
+    );
+    let dir = tempfile::tempdir().unwrap();
+    let cellp = dir.path().join("cell.toml");
+    std::fs::write(&cellp, &cell).unwrap();
+    let main = dir.path().join("main.lm");
+    std::fs::write(
+        &main,
+        "PROGRAMME P;\nDEBUT\n\
+         ECRIRE \"c0=\", SIGN_REE(COUPLE), \" s0=\", SIGN_BOO(SOUFFLE_FAIT);\n\
+         ACTIONNER OUTIL 2 SANS ATTENTE;\nECRIRE \"s1=\", SIGN_BOO(SOUFFLE_FAIT);\n\
+         ARRETER OUTIL;\nECRIRE \"s2=\", SIGN_BOO(SOUFFLE_FAIT);\n\
+         ACTIONNER OUTIL 1 AVEC [2.5, 0.5];\nECRIRE \"c1=\", SIGN_REE(COUPLE);\n\
+         ACTIONNER OUTIL 2;\nECRIRE \"s3=\", SIGN_BOO(SOUFFLE_FAIT);\nFIN;\n",
+    )
+    .unwrap();
+    let r = run_file(&main, &["--cell", &cellp.display().to_string()]);
+    ok(&r);
+    assert_eq!(one(&r, "c0"), 0.0);
+    assert_eq!(one(&r, "s0"), 0.0);
+    // not yet, and not at all for an action stopped before its time
+    assert_eq!(one(&r, "s1"), 0.0);
+    assert_eq!(one(&r, "s2"), 0.0);
+    // the parameter's value, and the cell's value, once the action ended
+    assert_eq!(one(&r, "c1"), 2.5);
+    assert_eq!(one(&r, "s3"), 1.0);
+
+    // a channel the cell does not have is an error at the key
+    let bad = cell.replace("channel = \"COUPLE\"", "channel = \"COUPLES\"");
+    std::fs::write(&cellp, bad).unwrap();
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_lm"))
+        .arg("check")
+        .arg(&main)
+        .arg("--cell")
+        .arg(&cellp)
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    let e = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        e.contains("sets.channel") && e.contains("COUPLES") && e.contains("COUPLE, SOUFFLE_FAIT"),
+        "{e}"
+    );
+}

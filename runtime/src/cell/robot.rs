@@ -86,6 +86,38 @@ pub struct ActuatorSection {
     /// how long one action lasts: seconds, or the name of the parameter
     /// that gives them
     pub time: toml::Value,
+    /// what the action sets when it ends: a channel of the cell and its
+    /// value (docs/decisions-tools.md)
+    #[serde(default)]
+    pub sets: Option<SetsSection>,
+}
+
+/// `sets = { channel = "NAME", value = … }` of an actuator as written.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SetsSection {
+    pub channel: String,
+    /// a value of the channel's kind, or the name of one of the actuator's
+    /// parameters (whose value is written)
+    pub value: toml::Value,
+}
+
+/// What an actuator's action sets when it has run its time.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Sets {
+    /// the channel's number (`[[channel]]`)
+    pub channel: u32,
+    pub value: SetValue,
+}
+
+/// The value an actuator sets.
+#[derive(Clone, Debug, PartialEq)]
+pub enum SetValue {
+    /// this value, of the channel's kind
+    Value(super::ChannelValue),
+    /// the value of parameter k (from 0) of the action, on a REEL channel
+    /// (or an ENTIER one, when it is whole)
+    Parameter(usize),
 }
 
 /// How long an action of an actuator lasts.
@@ -104,6 +136,9 @@ pub struct Actuator {
     pub number: u32,
     pub parameters: Vec<String>,
     pub time: ActionTime,
+    /// what the action sets at its end (filled in once the cell's channels
+    /// are known)
+    pub sets: Option<Sets>,
 }
 
 /// A checked gripper.
@@ -463,6 +498,7 @@ impl RobotSection {
                 number,
                 parameters: a.parameters.clone(),
                 time,
+                sets: None,
             });
         }
         let to_vec = |v: &[f64]| JointVec::from_slice(v).unwrap_or_else(|| chain.zero());

@@ -196,3 +196,68 @@ pub(crate) fn check_channels(ctx: &Ctx, raw: &[ChannelSection]) -> Result<Vec<Ch
     }
     Ok(out)
 }
+
+/// The `sets` of every robot's actuators, now that the channels are known:
+/// the channel by name, the value of its kind or a parameter's.
+pub(crate) fn check_sets(
+    ctx: &Ctx,
+    raw: &[super::RobotSection],
+    robots: &mut [super::CellRobot],
+    channels: &[Channel],
+) -> Result<(), CellError> {
+    use super::robot::{SetValue, Sets};
+    for (i, (r, robot)) in raw.iter().zip(robots.iter_mut()).enumerate() {
+        for (k, (a, actuator)) in r
+            .actuator
+            .iter()
+            .flatten()
+            .zip(robot.actuators.iter_mut())
+            .enumerate()
+        {
+            let Some(sets) = &a.sets else { continue };
+            let key = format!("robot[{i}].actuator[{k}].sets");
+            let Some(c) = channels
+                .iter()
+                .find(|c| c.name.eq_ignore_ascii_case(&sets.channel))
+            else {
+                let names: Vec<&str> = channels.iter().map(|c| c.name.as_str()).collect();
+                return Err(ctx.invalid(
+                    format!("{key}.channel"),
+                    match names.is_empty() {
+                        true => "the name of a [[channel]] of the cell (it has none)".to_string(),
+                        false => format!("the name of a [[channel]] ({})", names.join(", ")),
+                    },
+                    format!("\"{}\"", sets.channel),
+                ));
+            };
+            let param = sets
+                .value
+                .as_str()
+                .and_then(|p| a.parameters.iter().position(|q| q == p));
+            let value = match param {
+                Some(p) if matches!(c.kind, ChannelKind::Real | ChannelKind::Integer) => {
+                    SetValue::Parameter(p)
+                }
+                Some(_) => {
+                    return Err(ctx.invalid(
+                        format!("{key}.value"),
+                        format!("{} (channel {} is not a number channel)", expected(c.kind), c.name),
+                        &sets.value,
+                    ))
+                }
+                None => SetValue::Value(value(c.kind, &sets.value).ok_or_else(|| {
+                    ctx.invalid(
+                        format!("{key}.value"),
+                        format!("{}, or the name of one of the actuator's parameters", expected(c.kind)),
+                        &sets.value,
+                    )
+                })?),
+            };
+            actuator.sets = Some(Sets {
+                channel: c.number,
+                value,
+            });
+        }
+    }
+    Ok(())
+}

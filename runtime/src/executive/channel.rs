@@ -372,6 +372,11 @@ impl Channels {
         }
     }
 
+    /// Whether a device serves `channel`.
+    pub fn knows(&self, channel: i64) -> bool {
+        self.channels.iter().any(|(c, _)| c.number == channel)
+    }
+
     fn find(&self, channel: i64) -> Result<(ChannelInfo, usize), ChannelError> {
         self.channels
             .iter()
@@ -417,6 +422,34 @@ impl Channels {
             what: format!("{} cannot be", article(want.keyword())),
             verb: "read from",
         })
+    }
+
+    /// Sets `channel` to `value`, of its kind (checked when the cell was
+    /// loaded: what an actuator sets), at `now` [s].
+    pub fn set(
+        &mut self,
+        channel: i64,
+        value: &ChannelValue,
+        now: Real,
+    ) -> Result<(), ChannelError> {
+        let (info, d) = self.find(channel)?;
+        // a parameter's value on an ENTIER channel: whole, or refused
+        let value = match (value, info.kind) {
+            (ChannelValue::Real(x), ChannelKind::Integer) if x.fract() == 0.0 && x.abs() < 9e15 => {
+                ChannelValue::Integer(*x as i64)
+            }
+            (ChannelValue::Real(x), ChannelKind::Integer) => {
+                return Err(ChannelError::WrongType {
+                    channel,
+                    name: info.name.clone(),
+                    kind: info.kind.keyword(),
+                    what: format!("the REEL {x} cannot be"),
+                    verb: "set on",
+                })
+            }
+            (v, _) => v.clone(),
+        };
+        self.devices[d].write(&info, &value, now)
     }
 
     /// Writes `value` to `channel` at `now` [s].

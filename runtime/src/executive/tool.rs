@@ -12,7 +12,7 @@
 //! docs/decisions-tools.md.
 
 use super::*;
-use crate::cell::{ActionTime, Actuator};
+use crate::cell::{ActionTime, Actuator, ChannelValue, SetValue, Sets};
 use crate::collision::SolidId;
 use crate::lme::motion::Grip;
 use crate::vm::host::WatchedTask;
@@ -56,6 +56,9 @@ pub(super) struct ToolAction {
     line: u32,
     segment: u32,
     record: usize,
+    /// what the action sets when it has run its time: a channel and its
+    /// value (`[[robot.actuator]] sets`)
+    sets: Option<(i64, ChannelValue)>,
 }
 
 /// A robot's tool task and its tool's state.
@@ -129,8 +132,8 @@ impl Executive {
         } else {
             t = self.wait_tool(robot, t)?;
         }
-        let (kind, duration) = self.action_of(r, robot)?;
-        self.start_tool(robot, kind, duration, r.line, t)?;
+        let (kind, duration, sets) = self.action_of(r, robot)?;
+        self.start_tool(robot, kind, duration, sets, r.line, t)?;
         if r.desc.until.is_some() {
             let period = match r.desc.frequency {
                 None => self.config.trajectory_period,
@@ -171,7 +174,7 @@ impl Executive {
         &self,
         r: &PhysicalRequest,
         robot: usize,
-    ) -> Result<(ActionKind, Real), MotionError> {
+    ) -> Result<(ActionKind, Real, Option<(i64, ChannelValue)>), MotionError> {
         let tool = &self.robots[robot].tool;
         match r.desc.kind {
             Statement::Gripper { action, .. } => {
@@ -206,6 +209,7 @@ impl Executive {
                 Ok((
                     ActionKind::Fingers { from, to },
                     (to - from).abs() / g.speed,
+                    None,
                 ))
             }
             Statement::Actuate {
@@ -288,7 +292,17 @@ impl Executive {
                         ),
                     ));
                 }
-                Ok((ActionKind::Actuator, time))
+                let sets = match &a.sets {
+                    None => None,
+                    Some(Sets { channel, value }) => Some((
+                        *channel as i64,
+                        match value {
+                            SetValue::Value(v) => v.clone(),
+                            SetValue::Parameter(k) => ChannelValue::Real(values[*k]),
+                        },
+                    )),
+                };
+                Ok((ActionKind::Actuator, time, sets))
             }
             _ => Err(not_implemented(r)),
         }
@@ -302,6 +316,7 @@ impl Executive {
         robot: usize,
         kind: ActionKind,
         duration: Real,
+        sets: Option<(i64, ChannelValue)>,
         line: u32,
         now: Real,
     ) -> Result<(), MotionError> {
@@ -329,6 +344,7 @@ impl Executive {
             line,
             segment,
             record,
+            sets: None,
         };
         let tool = &mut self.robots[robot].tool;
         if last == 0 {
@@ -339,8 +355,13 @@ impl Executive {
                 self.robots[robot].tool.action = None;
                 return r;
             }
+            // an action of no time has run it at once
+            if let Some((channel, value)) = sets {
+                self.channels.set(channel, &value, now)?;
+            }
             return Ok(());
         }
+        let action = ToolAction { sets, ..action };
         tool.action = Some(action);
         tool.clock = Some(now + period);
         Ok(())
@@ -422,8 +443,19 @@ impl Executive {
         }
         let tool = &mut self.robots[i].tool;
         if finished {
-            tool.action = None;
+            // the action has run its time: what it sets is set now (an
+            // action ended early by ARRETER OUTIL, JUSQUA or IMMEDIAT sets
+            // nothing)
+            let sets = tool.action.take().and_then(|a| a.sets);
             tool.clock = None;
+            if let Some((channel, value)) = sets {
+                self.channels
+                    .set(channel, &value, t)
+                    .map_err(|e| MotionError::InMotion {
+                        line,
+                        error: Box::new(e.into()),
+                    })?;
+            }
         } else {
             tool.clock = Some(origin + (k + 1) as Real * period);
         }

@@ -13,8 +13,8 @@
 //! torque limits (RNEA); a violation stops the robot with an error at the
 //! statement's line, and the trace is kept up to it.
 
-pub mod channel;
 mod cartesian;
+pub mod channel;
 mod circle;
 pub mod contacts;
 mod dynamics;

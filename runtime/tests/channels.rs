@@ -201,9 +201,9 @@ fn a_channel_served_by_another_process_reads_and_writes_through_its_pipes() {
     assert_eq!(r.stdout, "1 2\ni 3\nlampe VRAI\nt VRAI\n", "{}", r.stderr);
     // the peer went away: a runtime error at the write's line
     assert!(
-        r.stderr.contains(
-            "main.lm:12:1: error: channel 22 (FIN_DEV): the device process"
-        ) && r.stderr.contains("closed its end"),
+        r.stderr
+            .contains("main.lm:12:1: error: channel 22 (FIN_DEV): the device process")
+            && r.stderr.contains("closed its end"),
         "{}",
         r.stderr
     );

@@ -388,7 +388,11 @@ fn a_pause_in_a_quand_statement_waits_a_period_a_round() {
     let words: Vec<&str> = s.iter().map(|(w, _)| w.as_str()).collect();
     assert_eq!(words, ["bg", "p", "fin"], "{}", r.stdout);
     assert!(s[0].1 < 0.1 + 1e-3, "{}", r.stdout);
-    assert!(s[1].1 > 0.2 && s[1].1 <= 0.2 + PERIOD + 1e-3, "{}", r.stdout);
+    assert!(
+        s[1].1 > 0.2 && s[1].1 <= 0.2 + PERIOD + 1e-3,
+        "{}",
+        r.stdout
+    );
 }
 
 #[test]

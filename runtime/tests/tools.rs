@@ -617,7 +617,9 @@ fn cell_with_fixed_cube() -> (tempfile::TempDir, String) {
     let default = std::fs::read_to_string(root.join("models/cells/default.toml")).unwrap();
     let models = root.join("models").display().to_string();
     let cell = default.replace("\"../", &format!("\"{models}/")).replacen(
-        "mesh = \"MODELS/objects/cube.obj\"".replace("MODELS", &models).as_str(),
+        "mesh = \"MODELS/objects/cube.obj\""
+            .replace("MODELS", &models)
+            .as_str(),
         &format!("mesh = \"{models}/objects/cube.obj\"\nfixture = true"),
         1,
     );

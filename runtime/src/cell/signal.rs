@@ -241,14 +241,21 @@ pub(crate) fn check_sets(
                 Some(_) => {
                     return Err(ctx.invalid(
                         format!("{key}.value"),
-                        format!("{} (channel {} is not a number channel)", expected(c.kind), c.name),
+                        format!(
+                            "{} (channel {} is not a number channel)",
+                            expected(c.kind),
+                            c.name
+                        ),
                         &sets.value,
                     ))
                 }
                 None => SetValue::Value(value(c.kind, &sets.value).ok_or_else(|| {
                     ctx.invalid(
                         format!("{key}.value"),
-                        format!("{}, or the name of one of the actuator's parameters", expected(c.kind)),
+                        format!(
+                            "{}, or the name of one of the actuator's parameters",
+                            expected(c.kind)
+                        ),
                         &sets.value,
                     )
                 })?),

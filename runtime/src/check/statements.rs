@@ -147,7 +147,10 @@ impl Checker<'_> {
                 if let IoTarget::Channels(chs) = target {
                     for it in items {
                         if matches!(it.kind, ExprKind::Str(_)) {
-                            self.error(it.span, "a channel carries values: a string cannot be written SUR VOIE");
+                            self.error(
+                                it.span,
+                                "a channel carries values: a string cannot be written SUR VOIE",
+                            );
                         }
                     }
                     self.channel_pairs(s.span, "ECRIRE", "values", items.len(), chs.len(), true);
@@ -162,7 +165,14 @@ impl Checker<'_> {
                 }
                 self.io_target(source, false);
                 if let IoTarget::Channels(chs) = source {
-                    self.channel_pairs(s.span, "LIRE", "variables", targets.len(), chs.len(), false);
+                    self.channel_pairs(
+                        s.span,
+                        "LIRE",
+                        "variables",
+                        targets.len(),
+                        chs.len(),
+                        false,
+                    );
                 }
             }
             StmtKind::Rewind(f) => {

@@ -77,8 +77,13 @@ pub trait Esvoie: Send {
 #[derive(Clone, Debug, Default)]
 pub struct Scripted {
     /// per channel number: its script and the last value written
-    channels: Vec<(i64, Vec<(Real, ChannelValue)>, Option<(Real, ChannelValue)>)>,
+    channels: Vec<(i64, Script, Option<Timed>)>,
 }
+
+/// A value at an instant [s].
+type Timed = (Real, ChannelValue);
+/// Values over time, time non-decreasing.
+type Script = Vec<Timed>;
 
 impl Scripted {
     /// A scripted channel `number` with its (time [s], value) script.
@@ -264,8 +269,9 @@ fn parse_value(kind: ChannelKind, line: &str) -> Option<ChannelValue> {
         (ChannelKind::Vector, [_, _, _]) => {
             reals.map(|r| ChannelValue::Vector(Vec3::new(r[0], r[1], r[2])))
         }
-        (ChannelKind::Transform, [_, _, _, _, _, _]) => reals
-            .map(|r| ChannelValue::Transform(math::trsf(r[0], r[1], r[2], r[3], r[4], r[5]))),
+        (ChannelKind::Transform, [_, _, _, _, _, _]) => {
+            reals.map(|r| ChannelValue::Transform(math::trsf(r[0], r[1], r[2], r[3], r[4], r[5])))
+        }
         _ => None,
     }
 }

@@ -31,6 +31,9 @@ pub(super) struct GripperModel {
     pub(super) grip_force: Real,
 }
 
+/// A channel and the value an action sets on it at its end.
+type ChannelSet = (i64, ChannelValue);
+
 /// What a tool action does.
 #[derive(Clone, Copy, Debug, PartialEq)]
 enum ActionKind {
@@ -58,7 +61,7 @@ pub(super) struct ToolAction {
     record: usize,
     /// what the action sets when it has run its time: a channel and its
     /// value (`[[robot.actuator]] sets`)
-    sets: Option<(i64, ChannelValue)>,
+    sets: Option<ChannelSet>,
 }
 
 /// A robot's tool task and its tool's state.
@@ -174,7 +177,7 @@ impl Executive {
         &self,
         r: &PhysicalRequest,
         robot: usize,
-    ) -> Result<(ActionKind, Real, Option<(i64, ChannelValue)>), MotionError> {
+    ) -> Result<(ActionKind, Real, Option<ChannelSet>), MotionError> {
         let tool = &self.robots[robot].tool;
         match r.desc.kind {
             Statement::Gripper { action, .. } => {
@@ -292,16 +295,13 @@ impl Executive {
                         ),
                     ));
                 }
-                let sets = match &a.sets {
-                    None => None,
-                    Some(Sets { channel, value }) => Some((
-                        *channel as i64,
-                        match value {
-                            SetValue::Value(v) => v.clone(),
-                            SetValue::Parameter(k) => ChannelValue::Real(values[*k]),
-                        },
-                    )),
-                };
+                let sets = a.sets.as_ref().map(|Sets { channel, value }| {
+                    let v = match value {
+                        SetValue::Value(v) => v.clone(),
+                        SetValue::Parameter(k) => ChannelValue::Real(values[*k]),
+                    };
+                    (*channel as i64, v)
+                });
                 Ok((ActionKind::Actuator, time, sets))
             }
             _ => Err(not_implemented(r)),
@@ -316,7 +316,7 @@ impl Executive {
         robot: usize,
         kind: ActionKind,
         duration: Real,
-        sets: Option<(i64, ChannelValue)>,
+        sets: Option<ChannelSet>,
         line: u32,
         now: Real,
     ) -> Result<(), MotionError> {

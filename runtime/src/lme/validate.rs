@@ -73,8 +73,7 @@ pub fn validate_unit(u: &Unit) -> Result<(), LoadError> {
                 if matches!(
                     ins.op,
                     Opcode::LdInd | Opcode::StInd | Opcode::WrChan | Opcode::RdChan
-                )
-                    && (a > 255 || Type::from_code(a as u8).is_none()) =>
+                ) && (a > 255 || Type::from_code(a as u8).is_none()) =>
             {
                 return Err(bad(i, format!("type code {a}")))
             }

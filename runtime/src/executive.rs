@@ -18,20 +18,24 @@ mod circle;
 pub mod contacts;
 mod dynamics;
 pub mod error;
+pub mod force;
 mod follow;
 mod free_move;
 mod immediate;
 pub mod joint_path;
 mod path_motion;
 pub mod path_timing;
+pub mod random;
 pub mod recorder;
 mod scheduler;
 pub mod servo;
+pub mod simul;
 mod tool;
 pub mod trace;
 mod trajectory;
 mod travel;
 mod via;
+pub mod vision;
 
 use crate::cell::{Cell, Servo};
 use crate::lme::motion::{Mode, Motion as MotionKind, Slot, Statement};
@@ -207,6 +211,12 @@ pub struct Executive {
     pub contacts: contacts::Contacts,
     /// cartesian limits and VIA radii of the robots (Motion II)
     pub paths: joint_path::PathSettings,
+    /// the force sensors and their noise
+    pub force: force::ForceSensing,
+    /// the objects' drawn uncertainty and the cameras
+    pub vision: vision::Vision,
+    /// what the simulator's commands set (TOUCHER, DILATATION)
+    pub simulator: simul::Simulator,
     ik: IkConfig,
     ws: DynamicsWorkspace,
 }
@@ -286,6 +296,10 @@ impl Executive {
                 Box::new(IdealAxes::new(limits, r.home)) as AxisController
             })
             .collect();
+        let mut contacts = contacts::Contacts::for_cell(cell);
+        // each object's offset, drawn once per run from the seed
+        let mut vision = vision::Vision::for_cell(cell, &contacts.world);
+        vision.draw(&mut contacts.world);
         Executive {
             controllers,
             config: ExecutiveConfig {
@@ -305,7 +319,10 @@ impl Executive {
             trace_sink: None,
             stop: StopFlag::new(),
             paths: joint_path::PathSettings::for_cell(cell),
-            contacts: contacts::Contacts::for_cell(cell),
+            contacts,
+            force: force::ForceSensing::for_cell(cell),
+            vision,
+            simulator: simul::Simulator::for_cell(cell),
             ik: IkConfig::default(),
             ws: DynamicsWorkspace::default(),
         }
@@ -500,15 +517,6 @@ impl Executive {
         args: [i64; 2],
         now: Real,
     ) -> Option<Result<SensorValue, MotionError>> {
-        let robot = |i: i64| -> Result<&RobotState, MotionError> {
-            if i < 1 || i as usize > self.robots.len() {
-                return Err(MotionError::NoRobot {
-                    index: i,
-                    count: self.robots.len(),
-                });
-            }
-            Ok(&self.robots[i as usize - 1])
-        };
         // a stop condition reading the moving robot's force or contact
         // makes its tool's contacts expected (cell.md)
         if matches!(
@@ -531,12 +539,51 @@ impl Executive {
                 self.contacts.sensed(r, record);
             }
         }
+        // the sensors that take the world where the robot is (and the noise)
+        let index = (args[0] >= 1 && args[0] as usize <= self.robots.len())
+            .then(|| args[0] as usize - 1)
+            .ok_or(MotionError::NoRobot {
+                index: args[0],
+                count: self.robots.len(),
+            });
+        match s {
+            Sensor::Contact => {
+                return Some(index.map(|i| SensorValue::Bool(self.contact_sensed(i))))
+            }
+            Sensor::Fx | Sensor::Fy | Sensor::Fz | Sensor::Mx | Sensor::My | Sensor::Mz => {
+                let k = s as usize - Sensor::Fx as usize;
+                return Some(
+                    index
+                        .and_then(|i| self.read_wrench(i, k))
+                        .map(SensorValue::Real),
+                );
+            }
+            Sensor::Pression => {
+                return Some(index.map(|i| SensorValue::Real(self.read_pression(i))))
+            }
+            _ => {}
+        }
+        let robot = |i: i64| -> Result<&RobotState, MotionError> {
+            if i < 1 || i as usize > self.robots.len() {
+                return Err(MotionError::NoRobot {
+                    index: i,
+                    count: self.robots.len(),
+                });
+            }
+            Ok(&self.robots[i as usize - 1])
+        };
         Some(match s {
             Sensor::Robot => {
                 robot(args[0]).map(|r| SensorValue::Trsf(r.arm.robot_in_station(&r.q)))
             }
-            Sensor::Contact => robot(args[0])
-                .map(|_| SensorValue::Bool(self.contacts.tool_touches(args[0] as usize - 1))),
+            Sensor::VisionObj => {
+                let w = &self.contacts.world;
+                self.vision.locate(w, args[0], args[1]).map(SensorValue::Trsf)
+            }
+            Sensor::Vision => {
+                let w = &self.contacts.world;
+                self.vision.track(w, args[0], now).map(SensorValue::Trsf)
+            }
             Sensor::Axe => robot(args[1]).and_then(|r| {
                 let j = args[0];
                 if j < 1 || j as usize > r.q.len() {
@@ -552,7 +599,7 @@ impl Executive {
             Sensor::TempsDepl => robot(args[0]).map(|r| SensorValue::Real(now - r.last_start)),
             Sensor::EnAct => robot(args[0]).map(|r| SensorValue::Bool(r.tool.acting())),
             Sensor::Ecart => robot(args[0]).map(|r| SensorValue::Real(r.tool.opening)),
-            Sensor::Pression => robot(args[0]).map(|r| SensorValue::Real(r.tool.pressure)),
+
             _ => return None,
         })
     }
@@ -680,6 +727,33 @@ impl Host for Executive {
     ) -> Option<Result<SensorValue, ErrorKind>> {
         self.read_sensor(s, args, now)
             .map(|r| r.map_err(ErrorKind::from))
+    }
+
+    fn force_along(
+        &mut self,
+        robot: i64,
+        v: crate::math::Vec3,
+        frame: Iso3,
+        _now: Real,
+    ) -> Option<Result<Real, ErrorKind>> {
+        let Some(i) = (robot as usize)
+            .checked_sub(1)
+            .filter(|&i| robot >= 1 && i < self.robots.len())
+        else {
+            return Some(Err(MotionError::NoRobot {
+                index: robot,
+                count: self.robots.len(),
+            }
+            .into()));
+        };
+        // FORCE guards the motion like FX..MZ (cell.md, expected contacts)
+        let record = self.robots[i].task.motion.as_ref().map(|m| m.record);
+        self.contacts.sensed(i, record);
+        Some(self.read_force_along(i, &v, &frame).map_err(ErrorKind::from))
+    }
+
+    fn simul(&mut self, command: &str, _now: Real) -> Result<(), ErrorKind> {
+        Ok(self.simul_command(command)?)
     }
 
     fn robot_pose(&self, robot: u32) -> Option<Iso3> {

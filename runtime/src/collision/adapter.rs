@@ -189,3 +189,44 @@ pub fn penetration(a: &CollisionShape, pa: &Iso3, b: &CollisionShape, pb: &Iso3)
         _ => 0.0,
     }
 }
+
+/// The contact region of two overlapping shapes: the normal on `a`'s
+/// surface pointing into `b` (in STATION) and the points of parry's contact
+/// manifold where they overlap, each with how deep [mm] (none when they
+/// only touch or are apart). A face pressed on a face gives the corners of
+/// the overlap (a polygon clipped by parry), an edge two points, a vertex
+/// one.
+pub fn contact_patch(
+    a: &CollisionShape,
+    pa: &Iso3,
+    b: &CollisionShape,
+    pb: &Iso3,
+) -> Option<(Vec3, Vec<(Vec3, Real)>)> {
+    use parry3d_f64::query::{ContactManifold, DefaultQueryDispatcher, PersistentQueryDispatcher};
+    let pos12 = pa.inv_mul(pb);
+    let mut manifolds: Vec<ContactManifold<(), ()>> = Vec::new();
+    let ok = DefaultQueryDispatcher
+        .contact_manifolds(&pos12, &*a.shape.0, &*b.shape.0, 0.0, &mut manifolds, &mut None)
+        .is_ok();
+    let mut normal = None;
+    let mut points = Vec::new();
+    if ok {
+        for m in &manifolds {
+            for p in m.points.iter().filter(|p| p.dist < 0.0) {
+                normal.get_or_insert(pa.rotation * m.local_n1);
+                points.push((((pa * p.local_p1).coords + (pb * p.local_p2).coords) * 0.5, -p.dist));
+            }
+        }
+    }
+    if points.is_empty() {
+        // a pair the manifolds do not cover: parry's single deepest point
+        if let Ok(Some(c)) = query::contact(pa, &*a.shape.0, pb, &*b.shape.0, 0.0) {
+            if c.dist < 0.0 {
+                let mid = (c.point1.coords + c.point2.coords) * 0.5;
+                return Some((c.normal1.into_inner(), vec![(mid, -c.dist)]));
+            }
+        }
+        return None;
+    }
+    normal.map(|n| (n, points))
+}

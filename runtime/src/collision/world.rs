@@ -221,6 +221,17 @@ impl World {
         self.place(robot, &q);
     }
 
+    /// Puts fixed solid `id` at `pose` in STATION (an object's drawn
+    /// uncertainty); no effect on a solid a robot carries.
+    pub fn move_fixed(&mut self, id: SolidId, pose: Iso3) {
+        let s = &mut self.solids[id];
+        if s.carrier == Carrier::Fixed {
+            s.pose = pose;
+            s.shape_in_carrier = pose;
+            s.aabb = s.shape.aabb(&pose);
+        }
+    }
+
     /// The pairs checked when robot `robot` moves, its solid first.
     pub fn pairs_of(&self, robot: usize) -> &[(SolidId, SolidId)] {
         self.pairs_of.get(robot).map_or(&[], |p| p.as_slice())

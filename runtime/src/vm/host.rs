@@ -146,6 +146,27 @@ pub trait Host {
         args: [i64; 2],
         now: f64,
     ) -> Option<Result<SensorValue, ErrorKind>>;
+    /// FORCE(i, v, r) at `now` [s]: robot `robot`'s (1-based) force along
+    /// `v` expressed in the frame whose pose in STATION is `frame`; `None`
+    /// when this host has no force sensing.
+    fn force_along(
+        &mut self,
+        robot: i64,
+        v: Vec3,
+        frame: Iso3,
+        now: f64,
+    ) -> Option<Result<f64, ErrorKind>> {
+        let _ = (robot, v, frame, now);
+        None
+    }
+    /// `ECRIRE cmd DANS SIMUL` at `now` [s]: a command to the simulator
+    /// (cell.md); a host without one refuses it.
+    fn simul(&mut self, command: &str, now: f64) -> Result<(), ErrorKind> {
+        let _ = (command, now);
+        Err(ErrorKind::NotAvailable {
+            what: "ECRIRE DANS SIMUL".into(),
+        })
+    }
     /// ROBOT(i) in STATION now (1-based), when the host drives robot `i`.
     fn robot_pose(&self, robot: u32) -> Option<Iso3>;
     /// When the next task above the background task wakes [s of executive

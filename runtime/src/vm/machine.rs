@@ -53,6 +53,8 @@ enum StateArg {
     /// a variable, re-read at each use: its absolute slot
     Var(u32),
     Sensor(Sensor, [i64; 2]),
+    /// FORCE(i, v, r): the robot, the vector and the frame's pose
+    Force(i64, Vec3, Iso3),
 }
 
 #[derive(Clone, Copy, Debug)]

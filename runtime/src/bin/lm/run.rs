@@ -41,8 +41,8 @@ pub struct RunArgs {
     /// models/cells/default.toml
     #[arg(long, value_name = "CELL")]
     cell: Option<PathBuf>,
-    /// the seed of every random draw (cell.md); this build's runs draw
-    /// nothing at random and use the cell's [executive] seed
+    /// the seed of every random draw (cell.md: the objects' uncertainty,
+    /// the force and camera noise); default the cell's [executive] seed
     #[arg(long, value_name = "N")]
     seed: Option<u64>,
     /// write one CSV row per trajectory sample and robot (t, line, joints,
@@ -546,7 +546,7 @@ pub fn run(args: RunArgs) -> ExitCode {
         .unwrap_or(Path::new("."))
         .to_path_buf();
     let cell_file = cell_path(&args);
-    let cell = match Cell::load(&cell_file, &CellOptions::from_env()) {
+    let mut cell = match Cell::load(&cell_file, &CellOptions::from_env()) {
         Ok(c) => {
             // remarks of the loading (default flange, skipped visual meshes)
             for n in &c.notes {
@@ -559,6 +559,10 @@ pub fn run(args: RunArgs) -> ExitCode {
             return ExitCode::from(1);
         }
     };
+    // --seed replaces the cell's: every draw of the run comes from it
+    if let Some(seed) = args.seed {
+        cell.executive.seed = seed;
+    }
     let mut exec = Executive::for_cell(&cell);
     // the rows go to the file as they are made, and the plot keeps a
     // bounded sample of them: a long run never holds its trace

@@ -86,10 +86,10 @@ impl Machine<'_> {
                     StateArg::Var(at) => {
                         tri!(self.load(ty, at, &b, unit, Who::Local(area::STATE, n)));
                     }
-                    StateArg::Sensor(s, args) => {
+                    arg @ (StateArg::Sensor(..) | StateArg::Force(..)) => {
                         // the sensor (and the clock) read at this word's time
                         self.count = count;
-                        tri!(self.sensor(s, args))
+                        tri!(self.sensor_arg(arg))
                     }
                 }
             }
@@ -142,8 +142,8 @@ impl Machine<'_> {
             }
             Op::AdStation => self.adr.push(STATION),
             Op::AdState(s) => {
-                let args = tri!(self.pop_sensor_args(s));
-                self.sts.push(StateArg::Sensor(s, args))
+                let arg = tri!(self.pop_sensor_args(s));
+                self.sts.push(arg)
             }
             Op::AdToState => {
                 let a = popa!(self);
@@ -309,8 +309,8 @@ impl Machine<'_> {
             }
             Op::Sensor(s) => {
                 self.count = count;
-                let args = tri!(self.pop_sensor_args(s));
-                tri!(self.sensor(s, args))
+                let arg = tri!(self.pop_sensor_args(s));
+                tri!(self.sensor_arg(arg))
             }
             Op::Plain(o) => {
                 use Opcode as O;
@@ -642,9 +642,12 @@ impl Machine<'_> {
                         })
                     }
                     O::WrSimul => {
-                        return Err(ErrorKind::NotAvailable {
-                            what: "ECRIRE DANS SIMUL".into(),
-                        })
+                        // the written line is the command (cell.md)
+                        let text = String::from_utf8_lossy(&self.line).into_owned();
+                        self.line.clear();
+                        tri!(self.sync_host());
+                        let now = self.time();
+                        tri!(self.host.simul(&text, now))
                     }
                     O::RdFile => {
                         let f = popa!(self);

@@ -262,15 +262,39 @@ impl Machine<'_> {
         })
     }
 
-    pub(super) fn pop_sensor_args(&mut self, s: Sensor) -> Result<[i64; 2], ErrorKind> {
+    pub(super) fn pop_sensor_args(&mut self, s: Sensor) -> Result<StateArg, ErrorKind> {
+        if s == Sensor::Force {
+            // pushed robot, vector, frame: popped the other way
+            let r = self.ts.pop().ok_or_else(underflow)?;
+            let v = self.vs.pop().ok_or_else(underflow)?;
+            let i = self.s.pop().ok_or_else(underflow)? as i64;
+            return Ok(StateArg::Force(i, v, r));
+        }
         let mut a = [0i64; 2];
         for k in (0..s.int_args()).rev() {
             a[k] = self.s.pop().ok_or_else(underflow)? as i64;
         }
-        if s == Sensor::Force {
-            self.vs.pop().ok_or_else(underflow)?;
-            self.ts.pop().ok_or_else(underflow)?;
+        Ok(StateArg::Sensor(s, a))
+    }
+
+    /// Reads the sensor `arg` names (from [`Self::pop_sensor_args`]).
+    pub(super) fn sensor_arg(&mut self, arg: StateArg) -> Result<(), ErrorKind> {
+        match arg {
+            StateArg::Sensor(s, a) => self.sensor(s, a),
+            StateArg::Force(i, v, r) => {
+                self.sync_host()?;
+                match self.host.force_along(i, v, r, self.time()) {
+                    Some(x) => {
+                        let x = fin(x?, "FORCE")?;
+                        self.s.push(x.to_bits());
+                        Ok(())
+                    }
+                    None => Err(ErrorKind::NotAvailable {
+                        what: "the sensor FORCE".into(),
+                    }),
+                }
+            }
+            StateArg::Var(_) => Err(corrupt("sensor argument")),
         }
-        Ok(a)
     }
 }

@@ -365,3 +365,30 @@ fn the_same_seed_gives_the_same_bytes() {
         run_bytes(&main, &["--cell", c, "--seed", "1"]).0
     );
 }
+
+#[test]
+fn the_guarded_deplacer_examples_stop_on_their_conditions_on_every_seed() {
+    let main = root().join("examples/deplacer_force/main.lm");
+    let want = std::fs::read_to_string(root().join("examples/deplacer_force/expected.txt")).unwrap();
+    for seed in 1..=20 {
+        let s = seed.to_string();
+        let r = run_file(&main, &["--seed", &s]);
+        assert!(r.ok, "seed {seed}: {}", r.stderr);
+        assert_eq!(r.stdout, want, "seed {seed}");
+        assert_eq!(r.report["collisions"].as_array().unwrap().len(), 0);
+        // examples 5, 6, 7 and 8, each stopped by its own condition
+        let stopped: Vec<i64> = r
+            .motions()
+            .iter()
+            .filter_map(|m| m["stopped_by"].as_i64())
+            .collect();
+        let lines: Vec<i64> = r
+            .motions()
+            .iter()
+            .filter(|m| m["stopped_by"].as_i64().is_some())
+            .map(|m| m["line"].as_i64().unwrap())
+            .collect();
+        assert_eq!(stopped.len(), 4, "seed {seed}: {}", r.report);
+        assert_eq!(stopped, lines);
+    }
+}

@@ -18,8 +18,8 @@ mod circle;
 pub mod contacts;
 mod dynamics;
 pub mod error;
-pub mod force;
 mod follow;
+pub mod force;
 mod free_move;
 mod immediate;
 pub mod joint_path;
@@ -578,7 +578,9 @@ impl Executive {
             }
             Sensor::VisionObj => {
                 let w = &self.contacts.world;
-                self.vision.locate(w, args[0], args[1]).map(SensorValue::Trsf)
+                self.vision
+                    .locate(w, args[0], args[1])
+                    .map(SensorValue::Trsf)
             }
             Sensor::Vision => {
                 let w = &self.contacts.world;
@@ -749,7 +751,10 @@ impl Host for Executive {
         // FORCE guards the motion like FX..MZ (cell.md, expected contacts)
         let record = self.robots[i].task.motion.as_ref().map(|m| m.record);
         self.contacts.sensed(i, record);
-        Some(self.read_force_along(i, &v, &frame).map_err(ErrorKind::from))
+        Some(
+            self.read_force_along(i, &v, &frame)
+                .map_err(ErrorKind::from),
+        )
     }
 
     fn simul(&mut self, command: &str, _now: Real) -> Result<(), ErrorKind> {

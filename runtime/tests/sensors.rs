@@ -77,7 +77,11 @@ fn a_flat_tool_pressing_half_its_face_on_a_plate_has_the_hand_computed_wrench() 
     assert!(r.ok, "{}", r.stderr);
     let close = |k: &str, want: Real| {
         let v = one(&r, k);
-        assert!((v - want).abs() < 1e-6, "{k} = {v}, want {want}\n{}", r.stdout);
+        assert!(
+            (v - want).abs() < 1e-6,
+            "{k} = {v}, want {want}\n{}",
+            r.stdout
+        );
     };
     close("fx", 0.0);
     close("fy", 0.0);
@@ -120,7 +124,11 @@ fn a_force_guarded_motion_stops_where_its_force_is_reached() {
     let r = run_on("press.toml", src, &[]);
     assert!(r.ok, "{}", r.stderr);
     let fz = one(&r, "fz");
-    assert!(fz > 20.0 && fz <= 20.0 + 50.0 * (0.2 + 0.05) + 1e-6, "{}", r.stdout);
+    assert!(
+        fz > 20.0 && fz <= 20.0 + 50.0 * (0.2 + 0.05) + 1e-6,
+        "{}",
+        r.stdout
+    );
     assert!((one(&r, "q") - (280.0 + fz / 50.0)).abs() < 1e-6);
     let m = r.motions();
     assert_eq!(m[1]["stopped_by"], 4, "{}", r.report);
@@ -275,8 +283,14 @@ fn a_tracking_sensor_follows_its_table_with_time() {
 #[test]
 fn an_object_or_camera_not_in_the_cell_is_a_runtime_error() {
     for (expr, msg) in [
-        ("VISION(8, 1)", "VISION: no object 8 in the cell (objects: 1 plate, 7 part)"),
-        ("VISION(7, 4)", "VISION: no camera 4 in the cell (cameras: 1, 2, 3)"),
+        (
+            "VISION(8, 1)",
+            "VISION: no object 8 in the cell (objects: 1 plate, 7 part)",
+        ),
+        (
+            "VISION(7, 4)",
+            "VISION: no camera 4 in the cell (cameras: 1, 2, 3)",
+        ),
         ("VISION(1)", "VISION: camera 1 tracks nothing"),
     ] {
         let src = format!("PROGRAMME E;\nDEBUT\nECRIRE {expr};\nFIN;\n");
@@ -329,7 +343,10 @@ fn the_simulator_commands() {
         ("TOUCHER rien OUI", "no body `rien` in the cell"),
         ("TOUCHER plate PEUT-ETRE", "`PEUT-ETRE` is not OUI or NON"),
         ("DILATATION -1", "`-1` is not a number > 0"),
-        ("LIER press/tool plate", "`press/tool` is not an object of the cell"),
+        (
+            "LIER press/tool plate",
+            "`press/tool` is not an object of the cell",
+        ),
         ("", "an empty command"),
     ] {
         let src = format!("PROGRAMME E;\nDEBUT\nECRIRE \"{cmd}\" DANS SIMUL;\nFIN;\n");
@@ -369,7 +386,8 @@ fn the_same_seed_gives_the_same_bytes() {
 #[test]
 fn the_guarded_deplacer_examples_stop_on_their_conditions_on_every_seed() {
     let main = root().join("examples/deplacer_force/main.lm");
-    let want = std::fs::read_to_string(root().join("examples/deplacer_force/expected.txt")).unwrap();
+    let want =
+        std::fs::read_to_string(root().join("examples/deplacer_force/expected.txt")).unwrap();
     for seed in 1..=20 {
         let s = seed.to_string();
         let r = run_file(&main, &["--seed", &s]);

@@ -206,7 +206,14 @@ pub fn contact_patch(
     let pos12 = pa.inv_mul(pb);
     let mut manifolds: Vec<ContactManifold<(), ()>> = Vec::new();
     let ok = DefaultQueryDispatcher
-        .contact_manifolds(&pos12, &*a.shape.0, &*b.shape.0, 0.0, &mut manifolds, &mut None)
+        .contact_manifolds(
+            &pos12,
+            &*a.shape.0,
+            &*b.shape.0,
+            0.0,
+            &mut manifolds,
+            &mut None,
+        )
         .is_ok();
     let mut normal = None;
     let mut points = Vec::new();
@@ -214,7 +221,10 @@ pub fn contact_patch(
         for m in &manifolds {
             for p in m.points.iter().filter(|p| p.dist < 0.0) {
                 normal.get_or_insert(pa.rotation * m.local_n1);
-                points.push((((pa * p.local_p1).coords + (pb * p.local_p2).coords) * 0.5, -p.dist));
+                points.push((
+                    ((pa * p.local_p1).coords + (pb * p.local_p2).coords) * 0.5,
+                    -p.dist,
+                ));
             }
         }
     }

@@ -126,16 +126,21 @@ impl Executive {
     /// Robot `robot`'s (from 0) force sensor, or the error of a robot that
     /// has none (`what` names the variable read).
     fn force_sensor(&self, robot: usize, what: &str) -> Result<ForceSensor, MotionError> {
-        self.force.sensors.get(robot).copied().flatten().ok_or_else(|| {
-            motion_err(
-                what,
-                format!(
-                    "robot {} ({}) has no force sensor in the cell ([robot.force])",
-                    robot + 1,
-                    self.robots[robot].name
-                ),
-            )
-        })
+        self.force
+            .sensors
+            .get(robot)
+            .copied()
+            .flatten()
+            .ok_or_else(|| {
+                motion_err(
+                    what,
+                    format!(
+                        "robot {} ({}) has no force sensor in the cell ([robot.force])",
+                        robot + 1,
+                        self.robots[robot].name
+                    ),
+                )
+            })
     }
 
     /// The world's solids of robot `robot` where the executive has it.
@@ -184,7 +189,7 @@ impl Executive {
     ) -> Result<Real, MotionError> {
         let sensor = self.force_sensor(robot, "FORCE")?;
         let n = v.norm();
-        if !(n > 0.0) || !n.is_finite() {
+        if n.is_nan() || n <= 0.0 || !n.is_finite() {
             return Err(motion_err(
                 "FORCE",
                 "the direction vector has no length (FORCE(i, v, r) needs v /= VECT(0,0,0))",
@@ -253,7 +258,7 @@ fn pressure_centre(normal: &Vec3, points: &[(Vec3, Real)]) -> Option<Vec3> {
             *mj += area / 12.0 * (ds * xs + c0[2] * c0[j] + c1[2] * c1[j] + c2[2] * c2[j]);
         }
     }
-    if !(w.abs() > 1e-12) {
+    if w.is_nan() || w.abs() <= 1e-12 {
         return Some(mean);
     }
     Some(mean + u * (m[0] / w) + v * (m[1] / w) + normal * (m[2] / w))
@@ -283,7 +288,9 @@ fn convex_polygon(pts: &[[Real; 4]]) -> Vec<usize> {
             idx.iter().rev().copied().collect()
         };
         for &p in &order {
-            while hull.len() >= start + 2 && cross(hull[hull.len() - 2], hull[hull.len() - 1], p) <= EPS {
+            while hull.len() >= start + 2
+                && cross(hull[hull.len() - 2], hull[hull.len() - 1], p) <= EPS
+            {
                 hull.pop();
             }
             hull.push(p);

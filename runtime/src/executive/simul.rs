@@ -55,7 +55,10 @@ impl Executive {
     pub(super) fn simul_command(&mut self, text: &str) -> Result<(), MotionError> {
         let words: Vec<&str> = text.split_whitespace().collect();
         let Some(first) = words.first() else {
-            return Err(err(text, "an empty command (INCERTITUDE, TOUCHER, DILATATION, LIER or DELIER)"));
+            return Err(err(
+                text,
+                "an empty command (INCERTITUDE, TOUCHER, DILATATION, LIER or DELIER)",
+            ));
         };
         let args = &words[1..];
         let arity = |n: usize, form: &str| {
@@ -172,14 +175,15 @@ impl Executive {
     fn object_body(&self, text: &str, name: &str) -> Result<SolidId, MotionError> {
         match self.body(text, name)? {
             Body::Solid(id)
-                if self.contacts.world.is_fixed(id)
-                    || self.contacts.world.holder(id).is_some() =>
+                if self.contacts.world.is_fixed(id) || self.contacts.world.holder(id).is_some() =>
             {
                 Ok(id)
             }
             _ => Err(err(
                 text,
-                format!("`{name}` is not an object of the cell (only objects are linked and unlinked)"),
+                format!(
+                    "`{name}` is not an object of the cell (only objects are linked and unlinked)"
+                ),
             )),
         }
     }

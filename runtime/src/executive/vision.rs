@@ -164,23 +164,24 @@ impl Vision {
         now: Real,
     ) -> Result<Iso3, MotionError> {
         let c = self.camera(k)?;
-        let pose = match self.cameras[c].tracks.clone() {
-            Tracking::Nothing => {
-                return Err(motion_err(
+        let pose =
+            match self.cameras[c].tracks.clone() {
+                Tracking::Nothing => return Err(motion_err(
                     "VISION",
-                    format!("camera {k} tracks nothing (give it `tracks` or `tracks_path` in the cell)"),
-                ))
-            }
-            Tracking::Object(name) => {
-                let o = self
-                    .objects
-                    .iter()
-                    .find(|o| o.name == name)
-                    .ok_or_else(|| motion_err("VISION", format!("no object {name}")))?;
-                self.object_pose(world, o)?
-            }
-            Tracking::Path(p) => self.path_pose(c, &p, now)?,
-        };
+                    format!(
+                        "camera {k} tracks nothing (give it `tracks` or `tracks_path` in the cell)"
+                    ),
+                )),
+                Tracking::Object(name) => {
+                    let o = self
+                        .objects
+                        .iter()
+                        .find(|o| o.name == name)
+                        .ok_or_else(|| motion_err("VISION", format!("no object {name}")))?;
+                    self.object_pose(world, o)?
+                }
+                Tracking::Path(p) => self.path_pose(c, &p, now)?,
+            };
         Ok(self.seen(c, &pose))
     }
 

@@ -41,8 +41,8 @@ pub struct RunArgs {
     /// models/cells/default.toml
     #[arg(long, value_name = "CELL")]
     cell: Option<PathBuf>,
-    /// the seed of every random draw (cell.md); this build's runs draw
-    /// nothing at random and use the cell's [executive] seed
+    /// the seed of every random draw (cell.md: the objects' uncertainty,
+    /// the force and camera noise); default the cell's [executive] seed
     #[arg(long, value_name = "N")]
     seed: Option<u64>,
     /// write one CSV row per trajectory sample and robot (t, line, joints,
@@ -494,7 +494,7 @@ pub fn run(args: RunArgs) -> ExitCode {
     }
     // the cell first: its channel names are constants of the program
     let cell_file = cell_path(&args);
-    let cell = match Cell::load(&cell_file, &CellOptions::from_env()) {
+    let mut cell = match Cell::load(&cell_file, &CellOptions::from_env()) {
         Ok(c) => {
             // remarks of the loading (default flange, skipped visual meshes)
             for n in &c.notes {
@@ -507,6 +507,10 @@ pub fn run(args: RunArgs) -> ExitCode {
             return ExitCode::from(1);
         }
     };
+    // --seed replaces the cell's: every draw of the run comes from it
+    if let Some(seed) = args.seed {
+        cell.executive.seed = seed;
+    }
     let is_exe = args.files.len() == 1 && args.files[0].extension().is_some_and(|e| e == "lmx");
     let exe = if is_exe {
         match read_input(&args.files[0]) {

@@ -22,6 +22,8 @@ mod follow;
 mod free_move;
 mod immediate;
 pub mod joint_path;
+pub mod manual;
+pub mod modfon;
 mod path_motion;
 pub mod path_timing;
 pub mod recorder;
@@ -209,6 +211,13 @@ pub struct Executive {
     pub paths: joint_path::PathSettings,
     ik: IkConfig,
     ws: DynamicsWorkspace,
+    /// the operator stepping the run (MODFON: `lm run --mode`, `--keys`);
+    /// `None`: the automatic mode, nobody asked
+    pub modfon: Option<modfon::Modfon>,
+    /// where MANUEL's jog moves come from (the cell's `[manual]` jog
+    /// script; the terminal's is given by `lm run`); `None`: MANUEL is an
+    /// error
+    pub pendant: Option<Box<dyn manual::Pendant>>,
 }
 
 /// The statement of `r` is not run by this executive yet.
@@ -308,6 +317,13 @@ impl Executive {
             contacts: contacts::Contacts::for_cell(cell),
             ik: IkConfig::default(),
             ws: DynamicsWorkspace::default(),
+            modfon: None,
+            pendant: match &cell.manual.jog {
+                crate::cell::Jog::Script(p) => {
+                    Some(Box::new(manual::ScriptPendant::new(p.clone())) as Box<dyn manual::Pendant>)
+                }
+                crate::cell::Jog::Terminal | crate::cell::Jog::None => None,
+            },
         }
     }
 
@@ -487,6 +503,7 @@ impl Executive {
             Statement::StopRobot { .. } if !self.robots.is_empty() => self.arreter(r),
             Statement::Gripper { .. } | Statement::Actuate { .. } => self.tool_action(r),
             Statement::StopTool { .. } => self.arreter_outil(r),
+            Statement::Manual { .. } => self.manuel(r),
             // QUAND, CODEBUT and the messages between tasks have no
             // executive yet
             _ => Err(not_implemented(r)),
@@ -562,6 +579,26 @@ impl Executive {
 impl Host for Executive {
     fn physical(&mut self, r: &PhysicalRequest) -> Result<Real, ErrorKind> {
         Ok(self.dispatch(r)?)
+    }
+
+    fn steps_lines(&self) -> bool {
+        self.modfon.is_some()
+    }
+
+    fn before_work(&mut self, at: &crate::vm::host::WorkAt) -> Result<(), ErrorKind> {
+        let Some(m) = self.modfon.as_mut() else {
+            return Ok(());
+        };
+        match m.before(at) {
+            Ok(modfon::Decision::Go) => Ok(()),
+            Ok(modfon::Decision::Stop) => {
+                self.stop.raise(modfon::OPERATOR_STOP);
+                Err(ErrorKind::Stopped {
+                    code: modfon::OPERATOR_STOP,
+                })
+            }
+            Err(reason) => Err(MotionError::Operator { reason }.into()),
+        }
     }
 
     fn stop_requested(&self) -> Option<usize> {

@@ -87,6 +87,13 @@ impl fmt::Display for SampleAt {
 pub enum MotionError {
     #[error("{what} is not implemented yet")]
     NotImplemented { what: String },
+    /// MANUEL in a cell with no `[manual] jog` (and no pendant given)
+    #[error("MANUEL: the cell has no manual pendant to hand control to")]
+    NoPendant,
+    /// the operator's keys failed (a key script that ended while the run
+    /// waited, an unreadable terminal)
+    #[error("{reason}")]
+    Operator { reason: String },
     /// what the statement asks cannot be done, and why
     #[error("{statement}: {reason}")]
     Statement { statement: String, reason: String },
@@ -240,6 +247,9 @@ impl HostFailure for MotionError {
             MotionError::CartesianLimit { .. } => Some(
                 "lower the speed coefficient, or raise the robot's cartesian limits in the cell"
                     .to_string(),
+            ),
+            MotionError::NoPendant => Some(
+                "give the cell a `[manual]` section: jog = \"jog.txt\" (a jog script ending with RENDRE) or jog = \"terminal\"".to_string(),
             ),
             MotionError::DurationTooShort { shortest, .. } => Some(format!(
                 "give AVEC DUREE at least {shortest:.3} s, or leave it out for the fastest motion"

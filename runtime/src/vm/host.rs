@@ -135,6 +135,33 @@ pub enum WatchedTask {
     Tool,
 }
 
+/// A unit of work an operator may step through (MODFON, lm.md §9): what
+/// the background task is about to do.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum WorkKind {
+    /// the first instruction of a new source line
+    Line,
+    /// the end of a turn of a CYCLE (the next turn, or what follows
+    /// FINCYCLE); the position is the CYCLE's
+    Cycle,
+    /// a physical statement (a motion, a tool action, MANUEL, …)
+    Action,
+}
+
+/// Where the background task is when it is about to do a unit of work.
+#[derive(Clone, Copy, Debug)]
+pub struct WorkAt<'a> {
+    pub kind: WorkKind,
+    /// the source file, as the executable names it
+    pub file: &'a str,
+    pub line: u32,
+    pub col: u32,
+    /// executive time [s]
+    pub now: f64,
+    /// the physical statement of an [`WorkKind::Action`]
+    pub desc: Option<&'a MotionDesc>,
+}
+
 /// What runs physical statements for the VM.
 pub trait Host {
     /// Runs the statement to its end; returns the executive time it took [s].
@@ -248,6 +275,22 @@ pub trait Host {
     /// [`ErrorKind::Stopped`].
     fn stop_requested(&self) -> Option<usize> {
         None
+    }
+    /// Asked once before the run: whether the host wants
+    /// [`before_work`](Self::before_work) at every new source line (an
+    /// operator is stepping the run; the VM then runs a dispatch loop that
+    /// looks for them, which a plain run does not pay for).
+    fn steps_lines(&self) -> bool {
+        false
+    }
+    /// The background task is about to do `at` (a new line, only when
+    /// [`steps_lines`](Self::steps_lines); the end of a CYCLE's turn; a
+    /// physical statement): the host may hold it (an operator's key, in
+    /// wall-clock time only) or end the run with an error
+    /// ([`ErrorKind::Stopped`] for the operator's stop).
+    fn before_work(&mut self, at: &WorkAt) -> Result<(), ErrorKind> {
+        let _ = at;
+        Ok(())
     }
 }
 

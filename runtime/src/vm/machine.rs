@@ -9,7 +9,7 @@
 
 use super::error::{corrupt, ErrorKind, RuntimeError};
 use super::files::{FilePolicy, FileSlot, InputError, Scanner};
-use super::host::{Host, PhysicalRequest, SensorValue, Watch, WatchedTask};
+use super::host::{Host, PhysicalRequest, SensorValue, Watch, WatchedTask, WorkAt, WorkKind};
 use super::print;
 use super::program::{IntOp, LoadedUnit, Op, ParamPlan, Program, Src};
 use super::world::{World, WorldError, STATION};
@@ -129,6 +129,9 @@ pub struct Machine<'a> {
     /// where a monitor's evaluation failed (unit, one past the op): the
     /// error is reported there, not where the background task was
     fault: Option<(u32, u32)>,
+    /// the (unit, line) of the background task last handed to
+    /// `Host::before_work` as a new line (an operator stepping the run)
+    stepped: Option<(u32, u32)>,
 }
 
 // The stack macros, one set for the dispatch loop and for `cold::slow`
@@ -436,6 +439,7 @@ impl<'a> Machine<'a> {
             spare: monitor::Context::default(),
             monitor_words: 0,
             fault: None,
+            stepped: None,
         }
     }
 
@@ -479,6 +483,41 @@ impl<'a> Machine<'a> {
 
     fn time(&self) -> f64 {
         self.count as f64 / self.config.controller_ips + self.waited
+    }
+
+    /// Hands the host the unit of work `kind` that the op before `pc` of
+    /// `unit` starts (MODFON: an operator may hold the run there).
+    #[cold]
+    #[inline(never)]
+    fn before_work(
+        &mut self,
+        kind: WorkKind,
+        unit: u32,
+        pc: u32,
+        desc: Option<&crate::lme::MotionDesc>,
+    ) -> Result<(), ErrorKind> {
+        let u = &self.prog.units[unit as usize];
+        let (line, col) = u.position(pc.saturating_sub(1) as usize);
+        if kind == WorkKind::Line {
+            if self.in_monitor || self.stepped == Some((unit, line)) {
+                return Ok(());
+            }
+            self.stepped = Some((unit, line));
+        }
+        let file = self
+            .prog
+            .sources
+            .get(u.source as usize)
+            .map_or("", String::as_str);
+        let at = WorkAt {
+            kind,
+            file,
+            line,
+            col,
+            now: self.time(),
+            desc,
+        };
+        self.host.before_work(&at)
     }
 
     fn bases_now(&self) -> [u32; area::COUNT] {
@@ -588,7 +627,10 @@ impl<'a> Machine<'a> {
         let main = self.prog.main;
         self.host.leave_waits_to_vm();
         let (result, unit, pc) = match self.enter(&self.prog.units[main as usize]) {
-            Ok(bases) => self.exec(main, 0, bases),
+            // an operator stepping line by line gets the loop that looks
+            // for new lines; a plain run keeps the one that does not
+            Ok(bases) if self.host.steps_lines() => self.exec::<true>(main, 0, bases),
+            Ok(bases) => self.exec::<false>(main, 0, bases),
             Err(e) => (Err(e), main, 0),
         };
         let result = result.and_then(|()| {
@@ -656,8 +698,9 @@ impl<'a> Machine<'a> {
     /// monitor's test); returns the outcome with the unit and op index (one
     /// past the failing op) where it ended. Out of line, so that its code
     /// does not depend on what `run` does with the outcome.
+    /// `LINES`: hand the host every new source line first (MODFON).
     #[inline(never)]
-    fn exec(
+    fn exec<const LINES: bool>(
         &mut self,
         start: u32,
         start_pc: u32,
@@ -672,6 +715,10 @@ impl<'a> Machine<'a> {
         // date wherever something reads the time, and at the end.
         let mut count = self.count;
         let result: Result<(), ErrorKind> = 'run: loop {
+            if LINES {
+                self.count = count;
+                tri!(self.before_work(WorkKind::Line, unit, pc + 1, None), 'run);
+            }
             let op = &code[pc as usize];
             pc += 1;
             count += 1;

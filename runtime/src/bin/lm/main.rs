@@ -15,6 +15,8 @@ mod fmt;
 #[path = "lib.rs"]
 mod librarian;
 mod link;
+mod operator;
+mod pace;
 mod run;
 
 use clap::{Parser, Subcommand};

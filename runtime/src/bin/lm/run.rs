@@ -3,10 +3,13 @@
 //! `FILE:LINE:COL: error: MESSAGE` with the source line.
 
 use crate::link::{link_inputs, read_input, Input};
+use crate::operator::{KeyScript, TerminalKeys, TerminalPendant};
+use crate::pace::Pacer;
 use clap::{Args, ValueEnum};
 use lm::cell::{Cell, CellOptions};
 use lm::diagnostic::{Diagnostic, SourceMap, Span};
 use lm::executive::trace::{Tee, Thinned, TraceCsv, TraceSink, PLOT_ROWS};
+use lm::executive::modfon::{RunMode, OPERATOR_STOP};
 use lm::executive::Executive;
 use lm::render;
 use lm::vm::files::create_no_follow;
@@ -59,12 +62,14 @@ pub struct RunArgs {
     /// build)
     #[arg(long, value_name = "R.html")]
     replay: Option<PathBuf>,
-    /// how the program is stepped: straight through (auto), or stopping
-    /// at each cycle, line or LM-E step (not available in this build)
+    /// how the operator steps the run (MODFON): straight through (auto),
+    /// or waiting for a key at the end of each turn of a CYCLE (cycle),
+    /// before each source line (line) or before each physical action
+    /// (step); the keys a, c, l, s switch mode, q stops
     #[arg(long, value_enum, default_value_t = Mode::Auto)]
     mode: Mode,
-    /// the keys the operator presses, read from a file (not available in
-    /// this build)
+    /// the operator's keys, one a line (a, c, l, s, q, or an empty line to
+    /// go on); without it the keys are read from the terminal
     #[arg(long, value_name = "FILE")]
     keys: Option<PathBuf>,
     /// repeat each CYCLE N times (0: until stopped)
@@ -73,11 +78,11 @@ pub struct RunArgs {
     /// end the run after S seconds of executive time
     #[arg(long, value_name = "S", default_value_t = 3600.0)]
     max_time: f64,
-    /// run at the pace of the wall clock (not available in this build)
+    /// run at the pace of the wall clock (the trace and report are those
+    /// of an unpaced run)
     #[arg(long)]
     realtime: bool,
-    /// with --realtime, run K times faster than the wall clock (not
-    /// available in this build)
+    /// with --realtime, run K times faster than the wall clock
     #[arg(long, value_name = "K")]
     speed: Option<f64>,
     /// a collision stops the run (error) or is only reported (warn)
@@ -96,14 +101,6 @@ pub struct RunArgs {
 fn unavailable(a: &RunArgs) -> Option<&'static str> {
     if a.replay.is_some() {
         Some("--replay")
-    } else if a.mode != Mode::Auto {
-        Some("--mode")
-    } else if a.keys.is_some() {
-        Some("--keys")
-    } else if a.realtime {
-        Some("--realtime")
-    } else if a.speed.is_some() {
-        Some("--speed")
     } else {
         None
     }
@@ -147,8 +144,21 @@ fn stop_on_signals(stop: &StopFlag) -> std::io::Result<()> {
     Ok(())
 }
 
-/// The name of stop code `code` (a signal number).
+/// The `--mode` as the executive's.
+fn mode_of(m: Mode) -> RunMode {
+    match m {
+        Mode::Auto => RunMode::Auto,
+        Mode::Cycle => RunMode::Cycle,
+        Mode::Line => RunMode::Line,
+        Mode::Step => RunMode::Step,
+    }
+}
+
+/// The name of stop code `code` (a signal number, or the operator's `q`).
 fn signal_name(code: usize) -> &'static str {
+    if code == OPERATOR_STOP {
+        return "the operator (q)";
+    }
     STOP_SIGNALS
         .iter()
         .find(|(s, _)| *s as usize == code)
@@ -170,10 +180,15 @@ fn stop_time(e: &RuntimeError, exec: &Executive) -> f64 {
 struct RunTrace {
     csv: Option<TraceCsv<BufWriter<File>>>,
     plot: Option<Thinned>,
+    /// `--realtime`: each row waits for the wall clock
+    pace: Option<Pacer>,
 }
 
 impl TraceSink for RunTrace {
     fn row(&mut self, row: &lm::executive::TraceRow) {
+        if let Some(p) = &mut self.pace {
+            p.reach(row.t);
+        }
         match (&mut self.csv, &mut self.plot) {
             (Some(c), Some(p)) => Tee(c, p).row(row),
             (Some(c), None) => c.row(row),
@@ -207,7 +222,7 @@ fn write_compile_report(path: &Path, errors: &[(u32, u32, String)]) -> std::io::
 fn write_report(
     path: &Path,
     result: &Result<vm::RunSummary, RuntimeError>,
-    stopped_by: Option<&str>,
+    stopped_by: Option<usize>,
     exec: &Executive,
 ) -> std::io::Result<()> {
     let (status, duration, instructions, errors) = match result {
@@ -246,11 +261,13 @@ fn write_report(
         .collect();
     let mut report = serde_json::Map::new();
     report.insert("status".into(), json!(status));
-    if let (Some(signal), Err(e)) = (stopped_by, result) {
-        report.insert(
-            "stopped".into(),
-            json!({ "signal": signal, "line": e.line, "column": e.col }),
-        );
+    if let (Some(code), Err(e)) = (stopped_by, result) {
+        let by = if code == OPERATOR_STOP {
+            json!({ "key": "q", "line": e.line, "column": e.col })
+        } else {
+            json!({ "signal": signal_name(code), "line": e.line, "column": e.col })
+        };
+        report.insert("stopped".into(), by);
     }
     report.insert("duration_s".into(), json!(duration));
     if let Some(n) = instructions {
@@ -463,6 +480,44 @@ pub fn run(args: RunArgs) -> ExitCode {
         eprintln!("error: --max-time must be a positive number of seconds");
         return ExitCode::from(2);
     }
+    if let Some(k) = args.speed {
+        if !(k.is_finite() && k > 0.0) {
+            eprintln!("error: --speed must be a positive number (K times real time)");
+            return ExitCode::from(2);
+        }
+        if !args.realtime {
+            eprintln!("error: --speed K paces a --realtime run");
+            eprintln!("help: add --realtime");
+            return ExitCode::from(2);
+        }
+    }
+    use std::io::IsTerminal;
+    if args.mode != Mode::Auto && args.keys.is_none() && !std::io::stdin().is_terminal() {
+        eprintln!(
+            "error: --mode {} waits for the operator's keys, and standard input is not a terminal",
+            mode_of(args.mode).name()
+        );
+        eprintln!("help: give the keys in a file: --keys FILE (one a line: a, c, l, s, q, or an empty line to go on)");
+        return ExitCode::from(2);
+    }
+    // the keys are checked before anything runs
+    let keys: Option<Box<dyn lm::executive::modfon::Keys>> = match (&args.keys, args.mode) {
+        (_, Mode::Auto) => None,
+        (Some(k), _) => match KeyScript::load(k) {
+            Ok(s) => Some(Box::new(s)),
+            Err(m) => {
+                eprintln!("{m}");
+                return ExitCode::from(1);
+            }
+        },
+        (None, _) => match TerminalKeys::open() {
+            Ok(t) => Some(Box::new(t)),
+            Err(m) => {
+                eprintln!("error: {m}");
+                return ExitCode::from(1);
+            }
+        },
+    };
     if let Some(p) = args
         .files
         .iter()
@@ -579,8 +634,20 @@ pub fn run(args: RunArgs) -> ExitCode {
     if args.plot.is_some() {
         lock(&run_trace).plot = Some(Thinned::new(PLOT_ROWS));
     }
-    if args.trace.is_some() || args.plot.is_some() {
+    if args.realtime {
+        lock(&run_trace).pace = Some(Pacer::new(args.speed.unwrap_or(1.0)));
+    }
+    if args.trace.is_some() || args.plot.is_some() || args.realtime {
         exec.trace_sink = Some(Box::new(Arc::clone(&run_trace)));
+    }
+    if let Some(keys) = keys {
+        exec.modfon = Some(lm::executive::modfon::Modfon::new(
+            mode_of(args.mode),
+            keys,
+        ));
+    }
+    if cell.manual.jog == lm::cell::Jog::Terminal {
+        exec.pendant = Some(Box::new(TerminalPendant::new()));
     }
     exec.max_time = args.max_time;
     if args.collisions == Some(Collisions::Warn) {
@@ -606,6 +673,14 @@ pub fn run(args: RunArgs) -> ExitCode {
         return ExitCode::from(1);
     }
     let result = vm::run_with(&program, &config, &mut input, &mut output, &mut exec);
+    // the run's last stretch (after its last sample) is paced too
+    if let Some(p) = &mut lock(&run_trace).pace {
+        let end = match &result {
+            Ok(s) => s.time_s,
+            Err(e) => stop_time(e, &exec),
+        };
+        p.reach(end);
+    }
     // a stop that ended the run (one after its end changes nothing)
     let stopped = match &result {
         Err(_) => exec.stop.raised(),
@@ -638,12 +713,12 @@ pub fn run(args: RunArgs) -> ExitCode {
         }
     }
     if let Some(r) = &args.report {
-        if let Err(e) = write_report(r, &result, stopped.map(signal_name), &exec) {
+        if let Err(e) = write_report(r, &result, stopped, &exec) {
             eprintln!("{}: error: cannot write the report: {e}", r.display());
         }
     }
     drop(exec.trace_sink.take());
-    let RunTrace { csv, plot } = std::mem::take(&mut *lock(&run_trace));
+    let RunTrace { csv, plot, .. } = std::mem::take(&mut *lock(&run_trace));
     if let (Some(t), Some(csv)) = (&args.trace, csv) {
         if let Err(e) = csv.finish() {
             eprintln!("{}: error: cannot write the trace: {e}", t.display());
@@ -661,6 +736,16 @@ pub fn run(args: RunArgs) -> ExitCode {
     }
     match (result, stopped) {
         (Ok(_), _) => ExitCode::SUCCESS,
+        (Err(e), Some(OPERATOR_STOP)) => {
+            eprintln!(
+                "{}:{}:{}: note: the run was stopped by the operator (q) at t = {} s; its trace and report go up to there",
+                e.file,
+                e.line,
+                e.col,
+                stop_time(&e, &exec)
+            );
+            ExitCode::SUCCESS
+        }
         (Err(e), Some(code)) => {
             eprintln!(
                 "{}:{}:{}: note: the run was stopped by {} at t = {} s; its trace and report go up to there",

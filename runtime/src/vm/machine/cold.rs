@@ -254,6 +254,8 @@ impl Machine<'_> {
             }
             Op::CycEnd(t) => {
                 budget!(self, count);
+                self.count = count;
+                self.before_work(WorkKind::Cycle, unit, pc, None)?;
                 let key = (unit, pc);
                 let done = match self.cycles_done.iter_mut().find(|(k, _)| *k == key) {
                     Some((_, n)) => {

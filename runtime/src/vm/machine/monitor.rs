@@ -195,7 +195,7 @@ impl Machine<'_> {
         // the monitor's words are the processor's time, but not the
         // background task's counter: they go to `waited`
         let count = self.count;
-        let (result, unit, pc) = self.exec(m.unit, m.block, m.bases);
+        let (result, unit, pc) = self.exec::<false>(m.unit, m.block, m.bases);
         let words = self.count - count;
         self.count = count;
         self.monitor_words += words;

@@ -104,6 +104,7 @@ impl Machine<'_> {
             }
             _ => {}
         }
+        self.before_work(WorkKind::Action, unit, pc, Some(m))?;
         let [ns, nv, nt, na] = m.pops.map(|n| n as usize);
         let take = |len: usize, n: usize| len.checked_sub(n).ok_or_else(underflow);
         let s0 = take(self.s.len(), ns)?;

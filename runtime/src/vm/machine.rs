@@ -717,7 +717,11 @@ impl<'a> Machine<'a> {
         let result: Result<(), ErrorKind> = 'run: loop {
             if LINES {
                 self.count = count;
-                tri!(self.before_work(WorkKind::Line, unit, pc + 1, None), 'run);
+                if let Err(e) = self.before_work(WorkKind::Line, unit, pc + 1, None) {
+                    // an error or a stop is reported at the line that waited
+                    pc += 1;
+                    break 'run Err(e);
+                }
             }
             let op = &code[pc as usize];
             pc += 1;

@@ -35,9 +35,11 @@ impl Sources {
 
 /// What the operator sees at a wait: `[mode] FILE:LINE: source text`.
 fn where_text(sources: &mut Sources, at: &WorkAt, mode: RunMode) -> String {
-    let what = match at.kind {
-        WorkKind::Line | WorkKind::Action => "",
-        WorkKind::Cycle => "   (end of a turn of the CYCLE)",
+    let what = match (at.kind, mode) {
+        (WorkKind::Cycle, _) => "   (end of a turn of the CYCLE)",
+        // the cycle mode's first wait, before anything has run
+        (_, RunMode::Cycle) => "   (start of the run)",
+        _ => "",
     };
     format!(
         "[{}] {}:{}: {}{}",

@@ -667,7 +667,13 @@ pub fn run(args: RunArgs) -> ExitCode {
     let stdin = std::io::stdin();
     let mut input = stdin.lock();
     let stdout = std::io::stdout();
-    let mut output = std::io::BufWriter::new(stdout.lock());
+    // an operator stepping the run sees each ECRIRE line as it is written,
+    // between the places where the run waited
+    let mut output: Box<dyn Write> = if exec.modfon.is_some() {
+        Box::new(std::io::LineWriter::new(stdout.lock()))
+    } else {
+        Box::new(std::io::BufWriter::new(stdout.lock()))
+    };
     if let Err(e) = stop_on_signals(&exec.stop) {
         eprintln!("error: cannot take SIGINT, SIGTERM and SIGHUP: {e}");
         return ExitCode::from(1);

@@ -88,6 +88,88 @@ fn transcript(dir: &Path) -> Result<String, String> {
     Ok(s)
 }
 
+/// The VM's side of MODFON through the library: a host that steps lines
+/// gets every new line of the background task once, the end of each turn
+/// of a CYCLE and each physical statement, in order, at their lines; a host
+/// that does not step lines gets only the last two.
+fn vm_hands_the_host_its_units_of_work() -> Result<(), String> {
+    use lm::vm::host::{WorkAt, WorkKind};
+    use lm::vm::{ErrorKind, Host, PhysicalRequest, Program, RunConfig, SensorValue};
+    struct Seen(bool, Vec<(WorkKind, u32)>);
+    impl Host for Seen {
+        fn physical(&mut self, _: &PhysicalRequest) -> Result<f64, ErrorKind> {
+            Ok(0.0)
+        }
+        fn sensor(
+            &mut self,
+            _: lm::lme::opcode::Sensor,
+            _: [i64; 2],
+            _: f64,
+        ) -> Option<Result<SensorValue, ErrorKind>> {
+            None
+        }
+        fn robot_pose(&self, _: u32) -> Option<lm::math::Iso3> {
+            None
+        }
+        fn steps_lines(&self) -> bool {
+            self.0
+        }
+        fn before_work(&mut self, at: &WorkAt) -> Result<(), ErrorKind> {
+            self.1.push((at.kind, at.line));
+            Ok(())
+        }
+    }
+    let src = "PROGRAMME P;\nENTIER I;\nDEBUT\nI := 0;\nCYCLE\n  I := I + 1; I := I * 2;\n  DEPLACER AXE 1 DE 0.1;\nFINCYCLE;\nECRIRE I;\nFIN;\n";
+    let c = lm::frontend::compile_sources(
+        &[("t.lm".to_string(), src.to_string())],
+        lm::frontend::Depth::Check,
+        &lm::check::CheckOptions::default(),
+        &mut lm::frontend::FsLoader,
+    );
+    let objs = c
+        .checked()
+        .and_then(|k| lm::codegen::compile_all(k, &c.sources, &c.root_files()))
+        .map_err(|e| format!("{e:?}"))?;
+    let x = lm::link::link(&objs, &[]).map_err(|e| format!("{e:?}"))?;
+    let p = Program::load(&x).map_err(|e| e.to_string())?;
+    let config = RunConfig {
+        cycles: Some(2),
+        ..RunConfig::default()
+    };
+    let mut got = Vec::new();
+    for lines in [true, false] {
+        let mut host = Seen(lines, Vec::new());
+        let mut out = Vec::new();
+        lm::vm::run_with(&p, &config, &mut std::io::empty(), &mut out, &mut host)
+            .map_err(|e| e.to_string())?;
+        got.push(host.1);
+    }
+    use WorkKind::{Action as A, Cycle as C, Line as L};
+    let want_lines = vec![
+        (L, 4),
+        (L, 6),
+        (L, 7),
+        (A, 7),
+        (L, 5),
+        (C, 5),
+        (L, 6),
+        (L, 7),
+        (A, 7),
+        (L, 5),
+        (C, 5),
+        (L, 9),
+        (L, 10),
+    ];
+    let want_plain = vec![(A, 7), (C, 5), (A, 7), (C, 5)];
+    if got != [want_lines.clone(), want_plain.clone()] {
+        return Err(format!(
+            "units of work:\n got {got:?}\nwant {:?}",
+            [want_lines, want_plain]
+        ));
+    }
+    Ok(())
+}
+
 fn main() {
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/modfon");
     let mut dirs: Vec<PathBuf> = std::fs::read_dir(&root)
@@ -97,7 +179,11 @@ fn main() {
         .collect();
     dirs.sort();
     assert!(dirs.len() >= 8, "tests/modfon lost its cases");
-    let tests = dirs
+    let mut tests: Vec<(String, golden::Test)> = vec![(
+        "vm_hands_the_host_its_units_of_work".to_string(),
+        Box::new(vm_hands_the_host_its_units_of_work),
+    )];
+    tests.extend(dirs
         .into_iter()
         .map(|d| {
             let name = golden::name_of(&d);
@@ -106,7 +192,6 @@ fn main() {
                 golden::compare(&d.join("expected.txt"), &got, false)
             });
             (name, test)
-        })
-        .collect();
+        }));
     golden::run(tests)
 }

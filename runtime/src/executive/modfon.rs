@@ -131,10 +131,18 @@ impl Modfon {
 }
 
 /// A physical action of the step-by-step mode: a physical modification of
-/// the equipment (thesis: a motion, a tool action); FIXER VITESSE changes
-/// nothing yet.
+/// the equipment (thesis: a motion, a tool action, and MANUEL's jogs);
+/// FIXER VITESSE moves nothing, and the parallel statements are no action.
 fn is_action(s: &Statement) -> bool {
-    !matches!(s, Statement::Speed { .. })
+    matches!(
+        s,
+        Statement::Move(_)
+            | Statement::Gripper { .. }
+            | Statement::Actuate { .. }
+            | Statement::StopRobot { .. }
+            | Statement::StopTool { .. }
+            | Statement::Manual { .. }
+    )
 }
 
 #[cfg(test)]

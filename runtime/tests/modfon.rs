@@ -183,15 +183,13 @@ fn main() {
         "vm_hands_the_host_its_units_of_work".to_string(),
         Box::new(vm_hands_the_host_its_units_of_work),
     )];
-    tests.extend(dirs
-        .into_iter()
-        .map(|d| {
-            let name = golden::name_of(&d);
-            let test: golden::Test = Box::new(move || {
-                let got = transcript(&d)?;
-                golden::compare(&d.join("expected.txt"), &got, false)
-            });
-            (name, test)
-        }));
+    tests.extend(dirs.into_iter().map(|d| {
+        let name = golden::name_of(&d);
+        let test: golden::Test = Box::new(move || {
+            let got = transcript(&d)?;
+            golden::compare(&d.join("expected.txt"), &got, false)
+        });
+        (name, test)
+    }));
     golden::run(tests)
 }

@@ -15,7 +15,11 @@ use std::time::Instant;
 const PROGRAM: &str =
     "PROGRAMME RYTHME;\nDEBUT\nDEPLACER AXE 1 DE 0.5 AVEC DUREE = 1.5;\nECRIRE TEMPS;\nFIN;\n";
 
-fn timed(main: &std::path::Path, extra: &[&str]) -> (f64, (Vec<u8>, Vec<u8>, Vec<u8>)) {
+/// A run's stdout, trace and report.
+type Bytes = (Vec<u8>, Vec<u8>, Vec<u8>);
+
+/// A run's wall time [s] and bytes.
+fn timed(main: &std::path::Path, extra: &[&str]) -> (f64, Bytes) {
     let t = Instant::now();
     let bytes = run::run_bytes(main, extra);
     (t.elapsed().as_secs_f64(), bytes)
@@ -35,12 +39,17 @@ fn speed_2_halves_the_wall_time_of_a_realtime_run_and_changes_no_byte() {
         assert!(fast_bytes == bytes, "--speed 2 changed the run's bytes");
         // the paced part of each run: what it took beyond the unpaced run
         let (r, f) = (real - plain, fast - plain);
-        assert!(r >= 1.45, "a --realtime run of 1.5 s took {r:.3} s more than unpaced");
+        assert!(
+            r >= 1.45,
+            "a --realtime run of 1.5 s took {r:.3} s more than unpaced"
+        );
         let ratio = r / f;
         if (1.8..=2.2).contains(&ratio) {
             return;
         }
-        seen.push(format!("realtime {r:.3} s, speed 2 {f:.3} s (ratio {ratio:.3})"));
+        seen.push(format!(
+            "realtime {r:.3} s, speed 2 {f:.3} s (ratio {ratio:.3})"
+        ));
     }
     panic!("--speed 2 did not halve the wall time within 10 %: {seen:?}");
 }

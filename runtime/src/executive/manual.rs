@@ -227,8 +227,12 @@ mod tests {
             parse_jog("DE TRSF(0,0,10,0,0,0)"),
             Ok(Some(Jog::By(crate::math::trsf(0., 0., 10., 0., 0., 0.))))
         );
-        assert!(parse_jog("AXE 0 1").unwrap_err().contains("not a joint number"));
-        assert!(parse_jog("A TRSF(1,2)").unwrap_err().contains("six numbers"));
+        assert!(parse_jog("AXE 0 1")
+            .unwrap_err()
+            .contains("not a joint number"));
+        assert!(parse_jog("A TRSF(1,2)")
+            .unwrap_err()
+            .contains("six numbers"));
         assert!(parse_jog("TOURNER").unwrap_err().contains("not a jog move"));
     }
 }

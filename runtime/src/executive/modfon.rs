@@ -150,7 +150,10 @@ mod tests {
     use super::*;
 
     /// Keys from a list, each wait noted.
-    struct List(Vec<Key>, std::sync::Arc<std::sync::Mutex<Vec<(WorkKind, u32)>>>);
+    struct List(
+        Vec<Key>,
+        std::sync::Arc<std::sync::Mutex<Vec<(WorkKind, u32)>>>,
+    );
 
     impl Keys for List {
         fn key(&mut self, at: &WorkAt, _: RunMode) -> Result<Key, String> {
@@ -176,14 +179,20 @@ mod tests {
     #[test]
     fn line_mode_waits_at_lines_and_a_key_switches_to_auto() {
         let seen = std::sync::Arc::default();
-        let keys = List(vec![Key::Next, Key::Mode(RunMode::Auto)], std::sync::Arc::clone(&seen));
+        let keys = List(
+            vec![Key::Next, Key::Mode(RunMode::Auto)],
+            std::sync::Arc::clone(&seen),
+        );
         let mut m = Modfon::new(RunMode::Line, Box::new(keys));
         assert_eq!(m.before(&at(WorkKind::Line, 3)), Ok(Decision::Go));
         assert_eq!(m.before(&at(WorkKind::Cycle, 3)), Ok(Decision::Go));
         assert_eq!(m.before(&at(WorkKind::Line, 4)), Ok(Decision::Go));
         assert_eq!(m.mode, RunMode::Auto);
         assert_eq!(m.before(&at(WorkKind::Line, 5)), Ok(Decision::Go));
-        assert_eq!(*seen.lock().unwrap(), vec![(WorkKind::Line, 3), (WorkKind::Line, 4)]);
+        assert_eq!(
+            *seen.lock().unwrap(),
+            vec![(WorkKind::Line, 3), (WorkKind::Line, 4)]
+        );
     }
 
     #[test]
@@ -194,7 +203,10 @@ mod tests {
         assert_eq!(m.before(&at(WorkKind::Line, 3)), Ok(Decision::Go));
         assert_eq!(m.before(&at(WorkKind::Line, 4)), Ok(Decision::Go));
         assert_eq!(m.before(&at(WorkKind::Cycle, 4)), Ok(Decision::Stop));
-        assert_eq!(*seen.lock().unwrap(), vec![(WorkKind::Line, 3), (WorkKind::Cycle, 4)]);
+        assert_eq!(
+            *seen.lock().unwrap(),
+            vec![(WorkKind::Line, 3), (WorkKind::Cycle, 4)]
+        );
     }
 
     #[test]

@@ -8,8 +8,8 @@ use crate::pace::Pacer;
 use clap::{Args, ValueEnum};
 use lm::cell::{Cell, CellOptions};
 use lm::diagnostic::{Diagnostic, SourceMap, Span};
-use lm::executive::trace::{Tee, Thinned, TraceCsv, TraceSink, PLOT_ROWS};
 use lm::executive::modfon::{RunMode, OPERATOR_STOP};
+use lm::executive::trace::{Tee, Thinned, TraceCsv, TraceSink, PLOT_ROWS};
 use lm::executive::Executive;
 use lm::render;
 use lm::vm::files::create_no_follow;
@@ -641,10 +641,7 @@ pub fn run(args: RunArgs) -> ExitCode {
         exec.trace_sink = Some(Box::new(Arc::clone(&run_trace)));
     }
     if let Some(keys) = keys {
-        exec.modfon = Some(lm::executive::modfon::Modfon::new(
-            mode_of(args.mode),
-            keys,
-        ));
+        exec.modfon = Some(lm::executive::modfon::Modfon::new(mode_of(args.mode), keys));
     }
     if cell.manual.jog == lm::cell::Jog::Terminal {
         exec.pendant = Some(Box::new(TerminalPendant::new()));
@@ -667,9 +664,10 @@ pub fn run(args: RunArgs) -> ExitCode {
     let stdin = std::io::stdin();
     let mut input = stdin.lock();
     let stdout = std::io::stdout();
-    // an operator stepping the run sees each ECRIRE line as it is written,
-    // between the places where the run waited
-    let mut output: Box<dyn Write> = if exec.modfon.is_some() {
+    // an operator stepping the run (or jogging at the terminal) sees each
+    // ECRIRE line as it is written, between the places where the run waited
+    let operated = exec.modfon.is_some() || cell.manual.jog == lm::cell::Jog::Terminal;
+    let mut output: Box<dyn Write> = if operated {
         Box::new(std::io::LineWriter::new(stdout.lock()))
     } else {
         Box::new(std::io::BufWriter::new(stdout.lock()))

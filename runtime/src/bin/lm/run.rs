@@ -501,15 +501,18 @@ pub fn run(args: RunArgs) -> ExitCode {
         return ExitCode::from(2);
     }
     // the keys are checked before anything runs
+    // (a script is checked in the automatic mode too, which never reads it)
     let keys: Option<Box<dyn lm::executive::modfon::Keys>> = match (&args.keys, args.mode) {
-        (_, Mode::Auto) => None,
-        (Some(k), _) => match KeyScript::load(k) {
-            Ok(s) => Some(Box::new(s)),
+        (Some(k), mode) => match KeyScript::load(k) {
+            Ok(s) => {
+                (mode != Mode::Auto).then(|| Box::new(s) as Box<dyn lm::executive::modfon::Keys>)
+            }
             Err(m) => {
                 eprintln!("{m}");
                 return ExitCode::from(1);
             }
         },
+        (None, Mode::Auto) => None,
         (None, _) => match TerminalKeys::open() {
             Ok(t) => Some(Box::new(t)),
             Err(m) => {

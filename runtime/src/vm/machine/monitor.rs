@@ -290,7 +290,7 @@ impl Machine<'_> {
         // the monitor's words are the processor's time, but not the
         // background task's counter: they go to `waited`
         let count = self.count;
-        let (result, unit, pc) = self.exec(m.unit, start, m.bases);
+        let (result, unit, pc) = self.exec::<false>(m.unit, start, m.bases);
         let words = self.count - count;
         self.count = count;
         self.monitor_words += words;

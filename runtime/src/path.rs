@@ -14,16 +14,20 @@
 //! - [`Blend`]: VIA chains of paths with velocity-continuous transitions
 //!   that start when the frame enters the via point's neighbourhood.
 //! - [`TableReplay`]: a `.traj` table played from the frame's pose.
+//! - [`Brake`]: the frame's current twist braked at constant deceleration
+//!   (the first summand of an IMMEDIAT transition).
 //! - [`Stop`]: STOP CARTESIEN, the virtual axes of a line or circle braked
 //!   at full deceleration along the path.
 
 mod blend;
+mod brake;
 mod circle;
 mod line;
 mod stop;
 mod table;
 
 pub use blend::{entry_index, Blend, JointBlend, JointTrack};
+pub use brake::Brake;
 pub use circle::{Circle, CircleSpec};
 pub use line::Line;
 pub use stop::Stop;

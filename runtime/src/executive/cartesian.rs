@@ -19,7 +19,8 @@ impl Executive {
             Timing::Fastest { speed } => speed,
             Timing::Duration(_) => 1.0,
         };
-        let mut path = self.joints_within_limits(&frame, &line, "cartesien", c)?;
+        let mut path =
+            self.joints_within_limits(&frame, std::rc::Rc::new(line.clone()), "cartesien", c)?;
         // a stop brakes the line's or circle's own virtual axes: only on
         // its own timing (a slowed one stops by the free stop)
         if path.slowed.is_none() {

@@ -159,6 +159,10 @@ pub enum MotionError {
         robot: u32,
         measure: Real,
     },
+    /// a path entered moving (an IMMEDIAT change, a stop along the path)
+    /// that no timing within the limits can follow from the current speed
+    #[error("the path cannot be followed within the limits from the current speed")]
+    NoTiming,
     #[error("{path}:{line}: {reason}")]
     Table {
         path: String,

@@ -60,10 +60,18 @@ impl Executive {
         // FIXER IMMEDIAT VITESSE also changes the motion under way
         if r.desc.immediate {
             if let Some(m) = &rs.task.motion {
-                if m.plan.is_path() {
-                    return Err(MotionError::NotImplemented {
-                        what: "FIXER IMMEDIAT VITESSE during a CARTESIEN, CERCLE, VIA or SUIVANT motion"
-                            .into(),
+                // a path changes speed along its path: a table keeps its
+                // own timing, a VIA chain blended in joint space has no path
+                if m.plan.is_path() && m.plan.along().is_none() {
+                    return Err(match m.plan.path_kind() {
+                        Some("suivant") => motion_err(
+                            r.statement(),
+                            "a SUIVANT table is played at its own PERIODE: its speed cannot change",
+                        ),
+                        _ => MotionError::NotImplemented {
+                            what: "FIXER IMMEDIAT VITESSE during a VIA motion with a LIBRE segment"
+                                .into(),
+                        },
                     });
                 }
                 rs.task.pending = Some(Pending::Speed { c });

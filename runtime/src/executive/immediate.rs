@@ -1,14 +1,21 @@
 //! Changes to a running motion, taken by its motion task at its next
-//! activation: the free stop (thesis ch. 3 §11 STOP LIBRE, for `ARRETER`),
-//! a new goal from the current state (`DEPLACER IMMEDIAT`, ch. 1 §8), and a
-//! new speed coefficient (`FIXER IMMEDIAT VITESSE`). Each new law starts from
-//! the current positions and velocities, so the set points stay continuous
-//! and within the acceleration limits.
+//! activation: the stops (thesis ch. 3 §11 STOP LIBRE, §16 STOP CARTESIEN,
+//! for `ARRETER` and JUSQUA), a new goal from the current state (`DEPLACER
+//! IMMEDIAT`, ch. 1 §8), and a new speed coefficient (`FIXER IMMEDIAT
+//! VITESSE`). Each new law starts from the current positions and
+//! velocities, so the set points stay continuous and within the limits.
+//! A new free move is the free-move profile from the current joint state; a
+//! new path is [`transition`]'s superposition; a path's change of speed and
+//! its stop along the path are [`along`]'s re-timings.
 
-use super::cartesian::path_error;
-use super::joint_path::{Braking, BrakingPath, JointPath, MovedFrame};
+mod along;
+mod transition;
+
+pub(super) use transition::NewPath;
+
+use super::joint_path::{Braking, BrakingPath, JointPath};
 use super::*;
-use crate::path::{sample_times, Blend, CartesianPath, Line, PathPoint, Stop, VirtualPath};
+use crate::path::{sample_times, CartesianPath, PathPoint, Stop, VirtualPath};
 
 /// The samples of `path` braked from its time `at`: (duration, points);
 /// `None` when it is already at rest there.
@@ -60,9 +67,20 @@ impl Executive {
                 // STOP CARTESIEN along a line or a circle; the free stop when
                 // the path has none, or when braking along it at full
                 // cartesian deceleration would break a joint limit
-                let along = braking.and_then(|b| self.cartesian_stop(&b, t - m.origin, &q, &qd));
-                m.plan = match along {
-                    Some(path) => Law::path(path, q),
+                // A path without its own virtual axes (re-timed, a VIA chain)
+                // or whose cartesian stop a joint cannot follow is braked
+                // along its path within every limit; the free stop is left
+                // for what has no path (a free move, a table, a VIA chain
+                // blended in joint space)
+                let at = t - m.origin;
+                let stop = braking
+                    .and_then(|b| self.cartesian_stop(&b, at, &q, &qd))
+                    .or_else(|| {
+                        let along = m.plan.along()?;
+                        self.stop_along(&along, at, &q, &qd).ok()
+                    });
+                m.plan = match stop {
+                    Some(path) => Law::path_moving(path, q, qd),
                     None => Law::Profile(self.free_stop(robot, &from)?),
                 };
                 m.plan.end_into(&mut m.goal);
@@ -70,19 +88,15 @@ impl Executive {
                     rec.stopped_by = Some(line);
                 }
             }
-            Pending::ReplaceLine {
-                frame,
-                goal,
-                timing,
-                line,
-            } => {
-                let Some(braking) = m.plan.braking() else {
-                    return Err(MotionError::NotImplemented {
-                        what: "DEPLACER IMMEDIAT … EN CARTESIEN once the motion is no line".into(),
+            Pending::ReplacePath { frame, new, line } => {
+                let path = self.transition(&frame, &new, &q, &qd)?;
+                if let Some(slowed) = &path.slowed {
+                    self.warnings.push(RunWarning {
+                        file: String::new(),
+                        line,
+                        message: slowed.message(),
                     });
-                };
-                let path =
-                    self.blend_onto(&braking, t - m.origin, &frame, &goal, timing, &q, &qd)?;
+                }
                 if let Some(rec) = self.motions.get_mut(m.record) {
                     rec.stopped_by = Some(line);
                     rec.end_s = t;
@@ -93,13 +107,13 @@ impl Executive {
                 self.motions.push(MotionRecord {
                     robot: robot as u32 + 1,
                     line,
-                    kind: "cartesien",
+                    kind: path.kind,
                     start_s: t,
                     planned_s: path.planned,
                     end_s: t,
                     stopped_by: None,
                 });
-                m.plan = Law::path(path, q);
+                m.plan = Law::path_moving(path, q, qd);
                 m.period = self.config.trajectory_period;
                 m.plan.end_into(&mut m.goal);
                 let rs = &mut self.robots[robot];
@@ -107,7 +121,14 @@ impl Executive {
                 rs.last_start = t;
             }
             Pending::Speed { c } => {
-                m.plan = Law::Profile(self.slow_down(robot, &from, &m.goal, c)?);
+                m.plan = match m.plan.along() {
+                    // a path keeps its path: only its time law changes
+                    Some(along) => {
+                        let path = self.speed_along(&along, t - m.origin, &q, &qd, c)?;
+                        Law::path_moving(path, q, qd)
+                    }
+                    None => Law::Profile(self.slow_down(robot, &from, &m.goal, c)?),
+                };
             }
             Pending::Replace {
                 goal,
@@ -203,77 +224,6 @@ impl Executive {
             .ok()?;
         path.planned = duration;
         Some(path)
-    }
-
-    /// A new line to `goal` blended with the braking of the running path
-    /// from its time `at` (thesis ch. 3 §12 steps 3–8: VTD/VRD of the
-    /// current motion plus VTA/VRA of the new one), from the joints
-    /// (`q`, `qd`) there. The current path brakes at half its deceleration;
-    /// the new line is slowed down by 0.8 up to ten times when the blend
-    /// would break a limit.
-    #[allow(clippy::too_many_arguments)]
-    fn blend_onto(
-        &self,
-        braking: &Braking,
-        at: Real,
-        frame: &MovedFrame,
-        goal: &Iso3,
-        timing: Timing,
-        q: &JointVec,
-        qd: &JointVec,
-    ) -> Result<JointPath, MotionError> {
-        let limits = self.path_settings(frame.robot)?.virtual_limits();
-        let period = self.config.trajectory_period;
-        let mut factor = 1.0;
-        let mut attempt = 0;
-        loop {
-            attempt += 1;
-            // the current path brakes at half its full deceleration, so the
-            // new line has room to speed up beside it
-            let gentle = |mut l: [Limits; 2]| {
-                for x in l.iter_mut() {
-                    x.acceleration *= 0.5;
-                }
-                l
-            };
-            let stop: Box<dyn CartesianPath> = match &braking.path {
-                BrakingPath::Line(l) => Box::new(
-                    Stop::within(l.clone(), at, &gentle(l.braking_limits()))
-                        .map_err(|e| path_error("DEPLACER", e))?,
-                ),
-                BrakingPath::Circle(c) => Box::new(
-                    Stop::within(c.clone(), at, &gentle(c.braking_limits()))
-                        .map_err(|e| path_error("DEPLACER", e))?,
-                ),
-            };
-            let from = stop.sample(stop.duration()).pose;
-            let tm = match timing {
-                Timing::Fastest { speed } => Timing::Fastest {
-                    speed: speed * factor,
-                },
-                Timing::Duration(d) => Timing::Duration(d / factor),
-            };
-            let line =
-                Line::plan(&from, goal, &limits, tm).map_err(|e| path_error("DEPLACER", e))?;
-            let mut chain = Blend::new(stop);
-            chain.push(0.0, Box::new(line));
-            let points: Vec<_> = sample_times(chain.duration(), period)
-                .into_iter()
-                .map(|t| (t, chain.sample(t)))
-                .collect();
-            match self.joints_moving(frame, q, qd, &points, "cartesien") {
-                Ok(mut path) => {
-                    path.planned = chain.duration();
-                    return Ok(path);
-                }
-                Err(MotionError::CartesianLimit { .. } | MotionError::PathJointRate { .. })
-                    if attempt <= 10 =>
-                {
-                    factor *= 0.8
-                }
-                Err(e) => return Err(e),
-            }
-        }
     }
 
     /// The free stop module: every axis brought to rest along the current

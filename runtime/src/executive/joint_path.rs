@@ -35,6 +35,28 @@ pub struct JointPath {
     pub(super) braking: Option<std::rc::Rc<Braking>>,
     /// why and by how much it runs slower than its own profile (lm.md §8)
     pub slowed: Option<super::path_timing::Slowed>,
+    /// the moved frame's path on the samples' own time, which an IMMEDIAT
+    /// change of speed or a stop re-times (none for a table, or a VIA chain
+    /// blended in joint space)
+    pub(super) along: Option<std::rc::Rc<Along>>,
+}
+
+/// The cartesian path a joint path follows, in the joint path's time.
+pub(super) struct Along {
+    pub(super) path: std::rc::Rc<dyn CartesianPath>,
+    pub(super) frame: MovedFrame,
+    /// the speed coefficient C it was planned with (1 for AVEC DUREE)
+    pub(super) speed: Real,
+}
+
+impl std::fmt::Debug for Along {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Along")
+            .field("duration", &self.path.duration())
+            .field("frame", &self.frame)
+            .field("speed", &self.speed)
+            .finish()
+    }
 }
 
 /// A line's or circle's geometry and the moved frame, kept with its joint
@@ -336,6 +358,7 @@ impl Executive {
             planned: points.last().map_or(0.0, |p| p.0),
             braking: None,
             slowed: None,
+            along: None,
         };
         self.check_joint_path(&path)?;
         Ok(path)

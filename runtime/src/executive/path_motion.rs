@@ -6,6 +6,7 @@
 //! and the motion task plays it like any other law.
 
 use super::free_move::watch_period;
+use super::immediate::NewPath;
 use super::joint_path::JointPath;
 use super::*;
 
@@ -38,29 +39,18 @@ impl Executive {
         let moved = self.moved_frame(r)?;
         let robot = moved.robot;
         let moving = self.robots[robot].task.moving();
-        // a line onto a running line or circle of the same frame is blended
-        // with its braking (VTD/VRD + VTA/VRA); any other path starts at rest
-        let blend = moving && immediate && kind == PathKind::Cartesian && {
-            let braking = self.robots[robot]
-                .task
-                .motion
-                .as_ref()
-                .and_then(|m| m.plan.braking());
-            braking.is_some_and(|b| {
-                let d = b.frame.robot_in_frame.inverse() * moved.robot_in_frame;
-                d.translation.vector.norm() < 1e-9 && d.rotation.angle() < 1e-12
-            })
-        };
+        // a line, circle or VIA chain onto any running motion is
+        // superposed on the braking of its velocity (immediate/transition.rs)
+        let blend = moving && immediate && kind != PathKind::Table;
         let mut t = r.now;
         let mut frame_poses = r.frame_poses.to_vec();
         if !blend {
             if moving {
                 if immediate {
-                    return Err(MotionError::NotImplemented {
-                        what: format!(
-                            "{d} while the robot moves, other than a line onto a running line or circle of the same frame"
-                        ),
-                    });
+                    return Err(motion_err(
+                        r.statement(),
+                        "a SUIVANT table starts at rest: it cannot replace a running motion (leave IMMEDIAT out, or stop the robot first)",
+                    ));
                 }
                 if self.must_wait(robot) {
                     return Ok(0.0);
@@ -85,11 +75,10 @@ impl Executive {
             now: t,
         };
         if blend {
-            let (frame, goal, timing) = self.line_goal(&request)?;
-            self.robots[robot].task.pending = Some(Pending::ReplaceLine {
+            let (frame, new) = self.new_path(&request, kind)?;
+            self.robots[robot].task.pending = Some(Pending::ReplacePath {
                 frame,
-                goal,
-                timing,
+                new,
                 line: r.line,
             });
         } else {
@@ -117,6 +106,37 @@ impl Executive {
     }
 }
 
+impl Executive {
+    /// What a `DEPLACER IMMEDIAT` of a path asks for, before it is planned.
+    fn new_path(
+        &self,
+        r: &PhysicalRequest,
+        kind: PathKind,
+    ) -> Result<(super::joint_path::MovedFrame, NewPath), MotionError> {
+        Ok(match kind {
+            PathKind::Cartesian => {
+                let (frame, goal, timing) = self.line_goal(r)?;
+                (frame, NewPath::Line { goal, timing })
+            }
+            PathKind::Circle => {
+                let (frame, spec, timing) = self.circle_goal(r)?;
+                (frame, NewPath::Circle { spec, timing })
+            }
+            PathKind::Via => {
+                let segments = super::via::via_segments(r)?;
+                if segments.iter().any(|s| !s.cartesian) {
+                    return Err(MotionError::NotImplemented {
+                        what: "DEPLACER IMMEDIAT … VIA with a LIBRE segment while the robot moves"
+                            .into(),
+                    });
+                }
+                (self.moved_frame(r)?, NewPath::Via { segments })
+            }
+            PathKind::Table => return Err(not_implemented(r)),
+        })
+    }
+}
+
 /// What a motion task plays: a synchronised profile (free and joint moves,
 /// stops, replacements) or a checked joint path.
 // One law per robot, replaced in place: the profile's size costs nothing,
@@ -129,14 +149,33 @@ pub(super) enum Law {
         path: std::rc::Rc<JointPath>,
         /// the joints at its start (the path's samples begin after it)
         from: JointVec,
+        /// their speeds there (zero but for an IMMEDIAT change)
+        from_qd: JointVec,
     },
 }
 
 impl Law {
+    /// A path from the joints `from` at rest.
     pub(super) fn path(path: JointPath, from: JointVec) -> Law {
+        Law::path_moving(path, from, path_zero(&from))
+    }
+
+    /// A path from the joints `from` moving at `from_qd` (an IMMEDIAT
+    /// change: the set points between its start and its first sample are
+    /// interpolated from the speeds the robot has).
+    pub(super) fn path_moving(path: JointPath, from: JointVec, from_qd: JointVec) -> Law {
         Law::Path {
             path: std::rc::Rc::new(path),
             from,
+            from_qd,
+        }
+    }
+
+    /// The cartesian path a path law follows (to re-time it).
+    pub(super) fn along(&self) -> Option<std::rc::Rc<super::joint_path::Along>> {
+        match self {
+            Law::Path { path, .. } => path.along.clone(),
+            Law::Profile(_) => None,
         }
     }
 
@@ -164,6 +203,14 @@ impl Law {
         }
     }
 
+    /// A path's report kind (`cartesien`, `cercle`, `via`, `suivant`).
+    pub(super) fn path_kind(&self) -> Option<&'static str> {
+        match self {
+            Law::Path { path, .. } => Some(path.kind),
+            Law::Profile(_) => None,
+        }
+    }
+
     pub(super) fn is_path(&self) -> bool {
         matches!(self, Law::Path { .. })
     }
@@ -174,7 +221,11 @@ impl Law {
     pub(super) fn sample_into(&self, t: Real, out: &mut [State]) {
         match self {
             Law::Profile(p) => p.sample_into(t, out),
-            Law::Path { path, from } => {
+            Law::Path {
+                path,
+                from,
+                from_qd,
+            } => {
                 let s = &path.samples;
                 let eps = 1e-9 * path.period;
                 let i = s.partition_point(|x| x.t < t - eps);
@@ -202,7 +253,7 @@ impl Law {
                 }
                 let (ta, qa, va) = match i.checked_sub(1).map(|k| &s[k]) {
                     Some(a) => (a.t, a.q, a.qd),
-                    None => (0.0, *from, path_zero(from)),
+                    None => (0.0, *from, *from_qd),
                 };
                 let u = ((t - ta) / (b.t - ta)).clamp(0.0, 1.0);
                 for (j, o) in out.iter_mut().enumerate() {

@@ -16,10 +16,11 @@
 //! sample still passes between the grid's knots is lowered by its excess
 //! and the path timed again.
 
-use super::joint_path::{JointPath, MovedFrame, PATH_SLACK};
+use super::joint_path::{Along, JointPath, MovedFrame, PATH_SLACK};
 use super::*;
-use crate::path::{CartesianPath, PathPoint};
+use crate::path::{sample_times, CartesianPath, PathPoint};
 use crate::profile::along::{self, intersect, linear_range, norm_range};
+use std::rc::Rc;
 
 /// How many times a path is timed again after a sample still broke a limit.
 const MAX_RETIMES: usize = 8;
@@ -124,17 +125,43 @@ impl Scales {
     }
 }
 
+/// How a path is entered by its timing: at rest (a motion's start), or
+/// moving on its own time law (an IMMEDIAT change: σ̇ = 1 at σ = 0 is kept,
+/// so is the velocity), with a cap on σ̇² along σ other than 1 (a change of
+/// speed, a stop along the path).
+#[derive(Clone, Copy)]
+pub(super) struct Entry<'a> {
+    /// the joints at σ = 0
+    pub(super) q: JointVec,
+    /// their speeds there when the path is entered moving
+    pub(super) qd: Option<JointVec>,
+    /// the cap on σ̇² at σ (instead of 1: never faster than planned); the
+    /// path is then always re-timed
+    pub(super) cap: Option<&'a dyn Fn(Real) -> Real>,
+}
+
+impl Entry<'_> {
+    /// At rest at `q`.
+    pub(super) fn rest(q: JointVec) -> Entry<'static> {
+        Entry {
+            q,
+            qd: None,
+            cap: None,
+        }
+    }
+}
+
 /// A path of the moved frame on a new time law σ(t) along its own
 /// geometry: σ̇² = `b` at the knots `sigma`, σ̈ constant in between.
-pub(super) struct Retimed<'a> {
-    path: &'a dyn CartesianPath,
+pub(super) struct Retimed {
+    path: Rc<dyn CartesianPath>,
     sigma: Vec<Real>,
     b: Vec<Real>,
     /// the time at each knot [s]
     t: Vec<Real>,
 }
 
-impl CartesianPath for Retimed<'_> {
+impl CartesianPath for Retimed {
     fn duration(&self) -> Real {
         self.t.last().copied().unwrap_or(0.0)
     }
@@ -145,7 +172,9 @@ impl CartesianPath for Retimed<'_> {
             return self.path.sample(0.0);
         }
         if t >= self.duration() {
-            return self.path.sample(self.path.duration());
+            // at rest: also on a path cut where σ̇ reaches 0 (a stop)
+            let last = self.sigma.last().copied().unwrap_or(0.0);
+            return PathPoint::at_rest(self.path.sample(last).pose);
         }
         let i = (self.t.partition_point(|&x| x <= t).max(1) - 1).min(n - 2);
         let ds = self.sigma[i + 1] - self.sigma[i];
@@ -180,7 +209,7 @@ impl Executive {
     pub(super) fn joints_within_limits(
         &self,
         frame: &MovedFrame,
-        path: &dyn CartesianPath,
+        path: Rc<dyn CartesianPath>,
         kind: &'static str,
         c: Real,
     ) -> Result<JointPath, MotionError> {
@@ -195,32 +224,80 @@ impl Executive {
         &self,
         frame: &MovedFrame,
         from: &JointVec,
-        path: &dyn CartesianPath,
+        path: Rc<dyn CartesianPath>,
         kind: &'static str,
         c: Real,
     ) -> Result<JointPath, MotionError> {
-        let first = match self.joints_along_from(frame, from, path, kind, Some(PATH_SLACK)) {
-            Ok(out) => return Ok(out),
-            Err(e) => e,
+        self.joints_entered(frame, &Entry::rest(*from), path, kind, c)
+    }
+
+    /// The joints along `path` entered as `entry` says (at rest, or moving
+    /// on its own time law), on its own timing when that keeps every limit
+    /// and no cap asks otherwise, else on the fastest timing along its
+    /// geometry that does, with the reason in `slowed`. An error no timing
+    /// cures is the error of the path's own timing; a path entered moving
+    /// that no timing can follow from its speed is `NoTiming`.
+    pub(super) fn joints_entered(
+        &self,
+        frame: &MovedFrame,
+        entry: &Entry,
+        path: Rc<dyn CartesianPath>,
+        kind: &'static str,
+        c: Real,
+    ) -> Result<JointPath, MotionError> {
+        let first = if entry.cap.is_none() {
+            match self.joints_on(frame, entry, &*path, kind) {
+                Ok(mut out) => {
+                    out.along = Some(Rc::new(Along {
+                        path,
+                        frame: frame.clone(),
+                        speed: c,
+                    }));
+                    return Ok(out);
+                }
+                Err(e) => Some(e),
+            }
+        } else {
+            None
         };
-        let Some(limit) = slowable(&first) else {
-            return Err(first);
+        let limit = match &first {
+            Some(e) => match slowable(e) {
+                Some(limit) => limit,
+                None => return Err(first.unwrap_or(MotionError::NoTiming)),
+            },
+            None => String::new(),
+        };
+        // entered moving, a path no timing follows from its speed may be
+        // entered otherwise (a gentler transition): say so
+        let moving = entry.qd.is_some();
+        let no_timing = |first: Option<MotionError>| match (moving, first) {
+            (false, Some(e)) => e,
+            _ => MotionError::NoTiming,
         };
         let dof = self.robots[frame.robot].arm.chain.dof();
         let mut scales = Scales::new(dof);
         for _ in 0..MAX_RETIMES {
             // the grid meets what no timing cures (reach, a joint's
             // position, a singularity): the error of the path's own timing
-            let Ok(Some(timed)) = self.retime(frame, from, path, c, &scales) else {
-                return Err(first);
+            let timed = match self.retime(frame, entry, path.clone(), c, &scales) {
+                Ok(Some(timed)) => Rc::new(timed),
+                Ok(None) => return Err(no_timing(first)),
+                Err(e) => return Err(first.unwrap_or(e)),
             };
-            match self.joints_along_from(frame, from, &timed, kind, Some(PATH_SLACK)) {
+            match self.joints_on(frame, entry, &*timed, kind) {
                 Ok(mut out) => {
                     out.planned = timed.duration();
-                    out.slowed = Some(Slowed {
-                        added: timed.duration() - path.duration(),
-                        limit,
-                    });
+                    if first.is_some() {
+                        out.slowed = Some(Slowed {
+                            added: timed.duration() - path.duration(),
+                            limit,
+                        });
+                    }
+                    out.along = Some(Rc::new(Along {
+                        path: timed,
+                        frame: frame.clone(),
+                        speed: c,
+                    }));
                     return Ok(out);
                 }
                 Err(e) => {
@@ -230,19 +307,44 @@ impl Executive {
                 }
             }
         }
-        Err(first)
+        Err(no_timing(first))
+    }
+
+    /// The joints along `path` on its own time law from `entry`'s joints
+    /// (and speeds), checked.
+    fn joints_on(
+        &self,
+        frame: &MovedFrame,
+        entry: &Entry,
+        path: &dyn CartesianPath,
+        kind: &'static str,
+    ) -> Result<JointPath, MotionError> {
+        match entry.qd {
+            None => self.joints_along_from(frame, &entry.q, path, kind, Some(PATH_SLACK)),
+            Some(qd) => {
+                let period = self.config.trajectory_period;
+                let points: Vec<_> = sample_times(path.duration(), period)
+                    .into_iter()
+                    .map(|t| (t, path.sample(t)))
+                    .collect();
+                let mut out = self.joints_moving(frame, &entry.q, &qd, &points, kind)?;
+                out.planned = path.duration();
+                Ok(out)
+            }
+        }
     }
 
     /// The fastest time law along `path` under the limits × `scales`
     /// (`None`: the pass found none, the motion would stall).
-    fn retime<'a>(
+    fn retime(
         &self,
         frame: &MovedFrame,
-        from: &JointVec,
-        path: &'a dyn CartesianPath,
+        entry: &Entry,
+        path: Rc<dyn CartesianPath>,
         c: Real,
         scales: &Scales,
-    ) -> Result<Option<Retimed<'a>>, MotionError> {
+    ) -> Result<Option<Retimed>, MotionError> {
+        let from = &entry.q;
         let rs = &self.robots[frame.robot];
         let chain = &rs.arm.chain;
         let dof = chain.dof();
@@ -333,8 +435,11 @@ impl Executive {
         let caps: Vec<Real> = (0..=n)
             .map(|i| {
                 let p = &points[i];
-                // never faster than the path's own profile
-                let mut cap: Real = 1.0;
+                // never faster than the path's own profile (or the cap)
+                let mut cap: Real = entry.cap.map_or(1.0, |f| f(sigma[i]));
+                if i == 0 && entry.qd.is_some() {
+                    cap = cap.min(1.0);
+                }
                 let mut under = |rate: Real, limit: Real| {
                     if rate > 1e-300 {
                         cap = cap.min((limit / rate).powi(2));
@@ -348,9 +453,16 @@ impl Executive {
                 along::largest_feasible(cap, |b| knot(i, b, 0.0).is_some())
             })
             .collect();
-        let Some(b) = along::reachable(&sigma, &caps, range) else {
+        let Some(mut b) = along::reachable(&sigma, &caps, range) else {
             return Ok(None);
         };
+        // entered moving: its speed there is kept, or there is no timing
+        if entry.qd.is_some() {
+            match b.first_mut() {
+                Some(b0) if *b0 >= 1.0 - 1e-9 => *b0 = 1.0,
+                _ => return Ok(None),
+            }
+        }
         let Some(t) = along::knot_times(&sigma, &b) else {
             return Ok(None);
         };

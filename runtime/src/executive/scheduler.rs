@@ -26,12 +26,12 @@ pub(super) enum Pending {
         kind: &'static str,
         line: u32,
     },
-    /// `DEPLACER IMMEDIAT … EN CARTESIEN` onto a running line or circle:
-    /// the new line blended with the braking of the current path.
-    ReplaceLine {
+    /// `DEPLACER IMMEDIAT` of a line, circle or VIA chain onto any running
+    /// motion: the new path superposed on the braking of the current
+    /// velocity (executive/immediate/transition.rs).
+    ReplacePath {
         frame: super::joint_path::MovedFrame,
-        goal: Iso3,
-        timing: Timing,
+        new: super::immediate::NewPath,
         line: u32,
     },
     /// `FIXER IMMEDIAT VITESSE`: the same goal at a new coefficient C.
@@ -44,7 +44,7 @@ impl Pending {
         match self {
             Pending::Stop { line }
             | Pending::Replace { line, .. }
-            | Pending::ReplaceLine { line, .. } => *line,
+            | Pending::ReplacePath { line, .. } => *line,
             Pending::Speed { .. } => 0,
         }
     }

@@ -20,9 +20,9 @@ const MAX_SLOW_DOWNS: usize = 20;
 
 /// One segment of a VIA motion as the request gives it.
 #[derive(Clone, Copy, Debug)]
-struct Segment {
-    goal: Iso3,
-    cartesian: bool,
+pub(super) struct Segment {
+    pub(super) goal: Iso3,
+    pub(super) cartesian: bool,
     speed: Option<Real>,
     duration: Option<Real>,
 }
@@ -87,6 +87,23 @@ impl Executive {
         let limits = settings.virtual_limits();
         let via = settings.via;
         let period = self.config.trajectory_period;
+        if segments.iter().all(|s| s.cartesian) {
+            let (chain, windows) =
+                self.cartesian_chain(statement, frame, segments, factors, &limits)?;
+            // a blend that breaks a limit is slowed along its own geometry
+            // (cartesian limits unscaled: each segment keeps its own C by
+            // never running faster than planned)
+            let duration = chain.duration();
+            return Ok(
+                match self.joints_within_limits(frame, std::rc::Rc::new(chain), "via", 1.0) {
+                    Ok(path) => Ok(path),
+                    Err(e) => {
+                        let t = sample_time(&e).unwrap_or(Real::NAN);
+                        Err((e, t, windows, duration))
+                    }
+                },
+            );
+        }
         let timing = |s: &Segment, f: Real| -> Result<Timing, MotionError> {
             Ok(
                 match segment_timing(statement, s.speed, s.duration, rs.speed)? {
@@ -95,43 +112,6 @@ impl Executive {
                 },
             )
         };
-        if segments.iter().all(|s| s.cartesian) {
-            let mut from = frame.frame;
-            let mut chain: Option<Blend> = None;
-            let mut windows = Vec::new();
-            let mut last_start = 0.0;
-            let mut last_end = 0.0;
-            for (j, s) in segments.iter().enumerate() {
-                let line = Line::plan(&from, &s.goal, &limits, timing(s, factors[j])?)
-                    .map_err(|e| path_error(statement, e))?;
-                let d = line.duration();
-                chain = Some(match chain {
-                    None => Blend::new(Box::new(line)),
-                    Some(mut b) => {
-                        let start = b.entry(last_start, period, &from, via.radius, via.rot_radius);
-                        windows.push((start, last_end));
-                        b.push(start, Box::new(line));
-                        last_start = start;
-                        b
-                    }
-                });
-                last_end = last_start + d;
-                from = s.goal;
-            }
-            let Some(chain) = chain else {
-                return Err(motion_err(statement, "a VIA motion with no segment"));
-            };
-            // a blend that breaks a limit is slowed along its own geometry
-            // (cartesian limits unscaled: each segment keeps its own C by
-            // never running faster than planned)
-            return Ok(match self.joints_within_limits(frame, &chain, "via", 1.0) {
-                Ok(path) => Ok(path),
-                Err(e) => {
-                    let t = sample_time(&e).unwrap_or(Real::NAN);
-                    Err((e, t, windows, chain.duration()))
-                }
-            });
-        }
         // a LIBRE segment: every segment as a joint track, blended in joint
         // space
         let mut from_pose = frame.frame;
@@ -149,7 +129,13 @@ impl Executive {
                     Timing::Fastest { speed } => speed,
                     Timing::Duration(_) => 1.0,
                 };
-                let path = self.joints_within_limits_from(frame, &from_q, &line, "via", c)?;
+                let path = self.joints_within_limits_from(
+                    frame,
+                    &from_q,
+                    std::rc::Rc::new(line),
+                    "via",
+                    c,
+                )?;
                 if let Some(s) = path.slowed.clone() {
                     slowed = Some(match slowed {
                         None => s,
@@ -272,6 +258,7 @@ impl Executive {
             planned: blend.duration(),
             braking: None,
             slowed,
+            along: None,
         };
         Ok(match self.check_joint_path(&path) {
             Ok(()) => Ok(path),
@@ -283,6 +270,55 @@ impl Executive {
     }
 }
 
+impl Executive {
+    /// A chain of CARTESIEN segments from `frame`'s pose, each line under
+    /// `limits` at its speed × `factors[j]`, blended in cartesian space:
+    /// the chain and its blend windows (start of the blend, end of the
+    /// braking segment) [s].
+    pub(super) fn cartesian_chain(
+        &self,
+        statement: &str,
+        frame: &MovedFrame,
+        segments: &[Segment],
+        factors: &[Real],
+        limits: &crate::path::VirtualLimits,
+    ) -> Result<(Blend, Vec<(Real, Real)>), MotionError> {
+        let rs = &self.robots[frame.robot];
+        let via = self.path_settings(frame.robot)?.via;
+        let period = self.config.trajectory_period;
+        let mut from = frame.frame;
+        let mut chain: Option<Blend> = None;
+        let mut windows = Vec::new();
+        let mut last_start = 0.0;
+        let mut last_end = 0.0;
+        for (j, s) in segments.iter().enumerate() {
+            let timing = match segment_timing(statement, s.speed, s.duration, rs.speed)? {
+                Timing::Fastest { speed } => Timing::Fastest {
+                    speed: speed * factors[j],
+                },
+                Timing::Duration(t) => Timing::Duration(t / factors[j]),
+            };
+            let line =
+                Line::plan(&from, &s.goal, limits, timing).map_err(|e| path_error(statement, e))?;
+            let d = line.duration();
+            chain = Some(match chain {
+                None => Blend::new(Box::new(line)),
+                Some(mut b) => {
+                    let start = b.entry(last_start, period, &from, via.radius, via.rot_radius);
+                    windows.push((start, last_end));
+                    b.push(start, Box::new(line));
+                    last_start = start;
+                    b
+                }
+            });
+            last_end = last_start + d;
+            from = s.goal;
+        }
+        let chain = chain.ok_or_else(|| motion_err(statement, "a VIA motion with no segment"))?;
+        Ok((chain, windows))
+    }
+}
+
 /// The time of the sample a path error is about.
 fn sample_time(e: &MotionError) -> Option<Real> {
     e.at().map(|at| at.t)
@@ -291,7 +327,7 @@ fn sample_time(e: &MotionError) -> Option<Real> {
 /// The segments of a VIA motion: one per via point with its own options,
 /// then the goal with the statement's (the goals are the transforms, in
 /// source order).
-fn via_segments(r: &PhysicalRequest) -> Result<Vec<Segment>, MotionError> {
+pub(super) fn via_segments(r: &PhysicalRequest) -> Result<Vec<Segment>, MotionError> {
     let Statement::Move(MotionKind::Via { points, mode }) = &r.desc.kind else {
         return Err(not_implemented(r));
     };

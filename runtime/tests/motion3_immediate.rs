@@ -1,0 +1,398 @@
+//! Every IMMEDIAT change of a running path motion (thesis ch. 1 §8, ch. 3
+//! §12, issue #15): a line, a circle, a free move or a VIA chain commanded
+//! IMMEDIAT onto a running line, circle, VIA chain or SUIVANT table, a line
+//! onto a free move and onto a re-timed line; FIXER IMMEDIAT VITESSE on a
+//! line, a circle and a VIA chain; ARRETER on a re-timed line. For each, on
+//! the trace: the motion goes on at once from where it was (the report's
+//! next motion starts when the running one ends), the joint speeds change
+//! between two rows by no more than their acceleration limits allow (the
+//! servo interpolates the rows' speeds linearly, so no servo tick jumps by
+//! more than a·T_servo), no joint passes its speed limit, the moved frame's
+//! speed and acceleration (second differences of the trace's poses) stay
+//! within the cartesian limits, and the last pose is the new goal's to
+//! 1e-6 mm and 1e-9 rad.
+
+#[path = "support/run.rs"]
+mod run;
+use lm::math::{trsf, Iso3, Real, Vec3};
+use lm::traj::{TrajRow, TrajTable};
+use run::*;
+
+/// The running motions, each `SANS ATTENTE` from ROBOT(1) at home (D).
+const LINE: &str = "DEPLACER ROBOT(1) A D * TRANSLAT(VX, 100.) EN CARTESIEN SANS ATTENTE;";
+const CIRCLE: &str = "DEPLACER ROBOT(1) SUIVANT CERCLE PAR [D * TRANSLAT(VX, 50.) * TRANSLAT(VY, -50.), D * TRANSLAT(VX, 100.)] SANS ATTENTE;";
+const VIA: &str = "DEPLACER ROBOT(1) VIA D * TRANSLAT(VX, 60.) EN CARTESIEN A D * TRANSLAT(VX, 60.) * TRANSLAT(VY, -50.) EN CARTESIEN SANS ATTENTE;";
+const TABLE: &str = "DEPLACER ROBOT(1) SUIVANT \"line.traj\" SANS ATTENTE;";
+const FREE: &str = "DEPLACER ROBOT(1) A D * TRANSLAT(VX, 100.) SANS ATTENTE;";
+
+/// The changes, with their goal relative to D.
+struct Change {
+    name: &'static str,
+    statement: &'static str,
+    goal: [Real; 3],
+    /// the report's kind of the new motion
+    kind: &'static str,
+}
+
+const CHANGES: [Change; 4] = [
+    Change {
+        name: "line",
+        statement: "DEPLACER IMMEDIAT ROBOT(1) A D * TRANSLAT(VY, 80.) EN CARTESIEN;",
+        goal: [0.0, 80.0, 0.0],
+        kind: "cartesien",
+    },
+    Change {
+        name: "circle",
+        statement: "DEPLACER IMMEDIAT ROBOT(1) SUIVANT CERCLE PAR [D * TRANSLAT(VY, 50.), D * TRANSLAT(VY, 80.)];",
+        goal: [0.0, 80.0, 0.0],
+        kind: "cercle",
+    },
+    Change {
+        name: "free move",
+        statement: "DEPLACER IMMEDIAT ROBOT(1) A D * TRANSLAT(VY, 80.);",
+        goal: [0.0, 80.0, 0.0],
+        kind: "libre",
+    },
+    Change {
+        name: "VIA",
+        statement: "DEPLACER IMMEDIAT ROBOT(1) VIA D * TRANSLAT(VY, 50.) EN CARTESIEN A D * TRANSLAT(VY, 50.) * TRANSLAT(VX, -40.) EN CARTESIEN;",
+        goal: [-40.0, 50.0, 0.0],
+        kind: "via",
+    },
+];
+
+/// A straight table along the frame's x axis, up to 100 mm/s, speeding up
+/// and slowing down at 1000 mm/s² (rows of 10 ms).
+fn line_table() -> TrajTable {
+    let period = 0.01;
+    let mut speeds: Vec<Real> = (1..=10).map(|k| 10.0 * k as Real).collect();
+    speeds.extend(std::iter::repeat_n(100.0, 30));
+    speeds.extend((0..10).rev().map(|k| 10.0 * k as Real));
+    let mut prev = Iso3::identity();
+    let mut rows = Vec::new();
+    let mut v_prev: Real = 0.0;
+    for v in speeds {
+        let next = prev * trsf(0.5 * (v + v_prev) * period, 0.0, 0.0, 0.0, 0.0, 0.0);
+        rows.push(TrajRow::between(
+            &prev,
+            &next,
+            Vec3::new(v, 0.0, 0.0),
+            Vec3::zeros(),
+        ));
+        prev = next;
+        v_prev = v;
+    }
+    TrajTable {
+        name: "line".into(),
+        period,
+        rows,
+    }
+}
+
+/// `running`, then once it has run `after` seconds, `change`.
+fn program(running: &str, change: &str, after: Real) -> String {
+    format!(
+        "PROGRAMME IMM;\nTRSF D;\nDEBUT\nD := ROBOT(1);\n{running}\n\
+         TANTQUE TEMPS_DEPL(1) < {after:?} FAIRE FINFAIRE;\n{change}\nFIN;\n"
+    )
+}
+
+/// The limits the trace is held to.
+struct Bounds {
+    /// per joint (speed, acceleration)
+    joints: Vec<(Real, Real)>,
+    /// cartesian speed [mm/s] and acceleration [mm/s²]
+    speed: Real,
+    acceleration: Real,
+}
+
+fn bounds(cell: &lm::cell::Cell) -> Bounds {
+    let r = &cell.robots[0];
+    Bounds {
+        joints: r
+            .arm
+            .chain
+            .joints
+            .iter()
+            .zip(r.joint_acceleration.iter())
+            .map(|(j, &a)| (j.limits.velocity, a))
+            .collect(),
+        speed: r.cartesian.speed,
+        acceleration: r.cartesian.acceleration,
+    }
+}
+
+/// The trace's checks of every case: joint speeds and their changes row to
+/// row, the moved frame's speed and acceleration (ROBOT(1) is the moved
+/// frame).
+fn check_trace(name: &str, run: &Run, b: &Bounds) {
+    let n = b.joints.len();
+    let t = run.col("t");
+    for w in run.rows.windows(2) {
+        let dt = w[1][t] - w[0][t];
+        let (qa, qb) = (run.qd(&w[0], n), run.qd(&w[1], n));
+        for j in 0..n {
+            let (v, a) = b.joints[j];
+            assert!(
+                qb[j].abs() <= v * (1.0 + 1e-6),
+                "{name}: joint {} speed {} at t = {}",
+                j + 1,
+                qb[j],
+                w[1][t]
+            );
+            let jump = (qb[j] - qa[j]).abs();
+            assert!(
+                jump <= a * dt * (1.0 + 1e-6) + 1e-9,
+                "{name}: joint {} speed jumps by {jump} in {dt} s at t = {} ({} rad/s² allowed)",
+                j + 1,
+                w[1][t],
+                a
+            );
+        }
+    }
+    // the frame's velocity over each interval, at its middle, where the
+    // cartesian limits hold (not on a free move: a joint motion)
+    let kinds = run.motions();
+    let seg = run.col("segment");
+    let on_path = |row: &[Real]| kinds[row[seg] as usize - 1]["kind"] != "libre";
+    let v: Vec<(Real, Real, Vec3, bool)> = run
+        .rows
+        .windows(2)
+        .map(|w| {
+            let dt = w[1][t] - w[0][t];
+            let d = run.pose(&w[1]).translation.vector - run.pose(&w[0]).translation.vector;
+            let path = on_path(&w[0]) && on_path(&w[1]);
+            (0.5 * (w[0][t] + w[1][t]), dt, d / dt, path)
+        })
+        .collect();
+    for (tm, _, vm, _) in v.iter().filter(|v| v.3) {
+        assert!(
+            vm.norm() <= b.speed * (1.0 + 1e-3),
+            "{name}: {} mm/s at {tm}",
+            vm.norm()
+        );
+    }
+    for w in v.windows(2).filter(|w| w[0].3 && w[1].3) {
+        let acc = (w[1].2 - w[0].2).norm() / (0.5 * (w[0].1 + w[1].1));
+        assert!(
+            acc <= b.acceleration * (1.0 + 1e-3),
+            "{name}: {acc} mm/s² at {}",
+            w[1].0
+        );
+    }
+}
+
+/// The last row's pose is `goal`'s.
+fn check_goal(name: &str, run: &Run, goal: &Iso3) {
+    let last = run.pose(run.rows.last().unwrap());
+    let off = (last.translation.vector - goal.translation.vector).norm();
+    assert!(off < 1e-6, "{name}: ends {off} mm from its goal");
+    let turn = last.rotation.angle_to(&goal.rotation);
+    assert!(turn < 1e-9, "{name}: ends {turn} rad from its goal");
+}
+
+/// The running motion was replaced at once, by a motion of `kind`.
+fn check_replaced(name: &str, run: &Run, kind: &str) {
+    let m = motion_rows(run);
+    assert_eq!(m.len(), 2, "{name}: {m:?}");
+    assert_eq!(m[0].4, Some(7), "{name}: stopped by the change: {m:?}");
+    assert!(
+        (m[1].1 - m[0].3).abs() < 1e-12,
+        "{name}: goes on at once {m:?}"
+    );
+    assert!(m[0].3 < m[0].1 + m[0].2 - 0.02, "{name}: cut short {m:?}");
+    assert_eq!(run.motions()[1]["kind"], kind, "{name}");
+}
+
+/// The frame's speed at the change, from the trace's rows around it: it
+/// does not stop there.
+fn speed_at(run: &Run, at: Real) -> Real {
+    let t = run.col("t");
+    let i = run.rows.iter().position(|r| r[t] >= at - 1e-9).unwrap();
+    let (a, b) = (&run.rows[i - 1], &run.rows[i + 1]);
+    (run.pose(b).translation.vector - run.pose(a).translation.vector).norm() / (b[t] - a[t])
+}
+
+#[test]
+fn every_change_onto_every_running_path_is_continuous_and_within_the_limits() {
+    let cell = default_cell();
+    let b = bounds(&cell);
+    let home = home_pose();
+    let table = line_table().write();
+    for (running, what) in [
+        (LINE, "line"),
+        (CIRCLE, "circle"),
+        (VIA, "VIA"),
+        (TABLE, "table"),
+    ] {
+        for change in &CHANGES {
+            let name = format!("{} onto a running {what}", change.name);
+            let src = program(running, change.statement, 0.25);
+            let run = run_src(&src, &[("line.traj", &table)]);
+            assert!(run.ok, "{name}: {}", run.stderr);
+            check_replaced(&name, &run, change.kind);
+            check_trace(&name, &run, &b);
+            let [x, y, z] = change.goal;
+            check_goal(&name, &run, &(home * trsf(x, y, z, 0.0, 0.0, 0.0)));
+            let switch = motion_rows(&run)[1].1;
+            assert!(speed_at(&run, switch) > 20.0, "{name}: stops at the change");
+        }
+    }
+}
+
+#[test]
+fn a_line_onto_a_running_free_move_is_continuous_and_within_the_limits() {
+    let b = bounds(&default_cell());
+    let change = &CHANGES[0];
+    let run = run_src(&program(FREE, change.statement, 0.25), &[]);
+    let name = "line onto a free move";
+    assert!(run.ok, "{name}: {}", run.stderr);
+    check_replaced(name, &run, "cartesien");
+    check_trace(name, &run, &b);
+    check_goal(
+        name,
+        &run,
+        &(home_pose() * trsf(0.0, 80.0, 0.0, 0.0, 0.0, 0.0)),
+    );
+    let switch = motion_rows(&run)[1].1;
+    assert!(speed_at(&run, switch) > 20.0, "{name}: stops at the change");
+}
+
+/// The slow cell: the PUMA's joints accelerate less, so a line at C = 1 is
+/// re-timed (tests/motion3_path_timing.rs).
+fn slow_cell() -> std::path::PathBuf {
+    root().join("runtime/tests/data/motion3/puma_slow.toml")
+}
+
+fn run_slow(src: &str) -> Run {
+    let dir = tempfile::tempdir().unwrap();
+    let main = dir.path().join("main.lm");
+    std::fs::write(&main, src).unwrap();
+    run_file(&main, &["--cell", slow_cell().to_str().unwrap()])
+}
+
+const SLOW_LINE: &str = "DEPLACER ROBOT(1) A D * TRANSLAT(VX, 150.) EN CARTESIEN SANS ATTENTE;";
+
+#[test]
+fn a_line_onto_a_re_timed_line_is_continuous_and_within_the_limits() {
+    let cell = lm::cell::Cell::load(&slow_cell(), &lm::cell::CellOptions::default()).unwrap();
+    let b = bounds(&cell);
+    let home = cell.robots[0].arm.robot_in_station(&cell.robots[0].home);
+    let run = run_slow(&program(SLOW_LINE, CHANGES[0].statement, 0.3));
+    let name = "line onto a re-timed line";
+    assert!(run.ok, "{name}: {}", run.stderr);
+    assert!(run.stderr.contains("slowed by"), "{}", run.stderr);
+    check_replaced(name, &run, "cartesien");
+    check_trace(name, &run, &b);
+    check_goal(name, &run, &(home * trsf(0.0, 80.0, 0.0, 0.0, 0.0, 0.0)));
+}
+
+#[test]
+fn arreter_brakes_a_re_timed_line_along_the_line_within_the_joint_limits() {
+    let cell = lm::cell::Cell::load(&slow_cell(), &lm::cell::CellOptions::default()).unwrap();
+    let b = bounds(&cell);
+    let home = cell.robots[0].arm.robot_in_station(&cell.robots[0].home);
+    let run = run_slow(&program(SLOW_LINE, "ARRETER ROBOT;", 0.3));
+    let name = "ARRETER on a re-timed line";
+    assert!(run.ok, "{name}: {}", run.stderr);
+    let m = motion_rows(&run);
+    assert_eq!(m.len(), 1, "{m:?}");
+    assert_eq!(m[0].4, Some(7));
+    assert!(m[0].3 < m[0].1 + m[0].2, "stopped short: {m:?}");
+    check_trace(name, &run, &b);
+    let (a, u) = (home.translation.vector, home.rotation * Vec3::x());
+    for row in &run.rows {
+        let p = run.pose(row).translation.vector;
+        assert!(
+            off_line(&p, &a, &u) < 1e-3,
+            "{name}: {} mm off",
+            off_line(&p, &a, &u)
+        );
+    }
+    let last = run.rows.last().unwrap();
+    assert!(run.qd(last, 6).iter().all(|v| *v == 0.0), "at rest");
+    // it does stop before the line's end
+    let end = run.pose(last).translation.vector;
+    assert!((end - a).dot(&u) < 150.0 - 1.0, "{}", (end - a).dot(&u));
+}
+
+#[test]
+fn fixer_immediat_vitesse_changes_the_speed_of_a_running_path_along_its_path() {
+    let cell = default_cell();
+    let b = bounds(&cell);
+    let home = home_pose();
+    for (running, what, goal) in [
+        (LINE, "line", [100.0, 0.0, 0.0]),
+        (CIRCLE, "circle", [100.0, 0.0, 0.0]),
+        (VIA, "VIA", [60.0, -50.0, 0.0]),
+    ] {
+        let name = format!("FIXER IMMEDIAT VITESSE on a running {what}");
+        let plain = run_src(&program(running, "FIXER VITESSE A 0.3;", 0.25), &[]);
+        let run = run_src(
+            &program(running, "FIXER IMMEDIAT VITESSE A 0.3;", 0.25),
+            &[],
+        );
+        assert!(
+            plain.ok && run.ok,
+            "{name}: {} {}",
+            plain.stderr,
+            run.stderr
+        );
+        let (p, m) = (motion_rows(&plain), motion_rows(&run));
+        assert_eq!(m.len(), 1, "{name}: {m:?}");
+        assert!(m[0].3 > p[0].3 + 0.1, "{name}: slower {m:?} {p:?}");
+        check_trace(&name, &run, &b);
+        let [x, y, z] = goal;
+        check_goal(&name, &run, &(home * trsf(x, y, z, 0.0, 0.0, 0.0)));
+        // the path is kept: on the line, on the circle, near the poses of
+        // the chain at its own speed (between two of its rows)
+        let (o, x, y) = (
+            home.translation.vector,
+            home.rotation * Vec3::x(),
+            home.rotation * Vec3::y(),
+        );
+        let fast: Vec<Vec3> = plain
+            .rows
+            .iter()
+            .map(|row| plain.pose(row).translation.vector)
+            .collect();
+        for row in &run.rows {
+            let q = run.pose(row).translation.vector;
+            let off = match what {
+                "line" => off_line(&q, &o, &x),
+                "circle" => {
+                    let c = o + x * 50.0;
+                    let d = q - c;
+                    let z = x.cross(&y);
+                    (d.norm() - 50.0).abs() + d.dot(&z).abs()
+                }
+                _ => fast
+                    .windows(2)
+                    .map(|w| off_segment(&q, &w[0], &w[1]))
+                    .fold(Real::INFINITY, Real::min),
+            };
+            let tolerance = if what == "VIA" { 0.1 } else { 1e-3 };
+            assert!(off < tolerance, "{name}: {off} mm off the path");
+        }
+        // once slowed, at most 0.3 of the path's own speed cap
+        let t = run.col("t");
+        let later: Vec<_> = run.rows.iter().filter(|r| r[t] > m[0].1 + 0.6).collect();
+        for w in later.windows(2) {
+            let d = run.pose(w[1]).translation.vector - run.pose(w[0]).translation.vector;
+            let v = d.norm() / (w[1][t] - w[0][t]);
+            assert!(v <= 0.3 * b.speed * (1.0 + 1e-3), "{name}: {v} mm/s");
+        }
+    }
+}
+
+/// Distance of `p` from the segment `a`–`b` [mm].
+fn off_segment(p: &Vec3, a: &Vec3, b: &Vec3) -> Real {
+    let d = b - a;
+    let len2 = d.norm_squared();
+    let u = if len2 > 0.0 {
+        ((p - a).dot(&d) / len2).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    (p - (a + d * u)).norm()
+}

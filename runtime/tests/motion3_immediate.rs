@@ -396,3 +396,50 @@ fn off_segment(p: &Vec3, a: &Vec3, b: &Vec3) -> Real {
     };
     (p - (a + d * u)).norm()
 }
+
+/// Hand-checked: a line onto a running line where no joint limit binds.
+/// From the state at the change (p₀, v₀, from the trace's joints by the
+/// direct changer), the brake takes T_b = |v₀| / (½·1500 mm/s²) and ends
+/// v₀·T_b/2 further on; the new line goes from there to the goal as a
+/// trapezoid at 500 mm/s and ½·1500 mm/s². The transition lasts the longer
+/// of the two, which is the report's planned duration.
+#[test]
+fn a_line_onto_a_line_takes_the_longer_of_its_brake_and_its_new_line() {
+    let cell = default_cell();
+    let robot = &cell.robots[0];
+    let run = run_src(&program(LINE, CHANGES[0].statement, 0.25), &[]);
+    assert!(run.ok, "{}", run.stderr);
+    assert!(!run.stderr.contains("slowed"), "{}", run.stderr);
+    let m = motion_rows(&run);
+    let t = run.col("t");
+    let row = run
+        .rows
+        .iter()
+        .find(|r| (r[t] - m[0].3).abs() < 1e-9)
+        .expect("the row of the change");
+    let (qc, qdc) = (run.col("q1"), run.col("qd1"));
+    let (q, qd) = (&row[qc..qc + 6], &row[qdc..qdc + 6]);
+    let (cp, v_cp, w) = robot.arm.cp_state(q, qd);
+    let pose = robot.arm.robot_in_station(q);
+    let v0 = v_cp + w.cross(&(pose.translation.vector - cp.translation.vector));
+    assert!(v0.norm() > 100.0, "moving at the change: {v0}");
+    let (a, v) = (0.5 * robot.cartesian.acceleration, robot.cartesian.speed);
+    let brake = v0.norm() / a;
+    let from = pose.translation.vector + v0 * (0.5 * brake);
+    let goal = (home_pose() * trsf(0.0, 80.0, 0.0, 0.0, 0.0, 0.0))
+        .translation
+        .vector;
+    let l = (goal - from).norm();
+    let line = if l >= v * v / a {
+        l / v + v / a
+    } else {
+        2.0 * (l / a).sqrt()
+    };
+    let expected = brake.max(line);
+    assert!(
+        (m[1].2 - expected).abs() < 1e-9,
+        "planned {} s, brake {brake} s, line {line} s",
+        m[1].2
+    );
+    assert!((m[1].3 - m[1].1 - expected).abs() < 1e-9, "{m:?}");
+}

@@ -74,7 +74,7 @@ impl Executive {
                         },
                     });
                 }
-                rs.task.pending = Some(Pending::Speed { c });
+                rs.task.pending = Some(Pending::Speed { c, line: r.line });
             }
         }
         Ok(0.0)

@@ -120,7 +120,7 @@ impl Executive {
                 rs.moves += 1;
                 rs.last_start = t;
             }
-            Pending::Speed { c } => {
+            Pending::Speed { c, .. } => {
                 m.plan = match m.plan.along() {
                     // a path keeps its path: only its time law changes
                     Some(along) => {

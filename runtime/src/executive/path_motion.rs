@@ -290,3 +290,45 @@ fn path_zero(q: &JointVec) -> JointVec {
     z.as_mut_slice().fill(0.0);
     z
 }
+
+#[cfg(test)]
+mod tests {
+    use super::super::joint_path::PathSample;
+    use super::*;
+
+    /// A path law entered moving interpolates from the robot's own speeds
+    /// up to its first sample: no servo tick sees them drop to zero.
+    #[test]
+    fn a_path_entered_moving_starts_from_the_robots_speeds() {
+        let v = |x: &[Real]| JointVec::from_slice(x).unwrap();
+        let path = JointPath {
+            kind: "cartesien",
+            period: 0.02,
+            samples: vec![PathSample {
+                t: 0.02,
+                q: v(&[0.021, 0.0]),
+                qd: v(&[1.1, 0.0]),
+                qdd: v(&[5.0, 0.0]),
+            }],
+            robot: 0,
+            planned: 0.02,
+            braking: None,
+            slowed: None,
+            along: None,
+        };
+        let law = Law::path_moving(path.clone(), v(&[0.0, 0.0]), v(&[1.0, 0.0]));
+        let mut out = [State::default(); 2];
+        let mut prev = 1.0;
+        // servo ticks of 1 ms: each speed change is a·T_servo
+        for k in 0..=20 {
+            law.sample_into(k as Real * 0.001, &mut out);
+            assert!((out[0].vel - prev).abs() <= 5.0 * 0.001 + 1e-12, "{k}");
+            prev = out[0].vel;
+        }
+        assert!((prev - 1.1).abs() < 1e-12);
+        // at rest, the same path starts from zero speeds
+        let rest = Law::path(path, v(&[0.0, 0.0]));
+        rest.sample_into(0.001, &mut out);
+        assert!((out[0].vel - 1.1 * 0.05).abs() < 1e-12);
+    }
+}

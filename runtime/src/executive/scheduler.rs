@@ -34,8 +34,9 @@ pub(super) enum Pending {
         new: super::immediate::NewPath,
         line: u32,
     },
-    /// `FIXER IMMEDIAT VITESSE`: the same goal at a new coefficient C.
-    Speed { c: Real },
+    /// `FIXER IMMEDIAT VITESSE`: the same goal at a new coefficient C (a
+    /// path: the same path), at this line.
+    Speed { c: Real, line: u32 },
 }
 
 impl Pending {
@@ -44,8 +45,8 @@ impl Pending {
         match self {
             Pending::Stop { line }
             | Pending::Replace { line, .. }
-            | Pending::ReplacePath { line, .. } => *line,
-            Pending::Speed { .. } => 0,
+            | Pending::ReplacePath { line, .. }
+            | Pending::Speed { line, .. } => *line,
         }
     }
 }

@@ -443,3 +443,54 @@ fn a_line_onto_a_line_takes_the_longer_of_its_brake_and_its_new_line() {
     );
     assert!((m[1].3 - m[1].1 - expected).abs() < 1e-9, "{m:?}");
 }
+
+#[test]
+fn fixer_immediat_vitesse_speeds_a_running_line_up_within_the_limits() {
+    let b = bounds(&default_cell());
+    let slow = format!("FIXER VITESSE A 0.3;\n{LINE}");
+    let plain = run_src(&program(&slow, "FIXER VITESSE A 1;", 0.25), &[]);
+    let run = run_src(&program(&slow, "FIXER IMMEDIAT VITESSE A 1;", 0.25), &[]);
+    let name = "FIXER IMMEDIAT VITESSE A 1 on a line at 0.3";
+    assert!(plain.ok && run.ok, "{} {}", plain.stderr, run.stderr);
+    let (p, m) = (motion_rows(&plain), motion_rows(&run));
+    assert!(m[0].3 < p[0].3 - 0.1, "{name}: faster {m:?} {p:?}");
+    check_trace(name, &run, &b);
+    check_goal(name, &run, &(home_pose() * trsf(100.0, 0.0, 0.0, 0.0, 0.0, 0.0)));
+    let (o, x) = (home_pose().translation.vector, home_pose().rotation * Vec3::x());
+    for row in &run.rows {
+        let off = off_line(&run.pose(row).translation.vector, &o, &x);
+        assert!(off < 1e-3, "{name}: {off} mm off the line");
+    }
+}
+
+#[test]
+fn arreter_brakes_a_running_via_chain_along_its_path() {
+    let b = bounds(&default_cell());
+    // in the blend at the via point, where the path turns: a stop straight
+    // on (the free stop's tangent) would leave it
+    let at = 0.35;
+    let plain = run_src(&program(VIA, "", at), &[]);
+    let run = run_src(&program(VIA, "ARRETER ROBOT;", at), &[]);
+    let name = "ARRETER on a VIA chain";
+    assert!(plain.ok && run.ok, "{} {}", plain.stderr, run.stderr);
+    let m = motion_rows(&run);
+    assert_eq!(m[0].4, Some(7), "{m:?}");
+    assert!(m[0].3 < motion_rows(&plain)[0].3 - 0.05, "stops short {m:?}");
+    check_trace(name, &run, &b);
+    let last = run.rows.last().unwrap();
+    assert!(run.qd(last, 6).iter().all(|v| *v == 0.0), "at rest");
+    // along the chain's own path: near its poses (between two rows)
+    let fast: Vec<Vec3> = plain
+        .rows
+        .iter()
+        .map(|row| plain.pose(row).translation.vector)
+        .collect();
+    for row in &run.rows {
+        let q = run.pose(row).translation.vector;
+        let off = fast
+            .windows(2)
+            .map(|w| off_segment(&q, &w[0], &w[1]))
+            .fold(Real::INFINITY, Real::min);
+        assert!(off < 0.1, "{name}: {off} mm off the path");
+    }
+}

@@ -32,32 +32,45 @@ struct Change {
     goal: [Real; 3],
     /// the report's kind of the new motion
     kind: &'static str,
+    /// it moves in joint space (the cartesian limits do not apply to it)
+    joints: bool,
 }
 
-const CHANGES: [Change; 4] = [
+const CHANGES: [Change; 5] = [
     Change {
         name: "line",
         statement: "DEPLACER IMMEDIAT ROBOT(1) A D * TRANSLAT(VY, 80.) EN CARTESIEN;",
         goal: [0.0, 80.0, 0.0],
         kind: "cartesien",
+        joints: false,
     },
     Change {
         name: "circle",
         statement: "DEPLACER IMMEDIAT ROBOT(1) SUIVANT CERCLE PAR [D * TRANSLAT(VY, 50.), D * TRANSLAT(VY, 80.)];",
         goal: [0.0, 80.0, 0.0],
         kind: "cercle",
+        joints: false,
     },
     Change {
         name: "free move",
         statement: "DEPLACER IMMEDIAT ROBOT(1) A D * TRANSLAT(VY, 80.);",
         goal: [0.0, 80.0, 0.0],
         kind: "libre",
+        joints: true,
     },
     Change {
         name: "VIA",
         statement: "DEPLACER IMMEDIAT ROBOT(1) VIA D * TRANSLAT(VY, 50.) EN CARTESIEN A D * TRANSLAT(VY, 50.) * TRANSLAT(VX, -40.) EN CARTESIEN;",
         goal: [-40.0, 50.0, 0.0],
         kind: "via",
+        joints: false,
+    },
+    Change {
+        name: "VIA with a LIBRE segment",
+        statement: "DEPLACER IMMEDIAT ROBOT(1) VIA D * TRANSLAT(VY, 50.) A D * TRANSLAT(VY, 50.) * TRANSLAT(VX, -40.) EN CARTESIEN;",
+        goal: [-40.0, 50.0, 0.0],
+        kind: "via",
+        joints: true,
     },
 ];
 
@@ -126,6 +139,12 @@ fn bounds(cell: &lm::cell::Cell) -> Bounds {
 /// row, the moved frame's speed and acceleration (ROBOT(1) is the moved
 /// frame).
 fn check_trace(name: &str, run: &Run, b: &Bounds) {
+    check_trace_but(name, run, b, &[]);
+}
+
+/// [`check_trace`], the cartesian limits not on the motions `joints` (from
+/// 1: motions in joint space; free moves never).
+fn check_trace_but(name: &str, run: &Run, b: &Bounds, joints: &[usize]) {
     let n = b.joints.len();
     let t = run.col("t");
     for w in run.rows.windows(2) {
@@ -154,7 +173,10 @@ fn check_trace(name: &str, run: &Run, b: &Bounds) {
     // cartesian limits hold (not on a free move: a joint motion)
     let kinds = run.motions();
     let seg = run.col("segment");
-    let on_path = |row: &[Real]| kinds[row[seg] as usize - 1]["kind"] != "libre";
+    let on_path = |row: &[Real]| {
+        let k = row[seg] as usize;
+        kinds[k - 1]["kind"] != "libre" && !joints.contains(&k)
+    };
     let v: Vec<(Real, Real, Vec3, bool)> = run
         .rows
         .windows(2)
@@ -231,7 +253,8 @@ fn every_change_onto_every_running_path_is_continuous_and_within_the_limits() {
             let run = run_src(&src, &[("line.traj", &table)]);
             assert!(run.ok, "{name}: {}", run.stderr);
             check_replaced(&name, &run, change.kind);
-            check_trace(&name, &run, &b);
+            let joints: &[usize] = if change.joints { &[2] } else { &[] };
+            check_trace_but(&name, &run, &b, joints);
             let [x, y, z] = change.goal;
             check_goal(&name, &run, &(home * trsf(x, y, z, 0.0, 0.0, 0.0)));
             let switch = motion_rows(&run)[1].1;
@@ -455,8 +478,15 @@ fn fixer_immediat_vitesse_speeds_a_running_line_up_within_the_limits() {
     let (p, m) = (motion_rows(&plain), motion_rows(&run));
     assert!(m[0].3 < p[0].3 - 0.1, "{name}: faster {m:?} {p:?}");
     check_trace(name, &run, &b);
-    check_goal(name, &run, &(home_pose() * trsf(100.0, 0.0, 0.0, 0.0, 0.0, 0.0)));
-    let (o, x) = (home_pose().translation.vector, home_pose().rotation * Vec3::x());
+    check_goal(
+        name,
+        &run,
+        &(home_pose() * trsf(100.0, 0.0, 0.0, 0.0, 0.0, 0.0)),
+    );
+    let (o, x) = (
+        home_pose().translation.vector,
+        home_pose().rotation * Vec3::x(),
+    );
     for row in &run.rows {
         let off = off_line(&run.pose(row).translation.vector, &o, &x);
         assert!(off < 1e-3, "{name}: {off} mm off the line");
@@ -475,7 +505,10 @@ fn arreter_brakes_a_running_via_chain_along_its_path() {
     assert!(plain.ok && run.ok, "{} {}", plain.stderr, run.stderr);
     let m = motion_rows(&run);
     assert_eq!(m[0].4, Some(7), "{m:?}");
-    assert!(m[0].3 < motion_rows(&plain)[0].3 - 0.05, "stops short {m:?}");
+    assert!(
+        m[0].3 < motion_rows(&plain)[0].3 - 0.05,
+        "stops short {m:?}"
+    );
     check_trace(name, &run, &b);
     let last = run.rows.last().unwrap();
     assert!(run.qd(last, 6).iter().all(|v| *v == 0.0), "at rest");

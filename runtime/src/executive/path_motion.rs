@@ -124,13 +124,11 @@ impl Executive {
             }
             PathKind::Via => {
                 let segments = super::via::via_segments(r)?;
-                if segments.iter().any(|s| !s.cartesian) {
-                    return Err(MotionError::NotImplemented {
-                        what: "DEPLACER IMMEDIAT … VIA with a LIBRE segment while the robot moves"
-                            .into(),
-                    });
-                }
-                (self.moved_frame(r)?, NewPath::Via { segments })
+                let new = match segments.iter().all(|s| s.cartesian) {
+                    true => NewPath::Via { segments },
+                    false => NewPath::JointVia { segments },
+                };
+                (self.moved_frame(r)?, new)
             }
             PathKind::Table => return Err(not_implemented(r)),
         })

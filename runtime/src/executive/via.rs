@@ -30,7 +30,7 @@ pub(super) struct Segment {
 /// A chain that broke a limit: the error, the time of its sample, the
 /// blend windows (start of the blend, end of the braking segment) and the
 /// chain's duration [s].
-type Failure = (MotionError, Real, Vec<(Real, Real)>, Real);
+pub(super) type Failure = (MotionError, Real, Vec<(Real, Real)>, Real);
 
 impl Executive {
     /// `DEPLACER r VIA … A …`.
@@ -42,7 +42,8 @@ impl Executive {
         // what the chain at its own speeds broke, and its duration
         let mut first: Option<(String, Real)> = None;
         loop {
-            let chain = self.plan_chain(r.statement(), &frame, &segments, &factors)?;
+            let from = self.robots[frame.robot].q;
+            let chain = self.plan_chain(r.statement(), &frame, &from, &segments, &factors)?;
             let failure = match chain {
                 Ok(mut path) => {
                     if let Some((limit, nominal)) = first {
@@ -73,12 +74,14 @@ impl Executive {
         }
     }
 
-    /// The chain with each segment's speed × `factors[j]`: the checked path,
-    /// or the limit error with the time of its sample and the blend windows.
-    fn plan_chain(
+    /// The chain with each segment's speed × `factors[j]` from the joints
+    /// `from` at rest (at `frame`'s pose): the checked path, or the limit
+    /// error with the time of its sample and the blend windows.
+    pub(super) fn plan_chain(
         &self,
         statement: &str,
         frame: &MovedFrame,
+        from: &JointVec,
         segments: &[Segment],
         factors: &[Real],
     ) -> Result<Result<JointPath, Failure>, MotionError> {
@@ -95,7 +98,13 @@ impl Executive {
             // never running faster than planned)
             let duration = chain.duration();
             return Ok(
-                match self.joints_within_limits(frame, std::rc::Rc::new(chain), "via", 1.0) {
+                match self.joints_within_limits_from(
+                    frame,
+                    from,
+                    std::rc::Rc::new(chain),
+                    "via",
+                    1.0,
+                ) {
                     Ok(path) => Ok(path),
                     Err(e) => {
                         let t = sample_time(&e).unwrap_or(Real::NAN);
@@ -115,7 +124,7 @@ impl Executive {
         // a LIBRE segment: every segment as a joint track, blended in joint
         // space
         let mut from_pose = frame.frame;
-        let mut from_q = rs.q;
+        let mut from_q = *from;
         let mut tracks = Vec::with_capacity(segments.len());
         // the first limit a slowed cartesian segment named, and the time
         // the slowed segments added

@@ -13,14 +13,19 @@
 //! re-timed along its own geometry with its speed at the change kept
 //! (path_timing.rs); a transition that no timing can follow from that
 //! speed (the accelerations at its start are the brake's and the new
-//! path's, whatever the timing) is made gentler, both halved.
+//! path's, whatever the timing) is made gentler, both halved. A VIA chain
+//! with a LIBRE segment, itself blended in joint space, gets the same
+//! construction in joint space (the joint speeds braked, the chain
+//! superposed).
 
 use super::super::cartesian::path_error;
-use super::super::joint_path::{Along, JointPath, MovedFrame};
+use super::super::joint_path::{Along, JointPath, MovedFrame, PathSample};
 use super::super::path_timing::Entry;
 use super::super::via::Segment;
 use super::super::*;
-use crate::path::{Blend, Brake, CartesianPath, Circle, CircleSpec, Line};
+use crate::path::{
+    sample_times, Blend, Brake, CartesianPath, Circle, CircleSpec, JointBlend, JointTrack, Line,
+};
 use std::rc::Rc;
 
 /// The part of the cartesian accelerations (translation and rotation) the
@@ -40,6 +45,9 @@ pub(in crate::executive) enum NewPath {
     Circle { spec: CircleSpec, timing: Timing },
     /// `VIA …` of CARTESIEN segments
     Via { segments: Vec<Segment> },
+    /// `VIA …` with a LIBRE segment: blended in joint space, and so is its
+    /// transition
+    JointVia { segments: Vec<Segment> },
 }
 
 impl NewPath {
@@ -48,7 +56,7 @@ impl NewPath {
         match self {
             NewPath::Line { .. } => "cartesien",
             NewPath::Circle { .. } => "cercle",
-            NewPath::Via { .. } => "via",
+            NewPath::Via { .. } | NewPath::JointVia { .. } => "via",
         }
     }
 }
@@ -72,6 +80,9 @@ impl Executive {
         q: &JointVec,
         qd: &JointVec,
     ) -> Result<JointPath, MotionError> {
+        if let NewPath::JointVia { segments } = new {
+            return self.joint_transition(frame, segments, q, qd);
+        }
         let robot = frame.robot;
         let rs = &self.robots[robot];
         let settings = self.path_settings(robot)?;
@@ -154,6 +165,9 @@ impl Executive {
                     .map_err(|e| path_error("DEPLACER", e))?;
                 (Box::new(circle), coefficient(*timing))
             }
+            NewPath::JointVia { .. } => {
+                return Err(motion_err("DEPLACER", "a VIA chain with a LIBRE segment"))
+            }
             NewPath::Via { segments } => {
                 let factors = vec![1.0; segments.len()];
                 let (chain, _) =
@@ -161,5 +175,119 @@ impl Executive {
                 (Box::new(chain), self.robots[start.robot].speed)
             }
         })
+    }
+}
+
+impl Executive {
+    /// The transition in joint space, onto a VIA chain with a LIBRE segment
+    /// (blended in joint space itself): the joint speeds `qd` braked at
+    /// constant deceleration (`BRAKE_SHARE` of each joint's acceleration,
+    /// the longest time, on the trajectory grid), and the chain planned at
+    /// rest from the brake's end superposed ([`JointBlend`]). A sum that
+    /// breaks a joint limit is made gentler: the brake's deceleration and
+    /// the chain's accelerations halved (its speed coefficient × √½).
+    fn joint_transition(
+        &self,
+        frame: &MovedFrame,
+        segments: &[Segment],
+        q: &JointVec,
+        qd: &JointVec,
+    ) -> Result<JointPath, MotionError> {
+        let robot = frame.robot;
+        let rs = &self.robots[robot];
+        let period = self.config.trajectory_period;
+        let n = q.len();
+        let mut gentle: Real = 1.0;
+        let mut last = MotionError::NoTiming;
+        for attempt in 0..=GENTLER {
+            let raw = (0..n)
+                .map(|j| qd[j].abs() / (BRAKE_SHARE * gentle * rs.limits[j].acceleration))
+                .fold(0.0, Real::max);
+            let tb = (raw / period - 1e-9).ceil().max(0.0) * period;
+            let at = |t: Real| -> (Vec<Real>, Vec<Real>) {
+                let t = t.min(tb);
+                let (s, rate) = match tb > 0.0 {
+                    true => (t - t * t / (2.0 * tb), 1.0 - t / tb),
+                    false => (0.0, 0.0),
+                };
+                (
+                    (0..n).map(|j| q[j] + qd[j] * s).collect(),
+                    (0..n).map(|j| qd[j] * rate).collect(),
+                )
+            };
+            let brake = JointTrack {
+                period,
+                duration: tb,
+                start: q.to_vec(),
+                samples: sample_times(tb, period).into_iter().map(at).collect(),
+            };
+            let end = JointVec::from_slice(&at(tb).0).unwrap_or(*q);
+            let start = MovedFrame {
+                frame: rs.arm.robot_in_station(&end) * frame.robot_in_frame.inverse(),
+                ..frame.clone()
+            };
+            let factors = vec![gentle.sqrt(); segments.len()];
+            let chain = match self.plan_chain("DEPLACER", &start, &end, segments, &factors)? {
+                Ok(chain) => chain,
+                Err((e, ..)) => {
+                    last = e;
+                    gentle *= 0.5;
+                    if attempt < GENTLER {
+                        continue;
+                    }
+                    break;
+                }
+            };
+            let track = JointTrack {
+                period,
+                duration: chain.planned,
+                start: end.to_vec(),
+                samples: chain
+                    .samples
+                    .iter()
+                    .map(|p| (p.q.to_vec(), p.qd.to_vec()))
+                    .collect(),
+            };
+            let mut blend = JointBlend::new(brake);
+            blend.push(0.0, track);
+            let mut samples = Vec::new();
+            let (mut prev_qd, mut prev_t) = (*qd, 0.0);
+            for (t, bq, bqd) in blend.samples() {
+                let (Some(sq), Some(sqd)) = (JointVec::from_slice(&bq), JointVec::from_slice(&bqd))
+                else {
+                    return Err(motion_err("DEPLACER", "too many joints"));
+                };
+                let mut qdd = sqd;
+                for j in 0..n {
+                    qdd[j] = (sqd[j] - prev_qd[j]) / (t - prev_t);
+                }
+                samples.push(PathSample {
+                    t,
+                    q: sq,
+                    qd: sqd,
+                    qdd,
+                });
+                (prev_qd, prev_t) = (sqd, t);
+            }
+            let path = JointPath {
+                kind: "via",
+                period,
+                samples,
+                robot,
+                planned: blend.duration(),
+                braking: None,
+                slowed: None,
+                along: None,
+            };
+            match self.check_joint_path(&path) {
+                Ok(()) => return Ok(path),
+                Err(e) if super::super::path_timing::slowable(&e).is_some() => {
+                    last = e;
+                    gentle *= 0.5;
+                }
+                Err(e) => return Err(e),
+            }
+        }
+        Err(last)
     }
 }

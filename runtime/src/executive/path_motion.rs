@@ -6,6 +6,7 @@
 //! and the motion task plays it like any other law.
 
 use super::free_move::watch_period;
+use super::immediate::NewPath;
 use super::joint_path::JointPath;
 use super::*;
 
@@ -43,28 +44,17 @@ impl Executive {
             return Ok(0.0);
         }
         let moving = self.robots[robot].task.moving();
-        // a line onto a running line or circle of the same frame is blended
-        // with its braking (VTD/VRD + VTA/VRA); any other path starts at rest
-        let blend = moving && immediate && kind == PathKind::Cartesian && {
-            let braking = self.robots[robot]
-                .task
-                .motion
-                .as_ref()
-                .and_then(|m| m.plan.braking());
-            braking.is_some_and(|b| {
-                let d = b.frame.robot_in_frame.inverse() * moved.robot_in_frame;
-                d.translation.vector.norm() < 1e-9 && d.rotation.angle() < 1e-12
-            })
-        };
+        // a line, circle or VIA chain onto any running motion is
+        // superposed on the braking of its velocity (immediate/transition.rs)
+        let blend = moving && immediate && kind != PathKind::Table;
         let mut frame_poses = r.frame_poses.to_vec();
         if !blend {
             if moving {
                 if immediate {
-                    return Err(MotionError::NotImplemented {
-                        what: format!(
-                            "{d} while the robot moves, other than a line onto a running line or circle of the same frame"
-                        ),
-                    });
+                    return Err(motion_err(
+                        r.statement(),
+                        "a SUIVANT table starts at rest: it cannot replace a running motion (leave IMMEDIAT out, or stop the robot first)",
+                    ));
                 }
                 if self.must_wait(robot) {
                     return Ok(0.0);
@@ -89,11 +79,10 @@ impl Executive {
             now: t,
         };
         if blend {
-            let (frame, goal, timing) = self.line_goal(&request)?;
-            self.robots[robot].task.pending = Some(Pending::ReplaceLine {
+            let (frame, new) = self.new_path(&request, kind)?;
+            self.robots[robot].task.pending = Some(Pending::ReplacePath {
                 frame,
-                goal,
-                timing,
+                new,
                 line: r.line,
             });
         } else {
@@ -121,6 +110,35 @@ impl Executive {
     }
 }
 
+impl Executive {
+    /// What a `DEPLACER IMMEDIAT` of a path asks for, before it is planned.
+    fn new_path(
+        &self,
+        r: &PhysicalRequest,
+        kind: PathKind,
+    ) -> Result<(super::joint_path::MovedFrame, NewPath), MotionError> {
+        Ok(match kind {
+            PathKind::Cartesian => {
+                let (frame, goal, timing) = self.line_goal(r)?;
+                (frame, NewPath::Line { goal, timing })
+            }
+            PathKind::Circle => {
+                let (frame, spec, timing) = self.circle_goal(r)?;
+                (frame, NewPath::Circle { spec, timing })
+            }
+            PathKind::Via => {
+                let segments = super::via::via_segments(r)?;
+                let new = match segments.iter().all(|s| s.cartesian) {
+                    true => NewPath::Via { segments },
+                    false => NewPath::JointVia { segments },
+                };
+                (self.moved_frame(r)?, new)
+            }
+            PathKind::Table => return Err(not_implemented(r)),
+        })
+    }
+}
+
 /// What a motion task plays: a synchronised profile (free and joint moves,
 /// stops, replacements) or a checked joint path.
 // One law per robot, replaced in place: the profile's size costs nothing,
@@ -133,14 +151,33 @@ pub(super) enum Law {
         path: std::rc::Rc<JointPath>,
         /// the joints at its start (the path's samples begin after it)
         from: JointVec,
+        /// their speeds there (zero but for an IMMEDIAT change)
+        from_qd: JointVec,
     },
 }
 
 impl Law {
+    /// A path from the joints `from` at rest.
     pub(super) fn path(path: JointPath, from: JointVec) -> Law {
+        Law::path_moving(path, from, path_zero(&from))
+    }
+
+    /// A path from the joints `from` moving at `from_qd` (an IMMEDIAT
+    /// change: the set points between its start and its first sample are
+    /// interpolated from the speeds the robot has).
+    pub(super) fn path_moving(path: JointPath, from: JointVec, from_qd: JointVec) -> Law {
         Law::Path {
             path: std::rc::Rc::new(path),
             from,
+            from_qd,
+        }
+    }
+
+    /// The cartesian path a path law follows (to re-time it).
+    pub(super) fn along(&self) -> Option<std::rc::Rc<super::joint_path::Along>> {
+        match self {
+            Law::Path { path, .. } => path.along.clone(),
+            Law::Profile(_) => None,
         }
     }
 
@@ -168,6 +205,14 @@ impl Law {
         }
     }
 
+    /// A path's report kind (`cartesien`, `cercle`, `via`, `suivant`).
+    pub(super) fn path_kind(&self) -> Option<&'static str> {
+        match self {
+            Law::Path { path, .. } => Some(path.kind),
+            Law::Profile(_) => None,
+        }
+    }
+
     pub(super) fn is_path(&self) -> bool {
         matches!(self, Law::Path { .. })
     }
@@ -178,7 +223,11 @@ impl Law {
     pub(super) fn sample_into(&self, t: Real, out: &mut [State]) {
         match self {
             Law::Profile(p) => p.sample_into(t, out),
-            Law::Path { path, from } => {
+            Law::Path {
+                path,
+                from,
+                from_qd,
+            } => {
                 let s = &path.samples;
                 let eps = 1e-9 * path.period;
                 let i = s.partition_point(|x| x.t < t - eps);
@@ -206,7 +255,7 @@ impl Law {
                 }
                 let (ta, qa, va) = match i.checked_sub(1).map(|k| &s[k]) {
                     Some(a) => (a.t, a.q, a.qd),
-                    None => (0.0, *from, path_zero(from)),
+                    None => (0.0, *from, *from_qd),
                 };
                 let u = ((t - ta) / (b.t - ta)).clamp(0.0, 1.0);
                 for (j, o) in out.iter_mut().enumerate() {
@@ -242,4 +291,46 @@ fn path_zero(q: &JointVec) -> JointVec {
     let mut z = *q;
     z.as_mut_slice().fill(0.0);
     z
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::joint_path::PathSample;
+    use super::*;
+
+    /// A path law entered moving interpolates from the robot's own speeds
+    /// up to its first sample: no servo tick sees them drop to zero.
+    #[test]
+    fn a_path_entered_moving_starts_from_the_robots_speeds() {
+        let v = |x: &[Real]| JointVec::from_slice(x).unwrap();
+        let path = JointPath {
+            kind: "cartesien",
+            period: 0.02,
+            samples: vec![PathSample {
+                t: 0.02,
+                q: v(&[0.021, 0.0]),
+                qd: v(&[1.1, 0.0]),
+                qdd: v(&[5.0, 0.0]),
+            }],
+            robot: 0,
+            planned: 0.02,
+            braking: None,
+            slowed: None,
+            along: None,
+        };
+        let law = Law::path_moving(path.clone(), v(&[0.0, 0.0]), v(&[1.0, 0.0]));
+        let mut out = [State::default(); 2];
+        let mut prev = 1.0;
+        // servo ticks of 1 ms: each speed change is a·T_servo
+        for k in 0..=20 {
+            law.sample_into(k as Real * 0.001, &mut out);
+            assert!((out[0].vel - prev).abs() <= 5.0 * 0.001 + 1e-12, "{k}");
+            prev = out[0].vel;
+        }
+        assert!((prev - 1.1).abs() < 1e-12);
+        // at rest, the same path starts from zero speeds
+        let rest = Law::path(path, v(&[0.0, 0.0]));
+        rest.sample_into(0.001, &mut out);
+        assert!((out[0].vel - 1.1 * 0.05).abs() < 1e-12);
+    }
 }

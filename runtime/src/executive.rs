@@ -157,6 +157,8 @@ pub struct ExecutiveConfig {
     /// dynamic anticipation: the second-order servo gets the set points'
     /// accelerations fed forward
     pub anticipation: bool,
+    /// instructions per turn of a CODEBUT block's background task
+    pub quantum: u64,
 }
 
 impl Default for ExecutiveConfig {
@@ -165,6 +167,7 @@ impl Default for ExecutiveConfig {
             trajectory_period: 0.02,
             servo_period: 0.001,
             anticipation: true,
+            quantum: 100,
         }
     }
 }
@@ -292,6 +295,7 @@ impl Executive {
                 trajectory_period: cell.executive.trajectory_period,
                 servo_period: cell.executive.servo_period,
                 anticipation: true,
+                quantum: cell.executive.quantum,
             },
             robots,
             warnings: Vec::new(),
@@ -596,6 +600,10 @@ impl Host for Executive {
 
     fn monitor_period(&self) -> Real {
         self.config.trajectory_period
+    }
+
+    fn quantum(&self) -> u64 {
+        self.config.quantum
     }
 
     fn moving(&self, robot: u32) -> bool {

@@ -396,41 +396,59 @@ impl UnitCompiler<'_> {
                 self.physical(O::Parallel, d, Operands::default())?
             }
             StmtKind::Cobegin(blocks) => {
-                // Each block is compiled as a code block for its own task.
+                // Each block is compiled as a code block for its own task,
+                // ended by STOPTEST (the task's end).
                 let skip = self.em.new_label();
                 self.em.op(O::Br, skip);
                 let mut starts = Vec::new();
+                let mut labels = Vec::new();
                 for b in blocks {
                     starts.push(self.em.label_here());
+                    labels.push(b.label.as_ref().map_or(String::new(), |l| l.text.clone()));
                     self.stmt(b)?;
                     self.em.op(O::StopTest, 0);
                 }
                 self.em.place(skip);
                 self.mark(s.span);
-                let mut d = MotionDesc::new(Statement::Cobegin);
+                let mut d = MotionDesc::new(Statement::Cobegin { labels });
                 d.blocks = starts;
                 let d = self.em.motion(d);
                 self.em.op(O::Parallel, d);
             }
             StmtKind::Send { value, to } => {
-                let ops = Operands {
-                    values: value.iter().collect(),
-                    ..Operands::default()
+                // the value keeps its own type (an ENTIER is not made a
+                // REEL as a physical statement's scalars are)
+                let ty = match value {
+                    Some(v) => Some(self.expr(v)?),
+                    None => None,
                 };
-                let d = MotionDesc::new(Statement::Send {
+                let mut d = MotionDesc::new(Statement::Send {
                     to: to.text.clone(),
+                    ty,
                 });
-                self.physical(O::Parallel, d, ops)?;
+                d.pops = match ty {
+                    None => [0; 4],
+                    Some(Type::Vec) => [0, 1, 0, 0],
+                    Some(Type::Trsf | Type::Frame) => [0, 0, 1, 0],
+                    Some(_) => [1, 0, 0, 0],
+                };
+                self.mark(s.span);
+                let d = self.em.motion(d);
+                self.em.op(O::Parallel, d);
             }
             StmtKind::Receive { target, from } => {
-                let ops = Operands {
-                    addrs: target.iter().collect(),
-                    ..Operands::default()
+                let ty = match target {
+                    Some(t) => Some(self.addr(t)?),
+                    None => None,
                 };
-                let d = MotionDesc::new(Statement::Receive {
+                let mut d = MotionDesc::new(Statement::Receive {
                     from: from.text.clone(),
+                    ty,
                 });
-                self.physical(O::Parallel, d, ops)?;
+                d.pops = [0, 0, 0, ty.is_some() as u32];
+                self.mark(s.span);
+                let d = self.em.motion(d);
+                self.em.op(O::Parallel, d);
             }
             StmtKind::Empty => {}
             StmtKind::Error => return Err(unresolved(s.span, "a statement that did not parse")),

@@ -13,7 +13,9 @@ use super::DecodeError;
 
 /// Version 2: motion descriptors are typed ([`MotionDesc`]), not text forms.
 /// Version 3: a statement-level QUAND carries its label (ACTIVER / DESACTIVER).
-pub const VERSION: u16 = 3;
+/// Version 4: CODEBUT carries its blocks' labels, ENVOYER / RECEVOIR the
+/// type of their message (none: SIGNAL).
+pub const VERSION: u16 = 4;
 pub const MAGIC_OBJECT: [u8; 4] = *b"LM-O";
 pub const MAGIC_EXECUTABLE: [u8; 4] = *b"LM-X";
 pub const MAGIC_LIBRARY: [u8; 4] = *b"LM-L";
@@ -414,6 +416,19 @@ fn put_slot(w: &mut Writer, s: Option<Slot>) {
     w.u32(s.unwrap_or(u32::MAX));
 }
 
+/// The type of an ENVOYER's or RECEVOIR's message: 0xff is SIGNAL.
+fn message_type(r: &mut Reader) -> Result<Option<Type>, LoadError> {
+    match r.u8("a message type")? {
+        0xff => Ok(None),
+        c => match Type::from_code(c) {
+            Some(t @ (Type::Int | Type::Real | Type::Bool | Type::Vec | Type::Trsf | Type::Frame)) => {
+                Ok(Some(t))
+            }
+            _ => Err(corrupt(format!("message type {c}"))),
+        },
+    }
+}
+
 fn get_slot(r: &mut Reader) -> Result<Option<Slot>, LoadError> {
     let s = r.u32("an operand slot")?;
     Ok((s != u32::MAX).then_some(s))
@@ -534,14 +549,22 @@ fn put_motion(w: &mut Writer, m: &MotionDesc) {
             w.u8(9);
             w.str(name);
         }
-        Statement::Cobegin => w.u8(10),
-        Statement::Send { to } => {
+        Statement::Cobegin { labels } => {
+            w.u8(10);
+            w.u32(labels.len() as u32);
+            for l in labels {
+                w.str(l);
+            }
+        }
+        Statement::Send { to, ty } => {
             w.u8(11);
             w.str(to);
+            w.u8(ty.map_or(0xff, Type::code));
         }
-        Statement::Receive { from } => {
+        Statement::Receive { from, ty } => {
             w.u8(12);
             w.str(from);
+            w.u8(ty.map_or(0xff, Type::code));
         }
     }
     w.u8(m.immediate as u8);
@@ -629,12 +652,21 @@ fn get_motion(r: &mut Reader) -> Result<MotionDesc, LoadError> {
         9 => Statement::Disable {
             name: r.str("a task name")?,
         },
-        10 => Statement::Cobegin,
+        10 => {
+            let n = r.u32("a block count")?;
+            let mut labels = Vec::new();
+            for _ in 0..n {
+                labels.push(r.str("a block label")?);
+            }
+            Statement::Cobegin { labels }
+        }
         11 => Statement::Send {
             to: r.str("a task name")?,
+            ty: message_type(r)?,
         },
         12 => Statement::Receive {
             from: r.str("a task name")?,
+            ty: message_type(r)?,
         },
         t => return Err(corrupt(format!("statement tag {t}"))),
     };

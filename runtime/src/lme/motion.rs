@@ -9,6 +9,7 @@
 //! addresses come in the order each kind documents (a move's goal is
 //! transform 0, the moved frame address 0).
 
+use super::object::Type;
 use std::fmt;
 
 /// An index among a statement's scalar operands (ENTIER operands are
@@ -108,12 +109,16 @@ pub enum Statement {
     Enable { name: String },
     /// `DESACTIVER name`
     Disable { name: String },
-    /// `CODEBUT … CODEFIN`: one code block per parallel branch
-    Cobegin,
-    /// `ENVOYER e A name`
-    Send { to: String },
-    /// `RECEVOIR v DE name`
-    Receive { from: String },
+    /// `CODEBUT … COFIN`: one code block per parallel branch (its branch
+    /// number in [`MotionDesc::blocks`]), `labels[k]` the label of block k
+    /// (empty: none), the names ENVOYER and RECEVOIR use
+    Cobegin { labels: Vec<String> },
+    /// `ENVOYER e A name`: the value `e` of type `ty` is on its stack (an
+    /// ENTIER stays an ENTIER); `ty` `None`: `ENVOYER SIGNAL A name`
+    Send { to: String, ty: Option<Type> },
+    /// `RECEVOIR v DE name`: the address of v (of type `ty`) is address 0;
+    /// `ty` `None`: `RECEVOIR SIGNAL DE name`
+    Receive { from: String, ty: Option<Type> },
 }
 
 impl Statement {
@@ -133,7 +138,7 @@ impl Statement {
             Statement::When { .. } => "QUAND",
             Statement::Enable { .. } => "ACTIVER",
             Statement::Disable { .. } => "DESACTIVER",
-            Statement::Cobegin => "CODEBUT",
+            Statement::Cobegin { .. } => "CODEBUT",
             Statement::Send { .. } => "ENVOYER",
             Statement::Receive { .. } => "RECEVOIR",
         }
@@ -177,7 +182,7 @@ impl Statement {
             Statement::When { .. }
             | Statement::Enable { .. }
             | Statement::Disable { .. }
-            | Statement::Cobegin
+            | Statement::Cobegin { .. }
             | Statement::Send { .. }
             | Statement::Receive { .. } => {}
         }
@@ -317,9 +322,20 @@ impl fmt::Display for MotionDesc {
             Statement::StopRobot { .. } => f.write_str(" ROBOT")?,
             Statement::StopTool { .. } => f.write_str(" OUTIL")?,
             Statement::Enable { name } | Statement::Disable { name } => write!(f, " {name}")?,
-            Statement::Send { to } => write!(f, " A {to}")?,
-            Statement::Receive { from } => write!(f, " DE {from}")?,
-            Statement::Cobegin => write!(f, " {} blocks", self.blocks.len())?,
+            Statement::Send { to, ty } => match ty {
+                Some(t) => write!(f, " {} A {to}", t.keyword())?,
+                None => write!(f, " SIGNAL A {to}")?,
+            },
+            Statement::Receive { from, ty } => match ty {
+                Some(t) => write!(f, " {} DE {from}", t.keyword())?,
+                None => write!(f, " SIGNAL DE {from}")?,
+            },
+            Statement::Cobegin { labels } => {
+                write!(f, " {} blocks", self.blocks.len())?;
+                for l in labels.iter().filter(|l| !l.is_empty()) {
+                    write!(f, " {l}")?;
+                }
+            }
             Statement::Manual { .. } | Statement::When { .. } => {}
         }
         for (on, word) in [

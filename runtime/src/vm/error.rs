@@ -64,6 +64,22 @@ pub enum ErrorKind {
     /// run`: SIGINT, SIGTERM or SIGHUP), `code` the flag's value.
     #[error("the run was stopped")]
     Stopped { code: usize },
+    /// Every background task waits for another (lm.md §9), with no robot
+    /// moving and no monitor: each wait as `FILE:LINE:COL: what`.
+    #[error("deadlock: every task waits for another: {}", waits.join("; "))]
+    Deadlock { waits: Vec<String> },
+    #[error("{stmt} names {name}, which is no running CODEBUT block around this statement")]
+    NoBlock { stmt: &'static str, name: String },
+    #[error("ENVOYER to block {name}, which has ended: nothing would receive the message")]
+    ReceiverEnded { name: String },
+    #[error("RECEVOIR from block {name}, which has ended and sent nothing more")]
+    SenderEnded { name: String },
+    #[error("RECEVOIR {wanted} DE {from}: {from} sent {sent}")]
+    MessageType {
+        from: String,
+        sent: &'static str,
+        wanted: &'static str,
+    },
     #[error("POUR with PAS 0 would never end")]
     ZeroStep,
     #[error("{op} of a zero vector")]

@@ -193,6 +193,11 @@ pub trait Host {
     fn monitor_period(&self) -> f64 {
         0.02
     }
+    /// The instructions a background task of `CODEBUT` runs before the
+    /// next one gets its turn (`[executive] quantum`, lm.md §9).
+    fn quantum(&self) -> u64 {
+        100
+    }
     /// Whether robot `robot` (1-based) is moving.
     fn moving(&self, robot: u32) -> bool {
         let _ = robot;

@@ -129,6 +129,9 @@ pub struct Machine<'a> {
     /// where a monitor's evaluation failed (unit, one past the op): the
     /// error is reported there, not where the background task was
     fault: Option<(u32, u32)>,
+    /// the background tasks of the running CODEBUTs (none: the program's
+    /// task alone) and their messages
+    sched: tasks::Sched,
 }
 
 // The stack macros, one set for the dispatch loop and for `cold::slow`
@@ -198,11 +201,25 @@ macro_rules! unassigned {
 
 /// Brings the machine's word counter up to `$count` and checks the time
 /// and word budget once `$count` passes the next checkpoint.
+/// When the running CODEBUT block's quantum is spent, the task gives up the
+/// processor there (the op runs again, uncounted, at its next turn).
 macro_rules! budget {
-    ($m:ident, $count:expr $(, $l:lifetime)?) => {
+    ($m:ident, $count:expr, $l:lifetime) => {
         if $count > $m.limit {
             $m.count = $count;
-            tri!($m.checkpoint() $(, $l)?);
+            if tri!($m.checkpoint(), $l) {
+                $m.sched.parking = Some(tasks::Park::again(tasks::Wait::Ready));
+                break $l Ok(());
+            }
+        }
+    };
+    ($m:ident, $count:expr) => {
+        if $count > $m.limit {
+            $m.count = $count;
+            if $m.checkpoint()? {
+                $m.sched.parking = Some(tasks::Park::again(tasks::Wait::Ready));
+                return Ok(Flow::Park);
+            }
         }
     };
 }
@@ -322,6 +339,8 @@ enum Flow {
         bases: [u32; area::COUNT],
     },
     End,
+    /// the running task gives up the processor (`Sched::parking` says why)
+    Park,
 }
 
 /// Whose value a load reads, for the unassigned-variable message.
@@ -331,7 +350,8 @@ enum Who {
     Elem,
 }
 
-/// A value read by LIRE.
+/// A value read by LIRE (or sent by ENVOYER).
+#[derive(Clone, Copy, Debug)]
 enum Read {
     I(i64),
     R(f64),
@@ -436,6 +456,7 @@ impl<'a> Machine<'a> {
             spare: monitor::Context::default(),
             monitor_words: 0,
             fault: None,
+            sched: tasks::Sched::default(),
         }
     }
 
@@ -449,6 +470,12 @@ impl<'a> Machine<'a> {
         if !self.in_monitor && !self.monitors.is_empty() {
             next = next.min(self.next_monitor());
         }
+        // a CODEBUT block's turn ends with its quantum
+        let poll = if self.sched.on() && !self.in_monitor {
+            poll.min(self.sched.quantum_end)
+        } else {
+            poll
+        };
         if !next.is_finite() {
             return self.max_count.min(poll);
         }
@@ -463,9 +490,10 @@ impl<'a> Machine<'a> {
 
     /// The word counter has passed `limit`: a stop was asked, the time
     /// budget is spent, or a task of the host is due (or it is time to
-    /// look for a stop again: the host then has nothing to run).
+    /// look for a stop again: the host then has nothing to run). Returns
+    /// whether the running CODEBUT block's quantum is spent.
     #[cold]
-    fn checkpoint(&mut self) -> Result<(), ErrorKind> {
+    fn checkpoint(&mut self) -> Result<bool, ErrorKind> {
         if let Some(code) = self.host.stop_requested() {
             return Err(ErrorKind::Stopped { code });
         }
@@ -474,7 +502,8 @@ impl<'a> Machine<'a> {
                 seconds: self.config.max_time,
             });
         }
-        self.sync_host()
+        self.sync_host()?;
+        Ok(self.sched.on() && !self.in_monitor && self.count >= self.sched.quantum_end)
     }
 
     fn time(&self) -> f64 {
@@ -561,6 +590,11 @@ impl<'a> Machine<'a> {
 
     /// Frees the locals of the activation whose bases are `b`.
     fn leave(&mut self, b: &[u32; area::COUNT]) -> Result<(), ErrorKind> {
+        let mut b = *b;
+        if self.sched.on() {
+            self.floor_of_others(&mut b);
+            b[area::FILE] = b[area::FILE].min(self.files.len() as u32);
+        }
         self.ints.truncate(b[area::INT] as usize);
         self.reals.truncate(b[area::REAL] as usize);
         self.bools.truncate(b[area::BOOL] as usize);
@@ -588,7 +622,7 @@ impl<'a> Machine<'a> {
         let main = self.prog.main;
         self.host.leave_waits_to_vm();
         let (result, unit, pc) = match self.enter(&self.prog.units[main as usize]) {
-            Ok(bases) => self.exec(main, 0, bases),
+            Ok(bases) => self.exec_all(main, 0, bases),
             Err(e) => (Err(e), main, 0),
         };
         let result = result.and_then(|()| {
@@ -662,7 +696,7 @@ impl<'a> Machine<'a> {
         start: u32,
         start_pc: u32,
         start_bases: [u32; area::COUNT],
-    ) -> (Result<(), ErrorKind>, u32, u32) {
+    ) -> (Result<(), ErrorKind>, u32, u32, [u32; area::COUNT]) {
         let prog = self.prog;
         let mut unit = start;
         let mut code: &[Op] = &prog.units[unit as usize].code;
@@ -996,13 +1030,13 @@ impl<'a> Machine<'a> {
                         pc = p;
                         b = bases;
                     }
-                    Ok(Flow::End) => break 'run Ok(()),
+                    Ok(Flow::End | Flow::Park) => break 'run Ok(()),
                     Err(e) => break 'run Err(e),
                 },
             }
         };
         self.count = count;
-        (result, unit, pc)
+        (result, unit, pc, b)
     }
 
     /// Pushes the value at absolute slot `at` of type `ty`.
@@ -1078,3 +1112,4 @@ mod input;
 mod monitor;
 mod names;
 mod physical;
+mod tasks;

@@ -277,6 +277,9 @@ impl Machine<'_> {
             Op::Physical(d) => {
                 self.count = count;
                 self.physical(unit, pc, d, &b)?;
+                if self.sched.parking.is_some() {
+                    return Ok(Flow::Park);
+                }
             }
             Op::WrS(k) => self
                 .line
@@ -565,6 +568,11 @@ impl Machine<'_> {
                                 what: "RETOUR from a QUAND's statement".into(),
                             })
                         }
+                        None if self.sched.in_block() => {
+                            return Err(ErrorKind::NotAvailable {
+                                what: "RETOUR from a CODEBUT block".into(),
+                            })
+                        }
                         None => return Ok(Flow::End),
                     },
                     O::Halt => return Ok(Flow::End),
@@ -595,7 +603,16 @@ impl Machine<'_> {
                         }
                         self.s.push((if s > 0.0 { v <= l } else { v >= l }) as u64)
                     }
-                    O::Yield => budget!(self, count),
+                    O::Yield => {
+                        budget!(self, count);
+                        // one round of a CODEBUT block's PAUSE: the other
+                        // tasks run (lm.md §5)
+                        if self.sched.on() && !self.in_monitor {
+                            self.count = count;
+                            self.sched.parking = Some(tasks::Park::after(tasks::Wait::Ready));
+                            return Ok(Flow::Park);
+                        }
+                    }
                     O::WrI => {
                         let x = popi!(self);
                         let _ = write!(self.line, "{x}");

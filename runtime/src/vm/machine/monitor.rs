@@ -64,6 +64,9 @@ pub(super) struct Monitor {
     /// the background task's call depth when it started: it ends with that
     /// unit's activation
     pub(super) depth: usize,
+    /// the background task that started it (a CODEBUT block's
+    /// statement-level QUANDs end with the block)
+    pub(super) owner: super::tasks::TaskId,
     /// the unit, op index and bases of its block
     pub(super) unit: u32,
     pub(super) block: u32,
@@ -94,7 +97,7 @@ impl Monitor {
 
 impl Machine<'_> {
     /// Swaps the running task's stacks with `ctx`.
-    fn swap_context(&mut self, ctx: &mut Context) {
+    pub(super) fn swap_context(&mut self, ctx: &mut Context) {
         std::mem::swap(&mut self.s, &mut ctx.s);
         std::mem::swap(&mut self.vs, &mut ctx.vs);
         std::mem::swap(&mut self.ts, &mut ctx.ts);
@@ -116,7 +119,7 @@ impl Machine<'_> {
             });
         }
         self.monitors
-            .retain(|o| !(o.block == m.block && o.unit == m.unit && o.depth == m.depth));
+            .retain(|o| !(o.block == m.block && o.unit == m.unit && o.depth == m.depth && o.owner == m.owner));
         self.monitors.push(m);
         Ok(())
     }
@@ -195,7 +198,7 @@ impl Machine<'_> {
         // the monitor's words are the processor's time, but not the
         // background task's counter: they go to `waited`
         let count = self.count;
-        let (result, unit, pc) = self.exec(m.unit, m.block, m.bases);
+        let (result, unit, pc, _) = self.exec(m.unit, m.block, m.bases);
         let words = self.count - count;
         self.count = count;
         self.monitor_words += words;
@@ -257,6 +260,10 @@ impl Machine<'_> {
     /// end of a fired QUAND's statement.
     pub(super) fn stop_test(&mut self) -> Result<Flow, ErrorKind> {
         if !self.in_monitor {
+            // the end of a CODEBUT block
+            if self.sched.in_block() {
+                return Ok(Flow::End);
+            }
             return Err(corrupt("STOPTEST outside a monitor"));
         }
         if !self.fired {
@@ -319,7 +326,8 @@ impl Machine<'_> {
     /// monitors end with it (their blocks read its variables).
     pub(super) fn end_unit_monitors(&mut self, depth: usize) {
         if !self.in_monitor {
-            self.monitors.retain(|m| m.depth <= depth);
+            let owner = self.sched.cur;
+            self.monitors.retain(|m| m.owner != owner || m.depth <= depth);
         }
     }
 

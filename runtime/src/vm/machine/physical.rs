@@ -3,6 +3,7 @@
 //! up to date.
 
 use super::monitor::{Kind, Monitor};
+use super::tasks::{Park, Wait};
 use super::*;
 
 impl Machine<'_> {
@@ -82,6 +83,7 @@ impl Machine<'_> {
                     task: WatchedTask::Motion,
                     label: label.clone(),
                     depth: self.calls.len(),
+                    owner: self.sched.cur,
                     unit,
                     block: block(0)?,
                     bases: *b,
@@ -102,6 +104,12 @@ impl Machine<'_> {
                 self.run_monitors()?;
                 return Ok(());
             }
+            Statement::Cobegin { labels } => {
+                let starts = u.blocks.get(d as usize).map_or(&[][..], |v| &v[..]);
+                return self.cobegin(unit, starts, labels, b);
+            }
+            Statement::Send { to, ty } => return self.send(to, *ty),
+            Statement::Receive { from, ty } => return self.receive(from, *ty, unit, pc, b),
             _ => {}
         }
         let [ns, nv, nt, na] = m.pops.map(|n| n as usize);
@@ -138,6 +146,12 @@ impl Machine<'_> {
             // the robot still runs its last motion: wait for it here, the
             // monitors getting their turns, then hand the statement again
             match self.host.busy() {
+                // a CODEBUT block gives up the processor and hands the
+                // statement again when it resumes
+                Some(watch) if self.sched.on() && !self.in_monitor => {
+                    self.sched.parking = Some(Park::again(Wait::Watch(watch)));
+                    return Ok(());
+                }
                 Some(watch) => self.hold(watch)?,
                 None => break took,
             }
@@ -160,13 +174,14 @@ impl Machine<'_> {
         // a new motion of the robot ends the monitors of its last one
         self.reap();
         let motion = Some((watch.robot, self.host.motion_of(watch.robot)));
-        let (depth, now) = (self.calls.len(), self.time());
+        let (depth, now, owner) = (self.calls.len(), self.time(), self.sched.cur);
         let monitor = |kind, block| Monitor {
             kind,
             motion,
             task: watch.task,
             label: String::new(),
             depth,
+            owner,
             unit,
             block,
             bases: *b,
@@ -189,6 +204,11 @@ impl Machine<'_> {
         if m.no_wait {
             self.run_monitors()?;
             self.limit = self.event_limit();
+            Ok(())
+        } else if self.sched.on() && !self.in_monitor {
+            // a CODEBUT block waits parked: the other blocks run meanwhile
+            self.run_monitors()?;
+            self.sched.parking = Some(Park::after(Wait::Watch(watch)));
             Ok(())
         } else {
             self.hold(watch)

@@ -1,0 +1,313 @@
+//! CODEBUT … COFIN blocks as background tasks, ENVOYER / RECEVOIR and their
+//! SIGNAL rendez-vous, deadlocks and --max-time (lm.md §8–9, thesis ch. 1
+//! §9 b), against hand-computed timelines: the word counts of `lm dis` at
+//! the default cell's 2·10⁶ words per second and quantum of 100 words.
+
+#[path = "support/run.rs"]
+mod run;
+use run::*;
+
+/// One LM-E word at the default controller_ips [s].
+const WORD: f64 = 1.0 / 2.0e6;
+
+fn lines(r: &Run) -> Vec<String> {
+    r.stdout.lines().map(String::from).collect()
+}
+
+fn first_line(r: &Run) -> &str {
+    r.stderr.lines().next().unwrap_or("")
+}
+
+#[test]
+fn envoyer_values_arrive_first_in_first_out_with_their_types() {
+    // P queues 3, 1, 2, 2.5 and 7 for Q before Q runs (P's whole block is
+    // under one quantum); Q takes them oldest first; the ENTIER 7 received
+    // by a REEL is 7.
+    let r = run_src(
+        "PROGRAMME F;\nENTIER X, K;\nREEL R;\nDEBUT\n\
+         CODEBUT\n\
+           P: DEBUT ENVOYER 3 A Q; ENVOYER 1 A Q; ENVOYER 2 A Q; ENVOYER 2.5 A Q; ENVOYER 7 A Q; ECRIRE \"P done\"; FIN;\n\
+           Q: DEBUT\n\
+                POUR K := 1 JUSQUA 3 FAIRE RECEVOIR X DE P; ECRIRE X; FINFAIRE;\n\
+                RECEVOIR R DE P; ECRIRE R;\n\
+                RECEVOIR R DE P; ECRIRE R;\n\
+              FIN;\n\
+         COFIN;\nECRIRE \"end\";\nFIN;\n",
+        &[],
+    );
+    assert!(r.ok, "{}", r.stderr);
+    assert_eq!(lines(&r), ["P done", "3", "1", "2", "2.5", "7.", "end"]);
+}
+
+#[test]
+fn recevoir_waits_while_its_queue_is_empty_and_the_sender_runs_meanwhile() {
+    // Q starts by waiting; P's each ENVOYER is taken at Q's next turn
+    let r = run_src(
+        "PROGRAMME W;\nENTIER I, J, X;\nDEBUT\n\
+         CODEBUT\n\
+           Q: POUR J := 1 JUSQUA 3 FAIRE RECEVOIR X DE P; ECRIRE \"Q \", X; FINFAIRE;\n\
+           P: POUR I := 1 JUSQUA 3 FAIRE ECRIRE \"P \", I; ENVOYER 10*I A Q; FINFAIRE;\n\
+         COFIN;\nFIN;\n",
+        &[],
+    );
+    assert!(r.ok, "{}", r.stderr);
+    // P's three rounds fit in one quantum: Q then takes the three values
+    assert_eq!(lines(&r), ["P 1", "P 2", "P 3", "Q 10", "Q 20", "Q 30"]);
+}
+
+#[test]
+fn a_signal_is_a_rendez_vous_the_sender_goes_on_only_once_it_is_taken() {
+    // Q computes for several quanta before it takes the SIGNAL: P, parked
+    // at its ENVOYER SIGNAL, gets no turn meanwhile (no "P goes on" before
+    // "Q took"), and goes on after Q's turn ends.
+    let r = run_src(
+        "PROGRAMME S;\nENTIER K, S;\nDEBUT\nS := 0;\n\
+         CODEBUT\n\
+           P: DEBUT ECRIRE \"P sends \", TEMPS; ENVOYER SIGNAL A Q; ECRIRE \"P goes on \", TEMPS; FIN;\n\
+           Q: DEBUT\n\
+                POUR K := 1 JUSQUA 100 FAIRE S := S + K; FINFAIRE;\n\
+                ECRIRE \"Q takes \", TEMPS;\n\
+                RECEVOIR SIGNAL DE P;\n\
+                ECRIRE \"Q took \", TEMPS;\n\
+              FIN;\n\
+         COFIN;\nECRIRE \"end \", S;\nFIN;\n",
+        &[],
+    );
+    assert!(r.ok, "{}", r.stderr);
+    let l = lines(&r);
+    let words: Vec<Vec<&str>> = l.iter().map(|x| x.split(' ').collect()).collect();
+    let heads: Vec<String> = words.iter().map(|w| w[..w.len() - 1].join(" ")).collect();
+    assert_eq!(heads, ["P sends", "Q takes", "Q took", "P goes on", "end"], "{l:?}");
+    let t = |k: usize| words[k].last().unwrap().parse::<f64>().unwrap();
+    // Q's loop is 100 rounds of 10+ words: more than one quantum
+    assert!(t(1) - t(0) > 1000.0 * WORD, "{l:?}");
+    assert!(t(3) > t(2), "{l:?}");
+    assert_eq!(words[4][1], "5050");
+}
+
+#[test]
+fn two_blocks_share_the_processor_by_quanta_of_100_words() {
+    // The listing (`lm dis`): the main task's BR over the blocks and the
+    // CODEBUT are 2 words; each block's POUR set-up is 6 words, its body
+    // up to TEMPS 5 words (WR.S, LDG.I, WR.I, WR.S, TEMPS), the rest of the
+    // body 4 words and the loop's step-test-jump (FORNEXT) 10 words: 19 words
+    // a round. P's turn starts at word 2 with its quantum ending at 102:
+    // TEMPS of round k is read at word 2 + 6 + 5 + 19(k-1) - 1 = 18 + 19(k-1)
+    // (the word before TEMPS's own), so P prints 18, 37, 56, 75, 94; the
+    // FORNEXT after round 5 ends at 2 + 6 + 5·19 + 10 = 113 > 102: P gives
+    // the processor up there, the 10 words of that jump given back (it runs
+    // again at P's next turn), at word 98. Q's turn: 98 + 16 = 114, then
+    // 133 … 190, and gives up at 194; P again: 194 + 10 (FORNEXT) + 5 = 209.
+    let r = run_src(
+        "PROGRAMME I;\nENTIER I, J;\nDEBUT\n\
+         CODEBUT\n\
+           P: POUR I := 1 JUSQUA 7 FAIRE\n\
+                ECRIRE \"P \", I, \" \", TEMPS*2000000.;\n\
+              FINFAIRE;\n\
+           Q: POUR J := 1 JUSQUA 7 FAIRE\n\
+                ECRIRE \"Q \", J, \" \", TEMPS*2000000.;\n\
+              FINFAIRE;\n\
+         COFIN;\nFIN;\n",
+        &[],
+    );
+    assert!(r.ok, "{}", r.stderr);
+    let l = lines(&r);
+    assert_eq!(
+        l[..12],
+        [
+            "P 1 18.", "P 2 37.", "P 3 56.", "P 4 75.", "P 5 94.", //
+            "Q 1 114.", "Q 2 133.", "Q 3 152.", "Q 4 171.", "Q 5 190.", //
+            "P 6 209.", "P 7 228.",
+        ]
+    );
+    // P's last round ended its block (the loop's exit, STOPTEST) within its
+    // turn: Q's sixth round follows at once, Q's clock going on from P's end
+    assert_eq!(l.len(), 14, "{l:?}");
+    assert!(l[12].starts_with("Q 6 ") && l[13].starts_with("Q 7 "), "{l:?}");
+}
+
+#[test]
+fn a_nested_codebut_runs_its_blocks_after_its_block_and_its_names_reach_outwards() {
+    // A's inner blocks A1 and A2 come after A in the round-robin; A2 sends
+    // to B, a block of the outer CODEBUT (the sender is then A, the outer
+    // block it is in)
+    let r = run_src(
+        "PROGRAMME N;\nENTIER X;\nDEBUT\n\
+         CODEBUT\n\
+           A: CODEBUT\n\
+                A1: ECRIRE \"A1\";\n\
+                A2: DEBUT ECRIRE \"A2\"; ENVOYER 42 A B; FIN;\n\
+              COFIN;\n\
+           B: DEBUT RECEVOIR X DE A; ECRIRE \"B \", X; FIN;\n\
+         COFIN;\nECRIRE \"end\";\nFIN;\n",
+        &[],
+    );
+    assert!(r.ok, "{}", r.stderr);
+    assert_eq!(lines(&r), ["A1", "A2", "B 42", "end"]);
+}
+
+#[test]
+fn a_deadlock_ends_the_run_at_once_naming_both_waiting_lines() {
+    let dir = tempfile::tempdir().unwrap();
+    let f = dir.path().join("dead.lm");
+    std::fs::write(
+        &f,
+        "PROGRAMME D;\nENTIER X, Y;\nDEBUT\n\
+         CODEBUT\n\
+           P: DEBUT\n\
+                RECEVOIR X DE Q;\n\
+                ENVOYER 1 A Q;\n\
+              FIN;\n\
+           Q: DEBUT\n\
+                ECRIRE \"Q waits\";\n\
+                RECEVOIR Y DE P;\n\
+                ENVOYER 2 A P;\n\
+              FIN;\n\
+         COFIN;\nFIN;\n",
+    )
+    .unwrap();
+    let r = run_file(&f, &[]);
+    assert!(!r.ok);
+    assert_eq!(r.stdout, "Q waits\n");
+    let first = first_line(&r);
+    assert!(
+        first.contains("dead.lm:6:1: error: deadlock: every task waits for another"),
+        "{first}"
+    );
+    assert!(
+        first.contains("dead.lm:6:1: RECEVOIR waits for a message from Q")
+            && first.contains("dead.lm:11:1: RECEVOIR waits for a message from P"),
+        "{first}"
+    );
+    // at once: a few words of executive time, not --max-time's hour
+    let t = r.report["duration_s"].as_f64().unwrap();
+    assert!(t < 1000.0 * WORD, "{t}");
+    assert_eq!(r.report["status"], "error");
+}
+
+#[test]
+fn a_deadlock_waits_for_the_robots_first() {
+    // P's motion runs on (SANS ATTENTE) while both blocks wait: the
+    // deadlock is found once the robot is at rest, not before
+    let r = run_src(
+        "PROGRAMME M;\nENTIER X, Y;\nDEBUT\n\
+         CODEBUT\n\
+           P: DEBUT DEPLACER AXE 1 DE 0.5 SANS ATTENTE; RECEVOIR X DE Q; FIN;\n\
+           Q: RECEVOIR SIGNAL DE P;\n\
+         COFIN;\nFIN;\n",
+        &[],
+    );
+    assert!(!r.ok);
+    let first = first_line(&r);
+    assert!(first.contains("deadlock"), "{first}");
+    assert!(
+        first.contains("main.lm:5:46: RECEVOIR waits for a message from Q")
+            && first.contains("main.lm:6:1: RECEVOIR waits for a message from P"),
+        "{first}"
+    );
+    let end = r.motions()[0]["end_s"].as_f64().unwrap();
+    let t = r.report["duration_s"].as_f64().unwrap();
+    assert!(t >= end && t < end + 0.05, "deadlock at {t}, motion ends at {end}");
+}
+
+#[test]
+fn an_endless_loop_in_a_block_is_ended_by_max_time_at_its_line() {
+    let r = {
+        let dir = tempfile::tempdir().unwrap();
+        let f = dir.path().join("main.lm");
+        std::fs::write(
+            &f,
+            "PROGRAMME L;\nENTIER X, Y;\nDEBUT\nX := 0; Y := 0;\n\
+             CODEBUT\n\
+               P: TANTQUE VRAI FAIRE X := X + 1; FINFAIRE;\n\
+               Q: TANTQUE Y < 10 FAIRE Y := Y + 1; FINFAIRE;\n\
+             COFIN;\nFIN;\n",
+        )
+        .unwrap();
+        run_file(&f, &["--max-time", "0.01"])
+    };
+    assert!(!r.ok);
+    let first = first_line(&r);
+    assert!(
+        first.contains("main.lm:6:23: error: the run exceeded")
+            && first.contains("error: the run exceeded --max-time 0.01 s"),
+        "{first}"
+    );
+}
+
+#[test]
+fn message_errors_are_runtime_errors_at_their_statement() {
+    let cases = [
+        // a SIGNAL received by a variable
+        (
+            "P: ENVOYER SIGNAL A Q;\nQ: RECEVOIR X DE P;\n",
+            "main.lm:6:1: error: RECEVOIR ENTIER DE P: P sent SIGNAL",
+        ),
+        // a VECTEUR received by an ENTIER
+        (
+            "P: ENVOYER VX A Q;\nQ: RECEVOIR X DE P;\n",
+            "main.lm:6:1: error: RECEVOIR ENTIER DE P: P sent a VECTEUR",
+        ),
+        // from a block that has ended without sending
+        (
+            "P: X := 1;\nQ: DEBUT Y := 0; TANTQUE Y < 100 FAIRE Y := Y + 1; FINFAIRE; RECEVOIR X DE P; FIN;\n",
+            "main.lm:6:62: error: RECEVOIR from block P, which has ended and sent nothing more",
+        ),
+        // to a block that has ended
+        (
+            "P: DEBUT Y := 0; TANTQUE Y < 100 FAIRE Y := Y + 1; FINFAIRE; ENVOYER 1 A Q; FIN;\nQ: X := 1;\n",
+            "main.lm:5:62: error: ENVOYER to block Q, which has ended",
+        ),
+    ];
+    for (blocks, want) in cases {
+        let src = format!(
+            "PROGRAMME E;\nENTIER X, Y;\nDEBUT\nCODEBUT\n{blocks}COFIN;\nFIN;\n"
+        );
+        let r = run_src(&src, &[]);
+        assert!(!r.ok, "{src}");
+        assert!(first_line(&r).contains(want), "{src}\n{}", r.stderr);
+    }
+}
+
+#[test]
+fn the_same_codebut_run_gives_the_same_bytes() {
+    let main = root().join("examples/deux_robots_codebut/main.lm");
+    let cell = root().join("examples/deux_robots_codebut/cell.toml");
+    let once = || run_bytes(&main, &["--cell", cell.to_str().unwrap()]);
+    let (a, b) = (once(), once());
+    assert!(a == b, "two runs differ");
+    assert!(!a.1.is_empty());
+}
+
+#[test]
+fn two_blocks_move_two_robots_at_once() {
+    // examples/deux_robots_codebut: robot 1 goes back to its rest pose
+    // while robot 2 goes to BUT; both end at rest where they started
+    let main = root().join("examples/deux_robots_codebut/main.lm");
+    let cell = root().join("examples/deux_robots_codebut/cell.toml");
+    let r = run_file(&main, &["--cell", cell.to_str().unwrap()]);
+    assert!(r.ok, "{}", r.stderr);
+    let (rc, tc) = (r.col("robot"), r.col("t"));
+    let moving = |row: &Vec<f64>| r.qd(row, 6).iter().any(|v| v.abs() > 1e-9);
+    let times = |robot: f64| -> Vec<i64> {
+        r.rows
+            .iter()
+            .filter(|row| row[rc] == robot && moving(row))
+            .map(|row| (row[tc] * 1e4).round() as i64)
+            .collect()
+    };
+    let (one, two) = (times(1.0), times(2.0));
+    let both = one.iter().filter(|t| two.contains(t)).count();
+    assert!(both > 10, "the robots' motions do not overlap ({both} samples)");
+    // each robot's last row is its rest pose
+    for (robot, x, y) in [(1.0, 696.300826, -150.05), (2.0, 503.699174, 150.05)] {
+        let last = r.rows.iter().rev().find(|row| row[rc] == robot).unwrap();
+        let p = r.pose(last);
+        assert!(
+            (p.translation.x - x).abs() < 1e-3 && (p.translation.y - y).abs() < 1e-3,
+            "robot {robot} ends at {p:?}"
+        );
+    }
+    assert_eq!(r.report["robots"][0]["moves"], 6);
+    assert_eq!(r.report["robots"][1]["moves"], 6);
+}

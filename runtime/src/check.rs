@@ -12,6 +12,7 @@ mod expressions;
 mod ext;
 mod flow;
 mod labels;
+mod messages;
 mod motion;
 mod scope;
 mod statements;
@@ -247,6 +248,8 @@ struct Frame {
     /// QUAND labels (for ACTIVER) and CODEBUT block names.
     when_labels: FastMap<String, Span>,
     blocks: FastMap<String, Span>,
+    /// the ENVOYER / RECEVOIR of the unit's CODEBUTs
+    messages: messages::Messages,
 }
 
 struct Checker<'o> {

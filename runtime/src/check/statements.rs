@@ -113,7 +113,7 @@ impl Checker<'_> {
                 }
             }
             StmtKind::Block(b) | StmtKind::Cycle(b) => self.stmts(b),
-            StmtKind::Cobegin(b) => self.stmts(b),
+            StmtKind::Cobegin(b) => self.cobegin(b),
             StmtKind::Goto(l) => {
                 if !l.text.is_empty() && self.label_known(&l.text).is_none() {
                     self.error(
@@ -231,19 +231,21 @@ impl Checker<'_> {
                 }
             }
             StmtKind::Send { value, to } => {
+                let mut what = None;
                 if let Some(v) = value {
                     let t = self.expr(v);
                     if matches!(t, Type::Array(..) | Type::Fichier | Type::Chaine) {
                         self.error(v.span, format!("ENVOYER cannot send {t}"));
                     }
+                    what = Some(t);
                 }
                 self.block_name(to);
+                self.note_send(&to.text, what);
             }
             StmtKind::Receive { target, from } => {
-                if let Some(t) = target {
-                    self.lvalue(t, "RECEVOIR");
-                }
+                let what = target.as_ref().map(|t| self.lvalue(t, "RECEVOIR"));
                 self.block_name(from);
+                self.note_receive(&from.text, what, s.span);
             }
             StmtKind::Achieve(_) => self.geo_refused(s.span),
             StmtKind::Empty | StmtKind::Error => {}

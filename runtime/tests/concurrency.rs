@@ -236,16 +236,17 @@ fn an_endless_loop_in_a_block_is_ended_by_max_time_at_its_line() {
 }
 
 #[test]
-fn message_errors_are_runtime_errors_at_their_statement() {
+fn message_errors_the_compiler_cannot_see_are_runtime_errors_at_their_statement() {
     let cases = [
-        // a SIGNAL received by a variable
+        // a SIGNAL received by a variable (the queue's types are mixed:
+        // a queue of one type is judged by `lm check`, check/messages.lm)
         (
-            "P: ENVOYER SIGNAL A Q;\nQ: RECEVOIR X DE P;\n",
+            "P: DEBUT ENVOYER SIGNAL A Q; ENVOYER 1 A Q; FIN;\nQ: RECEVOIR X DE P;\n",
             "main.lm:6:1: error: RECEVOIR ENTIER DE P: P sent SIGNAL",
         ),
         // a VECTEUR received by an ENTIER
         (
-            "P: ENVOYER VX A Q;\nQ: RECEVOIR X DE P;\n",
+            "P: DEBUT ENVOYER VX A Q; ENVOYER 1 A Q; FIN;\nQ: RECEVOIR X DE P;\n",
             "main.lm:6:1: error: RECEVOIR ENTIER DE P: P sent a VECTEUR",
         ),
         // from a block that has ended without sending
@@ -310,4 +311,55 @@ fn two_blocks_move_two_robots_at_once() {
     }
     assert_eq!(r.report["robots"][0]["moves"], 6);
     assert_eq!(r.report["robots"][1]["moves"], 6);
+}
+
+#[test]
+fn a_pause_that_nothing_can_change_is_part_of_a_deadlock() {
+    // P's guard reads X, which only Q could write, and Q waits for P
+    let r = run_src(
+        "PROGRAMME Z;\nENTIER X, Y;\nDEBUT\nX := 0;\n\
+         CODEBUT\n\
+         P: PAUSE X = 1 -> ECRIRE \"P sees X\"; FINPAUSE;\n\
+         Q: DEBUT RECEVOIR Y DE P; X := 1; FIN;\n\
+         COFIN;\nFIN;\n",
+        &[],
+    );
+    assert!(!r.ok);
+    let first = first_line(&r);
+    assert!(
+        first.contains("main.lm:6:1: PAUSE waits for a guard that nothing can change")
+            && first.contains("main.lm:7:10: RECEVOIR waits for a message from P"),
+        "{first}"
+    );
+    assert!(r.report["duration_s"].as_f64().unwrap() < 1000.0 * WORD);
+}
+
+#[test]
+fn a_pause_in_a_block_gives_its_rounds_to_the_other_blocks_until_a_guard_holds() {
+    // Q computes for several quanta, then sets X: P's PAUSE sees it
+    let r = run_src(
+        "PROGRAMME Z;\nENTIER X, K, S;\nDEBUT\nX := 0; S := 0;\n\
+         CODEBUT\n\
+         P: PAUSE X = 1 -> ECRIRE \"P sees X, S = \", S; FINPAUSE;\n\
+         Q: DEBUT POUR K := 1 JUSQUA 100 FAIRE S := S + K; FINFAIRE; X := 1; FIN;\n\
+         COFIN;\nECRIRE \"end\";\nFIN;\n",
+        &[],
+    );
+    assert!(r.ok, "{}", r.stderr);
+    assert_eq!(lines(&r), ["P sees X, S = 5050", "end"]);
+}
+
+#[test]
+fn a_pause_on_the_clock_is_no_deadlock() {
+    // TEMPS changes by itself: P waits for it while Q waits for P
+    let r = run_src(
+        "PROGRAMME C;\nENTIER Y;\nDEBUT\n\
+         CODEBUT\n\
+         P: PAUSE TEMPS > 0.001 -> ENVOYER 5 A Q; FINPAUSE;\n\
+         Q: DEBUT RECEVOIR Y DE P; ECRIRE Y, \" \", TEMPS > 0.001; FIN;\n\
+         COFIN;\nFIN;\n",
+        &[],
+    );
+    assert!(r.ok, "{}", r.stderr);
+    assert_eq!(lines(&r), ["5 VRAI"]);
 }

@@ -204,6 +204,8 @@ impl Machine<'_> {
                 }
             }
             Op::Call(target) => {
+                // a called FONCTION may change what a PAUSE guard reads
+                self.sched.noisy = true;
                 budget!(self, count);
                 if self.calls.len() >= MAX_DEPTH {
                     return Err(ErrorKind::StackOverflow { depth: MAX_DEPTH });
@@ -609,7 +611,7 @@ impl Machine<'_> {
                         // tasks run (lm.md §5)
                         if self.sched.on() && !self.in_monitor {
                             self.count = count;
-                            self.sched.parking = Some(tasks::Park::after(tasks::Wait::Ready));
+                            self.sched.parking = Some(tasks::Park::after(tasks::Wait::Pause));
                             return Ok(Flow::Park);
                         }
                     }
@@ -722,6 +724,7 @@ impl Machine<'_> {
                         self.s.push(end as u64)
                     }
                     O::Temps => {
+                        self.sched.noisy = true;
                         self.count = count;
                         let t = self.time();
                         self.s.push(t.to_bits())

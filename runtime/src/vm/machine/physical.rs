@@ -248,6 +248,8 @@ impl Machine<'_> {
     }
 
     pub(super) fn sensor(&mut self, s: Sensor, args: [i64; 2]) -> Result<(), ErrorKind> {
+        // a PAUSE guard that reads the world or the clock can change
+        self.sched.noisy = true;
         // The clock and STATION are the VM's own, passed ETAT like sensors.
         match s {
             Sensor::Temps => {

@@ -29,8 +29,10 @@ type Key = (u32, u32, u32);
 /// Why a parked task does not run.
 #[derive(Clone, Debug)]
 pub(super) enum Wait {
-    /// nothing: its quantum ran out, or one round of its PAUSE ended
+    /// nothing: its quantum ran out
     Ready,
+    /// one round of its PAUSE ended with every guard false
+    Pause,
     /// the end of a robot's motion or tool action
     Watch(Watch),
     /// the end of the blocks of its CODEBUT (the group's id)
@@ -112,6 +114,14 @@ pub(super) struct Sched {
     pub(super) parking: Option<Park>,
     /// the word count at which the running task's quantum is spent
     pub(super) quantum_end: u64,
+    /// the running task has read a sensor or the clock, or called a unit,
+    /// since its turn began (its PAUSE guards may change)
+    pub(super) noisy: bool,
+    /// the running task's turn began in a PAUSE
+    from_pause: bool,
+    /// turns in a row that were PAUSE rounds which changed nothing and
+    /// could not see a change (every guard false, no sensor, clock or call)
+    quiet: usize,
 }
 
 impl Sched {
@@ -231,6 +241,13 @@ impl Machine<'_> {
             .sched
             .pos(self.sched.cur)
             .ok_or_else(|| corrupt("the running task is not scheduled"))?;
+        // a PAUSE round that began and ended in its PAUSE, reading nothing
+        // that can change by itself: if every task does that, or waits for
+        // another, nothing will ever change
+        let quiet_round = self.sched.from_pause
+            && !self.sched.noisy
+            && matches!(park, Some(Park { wait: Wait::Pause, .. }));
+        self.sched.quiet = if quiet_round { self.sched.quiet + 1 } else { 0 };
         let start = match park {
             Some(Park { wait, again }) => {
                 let mut pc = pc;
@@ -271,6 +288,22 @@ impl Machine<'_> {
                 i
             }
         };
+        let spinning = self
+            .sched
+            .tasks
+            .iter()
+            .filter(|t| matches!(t.wait, Wait::Pause))
+            .count();
+        if quiet_round
+            && self.sched.quiet >= spinning
+            && self.sched.tasks.iter().enumerate().all(|(k, t)| {
+                matches!(t.wait, Wait::Pause) || !self.runnable(k)
+            })
+            && !self.host.next_event().is_finite()
+            && !self.next_monitor().is_finite()
+        {
+            return Err(self.deadlock());
+        }
         let j = self.pick(start)?;
         let mut ctx = std::mem::take(&mut self.sched.tasks[j].ctx);
         self.swap_context(&mut ctx);
@@ -279,6 +312,8 @@ impl Machine<'_> {
         let (id, unit, pc, b) = (t.id, t.unit, t.pc, t.bases);
         let wait = std::mem::replace(&mut t.wait, Wait::Ready);
         self.sched.cur = id;
+        self.sched.from_pause = matches!(wait, Wait::Pause);
+        self.sched.noisy = false;
         if let Wait::Blocks(g) = wait {
             // its CODEBUT has ended: the statement after COFIN runs
             self.sched.groups.retain(|x| x.id != g);
@@ -340,7 +375,7 @@ impl Machine<'_> {
     fn runnable(&self, j: usize) -> bool {
         let t = &self.sched.tasks[j];
         match &t.wait {
-            Wait::Ready => true,
+            Wait::Ready | Wait::Pause => true,
             Wait::Watch(w) => !self.host.watch_running(w),
             Wait::Blocks(g) => self
                 .sched
@@ -374,8 +409,8 @@ impl Machine<'_> {
                 Wait::Receive(k) => format!("RECEVOIR waits for a message from {}", self.label(k.0, k.1)),
                 Wait::Taken(k, _) => format!("ENVOYER SIGNAL waits for {} to take it", self.label(k.0, k.2)),
                 Wait::Blocks(_) => continue,
-                Wait::Ready => "PAUSE waits for a guard that nothing can change".to_string(),
-                Wait::Watch(_) => continue,
+                Wait::Pause => "PAUSE waits for a guard that nothing can change".to_string(),
+                Wait::Ready | Wait::Watch(_) => continue,
             };
             let (line, col) = u.position(t.at as usize);
             let file = self.prog.sources.get(u.source as usize).cloned().unwrap_or_default();

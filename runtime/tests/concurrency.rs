@@ -260,6 +260,28 @@ fn message_errors_the_compiler_cannot_see_are_runtime_errors_at_their_statement(
             "main.lm:5:62: error: ENVOYER to block Q, which has ended",
         ),
     ];
+    // ENVOYER in the program's task, to a block of a CODEBUT not running
+    let r = run_src(
+        "PROGRAMME E;\nENTIER X;\nDEBUT\nENVOYER 1 A P;\nCODEBUT\nP: X := 1;\nCOFIN;\nFIN;\n",
+        &[],
+    );
+    assert!(
+        first_line(&r).contains(
+            "main.lm:4:1: error: ENVOYER names P, which is no running CODEBUT block around this statement"
+        ),
+        "{}",
+        r.stderr
+    );
+    // RETOUR at a block's own level
+    let r = run_src(
+        "PROGRAMME E;\nENTIER X;\nPROCEDURE Q;\nDEBUT\nCODEBUT\nA: RETOUR;\nB: X := 1;\nCOFIN;\nFIN;\nDEBUT\nQ;\nFIN;\n",
+        &[],
+    );
+    assert!(
+        first_line(&r).contains("main.lm:6:1: error: RETOUR from a CODEBUT block is not implemented yet"),
+        "{}",
+        r.stderr
+    );
     for (blocks, want) in cases {
         let src = format!(
             "PROGRAMME E;\nENTIER X, Y;\nDEBUT\nCODEBUT\n{blocks}COFIN;\nFIN;\n"
@@ -362,4 +384,26 @@ fn a_pause_on_the_clock_is_no_deadlock() {
     );
     assert!(r.ok, "{}", r.stderr);
     assert_eq!(lines(&r), ["5 VRAI"]);
+}
+
+#[test]
+fn blocks_calling_procedures_keep_their_locals_while_their_frames_interleave() {
+    // P's call of W is entered first (its locals below Q's); Q's ends first
+    // (fewer rounds), then P's: each frame is freed without the other's
+    // locals lost. Several quanta each, so the frames live side by side.
+    let r = run_src(
+        "PROGRAMME F;\n\
+         PROCEDURE W(ENTIER N);\nENTIER K, S;\nREEL R;\nDEBUT\n\
+         S := 0; R := 0.;\n\
+         POUR K := 1 JUSQUA N FAIRE S := S + K; R := R + 1.; FINFAIRE;\n\
+         ECRIRE N, \" \", S, \" \", R;\nFIN;\n\
+         DEBUT\n\
+         CODEBUT\n\
+         P: DEBUT W(60); W(5); FIN;\n\
+         Q: W(20);\n\
+         COFIN;\nECRIRE \"end\";\nFIN;\n",
+        &[],
+    );
+    assert!(r.ok, "{}", r.stderr);
+    assert_eq!(lines(&r), ["20 210 20.", "60 1830 60.", "5 15 5.", "end"]);
 }

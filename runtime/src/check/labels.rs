@@ -19,19 +19,27 @@ impl Checker<'_> {
                     self.out.diagnostics.push(d);
                 } else {
                     frame.labels.insert(l.text.clone(), l.span);
+                    let inner = frame.messages.block_of_collect();
+                    frame.messages.label_blocks.insert(l.text.clone(), inner);
                     if matches!(s.kind, StmtKind::When { .. }) {
                         frame.when_labels.insert(l.text.clone(), l.span);
                     }
                 }
             }
-            self.for_each_child_list(s, |c, list| c.collect_labels(list));
             if let StmtKind::Cobegin(blocks) = &s.kind {
                 for b in blocks {
+                    let frame = self.frames.last_mut().expect("a unit frame is open");
                     if let Some(l) = &b.label {
-                        let frame = self.frames.last_mut().expect("a unit frame is open");
                         frame.blocks.insert(l.text.clone(), l.span);
                     }
+                    // a block's labels (its own too) are the block's
+                    frame.messages.collecting.push(b.span);
+                    self.collect_labels(std::slice::from_ref(b));
+                    let frame = self.frames.last_mut().expect("a unit frame is open");
+                    frame.messages.collecting.pop();
                 }
+            } else {
+                self.for_each_child_list(s, |c, list| c.collect_labels(list));
             }
         }
     }

@@ -1,4 +1,6 @@
-//! The messages between CODEBUT blocks (lm.md §8, thesis ch. 1 §9 b): the
+//! CODEBUT blocks in the checker (lm.md §8, thesis ch. 1 §9 b): an ALLERA
+//! stays in its block (a block is a task of its own: a jump out of it or
+//! into it would run one task's code in another), and the messages: the
 //! sender of each ENVOYER and the receiver of each RECEVOIR are the blocks
 //! around them, so a queue (sender → receiver) whose every ENVOYER sends
 //! one type is known here, and a RECEVOIR on it whose variable cannot take
@@ -16,12 +18,22 @@ type Kind = Option<Type>;
 #[derive(Default)]
 pub(super) struct Messages {
     /// the CODEBUT blocks around the statement being checked, innermost
-    /// last: each block's label and its CODEBUT's labels
-    around: Vec<(String, Vec<String>)>,
+    /// last: each block's span, label and its CODEBUT's labels
+    around: Vec<(Span, String, Vec<String>)>,
+    /// while labels are collected: the blocks around, innermost last
+    pub(super) collecting: Vec<Span>,
+    /// each label's innermost block (`None`: in no block)
+    pub(super) label_blocks: crate::hash::FnvMap<String, Option<Span>>,
     /// (sender, receiver, what)
     sends: Vec<(String, String, Kind)>,
     /// (sender, receiver, what, where)
     receives: Vec<(String, String, Kind, Span)>,
+}
+
+impl Messages {
+    pub(super) fn block_of_collect(&self) -> Option<Span> {
+        self.collecting.last().copied()
+    }
 }
 
 fn word(k: &Kind) -> String {
@@ -45,7 +57,7 @@ impl Checker<'_> {
             .collect();
         for (b, l) in blocks.iter().zip(&labels) {
             if let Some(m) = self.messages() {
-                m.around.push((l.clone(), labels.clone()));
+                m.around.push((b.span, l.clone(), labels.clone()));
             }
             self.stmt(b);
             if let Some(m) = self.messages() {
@@ -65,9 +77,37 @@ impl Checker<'_> {
         m.around
             .iter()
             .rev()
-            .find(|(_, sibs)| sibs.iter().any(|s| s == other))
-            .map(|(me, _)| me.clone())
+            .find(|(_, _, sibs)| sibs.iter().any(|s| s == other))
+            .map(|(_, me, _)| me.clone())
             .filter(|me| !me.is_empty())
+    }
+
+    /// `ALLERA label` at `span`: the label must be in the innermost block
+    /// around the jump (or, outside any block, in none).
+    pub(super) fn goto_stays_in_block(&mut self, label: &str, span: Span) {
+        let Some(m) = self.messages() else {
+            return;
+        };
+        let here = m.around.last().map(|(s, _, _)| *s);
+        let Some(&there) = m.label_blocks.get(label) else {
+            return;
+        };
+        if here != there {
+            let what = if here.is_some() {
+                "out of its CODEBUT block"
+            } else {
+                "into a CODEBUT block"
+            };
+            let what = if here.is_some() && there.is_some() {
+                "from one CODEBUT block to another"
+            } else {
+                what
+            };
+            self.error(
+                span,
+                format!("ALLERA {label} jumps {what}: each block is a task of its own"),
+            );
+        }
     }
 
     /// An `ENVOYER` of `what` to block `to`.

@@ -121,6 +121,7 @@ impl Checker<'_> {
                         format!("the label `{}` is not defined in this unit", l.text),
                     );
                 }
+                self.goto_stays_in_block(&l.text, l.span);
             }
             StmtKind::Return(v) => self.ret(s.span, v.as_ref()),
             StmtKind::Write { items, target } => {

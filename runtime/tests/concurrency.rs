@@ -77,7 +77,11 @@ fn a_signal_is_a_rendez_vous_the_sender_goes_on_only_once_it_is_taken() {
     let l = lines(&r);
     let words: Vec<Vec<&str>> = l.iter().map(|x| x.split(' ').collect()).collect();
     let heads: Vec<String> = words.iter().map(|w| w[..w.len() - 1].join(" ")).collect();
-    assert_eq!(heads, ["P sends", "Q takes", "Q took", "P goes on", "end"], "{l:?}");
+    assert_eq!(
+        heads,
+        ["P sends", "Q takes", "Q took", "P goes on", "end"],
+        "{l:?}"
+    );
     let t = |k: usize| words[k].last().unwrap().parse::<f64>().unwrap();
     // Q's loop is 100 rounds of 10+ words: more than one quantum
     assert!(t(1) - t(0) > 1000.0 * WORD, "{l:?}");
@@ -123,7 +127,10 @@ fn two_blocks_share_the_processor_by_quanta_of_100_words() {
     // P's last round ended its block (the loop's exit, STOPTEST) within its
     // turn: Q's sixth round follows at once, Q's clock going on from P's end
     assert_eq!(l.len(), 14, "{l:?}");
-    assert!(l[12].starts_with("Q 6 ") && l[13].starts_with("Q 7 "), "{l:?}");
+    assert!(
+        l[12].starts_with("Q 6 ") && l[13].starts_with("Q 7 "),
+        "{l:?}"
+    );
 }
 
 #[test]
@@ -207,7 +214,10 @@ fn a_deadlock_waits_for_the_robots_first() {
     );
     let end = r.motions()[0]["end_s"].as_f64().unwrap();
     let t = r.report["duration_s"].as_f64().unwrap();
-    assert!(t >= end && t < end + 0.05, "deadlock at {t}, motion ends at {end}");
+    assert!(
+        t >= end && t < end + 0.05,
+        "deadlock at {t}, motion ends at {end}"
+    );
 }
 
 #[test]
@@ -278,14 +288,13 @@ fn message_errors_the_compiler_cannot_see_are_runtime_errors_at_their_statement(
         &[],
     );
     assert!(
-        first_line(&r).contains("main.lm:6:1: error: RETOUR from a CODEBUT block is not implemented yet"),
+        first_line(&r)
+            .contains("main.lm:6:1: error: RETOUR from a CODEBUT block is not implemented yet"),
         "{}",
         r.stderr
     );
     for (blocks, want) in cases {
-        let src = format!(
-            "PROGRAMME E;\nENTIER X, Y;\nDEBUT\nCODEBUT\n{blocks}COFIN;\nFIN;\n"
-        );
+        let src = format!("PROGRAMME E;\nENTIER X, Y;\nDEBUT\nCODEBUT\n{blocks}COFIN;\nFIN;\n");
         let r = run_src(&src, &[]);
         assert!(!r.ok, "{src}");
         assert!(first_line(&r).contains(want), "{src}\n{}", r.stderr);
@@ -321,7 +330,10 @@ fn two_blocks_move_two_robots_at_once() {
     };
     let (one, two) = (times(1.0), times(2.0));
     let both = one.iter().filter(|t| two.contains(t)).count();
-    assert!(both > 10, "the robots' motions do not overlap ({both} samples)");
+    assert!(
+        both > 10,
+        "the robots' motions do not overlap ({both} samples)"
+    );
     // each robot's last row is its rest pose
     for (robot, x, y) in [(1.0, 696.300826, -150.05), (2.0, 503.699174, 150.05)] {
         let last = r.rows.iter().rev().find(|row| row[rc] == robot).unwrap();
@@ -406,4 +418,24 @@ fn blocks_calling_procedures_keep_their_locals_while_their_frames_interleave() {
     );
     assert!(r.ok, "{}", r.stderr);
     assert_eq!(lines(&r), ["20 210 20.", "60 1830 60.", "5 15 5.", "end"]);
+}
+
+#[test]
+fn a_quand_of_a_block_speaks_for_its_block_while_the_block_waits_for_its_robot() {
+    // P's QUAND (evaluated at once, then every 20 ms) fires at 20 ms while
+    // P waits for its motion: its ENVOYER is P's, and wakes Q
+    let r = run_src(
+        "PROGRAMME M;\nENTIER X;\nDEBUT\n\
+         CODEBUT\n\
+         P: DEBUT A: QUAND TEMPS > 0.001 => ENVOYER 7 A Q; DEPLACER AXE 1 DE 0.2; FIN;\n\
+         Q: DEBUT RECEVOIR X DE P; ECRIRE \"Q got \", X, \" at \", TEMPS; FIN;\n\
+         COFIN;\nFIN;\n",
+        &[],
+    );
+    assert!(r.ok, "{}", r.stderr);
+    let l = lines(&r);
+    assert_eq!(l.len(), 1);
+    assert!(l[0].starts_with("Q got 7 at "), "{l:?}");
+    let t: f64 = l[0].rsplit(' ').next().unwrap().parse().unwrap();
+    assert!(t > 0.02 && t < 0.02 + 100.0 * WORD, "{t}");
 }

@@ -421,9 +421,9 @@ fn message_type(r: &mut Reader) -> Result<Option<Type>, LoadError> {
     match r.u8("a message type")? {
         0xff => Ok(None),
         c => match Type::from_code(c) {
-            Some(t @ (Type::Int | Type::Real | Type::Bool | Type::Vec | Type::Trsf | Type::Frame)) => {
-                Ok(Some(t))
-            }
+            Some(
+                t @ (Type::Int | Type::Real | Type::Bool | Type::Vec | Type::Trsf | Type::Frame),
+            ) => Ok(Some(t)),
             _ => Err(corrupt(format!("message type {c}"))),
         },
     }

@@ -118,8 +118,9 @@ impl Machine<'_> {
                 what: "a JUSQUA or QUAND inside a QUAND's statement".into(),
             });
         }
-        self.monitors
-            .retain(|o| !(o.block == m.block && o.unit == m.unit && o.depth == m.depth && o.owner == m.owner));
+        self.monitors.retain(|o| {
+            !(o.block == m.block && o.unit == m.unit && o.depth == m.depth && o.owner == m.owner)
+        });
         self.monitors.push(m);
         Ok(())
     }
@@ -198,7 +199,11 @@ impl Machine<'_> {
         // the monitor's words are the processor's time, but not the
         // background task's counter: they go to `waited`
         let count = self.count;
+        // it runs for the task that started it (the block its ENVOYER and
+        // RECEVOIR speak for), whichever task the processor was with
+        let task = std::mem::replace(&mut self.sched.cur, m.owner);
         let (result, unit, pc, _) = self.exec(m.unit, m.block, m.bases);
+        self.sched.cur = task;
         let words = self.count - count;
         self.count = count;
         self.monitor_words += words;
@@ -327,7 +332,8 @@ impl Machine<'_> {
     pub(super) fn end_unit_monitors(&mut self, depth: usize) {
         if !self.in_monitor {
             let owner = self.sched.cur;
-            self.monitors.retain(|m| m.owner != owner || m.depth <= depth);
+            self.monitors
+                .retain(|m| m.owner != owner || m.depth <= depth);
         }
     }
 

@@ -246,7 +246,13 @@ impl Machine<'_> {
         // another, nothing will ever change
         let quiet_round = self.sched.from_pause
             && !self.sched.noisy
-            && matches!(park, Some(Park { wait: Wait::Pause, .. }));
+            && matches!(
+                park,
+                Some(Park {
+                    wait: Wait::Pause,
+                    ..
+                })
+            );
         self.sched.quiet = if quiet_round { self.sched.quiet + 1 } else { 0 };
         let start = match park {
             Some(Park { wait, again }) => {
@@ -296,9 +302,12 @@ impl Machine<'_> {
             .count();
         if quiet_round
             && self.sched.quiet >= spinning
-            && self.sched.tasks.iter().enumerate().all(|(k, t)| {
-                matches!(t.wait, Wait::Pause) || !self.runnable(k)
-            })
+            && self
+                .sched
+                .tasks
+                .iter()
+                .enumerate()
+                .all(|(k, t)| matches!(t.wait, Wait::Pause) || !self.runnable(k))
             && !self.host.next_event().is_finite()
             && !self.next_monitor().is_finite()
         {
@@ -406,14 +415,24 @@ impl Machine<'_> {
         for t in &self.sched.tasks {
             let u = &self.prog.units[t.unit as usize];
             let what = match &t.wait {
-                Wait::Receive(k) => format!("RECEVOIR waits for a message from {}", self.label(k.0, k.1)),
-                Wait::Taken(k, _) => format!("ENVOYER SIGNAL waits for {} to take it", self.label(k.0, k.2)),
+                Wait::Receive(k) => {
+                    format!("RECEVOIR waits for a message from {}", self.label(k.0, k.1))
+                }
+                Wait::Taken(k, _) => format!(
+                    "ENVOYER SIGNAL waits for {} to take it",
+                    self.label(k.0, k.2)
+                ),
                 Wait::Blocks(_) => continue,
                 Wait::Pause => "PAUSE waits for a guard that nothing can change".to_string(),
                 Wait::Ready | Wait::Watch(_) => continue,
             };
             let (line, col) = u.position(t.at as usize);
-            let file = self.prog.sources.get(u.source as usize).cloned().unwrap_or_default();
+            let file = self
+                .prog
+                .sources
+                .get(u.source as usize)
+                .cloned()
+                .unwrap_or_default();
             first.get_or_insert((t.unit, t.at + 1));
             waits.push(format!("{file}:{line}:{col}: {what}"));
         }
@@ -501,10 +520,19 @@ impl Machine<'_> {
         };
         let mut id = self.sched.cur;
         loop {
-            let t = self.sched.tasks.iter().find(|t| t.id == id).ok_or_else(none)?;
+            let t = self
+                .sched
+                .tasks
+                .iter()
+                .find(|t| t.id == id)
+                .ok_or_else(none)?;
             let (g, me) = t.block.ok_or_else(none)?;
             let gr = self.sched.group(g).ok_or_else(none)?;
-            if let Some(k) = gr.labels.iter().position(|l| !l.is_empty() && l.eq_ignore_ascii_case(name)) {
+            if let Some(k) = gr
+                .labels
+                .iter()
+                .position(|l| !l.is_empty() && l.eq_ignore_ascii_case(name))
+            {
                 return Ok((g, me, k as u32));
             }
             id = gr.parent;
@@ -539,6 +567,9 @@ impl Machine<'_> {
         };
         let key = (g, me, to);
         if let Msg::Signal(token) = msg {
+            if self.in_monitor {
+                return Err(self.wait_in_monitor());
+            }
             self.sched.parking = Some(Park::after(Wait::Taken(key, token)));
         }
         self.sched.queue(key).push_back(msg);
@@ -568,6 +599,9 @@ impl Machine<'_> {
                     name: name.to_string(),
                 });
             }
+            if self.in_monitor {
+                return Err(self.wait_in_monitor());
+            }
             self.sched.parking = Some(Park::again(Wait::Receive(key)));
             return Ok(());
         };
@@ -595,6 +629,14 @@ impl Machine<'_> {
         let count = self.count;
         self.slow(Op::StInd(t), unit, pc, b, count)?;
         Ok(())
+    }
+
+    /// A QUAND's statement keeps the processor until it ends (lm.md §9): it
+    /// cannot wait for another task.
+    fn wait_in_monitor(&self) -> ErrorKind {
+        ErrorKind::NotAvailable {
+            what: "a wait for a message (RECEVOIR on an empty queue, ENVOYER SIGNAL) in a QUAND's statement".into(),
+        }
     }
 
     /// The top of the innermost activation of every parked task, per area:

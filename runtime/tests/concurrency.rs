@@ -439,3 +439,28 @@ fn a_quand_of_a_block_speaks_for_its_block_while_the_block_waits_for_its_robot()
     let t: f64 = l[0].rsplit(' ').next().unwrap().parse().unwrap();
     assert!(t > 0.02 && t < 0.02 + 100.0 * WORD, "{t}");
 }
+
+#[test]
+fn blocks_share_a_robot_its_next_motion_waiting_as_usual_and_its_tool_acting_meanwhile() {
+    // A starts robot 1's motion (SANS ATTENTE) and closes the gripper
+    // during it; B's motion of the same robot waits (parked) for A's to end
+    let r = run_src(
+        "PROGRAMME B;\nDEBUT\nCODEBUT\n\
+         A: DEBUT DEPLACER AXE 1 DE 0.5 SANS ATTENTE; FERMER PINCE; ECRIRE \"A closed\"; FIN;\n\
+         B: DEBUT DEPLACER AXE 1 DE -0.5; ECRIRE \"B moved\"; FIN;\n\
+         COFIN;\nFIN;\n",
+        &[],
+    );
+    assert!(r.ok, "{}", r.stderr);
+    assert_eq!(lines(&r), ["A closed", "B moved"]);
+    let m = r.motions();
+    let f = |k: usize, key: &str| m[k][key].as_f64().unwrap();
+    assert_eq!(m.len(), 3);
+    assert_eq!(m[0]["kind"], "axes");
+    assert_eq!(m[1]["kind"], "outil");
+    // the tool acts while the robot moves
+    assert!(f(1, "start_s") < f(0, "end_s"));
+    // B's motion starts where A's ends (within one word)
+    assert_eq!(m[2]["line"], 5);
+    assert!(f(2, "start_s") >= f(0, "end_s") && f(2, "start_s") - f(0, "end_s") < 10.0 * WORD);
+}

@@ -12,6 +12,7 @@ mod expressions;
 mod ext;
 mod flow;
 mod labels;
+mod messages;
 mod motion;
 mod scope;
 mod statements;
@@ -251,6 +252,8 @@ struct Frame {
     /// labels defined inside a QUAND's statement: the span of that QUAND
     /// (the innermost); a jump may not cross a QUAND's statement
     in_when: FastMap<String, Span>,
+    /// the ENVOYER / RECEVOIR of the unit's CODEBUTs
+    messages: messages::Messages,
 }
 
 struct Checker<'o> {

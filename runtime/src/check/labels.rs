@@ -19,12 +19,28 @@ impl Checker<'_> {
                     self.out.diagnostics.push(d);
                 } else {
                     frame.labels.insert(l.text.clone(), l.span);
+                    let inner = frame.messages.block_of_collect();
+                    frame.messages.label_blocks.insert(l.text.clone(), inner);
                     if matches!(s.kind, StmtKind::When { .. }) {
                         frame.when_labels.insert(l.text.clone(), l.span);
                     }
                 }
             }
-            self.for_each_child_list(s, |c, list| c.collect_labels(list));
+            if let StmtKind::Cobegin(blocks) = &s.kind {
+                for b in blocks {
+                    let frame = self.frames.last_mut().expect("a unit frame is open");
+                    if let Some(l) = &b.label {
+                        frame.blocks.insert(l.text.clone(), l.span);
+                    }
+                    // a block's labels (its own too) are the block's
+                    frame.messages.collecting.push(b.span);
+                    self.collect_labels(std::slice::from_ref(b));
+                    let frame = self.frames.last_mut().expect("a unit frame is open");
+                    frame.messages.collecting.pop();
+                }
+            } else {
+                self.for_each_child_list(s, |c, list| c.collect_labels(list));
+            }
             if let StmtKind::When { body, .. } = &s.kind {
                 let mut inner = Vec::new();
                 labels_within(std::slice::from_ref(body), &mut inner);
@@ -32,14 +48,6 @@ impl Checker<'_> {
                 for l in inner {
                     // the innermost QUAND was recorded first
                     frame.in_when.entry(l).or_insert(s.span);
-                }
-            }
-            if let StmtKind::Cobegin(blocks) = &s.kind {
-                for b in blocks {
-                    if let Some(l) = &b.label {
-                        let frame = self.frames.last_mut().expect("a unit frame is open");
-                        frame.blocks.insert(l.text.clone(), l.span);
-                    }
                 }
             }
         }

@@ -204,6 +204,8 @@ impl Machine<'_> {
                 }
             }
             Op::Call(target) => {
+                // a called FONCTION may change what a PAUSE guard reads
+                self.sched.noisy = true;
                 budget!(self, count);
                 if self.calls.len() >= MAX_DEPTH {
                     return Err(ErrorKind::StackOverflow { depth: MAX_DEPTH });
@@ -283,6 +285,9 @@ impl Machine<'_> {
                     // a QUAND's statement waits: its monitor gives the
                     // processor back and goes on from here later
                     return Ok(Flow::End);
+                }
+                if self.sched.parking.is_some() {
+                    return Ok(Flow::Park);
                 }
             }
             Op::WrChan(t) => {
@@ -580,6 +585,11 @@ impl Machine<'_> {
                                 what: "RETOUR from a QUAND's statement".into(),
                             })
                         }
+                        None if self.sched.in_block() => {
+                            return Err(ErrorKind::NotAvailable {
+                                what: "RETOUR from a CODEBUT block".into(),
+                            })
+                        }
                         None => return Ok(Flow::End),
                     },
                     O::Halt => return Ok(Flow::End),
@@ -617,7 +627,16 @@ impl Machine<'_> {
                         self.suspend = Some(monitor::Suspend::until(now + self.monitor_period));
                         return Ok(Flow::End);
                     }
-                    O::Yield => budget!(self, count),
+                    O::Yield => {
+                        budget!(self, count);
+                        // one round of a CODEBUT block's PAUSE: the other
+                        // tasks run (lm.md §5)
+                        if self.sched.on() && !self.in_monitor {
+                            self.count = count;
+                            self.sched.parking = Some(tasks::Park::after(tasks::Wait::Pause));
+                            return Ok(Flow::Park);
+                        }
+                    }
                     O::WrI => {
                         let x = popi!(self);
                         let _ = write!(self.line, "{x}");
@@ -725,6 +744,7 @@ impl Machine<'_> {
                         self.s.push(end as u64)
                     }
                     O::Temps => {
+                        self.sched.noisy = true;
                         self.count = count;
                         let t = self.time();
                         self.s.push(t.to_bits())

@@ -3,6 +3,7 @@
 //! up to date.
 
 use super::monitor::{Kind, Monitor};
+use super::tasks::{Park, Wait};
 use super::*;
 
 impl Machine<'_> {
@@ -82,6 +83,7 @@ impl Machine<'_> {
                     task: WatchedTask::Motion,
                     label: label.clone(),
                     depth: self.task_depth(),
+                    owner: self.sched.cur,
                     unit,
                     block: block(0)?,
                     bases: *b,
@@ -103,6 +105,12 @@ impl Machine<'_> {
                 self.run_monitors()?;
                 return Ok(());
             }
+            Statement::Cobegin { labels } => {
+                let starts = u.blocks.get(d as usize).map_or(&[][..], |v| &v[..]);
+                return self.cobegin(unit, starts, labels, b);
+            }
+            Statement::Send { to, ty } => return self.send(to, *ty),
+            Statement::Receive { from, ty } => return self.receive(from, *ty, unit, pc, b),
             _ => {}
         }
         self.before_work(WorkKind::Action, unit, pc, Some(m))?;
@@ -146,6 +154,12 @@ impl Machine<'_> {
                     self.suspend = Some(super::monitor::Suspend::redo(watch));
                     return Ok(());
                 }
+                // a CODEBUT block gives up the processor and hands the
+                // statement again when it resumes
+                Some(watch) if self.sched.on() && !self.in_monitor => {
+                    self.sched.parking = Some(Park::again(Wait::Watch(watch)));
+                    return Ok(());
+                }
                 Some(watch) => self.hold(watch)?,
                 None => break took,
             }
@@ -168,13 +182,14 @@ impl Machine<'_> {
         // a new motion of the robot ends the monitors of its last one
         self.reap();
         let motion = Some((watch.robot, self.host.motion_of(watch.robot)));
-        let (depth, now) = (self.task_depth(), self.time());
+        let (depth, now, owner) = (self.task_depth(), self.time(), self.sched.cur);
         let monitor = |kind, block| Monitor {
             kind,
             motion,
             task: watch.task,
             label: String::new(),
             depth,
+            owner,
             unit,
             block,
             bases: *b,
@@ -201,6 +216,11 @@ impl Machine<'_> {
             Ok(())
         } else if self.may_suspend() {
             self.suspend = Some(super::monitor::Suspend::after(watch));
+            Ok(())
+        } else if self.sched.on() && !self.in_monitor {
+            // a CODEBUT block waits parked: the other blocks run meanwhile
+            self.run_monitors()?;
+            self.sched.parking = Some(Park::after(Wait::Watch(watch)));
             Ok(())
         } else {
             self.hold(watch)
@@ -240,6 +260,8 @@ impl Machine<'_> {
     }
 
     pub(super) fn sensor(&mut self, s: Sensor, args: [i64; 2]) -> Result<(), ErrorKind> {
+        // a PAUSE guard that reads the world or the clock can change
+        self.sched.noisy = true;
         // The clock and STATION are the VM's own, passed ETAT like sensors.
         match s {
             Sensor::Temps => {

@@ -191,6 +191,8 @@ pub struct Executive {
     pub controllers: Vec<AxisController>,
     /// warnings of the run
     pub warnings: Vec<RunWarning>,
+    /// the watchdog's warnings (also in `warnings`)
+    pub overruns: Vec<RunWarning>,
     /// `lm run --max-time` [s of executive time]: no motion task
     /// activation runs past it (a DUREE = 1E7 motion ends the run there);
     /// infinite by default
@@ -295,6 +297,7 @@ impl Executive {
             },
             robots,
             warnings: Vec::new(),
+            overruns: Vec::new(),
             max_time: Real::INFINITY,
             watch: None,
             vm_waits: false,
@@ -666,6 +669,16 @@ impl Host for Executive {
             line,
             message,
         });
+    }
+
+    fn watchdog(&mut self, file: &str, line: u32, message: String) {
+        let w = RunWarning {
+            file: file.to_string(),
+            line,
+            message,
+        };
+        self.overruns.push(w.clone());
+        self.warnings.push(w);
     }
 
     fn finish(&mut self, now: Real) -> Result<Real, ErrorKind> {

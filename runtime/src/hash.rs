@@ -36,6 +36,17 @@ impl std::hash::Hasher for Fnv {
 /// A hash map with [`Fnv`] keys.
 pub type FnvMap<K, V> = HashMap<K, V, BuildHasherDefault<Fnv>>;
 
+/// FNV-1a, 64 bits, of `bytes` (a stable hash: the same on every machine
+/// and every run, unlike std's).
+pub fn fnv1a_64(bytes: &[u8]) -> u64 {
+    let mut h = OFFSET_64;
+    for &b in bytes {
+        h ^= u64::from(b);
+        h = h.wrapping_mul(PRIME_64);
+    }
+    h
+}
+
 /// FNV-1a, 32 bits, of `bytes`.
 pub fn fnv1a_32(bytes: &[u8]) -> u32 {
     let mut h = OFFSET_32;
@@ -56,6 +67,8 @@ mod tests {
         // From the FNV reference (Fowler, Noll, Vo): "" and "a".
         assert_eq!(fnv1a_32(b""), 0x811c_9dc5);
         assert_eq!(fnv1a_32(b"a"), 0xe40c_292c);
+        assert_eq!(fnv1a_64(b""), 0xcbf2_9ce4_8422_2325);
+        assert_eq!(fnv1a_64(b"a"), 0xaf63_dc4c_8601_ec8c);
         let mut h = Fnv::default();
         h.write(b"a");
         assert_eq!(h.finish(), 0xaf63_dc4c_8601_ec8c);

@@ -26,4 +26,5 @@ pub mod render;
 pub mod robot;
 pub mod syntax;
 pub mod traj;
+pub mod validate;
 pub mod vm;

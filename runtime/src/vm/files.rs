@@ -17,12 +17,50 @@ pub struct FilePolicy {
     pub files_dir: Option<PathBuf>,
     /// `--allow-any-path`
     pub allow_any_path: bool,
+    /// A run's own folder laid over the others (`lm validate`: parallel
+    /// runs of one program must not share the files they write): every
+    /// file written goes there, and a file read is taken there first, then
+    /// where the paths are taken without it.
+    pub overlay: Option<PathBuf>,
 }
 
 impl FilePolicy {
-    /// The file `path` names, or an error when the policy forbids it.
+    /// The file `path` names for reading, or an error when the policy
+    /// forbids it.
     pub fn resolve(&self, path: &str) -> Result<PathBuf, ErrorKind> {
+        if let Some(o) = self.overlaid(path)? {
+            if fs::symlink_metadata(&o).is_ok() {
+                return self.regular(path, o);
+            }
+        }
         let full = self.resolve_path(path)?;
+        self.regular(path, full)
+    }
+
+    /// The file `path` names for writing: in the overlay when there is one.
+    pub fn resolve_write(&self, path: &str) -> Result<PathBuf, ErrorKind> {
+        match self.overlaid(path)? {
+            Some(o) => self.regular(path, o),
+            None => self.resolve(path),
+        }
+    }
+
+    /// `path` in the overlay (confined like any path: the overlay is the
+    /// run's own root).
+    fn overlaid(&self, path: &str) -> Result<Option<PathBuf>, ErrorKind> {
+        let Some(dir) = &self.overlay else {
+            return Ok(None);
+        };
+        let inner = FilePolicy {
+            program_dir: dir.clone(),
+            files_dir: None,
+            allow_any_path: false,
+            overlay: None,
+        };
+        inner.resolve_path(path).map(Some)
+    }
+
+    fn regular(&self, path: &str, full: PathBuf) -> Result<PathBuf, ErrorKind> {
         // A FIFO or a device would be opened for a wait (or an endless
         // read): only regular files, and paths not there yet, are taken.
         if let Ok(meta) = fs::metadata(&full) {
@@ -299,7 +337,7 @@ impl FileSlot {
             });
         }
         if !matches!(self.state, State::Writing(_)) {
-            let path = policy.resolve(&self.decl.path)?;
+            let path = policy.resolve_write(&self.decl.path)?;
             // confined: the path was checked, and no link swapped in since
             // may lead the write out (--allow-any-path follows links)
             let f = match policy.allow_any_path {
@@ -444,5 +482,25 @@ mod tests {
         };
         assert!(any.resolve("/etc/passwd").is_ok());
         let _ = fs::remove_dir_all(&dir);
+    }
+
+    #[test]
+    fn an_overlay_takes_the_writes_and_is_read_first() {
+        let base = std::env::temp_dir().join(format!("lm-overlay-{}", std::process::id()));
+        let (prog, over) = (base.join("prog"), base.join("over"));
+        fs::create_dir_all(&prog).unwrap();
+        fs::create_dir_all(&over).unwrap();
+        fs::write(prog.join("in.txt"), "1").unwrap();
+        let p = FilePolicy {
+            program_dir: prog.clone(),
+            overlay: Some(over.clone()),
+            ..FilePolicy::default()
+        };
+        assert_eq!(p.resolve("in.txt").unwrap(), prog.join("in.txt"));
+        assert_eq!(p.resolve_write("in.txt").unwrap(), over.join("in.txt"));
+        fs::write(over.join("in.txt"), "2").unwrap();
+        assert_eq!(p.resolve("in.txt").unwrap(), over.join("in.txt"));
+        assert!(p.resolve_write("../x").is_err());
+        let _ = fs::remove_dir_all(&base);
     }
 }

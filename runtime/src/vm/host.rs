@@ -236,6 +236,12 @@ pub trait Host {
     fn warning(&mut self, file: &str, line: u32, message: String) {
         let _ = (file, line, message);
     }
+    /// The watchdog (thesis ch. 2 §3.5): the monitor of `file`:`line`
+    /// cannot keep its period; a warning of the run that `lm validate`
+    /// counts as a failure of its own kind.
+    fn watchdog(&mut self, file: &str, line: u32, message: String) {
+        self.warning(file, line, message);
+    }
     /// The program ended at `now` [s]: runs the other tasks until nothing
     /// moves; returns the executive time that took [s].
     fn finish(&mut self, now: f64) -> Result<f64, ErrorKind> {

@@ -16,6 +16,7 @@ mod fmt;
 mod librarian;
 mod link;
 mod run;
+mod validate;
 
 use clap::{Parser, Subcommand};
 
@@ -51,6 +52,8 @@ enum Command {
     Run(Box<run::RunArgs>),
     /// Print LM-E readably, with source lines.
     Dis(dis::DisArgs),
+    /// Run programs × cells × seeds in parallel; reports for CI and people.
+    Validate(Box<validate::ValidateArgs>),
 }
 
 fn main() -> ExitCode {
@@ -74,5 +77,6 @@ fn command() -> ExitCode {
         Command::Lib(a) => librarian::run(a),
         Command::Run(a) => run::run(*a),
         Command::Dis(a) => dis::run(a),
+        Command::Validate(a) => validate::run(*a),
     }
 }

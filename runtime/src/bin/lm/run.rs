@@ -595,6 +595,7 @@ pub fn run(args: RunArgs) -> ExitCode {
             program_dir,
             files_dir: args.files_dir.clone(),
             allow_any_path: args.allow_any_path,
+            overlay: None,
         },
     };
     let stdin = std::io::stdin();

@@ -237,7 +237,7 @@ impl Machine<'_> {
                     Kind::Until => "the stop condition",
                     Kind::When => "the QUAND condition",
                 };
-                self.host.warning(
+                self.host.watchdog(
                     &file,
                     m.line,
                     format!(

@@ -1,0 +1,286 @@
+//! Batch validation (`lm validate`, cli.md): every program × every cell ×
+//! seeds 1..N, in parallel, each run on its own executive, the results in
+//! the batch's order whatever order the runs ended in.
+//!
+//! Programs are compiled once and cells loaded once by the caller; the
+//! runs share them read-only (`Arc`), and nothing else: each run makes
+//! its executive, its world and its own folder for the files it writes.
+//! A panic inside one run is caught and becomes that run's failure; the
+//! other runs go on.
+
+pub mod html;
+pub mod junit;
+mod outcome;
+pub mod report;
+mod scratch;
+pub mod shard;
+pub mod summary;
+
+pub use outcome::{Failure, FailureKind, Location, RunOutcome};
+pub use shard::Shard;
+
+use crate::cell::Cell;
+use crate::check::CheckOptions;
+use crate::diagnostic::Diagnostic;
+use crate::executive::Executive;
+use crate::frontend::{compile_paths, Compilation, Depth};
+use crate::vm::{self, FilePolicy, Program, RunConfig};
+use crate::{codegen, link};
+use rayon::prelude::*;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+/// A program of the batch, compiled once.
+#[derive(Clone, Debug)]
+pub struct BatchProgram {
+    /// the first file's name as the user gave it (the report's `file`)
+    pub name: String,
+    /// the folder its runs take relative file paths in
+    pub dir: PathBuf,
+    /// the linked program, or the compile (or link) error every one of
+    /// its runs fails with
+    pub compiled: Result<Arc<Program>, Failure>,
+}
+
+impl BatchProgram {
+    /// Compiles and links `files` (one holds the PROGRAMME) once for all
+    /// the runs; the compilation is returned for its diagnostics.
+    pub fn compile(files: &[PathBuf]) -> (BatchProgram, Compilation) {
+        let name = files
+            .first()
+            .map(|p| p.display().to_string())
+            .unwrap_or_default();
+        let dir = files
+            .first()
+            .and_then(|p| p.parent())
+            .filter(|p| !p.as_os_str().is_empty())
+            .unwrap_or(Path::new("."))
+            .to_path_buf();
+        let c = compile_paths(files, Depth::Check, &CheckOptions::default());
+        let failure = |c: &Compilation, d: &Diagnostic| {
+            let (file, line, col) = c.sources.locate(d.span);
+            Failure {
+                kind: FailureKind::Compile,
+                message: d.message.clone(),
+                at: Some(Location {
+                    file: file.to_string(),
+                    line,
+                    col,
+                }),
+            }
+        };
+        let compiled = match c.diagnostics.iter().find(|d| d.is_error()) {
+            Some(d) => Err(failure(&c, d)),
+            None => c
+                .checked()
+                .and_then(|checked| codegen::compile_all(checked, &c.sources, &c.root_files()))
+                .map_err(|d| failure(&c, &d))
+                .and_then(|objects| {
+                    link::link(&objects, &[]).map_err(|e| Failure {
+                        kind: FailureKind::Compile,
+                        message: e.kind.to_string(),
+                        at: Some(Location {
+                            file: e.file.clone(),
+                            line: e.line.max(1),
+                            col: 1,
+                        }),
+                    })
+                })
+                .and_then(|exe| {
+                    Program::load(&exe).map(Arc::new).map_err(|e| Failure {
+                        kind: FailureKind::Compile,
+                        message: e.to_string(),
+                        at: None,
+                    })
+                }),
+        };
+        (
+            BatchProgram {
+                name,
+                dir,
+                compiled,
+            },
+            c,
+        )
+    }
+}
+
+/// A cell of the batch, loaded once.
+#[derive(Clone, Debug)]
+pub struct BatchCell {
+    /// the cell file's name as the user gave it (the report's `cell`)
+    pub name: String,
+    pub cell: Arc<Cell>,
+}
+
+/// How the batch runs.
+#[derive(Clone, Debug)]
+pub struct BatchConfig {
+    /// seeds 1..=seeds for each (program, cell)
+    pub seeds: u64,
+    /// parallel runs (0: one per core)
+    pub jobs: usize,
+    /// each run's `--max-time` [s of executive time]
+    pub max_time: f64,
+    /// the part of the batch to run (`--shard K/N`); None: all
+    pub shard: Option<Shard>,
+}
+
+impl Default for BatchConfig {
+    fn default() -> BatchConfig {
+        BatchConfig {
+            seeds: 1,
+            jobs: 0,
+            max_time: 3600.0,
+            shard: None,
+        }
+    }
+}
+
+/// One run of the batch: indices into the batch's programs and cells.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub struct RunKey {
+    pub program: usize,
+    pub cell: usize,
+    pub seed: u64,
+}
+
+/// A run and how it ended.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct RunResult {
+    pub file: String,
+    pub cell: String,
+    pub seed: u64,
+    #[serde(flatten)]
+    pub outcome: RunOutcome,
+}
+
+/// Why a batch could not run at all.
+#[derive(Debug, thiserror::Error)]
+pub enum BatchError {
+    #[error("cannot start {jobs} parallel jobs: {reason}")]
+    Jobs { jobs: usize, reason: String },
+}
+
+/// The runs of the batch, in order (program, cell, seed), less those of
+/// other shards.
+pub fn keys(programs: &[BatchProgram], cells: &[BatchCell], config: &BatchConfig) -> Vec<RunKey> {
+    let mut keys = Vec::new();
+    for (p, prog) in programs.iter().enumerate() {
+        for (c, cell) in cells.iter().enumerate() {
+            for seed in 1..=config.seeds {
+                let mine = config
+                    .shard
+                    .is_none_or(|s| s.takes(&prog.name, &cell.name, seed));
+                if mine {
+                    keys.push(RunKey {
+                        program: p,
+                        cell: c,
+                        seed,
+                    });
+                }
+            }
+        }
+    }
+    keys
+}
+
+/// Runs the batch; `progress` hears of each run as it ends (from the
+/// worker threads, in no set order).
+pub fn run_batch(
+    programs: &[BatchProgram],
+    cells: &[BatchCell],
+    config: &BatchConfig,
+    progress: &(dyn Fn(&RunResult) + Sync),
+) -> Result<Vec<RunResult>, BatchError> {
+    let keys = keys(programs, cells, config);
+    run_keys(&keys, config.jobs, progress, |&k| {
+        let result = RunResult {
+            file: programs[k.program].name.clone(),
+            cell: cells[k.cell].name.clone(),
+            seed: k.seed,
+            outcome: RunOutcome::default(),
+        };
+        (result, move || {
+            run_one(&programs[k.program], &cells[k.cell].cell, k.seed, config)
+        })
+    })
+}
+
+/// Runs `keys` on `jobs` threads: `make` gives each run's result skeleton
+/// (file, cell, seed) and the work that makes its outcome. A panic in the
+/// work is the run's failure of kind `panic`; the results keep the order
+/// of `keys`.
+pub fn run_keys<K, W>(
+    keys: &[K],
+    jobs: usize,
+    progress: &(dyn Fn(&RunResult) + Sync),
+    make: impl Fn(&K) -> (RunResult, W) + Sync,
+) -> Result<Vec<RunResult>, BatchError>
+where
+    K: Sync,
+    W: FnOnce() -> RunOutcome,
+{
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(jobs)
+        .build()
+        .map_err(|e| BatchError::Jobs {
+            jobs,
+            reason: e.to_string(),
+        })?;
+    Ok(pool.install(|| {
+        keys.par_iter()
+            .map(|k| {
+                let (mut result, work) = make(k);
+                result.outcome = match std::panic::catch_unwind(std::panic::AssertUnwindSafe(work))
+                {
+                    Ok(o) => o,
+                    Err(payload) => RunOutcome::panicked(&*payload, result.seed),
+                };
+                progress(&result);
+                result
+            })
+            .collect()
+    }))
+}
+
+/// One run: the program on a fresh executive of the cell, with seed
+/// `seed`, no standard input, its output kept only for the report.
+pub fn run_one(program: &BatchProgram, cell: &Cell, seed: u64, config: &BatchConfig) -> RunOutcome {
+    let exe = match &program.compiled {
+        Ok(p) => p,
+        Err(f) => return RunOutcome::failed(f.clone()),
+    };
+    let scratch = match scratch::Scratch::new() {
+        Ok(s) => s,
+        Err(e) => {
+            return RunOutcome::failed(Failure {
+                kind: FailureKind::Runtime,
+                message: format!("cannot make the run's folder: {e}"),
+                at: None,
+            })
+        }
+    };
+    let mut exec = Executive::for_cell(cell);
+    exec.record_trace = false;
+    exec.max_time = config.max_time;
+    // the seed of every random draw: the cell's uncertainty and noise
+    // (cell.md); the draws come with the sensors
+    let _ = seed;
+    let run_config = RunConfig {
+        max_time: config.max_time,
+        controller_ips: cell.executive.controller_ips,
+        robots: exec.robot_poses(),
+        cycles: None,
+        files: FilePolicy {
+            program_dir: program.dir.clone(),
+            files_dir: None,
+            allow_any_path: false,
+            overlay: Some(scratch.path().to_path_buf()),
+        },
+    };
+    let mut input: &[u8] = &[];
+    let mut output = outcome::Tail::default();
+    let result = vm::run_with(exe, &run_config, &mut input, &mut output, &mut exec);
+    RunOutcome::of_run(&result, &exec, output)
+}

@@ -16,19 +16,21 @@ mod scratch;
 pub mod shard;
 pub mod summary;
 
-pub use outcome::{Failure, FailureKind, Location, RunOutcome};
+pub use outcome::{Event, Failure, FailureKind, Location, RunOutcome};
+pub use scratch::RunFolders;
 pub use shard::Shard;
 
 use crate::cell::Cell;
 use crate::check::CheckOptions;
 use crate::diagnostic::Diagnostic;
-use crate::executive::Executive;
+use crate::executive::trace::{Thinned, TraceSink};
+use crate::executive::{Executive, TraceRow};
 use crate::frontend::{compile_paths, Compilation, Depth};
 use crate::vm::{self, FilePolicy, Program, RunConfig};
 use crate::{codegen, link};
 use rayon::prelude::*;
 use std::path::{Path, PathBuf};
-use std::sync::Arc;
+use std::sync::{Arc, Mutex};
 
 /// A program of the batch, compiled once.
 #[derive(Clone, Debug)]
@@ -160,6 +162,8 @@ pub struct RunResult {
 pub enum BatchError {
     #[error("cannot start {jobs} parallel jobs: {reason}")]
     Jobs { jobs: usize, reason: String },
+    #[error("cannot make the runs' temporary folder: {reason}")]
+    Folder { reason: String },
 }
 
 /// The runs of the batch, in order (program, cell, seed), less those of
@@ -194,6 +198,10 @@ pub fn run_batch(
     progress: &(dyn Fn(&RunResult) + Sync),
 ) -> Result<Vec<RunResult>, BatchError> {
     let keys = keys(programs, cells, config);
+    let folders = RunFolders::new().map_err(|e| BatchError::Folder {
+        reason: e.to_string(),
+    })?;
+    let folders = &folders;
     run_keys(&keys, config.jobs, progress, |&k| {
         let result = RunResult {
             file: programs[k.program].name.clone(),
@@ -202,7 +210,13 @@ pub fn run_batch(
             outcome: RunOutcome::default(),
         };
         (result, move || {
-            run_one(&programs[k.program], &cells[k.cell].cell, k.seed, config)
+            run_one(
+                &programs[k.program],
+                &cells[k.cell].cell,
+                k.seed,
+                config,
+                folders,
+            )
         })
     })
 }
@@ -245,24 +259,61 @@ where
 }
 
 /// One run: the program on a fresh executive of the cell, with seed
-/// `seed`, no standard input, its output kept only for the report.
-pub fn run_one(program: &BatchProgram, cell: &Cell, seed: u64, config: &BatchConfig) -> RunOutcome {
+/// `seed`, no standard input, its output kept only for the report, its
+/// writes in a folder of its own in `folders`.
+pub fn run_one(
+    program: &BatchProgram,
+    cell: &Cell,
+    seed: u64,
+    config: &BatchConfig,
+    folders: &RunFolders,
+) -> RunOutcome {
+    run_traced(program, cell, seed, config, folders, None)
+}
+
+/// The trace of a run, thinned to at most `rows` rows per robot (for the
+/// plots of a failing run: the run is made again, the same run since the
+/// simulation is deterministic).
+pub fn trace_of(
+    program: &BatchProgram,
+    cell: &Cell,
+    seed: u64,
+    config: &BatchConfig,
+    folders: &RunFolders,
+    rows: usize,
+) -> Vec<TraceRow> {
+    let kept = Arc::new(Mutex::new(Thinned::new(rows)));
+    run_traced(
+        program,
+        cell,
+        seed,
+        config,
+        folders,
+        Some(Box::new(Arc::clone(&kept))),
+    );
+    let t = std::mem::replace(
+        &mut *kept.lock().unwrap_or_else(|p| p.into_inner()),
+        Thinned::new(0),
+    );
+    t.into_rows()
+}
+
+fn run_traced(
+    program: &BatchProgram,
+    cell: &Cell,
+    seed: u64,
+    config: &BatchConfig,
+    folders: &RunFolders,
+    sink: Option<Box<dyn TraceSink + Send>>,
+) -> RunOutcome {
     let exe = match &program.compiled {
         Ok(p) => p,
         Err(f) => return RunOutcome::failed(f.clone()),
     };
-    let scratch = match scratch::Scratch::new() {
-        Ok(s) => s,
-        Err(e) => {
-            return RunOutcome::failed(Failure {
-                kind: FailureKind::Runtime,
-                message: format!("cannot make the run's folder: {e}"),
-                at: None,
-            })
-        }
-    };
+    let folder = folders.take();
     let mut exec = Executive::for_cell(cell);
     exec.record_trace = false;
+    exec.trace_sink = sink;
     exec.max_time = config.max_time;
     // the seed of every random draw: the cell's uncertainty and noise
     // (cell.md); the draws come with the sensors
@@ -276,7 +327,7 @@ pub fn run_one(program: &BatchProgram, cell: &Cell, seed: u64, config: &BatchCon
             program_dir: program.dir.clone(),
             files_dir: None,
             allow_any_path: false,
-            overlay: Some(scratch.path().to_path_buf()),
+            overlay: Some(folder.path().to_path_buf()),
         },
     };
     let mut input: &[u8] = &[];

@@ -1,12 +1,14 @@
 //! The HTML report (`lm validate --html`): one self-contained file (no
 //! network, no other file): the summary, the table of (program, cell)
 //! pairs, every run in a table sorted by a click on a column, and each
-//! failing run with its message, what replays it and the end of what it
-//! printed.
+//! failing run with its message, what replays it, the events before the
+//! failure, its plots (SVG, inline) when the caller made them, and the end
+//! of what it printed.
 
 use super::junit::escape;
 use super::report::BatchReport;
 use super::RunResult;
+use std::collections::BTreeMap;
 use std::fmt::Write;
 
 const STYLE: &str = "body{font:14px/1.4 system-ui,sans-serif;margin:2em;color:#222}\
@@ -23,8 +25,9 @@ rows=Array.prototype.slice.call(b.rows),dir=th.dataset.dir==='asc'?-1:1;th.datas
 function v(r){var c=r.cells[i],d=c.dataset.v!==undefined?c.dataset.v:c.textContent,n=parseFloat(d);return isNaN(n)?d:n;}\
 rows.sort(function(a,c){var x=v(a),y=v(c);return (x<y?-1:x>y?1:0)*dir;});rows.forEach(function(r){b.appendChild(r);});});});";
 
-/// The report as one HTML page.
-pub fn html(report: &BatchReport) -> String {
+/// The report as one HTML page; `plots` holds an SVG document per failing
+/// run (by its index in `report.runs`) where one was made.
+pub fn html(report: &BatchReport, plots: &BTreeMap<usize, String>) -> String {
     let s = &report.summary;
     let mut h = String::new();
     let _ = write!(
@@ -128,6 +131,24 @@ pub fn html(report: &BatchReport) -> String {
             escape(&r.cell),
             r.seed
         );
+        if !r.outcome.events.is_empty() {
+            h.push_str("<p>Before the failure:</p><table class=\"events\"><thead><tr><th>t [s]</th><th>line</th><th>event</th></tr></thead><tbody>\n");
+            for e in &r.outcome.events {
+                let _ = writeln!(
+                    h,
+                    "<tr><td class=\"n\">{:.4}</td><td class=\"n\">{}</td><td>{}</td></tr>",
+                    e.t,
+                    e.line,
+                    escape(&e.what)
+                );
+            }
+            h.push_str("</tbody></table>\n");
+        }
+        if let Some(svg) = plots.get(&i) {
+            // the SVG document inline, less its XML declaration
+            let body = svg.find("<svg").map_or(svg.as_str(), |k| &svg[k..]);
+            let _ = writeln!(h, "<div class=\"plot\">{body}</div>");
+        }
         if let Some(out) = r.outcome.output.as_deref().filter(|o| !o.is_empty()) {
             let _ = writeln!(
                 h,

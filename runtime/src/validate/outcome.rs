@@ -109,7 +109,24 @@ pub struct RunOutcome {
     /// the end of what a failing run printed (the last few kB)
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub output: Option<String>,
+    /// what happened just before a failing run's failure: its last motions
+    /// and tool actions, contacts and warnings, in time order
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub events: Vec<Event>,
 }
+
+/// A thing that happened in a run, for the account of a failure.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Event {
+    /// executive time [s]
+    pub t: f64,
+    /// the statement's line (0 when unknown)
+    pub line: u32,
+    pub what: String,
+}
+
+/// Events kept before a failure.
+const EVENTS: usize = 12;
 
 impl RunOutcome {
     pub fn passed(&self) -> bool {
@@ -207,6 +224,10 @@ impl RunOutcome {
         };
         RunOutcome {
             output: failure.is_some().then(|| output.text()),
+            events: match failure {
+                Some(_) => events(exec),
+                None => Vec::new(),
+            },
             failure,
             duration_s,
             clearance_mm,
@@ -216,6 +237,56 @@ impl RunOutcome {
             warnings: exec.warnings.len() as u32,
         }
     }
+}
+
+/// The last events of a run: motions (at their start and end), contacts
+/// and warnings.
+fn events(exec: &Executive) -> Vec<Event> {
+    let mut v: Vec<Event> = Vec::new();
+    for m in &exec.motions {
+        v.push(Event {
+            t: m.start_s,
+            line: m.line,
+            what: format!(
+                "robot {}: {} motion starts (planned {:.3} s)",
+                m.robot, m.kind, m.planned_s
+            ),
+        });
+        let end = match m.stopped_by {
+            Some(l) => format!("robot {}: {} motion stopped by line {l}", m.robot, m.kind),
+            None => format!("robot {}: {} motion ends", m.robot, m.kind),
+        };
+        v.push(Event {
+            t: m.end_s,
+            line: m.line,
+            what: end,
+        });
+    }
+    for c in &exec.contacts.events {
+        v.push(Event {
+            t: c.t,
+            line: c.line,
+            what: format!("collision of {} with {}", c.a, c.b),
+        });
+    }
+    // warnings have no time: they are put after what came before them
+    // in the list, at the time of the motion of their line if any
+    for w in &exec.warnings {
+        let t = exec
+            .motions
+            .iter()
+            .find(|m| m.line == w.line)
+            .map_or(0.0, |m| m.start_s);
+        v.push(Event {
+            t,
+            line: w.line,
+            what: format!("warning: {}", w.message),
+        });
+    }
+    v.sort_by(|a, b| a.t.total_cmp(&b.t));
+    let skip = v.len().saturating_sub(EVENTS);
+    v.drain(..skip);
+    v
 }
 
 /// The failure kind of a runtime error.

@@ -28,17 +28,28 @@ impl FilePolicy {
     /// The file `path` names for reading, or an error when the policy
     /// forbids it.
     pub fn resolve(&self, path: &str) -> Result<PathBuf, ErrorKind> {
-        if let Some(o) = self.overlaid(path)? {
-            if fs::symlink_metadata(&o).is_ok() {
-                return self.regular(path, o);
+        // an overlay not made yet holds nothing
+        if self.overlay.as_ref().is_some_and(|d| d.is_dir()) {
+            if let Some(o) = self.overlaid(path)? {
+                if fs::symlink_metadata(&o).is_ok() {
+                    return self.regular(path, o);
+                }
             }
         }
         let full = self.resolve_path(path)?;
         self.regular(path, full)
     }
 
-    /// The file `path` names for writing: in the overlay when there is one.
+    /// The file `path` names for writing: in the overlay when there is one
+    /// (made, if it is not yet, inside its existing parent).
     pub fn resolve_write(&self, path: &str) -> Result<PathBuf, ErrorKind> {
+        if let Some(d) = &self.overlay {
+            match fs::create_dir(d) {
+                Ok(()) => {}
+                Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {}
+                Err(e) => return Err(io_err(path, e)),
+            }
+        }
         match self.overlaid(path)? {
             Some(o) => self.regular(path, o),
             None => self.resolve(path),
@@ -489,15 +500,18 @@ mod tests {
         let base = std::env::temp_dir().join(format!("lm-overlay-{}", std::process::id()));
         let (prog, over) = (base.join("prog"), base.join("over"));
         fs::create_dir_all(&prog).unwrap();
-        fs::create_dir_all(&over).unwrap();
+        let _ = fs::remove_dir_all(&over);
         fs::write(prog.join("in.txt"), "1").unwrap();
         let p = FilePolicy {
             program_dir: prog.clone(),
             overlay: Some(over.clone()),
             ..FilePolicy::default()
         };
+        // the overlay is made at the first write
         assert_eq!(p.resolve("in.txt").unwrap(), prog.join("in.txt"));
+        assert!(!over.exists());
         assert_eq!(p.resolve_write("in.txt").unwrap(), over.join("in.txt"));
+        assert!(over.is_dir());
         fs::write(over.join("in.txt"), "2").unwrap();
         assert_eq!(p.resolve("in.txt").unwrap(), over.join("in.txt"));
         assert!(p.resolve_write("../x").is_err());

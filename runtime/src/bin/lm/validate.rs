@@ -10,6 +10,7 @@ use lm::render;
 use lm::validate::report::{BatchInfo, BatchReport};
 use lm::validate::{self, BatchCell, BatchConfig, BatchProgram, RunResult, Shard};
 use lm::vm::files::create_no_follow;
+use std::collections::BTreeMap;
 use std::io::{IsTerminal, Write};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -178,7 +179,67 @@ pub fn run(args: ValidateArgs) -> ExitCode {
         },
         runs,
     );
-    finish(&report, &args.out, Some(started.elapsed().as_secs_f64()))
+    let plots = match &args.out.html {
+        Some(_) => failure_plots(&report, &programs, &cells, &config),
+        None => BTreeMap::new(),
+    };
+    finish(
+        &report,
+        &args.out,
+        &plots,
+        Some(started.elapsed().as_secs_f64()),
+    )
+}
+
+/// Failing runs drawn for the HTML report, at most this many.
+const PLOTTED: usize = 20;
+
+/// The plots of the first failing runs, each run made again with a
+/// thinned trace (the same run: the simulation is deterministic).
+fn failure_plots(
+    report: &BatchReport,
+    programs: &[BatchProgram],
+    cells: &[BatchCell],
+    config: &BatchConfig,
+) -> BTreeMap<usize, String> {
+    let failing: Vec<(usize, &RunResult)> = report
+        .runs
+        .iter()
+        .enumerate()
+        .filter(|(_, r)| {
+            r.outcome.failure.as_ref().is_some_and(|f| {
+                !matches!(
+                    f.kind,
+                    validate::FailureKind::Compile | validate::FailureKind::Panic
+                )
+            })
+        })
+        .take(PLOTTED)
+        .collect();
+    let mut plots = BTreeMap::new();
+    let Ok(folders) = validate::RunFolders::new() else {
+        return plots;
+    };
+    for (i, r) in failing {
+        let (Some(p), Some(c)) = (
+            programs.iter().find(|p| p.name == r.file),
+            cells.iter().find(|c| c.name == r.cell),
+        ) else {
+            continue;
+        };
+        let rows = validate::trace_of(
+            p,
+            &c.cell,
+            r.seed,
+            config,
+            &folders,
+            lm::executive::trace::PLOT_ROWS,
+        );
+        if let Ok(svg) = lm::plot::svg(&rows, &lm::plot::PlotOptions::of_cell(&c.cell)) {
+            plots.insert(i, svg);
+        }
+    }
+    plots
 }
 
 fn merge(args: MergeArgs) -> ExitCode {
@@ -204,7 +265,8 @@ fn merge(args: MergeArgs) -> ExitCode {
         }
     }
     match BatchReport::merge(parts) {
-        Ok(report) => finish(&report, &args.out, None),
+        // the merge has no programs to run again: no plots
+        Ok(report) => finish(&report, &args.out, &BTreeMap::new(), None),
         Err(e) => {
             eprintln!("error: {e}");
             ExitCode::from(1)
@@ -214,7 +276,12 @@ fn merge(args: MergeArgs) -> ExitCode {
 
 /// Prints the lines and the summary, writes the reports; exit 1 if a run
 /// failed.
-fn finish(report: &BatchReport, out: &Outputs, wall_s: Option<f64>) -> ExitCode {
+fn finish(
+    report: &BatchReport,
+    out: &Outputs,
+    plots: &BTreeMap<usize, String>,
+    wall_s: Option<f64>,
+) -> ExitCode {
     for g in &report.groups {
         println!("{}", group_line(g));
     }
@@ -234,7 +301,7 @@ fn finish(report: &BatchReport, out: &Outputs, wall_s: Option<f64>) -> ExitCode 
         (
             &out.html,
             "HTML report",
-            Box::new(|| validate::html::html(report)),
+            Box::new(|| validate::html::html(report, plots)),
         ),
     ];
     for (path, what, text) in writes {

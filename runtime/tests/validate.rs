@@ -260,9 +260,9 @@ fn the_html_report_is_one_file_with_every_run_and_each_failure() {
     // self-contained: nothing fetched
     assert!(!h.contains("src=\"http") && !h.contains("href=\"http"));
     assert_eq!(h.matches("<section class=\"run\"").count(), 8);
-    // the runs that ran are drawn (inline SVG) with the events before the
-    // failure; those that did not compile are not
-    assert_eq!(h.matches("<div class=\"plot\"><svg").count(), 6, "{h}");
+    // the failing runs that moved are drawn (inline SVG), with the events
+    // before the failure; those that did not compile or never moved are not
+    assert_eq!(h.matches("<div class=\"plot\"><svg").count(), 4, "{h}");
     assert!(h.contains("robot 1: cartesien motion starts"));
     assert!(h.contains("collision of puma/finger1 with table"));
     assert!(h.contains(

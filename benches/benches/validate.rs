@@ -20,7 +20,7 @@ fn program(name: &str, src: &str, dir: &Path) -> BatchProgram {
     let f = dir.join(name);
     std::fs::write(&f, src).expect("the bench's program");
     let (p, c) = BatchProgram::compile(&[f]);
-    assert!(p.compiled.is_ok(), "{:?}", c.diagnostics);
+    assert!(p.compiled.iter().all(|b| b.is_ok()), "{:?}", c.diagnostics);
     p
 }
 

@@ -152,6 +152,21 @@ pub struct Cell {
     pub notes: Vec<String>,
 }
 
+impl Cell {
+    /// The checker's settings for programs run in this cell: its channel
+    /// names as predeclared ENTIER constants (lm.md §6); the front end
+    /// knows nothing of cells.
+    pub fn check_options(&self) -> crate::check::CheckOptions {
+        crate::check::CheckOptions {
+            channels: self
+                .channels
+                .iter()
+                .map(|c| (crate::syntax::keywords::fold(&c.name), c.number as i64))
+                .collect(),
+        }
+    }
+}
+
 /// Why a cell file could not be used: the file, where in it (the key's
 /// line and column when the text has the key), the key as a user reads it
 /// (`robot 1 (puma).cartesian.speed`), what is wrong and, where the fix is

@@ -265,6 +265,13 @@ pub(crate) fn motion_err(statement: &str, reason: impl Into<String>) -> MotionEr
 impl Executive {
     /// The executive for the cell's robots, each at its home joints.
     pub fn for_cell(cell: &Cell) -> Executive {
+        Executive::for_cell_seeded(cell, cell.executive.seed)
+    }
+
+    /// The executive of `cell` whose random draws (the objects'
+    /// uncertainty, the sensors' noise) come from `seed` instead of the
+    /// cell's (`lm validate`: one shared cell, a seed per run).
+    pub fn for_cell_seeded(cell: &Cell, seed: u64) -> Executive {
         let robots = cell
             .robots
             .iter()
@@ -318,7 +325,7 @@ impl Executive {
             .collect();
         let mut contacts = contacts::Contacts::for_cell(cell);
         // each object's offset, drawn once per run from the seed
-        let mut vision = vision::Vision::for_cell(cell, &contacts.world);
+        let mut vision = vision::Vision::for_cell(cell, &contacts.world, seed);
         vision.draw(&mut contacts.world);
         Executive {
             controllers,
@@ -343,7 +350,7 @@ impl Executive {
             paths: joint_path::PathSettings::for_cell(cell),
             contacts,
             channels: channel::Channels::for_cell(cell),
-            force: force::ForceSensing::for_cell(cell),
+            force: force::ForceSensing::for_cell(cell, seed),
             vision,
             simulator: simul::Simulator::for_cell(cell),
             ik: IkConfig::default(),

@@ -32,7 +32,8 @@ use rayon::prelude::*;
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex};
 
-/// A program of the batch, compiled once.
+/// A program of the batch, compiled once (once per set of the cells'
+/// channel names, which are constants of the program).
 #[derive(Clone, Debug)]
 pub struct BatchProgram {
     /// the first file's name as the user gave it (the report's `file`)
@@ -40,25 +41,75 @@ pub struct BatchProgram {
     /// the folder its runs take relative file paths in
     pub dir: PathBuf,
     /// the linked program, or the compile (or link) error every one of
-    /// its runs fails with
-    pub compiled: Result<Arc<Program>, Failure>,
+    /// its runs fails with: one per cell of the batch, or one for all
+    pub compiled: Vec<Result<Arc<Program>, Failure>>,
 }
 
 impl BatchProgram {
     /// Compiles and links `files` (one holds the PROGRAMME) once for all
     /// the runs; the compilation is returned for its diagnostics.
     pub fn compile(files: &[PathBuf]) -> (BatchProgram, Compilation) {
+        BatchProgram::compile_with(files, &CheckOptions::default())
+    }
+
+    /// Compiles `files` for each of `cells` (once per distinct set of
+    /// channel names); the first compilation is returned for its
+    /// diagnostics.
+    pub fn compile_for(files: &[PathBuf], cells: &[&Cell]) -> (BatchProgram, Compilation) {
+        let mut done: Vec<(CheckOptions, Result<Arc<Program>, Failure>)> = Vec::new();
+        let mut first = None;
+        let mut compiled = Vec::new();
+        for cell in cells {
+            let opts = cell.check_options();
+            let build = match done.iter().find(|(o, _)| o.channels == opts.channels) {
+                Some((_, b)) => b.clone(),
+                None => {
+                    let (p, c) = BatchProgram::compile_with(files, &opts);
+                    let b = p.compiled.into_iter().next().unwrap_or_else(|| {
+                        Err(Failure {
+                            kind: FailureKind::Compile,
+                            message: "nothing compiled".into(),
+                            at: None,
+                        })
+                    });
+                    first.get_or_insert(c);
+                    done.push((opts, b.clone()));
+                    b
+                }
+            };
+            compiled.push(build);
+        }
+        match first {
+            Some(c) => (
+                BatchProgram {
+                    name: files
+                        .first()
+                        .map(|f| f.display().to_string())
+                        .unwrap_or_default(),
+                    dir: program_dir(files),
+                    compiled,
+                },
+                c,
+            ),
+            // no cell: one build with no channel names
+            None => BatchProgram::compile(files),
+        }
+    }
+
+    /// The build for cell `cell` of the batch.
+    pub fn build(&self, cell: usize) -> Option<&Result<Arc<Program>, Failure>> {
+        self.compiled.get(cell).or_else(|| self.compiled.last())
+    }
+
+    /// One build for every cell, with a cell's checker settings
+    /// (`Cell::check_options`).
+    pub fn compile_with(files: &[PathBuf], opts: &CheckOptions) -> (BatchProgram, Compilation) {
         let name = files
             .first()
             .map(|p| p.display().to_string())
             .unwrap_or_default();
-        let dir = files
-            .first()
-            .and_then(|p| p.parent())
-            .filter(|p| !p.as_os_str().is_empty())
-            .unwrap_or(Path::new("."))
-            .to_path_buf();
-        let c = compile_paths(files, Depth::Check, &CheckOptions::default());
+        let dir = program_dir(files);
+        let c = compile_paths(files, Depth::Check, opts);
         let failure = |c: &Compilation, d: &Diagnostic| {
             let (file, line, col) = c.sources.locate(d.span);
             Failure {
@@ -100,11 +151,21 @@ impl BatchProgram {
             BatchProgram {
                 name,
                 dir,
-                compiled,
+                compiled: vec![compiled],
             },
             c,
         )
     }
+}
+
+/// The folder of a program's first file.
+fn program_dir(files: &[PathBuf]) -> PathBuf {
+    files
+        .first()
+        .and_then(|p| p.parent())
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."))
+        .to_path_buf()
 }
 
 /// A cell of the batch, loaded once.
@@ -268,7 +329,19 @@ pub fn run_one(
     config: &BatchConfig,
     folders: &RunFolders,
 ) -> RunOutcome {
-    run_traced(program, cell, seed, config, folders, None)
+    run_cell(program, 0, cell, seed, config, folders)
+}
+
+/// One run on the batch's cell `index`.
+fn run_cell(
+    program: &BatchProgram,
+    index: usize,
+    cell: &Cell,
+    seed: u64,
+    config: &BatchConfig,
+    folders: &RunFolders,
+) -> RunOutcome {
+    run_traced(program, index, cell, seed, config, folders, None)
 }
 
 /// The trace of a run, thinned to at most `rows` rows per robot (for the
@@ -276,6 +349,7 @@ pub fn run_one(
 /// simulation is deterministic).
 pub fn trace_of(
     program: &BatchProgram,
+    index: usize,
     cell: &Cell,
     seed: u64,
     config: &BatchConfig,
@@ -285,6 +359,7 @@ pub fn trace_of(
     let kept = Arc::new(Mutex::new(Thinned::new(rows)));
     run_traced(
         program,
+        index,
         cell,
         seed,
         config,
@@ -300,24 +375,29 @@ pub fn trace_of(
 
 fn run_traced(
     program: &BatchProgram,
+    index: usize,
     cell: &Cell,
     seed: u64,
     config: &BatchConfig,
     folders: &RunFolders,
     sink: Option<Box<dyn TraceSink + Send>>,
 ) -> RunOutcome {
-    let exe = match &program.compiled {
-        Ok(p) => p,
-        Err(f) => return RunOutcome::failed(f.clone()),
+    let exe = match program.build(index) {
+        Some(Ok(p)) => p,
+        Some(Err(f)) => return RunOutcome::failed(f.clone()),
+        None => {
+            return RunOutcome::failed(Failure {
+                kind: FailureKind::Compile,
+                message: "the program was not compiled for this cell".into(),
+                at: None,
+            })
+        }
     };
     let folder = folders.take();
-    let mut exec = Executive::for_cell(cell);
+    let mut exec = Executive::for_cell_seeded(cell, seed);
     exec.record_trace = false;
     exec.trace_sink = sink;
     exec.max_time = config.max_time;
-    // the seed of every random draw: the cell's uncertainty and noise
-    // (cell.md); the draws come with the sensors
-    let _ = seed;
     let run_config = RunConfig {
         max_time: config.max_time,
         controller_ips: cell.executive.controller_ips,

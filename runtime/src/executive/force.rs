@@ -30,10 +30,10 @@ pub struct ForceSensing {
 }
 
 impl ForceSensing {
-    pub(super) fn for_cell(cell: &Cell) -> ForceSensing {
+    pub(super) fn for_cell(cell: &Cell, seed: u64) -> ForceSensing {
         ForceSensing {
             sensors: cell.robots.iter().map(|r| r.force).collect(),
-            noise: Rng::new(cell.executive.seed, Stream::Force),
+            noise: Rng::new(seed, Stream::Force),
         }
     }
 }

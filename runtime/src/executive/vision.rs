@@ -47,8 +47,9 @@ pub struct Vision {
 }
 
 impl Vision {
-    /// The cell's objects and cameras; nothing drawn yet.
-    pub(super) fn for_cell(cell: &Cell, world: &crate::collision::World) -> Vision {
+    /// The cell's objects and cameras, the draws from `seed`; nothing
+    /// drawn yet.
+    pub(super) fn for_cell(cell: &Cell, world: &crate::collision::World, seed: u64) -> Vision {
         Vision {
             objects: cell
                 .objects
@@ -63,8 +64,8 @@ impl Vision {
                 .collect(),
             paths: vec![None; cell.cameras.len()],
             cameras: cell.cameras.clone(),
-            uncertainty: Rng::new(cell.executive.seed, Stream::Uncertainty),
-            noise: Rng::new(cell.executive.seed, Stream::Camera),
+            uncertainty: Rng::new(seed, Stream::Uncertainty),
+            noise: Rng::new(seed, Stream::Camera),
             draws: 0,
         }
     }
@@ -164,24 +165,25 @@ impl Vision {
         now: Real,
     ) -> Result<Iso3, MotionError> {
         let c = self.camera(k)?;
-        let pose =
-            match self.cameras[c].tracks.clone() {
-                Tracking::Nothing => return Err(motion_err(
+        let pose = match self.cameras[c].tracks.clone() {
+            Tracking::Nothing => {
+                return Err(motion_err(
                     "VISION",
                     format!(
                         "camera {k} tracks nothing (give it `tracks` or `tracks_path` in the cell)"
                     ),
-                )),
-                Tracking::Object(name) => {
-                    let o = self
-                        .objects
-                        .iter()
-                        .find(|o| o.name == name)
-                        .ok_or_else(|| motion_err("VISION", format!("no object {name}")))?;
-                    self.object_pose(world, o)?
-                }
-                Tracking::Path(p) => self.path_pose(c, &p, now)?,
-            };
+                ))
+            }
+            Tracking::Object(name) => {
+                let o = self
+                    .objects
+                    .iter()
+                    .find(|o| o.name == name)
+                    .ok_or_else(|| motion_err("VISION", format!("no object {name}")))?;
+                self.object_pose(world, o)?
+            }
+            Tracking::Path(p) => self.path_pose(c, &p, now)?,
+        };
         Ok(self.seen(c, &pose))
     }
 

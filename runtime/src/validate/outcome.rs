@@ -293,6 +293,7 @@ fn events(exec: &Executive) -> Vec<Event> {
 fn kind_of(e: &ErrorKind) -> FailureKind {
     match e {
         ErrorKind::MaxTime { .. } => FailureKind::Time,
+        ErrorKind::Deadlock { .. } => FailureKind::Deadlock,
         ErrorKind::Host(h) => match h.downcast_ref::<MotionError>() {
             Some(m) => motion_kind(m),
             None => FailureKind::Runtime,

@@ -27,13 +27,7 @@ pub fn objects_of(files: &[PathBuf]) -> Result<Vec<ObjectFile>, ExitCode> {
 /// as predeclared ENTIER constants (lm.md §6), the front end knowing
 /// nothing of cells.
 pub fn options_for_cell(cell: &lm::cell::Cell) -> CheckOptions {
-    CheckOptions {
-        channels: cell
-            .channels
-            .iter()
-            .map(|c| (lm::syntax::keywords::fold(&c.name), c.number as i64))
-            .collect(),
-    }
+    cell.check_options()
 }
 
 /// The object files of `files`, or the errors that stopped them as (line,

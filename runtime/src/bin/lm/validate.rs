@@ -140,7 +140,8 @@ pub fn run(args: ValidateArgs) -> ExitCode {
                 return ExitCode::from(1);
             }
         };
-        let (mut p, c) = BatchProgram::compile(&files);
+        let cell_refs: Vec<&Cell> = cells.iter().map(|c| &*c.cell).collect();
+        let (mut p, c) = BatchProgram::compile_for(&files, &cell_refs);
         if !c.diagnostics.is_empty() {
             eprint!("{}", render::human(&c.sources, &c.diagnostics));
         }
@@ -221,21 +222,22 @@ fn failure_plots(
         return plots;
     };
     for (i, r) in failing {
-        let (Some(p), Some(c)) = (
+        let (Some(p), Some(k)) = (
             programs.iter().find(|p| p.name == r.file),
-            cells.iter().find(|c| c.name == r.cell),
+            cells.iter().position(|c| c.name == r.cell),
         ) else {
             continue;
         };
         let rows = validate::trace_of(
             p,
-            &c.cell,
+            k,
+            &cells[k].cell,
             r.seed,
             config,
             &folders,
             lm::executive::trace::PLOT_ROWS,
         );
-        if let Ok(svg) = lm::plot::svg(&rows, &lm::plot::PlotOptions::of_cell(&c.cell)) {
+        if let Ok(svg) = lm::plot::svg(&rows, &lm::plot::PlotOptions::of_cell(&cells[k].cell)) {
             plots.insert(i, svg);
         }
     }

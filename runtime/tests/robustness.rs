@@ -697,7 +697,6 @@ fn assert_stopped(name: &str, signal: &str, status: i32) {
     assert!(trace.ends_with('\n'), "the last row is cut");
     let fields = lines[0].split(',').count();
     assert!(lines.iter().all(|l| l.split(',').count() == fields));
-    // the report's time is where the trace ends
     let last_t: f64 = lines
         .last()
         .unwrap()
@@ -706,9 +705,12 @@ fn assert_stopped(name: &str, signal: &str, status: i32) {
         .unwrap()
         .parse()
         .unwrap();
+    // the report's time is where the trace ends, or a few LM-E words
+    // later when the signal came between two motions (the VM's clock went
+    // on through the loop's words; the trace has no row for them)
     let dur = report["duration_s"].as_f64().unwrap();
     assert!(
-        (dur - last_t).abs() < 1e-9,
+        dur >= last_t - 1e-9 && dur - last_t < 1e-4,
         "duration {dur}, last row {last_t}"
     );
 }

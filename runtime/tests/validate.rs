@@ -113,7 +113,7 @@ fn every_program_passes_or_fails_for_its_reason_at_its_line() {
     let summary = lines.last().unwrap();
     assert!(
         summary
-            .starts_with("12 runs: 4 passed, 8 failed (compile 2, runtime 2, collision 2, time 2)"),
+            .starts_with("14 runs: 4 passed, 10 failed (compile 2, runtime 2, collision 2, deadlock 2, time 2)"),
         "{summary}"
     );
     // the groups of the report agree
@@ -238,9 +238,9 @@ fn junit_has_one_testcase_per_run_and_failures_start_with_kind_and_place() {
     let xml = dir.path().join("r.xml");
     validate_suite(dir.path(), "r.json", &["--junit", xml.to_str().unwrap()]);
     let x = std::fs::read_to_string(&xml).unwrap();
-    assert!(x.starts_with("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<testsuites name=\"lm validate\" tests=\"12\" failures=\"8\">"), "{x}");
-    assert_eq!(x.matches("<testcase ").count(), 12);
-    assert_eq!(x.matches("<failure ").count(), 8);
+    assert!(x.starts_with("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<testsuites name=\"lm validate\" tests=\"14\" failures=\"10\">"), "{x}");
+    assert_eq!(x.matches("<testcase ").count(), 14);
+    assert_eq!(x.matches("<failure ").count(), 10);
     assert!(x.contains(
         "<testcase classname=\"runtime/tests/validate/fail/runtime.lm\" name=\"models/cells/default.toml seed 2\""
     ), "{x}");
@@ -256,10 +256,10 @@ fn the_html_report_is_one_file_with_every_run_and_each_failure() {
     validate_suite(dir.path(), "r.json", &["--html", html.to_str().unwrap()]);
     let h = std::fs::read_to_string(&html).unwrap();
     assert!(h.starts_with("<!DOCTYPE html>"));
-    assert!(h.contains("12 runs: 4 passed, 8 failed"));
+    assert!(h.contains("14 runs: 4 passed, 10 failed"));
     // self-contained: nothing fetched
     assert!(!h.contains("src=\"http") && !h.contains("href=\"http"));
-    assert_eq!(h.matches("<section class=\"run\"").count(), 8);
+    assert_eq!(h.matches("<section class=\"run\"").count(), 10);
     // the failing runs that moved are drawn (inline SVG), with the events
     // before the failure; those that did not compile or never moved are not
     assert_eq!(h.matches("<div class=\"plot\"><svg").count(), 4, "{h}");
@@ -420,4 +420,37 @@ fn bad_command_lines_are_usage_errors() {
         assert_eq!(out.status.code(), Some(code), "{args:?}: {stderr}");
         assert!(stderr.contains(says), "{args:?}: {stderr}");
     }
+}
+
+#[test]
+fn a_run_of_the_batch_is_the_run_of_lm_run_with_its_seed() {
+    // the press goes down by the distance of the part, whose place is drawn
+    // from the seed: so does the run's duration
+    let dir = tempfile::tempdir().unwrap();
+    let json = dir.path().join("seeded.json");
+    let (prog, cell) = (
+        "runtime/tests/validate/seeded/press.lm",
+        "runtime/tests/fixtures/sensors/vision.toml",
+    );
+    let out = lm(
+        &["validate", prog, "--cell", cell, "--seeds", "4", "--json", json.to_str().unwrap()],
+        &root(),
+    );
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stdout));
+    let runs = json_of(&json)["runs"].as_array().unwrap().clone();
+    let mut durations = Vec::new();
+    for r in &runs {
+        let seed = r["seed"].as_u64().unwrap().to_string();
+        let report = dir.path().join(format!("run{seed}.json"));
+        let one = lm(
+            &["run", prog, "--cell", cell, "--seed", &seed, "--report", report.to_str().unwrap()],
+            &root(),
+        );
+        assert!(one.status.success(), "{}", String::from_utf8_lossy(&one.stderr));
+        let d = json_of(&report)["duration_s"].as_f64().unwrap();
+        assert_eq!(r["duration_s"].as_f64().unwrap(), d, "seed {seed}");
+        durations.push(d);
+    }
+    durations.dedup();
+    assert!(durations.len() > 1, "the seeds drew the same noise: {durations:?}");
 }

@@ -106,3 +106,87 @@ impl criterion::measurement::Measurement for ThreadCpuTime {
         WALL.formatter()
     }
 }
+
+/// The cartesian cycle of `benches/benches/motion2.rs` (Motion II on the
+/// default cell's PUMA 560): 20 cycles of two cartesian lines, a TANGENT
+/// quarter circle and a VIA chain of three cartesian segments.
+pub const CARTESIAN_CYCLE: &str = "PROGRAMME BANC2;
+ENTIER I;
+TRSF D;
+DEBUT
+D := ROBOT(1);
+FIXER VITESSE A 0.4;
+POUR I := 1 JUSQUA 20 FAIRE
+DEPLACER ROBOT(1) A D * TRSF(-40., 60., -80., 0.3, 0, 0) EN CARTESIEN;
+DEPLACER ROBOT(1) A D EN CARTESIEN;
+DEPLACER ROBOT(1) SUIVANT CERCLE TANGENT (PI/2)
+  PAR [TRANSLAT(VECT(0, 60., -60.)) * D, TRANSLAT(VECT(0, 0, -120.)) * D];
+DEPLACER ROBOT(1) A D EN CARTESIEN;
+DEPLACER ROBOT(1) VIA D * TRANSLAT(VECT(0, 80., 0)) EN CARTESIEN,
+  D * TRANSLAT(VECT(80., 80., 0)) EN CARTESIEN A D EN CARTESIEN;
+FINFAIRE;
+FIN;
+";
+
+/// One long cartesian line there and back on the default cell's PUMA 560
+/// at C = 0.1 (300 mm and a turn of 0.6 rad each way): ~1,600 trajectory
+/// samples in two motions, so that a run's time is its path samples' time.
+pub const PATH_LINE: &str = "PROGRAMME LIGNE;
+TRSF D;
+DEBUT
+D := ROBOT(1);
+FIXER VITESSE A 0.1;
+DEPLACER ROBOT(1) A D * TRSF(-100., 200., -200., 0.6, 0, 0) EN CARTESIEN;
+DEPLACER ROBOT(1) A D EN CARTESIEN;
+FIN;
+";
+
+/// `source` compiled, linked and loaded (panics on an error: bench inputs
+/// are fixed).
+pub fn motion_program(source: &str) -> lm::vm::Program {
+    use lm::frontend::{compile_sources, Depth, FsLoader};
+    let c = compile_sources(
+        &[("bench.lm".into(), source.into())],
+        Depth::Check,
+        &lm::check::CheckOptions::default(),
+        &mut FsLoader,
+    );
+    assert!(!c.has_errors(), "{:?}", c.diagnostics);
+    let objects = c
+        .checked()
+        .and_then(|checked| lm::codegen::compile_all(checked, &c.sources, &c.root_files()))
+        .expect("codegen");
+    let exe = lm::link::link(&objects, &[]).expect("link");
+    lm::vm::Program::load(&exe).expect("load")
+}
+
+/// The default cell (models/cells/default.toml).
+pub fn default_cell() -> lm::cell::Cell {
+    let path =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../models/cells/default.toml");
+    lm::cell::Cell::load(&path, &lm::cell::CellOptions::default()).expect("default cell")
+}
+
+/// One whole run of `program` on `cell` with no trace kept: (simulated
+/// time [s], trajectory samples played).
+pub fn run_motion(program: &lm::vm::Program, cell: &lm::cell::Cell) -> (f64, usize) {
+    let mut exec = lm::executive::Executive::for_cell(cell);
+    exec.record_trace = false;
+    let config = lm::vm::RunConfig {
+        controller_ips: cell.executive.controller_ips,
+        robots: exec.robot_poses(),
+        ..lm::vm::RunConfig::default()
+    };
+    let mut input: &[u8] = &[];
+    let mut output = Vec::new();
+    let time = lm::vm::run_with(program, &config, &mut input, &mut output, &mut exec)
+        .expect("the program runs")
+        .time_s;
+    let period = exec.config.trajectory_period;
+    let samples = exec
+        .motions
+        .iter()
+        .map(|m| ((m.end_s - m.start_s) / period).ceil() as usize)
+        .sum();
+    (time, samples)
+}

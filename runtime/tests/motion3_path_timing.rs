@@ -414,3 +414,59 @@ fn a_line_past_a_joint_torque_is_slowed_within_it() {
     assert!(peak > 900.0, "{peak} N·mm: the torque should bind");
     within_joint_limits(&run, &cell, "torque");
 }
+
+/// The issue's case: a 40 mm VIA with a LIBRE and a CARTESIEN point on the
+/// default cell's PUMA. Its joint-space blend summed a braking and a
+/// starting segment past the cartesian acceleration (2,618 mm/s² for
+/// 1,500); it is slowed until the moved frame keeps every cartesian limit
+/// as well as every joint's, with the warning.
+#[test]
+fn mixed_via_blends_keep_the_cartesian_limits() {
+    let cell = default_cell();
+    let robot = &cell.robots[0];
+    let dof = robot.arm.chain.dof();
+    let lim = robot.cartesian;
+    for (what, via, goal) in [
+        ("libre then cartesien", "EN LIBRE", "EN CARTESIEN"),
+        ("cartesien then libre", "EN CARTESIEN", "EN LIBRE"),
+    ] {
+        let run = run_src(&format!(
+            "PROGRAMME V;\nTRSF D;\nDEBUT\nD := ROBOT(1);\n\
+             DEPLACER ROBOT(1) VIA D * TRSF(20, 0, -20, 0, 0, 0) {via} A D * TRSF(40, 0, 0, 0, 0, 0) {goal};\nFIN;\n"
+        ), &[]);
+        assert!(run.ok, "{what}: {}", run.stderr);
+        let w = run.report["warnings"][0]["message"].as_str().unwrap_or("");
+        assert!(w.starts_with("slowed by "), "{what}: {w}");
+        within_joint_limits(&run, &cell, what);
+        // the moved frame (ROBOT(1)) from each row's (q, q̇) by the direct
+        // changer; its accelerations as the change between rows
+        let (t, q1) = (run.col("t"), run.col("q1"));
+        let mut prev = (run.motion(0, "start_s"), Vec3::zeros(), Vec3::zeros());
+        let (mut top_v, mut top_a, mut top_w, mut top_al) = (0.0, 0.0, 0.0, 0.0);
+        for r in run.segment(1) {
+            let (cp, v_cp, w) = robot.arm.cp_state(&r[q1..q1 + dof], &run.qd(r, dof));
+            let tool = (cp * robot.arm.tool_in_flange).translation.vector;
+            let v = v_cp + w.cross(&(tool - cp.translation.vector));
+            let dt = r[t] - prev.0;
+            top_v = Real::max(top_v, v.norm());
+            top_w = Real::max(top_w, w.norm());
+            top_a = Real::max(top_a, (v - prev.1).norm() / dt);
+            top_al = Real::max(top_al, (w - prev.2).norm() / dt);
+            prev = (r[t], v, w);
+        }
+        let ok = |value: Real, limit: Real| value <= limit * (1.0 + 1e-6);
+        assert!(ok(top_v, lim.speed), "{what}: speed {top_v}");
+        assert!(ok(top_a, lim.acceleration), "{what}: acceleration {top_a}");
+        assert!(ok(top_w, lim.rot_speed), "{what}: rotation speed {top_w}");
+        assert!(
+            ok(top_al, lim.rot_acceleration),
+            "{what}: rotation acceleration {top_al}"
+        );
+        let end = run.pose(run.segment(1).last().unwrap());
+        let goal = home_pose() * lm::math::trsf(40.0, 0.0, 0.0, 0.0, 0.0, 0.0);
+        assert!(
+            (end.translation.vector - goal.translation.vector).norm() < 1e-6,
+            "{what}"
+        );
+    }
+}

@@ -5,14 +5,15 @@
 use super::*;
 
 impl Executive {
-    /// Joint position, speed, acceleration and torque limits of one sample.
+    /// Joint position, speed, acceleration and torque limits of one sample;
+    /// `known_tau`: its RNEA torques when planning computed them already
+    /// (a checked path sample).
     pub(super) fn check_sample(
         &mut self,
         robot: usize,
         states: &[State],
-        line: u32,
+        known_tau: Option<JointVec>,
     ) -> Result<(), MotionError> {
-        let _ = line;
         let rs = &mut self.robots[robot];
         let rid = robot as u32 + 1;
         let mut q = [0.0; MAX_JOINTS];
@@ -55,13 +56,16 @@ impl Executive {
             qdd[j] = s.acc;
         }
         let n = states.len();
-        let tau = rs.arm.chain.inverse_dynamics(
-            &q[..n],
-            &qd[..n],
-            &qdd[..n],
-            &rs.arm.gravity_in_base(),
-            &mut self.ws,
-        );
+        let tau = match known_tau {
+            Some(tau) => tau,
+            None => rs.arm.chain.inverse_dynamics(
+                &q[..n],
+                &qd[..n],
+                &qdd[..n],
+                &rs.arm.gravity_in_base(),
+                &mut self.ws,
+            ),
+        };
         for (j, &t) in tau.iter().enumerate() {
             rs.peak_torque[j] = rs.peak_torque[j].max(t.abs());
         }

@@ -63,6 +63,22 @@ pub struct PathSample {
     /// the velocity change since the previous sample over its time
     /// [rad/s² | mm/s²]
     pub qdd: JointVec,
+    /// what planning computed at this sample and the motion task would
+    /// compute again when it plays it: ROBOT(i) in STATION at `q` (from the
+    /// IK's own FK pass) and the RNEA torques of (q, q̇, q̈) (from the
+    /// path's check); `None` where not computed
+    pub cached: Option<SampleCache>,
+}
+
+/// ROBOT(i) and the joint torques of a path sample, kept from planning so
+/// that playing the sample computes neither again (bit for bit the values
+/// the motion task would compute: the same functions of the same inputs).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SampleCache {
+    /// ROBOT(i) in STATION
+    pub pose: Iso3,
+    /// [N·mm | N]; `None` until the path is checked
+    pub tau: Option<JointVec>,
 }
 
 /// What the cartesian modules need of each robot of the cell.
@@ -303,7 +319,8 @@ impl Executive {
                 }
             }
             let rest = i + 1 == last && p.v.norm() == 0.0 && p.w.norm() == 0.0;
-            let (q, qd) = self.solve_point(frame, p, &prev_q, wanted, (sample, t), rest)?;
+            let (q, qd, pose) =
+                self.solve_point_posed(frame, p, &prev_q, wanted, (sample, t), rest)?;
             let dt = t - prev_t;
             let mut qdd = qd;
             for j in 0..q.len() {
@@ -325,10 +342,16 @@ impl Executive {
                     });
                 }
             }
-            samples.push(PathSample { t, q, qd, qdd });
+            samples.push(PathSample {
+                t,
+                q,
+                qd,
+                qdd,
+                cached: Some(SampleCache { pose, tau: None }),
+            });
             (prev_q, prev_qd, prev_t) = (q, qd, t);
         }
-        let path = JointPath {
+        let mut path = JointPath {
             kind,
             period: self.config.trajectory_period,
             samples,
@@ -337,7 +360,7 @@ impl Executive {
             braking: None,
             slowed: None,
         };
-        self.check_joint_path(&path)?;
+        self.check_joint_path_keeping(&mut path)?;
         Ok(path)
     }
 
@@ -350,9 +373,26 @@ impl Executive {
         p: &crate::path::PathPoint,
         prev_q: &JointVec,
         wanted: Option<crate::robot::ik::Configuration>,
-        (sample, t): (usize, Real),
+        at: (usize, Real),
         rest: bool,
     ) -> Result<(JointVec, JointVec), MotionError> {
+        let (q, qd, _) = self.solve_point_posed(frame, p, prev_q, wanted, at, rest)?;
+        Ok((q, qd))
+    }
+
+    /// [`solve_point`](Self::solve_point) with ROBOT(i) in STATION at the
+    /// joints found (from the IK's own FK pass: one pass over the joints
+    /// gives the pose that checks the answer, the Jacobian of the
+    /// singularity measure and of the joint speeds, and the sample's pose).
+    pub(super) fn solve_point_posed(
+        &self,
+        frame: &MovedFrame,
+        p: &crate::path::PathPoint,
+        prev_q: &JointVec,
+        wanted: Option<crate::robot::ik::Configuration>,
+        (sample, t): (usize, Real),
+        rest: bool,
+    ) -> Result<(JointVec, JointVec, Iso3), MotionError> {
         let robot = frame.robot;
         let rs = &self.robots[robot];
         let rid = robot as u32 + 1;
@@ -360,11 +400,12 @@ impl Executive {
         let robot_pose = p.pose * frame.robot_in_frame;
         let cp = rs.arm.cp_for_robot(&robot_pose);
         let target = base_inv * cp;
-        let mut q = rs
+        let tracked = rs
             .arm
             .ik
-            .solve_in(&rs.arm.chain, &target, prev_q, wanted, &self.ik)
+            .solve_tracking(&rs.arm.chain, &target, prev_q, wanted, &self.ik)
             .map_err(|e| self.ik_failure(robot, &target, prev_q, wanted, e, (sample, t)))?;
+        let mut q = tracked.q;
         // The IK keeps revolute joints within their limits by whole
         // turns: a joint that would pass its limit comes back 2π away.
         // Turned back next to the previous joints, it names the limit.
@@ -388,15 +429,23 @@ impl Executive {
                 q[j] = near;
             }
         }
+        // the IK's FK pass is at its own answer: a joint turned back by
+        // whole turns moves it by rounding, so that one is computed again
+        let (flange, jac) = if q == tracked.q {
+            (tracked.flange_in_base, tracked.jacobian)
+        } else {
+            rs.arm.chain.flange_and_jacobian(&q)
+        };
+        let pose = rs.arm.base_in_station * flange * rs.arm.tool_in_flange;
         // CP moves with the frame: v_cp = v + ω × (cp − origin)
         let lever = cp.translation.vector - p.pose.translation.vector;
         let v_cp = p.v + p.w.cross(&lever);
         let qd = if rest {
             rs.arm.chain.zero()
         } else {
-            rs.arm.joint_velocity(&q, &v_cp, &p.w)
+            rs.arm.joint_velocity_from(&jac, &v_cp, &p.w)
         };
-        Ok((q, qd))
+        Ok((q, qd, pose))
     }
 
     /// Why the inverse changer n°2 found no joints at a sample: a joint
@@ -466,6 +515,27 @@ impl Executive {
     /// Joint position, speed, acceleration and torque limits on every
     /// sample, before the robot moves.
     pub(super) fn check_joint_path(&self, path: &JointPath) -> Result<(), MotionError> {
+        self.check_samples(path, |_, _| {})
+    }
+
+    /// [`check_joint_path`](Self::check_joint_path), keeping each sample's
+    /// torques in the sample's cache (where it has one) for the motion task.
+    pub(super) fn check_joint_path_keeping(&self, path: &mut JointPath) -> Result<(), MotionError> {
+        let mut taus = Vec::with_capacity(path.samples.len());
+        self.check_samples(path, |_, tau| taus.push(*tau))?;
+        for (s, tau) in path.samples.iter_mut().zip(taus) {
+            if let Some(c) = &mut s.cached {
+                c.tau = Some(tau);
+            }
+        }
+        Ok(())
+    }
+
+    fn check_samples(
+        &self,
+        path: &JointPath,
+        mut keep: impl FnMut(usize, &JointVec),
+    ) -> Result<(), MotionError> {
         let rs = &self.robots[path.robot];
         let robot = path.robot as u32 + 1;
         let gravity = rs.arm.gravity_in_base();
@@ -504,6 +574,7 @@ impl Executive {
                 .arm
                 .chain
                 .inverse_dynamics(&s.q, &s.qd, &s.qdd, &gravity, &mut ws);
+            keep(i, &tau);
             for (j, (joint, &effort)) in rs.arm.chain.joints.iter().zip(tau.iter()).enumerate() {
                 if let Some(limit) = joint.limits.effort {
                     if effort.abs() > limit {

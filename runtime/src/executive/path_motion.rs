@@ -216,6 +216,19 @@ impl Law {
         }
     }
 
+    /// What planning kept of the path sample played at `t` [s] from the
+    /// law's start, when `t` is one of its samples' own times (there
+    /// [`Law::sample_into`] gives that sample exactly).
+    pub(super) fn cached_at(&self, t: Real) -> Option<super::joint_path::SampleCache> {
+        let Law::Path { path, .. } = self else {
+            return None;
+        };
+        let s = &path.samples;
+        let eps = 1e-9 * path.period;
+        let b = s.get(s.partition_point(|x| x.t < t - eps))?;
+        ((b.t - t).abs() <= eps).then_some(b.cached?)
+    }
+
     /// The joints at its end.
     pub(super) fn end_into(&self, q: &mut JointVec) {
         match self {

@@ -90,7 +90,10 @@ impl Executive {
         let tp = if finished { duration } else { t - m.origin };
         let mut states = [State::default(); MAX_JOINTS];
         m.plan.sample_into(tp, &mut states[..n]);
-        if let Err(e) = self.check_sample(robot, &states[..n], m.line) {
+        // a checked path sample played at its own time: its pose and
+        // torques as planning computed them
+        let cached = m.plan.cached_at(tp);
+        if let Err(e) = self.check_sample(robot, &states[..n], cached.and_then(|c| c.tau)) {
             self.robots[robot].task.motion = Some(m);
             return Err(e);
         }
@@ -128,7 +131,10 @@ impl Executive {
             }
         }
         let rs = &mut self.robots[robot];
-        let pose = rs.arm.robot_in_station(&rs.q);
+        let pose = match cached {
+            Some(c) => c.pose,
+            None => rs.arm.robot_in_station(&rs.q),
+        };
         rs.path_mm += (pose.translation.vector - m.prev_pose.translation.vector).norm();
         m.prev_pose = pose;
         m.t_prev = t;

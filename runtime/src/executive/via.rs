@@ -5,11 +5,14 @@
 //! so the motion never stops there. Segments all CARTESIEN blend in
 //! cartesian space; a chain with a LIBRE segment blends in joint space.
 //! Where a blend would break a joint or cartesian limit, the two segments
-//! around it are slowed down (C × 0.8) and the chain is planned again.
+//! around it are slowed down (C × 0.8) and the chain is planned again; a
+//! mixed chain keeps the cartesian limits on its LIBRE segments too (a
+//! segment past one alone is slowed alone).
 
 use super::cartesian::path_error;
 use super::joint_path::{segment_timing, JointPath, MovedFrame, PathSample};
 use super::*;
+use crate::math::Vec3;
 use crate::path::{Blend, CartesianPath, JointBlend, JointTrack, Line};
 
 /// How much a slowed-down blend lowers the speed of its two segments.
@@ -62,12 +65,33 @@ impl Executive {
             let within = windows
                 .iter()
                 .position(|&(from, until)| t >= from - 1e-9 && t <= until + 1e-9);
-            match within {
-                Some(k) if tries < MAX_SLOW_DOWNS => {
+            // a cartesian limit outside the blends: the segment it is on
+            // (segment j runs from the start of the blend into it to the end
+            // of its own braking)
+            let alone = || {
+                matches!(error, MotionError::CartesianLimit { .. })
+                    .then(|| {
+                        (0..segments.len()).find(|&j| {
+                            let from = j.checked_sub(1).map_or(0.0, |k| windows[k].0);
+                            let until = windows.get(j).map_or(duration, |w| w.1);
+                            t >= from - 1e-9 && t <= until + 1e-9
+                        })
+                    })
+                    .flatten()
+            };
+            match (within, tries < MAX_SLOW_DOWNS) {
+                (Some(k), true) => {
                     factors[k] *= SLOW_DOWN;
                     factors[k + 1] *= SLOW_DOWN;
                     tries += 1;
                 }
+                (None, true) => match alone() {
+                    Some(j) => {
+                        factors[j] *= SLOW_DOWN;
+                        tries += 1;
+                    }
+                    None => return Err(error),
+                },
                 _ => return Err(error),
             }
         }
@@ -261,7 +285,13 @@ impl Executive {
                     0.0
                 };
             }
-            samples.push(PathSample { t, q, qd, qdd });
+            samples.push(PathSample {
+                t,
+                q,
+                qd,
+                qdd,
+                cached: None,
+            });
             (prev_qd, prev_t) = (qd, t);
         }
         let path = JointPath {
@@ -273,13 +303,77 @@ impl Executive {
             braking: None,
             slowed,
         };
-        Ok(match self.check_joint_path(&path) {
+        // a chain with a CARTESIEN segment is a path motion: it keeps the
+        // cartesian limits everywhere, its joint-space blends and LIBRE
+        // segments too (a chain of LIBRE segments only is free moves blended)
+        let checked = self.check_joint_path(&path).and_then(|()| {
+            match segments.iter().any(|s| s.cartesian) {
+                true => self.check_chain_cartesian(frame, &path.samples),
+                false => Ok(()),
+            }
+        });
+        Ok(match checked {
             Ok(()) => Ok(path),
             Err(e) => {
                 let t = sample_time(&e).unwrap_or(Real::NAN);
                 Err((e, t, windows, blend.duration()))
             }
         })
+    }
+
+    /// The cartesian limits (the cell's, unscaled: a blend sums two
+    /// segments' motions, and each CARTESIEN segment keeps its own C by its
+    /// own timing) on every sample of a joint-space chain: the moved frame's
+    /// speed and rotation speed from the joints' (q, q̇) through the direct
+    /// changer, its accelerations as the change of those since the previous
+    /// sample over its time (as the joints' are).
+    fn check_chain_cartesian(
+        &self,
+        frame: &MovedFrame,
+        samples: &[PathSample],
+    ) -> Result<(), MotionError> {
+        let rs = &self.robots[frame.robot];
+        let limits = self.path_settings(frame.robot)?.cartesian;
+        let frame_in_tool = frame.robot_in_frame.inverse();
+        let mut prev = (0.0, Vec3::zeros(), Vec3::zeros());
+        for (i, s) in samples.iter().enumerate() {
+            let (cp, v_cp, w) = rs.arm.cp_state(&s.q, &s.qd);
+            let origin = (cp * rs.arm.tool_in_flange * frame_in_tool)
+                .translation
+                .vector;
+            let v = v_cp + w.cross(&(origin - cp.translation.vector));
+            let dt = s.t - prev.0;
+            if dt > 0.0 {
+                let (a, alpha) = ((v - prev.1).norm() / dt, (w - prev.2).norm() / dt);
+                for (what, value, limit, unit) in [
+                    ("speed", v.norm(), limits.speed, "mm/s"),
+                    ("acceleration", a, limits.acceleration, "mm/s²"),
+                    ("rotation speed", w.norm(), limits.rot_speed, "rad/s"),
+                    (
+                        "rotation acceleration",
+                        alpha,
+                        limits.rot_acceleration,
+                        "rad/s²",
+                    ),
+                ] {
+                    if value > limit * (1.0 + super::joint_path::PATH_SLACK) {
+                        return Err(MotionError::CartesianLimit {
+                            at: SampleAt {
+                                sample: i + 1,
+                                t: s.t,
+                            },
+                            robot: frame.robot as u32 + 1,
+                            what,
+                            value,
+                            limit,
+                            unit,
+                        });
+                    }
+                }
+            }
+            prev = (s.t, v, w);
+        }
+        Ok(())
     }
 }
 

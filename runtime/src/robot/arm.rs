@@ -10,6 +10,7 @@ use nalgebra as na;
 use super::chain::{Chain, JointVec, MAX_JOINTS};
 use super::dynamics::{DynamicsError, DynamicsWorkspace, STANDARD_GRAVITY};
 use super::ik::{IkConfig, IkError, IkSolver};
+use super::kinematics::Jacobian;
 use crate::math::{Iso3, Real, Vec3};
 
 /// A chain with its placement and tool.
@@ -84,14 +85,31 @@ impl Arm {
     }
 
     /// Joint speeds giving CP the twist (v [mm/s], ω [rad/s], STATION axes)
-    /// at q: the least-squares solution, damped a little for chains with
-    /// fewer than six axes or near a singularity.
+    /// at q: for six axes the square Jacobian's solution, otherwise (or
+    /// where it has no inverse) the least-squares solution, damped a little
+    /// for chains with fewer than six axes or near a singularity.
     pub fn joint_velocity(&self, q: &[Real], v: &Vec3, w: &Vec3) -> JointVec {
+        self.joint_velocity_from(&self.chain.jacobian(q), v, w)
+    }
+
+    /// [`Arm::joint_velocity`] from the Jacobian at the flange at q (one
+    /// the IK's check already computed).
+    pub fn joint_velocity_from(&self, jac: &Jacobian, v: &Vec3, w: &Vec3) -> JointVec {
         let chain = &self.chain;
         let r = self.base_in_station.rotation.inverse();
         let (vb, wb) = (r * v, r * w);
-        let jac = chain.jacobian(q);
         let twist = na::Vector6::new(vb.x, vb.y, vb.z, wb.x, wb.y, wb.z);
+        // six axes: the square Jacobian solved as it is (a sixth of the
+        // normal equations' work; the same answer within rounding where it
+        // is invertible, which the callers along a path have checked)
+        if chain.dof() == 6 {
+            let square: na::Matrix6<Real> = jac.fixed_view::<6, 6>(0, 0).into_owned();
+            if let Some(x) = square.lu().solve(&twist) {
+                let mut out = chain.zero();
+                out.copy_from_slice(x.as_slice());
+                return out;
+            }
+        }
         let mut a = jac.transpose() * jac;
         for i in 0..MAX_JOINTS {
             a[(i, i)] += if i < chain.dof() {

@@ -21,9 +21,10 @@ use nalgebra as na;
 use thiserror::Error;
 
 use super::chain::{Chain, JointKind, JointVec, MAX_JOINTS};
+use super::kinematics::Jacobian;
 use crate::math::{Iso3, Real, Rot3, Vec3, PI};
 use gantry::Gantry;
-use numeric::polish;
+use numeric::{polish, pose_error_of};
 use scara::Scara;
 use wrist6::Wrist6;
 
@@ -139,6 +140,17 @@ impl From<RawFailure> for IkError {
             RawFailure::Orientation { angle } => IkError::UnreachableOrientation { angle },
         }
     }
+}
+
+/// An IK answer with what its own check computed at it: the flange pose
+/// and the Jacobian there (a path sample's joint speeds need them).
+#[derive(Clone, Copy, Debug)]
+pub struct Tracked {
+    pub q: JointVec,
+    /// the flange in the base frame at `q`
+    pub flange_in_base: Iso3,
+    /// the geometric Jacobian at the flange at `q`
+    pub jacobian: Jacobian,
 }
 
 /// The raw closed-form answers, one per configuration (angles not yet
@@ -304,6 +316,90 @@ impl IkSolver {
         wanted: Option<Configuration>,
         config: &IkConfig,
     ) -> Result<JointVec, IkError> {
+        let q = self.solve_unchecked(chain, flange_in_base, current, wanted, config)?;
+        if let Some(measure) = chain.singularity_below(&q, config.singularity_threshold) {
+            return Err(IkError::Singular {
+                measure,
+                threshold: config.singularity_threshold,
+            });
+        }
+        Ok(q)
+    }
+
+    /// [`IkSolver::solve_in`] for a point of a path, with the flange pose
+    /// and the Jacobian at the answer: a six-axis wrist arm in a known
+    /// configuration computes that configuration's closed form alone (not
+    /// all eight) and checks it and its singularity measure with one
+    /// FK-and-Jacobian pass. The answer and the errors are
+    /// [`IkSolver::solve_in`]'s, bit for bit.
+    pub fn solve_tracking(
+        &self,
+        chain: &Chain,
+        flange_in_base: &Iso3,
+        current: &[Real],
+        wanted: Option<Configuration>,
+        config: &IkConfig,
+    ) -> Result<Tracked, IkError> {
+        let singular =
+            |jac: &Jacobian| match chain.singularity_below_of(jac, config.singularity_threshold) {
+                Some(measure) => Err(IkError::Singular {
+                    measure,
+                    threshold: config.singularity_threshold,
+                }),
+                None => Ok(()),
+            };
+        let (Family::Wrist6(wr), Some(c)) = (&self.family, wanted) else {
+            let q = self.solve_unchecked(chain, flange_in_base, current, wanted, config)?;
+            let (flange, jacobian) = chain.flange_and_jacobian(&q);
+            singular(&jacobian)?;
+            return Ok(Tracked {
+                q,
+                flange_in_base: flange,
+                jacobian,
+            });
+        };
+        if current.len() != chain.dof() {
+            return Err(IkError::WrongJointCount {
+                expected: chain.dof(),
+                got: current.len(),
+            });
+        }
+        let h = |i: usize| current.get(i).copied().unwrap_or(0.0);
+        let raw = self
+            .solve_wrist6_one(wr, flange_in_base, &h, c.0)
+            .map_err(IkError::from)?;
+        let fitted = fit_to_limits(chain, &raw, current, config)?;
+        // polish's own test, on the pose of the FK-and-Jacobian pass
+        let (flange, jacobian) = chain.flange_and_jacobian(&fitted);
+        let (pe, ae, _) = pose_error_of(chain, &flange, flange_in_base);
+        let tracked = if pe <= config.position_tolerance && ae <= config.angle_tolerance {
+            Tracked {
+                q: fitted,
+                flange_in_base: flange,
+                jacobian,
+            }
+        } else {
+            let q = polish(chain, flange_in_base, &fitted, config)?;
+            let (flange, jacobian) = chain.flange_and_jacobian(&q);
+            Tracked {
+                q,
+                flange_in_base: flange,
+                jacobian,
+            }
+        };
+        singular(&tracked.jacobian)?;
+        Ok(tracked)
+    }
+
+    /// [`IkSolver::solve_in`] without its singularity check.
+    fn solve_unchecked(
+        &self,
+        chain: &Chain,
+        flange_in_base: &Iso3,
+        current: &[Real],
+        wanted: Option<Configuration>,
+        config: &IkConfig,
+    ) -> Result<JointVec, IkError> {
         if current.len() != chain.dof() {
             return Err(IkError::WrongJointCount {
                 expected: chain.dof(),
@@ -349,12 +445,6 @@ impl IkSolver {
                 }
             }
         };
-        if let Some(measure) = chain.singularity_below(&q, config.singularity_threshold) {
-            return Err(IkError::Singular {
-                measure,
-                threshold: config.singularity_threshold,
-            });
-        }
         Ok(q)
     }
 }

@@ -102,6 +102,20 @@ impl Chain {
     /// Geometric Jacobian at the point `point_in_flange` [mm] (e.g. the
     /// tool centre) of the flange frame.
     pub fn jacobian_at(&self, q: &[Real], point_in_flange: &Vec3) -> Jacobian {
+        self.flange_and_jacobian_at(q, point_in_flange).1
+    }
+
+    /// The flange in the base frame and the geometric Jacobian at its
+    /// origin from one pass over the joints (a path sample needs both: the
+    /// pose to check the IK answer, the Jacobian for the singularity
+    /// measure and the joint speeds). Bit for bit what
+    /// [`Chain::flange_in_base`] and [`Chain::jacobian`] give.
+    #[inline]
+    pub fn flange_and_jacobian(&self, q: &[Real]) -> (Iso3, Jacobian) {
+        self.flange_and_jacobian_at(q, &Vec3::zeros())
+    }
+
+    fn flange_and_jacobian_at(&self, q: &[Real], point_in_flange: &Vec3) -> (Iso3, Jacobian) {
         let mut frames = [Iso3::identity(); MAX_JOINTS];
         let mut t = Iso3::identity();
         for (i, (j, &qi)) in self.joints.iter().zip(q).enumerate() {
@@ -109,7 +123,8 @@ impl Chain {
             frames[i] = t * j.origin;
             t *= j.child_in_parent(qi);
         }
-        let point = (t * self.flange_in_body).transform_point(&na::Point3::from(*point_in_flange));
+        let flange = t * self.flange_in_body;
+        let point = flange.transform_point(&na::Point3::from(*point_in_flange));
         let mut jac = Jacobian::zeros();
         for (i, j) in self.joints.iter().enumerate() {
             let axis = frames[i].rotation * j.axis.into_inner();
@@ -124,7 +139,7 @@ impl Chain {
                 }
             }
         }
-        jac
+        (flange, jac)
     }
 
     /// The Jacobian made dimensionless: linear rows divided by
@@ -151,7 +166,12 @@ impl Chain {
     /// σ_min / σ_max of the scaled Jacobian at the flange, over its
     /// min(6, dof) largest singular values. 1 is isotropic, 0 singular.
     pub fn singularity_measure(&self, q: &[Real]) -> Real {
-        let s = self.scaled_jacobian(&self.jacobian(q));
+        self.singularity_measure_of(&self.jacobian(q))
+    }
+
+    /// [`Chain::singularity_measure`] from the Jacobian at the flange.
+    pub fn singularity_measure_of(&self, jac: &Jacobian) -> Real {
+        let s = self.scaled_jacobian(jac);
         let k = self.dof().min(6);
         if k == 0 {
             return 0.0;
@@ -175,7 +195,13 @@ impl Chain {
     /// measure² ≥ det G / ‖J‖_F^{2k}, so the singular values are only
     /// computed when that bound does not clear the threshold.
     pub fn singularity_below(&self, q: &[Real], threshold: Real) -> Option<Real> {
-        let s = self.scaled_jacobian(&self.jacobian(q));
+        self.singularity_below_of(&self.jacobian(q), threshold)
+    }
+
+    /// [`Chain::singularity_below`] from the Jacobian at the flange (one
+    /// already computed for something else).
+    pub fn singularity_below_of(&self, jac: &Jacobian, threshold: Real) -> Option<Real> {
+        let s = self.scaled_jacobian(jac);
         let n = self.dof();
         let k = n.min(6);
         if k > 0 {
@@ -191,7 +217,7 @@ impl Chain {
                 return None;
             }
         }
-        let m = self.singularity_measure(q);
+        let m = self.singularity_measure_of(jac);
         (m < threshold).then_some(m)
     }
 }

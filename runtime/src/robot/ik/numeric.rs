@@ -11,7 +11,16 @@ use crate::robot::chain::{Chain, JointVec, MAX_JOINTS};
 /// `q` against `target`.
 #[inline]
 fn pose_error(chain: &Chain, q: &[Real], target: &Iso3) -> (Real, Real, na::Vector6<Real>) {
-    let t = chain.flange_in_base(q);
+    pose_error_of(chain, &chain.flange_in_base(q), target)
+}
+
+/// [`pose_error`] of the flange pose `t` (already computed).
+#[inline]
+pub(super) fn pose_error_of(
+    chain: &Chain,
+    t: &Iso3,
+    target: &Iso3,
+) -> (Real, Real, na::Vector6<Real>) {
     let dp = target.translation.vector - t.translation.vector;
     let dr = (target.rotation * t.rotation.inverse()).scaled_axis();
     let l = chain.reach;

@@ -117,6 +117,54 @@ impl IkSolver {
     }
 }
 
+impl IkSolver {
+    /// The closed-form solution of one configuration (bit 0 shoulder, bit 1
+    /// elbow, bit 2 wrist), bit for bit what [`IkSolver::solve_wrist6`]
+    /// writes into `out[config]`, without the other seven (a path sample
+    /// keeps its configuration).
+    pub(super) fn solve_wrist6_one(
+        &self,
+        wr: &Wrist6,
+        target: &Iso3,
+        h: &dyn Fn(usize) -> Real,
+        config: u8,
+    ) -> Result<JointVec, RawFailure> {
+        let (si, ei, wi) = (
+            (config & 1) as usize,
+            (config >> 1 & 1) as usize,
+            (config >> 2 & 1) as usize,
+        );
+        let s = &self.screws;
+        let (w, p) = (&s.w, &s.p);
+        let u = w[1];
+        let ct = (target * wr.c_in_flange).coords;
+        let v = ct - p[0];
+        let wv = w[0].dot(&v);
+        let uw = u.dot(&w[0]);
+        let a = u.dot(&v) - wv * uw;
+        let b = -u.dot(&w[0].cross(&v));
+        let c = u.dot(&wr.c0) - u.dot(&p[0]) - wv * uw;
+        let q0 = match trig_roots(a, b, c, "the wrist centre's offset from the first axis")? {
+            Some(r) => r[si],
+            None => Angle::of(h(0)),
+        };
+        let rt = target.rotation * s.m0.rotation.inverse();
+        let sigma = w[1].dot(&w[2]).signum();
+        let r0 = rot_cs(&w[0], q0.neg());
+        let c1 = p[0] + r0 * v;
+        let (q1, q2) = planar_2r(&w[1], &p[1], &w[2], &p[2], &wr.c0, &c1, h(2))?[ei];
+        let q12 = Angle {
+            q: q1.q + sigma * q2.q,
+            c: q1.c * q2.c - sigma * q1.s * q2.s,
+            s: q1.s * q2.c + sigma * q1.c * q2.s,
+        };
+        let r_arm = r0.inverse() * rot_cs(&w[1], q12);
+        let rw = r_arm.inverse() * rt;
+        let (q3, q4, q5) = wrist_solve(&w[3], &w[4], &w[5], &wr.x5, &rw, h(3))[wi]?;
+        Ok(JointVec::from_array([q0.q, q1.q, q2.q, q3, q4, q5]))
+    }
+}
+
 /// Spherical wrist: Rot(w3,q3) Rot(w4,q4) Rot(w5,q5) = `rw`, two branches.
 #[inline]
 fn wrist_solve(

@@ -431,19 +431,20 @@ impl Executive {
         }
         // the IK's FK pass is at its own answer: a joint turned back by
         // whole turns moves it by rounding, so that one is computed again
-        let (flange, jac) = if q == tracked.q {
-            (tracked.flange_in_base, tracked.jacobian)
+        let (flange, jac, square) = if q == tracked.q {
+            (tracked.flange_in_base, tracked.jacobian, tracked.square)
         } else {
-            rs.arm.chain.flange_and_jacobian(&q)
+            let (flange, jac) = rs.arm.chain.flange_and_jacobian(&q);
+            (flange, jac, None)
         };
         let pose = rs.arm.base_in_station * flange * rs.arm.tool_in_flange;
         // CP moves with the frame: v_cp = v + ω × (cp − origin)
         let lever = cp.translation.vector - p.pose.translation.vector;
         let v_cp = p.v + p.w.cross(&lever);
-        let qd = if rest {
-            rs.arm.chain.zero()
-        } else {
-            rs.arm.joint_velocity_from(&jac, &v_cp, &p.w)
+        let qd = match (rest, &square) {
+            (true, _) => rs.arm.chain.zero(),
+            (false, Some(lu)) => rs.arm.joint_velocity_lu(lu, &jac, &v_cp, &p.w),
+            (false, None) => rs.arm.joint_velocity_from(&jac, &v_cp, &p.w),
         };
         Ok((q, qd, pose))
     }

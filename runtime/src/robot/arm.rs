@@ -92,6 +92,29 @@ impl Arm {
         self.joint_velocity_from(&self.chain.jacobian(q), v, w)
     }
 
+    /// [`Arm::joint_velocity`] of a six-axis arm from the LU of its square
+    /// Jacobian at q (the IK's check computed it); the Jacobian itself
+    /// where the LU has no inverse.
+    pub fn joint_velocity_lu(
+        &self,
+        lu: &na::LU<Real, na::U6, na::U6>,
+        jac: &Jacobian,
+        v: &Vec3,
+        w: &Vec3,
+    ) -> JointVec {
+        let r = self.base_in_station.rotation.inverse();
+        let (vb, wb) = (r * v, r * w);
+        let twist = na::Vector6::new(vb.x, vb.y, vb.z, wb.x, wb.y, wb.z);
+        match lu.solve(&twist) {
+            Some(x) if self.chain.dof() == 6 => {
+                let mut out = self.chain.zero();
+                out.copy_from_slice(x.as_slice());
+                out
+            }
+            _ => self.joint_velocity_from(jac, v, w),
+        }
+    }
+
     /// [`Arm::joint_velocity`] from the Jacobian at the flange at q (one
     /// the IK's check already computed).
     pub fn joint_velocity_from(&self, jac: &Jacobian, v: &Vec3, w: &Vec3) -> JointVec {

@@ -144,13 +144,16 @@ impl From<RawFailure> for IkError {
 
 /// An IK answer with what its own check computed at it: the flange pose
 /// and the Jacobian there (a path sample's joint speeds need them).
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Debug)]
 pub struct Tracked {
     pub q: JointVec,
     /// the flange in the base frame at `q`
     pub flange_in_base: Iso3,
     /// the geometric Jacobian at the flange at `q`
     pub jacobian: Jacobian,
+    /// its LU when it is square (six axes), which gave the singularity
+    /// check its determinant and solves for the joint speeds
+    pub square: Option<na::LU<Real, na::U6, na::U6>>,
 }
 
 /// The raw closed-form answers, one per configuration (angles not yet
@@ -330,8 +333,10 @@ impl IkSolver {
     /// and the Jacobian at the answer: a six-axis wrist arm in a known
     /// configuration computes that configuration's closed form alone (not
     /// all eight) and checks it and its singularity measure with one
-    /// FK-and-Jacobian pass. The answer and the errors are
-    /// [`IkSolver::solve_in`]'s, bit for bit.
+    /// FK-and-Jacobian pass, and its singularity test (the same bound) with
+    /// the determinant of the square Jacobian's LU, which then solves for the
+    /// joint speeds. The answer is [`IkSolver::solve_in`]'s bit for bit, and
+    /// so are the errors but within rounding of the singularity bound.
     pub fn solve_tracking(
         &self,
         chain: &Chain,
@@ -356,6 +361,7 @@ impl IkSolver {
                 q,
                 flange_in_base: flange,
                 jacobian,
+                square: None,
             });
         };
         if current.len() != chain.dof() {
@@ -373,22 +379,32 @@ impl IkSolver {
         let (flange, jacobian) = chain.flange_and_jacobian(&fitted);
         let (pe, ae, _) = pose_error_of(chain, &flange, flange_in_base);
         let tracked = if pe <= config.position_tolerance && ae <= config.angle_tolerance {
-            Tracked {
-                q: fitted,
-                flange_in_base: flange,
-                jacobian,
-            }
+            (fitted, flange, jacobian)
         } else {
             let q = polish(chain, flange_in_base, &fitted, config)?;
             let (flange, jacobian) = chain.flange_and_jacobian(&q);
-            Tracked {
-                q,
-                flange_in_base: flange,
-                jacobian,
-            }
+            (q, flange, jacobian)
         };
-        singular(&tracked.jacobian)?;
-        Ok(tracked)
+        let (q, flange, jacobian) = tracked;
+        // six revolute axes: one LU of the square Jacobian for the
+        // singularity bound here and the joint speeds after
+        let lu = jacobian.fixed_view::<6, 6>(0, 0).into_owned().lu();
+        if let Some(measure) = chain.singularity_below_square(
+            &jacobian,
+            lu.determinant(),
+            config.singularity_threshold,
+        ) {
+            return Err(IkError::Singular {
+                measure,
+                threshold: config.singularity_threshold,
+            });
+        }
+        Ok(Tracked {
+            q,
+            flange_in_base: flange,
+            jacobian,
+            square: Some(lu),
+        })
     }
 
     /// [`IkSolver::solve_in`] without its singularity check.

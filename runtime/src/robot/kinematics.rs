@@ -198,6 +198,34 @@ impl Chain {
         self.singularity_below_of(&self.jacobian(q), threshold)
     }
 
+    /// [`Chain::singularity_below`] of a chain of six revolute joints from
+    /// its Jacobian at the flange and that Jacobian's determinant (from an
+    /// LU the caller solves with as well): the scaled Jacobian is square,
+    /// so det G = det(S)² with det S = det J / reach³, and the
+    /// singular values are only computed when the bound does not clear the
+    /// threshold.
+    pub fn singularity_below_square(
+        &self,
+        jac: &Jacobian,
+        det: Real,
+        threshold: Real,
+    ) -> Option<Real> {
+        let l = self.reach;
+        let det_s = det / (l * l * l);
+        let mut frob2 = 0.0;
+        for c in 0..6 {
+            for r in 0..6 {
+                let x = if r < 3 { jac[(r, c)] / l } else { jac[(r, c)] };
+                frob2 += x * x;
+            }
+        }
+        if frob2 > 0.0 && det_s * det_s / frob2.powi(6) >= threshold * threshold {
+            return None;
+        }
+        let m = self.singularity_measure_of(jac);
+        (m < threshold).then_some(m)
+    }
+
     /// [`Chain::singularity_below`] from the Jacobian at the flange (one
     /// already computed for something else).
     pub fn singularity_below_of(&self, jac: &Jacobian, threshold: Real) -> Option<Real> {

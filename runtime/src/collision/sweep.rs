@@ -68,6 +68,19 @@ impl World {
         q_end: &[Real],
         rule: &dyn Fn(SolidId, SolidId) -> Option<Real>,
     ) -> Sweep {
+        self.sweep_with_bodies(robot, q_end, None, rule)
+    }
+
+    /// [`World::sweep_with`] given the body frames at `q_end` (base frame,
+    /// `Chain::body_poses`) when the caller has them: the robot is placed
+    /// there by them, without its own FK, when the step is free.
+    pub fn sweep_with_bodies(
+        &mut self,
+        robot: usize,
+        q_end: &[Real],
+        bodies_end: Option<&[Iso3; MAX_JOINTS + 1]>,
+        rule: &dyn Fn(SolidId, SolidId) -> Option<Real>,
+    ) -> Sweep {
         let n = q_end.len().min(MAX_JOINTS);
         let mut q0 = [0.0; MAX_JOINTS];
         let mut dq = [0.0; MAX_JOINTS];
@@ -125,7 +138,10 @@ impl World {
                 let q: Vec<Real> = (0..n).map(|j| q0[j] + h.s * dq[j]).collect();
                 self.place(robot, &q);
             }
-            None => self.place(robot, q_end),
+            None => match bodies_end {
+                Some(bodies) => self.place_bodies(robot, q_end, *bodies),
+                None => self.place(robot, q_end),
+            },
         }
         out
     }

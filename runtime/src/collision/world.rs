@@ -189,8 +189,15 @@ impl World {
 
     /// Places robot `robot`'s solids at joints `q` [rad | mm].
     pub fn place(&mut self, robot: usize, q: &[Real]) {
+        let bodies = self.robots[robot].chain.body_poses(q);
+        self.place_bodies(robot, q, bodies);
+    }
+
+    /// [`World::place`] with the chain's body frames at `q` in its base
+    /// frame already computed (`Chain::body_poses`, base first): a caller
+    /// that has them (a path sample's FK) shares them.
+    pub fn place_bodies(&mut self, robot: usize, q: &[Real], mut bodies: [Iso3; MAX_JOINTS + 1]) {
         let r = &mut self.robots[robot];
-        let mut bodies = r.chain.body_poses(q);
         // each body in STATION once (a body may carry several solids)
         for b in bodies.iter_mut().take(r.chain.bodies.len()) {
             *b = r.base_in_station * *b;

@@ -11,7 +11,7 @@ use crate::collision::{
     Carrier, Clearance, ClearanceTracker, FingerGeometry, FingerMove, SolidId, World,
     CONTACT_TOLERANCE,
 };
-use crate::math::Real;
+use crate::math::{Iso3, Real};
 use crate::robot::MAX_JOINTS;
 
 use super::{Executive, MotionError};
@@ -310,10 +310,13 @@ impl Executive {
     /// from `t0` to `t1` [s] of the motion of `line` (report record
     /// `record`). An unexpected contact in error mode leaves the robot at
     /// the contact's joints and returns the error and the contact time.
+    /// `bodies_new`: the chain's body frames at `q_new` when the caller has
+    /// them (a path sample's), so that the world computes no FK of its own.
     pub(super) fn collide(
         &mut self,
         robot: usize,
         q_new: &[Real],
+        bodies_new: Option<&[Iso3; MAX_JOINTS + 1]>,
         (t0, t1): (Real, Real),
         line: u32,
         record: usize,
@@ -359,7 +362,9 @@ impl Executive {
                     Some(0.0)
                 }
             };
-            let sweep = c.world.sweep_with(robot, q_new, &rule);
+            // the body frames at q_new (a path sample's own FK) place the
+            // robot there when the step is free
+            let sweep = c.world.sweep_with_bodies(robot, q_new, bodies_new, &rule);
             let Some(hit) = sweep.hit else {
                 break;
             };

@@ -70,6 +70,9 @@ pub struct PathSample {
     pub cached: Option<SampleCache>,
 }
 
+/// The chain's body frames in its base frame, base first.
+pub type Bodies = [Iso3; MAX_JOINTS + 1];
+
 /// ROBOT(i) and the joint torques of a path sample, kept from planning so
 /// that playing the sample computes neither again (bit for bit the values
 /// the motion task would compute: the same functions of the same inputs).
@@ -77,6 +80,9 @@ pub struct PathSample {
 pub struct SampleCache {
     /// ROBOT(i) in STATION
     pub pose: Iso3,
+    /// the chain's body frames in its base frame, base first (for the
+    /// collision world)
+    pub bodies: Bodies,
     /// [N·mm | N]; `None` until the path is checked
     pub tau: Option<JointVec>,
 }
@@ -319,7 +325,7 @@ impl Executive {
                 }
             }
             let rest = i + 1 == last && p.v.norm() == 0.0 && p.w.norm() == 0.0;
-            let (q, qd, pose) =
+            let (q, qd, (pose, bodies)) =
                 self.solve_point_posed(frame, p, &prev_q, wanted, (sample, t), rest)?;
             let dt = t - prev_t;
             let mut qdd = qd;
@@ -347,7 +353,11 @@ impl Executive {
                 q,
                 qd,
                 qdd,
-                cached: Some(SampleCache { pose, tau: None }),
+                cached: Some(SampleCache {
+                    pose,
+                    bodies,
+                    tau: None,
+                }),
             });
             (prev_q, prev_qd, prev_t) = (q, qd, t);
         }
@@ -380,10 +390,11 @@ impl Executive {
         Ok((q, qd))
     }
 
-    /// [`solve_point`](Self::solve_point) with ROBOT(i) in STATION at the
-    /// joints found (from the IK's own FK pass: one pass over the joints
-    /// gives the pose that checks the answer, the Jacobian of the
-    /// singularity measure and of the joint speeds, and the sample's pose).
+    /// [`solve_point`](Self::solve_point) with ROBOT(i) in STATION and the
+    /// chain's body frames at the joints found (from the IK's own FK pass:
+    /// one pass over the joints gives the pose that checks the answer, the
+    /// Jacobian of the singularity measure and of the joint speeds, the
+    /// sample's pose and the bodies the collision world places).
     pub(super) fn solve_point_posed(
         &self,
         frame: &MovedFrame,
@@ -392,7 +403,7 @@ impl Executive {
         wanted: Option<crate::robot::ik::Configuration>,
         (sample, t): (usize, Real),
         rest: bool,
-    ) -> Result<(JointVec, JointVec, Iso3), MotionError> {
+    ) -> Result<(JointVec, JointVec, (Iso3, Bodies)), MotionError> {
         let robot = frame.robot;
         let rs = &self.robots[robot];
         let rid = robot as u32 + 1;
@@ -431,11 +442,16 @@ impl Executive {
         }
         // the IK's FK pass is at its own answer: a joint turned back by
         // whole turns moves it by rounding, so that one is computed again
-        let (flange, jac, square) = if q == tracked.q {
-            (tracked.flange_in_base, tracked.jacobian, tracked.square)
+        let (bodies, flange, jac, square) = if q == tracked.q {
+            (
+                tracked.bodies,
+                tracked.flange_in_base,
+                tracked.jacobian,
+                tracked.square,
+            )
         } else {
-            let (flange, jac) = rs.arm.chain.flange_and_jacobian(&q);
-            (flange, jac, None)
+            let (bodies, flange, jac) = rs.arm.chain.bodies_flange_and_jacobian(&q);
+            (bodies, flange, jac, None)
         };
         let pose = rs.arm.base_in_station * flange * rs.arm.tool_in_flange;
         // CP moves with the frame: v_cp = v + ω × (cp − origin)
@@ -446,7 +462,7 @@ impl Executive {
             (false, Some(lu)) => rs.arm.joint_velocity_lu(lu, &jac, &v_cp, &p.w),
             (false, None) => rs.arm.joint_velocity_from(&jac, &v_cp, &p.w),
         };
-        Ok((q, qd, pose))
+        Ok((q, qd, (pose, bodies)))
     }
 
     /// Why the inverse changer n°2 found no joints at a sample: a joint

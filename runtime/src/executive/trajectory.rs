@@ -101,7 +101,10 @@ impl Executive {
         for (q, s) in q_new.iter_mut().zip(&states[..n]) {
             *q = s.pos;
         }
-        if let Err((e, at)) = self.collide(robot, &q_new[..n], (m.t_prev, t), m.line, m.record) {
+        let bodies = cached.as_ref().map(|c| &c.bodies);
+        if let Err((e, at)) =
+            self.collide(robot, &q_new[..n], bodies, (m.t_prev, t), m.line, m.record)
+        {
             // the robot stops where the contact begins
             m.t_prev = at;
             self.robots[robot].task.motion = Some(m);

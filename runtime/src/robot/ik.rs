@@ -149,6 +149,8 @@ pub struct Tracked {
     pub q: JointVec,
     /// the flange in the base frame at `q`
     pub flange_in_base: Iso3,
+    /// every body frame in the base frame at `q`, base first
+    pub bodies: [Iso3; MAX_JOINTS + 1],
     /// the geometric Jacobian at the flange at `q`
     pub jacobian: Jacobian,
     /// its LU when it is square (six axes), which gave the singularity
@@ -355,10 +357,11 @@ impl IkSolver {
             };
         let (Family::Wrist6(wr), Some(c)) = (&self.family, wanted) else {
             let q = self.solve_unchecked(chain, flange_in_base, current, wanted, config)?;
-            let (flange, jacobian) = chain.flange_and_jacobian(&q);
+            let (bodies, flange, jacobian) = chain.bodies_flange_and_jacobian(&q);
             singular(&jacobian)?;
             return Ok(Tracked {
                 q,
+                bodies,
                 flange_in_base: flange,
                 jacobian,
                 square: None,
@@ -376,16 +379,16 @@ impl IkSolver {
             .map_err(IkError::from)?;
         let fitted = fit_to_limits(chain, &raw, current, config)?;
         // polish's own test, on the pose of the FK-and-Jacobian pass
-        let (flange, jacobian) = chain.flange_and_jacobian(&fitted);
+        let (bodies, flange, jacobian) = chain.bodies_flange_and_jacobian(&fitted);
         let (pe, ae, _) = pose_error_of(chain, &flange, flange_in_base);
         let tracked = if pe <= config.position_tolerance && ae <= config.angle_tolerance {
-            (fitted, flange, jacobian)
+            (fitted, bodies, flange, jacobian)
         } else {
             let q = polish(chain, flange_in_base, &fitted, config)?;
-            let (flange, jacobian) = chain.flange_and_jacobian(&q);
-            (q, flange, jacobian)
+            let (bodies, flange, jacobian) = chain.bodies_flange_and_jacobian(&q);
+            (q, bodies, flange, jacobian)
         };
-        let (q, flange, jacobian) = tracked;
+        let (q, bodies, flange, jacobian) = tracked;
         // six revolute axes: one LU of the square Jacobian for the
         // singularity bound here and the joint speeds after
         let lu = jacobian.fixed_view::<6, 6>(0, 0).into_owned().lu();
@@ -401,6 +404,7 @@ impl IkSolver {
         }
         Ok(Tracked {
             q,
+            bodies,
             flange_in_base: flange,
             jacobian,
             square: Some(lu),

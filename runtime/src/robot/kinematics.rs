@@ -115,13 +115,41 @@ impl Chain {
         self.flange_and_jacobian_at(q, &Vec3::zeros())
     }
 
+    /// [`Chain::flange_and_jacobian`] with every body frame in the base
+    /// frame, base first (bit for bit [`Chain::body_poses`]), from the same
+    /// pass: a path sample's pose for the collision world.
+    #[inline]
+    pub fn bodies_flange_and_jacobian(
+        &self,
+        q: &[Real],
+    ) -> ([Iso3; MAX_JOINTS + 1], Iso3, Jacobian) {
+        let mut bodies = [Iso3::identity(); MAX_JOINTS + 1];
+        let (flange, jac) = self.pass(q, &Vec3::zeros(), Some(&mut bodies));
+        (bodies, flange, jac)
+    }
+
     fn flange_and_jacobian_at(&self, q: &[Real], point_in_flange: &Vec3) -> (Iso3, Jacobian) {
+        self.pass(q, point_in_flange, None)
+    }
+
+    /// One pass over the joints: the flange, the Jacobian at
+    /// `point_in_flange` and, when asked, the body frames.
+    #[inline]
+    fn pass(
+        &self,
+        q: &[Real],
+        point_in_flange: &Vec3,
+        mut bodies: Option<&mut [Iso3; MAX_JOINTS + 1]>,
+    ) -> (Iso3, Jacobian) {
         let mut frames = [Iso3::identity(); MAX_JOINTS];
         let mut t = Iso3::identity();
         for (i, (j, &qi)) in self.joints.iter().zip(q).enumerate() {
             // The joint frame (where the axis lives) before its own motion.
             frames[i] = t * j.origin;
             t *= j.child_in_parent(qi);
+            if let Some(b) = bodies.as_deref_mut() {
+                b[i + 1] = t;
+            }
         }
         let flange = t * self.flange_in_body;
         let point = flange.transform_point(&na::Point3::from(*point_in_flange));

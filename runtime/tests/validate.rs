@@ -112,8 +112,9 @@ fn every_program_passes_or_fails_for_its_reason_at_its_line() {
     );
     let summary = lines.last().unwrap();
     assert!(
-        summary
-            .starts_with("14 runs: 4 passed, 10 failed (compile 2, runtime 2, collision 2, deadlock 2, time 2)"),
+        summary.starts_with(
+            "14 runs: 4 passed, 10 failed (compile 2, runtime 2, collision 2, deadlock 2, time 2)"
+        ),
         "{summary}"
     );
     // the groups of the report agree
@@ -433,24 +434,53 @@ fn a_run_of_the_batch_is_the_run_of_lm_run_with_its_seed() {
         "runtime/tests/fixtures/sensors/vision.toml",
     );
     let out = lm(
-        &["validate", prog, "--cell", cell, "--seeds", "4", "--json", json.to_str().unwrap()],
+        &[
+            "validate",
+            prog,
+            "--cell",
+            cell,
+            "--seeds",
+            "4",
+            "--json",
+            json.to_str().unwrap(),
+        ],
         &root(),
     );
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stdout));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stdout)
+    );
     let runs = json_of(&json)["runs"].as_array().unwrap().clone();
     let mut durations = Vec::new();
     for r in &runs {
         let seed = r["seed"].as_u64().unwrap().to_string();
         let report = dir.path().join(format!("run{seed}.json"));
         let one = lm(
-            &["run", prog, "--cell", cell, "--seed", &seed, "--report", report.to_str().unwrap()],
+            &[
+                "run",
+                prog,
+                "--cell",
+                cell,
+                "--seed",
+                &seed,
+                "--report",
+                report.to_str().unwrap(),
+            ],
             &root(),
         );
-        assert!(one.status.success(), "{}", String::from_utf8_lossy(&one.stderr));
+        assert!(
+            one.status.success(),
+            "{}",
+            String::from_utf8_lossy(&one.stderr)
+        );
         let d = json_of(&report)["duration_s"].as_f64().unwrap();
         assert_eq!(r["duration_s"].as_f64().unwrap(), d, "seed {seed}");
         durations.push(d);
     }
     durations.dedup();
-    assert!(durations.len() > 1, "the seeds drew the same noise: {durations:?}");
+    assert!(
+        durations.len() > 1,
+        "the seeds drew the same noise: {durations:?}"
+    );
 }

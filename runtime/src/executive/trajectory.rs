@@ -90,7 +90,10 @@ impl Executive {
         let tp = if finished { duration } else { t - m.origin };
         let mut states = [State::default(); MAX_JOINTS];
         m.plan.sample_into(tp, &mut states[..n]);
-        if let Err(e) = self.check_sample(robot, &states[..n], m.line) {
+        // a checked path sample played at its own time: its pose and
+        // torques as planning computed them
+        let cached = m.plan.cached_at(tp);
+        if let Err(e) = self.check_sample(robot, &states[..n], cached.and_then(|c| c.tau)) {
             self.robots[robot].task.motion = Some(m);
             return Err(e);
         }
@@ -98,7 +101,10 @@ impl Executive {
         for (q, s) in q_new.iter_mut().zip(&states[..n]) {
             *q = s.pos;
         }
-        if let Err((e, at)) = self.collide(robot, &q_new[..n], (m.t_prev, t), m.line, m.record) {
+        let bodies = cached.as_ref().map(|c| &c.bodies);
+        if let Err((e, at)) =
+            self.collide(robot, &q_new[..n], bodies, (m.t_prev, t), m.line, m.record)
+        {
             // the robot stops where the contact begins
             m.t_prev = at;
             self.robots[robot].task.motion = Some(m);
@@ -128,7 +134,10 @@ impl Executive {
             }
         }
         let rs = &mut self.robots[robot];
-        let pose = rs.arm.robot_in_station(&rs.q);
+        let pose = match cached {
+            Some(c) => c.pose,
+            None => rs.arm.robot_in_station(&rs.q),
+        };
         rs.path_mm += (pose.translation.vector - m.prev_pose.translation.vector).norm();
         m.prev_pose = pose;
         m.t_prev = t;

@@ -102,14 +102,57 @@ impl Chain {
     /// Geometric Jacobian at the point `point_in_flange` [mm] (e.g. the
     /// tool centre) of the flange frame.
     pub fn jacobian_at(&self, q: &[Real], point_in_flange: &Vec3) -> Jacobian {
+        self.flange_and_jacobian_at(q, point_in_flange).1
+    }
+
+    /// The flange in the base frame and the geometric Jacobian at its
+    /// origin from one pass over the joints (a path sample needs both: the
+    /// pose to check the IK answer, the Jacobian for the singularity
+    /// measure and the joint speeds). Bit for bit what
+    /// [`Chain::flange_in_base`] and [`Chain::jacobian`] give.
+    #[inline]
+    pub fn flange_and_jacobian(&self, q: &[Real]) -> (Iso3, Jacobian) {
+        self.flange_and_jacobian_at(q, &Vec3::zeros())
+    }
+
+    /// [`Chain::flange_and_jacobian`] with every body frame in the base
+    /// frame, base first (bit for bit [`Chain::body_poses`]), from the same
+    /// pass: a path sample's pose for the collision world.
+    #[inline]
+    pub fn bodies_flange_and_jacobian(
+        &self,
+        q: &[Real],
+    ) -> ([Iso3; MAX_JOINTS + 1], Iso3, Jacobian) {
+        let mut bodies = [Iso3::identity(); MAX_JOINTS + 1];
+        let (flange, jac) = self.pass(q, &Vec3::zeros(), Some(&mut bodies));
+        (bodies, flange, jac)
+    }
+
+    fn flange_and_jacobian_at(&self, q: &[Real], point_in_flange: &Vec3) -> (Iso3, Jacobian) {
+        self.pass(q, point_in_flange, None)
+    }
+
+    /// One pass over the joints: the flange, the Jacobian at
+    /// `point_in_flange` and, when asked, the body frames.
+    #[inline]
+    fn pass(
+        &self,
+        q: &[Real],
+        point_in_flange: &Vec3,
+        mut bodies: Option<&mut [Iso3; MAX_JOINTS + 1]>,
+    ) -> (Iso3, Jacobian) {
         let mut frames = [Iso3::identity(); MAX_JOINTS];
         let mut t = Iso3::identity();
         for (i, (j, &qi)) in self.joints.iter().zip(q).enumerate() {
             // The joint frame (where the axis lives) before its own motion.
             frames[i] = t * j.origin;
             t *= j.child_in_parent(qi);
+            if let Some(b) = bodies.as_deref_mut() {
+                b[i + 1] = t;
+            }
         }
-        let point = (t * self.flange_in_body).transform_point(&na::Point3::from(*point_in_flange));
+        let flange = t * self.flange_in_body;
+        let point = flange.transform_point(&na::Point3::from(*point_in_flange));
         let mut jac = Jacobian::zeros();
         for (i, j) in self.joints.iter().enumerate() {
             let axis = frames[i].rotation * j.axis.into_inner();
@@ -124,7 +167,7 @@ impl Chain {
                 }
             }
         }
-        jac
+        (flange, jac)
     }
 
     /// The Jacobian made dimensionless: linear rows divided by
@@ -151,7 +194,12 @@ impl Chain {
     /// σ_min / σ_max of the scaled Jacobian at the flange, over its
     /// min(6, dof) largest singular values. 1 is isotropic, 0 singular.
     pub fn singularity_measure(&self, q: &[Real]) -> Real {
-        let s = self.scaled_jacobian(&self.jacobian(q));
+        self.singularity_measure_of(&self.jacobian(q))
+    }
+
+    /// [`Chain::singularity_measure`] from the Jacobian at the flange.
+    pub fn singularity_measure_of(&self, jac: &Jacobian) -> Real {
+        let s = self.scaled_jacobian(jac);
         let k = self.dof().min(6);
         if k == 0 {
             return 0.0;
@@ -175,7 +223,41 @@ impl Chain {
     /// measure² ≥ det G / ‖J‖_F^{2k}, so the singular values are only
     /// computed when that bound does not clear the threshold.
     pub fn singularity_below(&self, q: &[Real], threshold: Real) -> Option<Real> {
-        let s = self.scaled_jacobian(&self.jacobian(q));
+        self.singularity_below_of(&self.jacobian(q), threshold)
+    }
+
+    /// [`Chain::singularity_below`] of a chain of six revolute joints from
+    /// its Jacobian at the flange and that Jacobian's determinant (from an
+    /// LU the caller solves with as well): the scaled Jacobian is square,
+    /// so det G = det(S)² with det S = det J / reach³, and the
+    /// singular values are only computed when the bound does not clear the
+    /// threshold.
+    pub fn singularity_below_square(
+        &self,
+        jac: &Jacobian,
+        det: Real,
+        threshold: Real,
+    ) -> Option<Real> {
+        let l = self.reach;
+        let det_s = det / (l * l * l);
+        let mut frob2 = 0.0;
+        for c in 0..6 {
+            for r in 0..6 {
+                let x = if r < 3 { jac[(r, c)] / l } else { jac[(r, c)] };
+                frob2 += x * x;
+            }
+        }
+        if frob2 > 0.0 && det_s * det_s / frob2.powi(6) >= threshold * threshold {
+            return None;
+        }
+        let m = self.singularity_measure_of(jac);
+        (m < threshold).then_some(m)
+    }
+
+    /// [`Chain::singularity_below`] from the Jacobian at the flange (one
+    /// already computed for something else).
+    pub fn singularity_below_of(&self, jac: &Jacobian, threshold: Real) -> Option<Real> {
+        let s = self.scaled_jacobian(jac);
         let n = self.dof();
         let k = n.min(6);
         if k > 0 {
@@ -191,7 +273,7 @@ impl Chain {
                 return None;
             }
         }
-        let m = self.singularity_measure(q);
+        let m = self.singularity_measure_of(jac);
         (m < threshold).then_some(m)
     }
 }

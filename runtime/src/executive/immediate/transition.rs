@@ -266,6 +266,9 @@ impl Executive {
                     q: sq,
                     qd: sqd,
                     qdd,
+                    // a joint blend's samples are checked and played from
+                    // their joints (nothing kept from planning)
+                    cached: None,
                 });
                 (prev_qd, prev_t) = (sqd, t);
             }

@@ -293,28 +293,34 @@ fn finish(
     } else {
         ExitCode::SUCCESS
     };
-    let writes: [(&Option<PathBuf>, &str, Box<dyn Fn() -> String>); 3] = [
-        (&out.json, "JSON report", Box::new(|| report.to_json())),
-        (
-            &out.junit,
-            "JUnit report",
-            Box::new(|| validate::junit::junit(report)),
-        ),
-        (
-            &out.html,
-            "HTML report",
-            Box::new(|| validate::html::html(report, plots)),
-        ),
+    let wrote = [
+        write_report(&out.json, "JSON report", || report.to_json()),
+        write_report(&out.junit, "JUnit report", || {
+            validate::junit::junit(report)
+        }),
+        write_report(&out.html, "HTML report", || {
+            validate::html::html(report, plots)
+        }),
     ];
-    for (path, what, text) in writes {
-        if let Some(p) = path {
-            if let Err(e) = write_output(p, text().as_bytes()) {
-                eprintln!("{}: error: cannot write the {what}: {e}", p.display());
-                code = ExitCode::from(1);
-            }
-        }
+    if wrote.contains(&false) {
+        code = ExitCode::from(1);
     }
     code
+}
+
+/// Writes one report where `path` asks; false when it could not be written
+/// (said on stderr).
+fn write_report(path: &Option<PathBuf>, what: &str, text: impl FnOnce() -> String) -> bool {
+    let Some(p) = path else {
+        return true;
+    };
+    match write_output(p, text().as_bytes()) {
+        Ok(()) => true,
+        Err(e) => {
+            eprintln!("{}: error: cannot write the {what}: {e}", p.display());
+            false
+        }
+    }
 }
 
 /// `FILE  CELL  passed P/N  clearance C mm  cycle MIN/MEDIAN/MAX s  first failure`
@@ -481,7 +487,7 @@ impl Progress {
             }
             None => {
                 let step = self.total.div_ceil(10).max(1);
-                if done % step == 0 || done == self.total {
+                if done.is_multiple_of(step) || done == self.total {
                     eprintln!("validate: {done}/{} runs, {failed} failed", self.total);
                 }
             }

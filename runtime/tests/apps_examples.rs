@@ -1,0 +1,132 @@
+//! The thesis' applications end to end (#19): `examples/utilitaire` taught
+//! with its jog script writes a program RESTIT that `lm run` compiles and
+//! that replays the taught poses to 1e-3 mm.
+
+use lm::math::{trsf, Iso3, Vec3};
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn example(name: &str) -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../examples")
+        .join(name)
+}
+
+/// `lm run PROGRAM --cell CELL --trace TRACE [--files DIR]`; the trace's text.
+fn run(program: &Path, cell: &Path, files: Option<&Path>, trace: &Path) -> String {
+    let mut cmd = Command::new(env!("CARGO_BIN_EXE_lm"));
+    cmd.arg("run").arg(program).arg("--cell").arg(cell);
+    cmd.arg("--trace").arg(trace);
+    if let Some(dir) = files {
+        cmd.arg("--files").arg(dir);
+    }
+    let out = cmd.output().expect("run lm");
+    assert!(
+        out.status.success(),
+        "{}: {}",
+        program.display(),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    std::fs::read_to_string(trace).expect("the trace")
+}
+
+/// One trace row: its line, its segment and the pose of ROBOT(1) in STATION.
+struct Row {
+    line: u32,
+    segment: u32,
+    pose: Iso3,
+}
+
+fn rows(trace: &str) -> Vec<Row> {
+    let mut lines = trace.lines();
+    let header: Vec<&str> = lines.next().expect("a header").split(',').collect();
+    let col = |n: &str| header.iter().position(|h| *h == n).expect("a trace column");
+    let (line, segment, x) = (col("line"), col("segment"), col("x"));
+    lines
+        .map(|l| {
+            let f: Vec<&str> = l.split(',').collect();
+            let v: Vec<f64> = f[x..x + 6].iter().map(|s| s.parse().unwrap()).collect();
+            Row {
+                line: f[line].parse().unwrap(),
+                segment: f[segment].parse().unwrap(),
+                pose: trsf(v[0], v[1], v[2], v[3], v[4], v[5]),
+            }
+        })
+        .collect()
+}
+
+/// The last row of each run of rows with the same key, in order.
+fn ends<K: PartialEq>(rows: &[Row], key: impl Fn(&Row) -> K) -> Vec<&Row> {
+    let mut out: Vec<&Row> = Vec::new();
+    for (i, r) in rows.iter().enumerate() {
+        if rows.get(i + 1).map_or(true, |n| key(n) != key(r)) {
+            out.push(r);
+        }
+    }
+    out
+}
+
+/// The largest distance [mm] between the images of the origin and of the
+/// points 100 mm along each axis under `a` and `b`: position and
+/// orientation at a tool's scale, whatever the angles' representation.
+fn pose_gap(a: &Iso3, b: &Iso3) -> f64 {
+    [[0., 0., 0.], [100., 0., 0.], [0., 100., 0.], [0., 0., 100.]]
+        .iter()
+        .map(|p| {
+            let p = Vec3::new(p[0], p[1], p[2]);
+            let image = |t: &Iso3| t.rotation * p + t.translation.vector;
+            (image(a) - image(b)).norm()
+        })
+        .fold(0.0, f64::max)
+}
+
+#[test]
+fn utilitaire_writes_a_restit_that_replays_the_taught_poses() {
+    let dir = example("utilitaire");
+    let cell = dir.join("cell.toml");
+    let tmp = tempfile::tempdir().expect("a temporary folder");
+    let taught = rows(&run(
+        &dir.join("main.lm"),
+        &cell,
+        Some(tmp.path()),
+        &tmp.path().join("teach.csv"),
+    ));
+    // The jog script's sessions: how many moves before each RENDRE. A
+    // session's taught pose is where its last move ends; the last session
+    // moves nothing and ends the teaching.
+    let script = std::fs::read_to_string(dir.join("jog.txt")).expect("jog.txt");
+    let mut sessions = vec![0usize];
+    for l in script.lines().map(str::trim) {
+        match l {
+            "" => {}
+            l if l.starts_with('#') => {}
+            "RENDRE" => sessions.push(0),
+            _ => *sessions.last_mut().unwrap() += 1,
+        }
+    }
+    sessions.pop(); // after the last RENDRE
+    assert_eq!(sessions.pop(), Some(0), "the script ends with an empty session");
+    let motions = ends(&taught, |r| r.segment);
+    let mut done = 0;
+    let want: Vec<&Iso3> = sessions
+        .iter()
+        .map(|n| {
+            done += n;
+            &motions[done - 1].pose
+        })
+        .collect();
+    assert_eq!(done, motions.len(), "one trace segment per jog move");
+
+    let restit = tmp.path().join("prog");
+    let text = std::fs::read_to_string(&restit).expect("the file prog");
+    assert!(text.starts_with("PROGRAMME RESTIT;\nDEBUT\n"), "{text}");
+    assert!(text.trim_end().ends_with("FIN;"), "{text}");
+    let replayed = rows(&run(&restit, &cell, None, &tmp.path().join("replay.csv")));
+    let got: Vec<&Row> = ends(&replayed, |r| r.line);
+    assert_eq!(got.len(), want.len(), "one motion per taught pose:\n{text}");
+    for (k, (g, w)) in got.iter().zip(&want).enumerate() {
+        assert_eq!(g.line, 3 + k as u32, "RESTIT's motion {k} at its line");
+        let gap = pose_gap(&g.pose, w);
+        assert!(gap <= 1e-3, "taught pose {}: replayed {gap} mm away", k + 1);
+    }
+}

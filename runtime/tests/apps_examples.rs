@@ -59,7 +59,7 @@ fn rows(trace: &str) -> Vec<Row> {
 fn ends<K: PartialEq>(rows: &[Row], key: impl Fn(&Row) -> K) -> Vec<&Row> {
     let mut out: Vec<&Row> = Vec::new();
     for (i, r) in rows.iter().enumerate() {
-        if rows.get(i + 1).map_or(true, |n| key(n) != key(r)) {
+        if rows.get(i + 1).is_none_or(|n| key(n) != key(r)) {
             out.push(r);
         }
     }
@@ -105,7 +105,11 @@ fn utilitaire_writes_a_restit_that_replays_the_taught_poses() {
         }
     }
     sessions.pop(); // after the last RENDRE
-    assert_eq!(sessions.pop(), Some(0), "the script ends with an empty session");
+    assert_eq!(
+        sessions.pop(),
+        Some(0),
+        "the script ends with an empty session"
+    );
     let motions = ends(&taught, |r| r.segment);
     let mut done = 0;
     let want: Vec<&Iso3> = sessions

@@ -134,3 +134,58 @@ fn utilitaire_writes_a_restit_that_replays_the_taught_poses() {
         assert!(gap <= 1e-3, "taught pose {}: replayed {gap} mm away", k + 1);
     }
 }
+
+/// `examples/demo_palettisation` fills its pallet on seeds 1 to 20: each
+/// part of pallet 1, taken at LGN, COL, ends on pallet 2 at
+/// `PALETTE_2 * TRANSLAT(-VX, 70 LGN) * TRANSLAT(VY, 70 COL)` (the taught
+/// grasp frame's place: 20 mm under the grasp, the part's frame on its
+/// bottom face), to 1 mm, upright to 0.01 rad, and nothing holds it.
+#[test]
+fn demo_palettisation_fills_its_pallet_on_seeds_1_to_20() {
+    let dir = example("demo_palettisation");
+    let tmp = tempfile::tempdir().expect("a temporary folder");
+    for seed in 1..=20 {
+        let report = tmp.path().join(format!("r{seed}.json"));
+        let out = Command::new(env!("CARGO_BIN_EXE_lm"))
+            .arg("run")
+            .arg(dir.join("main.lm"))
+            .arg("--cell")
+            .arg(dir.join("cell.toml"))
+            .arg("--seed")
+            .arg(seed.to_string())
+            .arg("--report")
+            .arg(&report)
+            .output()
+            .expect("run lm");
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert!(out.status.success(), "seed {seed}: {stderr}");
+        assert_eq!(String::from_utf8_lossy(&out.stdout), "CYCLE TERMINE\n");
+        let text = std::fs::read_to_string(&report).expect("the report");
+        let json: serde_json::Value = serde_json::from_str(&text).expect("JSON");
+        let objects = json["objects"].as_array().expect("the objects");
+        for col in 0..5 {
+            for lgn in 0..4 {
+                let name = format!("piece_{:02}", col * 4 + lgn + 1);
+                let o = objects
+                    .iter()
+                    .find(|o| o["name"] == name.as_str())
+                    .unwrap_or_else(|| panic!("{name} in the report"));
+                assert!(o["held_by"].is_null(), "seed {seed}: {name} still held");
+                let p: Vec<f64> = (0..6).map(|i| o["pose"][i].as_f64().unwrap()).collect();
+                let place = [450.0 + 70.0 * lgn as f64, 20.0 + 70.0 * col as f64, 200.0];
+                let gap = (0..3)
+                    .map(|i| (p[i] - place[i]).powi(2))
+                    .sum::<f64>()
+                    .sqrt();
+                assert!(
+                    gap <= 1.0,
+                    "seed {seed}: {name} at {p:?}, {gap} mm from {place:?}"
+                );
+                assert!(
+                    p[3..].iter().all(|a| a.abs() <= 0.01),
+                    "seed {seed}: {name} tilted: {p:?}"
+                );
+            }
+        }
+    }
+}

@@ -23,6 +23,7 @@ pub mod path;
 pub mod plot;
 pub mod profile;
 pub mod render;
+pub mod replay;
 pub mod robot;
 pub mod syntax;
 pub mod traj;

@@ -79,6 +79,21 @@ pub struct Contacts {
     expected: Vec<(SolidId, SolidId)>,
     /// the cell's fixtures (`[[object]] fixture = true`): never grasped
     fixtures: Vec<SolidId>,
+    /// every grasp and release of the run, in order (the replay moves the
+    /// objects with them; a few dozen bytes each)
+    pub holds: Vec<HoldChange>,
+    /// the end of the last step swept [s]: when a grasp or release happens
+    pub(super) now: Real,
+}
+
+/// A solid taken or let go at `t` [s]: from then on it is carried by
+/// `carrier` at `solid_in_carrier` (a body frame of a robot, or STATION).
+#[derive(Clone, Debug)]
+pub struct HoldChange {
+    pub t: Real,
+    pub solid: SolidId,
+    pub carrier: crate::collision::Carrier,
+    pub solid_in_carrier: Iso3,
 }
 
 impl Contacts {
@@ -273,6 +288,7 @@ impl Contacts {
             return;
         }
         self.world.hold(robot, id);
+        self.log_hold(id);
         for &(a, b) in self.world.pairs_of(robot) {
             if (a == id || b == id) && self.world.distance(a, b) <= CONTACT_TOLERANCE {
                 self.touching.push((a, b));
@@ -287,12 +303,23 @@ impl Contacts {
             return;
         };
         self.world.release(id);
+        self.log_hold(id);
         self.touching.retain(|&(a, b)| a != id && b != id);
         for &(a, b) in self.world.pairs_of(robot) {
             if (a == id || b == id) && self.world.distance(a, b) <= CONTACT_TOLERANCE {
                 self.touching.push((a, b));
             }
         }
+    }
+
+    fn log_hold(&mut self, id: SolidId) {
+        let s = &self.world.solids[id];
+        self.holds.push(HoldChange {
+            t: self.now,
+            solid: id,
+            carrier: s.carrier,
+            solid_in_carrier: s.shape_in_carrier,
+        });
     }
 
     /// Records an unexpected contact of `line` at `t` [s] (the report's
@@ -336,6 +363,7 @@ impl Executive {
         record: usize,
     ) -> Result<(), (MotionError, Real)> {
         let c = &mut self.contacts;
+        c.now = t1;
         if robot >= c.world.robots.len() {
             return Ok(());
         }

@@ -58,8 +58,9 @@ pub struct RunArgs {
     /// draw the joints, their speeds and the path of each robot (SVG)
     #[arg(long, value_name = "P.svg")]
     plot: Option<PathBuf>,
-    /// write a 3D replay of the run (one HTML file; not available in this
-    /// build)
+    /// write a 3D replay of the run: one self-contained HTML file (the
+    /// cell and the robots' motion, the TCP path, the collisions; play,
+    /// pause, speed, time slider; no network)
     #[arg(long, value_name = "R.html")]
     replay: Option<PathBuf>,
     /// how the operator steps the run (MODFON): straight through (auto),
@@ -95,15 +96,6 @@ pub struct RunArgs {
     /// let the program open files anywhere
     #[arg(long)]
     allow_any_path: bool,
-}
-
-/// Options that need the cell and the motion executive.
-fn unavailable(a: &RunArgs) -> Option<&'static str> {
-    if a.replay.is_some() {
-        Some("--replay")
-    } else {
-        None
-    }
 }
 
 /// Writes a report (serde_json: a non-finite number is `null`, never
@@ -180,6 +172,8 @@ fn stop_time(e: &RuntimeError, exec: &Executive) -> f64 {
 struct RunTrace {
     csv: Option<TraceCsv<BufWriter<File>>>,
     plot: Option<Thinned>,
+    /// the replay's rows
+    replay: Option<Thinned>,
     /// `--realtime`: each row waits for the wall clock
     pace: Option<Pacer>,
 }
@@ -194,6 +188,9 @@ impl TraceSink for RunTrace {
             (Some(c), None) => c.row(row),
             (None, Some(p)) => p.row(row),
             (None, None) => {}
+        }
+        if let Some(r) = &mut self.replay {
+            r.row(row);
         }
     }
 }
@@ -471,10 +468,6 @@ fn render_runtime(e: &RuntimeError) -> String {
 }
 
 pub fn run(args: RunArgs) -> ExitCode {
-    if let Some(opt) = unavailable(&args) {
-        eprintln!("error: {opt} is not implemented yet");
-        return ExitCode::from(1);
-    }
     // NaN is refused too
     if args.max_time.is_nan() || args.max_time <= 0.0 {
         eprintln!("error: --max-time must be a positive number of seconds");
@@ -542,6 +535,7 @@ pub fn run(args: RunArgs) -> ExitCode {
         ("trace", &args.trace),
         ("report", &args.report),
         ("plot", &args.plot),
+        ("replay", &args.replay),
     ] {
         if let Some(out) = out {
             if let Err(m) = check_output(out, &args.files) {
@@ -643,10 +637,18 @@ pub fn run(args: RunArgs) -> ExitCode {
     if args.plot.is_some() {
         lock(&run_trace).plot = Some(Thinned::new(PLOT_ROWS));
     }
+    // the world as the run starts: the replay's first frame
+    let replay_start = args
+        .replay
+        .as_ref()
+        .map(|_| lm::replay::Start::of(&exec.contacts.world));
+    if args.replay.is_some() {
+        lock(&run_trace).replay = Some(Thinned::new(lm::replay::REPLAY_ROWS));
+    }
     if args.realtime {
         lock(&run_trace).pace = Some(Pacer::new(args.speed.unwrap_or(1.0)));
     }
-    if args.trace.is_some() || args.plot.is_some() || args.realtime {
+    if args.trace.is_some() || args.plot.is_some() || args.replay.is_some() || args.realtime {
         exec.trace_sink = Some(Box::new(Arc::clone(&run_trace)));
     }
     if let Some(keys) = keys {
@@ -732,7 +734,9 @@ pub fn run(args: RunArgs) -> ExitCode {
         }
     }
     drop(exec.trace_sink.take());
-    let RunTrace { csv, plot, .. } = std::mem::take(&mut *lock(&run_trace));
+    let RunTrace {
+        csv, plot, replay, ..
+    } = std::mem::take(&mut *lock(&run_trace));
     if let (Some(t), Some(csv)) = (&args.trace, csv) {
         if let Err(e) = csv.finish() {
             eprintln!("{}: error: cannot write the trace: {e}", t.display());
@@ -746,6 +750,20 @@ pub fn run(args: RunArgs) -> ExitCode {
                 }
             }
             Err(e) => eprintln!("{}: error: {e}", p.display()),
+        }
+    }
+    // a run that failed or was stopped: its replay up to there
+    if let (Some(p), Some(rows), Some(start)) = (&args.replay, replay, &replay_start) {
+        let scene = lm::replay::scene(
+            &cell,
+            &exec,
+            start,
+            &rows.into_rows(),
+            &lm::replay::SceneOptions::default(),
+        );
+        let title = args.files[0].display().to_string();
+        if let Err(e) = write_output(p, lm::replay::html(&scene, &title).as_bytes()) {
+            eprintln!("{}: error: cannot write the replay: {e}", p.display());
         }
     }
     match (result, stopped) {

@@ -25,7 +25,9 @@ pub fn html(scene: &Scene, title: &str) -> String {
     let licence = THREE_LICENSE.replace("*/", "* /");
     let mut h = String::with_capacity(THREE_JS.len() + json.len() + 8192);
     h.push_str("<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">");
-    h.push_str(&format!("<title>lm replay: {title}</title><style>{STYLE}</style></head><body>\n"));
+    h.push_str(&format!(
+        "<title>lm replay: {title}</title><style>{STYLE}</style></head><body>\n"
+    ));
     h.push_str("<div id=\"view\"><div id=\"status\">loading the replay…</div></div>\n");
     h.push_str("<div id=\"bar\"><button id=\"play\" type=\"button\">play</button>\
 <label>speed <select id=\"speed\"><option value=\"0.25\">0.25×</option><option value=\"0.5\">0.5×</option>\

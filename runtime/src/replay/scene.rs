@@ -191,10 +191,9 @@ pub fn scene(
             let frames = frames.map(|f| rg.base_in_station * f);
             let origin = match row {
                 Some(row) => Vec3::new(row.pose[0], row.pose[1], row.pose[2]),
-                None => exec
-                    .robots
-                    .get(r)
-                    .map_or(Vec3::zeros(), |s| s.arm.robot_in_station(q).translation.vector),
+                None => exec.robots.get(r).map_or(Vec3::zeros(), |s| {
+                    s.arm.robot_in_station(q).translation.vector
+                }),
             };
             tcp[r].push(origin);
             body_frames.push(frames);
@@ -275,9 +274,7 @@ fn frame_times(by_robot: &[Vec<&TraceRow>], max: usize) -> Vec<Real> {
         return all;
     }
     let n = all.len();
-    (0..max)
-        .map(|k| all[(k * (n - 1)) / (max - 1)])
-        .collect()
+    (0..max).map(|k| all[(k * (n - 1)) / (max - 1)]).collect()
 }
 
 /// A shape's triangles, placed in the link frame.
@@ -370,11 +367,7 @@ fn add_sphere(mesh: &mut Mesh, p: &Iso3, radius: Real) {
         let polar = std::f64::consts::PI * i as Real / rings as Real;
         for k in 0..ROUND {
             let a = std::f64::consts::TAU * k as Real / ROUND as Real;
-            let v = Vec3::new(
-                polar.sin() * a.cos(),
-                polar.sin() * a.sin(),
-                polar.cos(),
-            ) * radius;
+            let v = Vec3::new(polar.sin() * a.cos(), polar.sin() * a.sin(), polar.cos()) * radius;
             push(mesh, p, v);
         }
     }
@@ -537,7 +530,13 @@ mod tests {
     #[test]
     fn numbers_are_rounded_and_trimmed() {
         let mut s = String::new();
-        for (x, d) in [(1.234567, 2), (2.0, 2), (-0.001, 2), (0.1, 5), (Real::NAN, 2)] {
+        for (x, d) in [
+            (1.234567, 2),
+            (2.0, 2),
+            (-0.001, 2),
+            (0.1, 5),
+            (Real::NAN, 2),
+        ] {
             num(&mut s, x, d);
             s.push(' ');
         }

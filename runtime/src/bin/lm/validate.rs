@@ -293,6 +293,7 @@ fn finish(
     } else {
         ExitCode::SUCCESS
     };
+    #[allow(clippy::type_complexity)] // each report with its text, made when written
     let writes: [(&Option<PathBuf>, &str, Box<dyn Fn() -> String>); 3] = [
         (&out.json, "JSON report", Box::new(|| report.to_json())),
         (
@@ -481,7 +482,7 @@ impl Progress {
             }
             None => {
                 let step = self.total.div_ceil(10).max(1);
-                if done % step == 0 || done == self.total {
+                if done.is_multiple_of(step) || done == self.total {
                     eprintln!("validate: {done}/{} runs, {failed} failed", self.total);
                 }
             }

@@ -26,6 +26,7 @@ use crate::diagnostic::Diagnostic;
 use crate::executive::trace::{Thinned, TraceSink};
 use crate::executive::{Executive, TraceRow};
 use crate::frontend::{compile_paths, Compilation, Depth};
+use crate::replay::Start;
 use crate::vm::{self, FilePolicy, Program, RunConfig};
 use crate::{codegen, link};
 use rayon::prelude::*;
@@ -341,22 +342,6 @@ fn run_cell(
     config: &BatchConfig,
     folders: &RunFolders,
 ) -> RunOutcome {
-    run_traced(program, index, cell, seed, config, folders, None)
-}
-
-/// The trace of a run, thinned to at most `rows` rows per robot (for the
-/// plots of a failing run: the run is made again, the same run since the
-/// simulation is deterministic).
-pub fn trace_of(
-    program: &BatchProgram,
-    index: usize,
-    cell: &Cell,
-    seed: u64,
-    config: &BatchConfig,
-    folders: &RunFolders,
-    rows: usize,
-) -> Vec<TraceRow> {
-    let kept = Arc::new(Mutex::new(Thinned::new(rows)));
     run_traced(
         program,
         index,
@@ -364,13 +349,61 @@ pub fn trace_of(
         seed,
         config,
         folders,
-        Some(Box::new(Arc::clone(&kept))),
+        Watchers::default(),
+    )
+}
+
+/// A run made again for its account (the same run: the simulation is
+/// deterministic): its trace thinned to at most `rows` rows per robot, and
+/// its 3D replay's scene.
+pub struct Retraced {
+    pub rows: Vec<TraceRow>,
+    pub scene: crate::replay::Scene,
+}
+
+pub fn retrace(
+    program: &BatchProgram,
+    index: usize,
+    cell: &Cell,
+    seed: u64,
+    config: &BatchConfig,
+    folders: &RunFolders,
+    rows: usize,
+) -> Option<Retraced> {
+    let kept = Arc::new(Mutex::new(Thinned::new(rows)));
+    let mut out = None;
+    run_traced(
+        program,
+        index,
+        cell,
+        seed,
+        config,
+        folders,
+        Watchers {
+            sink: Some(Box::new(Arc::clone(&kept))),
+            inspect: Some(&mut |start: &Start, exec: &Executive| {
+                let t = std::mem::replace(
+                    &mut *kept.lock().unwrap_or_else(|p| p.into_inner()),
+                    Thinned::new(0),
+                );
+                let rows = t.into_rows();
+                let scene = crate::replay::scene(cell, exec, start, &rows, &Default::default());
+                out = Some(Retraced { rows, scene });
+            }),
+        },
     );
-    let t = std::mem::replace(
-        &mut *kept.lock().unwrap_or_else(|p| p.into_inner()),
-        Thinned::new(0),
-    );
-    t.into_rows()
+    out
+}
+
+/// What looks at a finished run: the world as it started, the executive.
+type Inspect<'a> = &'a mut dyn FnMut(&Start, &Executive);
+
+/// What watches a run besides its outcome: a sink of its trace rows, and
+/// a look at the executive once it ended.
+#[derive(Default)]
+struct Watchers<'a> {
+    sink: Option<Box<dyn TraceSink + Send>>,
+    inspect: Option<Inspect<'a>>,
 }
 
 fn run_traced(
@@ -380,8 +413,9 @@ fn run_traced(
     seed: u64,
     config: &BatchConfig,
     folders: &RunFolders,
-    sink: Option<Box<dyn TraceSink + Send>>,
+    watchers: Watchers,
 ) -> RunOutcome {
+    let Watchers { sink, inspect } = watchers;
     let exe = match program.build(index) {
         Some(Ok(p)) => p,
         Some(Err(f)) => return RunOutcome::failed(f.clone()),
@@ -410,8 +444,14 @@ fn run_traced(
             overlay: Some(folder.path().to_path_buf()),
         },
     };
+    let start = inspect.is_some().then(|| Start::of(&exec.contacts.world));
     let mut input: &[u8] = &[];
     let mut output = outcome::Tail::default();
     let result = vm::run_with(exe, &run_config, &mut input, &mut output, &mut exec);
+    if let (Some(f), Some(start)) = (inspect, &start) {
+        // the sink holds the rows: drop it first, so they are all in
+        drop(exec.trace_sink.take());
+        f(start, &exec);
+    }
     RunOutcome::of_run(&result, &exec, output)
 }

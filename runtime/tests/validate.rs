@@ -265,6 +265,17 @@ fn the_html_report_is_one_file_with_every_run_and_each_failure() {
     // before the failure; those that did not compile or never moved are not
     assert_eq!(h.matches("<div class=\"plot\"><svg").count(), 4, "{h}");
     assert!(h.contains("robot 1: cartesien motion starts"));
+    // and every failing run that ran has its 3D replay beside the report,
+    // linked (a run that never moved shows the cell still)
+    assert_eq!(h.matches("<a href=\"r-replays/run-").count(), 8, "{h}");
+    let replays: Vec<_> = std::fs::read_dir(dir.path().join("r-replays"))
+        .unwrap()
+        .collect();
+    assert_eq!(replays.len(), 8);
+    for r in replays {
+        let page = std::fs::read_to_string(r.unwrap().path()).unwrap();
+        assert!(page.starts_with("<!DOCTYPE html>"), "{}", &page[..100]);
+    }
     assert!(h.contains("collision of puma/finger1 with table"));
     assert!(h.contains(
         "lm run runtime/tests/validate/fail/collision.lm --cell models/cells/default.toml --seed 2"

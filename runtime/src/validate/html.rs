@@ -25,9 +25,20 @@ rows=Array.prototype.slice.call(b.rows),dir=th.dataset.dir==='asc'?-1:1;th.datas
 function v(r){var c=r.cells[i],d=c.dataset.v!==undefined?c.dataset.v:c.textContent,n=parseFloat(d);return isNaN(n)?d:n;}\
 rows.sort(function(a,c){var x=v(a),y=v(c);return (x<y?-1:x>y?1:0)*dir;});rows.forEach(function(r){b.appendChild(r);});});});";
 
-/// The report as one HTML page; `plots` holds an SVG document per failing
-/// run (by its index in `report.runs`) where one was made.
-pub fn html(report: &BatchReport, plots: &BTreeMap<usize, String>) -> String {
+/// What the caller made for failing runs, by their index in `report.runs`.
+#[derive(Clone, Debug, Default)]
+pub struct Accounts {
+    /// an SVG document of the run's plots
+    pub plots: BTreeMap<usize, String>,
+    /// the address of the run's 3D replay (`lm run --replay`), relative to
+    /// the report
+    pub replays: BTreeMap<usize, String>,
+}
+
+/// The report as one HTML page, with what `accounts` holds for its failing
+/// runs.
+pub fn html(report: &BatchReport, accounts: &Accounts) -> String {
+    let plots = &accounts.plots;
     let s = &report.summary;
     let mut h = String::new();
     let _ = write!(
@@ -143,6 +154,13 @@ pub fn html(report: &BatchReport, plots: &BTreeMap<usize, String>) -> String {
                 );
             }
             h.push_str("</tbody></table>\n");
+        }
+        if let Some(href) = accounts.replays.get(&i) {
+            let _ = writeln!(
+                h,
+                "<p><a href=\"{}\">The run in 3D</a> (its replay: play, pause, speed, time slider).</p>",
+                escape(href)
+            );
         }
         if let Some(svg) = plots.get(&i) {
             // the SVG document inline, less its XML declaration

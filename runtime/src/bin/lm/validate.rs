@@ -7,10 +7,10 @@
 use clap::{Args, Subcommand};
 use lm::cell::{Cell, CellOptions};
 use lm::render;
+use lm::validate::html::Accounts;
 use lm::validate::report::{BatchInfo, BatchReport};
 use lm::validate::{self, BatchCell, BatchConfig, BatchProgram, RunResult, Shard};
 use lm::vm::files::create_no_follow;
-use std::collections::BTreeMap;
 use std::io::{IsTerminal, Write};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -180,29 +180,32 @@ pub fn run(args: ValidateArgs) -> ExitCode {
         },
         runs,
     );
-    let plots = match &args.out.html {
-        Some(_) => failure_plots(&report, &programs, &cells, &config),
-        None => BTreeMap::new(),
+    let accounts = match &args.out.html {
+        Some(html) => failure_accounts(&report, &programs, &cells, &config, html),
+        None => Accounts::default(),
     };
     finish(
         &report,
         &args.out,
-        &plots,
+        &accounts,
         Some(started.elapsed().as_secs_f64()),
     )
 }
 
-/// Failing runs drawn for the HTML report, at most this many.
+/// Failing runs drawn and replayed for the HTML report, at most this many.
 const PLOTTED: usize = 20;
 
-/// The plots of the first failing runs, each run made again with a
-/// thinned trace (the same run: the simulation is deterministic).
-fn failure_plots(
+/// The plots and 3D replays of the first failing runs, each run made again
+/// (the same run: the simulation is deterministic); the replays go to
+/// `OUT-replays/run-K.html` beside the report `OUT.html`.
+fn failure_accounts(
     report: &BatchReport,
     programs: &[BatchProgram],
     cells: &[BatchCell],
     config: &BatchConfig,
-) -> BTreeMap<usize, String> {
+    html: &Path,
+) -> Accounts {
+    let mut accounts = Accounts::default();
     let failing: Vec<(usize, &RunResult)> = report
         .runs
         .iter()
@@ -217,10 +220,15 @@ fn failure_plots(
         })
         .take(PLOTTED)
         .collect();
-    let mut plots = BTreeMap::new();
     let Ok(folders) = validate::RunFolders::new() else {
-        return plots;
+        return accounts;
     };
+    let stem = html
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "report".into());
+    let dir_name = format!("{stem}-replays");
+    let dir = html.with_file_name(&dir_name);
     for (i, r) in failing {
         let (Some(p), Some(k)) = (
             programs.iter().find(|p| p.name == r.file),
@@ -228,7 +236,7 @@ fn failure_plots(
         ) else {
             continue;
         };
-        let rows = validate::trace_of(
+        let Some(again) = validate::retrace(
             p,
             k,
             &cells[k].cell,
@@ -236,12 +244,26 @@ fn failure_plots(
             config,
             &folders,
             lm::executive::trace::PLOT_ROWS,
-        );
-        if let Ok(svg) = lm::plot::svg(&rows, &lm::plot::PlotOptions::of_cell(&cells[k].cell)) {
-            plots.insert(i, svg);
+        ) else {
+            continue;
+        };
+        let options = lm::plot::PlotOptions::of_cell(&cells[k].cell);
+        if let Ok(svg) = lm::plot::svg(&again.rows, &options) {
+            accounts.plots.insert(i, svg);
+        }
+        let file = format!("run-{i}.html");
+        let title = format!("{} in {}, seed {}", r.file, r.cell, r.seed);
+        let page = lm::replay::html(&again.scene, &title);
+        let written = std::fs::create_dir_all(&dir)
+            .and_then(|()| write_output(&dir.join(&file), page.as_bytes()));
+        match written {
+            Ok(()) => {
+                accounts.replays.insert(i, format!("{dir_name}/{file}"));
+            }
+            Err(e) => eprintln!("{}: error: cannot write a replay: {e}", dir.display()),
         }
     }
-    plots
+    accounts
 }
 
 fn merge(args: MergeArgs) -> ExitCode {
@@ -268,7 +290,7 @@ fn merge(args: MergeArgs) -> ExitCode {
     }
     match BatchReport::merge(parts) {
         // the merge has no programs to run again: no plots
-        Ok(report) => finish(&report, &args.out, &BTreeMap::new(), None),
+        Ok(report) => finish(&report, &args.out, &Accounts::default(), None),
         Err(e) => {
             eprintln!("error: {e}");
             ExitCode::from(1)
@@ -281,7 +303,7 @@ fn merge(args: MergeArgs) -> ExitCode {
 fn finish(
     report: &BatchReport,
     out: &Outputs,
-    plots: &BTreeMap<usize, String>,
+    accounts: &Accounts,
     wall_s: Option<f64>,
 ) -> ExitCode {
     for g in &report.groups {
@@ -299,7 +321,7 @@ fn finish(
             validate::junit::junit(report)
         }),
         write_report(&out.html, "HTML report", || {
-            validate::html::html(report, plots)
+            validate::html::html(report, accounts)
         }),
     ];
     if wrote.contains(&false) {

@@ -495,3 +495,66 @@ fn a_run_of_the_batch_is_the_run_of_lm_run_with_its_seed() {
         "the seeds drew the same noise: {durations:?}"
     );
 }
+
+const CHROMIUM: &str = "/usr/bin/chromium";
+
+/// The page at `url` as headless Chromium leaves its DOM once its script
+/// ran (no network, a fresh profile).
+fn dump_dom(url: &str, profile: &Path) -> String {
+    let out = Command::new(CHROMIUM)
+        .args([
+            "--headless",
+            "--no-sandbox",
+            "--disable-gpu",
+            "--disable-quic",
+            "--no-first-run",
+            "--disable-background-networking",
+            "--disable-component-update",
+            "--disable-sync",
+            "--virtual-time-budget=5000",
+        ])
+        .arg(format!("--user-data-dir={}", profile.display()))
+        .arg("--dump-dom")
+        .arg(url)
+        .output()
+        .expect("run chromium");
+    String::from_utf8_lossy(&out.stdout).into_owned()
+}
+
+#[test]
+fn in_headless_chromium_the_report_shows_the_failing_runs_and_sorts_or_skips_without_chromium() {
+    if !Path::new(CHROMIUM).exists() {
+        println!("skipped: {CHROMIUM} is not installed (Debian package `chromium`)");
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let html = dir.path().join("r.html");
+    validate_suite(dir.path(), "r.json", &["--html", html.to_str().unwrap()]);
+    let url = format!("file://{}", html.display());
+    let dom = dump_dom(&url, &dir.path().join("p1"));
+    assert!(
+        dom.contains("data-ready=\"1\""),
+        "the script ran: {}",
+        &dom[..dom.len().min(1500)]
+    );
+    assert!(dom.contains("14 runs: 4 passed, 10 failed"));
+    assert_eq!(
+        dom.matches("<tr class=\"fail\">").count(),
+        10 + 5,
+        "10 failing runs, 5 failing pairs"
+    );
+    // sorted by duration (column 5 of the runs), the shortest first: a
+    // compile failure (0 s) heads the table, a time budget (2 s) ends it
+    let dom = dump_dom(&format!("{url}#sort=runs:5"), &dir.path().join("p2"));
+    let runs = &dom[dom.find("id=\"runs\"").unwrap()..];
+    let first = runs.find("<td>compile</td>").unwrap();
+    let last_time = runs.rfind("<td>time</td>").unwrap();
+    assert!(
+        first < runs.find("<td>collision</td>").unwrap(),
+        "compile first"
+    );
+    assert!(
+        last_time > runs.rfind("<td>collision</td>").unwrap(),
+        "time last"
+    );
+}

@@ -18,12 +18,16 @@ tr.fail td{background:#fde8e8}.ok{color:#176f2c}.bad{color:#b00020;font-weight:6
 pre{background:#f7f7f7;padding:.6em;overflow:auto}section.run{border-left:4px solid #b00020;padding-left:1em;margin:1.5em 0}";
 
 // Sorts a table by the clicked column: numbers as numbers (the cell's
-// data-v when there is one), else as text; a second click reverses.
-const SCRIPT: &str = "document.querySelectorAll('table.sortable th').forEach(function(th,i){\
-th.addEventListener('click',function(){var t=th.closest('table'),b=t.tBodies[0],\
+// data-v when there is one), else as text; a second click reverses. A
+// hash `#sort=TABLE:COLUMN` sorts on opening (a link, or a browser test);
+// the body is marked ready once the script ran.
+const SCRIPT: &str = "document.querySelectorAll('table.sortable th').forEach(function(th){\
+th.addEventListener('click',function(){var i=th.cellIndex,t=th.closest('table'),b=t.tBodies[0],\
 rows=Array.prototype.slice.call(b.rows),dir=th.dataset.dir==='asc'?-1:1;th.dataset.dir=dir===1?'asc':'desc';\
 function v(r){var c=r.cells[i],d=c.dataset.v!==undefined?c.dataset.v:c.textContent,n=parseFloat(d);return isNaN(n)?d:n;}\
-rows.sort(function(a,c){var x=v(a),y=v(c);return (x<y?-1:x>y?1:0)*dir;});rows.forEach(function(r){b.appendChild(r);});});});";
+rows.sort(function(a,c){var x=v(a),y=v(c);return (x<y?-1:x>y?1:0)*dir;});rows.forEach(function(r){b.appendChild(r);});});});\
+var h=location.hash.match(/^#sort=(\\w+):(\\d+)$/);if(h){var t=document.getElementById(h[1]);if(t)t.tHead.rows[0].cells[+h[2]].click();}\
+document.body.dataset.ready='1';";
 
 /// What the caller made for failing runs, by their index in `report.runs`.
 #[derive(Clone, Debug, Default)]

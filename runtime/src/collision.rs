@@ -11,12 +11,14 @@ pub mod broad;
 pub mod contact;
 pub mod distance;
 pub mod grasp;
+pub mod plan;
 pub mod sweep;
 pub mod world;
 
 pub use contact::Contact;
 pub use distance::{Clearance, ClearanceTracker};
 pub use grasp::FingerMove;
+pub use plan::{plan, Plan, PlanConfig, PlanError};
 pub use sweep::{Sweep, SweepHit};
 pub use world::{Carrier, FingerGeometry, RobotGeometry, Solid, SolidId, World, WorldError};
 

@@ -18,7 +18,7 @@ pub mod world;
 pub use contact::Contact;
 pub use distance::{Clearance, ClearanceTracker};
 pub use grasp::FingerMove;
-pub use plan::{plan, Plan, PlanConfig, PlanError};
+pub use plan::{check_path, plan, Plan, PlanConfig, PlanError};
 pub use sweep::{Sweep, SweepHit};
 pub use world::{Carrier, FingerGeometry, RobotGeometry, Solid, SolidId, World, WorldError};
 

@@ -13,6 +13,7 @@
 //! torque limits (RNEA); a violation stops the robot with an error at the
 //! statement's line, and the trace is kept up to it.
 
+mod avoid;
 mod cartesian;
 pub mod channel;
 mod circle;
@@ -232,6 +233,8 @@ pub struct Executive {
     pub simulator: simul::Simulator,
     ik: IkConfig,
     ws: DynamicsWorkspace,
+    /// the run's seed (the EN EVITANT planner draws from it)
+    seed: u64,
     /// the operator stepping the run (MODFON: `lm run --mode`, `--keys`);
     /// `None`: the automatic mode, nobody asked
     pub modfon: Option<modfon::Modfon>,
@@ -355,6 +358,7 @@ impl Executive {
             simulator: simul::Simulator::for_cell(cell),
             ik: IkConfig::default(),
             ws: DynamicsWorkspace::default(),
+            seed,
             modfon: None,
             pendant: match &cell.manual.jog {
                 crate::cell::Jog::Script(p) => {
@@ -570,7 +574,7 @@ impl Executive {
                 MotionKind::Frame {
                     mode: Mode::Avoiding { .. },
                     ..
-                } => Err(not_implemented(r)),
+                } => self.path_motion(r, PathKind::Avoiding),
             },
             Statement::StopRobot { .. } if !self.robots.is_empty() => self.arreter(r),
             Statement::Gripper { .. } | Statement::Actuate { .. } => self.tool_action(r),

@@ -193,6 +193,39 @@ pub fn plan(
     Ok(Plan { waypoints, nodes })
 }
 
+/// Checks a joint path of robot `robot` (its samples, in order, each
+/// straight joint segment between two checked continuously) against
+/// `cfg.margin` within `cfg.resolution`: `None` when it keeps the margin,
+/// else the index of the first segment that does not (from 0: samples 0 to
+/// 1) and the names of the pair that comes too close.
+pub fn check_path<'q>(
+    world: &World,
+    robot: usize,
+    samples: impl IntoIterator<Item = &'q [Real]>,
+    cfg: &PlanConfig,
+) -> Option<(usize, String, String)> {
+    let mut p = Planner::new(world, robot, cfg);
+    let mut prev: Option<&[Real]> = None;
+    for (i, q) in samples.into_iter().enumerate() {
+        let free = match prev {
+            None => {
+                p.blocked(q).is_none() || {
+                    p.last_block = p.blocked(q).map(|(a, b, _)| (a, b));
+                    false
+                }
+            }
+            Some(a) => p.edge_free(a, q),
+        };
+        if !free {
+            let (a, b) = p.last_block.unwrap_or((0, 0));
+            let name = |id: SolidId| p.world.solids[id].name.clone();
+            return Some((i.saturating_sub(1), name(a), name(b)));
+        }
+        prev = Some(q);
+    }
+    None
+}
+
 impl<'c> Planner<'c> {
     fn new(world: &World, robot: usize, cfg: &'c PlanConfig) -> Planner<'c> {
         let r = &world.robots[robot];

@@ -17,6 +17,8 @@ pub(super) enum PathKind {
     Circle,
     Table,
     Via,
+    /// EN EVITANT: planned collision-free, run as a LIBRE VIA chain
+    Avoiding,
 }
 
 impl Executive {
@@ -91,6 +93,7 @@ impl Executive {
                 PathKind::Circle => self.circle_move(&request),
                 PathKind::Table => self.follow_table(&request),
                 PathKind::Via => self.via_move(&request),
+                PathKind::Avoiding => self.avoid_move(&request),
             }?;
             if let Some(slowed) = &path.slowed {
                 // the executive knows the line, not the file: the binary
@@ -135,6 +138,11 @@ impl Executive {
                 (self.moved_frame(r)?, new)
             }
             PathKind::Table => return Err(not_implemented(r)),
+            PathKind::Avoiding => {
+                return Err(MotionError::NotImplemented {
+                    what: "DEPLACER IMMEDIAT … EN EVITANT onto a running motion".into(),
+                })
+            }
         })
     }
 }

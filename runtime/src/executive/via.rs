@@ -26,8 +26,11 @@ const MAX_SLOW_DOWNS: usize = 20;
 pub(super) struct Segment {
     pub(super) goal: Iso3,
     pub(super) cartesian: bool,
-    speed: Option<Real>,
-    duration: Option<Real>,
+    pub(super) speed: Option<Real>,
+    pub(super) duration: Option<Real>,
+    /// the joints of a LIBRE segment's goal when they are known (a planned
+    /// EN EVITANT path): no inverse kinematics then
+    pub(super) joints: Option<JointVec>,
 }
 
 /// A chain that broke a limit: the error, the time of its sample, the
@@ -40,13 +43,24 @@ impl Executive {
     pub(super) fn via_move(&self, r: &PhysicalRequest) -> Result<JointPath, MotionError> {
         let segments = via_segments(r)?;
         let frame = self.moved_frame(r)?;
+        self.run_chain(r.statement(), &frame, &segments)
+    }
+
+    /// The chain of `segments` from where `frame`'s robot is, slowed where
+    /// a blend breaks a limit.
+    pub(super) fn run_chain(
+        &self,
+        statement: &str,
+        frame: &MovedFrame,
+        segments: &[Segment],
+    ) -> Result<JointPath, MotionError> {
         let mut factors = vec![1.0; segments.len()];
         let mut tries = 0;
         // what the chain at its own speeds broke, and its duration
         let mut first: Option<(String, Real)> = None;
         loop {
             let from = self.robots[frame.robot].q;
-            let chain = self.plan_chain(r.statement(), &frame, &from, &segments, &factors)?;
+            let chain = self.plan_chain(statement, frame, &from, segments, &factors)?;
             let failure = match chain {
                 Ok(mut path) => {
                     if let Some((limit, nominal)) = first {
@@ -190,15 +204,18 @@ impl Executive {
                 }
             } else {
                 let robot_goal = s.goal * frame.robot_in_frame;
-                let goal = rs
-                    .arm
-                    .solve_robot(&robot_goal, &from_q, &self.ik)
-                    .map_err(|e| {
-                        motion_err(
-                            statement,
-                            format!("via point {} is out of reach: {e}", j + 1),
-                        )
-                    })?;
+                let goal = match s.joints {
+                    Some(q) => q,
+                    None => rs
+                        .arm
+                        .solve_robot(&robot_goal, &from_q, &self.ik)
+                        .map_err(|e| {
+                            motion_err(
+                                statement,
+                                format!("via point {} is out of reach: {e}", j + 1),
+                            )
+                        })?,
+                };
                 let moves: Vec<AxisMove> = from_q
                     .iter()
                     .zip(goal.iter())
@@ -452,6 +469,7 @@ pub(super) fn via_segments(r: &PhysicalRequest) -> Result<Vec<Segment>, MotionEr
             cartesian: cartesian(&p.mode)?,
             speed: slot(p.speed)?,
             duration: slot(p.duration)?,
+            joints: None,
         });
     }
     let (speed, duration) = super::joint_path::segment_options(r)?;
@@ -460,6 +478,7 @@ pub(super) fn via_segments(r: &PhysicalRequest) -> Result<Vec<Segment>, MotionEr
         cartesian: cartesian(mode)?,
         speed,
         duration,
+        joints: None,
     });
     Ok(segments)
 }

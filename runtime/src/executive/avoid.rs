@@ -1,0 +1,137 @@
+//! `DEPLACER r (A | DE) e EN EVITANT [AVEC MARGE = d]` (lm.md §8): the goal's
+//! joints by the inverse kinematics, a collision-free path planned in the
+//! world as it is now (objects, held objects, other robots where they
+//! stand: [`crate::collision::plan`]), run as a VIA chain of LIBRE segments
+//! to the planned joints. The chain's blends leave the planned corners, so
+//! the timed chain itself is checked against the margin, every sample and
+//! between samples; a chain that comes closer is planned again with the
+//! margin raised by what the blends took, and reported if it still does
+//! (never run into a collision). See docs/decisions-collision.md.
+
+use super::joint_path::JointPath;
+use super::via::Segment;
+use super::*;
+use crate::collision::{check_path, plan, PlanConfig};
+
+/// The margin of an EN EVITANT without AVEC MARGE [mm].
+pub(super) const DEFAULT_MARGIN: Real = 10.0;
+
+/// How many times a chain whose blends break the margin is planned again.
+const REPLANS: usize = 3;
+
+impl Executive {
+    /// The checked joint path of an EN EVITANT motion, from where the robot
+    /// is at rest.
+    pub(super) fn avoid_move(&self, r: &PhysicalRequest) -> Result<JointPath, MotionError> {
+        let Statement::Move(MotionKind::Frame {
+            relative,
+            mode: Mode::Avoiding { margin },
+        }) = r.desc.kind
+        else {
+            return Err(not_implemented(r));
+        };
+        let statement = r.statement();
+        let margin = match margin {
+            Some(s) => operand(r, s)?,
+            None => DEFAULT_MARGIN,
+        };
+        if !(margin.is_finite() && margin >= 0.0) {
+            return Err(motion_err(
+                statement,
+                format!("the margin must be a length ≥ 0 mm, not {margin}"),
+            ));
+        }
+        let (speed, duration) = super::joint_path::segment_options(r)?;
+        if duration.is_some() {
+            // the planned path's length is known only once it is found
+            return Err(MotionError::NotImplemented {
+                what: "AVEC DUREE on DEPLACER … EN EVITANT".into(),
+            });
+        }
+        let [target] = r.transforms else {
+            return Err(motion_err(statement, "unexpected operands"));
+        };
+        let frame = self.moved_frame(r)?;
+        let goal = if relative {
+            frame.frame * target
+        } else {
+            *target
+        };
+        let rs = &self.robots[frame.robot];
+        let start = rs.q;
+        let goal_q = rs
+            .arm
+            .solve_robot(&(goal * frame.robot_in_frame), &start, &self.ik)
+            .map_err(|e| motion_err(statement, format!("the goal is out of reach: {e}")))?;
+        let world = &self.contacts.world;
+        if frame.robot >= world.robots.len() {
+            return Err(motion_err(
+                statement,
+                "the robot has no collision geometry to plan in",
+            ));
+        }
+        let mut plan_margin = margin;
+        let check = PlanConfig {
+            margin,
+            ..PlanConfig::default()
+        };
+        for _ in 0..=REPLANS {
+            let cfg = PlanConfig {
+                margin: plan_margin,
+                seed: self.seed,
+                ..PlanConfig::default()
+            };
+            let found = plan(
+                world,
+                frame.robot,
+                start.as_slice(),
+                goal_q.as_slice(),
+                &cfg,
+            )
+            .map_err(|e| motion_err(statement, format!("EN EVITANT: {e}")))?;
+            let corners = &found.waypoints[1..];
+            let mut segments = Vec::with_capacity(corners.len());
+            for q in corners {
+                let joints = JointVec::from_slice(q)
+                    .ok_or_else(|| motion_err(statement, "too many joints"))?;
+                segments.push(Segment {
+                    // the via neighbourhoods are measured on the moved frame
+                    goal: rs.arm.robot_in_station(&joints) * frame.robot_in_frame.inverse(),
+                    cartesian: false,
+                    // the statement's options hold for the whole chain
+                    speed,
+                    duration: None,
+                    joints: Some(joints),
+                });
+            }
+            let path = self.run_chain(statement, &frame, &segments)?;
+            let samples = std::iter::once(start.as_slice())
+                .chain(path.samples.iter().map(|s| s.q.as_slice()));
+            match check_path(world, frame.robot, samples, &check) {
+                None => return Ok(path),
+                Some((i, a, b)) => {
+                    if plan_margin > margin + 4.0 * self.paths_radius(frame.robot) {
+                        return Err(motion_err(
+                            statement,
+                            format!(
+                                "EN EVITANT: the VIA blends of the planned path bring {a} closer than {margin} mm to {b} (sample {}), even planned with a margin of {plan_margin} mm",
+                                i + 1
+                            ),
+                        ));
+                    }
+                    // the blends cut the corners by up to the via radius
+                    plan_margin += self.paths_radius(frame.robot).max(1.0);
+                }
+            }
+        }
+        Err(motion_err(
+            statement,
+            format!("EN EVITANT: no planned path keeps {margin} mm once blended"),
+        ))
+    }
+
+    /// The VIA neighbourhood radius of robot `robot` [mm].
+    fn paths_radius(&self, robot: usize) -> Real {
+        self.path_settings(robot).map_or(0.0, |s| s.via.radius)
+    }
+}

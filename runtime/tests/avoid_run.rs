@@ -58,3 +58,59 @@ FIN;
     assert!(first.contains(":4:1: error:"), "{first}");
     assert!(first.contains("goal") && first.contains("table"), "{first}");
 }
+
+/// From one side of a wall across the table to the other, 60 mm above
+/// the table top (the wall is 150 mm high), with a margin of 20 mm.
+fn over_the_wall(mode: &str) -> String {
+    format!(
+        "PROGRAMME MUR;
+DEBUT
+DEPLACER ROBOT(1) A TRSF(523.3, -150., 60., 3.141593, 0.870793, 3.141593) {mode};
+DEPLACER ROBOT(1) A TRSF(523.3, 150., 60., 3.141593, 0.870793, 3.141593) {mode};
+FIN;
+"
+    )
+}
+
+fn wall_cell() -> String {
+    concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/tests/fixtures/avoid/wall.toml"
+    )
+    .to_string()
+}
+
+#[test]
+fn a_free_move_through_the_wall_collides() {
+    let o = run(&over_the_wall("EN LIBRE"), &["--cell", &wall_cell()]);
+    assert!(!o.ok);
+    assert!(
+        o.stderr
+            .lines()
+            .next()
+            .unwrap()
+            .contains(":4:1: error: collision of puma/")
+            && o.stderr.contains("with wall"),
+        "{}",
+        o.stderr
+    );
+}
+
+#[test]
+fn an_avoiding_move_passes_the_wall_with_its_margin() {
+    let src = over_the_wall("EN EVITANT AVEC MARGE = 20.");
+    let o = run(&src, &["--cell", &wall_cell()]);
+    assert!(o.ok, "{}", o.stderr);
+    let rep = &o.report;
+    assert_eq!(rep["collisions"].as_array().unwrap().len(), 0);
+    let m = rep["motions"].as_array().unwrap();
+    assert_eq!(m.len(), 2);
+    for m in m {
+        let c = m["clearance_mm"].as_f64().unwrap();
+        assert!(c >= 20.0 - 0.01, "clearance {c}: {m}");
+    }
+    // deterministic: the same trace bytes again
+    let again = run(&src, &["--cell", &wall_cell()]);
+    let bits = |r: &Run| -> Vec<u64> { r.rows.iter().flatten().map(|x| x.to_bits()).collect() };
+    assert_eq!(bits(&o), bits(&again));
+}

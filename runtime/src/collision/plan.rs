@@ -8,6 +8,10 @@
 //! the bytes must not change with a dependency), within a time budget.
 //! See docs/decisions-collision.md.
 
+// the joint loops index several fixed arrays (limits, weights, joints) at
+// once
+#![allow(clippy::needless_range_loop)]
+
 use std::time::{Duration, Instant};
 
 use thiserror::Error;
@@ -416,7 +420,7 @@ impl<'c> Planner<'c> {
         let mut b = vec![root(goal)];
         // whether `a` is the start's tree
         let mut a_is_start = true;
-        let mut rng = Rng(self.cfg.seed ^ 0x5EED_0F_E517A);
+        let mut rng = Rng(self.cfg.seed ^ 0x05EE_D0FE_517A);
         let mut sample = [0.0; MAX_JOINTS];
         loop {
             let total = a.len() + b.len();
@@ -460,7 +464,7 @@ impl<'c> Planner<'c> {
 
     /// Random shortcuts: two corners joined straight when free.
     fn shortcut(&mut self, path: &mut Vec<Vec<Real>>) {
-        let mut rng = Rng(self.cfg.seed ^ 0x0005_1107_C07);
+        let mut rng = Rng(self.cfg.seed ^ 0x0000_5110_7C07);
         for _ in 0..self.cfg.shortcuts {
             if path.len() < 3 {
                 return;

@@ -332,6 +332,7 @@ mod tests {
                 q: v(&[0.021, 0.0]),
                 qd: v(&[1.1, 0.0]),
                 qdd: v(&[5.0, 0.0]),
+                cached: None,
             }],
             robot: 0,
             planned: 0.02,

@@ -114,3 +114,23 @@ fn an_avoiding_move_passes_the_wall_with_its_margin() {
     let bits = |r: &Run| -> Vec<u64> { r.rows.iter().flatten().map(|x| x.to_bits()).collect() };
     assert_eq!(bits(&o), bits(&again));
 }
+
+#[test]
+fn the_transfert_example_carries_the_cube_over_the_wall_with_its_margin() {
+    let root = concat!(env!("CARGO_MANIFEST_DIR"), "/../examples/transfert");
+    let o = run_file(
+        std::path::Path::new(&format!("{root}/main.lm")),
+        &["--cell", &format!("{root}/cell.toml")],
+    );
+    assert!(o.ok, "{}", o.stderr);
+    let m = o.report["motions"].as_array().unwrap();
+    let over = m
+        .iter()
+        .find(|m| m["line"] == 18)
+        .expect("the motion over the wall");
+    let c = over["clearance_mm"].as_f64().unwrap();
+    assert!(c >= 10.0 - 0.01, "clearance {c}");
+    // the held cube is the robot's: its clearance is the motion's
+    assert_eq!(over["clearance_bodies"][0], "cube");
+    assert_eq!(o.report["collisions"].as_array().unwrap().len(), 0);
+}

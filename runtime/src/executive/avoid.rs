@@ -19,6 +19,9 @@ pub(super) const DEFAULT_MARGIN: Real = 10.0;
 /// How many times a chain whose blends break the margin is planned again.
 const REPLANS: usize = 3;
 
+/// How many times a chain that breaks a joint limit is slowed as a whole.
+const SLOW_DOWNS: usize = 5;
+
 impl Executive {
     /// The checked joint path of an EN EVITANT motion, from where the robot
     /// is at rest.
@@ -104,7 +107,7 @@ impl Executive {
                     joints: Some(joints),
                 });
             }
-            let path = self.run_chain(statement, &frame, &segments)?;
+            let path = self.slowed_chain(statement, &frame, &mut segments, speed)?;
             let samples = std::iter::once(start.as_slice())
                 .chain(path.samples.iter().map(|s| s.q.as_slice()));
             match check_path(world, frame.robot, samples, &check) {
@@ -128,6 +131,35 @@ impl Executive {
             statement,
             format!("EN EVITANT: no planned path keeps {margin} mm once blended"),
         ))
+    }
+
+    /// The chain of LIBRE `segments`, slowed as a whole (C × 0.8, a few
+    /// times) where a joint limit breaks outside the blends that the VIA
+    /// module slows itself (the finite-difference accelerations of a
+    /// blended joint chain can pass a limit by a few per cent).
+    fn slowed_chain(
+        &self,
+        statement: &str,
+        frame: &super::joint_path::MovedFrame,
+        segments: &mut [Segment],
+        speed: Option<Real>,
+    ) -> Result<JointPath, MotionError> {
+        let c = speed.unwrap_or(self.robots[frame.robot].speed);
+        let mut f = 1.0;
+        let mut tries = 0;
+        loop {
+            let out = self.run_chain(statement, frame, segments);
+            match out {
+                Err(e) if tries < SLOW_DOWNS && super::path_timing::slowable(&e).is_some() => {
+                    f *= 0.8;
+                    tries += 1;
+                    for s in segments.iter_mut() {
+                        s.speed = Some(c * f);
+                    }
+                }
+                other => return other,
+            }
+        }
     }
 
     /// The VIA neighbourhood radius of robot `robot` [mm].

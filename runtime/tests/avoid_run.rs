@@ -5,14 +5,7 @@
 
 #[path = "support/run.rs"]
 mod run;
-use run::{run_file, Run};
-
-fn run(src: &str, extra: &[&str]) -> Run {
-    let dir = tempfile::tempdir().expect("a temporary folder");
-    let main = dir.path().join("main.lm");
-    std::fs::write(&main, src).unwrap();
-    run_file(&main, extra)
-}
+use run::{run_file, run_main as run, Run};
 
 /// Down towards the table (fingers 174 mm above it), then 150 mm sideways
 /// and 100 mm back along the tool axis EN EVITANT with a margin of 30 mm.

@@ -6,16 +6,7 @@
 
 #[path = "support/run.rs"]
 mod run;
-use run::{run_file, Run};
-
-/// `src` run as `main.lm` in a fresh temporary folder with `extra`
-/// arguments (trace and report kept in the result).
-fn run(src: &str, extra: &[&str]) -> Run {
-    let dir = tempfile::tempdir().expect("a temporary folder");
-    let main = dir.path().join("main.lm");
-    std::fs::write(&main, src).unwrap();
-    run_file(&main, extra)
-}
+use run::run_main as run;
 
 /// Down to the table (fingers 174 mm above it), then a straight line that
 /// would put ROBOT(1), between the finger tips, 20 mm into the table top.

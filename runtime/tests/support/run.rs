@@ -145,6 +145,15 @@ pub fn run_bytes(main: &Path, extra: &[&str]) -> (Vec<u8>, Vec<u8>, Vec<u8>) {
 
 /// A program `src` (plus `files` beside it) run in a fresh temporary
 /// folder, removed afterwards.
+/// `src` run as `main.lm` in a fresh temporary folder with `extra`
+/// arguments (trace and report kept in the result).
+pub fn run_main(src: &str, extra: &[&str]) -> Run {
+    let dir = tempfile::tempdir().expect("a temporary folder");
+    let main = dir.path().join("main.lm");
+    std::fs::write(&main, src).unwrap();
+    run_file(&main, extra)
+}
+
 pub fn run_src(src: &str, files: &[(&str, &str)]) -> Run {
     let dir = tempfile::tempdir().expect("a temporary folder");
     for (name, text) in files {

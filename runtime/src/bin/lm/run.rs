@@ -86,8 +86,8 @@ pub struct RunArgs {
     /// with --realtime, run K times faster than the wall clock
     #[arg(long, value_name = "K")]
     speed: Option<f64>,
-    /// a collision stops the run (error) or is only reported (warn)
-    /// (not available in this build)
+    /// a collision stops the run (error, the default) or is only reported
+    /// (warn)
     #[arg(long, value_enum)]
     collisions: Option<Collisions>,
     /// the folder where relative file paths are taken

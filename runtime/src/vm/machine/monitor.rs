@@ -164,6 +164,20 @@ impl Machine<'_> {
         std::mem::swap(&mut self.in_file, &mut ctx.in_file);
     }
 
+    /// Empties the running task's stacks, keeping their storage (the
+    /// fields `Context` holds, as `Context::clear` does for a kept one).
+    pub(super) fn clear_context(&mut self) {
+        self.s.clear();
+        self.vs.clear();
+        self.ts.clear();
+        self.adr.clear();
+        self.sts.clear();
+        self.calls.clear();
+        self.line.clear();
+        self.out_file = None;
+        self.in_file = None;
+    }
+
     /// A new monitor, first evaluated at once. A statement-level QUAND met
     /// again while it still runs is restarted (with the values its guard's
     /// variables have now).

@@ -282,15 +282,7 @@ impl Machine<'_> {
                     .retain(|m| !(m.owner == t.id && m.motion.is_none()));
                 // the ended block's stacks, empty but for what an error
                 // left, become the spare context of the next task
-                self.s.clear();
-                self.vs.clear();
-                self.ts.clear();
-                self.adr.clear();
-                self.sts.clear();
-                self.calls.clear();
-                self.line.clear();
-                self.out_file = None;
-                self.in_file = None;
+                self.clear_context();
                 i
             }
         };

@@ -51,7 +51,15 @@ fn bench(c: &mut Criterion) {
     let config = BatchConfig::default();
     let folders = validate::RunFolders::new().unwrap();
     c.bench_function("validate/run overhead (empty program, default cell)", |b| {
-        b.iter(|| validate::run_one(&empty, &cells[0].cell, 1, &config, &folders))
+        let run = validate::RunOf {
+            program: &empty,
+            build: 0,
+            cell: &cells[0].cell,
+            seed: 1,
+            config: &config,
+            folders: &folders,
+        };
+        b.iter(|| run.run())
     });
     let mut g = c.benchmark_group("validate/batch of 200 runs");
     g.sample_size(10);

@@ -272,13 +272,15 @@ pub fn run_batch(
             outcome: RunOutcome::default(),
         };
         (result, move || {
-            run_one(
-                &programs[k.program],
-                &cells[k.cell].cell,
-                k.seed,
+            RunOf {
+                program: &programs[k.program],
+                build: k.cell,
+                cell: &cells[k.cell].cell,
+                seed: k.seed,
                 config,
                 folders,
-            )
+            }
+            .run()
         })
     })
 }
@@ -320,37 +322,17 @@ where
     }))
 }
 
-/// One run: the program on a fresh executive of the cell, with seed
-/// `seed`, no standard input, its output kept only for the report, its
-/// writes in a folder of its own in `folders`.
-pub fn run_one(
-    program: &BatchProgram,
-    cell: &Cell,
-    seed: u64,
-    config: &BatchConfig,
-    folders: &RunFolders,
-) -> RunOutcome {
-    run_cell(program, 0, cell, seed, config, folders)
-}
-
-/// One run on the batch's cell `index`.
-fn run_cell(
-    program: &BatchProgram,
-    index: usize,
-    cell: &Cell,
-    seed: u64,
-    config: &BatchConfig,
-    folders: &RunFolders,
-) -> RunOutcome {
-    run_traced(
-        program,
-        index,
-        cell,
-        seed,
-        config,
-        folders,
-        Watchers::default(),
-    )
+/// One run of a batch: the program (its build for the batch's cell
+/// `build`), the cell, the seed, the batch's settings and its run folders.
+#[derive(Clone, Copy)]
+pub struct RunOf<'a> {
+    pub program: &'a BatchProgram,
+    /// the build to run (`BatchProgram::build`): the cell's index in the batch
+    pub build: usize,
+    pub cell: &'a Cell,
+    pub seed: u64,
+    pub config: &'a BatchConfig,
+    pub folders: &'a RunFolders,
 }
 
 /// A run made again for its account (the same run: the simulation is
@@ -361,25 +343,20 @@ pub struct Retraced {
     pub scene: crate::replay::Scene,
 }
 
-pub fn retrace(
-    program: &BatchProgram,
-    index: usize,
-    cell: &Cell,
-    seed: u64,
-    config: &BatchConfig,
-    folders: &RunFolders,
-    rows: usize,
-) -> Option<Retraced> {
-    let kept = Arc::new(Mutex::new(Thinned::new(rows)));
-    let mut out = None;
-    run_traced(
-        program,
-        index,
-        cell,
-        seed,
-        config,
-        folders,
-        Watchers {
+impl RunOf<'_> {
+    /// The run: the program on a fresh executive of the cell, with the
+    /// seed, no standard input, its output kept only for the report, its
+    /// writes in a folder of its own.
+    pub fn run(&self) -> RunOutcome {
+        self.watched(Watchers::default())
+    }
+
+    /// The run made again for its account.
+    pub fn retrace(&self, rows: usize) -> Option<Retraced> {
+        let kept = Arc::new(Mutex::new(Thinned::new(rows)));
+        let mut out = None;
+        let cell = self.cell;
+        self.watched(Watchers {
             sink: Some(Box::new(Arc::clone(&kept))),
             inspect: Some(&mut |start: &Start, exec: &Executive| {
                 let t = std::mem::replace(
@@ -390,9 +367,9 @@ pub fn retrace(
                 let scene = crate::replay::scene(cell, exec, start, &rows, &Default::default());
                 out = Some(Retraced { rows, scene });
             }),
-        },
-    );
-    out
+        });
+        out
+    }
 }
 
 /// What looks at a finished run: the world as it started, the executive.
@@ -406,52 +383,54 @@ struct Watchers<'a> {
     inspect: Option<Inspect<'a>>,
 }
 
-fn run_traced(
-    program: &BatchProgram,
-    index: usize,
-    cell: &Cell,
-    seed: u64,
-    config: &BatchConfig,
-    folders: &RunFolders,
-    watchers: Watchers,
-) -> RunOutcome {
-    let Watchers { sink, inspect } = watchers;
-    let exe = match program.build(index) {
-        Some(Ok(p)) => p,
-        Some(Err(f)) => return RunOutcome::failed(f.clone()),
-        None => {
-            return RunOutcome::failed(Failure {
-                kind: FailureKind::Compile,
-                message: "the program was not compiled for this cell".into(),
-                at: None,
-            })
+impl RunOf<'_> {
+    fn watched(&self, watchers: Watchers) -> RunOutcome {
+        let RunOf {
+            program,
+            build,
+            cell,
+            seed,
+            config,
+            folders,
+        } = *self;
+        let Watchers { sink, inspect } = watchers;
+        let exe = match program.build(build) {
+            Some(Ok(p)) => p,
+            Some(Err(f)) => return RunOutcome::failed(f.clone()),
+            None => {
+                return RunOutcome::failed(Failure {
+                    kind: FailureKind::Compile,
+                    message: "the program was not compiled for this cell".into(),
+                    at: None,
+                })
+            }
+        };
+        let folder = folders.take();
+        let mut exec = Executive::for_cell_seeded(cell, seed);
+        exec.record_trace = false;
+        exec.trace_sink = sink;
+        exec.max_time = config.max_time;
+        let run_config = RunConfig {
+            max_time: config.max_time,
+            controller_ips: cell.executive.controller_ips,
+            robots: exec.robot_poses(),
+            cycles: None,
+            files: FilePolicy {
+                program_dir: program.dir.clone(),
+                files_dir: None,
+                allow_any_path: false,
+                overlay: Some(folder.path().to_path_buf()),
+            },
+        };
+        let start = inspect.is_some().then(|| Start::of(&exec.contacts.world));
+        let mut input: &[u8] = &[];
+        let mut output = outcome::Tail::default();
+        let result = vm::run_with(exe, &run_config, &mut input, &mut output, &mut exec);
+        if let (Some(f), Some(start)) = (inspect, &start) {
+            // the sink holds the rows: drop it first, so they are all in
+            drop(exec.trace_sink.take());
+            f(start, &exec);
         }
-    };
-    let folder = folders.take();
-    let mut exec = Executive::for_cell_seeded(cell, seed);
-    exec.record_trace = false;
-    exec.trace_sink = sink;
-    exec.max_time = config.max_time;
-    let run_config = RunConfig {
-        max_time: config.max_time,
-        controller_ips: cell.executive.controller_ips,
-        robots: exec.robot_poses(),
-        cycles: None,
-        files: FilePolicy {
-            program_dir: program.dir.clone(),
-            files_dir: None,
-            allow_any_path: false,
-            overlay: Some(folder.path().to_path_buf()),
-        },
-    };
-    let start = inspect.is_some().then(|| Start::of(&exec.contacts.world));
-    let mut input: &[u8] = &[];
-    let mut output = outcome::Tail::default();
-    let result = vm::run_with(exe, &run_config, &mut input, &mut output, &mut exec);
-    if let (Some(f), Some(start)) = (inspect, &start) {
-        // the sink holds the rows: drop it first, so they are all in
-        drop(exec.trace_sink.take());
-        f(start, &exec);
+        RunOutcome::of_run(&result, &exec, output)
     }
-    RunOutcome::of_run(&result, &exec, output)
 }

@@ -558,3 +558,31 @@ fn in_headless_chromium_the_report_shows_the_failing_runs_and_sorts_or_skips_wit
         "time last"
     );
 }
+
+#[test]
+fn a_program_is_compiled_for_each_cell_with_its_channel_names() {
+    // VERROU_1 is a channel of the channels cell only: in the default cell
+    // the program does not compile, in its own it runs (each cell's runs
+    // take that cell's build, whatever the cells' order)
+    let out = lm(
+        &[
+            "validate",
+            "runtime/tests/data/channels/main.lm",
+            "--cell",
+            "models/cells/default.toml",
+            "--cell",
+            "runtime/tests/data/channels/cell.toml",
+        ],
+        &root(),
+    );
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    let lines: Vec<&str> = stdout.lines().collect();
+    assert!(
+        lines[0].contains("default.toml  FAILED 0/1")
+            && lines[0].contains(
+                "compile: runtime/tests/data/channels/main.lm:7:23: `VERROU_1` is not declared"
+            ),
+        "{stdout}"
+    );
+    assert!(lines[1].contains("channels/cell.toml  ok 1/1"), "{stdout}");
+}

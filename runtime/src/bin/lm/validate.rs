@@ -236,15 +236,15 @@ fn failure_accounts(
         ) else {
             continue;
         };
-        let Some(again) = validate::retrace(
-            p,
-            k,
-            &cells[k].cell,
-            r.seed,
+        let run = validate::RunOf {
+            program: p,
+            build: k,
+            cell: &cells[k].cell,
+            seed: r.seed,
             config,
-            &folders,
-            lm::executive::trace::PLOT_ROWS,
-        ) else {
+            folders: &folders,
+        };
+        let Some(again) = run.retrace(lm::executive::trace::PLOT_ROWS) else {
             continue;
         };
         let options = lm::plot::PlotOptions::of_cell(&cells[k].cell);

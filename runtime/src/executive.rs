@@ -370,6 +370,17 @@ impl Executive {
     }
 
     /// ROBOT(1..n) in STATION now, for the VM's world model.
+    /// The executive time a run that ended with an error at VM time
+    /// `vm_time` reached [s]: the VM's clock, or the last sample of a
+    /// motion the error cut short (a blocking DEPLACER's time is added to
+    /// the VM's clock only at its end).
+    pub fn time_reached(&self, vm_time: Real) -> Real {
+        self.motions
+            .iter()
+            .map(|m| m.end_s)
+            .fold(vm_time, Real::max)
+    }
+
     pub fn robot_poses(&self) -> Vec<Iso3> {
         self.robots
             .iter()

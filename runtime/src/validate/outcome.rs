@@ -216,11 +216,7 @@ impl RunOutcome {
         let duration_s = match result {
             Ok(s) => s.time_s,
             // a motion cut short ends later than the VM's clock
-            Err(e) => exec
-                .motions
-                .iter()
-                .map(|m| m.end_s)
-                .fold(e.time_s, f64::max),
+            Err(e) => exec.time_reached(e.time_s),
         };
         RunOutcome {
             output: failure.is_some().then(|| output.text()),

@@ -157,14 +157,9 @@ fn signal_name(code: usize) -> &'static str {
         .map_or("a signal", |(_, n)| n)
 }
 
-/// The executive time a stopped run reached [s]: the VM's clock, or the
-/// last sample of a motion the stop cut short (a blocking DEPLACER's time
-/// is added to the VM's clock only at its end).
+/// The executive time a stopped run reached [s] (`Executive::time_reached`).
 fn stop_time(e: &RuntimeError, exec: &Executive) -> f64 {
-    exec.motions
-        .iter()
-        .map(|m| m.end_s)
-        .fold(e.time_s, f64::max)
+    exec.time_reached(e.time_s)
 }
 
 /// What the run's trace rows feed: the CSV file and the plot's rows.

@@ -6,6 +6,9 @@
 //! it draws, and two times of the slider (`#t=`) give two images; where
 //! /usr/bin/chromium is absent that test prints a skip message and passes.
 
+#[path = "support/browser.rs"]
+mod browser;
+
 use lm::cell::{Cell, CellOptions};
 use lm::check::CheckOptions;
 use lm::executive::{Executive, TraceRow};
@@ -115,6 +118,65 @@ fn link_poses_are_the_executives_kinematics_of_each_sample() {
         .count();
     assert_eq!(links, world.robots[0].chain.link_names().count());
     assert!(scene.bodies.iter().all(|b| !b.mesh.triangles.is_empty()));
+}
+
+#[test]
+fn the_fingers_are_drawn_where_the_world_has_them_and_close_on_the_cube() {
+    let (exec, rows, scene) = run_scene(PICK_AND_PLACE, &SceneOptions::default());
+    let world = &exec.contacts.world;
+    let (_, ids) = world.robots[0].gripper.as_ref().unwrap();
+    let fingers: Vec<usize> = ["puma/finger1", "puma/finger2"]
+        .iter()
+        .map(|n| {
+            scene
+                .bodies
+                .iter()
+                .position(|b| &b.name == n)
+                .unwrap_or_else(|| panic!("no body {n}"))
+        })
+        .collect();
+    // the finger meshes are the cell's, the second mirrored in x
+    let cell = default_cell();
+    let g = cell.robots[0].gripper.as_ref().unwrap();
+    let (m1, m2) = (
+        &scene.bodies[fingers[0]].mesh,
+        &scene.bodies[fingers[1]].mesh,
+    );
+    assert_eq!(m1.vertices, g.finger.vertices);
+    assert!(m1
+        .vertices
+        .iter()
+        .zip(&m2.vertices)
+        .all(|(a, b)| a.x == -b.x && a.y == b.y && a.z == b.z));
+    // at the end the world's finger solids are where the last frame draws them
+    let last = scene.poses.last().unwrap();
+    for (k, &j) in fingers.iter().enumerate() {
+        assert!(
+            close(&last[j], &world.solids[ids[k]].pose, 1e-6, 1e-9),
+            "finger {k}: {} vs {}",
+            last[j],
+            world.solids[ids[k]].pose
+        );
+    }
+    // the distance of the two finger frames is the trace's opening: the
+    // largest at the start, the cube's 40 mm while it is held
+    let gap = |k: usize| {
+        (scene.poses[k][fingers[0]].translation.vector
+            - scene.poses[k][fingers[1]].translation.vector)
+            .norm()
+    };
+    assert!((gap(0) - g.max_opening).abs() < 1e-9, "{}", gap(0));
+    let held = rows
+        .iter()
+        .find(|r| (r.opening - 40.0).abs() < 1e-9)
+        .expect("a row with the fingers on the cube");
+    let k = scene.times.iter().position(|&t| t >= held.t).unwrap();
+    assert!(
+        (gap(k) - 40.0).abs() < 1e-6,
+        "t = {}: {}",
+        scene.times[k],
+        gap(k)
+    );
 }
 
 #[test]
@@ -291,41 +353,6 @@ fn a_run_stopped_by_a_collision_still_writes_its_replay_and_outputs_are_checked(
     assert!(!dir.path().join("elsewhere").exists());
 }
 
-const CHROMIUM: &str = "/usr/bin/chromium";
-const CHROMIUM_FLAGS: [&str; 12] = [
-    "--headless",
-    "--no-sandbox",
-    "--disable-gpu",
-    "--disable-quic",
-    "--no-first-run",
-    "--disable-background-networking",
-    "--disable-component-update",
-    "--disable-sync",
-    // WebGL without a GPU
-    "--use-angle=swiftshader",
-    "--enable-unsafe-swiftshader",
-    // the page's module script runs before the shot
-    "--virtual-time-budget=10000",
-    "--window-size=640,480",
-];
-
-/// The page at `url` in headless Chromium as a PNG (no network, a fresh
-/// profile, the software WebGL).
-fn screenshot(url: &str, png: &Path, profile: &Path) {
-    let out = Command::new(CHROMIUM)
-        .args(CHROMIUM_FLAGS)
-        .arg(format!("--user-data-dir={}", profile.display()))
-        .arg(format!("--screenshot={}", png.display()))
-        .arg(url)
-        .output()
-        .expect("run chromium");
-    assert!(
-        png.exists(),
-        "no screenshot: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-}
-
 /// Decoded pixels would need a PNG decoder: the test reads the PNG's
 /// IDAT payload instead; a blank page compresses to a few hundred bytes,
 /// a drawn scene to tens of kB, and two different images differ in it.
@@ -345,8 +372,7 @@ fn idat(png: &[u8]) -> Vec<u8> {
 
 #[test]
 fn in_headless_chromium_the_replay_draws_and_the_slider_changes_it_or_skips_without_chromium() {
-    if !Path::new(CHROMIUM).exists() {
-        println!("skipped: {CHROMIUM} is not installed (Debian package `chromium`)");
+    if !browser::available() {
         return;
     }
     let dir = tempfile::tempdir().unwrap();
@@ -359,17 +385,7 @@ fn in_headless_chromium_the_replay_draws_and_the_slider_changes_it_or_skips_with
     let url = format!("file://{}", page.display());
     // the viewer got as far as its first frame (three.js loaded, WebGL
     // there): it marks the body ready and clears its status line
-    let dom = Command::new(CHROMIUM)
-        .args(CHROMIUM_FLAGS)
-        .arg(format!(
-            "--user-data-dir={}",
-            dir.path().join("pd").display()
-        ))
-        .arg("--dump-dom")
-        .arg(&url)
-        .output()
-        .expect("run chromium");
-    let dom = String::from_utf8_lossy(&dom.stdout);
+    let dom = browser::dump_dom(&url, &dir.path().join("pd"), 10_000);
     assert!(
         dom.contains("data-ready=\"1\""),
         "{}",
@@ -383,10 +399,11 @@ fn in_headless_chromium_the_replay_draws_and_the_slider_changes_it_or_skips_with
     let mut shots = Vec::new();
     for (k, t) in ["0", "2.5"].iter().enumerate() {
         let png = dir.path().join(format!("s{k}.png"));
-        screenshot(
+        browser::screenshot(
             &format!("{url}#t={t}"),
             &png,
             &dir.path().join(format!("p{k}")),
+            10_000,
         );
         shots.push(idat(&std::fs::read(&png).unwrap()));
     }
@@ -394,10 +411,11 @@ fn in_headless_chromium_the_replay_draws_and_the_slider_changes_it_or_skips_with
     let blank = dir.path().join("blank.html");
     std::fs::write(&blank, "<!DOCTYPE html><html><body></body></html>").unwrap();
     let png = dir.path().join("blank.png");
-    screenshot(
+    browser::screenshot(
         &format!("file://{}", blank.display()),
         &png,
         &dir.path().join("pb"),
+        10_000,
     );
     let empty = idat(&std::fs::read(&png).unwrap());
     eprintln!(

@@ -4,6 +4,8 @@
 //! the whole batch, testcase for testcase; a panic in one run that stops no
 //! other; the reports; each run's own folder for the files it writes.
 
+#[path = "support/browser.rs"]
+mod browser;
 #[path = "support/run.rs"]
 mod run;
 use lm::validate::report::{BatchInfo, BatchReport};
@@ -496,42 +498,16 @@ fn a_run_of_the_batch_is_the_run_of_lm_run_with_its_seed() {
     );
 }
 
-const CHROMIUM: &str = "/usr/bin/chromium";
-
-/// The page at `url` as headless Chromium leaves its DOM once its script
-/// ran (no network, a fresh profile).
-fn dump_dom(url: &str, profile: &Path) -> String {
-    let out = Command::new(CHROMIUM)
-        .args([
-            "--headless",
-            "--no-sandbox",
-            "--disable-gpu",
-            "--disable-quic",
-            "--no-first-run",
-            "--disable-background-networking",
-            "--disable-component-update",
-            "--disable-sync",
-            "--virtual-time-budget=5000",
-        ])
-        .arg(format!("--user-data-dir={}", profile.display()))
-        .arg("--dump-dom")
-        .arg(url)
-        .output()
-        .expect("run chromium");
-    String::from_utf8_lossy(&out.stdout).into_owned()
-}
-
 #[test]
 fn in_headless_chromium_the_report_shows_the_failing_runs_and_sorts_or_skips_without_chromium() {
-    if !Path::new(CHROMIUM).exists() {
-        println!("skipped: {CHROMIUM} is not installed (Debian package `chromium`)");
+    if !browser::available() {
         return;
     }
     let dir = tempfile::tempdir().unwrap();
     let html = dir.path().join("r.html");
     validate_suite(dir.path(), "r.json", &["--html", html.to_str().unwrap()]);
     let url = format!("file://{}", html.display());
-    let dom = dump_dom(&url, &dir.path().join("p1"));
+    let dom = browser::dump_dom(&url, &dir.path().join("p1"), 5_000);
     assert!(
         dom.contains("data-ready=\"1\""),
         "the script ran: {}",
@@ -545,7 +521,7 @@ fn in_headless_chromium_the_report_shows_the_failing_runs_and_sorts_or_skips_wit
     );
     // sorted by duration (column 5 of the runs), the shortest first: a
     // compile failure (0 s) heads the table, a time budget (2 s) ends it
-    let dom = dump_dom(&format!("{url}#sort=runs:5"), &dir.path().join("p2"));
+    let dom = browser::dump_dom(&format!("{url}#sort=runs:5"), &dir.path().join("p2"), 5_000);
     let runs = &dom[dom.find("id=\"runs\"").unwrap()..];
     let first = runs.find("<td>compile</td>").unwrap();
     let last_time = runs.rfind("<td>time</td>").unwrap();

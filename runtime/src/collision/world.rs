@@ -314,11 +314,20 @@ impl World {
     }
 }
 
-/// A finger's shape in the flange's body frame.
+/// A finger's shape in the flange's body frame at the gripper's opening.
 fn finger_in_body(chain: &Chain, f: &FingerGeometry, mirror: bool) -> Iso3 {
-    let half = 0.5 * f.opening;
-    let x = if mirror { -half } else { half };
-    chain.flange_in_body * f.gripper_in_flange * Iso3::translation(x, 0.0, 0.0)
+    f.finger_in_body(chain, f.opening, mirror)
+}
+
+impl FingerGeometry {
+    /// The first finger's mesh frame (the second's with `mirror`, its mesh
+    /// mirrored in x) in the flange's body frame of `chain`, the fingers
+    /// `opening` [mm] apart.
+    pub fn finger_in_body(&self, chain: &Chain, opening: Real, mirror: bool) -> Iso3 {
+        let half = 0.5 * opening;
+        let x = if mirror { -half } else { half };
+        chain.flange_in_body * self.gripper_in_flange * Iso3::translation(x, 0.0, 0.0)
+    }
 }
 
 /// `rate[b][j]` of [`RobotGeometry`]: a point p of body b moves by at most

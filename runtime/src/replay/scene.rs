@@ -39,6 +39,8 @@ pub struct Start {
     pub robot_q: Vec<Vec<Real>>,
     /// every solid's carrier and place in it at the start
     pub solids: Vec<(Carrier, Iso3)>,
+    /// per robot, its gripper's opening [mm] (`None` without a gripper)
+    pub opening: Vec<Option<Real>>,
 }
 
 impl Start {
@@ -49,6 +51,11 @@ impl Start {
                 .solids
                 .iter()
                 .map(|s| (s.carrier, s.shape_in_carrier))
+                .collect(),
+            opening: world
+                .robots
+                .iter()
+                .map(|r| r.gripper.as_ref().map(|(f, _)| f.opening))
                 .collect(),
         }
     }
@@ -72,6 +79,9 @@ pub enum BodyKind {
     },
     /// a cell object, solid `solid` of the world
     Object { solid: SolidId },
+    /// a finger of robot `robot`'s gripper (the second is the first's
+    /// mirror in x), carried by the chain's last body
+    Finger { robot: usize, mirror: bool },
 }
 
 /// One drawn body: its name (`robot/link` or the object's), what it is and
@@ -136,6 +146,15 @@ pub fn scene(
                 });
             }
         }
+        if let Some((f, _)) = &rg.gripper {
+            for (k, mirror) in [false, true].into_iter().enumerate() {
+                bodies.push(Body {
+                    name: format!("{}/finger{}", rg.name, k + 1),
+                    kind: BodyKind::Finger { robot: r, mirror },
+                    mesh: finger_mesh(&f.mesh, mirror),
+                });
+            }
+        }
     }
     for o in &cell.objects {
         let Some(solid) = world.solid_named(&o.name) else {
@@ -172,6 +191,7 @@ pub fn scene(
     for &t in &times {
         // each robot at its last row not after t (its start before its first)
         let mut body_frames = Vec::with_capacity(n_robots);
+        let mut openings = Vec::with_capacity(n_robots);
         for (r, rg) in world.robots.iter().enumerate() {
             let rs = &by_robot[r];
             while cursor[r] + 1 < rs.len() && rs[cursor[r] + 1].t <= t {
@@ -197,6 +217,13 @@ pub fn scene(
             };
             tcp[r].push(origin);
             body_frames.push(frames);
+            // the rows carry the opening; before its first row a robot has
+            // the opening it started with
+            let start_opening = start.opening.get(r).copied().flatten();
+            openings.push(match row {
+                Some(row) => start_opening.map(|_| row.opening),
+                None => start_opening,
+            });
         }
         holds.advance(t);
         let frame: Vec<Iso3> = bodies
@@ -212,6 +239,17 @@ pub fn scene(
                         .find(|l| &l.name == link)
                         .map_or(Iso3::identity(), |l| l.link_in_body);
                     body_frames[*robot][*body] * in_body
+                }
+                BodyKind::Finger { robot, mirror } => {
+                    let rg = &world.robots[*robot];
+                    let last = rg.chain.bodies.len() - 1;
+                    match (&rg.gripper, openings[*robot]) {
+                        (Some((f, _)), Some(opening)) => {
+                            body_frames[*robot][last]
+                                * f.finger_in_body(&rg.chain, opening, *mirror)
+                        }
+                        _ => body_frames[*robot][last],
+                    }
                 }
                 BodyKind::Object { solid } => match holds.now[*solid] {
                     (Carrier::Fixed, p) => p,
@@ -275,6 +313,25 @@ fn frame_times(by_robot: &[Vec<&TraceRow>], max: usize) -> Vec<Real> {
     }
     let n = all.len();
     (0..max).map(|k| all[(k * (n - 1)) / (max - 1)]).collect()
+}
+
+/// A finger's mesh [mm] in its own frame; mirrored in x for the second
+/// finger, its triangles turned so that they still face outwards.
+fn finger_mesh(m: &crate::robot::TriMesh, mirror: bool) -> Mesh {
+    if !mirror {
+        return Mesh {
+            vertices: m.vertices.clone(),
+            triangles: m.triangles.clone(),
+        };
+    }
+    Mesh {
+        vertices: m
+            .vertices
+            .iter()
+            .map(|v| Vec3::new(-v.x, v.y, v.z))
+            .collect(),
+        triangles: m.triangles.iter().map(|t| [t[0], t[2], t[1]]).collect(),
+    }
 }
 
 /// A shape's triangles, placed in the link frame.
@@ -447,7 +504,7 @@ impl Scene {
             o.push_str("{\"name\":");
             string(&mut o, &b.name);
             match &b.kind {
-                BodyKind::Link { robot, .. } => {
+                BodyKind::Link { robot, .. } | BodyKind::Finger { robot, .. } => {
                     let _ = write!(o, ",\"robot\":{robot}");
                 }
                 BodyKind::Object { .. } => o.push_str(",\"robot\":null"),

@@ -302,7 +302,7 @@ fn two_robots_each_with_its_monitors() {
         stopped >= end2 && stopped < end2 + PERIOD + 100.0 * WORD,
         "{stopped} vs {end2}"
     );
-    // both robots turned about their waists, facing each other 1200 mm
+    // both robots turned about their waists, facing each other 1500 mm
     // apart: DISTANCE between their frames is read from both state frames
     let (d0, d1, q2) = (num(&l[1][0]), num(&l[1][1]), num(&l[1][2]));
     let p = |robot: f64| {

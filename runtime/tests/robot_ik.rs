@@ -156,9 +156,14 @@ fn unreachable_pose_is_an_error_with_values() {
     let ik = IkSolver::for_chain(&chain);
     let far = Iso3::translation(2000.0, 0.0, 600.0);
     match ik.solve(&chain, &far, &[0.0; 6], &IkConfig::default()) {
-        Err(IkError::Unreachable {
-            needed, available, ..
-        }) => assert!(needed > available, "{needed} {available}"),
+        // the wrist centre is about 2000 mm out: beyond what the upper arm
+        // and forearm reach together [mm]
+        Err(IkError::OutOfReach { distance, max, .. }) => {
+            assert!(
+                distance > max && distance > 1800.0 && max < 1000.0,
+                "{distance} {max}"
+            )
+        }
         other => panic!("{other:?}"),
     }
 }

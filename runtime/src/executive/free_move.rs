@@ -291,6 +291,14 @@ pub(super) fn out_of_reach(
             needed,
             available,
         } => format!("{what} needs {needed:.3} but the arm gives at most {available:.3}"),
+        IkError::OutOfReach {
+            what,
+            distance,
+            min,
+            max,
+        } => {
+            format!("{what} is {distance:.1} mm, and the arm reaches from {min:.1} to {max:.1} mm")
+        }
         IkError::UnreachableOrientation { angle } => format!(
             "its axes cannot hold the orientation asked ({angle:.3} rad from the nearest they give)"
         ),

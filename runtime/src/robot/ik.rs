@@ -89,6 +89,17 @@ pub enum IkError {
         needed: Real,
         available: Real,
     },
+    /// A distance of the arm's plane outside what two parallel axes reach:
+    /// [mm] all four.
+    #[error(
+        "pose out of reach: {what} is {distance:.3} mm, and the arm reaches from {min:.3} to {max:.3} mm"
+    )]
+    OutOfReach {
+        what: &'static str,
+        distance: Real,
+        min: Real,
+        max: Real,
+    },
     #[error("orientation out of reach: {angle:.6} rad from what the axes can give")]
     UnreachableOrientation { angle: Real },
     #[error("joint `{joint}` would be {value:.6}, outside its limits [{min:.6}, {max:.6}]")]
@@ -120,6 +131,12 @@ pub enum RawFailure {
         needed: Real,
         available: Real,
     },
+    OutOfReach {
+        what: &'static str,
+        distance: Real,
+        min: Real,
+        max: Real,
+    },
     Orientation {
         angle: Real,
     },
@@ -136,6 +153,17 @@ impl From<RawFailure> for IkError {
                 what,
                 needed,
                 available,
+            },
+            RawFailure::OutOfReach {
+                what,
+                distance,
+                min,
+                max,
+            } => IkError::OutOfReach {
+                what,
+                distance,
+                min,
+                max,
             },
             RawFailure::Orientation { angle } => IkError::UnreachableOrientation { angle },
         }

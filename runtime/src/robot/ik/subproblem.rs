@@ -173,7 +173,19 @@ pub(super) fn planar_2r(
         b.dot(&ua),
         c,
         "the distance between the first two parallel axes and the target",
-    )?
+    )
+    .map_err(|e| match e {
+        // in lengths a user can read: by the law of cosines the two axes
+        // reach the distances between |b| − |a| and |b| + |a| (trig_roots
+        // fails exactly outside them; its figures are areas)
+        RawFailure::Unreachable { .. } => RawFailure::OutOfReach {
+            what: "the wrist centre's distance from the first of two parallel axes",
+            distance: y.norm(),
+            min: (b.norm() - a.norm()).abs(),
+            max: b.norm() + a.norm(),
+        },
+        other => other,
+    })?
     .unwrap_or([Angle::of(hint_b); 2]);
     let mut out = [(Angle::of(0.0), Angle::of(0.0)); 2];
     for (o, qb) in out.iter_mut().zip(roots) {

@@ -70,6 +70,52 @@ fn channel_names_are_constants_only_in_their_cell() {
 }
 
 #[test]
+fn lm_compile_takes_the_cell_whose_channel_names_the_program_uses() {
+    // compiled apart, linked, then run: the object file holds the numbers
+    let lm = env!("CARGO_BIN_EXE_lm");
+    let dir = tempfile::tempdir().unwrap();
+    let (obj, exe) = (dir.path().join("m.lmo"), dir.path().join("m.lmx"));
+    let main = data().join("main.lm");
+    let compile = |cell: Option<&str>| {
+        let mut c = Command::new(lm);
+        c.arg("compile").arg(&main).arg("-o").arg(&obj);
+        if let Some(cell) = cell {
+            c.arg("--cell").arg(cell);
+        }
+        c.output().unwrap()
+    };
+    let without = compile(None);
+    assert!(!without.status.success());
+    assert!(String::from_utf8_lossy(&without.stderr).contains("`VERROU_1` is not declared"));
+    let with = compile(Some(&cell()));
+    assert!(
+        with.status.success(),
+        "{}",
+        String::from_utf8_lossy(&with.stderr)
+    );
+    let link = Command::new(lm)
+        .arg("link")
+        .arg(&obj)
+        .arg("-o")
+        .arg(&exe)
+        .output()
+        .unwrap();
+    assert!(
+        link.status.success(),
+        "{}",
+        String::from_utf8_lossy(&link.stderr)
+    );
+    let linked = run_file(&exe, &["--cell", &cell()]);
+    let source = run_file(&main, &["--cell", &cell()]);
+    assert!(linked.ok, "{}", linked.stderr);
+    assert_eq!(linked.stdout, source.stdout);
+    // a cell that does not load is the cell's error, status 1
+    let bad = compile(Some("no/such/cell.toml"));
+    assert_eq!(bad.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("no/such/cell.toml"));
+}
+
+#[test]
 fn unknown_channels_wrong_types_and_missing_values_are_errors_at_their_line() {
     let cases = [
         (

@@ -2,7 +2,6 @@
 //! (cli.md), run nothing.
 
 use clap::{Args, ValueEnum};
-use lm::check::CheckOptions;
 use lm::diagnostic::{Diagnostic, SourceMap, Span};
 use lm::frontend::{compile_paths, Compilation, Depth};
 use lm::link::{LinkError, LinkErrorKind};
@@ -39,15 +38,9 @@ pub fn run(args: CheckArgs) -> ExitCode {
     } else {
         Depth::Check
     };
-    let opts = match &args.cell {
-        None => CheckOptions::default(),
-        Some(path) => match lm::cell::Cell::load(path, &lm::cell::CellOptions::from_env()) {
-            Ok(cell) => crate::compile::options_for_cell(&cell),
-            Err(e) => {
-                eprint!("{}", render::cell_error(&e));
-                return ExitCode::from(1);
-            }
-        },
+    let opts = match crate::compile::options_for_cell_arg(args.cell.as_ref()) {
+        Ok(o) => o,
+        Err(code) => return code,
     };
     let mut c = compile_paths(&args.files, depth, &opts);
     if depth == Depth::Check && !c.has_errors() {

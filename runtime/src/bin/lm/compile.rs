@@ -15,12 +15,10 @@ pub struct CompileArgs {
     /// the object file to write
     #[arg(short = 'o', value_name = "OUT.lmo")]
     output: PathBuf,
-}
-
-/// Checks and compiles source files together (so units in one may call
-/// units in another), one object per file; diagnostics go to stderr.
-pub fn objects_of(files: &[PathBuf]) -> Result<Vec<ObjectFile>, ExitCode> {
-    objects_or_errors(files, &CheckOptions::default()).map_err(|_| ExitCode::from(1))
+    /// the cell the program will run in: its channel names are ENTIER
+    /// constants (lm.md §6)
+    #[arg(long, value_name = "CELL")]
+    cell: Option<PathBuf>,
 }
 
 /// The checker's settings for programs run in `cell`: its channel names
@@ -28,6 +26,21 @@ pub fn objects_of(files: &[PathBuf]) -> Result<Vec<ObjectFile>, ExitCode> {
 /// nothing of cells.
 pub fn options_for_cell(cell: &lm::cell::Cell) -> CheckOptions {
     cell.check_options()
+}
+
+/// The checker's settings of `--cell` (none: the defaults), or the cell's
+/// errors written to stderr and exit status 1.
+pub fn options_for_cell_arg(cell: Option<&PathBuf>) -> Result<CheckOptions, ExitCode> {
+    match cell {
+        None => Ok(CheckOptions::default()),
+        Some(path) => match lm::cell::Cell::load(path, &lm::cell::CellOptions::from_env()) {
+            Ok(cell) => Ok(options_for_cell(&cell)),
+            Err(e) => {
+                eprint!("{}", render::cell_error(&e));
+                Err(ExitCode::from(1))
+            }
+        },
+    }
 }
 
 /// The object files of `files`, or the errors that stopped them as (line,
@@ -62,9 +75,13 @@ pub fn objects_or_errors(
 }
 
 pub fn run(args: CompileArgs) -> ExitCode {
-    let objs = match objects_of(std::slice::from_ref(&args.file)) {
+    let opts = match options_for_cell_arg(args.cell.as_ref()) {
         Ok(o) => o,
         Err(code) => return code,
+    };
+    let objs = match objects_or_errors(std::slice::from_ref(&args.file), &opts) {
+        Ok(o) => o,
+        Err(_) => return ExitCode::from(1),
     };
     let Some(obj) = objs.into_iter().next() else {
         return ExitCode::from(1);

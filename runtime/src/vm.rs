@@ -20,7 +20,7 @@ pub mod program;
 pub mod stop;
 pub mod world;
 
-pub use error::{ErrorKind, RuntimeError};
+pub use error::{ErrorKind, RuntimeError, TaskWait, WaitFor};
 pub use files::FilePolicy;
 pub use host::{
     ChannelData, ChannelType, Host, HostError, HostFailure, NoHost, PhysicalRequest, SensorValue,

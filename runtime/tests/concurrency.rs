@@ -190,6 +190,79 @@ fn a_deadlock_ends_the_run_at_once_naming_both_waiting_lines() {
     let t = r.report["duration_s"].as_f64().unwrap();
     assert!(t < 1000.0 * WORD, "{t}");
     assert_eq!(r.report["status"], "error");
+    // the report: one error per waiting line, each with its block
+    let errors: Vec<(u64, u64, &str, &str)> = r.report["errors"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|e| {
+            (
+                e["line"].as_u64().unwrap(),
+                e["column"].as_u64().unwrap(),
+                e["task"].as_str().unwrap(),
+                e["message"].as_str().unwrap(),
+            )
+        })
+        .collect();
+    assert_eq!(
+        errors,
+        [
+            (6, 1, "P", "deadlock: RECEVOIR waits for a message from Q"),
+            (11, 1, "Q", "deadlock: RECEVOIR waits for a message from P"),
+        ]
+    );
+}
+
+#[test]
+fn a_deadlock_is_typed_data_until_it_is_rendered() {
+    // the library's error: each waiting block, its position and what it
+    // waits for (a message from a sender, its SIGNAL taken by a receiver)
+    use lm::vm::{ErrorKind, TaskWait, WaitFor};
+    let src = "PROGRAMME D;\nENTIER X;\nDEBUT\n\
+               CODEBUT\n\
+               A: RECEVOIR X DE B;\n\
+               B: ENVOYER SIGNAL A C;\n\
+               C: RECEVOIR SIGNAL DE A;\n\
+               COFIN;\nFIN;\n";
+    let c = lm::frontend::compile_sources(
+        &[("d.lm".to_string(), src.to_string())],
+        lm::frontend::Depth::Check,
+        &lm::check::CheckOptions::default(),
+        &mut lm::frontend::FsLoader,
+    );
+    let objs = lm::codegen::compile_all(c.checked().unwrap(), &c.sources, &c.root_files()).unwrap();
+    let x = lm::link::link(&objs, &[]).unwrap();
+    let p = lm::vm::Program::load(&x).unwrap();
+    let mut out = Vec::new();
+    let config = lm::vm::RunConfig::default();
+    let e = lm::vm::run(&p, &config, &mut std::io::empty(), &mut out).unwrap_err();
+    let ErrorKind::Deadlock { waits } = &e.kind else {
+        panic!("{e}");
+    };
+    let w = |task: &str, line, col, what| TaskWait {
+        task: task.to_string(),
+        file: "d.lm".to_string(),
+        line,
+        col,
+        what,
+    };
+    let s = |x: &str| x.to_string();
+    assert_eq!(
+        *waits,
+        [
+            w("A", 5, 1, WaitFor::Message { from: s("B") }),
+            w("B", 6, 1, WaitFor::SignalTaken { to: s("C") }),
+            w("C", 7, 1, WaitFor::Message { from: s("A") }),
+        ]
+    );
+    // rendered where errors are: the first line names each waiting line
+    assert_eq!(
+        e.to_string(),
+        "d.lm:5:1: error: deadlock: every task waits for another: \
+         d.lm:5:1: RECEVOIR waits for a message from B; \
+         d.lm:6:1: ENVOYER SIGNAL waits for C to take it; \
+         d.lm:7:1: RECEVOIR waits for a message from A"
+    );
 }
 
 #[test]

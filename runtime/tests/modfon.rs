@@ -89,9 +89,10 @@ fn transcript(dir: &Path) -> Result<String, String> {
 }
 
 /// The VM's side of MODFON through the library: a host that steps lines
-/// gets every new line of the background task once, the end of each turn
-/// of a CYCLE and each physical statement, in order, at their lines; a host
-/// that does not step lines gets only the last two.
+/// gets every new line of the background task once, each turn of a CYCLE
+/// before it starts and each physical statement, in order, at their lines;
+/// a host that does not step lines gets only the physical statements and
+/// the turns after the first.
 fn vm_hands_the_host_its_units_of_work() -> Result<(), String> {
     use lm::vm::host::{WorkAt, WorkKind};
     use lm::vm::{ErrorKind, Host, PhysicalRequest, Program, RunConfig, SensorValue};
@@ -144,23 +145,27 @@ fn vm_hands_the_host_its_units_of_work() -> Result<(), String> {
             .map_err(|e| e.to_string())?;
         got.push(host.1);
     }
-    use WorkKind::{Action as A, Cycle as C, Line as L};
+    use WorkKind::{Action as A, Line as L};
+    // a turn is handed once, before it starts: the first as the CYCLE is
+    // entered (a stepping host only), the second at the jump back; the end
+    // of the last turn is none
+    let c = |turn| WorkKind::Cycle { turn };
     let want_lines = vec![
         (L, 4),
+        (c(1), 5),
         (L, 6),
         (L, 7),
         (A, 7),
         (L, 5),
-        (C, 5),
+        (c(2), 5),
         (L, 6),
         (L, 7),
         (A, 7),
         (L, 5),
-        (C, 5),
         (L, 9),
         (L, 10),
     ];
-    let want_plain = vec![(A, 7), (C, 5), (A, 7), (C, 5)];
+    let want_plain = vec![(A, 7), (c(2), 5), (A, 7)];
     if got != [want_lines.clone(), want_plain.clone()] {
         return Err(format!(
             "units of work:\n got {got:?}\nwant {:?}",

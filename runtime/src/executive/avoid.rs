@@ -107,7 +107,10 @@ impl Executive {
                     joints: Some(joints),
                 });
             }
-            let path = self.slowed_chain(statement, &frame, &mut segments, speed)?;
+            let mut path = self.slowed_chain(statement, &frame, &mut segments, speed)?;
+            // the planner's corners are not the program's segments: an EN
+            // EVITANT motion is one physical action for the step mode
+            path.segment_starts.clear();
             let samples = std::iter::once(start.as_slice())
                 .chain(path.samples.iter().map(|s| s.q.as_slice()));
             match check_path(world, frame.robot, samples, &check) {

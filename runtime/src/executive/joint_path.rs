@@ -39,6 +39,11 @@ pub struct JointPath {
     /// change of speed or a stop re-times (none for a table, or a VIA chain
     /// blended in joint space)
     pub(super) along: Option<std::rc::Rc<Along>>,
+    /// the times (path-local) at which the segments after the first of a
+    /// VIA chain begin (the blends into them): MODFON's step mode waits
+    /// there (each segment a physical action, thesis ch. 2 §4.3); empty
+    /// for a motion of one segment
+    pub(super) segment_starts: Vec<Real>,
 }
 
 /// The cartesian path a joint path follows, in the joint path's time.
@@ -392,6 +397,7 @@ impl Executive {
             braking: None,
             slowed: None,
             along: None,
+            segment_starts: Vec::new(),
         };
         self.check_joint_path_keeping(&mut path)?;
         Ok(path)

@@ -22,12 +22,13 @@ pub enum RunMode {
     /// straight through
     #[default]
     Auto,
-    /// a wait at the start of the run and at the end of each turn of a
-    /// CYCLE
+    /// a wait before each turn of a CYCLE (a program with no CYCLE: once,
+    /// before it starts)
     Cycle,
     /// a wait before each new source line of the background task
     Line,
-    /// a wait before each physical action (a motion, a tool action, MANUEL)
+    /// a wait before each physical action (a motion, each segment of a
+    /// VIA motion, a tool action, MANUEL)
     Step,
 }
 
@@ -87,17 +88,21 @@ pub enum Decision {
 pub struct Modfon {
     pub mode: RunMode,
     keys: Box<dyn Keys>,
-    /// the run has had its first unit of work (cycle mode waits once
-    /// before it)
-    started: bool,
+    /// the last physical statements handed over (file, line, column), most
+    /// recent last: where a segment of their motions is shown
+    actions: Vec<(String, u32, u32)>,
 }
+
+/// How many physical statements [`Modfon`] remembers the position of (one
+/// per robot's motion under way is what a segment needs).
+const ACTIONS_KEPT: usize = 16;
 
 impl Modfon {
     pub fn new(mode: RunMode, keys: Box<dyn Keys>) -> Modfon {
         Modfon {
             mode,
             keys,
-            started: false,
+            actions: Vec::new(),
         }
     }
 
@@ -105,10 +110,10 @@ impl Modfon {
     fn waits(&self, at: &WorkAt) -> bool {
         match (self.mode, at.kind) {
             (RunMode::Auto, _) => false,
-            (RunMode::Cycle, WorkKind::Cycle) => true,
-            (RunMode::Cycle, _) => !self.started,
+            (RunMode::Cycle, k) => matches!(k, WorkKind::Cycle { .. } | WorkKind::Start),
             (RunMode::Line, k) => k == WorkKind::Line,
             (RunMode::Step, WorkKind::Action) => at.desc.is_some_and(|d| is_action(&d.kind)),
+            (RunMode::Step, WorkKind::Segment { .. }) => true,
             (RunMode::Step, _) => false,
         }
     }
@@ -116,9 +121,14 @@ impl Modfon {
     /// The VM is about to do `at`: waits for a key when the mode says so
     /// (the key may switch the mode), and says whether the run goes on.
     pub fn before(&mut self, at: &WorkAt) -> Result<Decision, String> {
-        let wait = self.waits(at);
-        self.started = true;
-        if !wait {
+        if at.kind == WorkKind::Action {
+            self.actions.retain(|(_, l, _)| *l != at.line);
+            if self.actions.len() == ACTIONS_KEPT {
+                self.actions.remove(0);
+            }
+            self.actions.push((at.file.to_string(), at.line, at.col));
+        }
+        if !self.waits(at) {
             return Ok(Decision::Go);
         }
         match self.keys.key(at, self.mode)? {
@@ -127,6 +137,67 @@ impl Modfon {
             Key::Quit => return Ok(Decision::Stop),
         }
         Ok(Decision::Go)
+    }
+}
+
+impl super::Executive {
+    /// Before robot `i`'s next trajectory sample: when it is the first of a
+    /// segment after the first of a VIA chain, the step mode waits (the
+    /// thesis' "partie d'un mouvement dans le cas d'un mouvement avec
+    /// plusieurs segments"). The motion goes on in simulated time as in an
+    /// automatic run; `q` raises the stop flag, which the activation then
+    /// sees.
+    pub(super) fn segment_wait(&mut self, i: usize) -> Result<(), super::MotionError> {
+        let Some(m) = self.modfon.as_mut() else {
+            return Ok(());
+        };
+        let rs = &self.robots[i];
+        let (Some(t), Some(motion)) = (rs.task.clock, rs.task.motion.as_ref()) else {
+            return Ok(());
+        };
+        let super::path_motion::Law::Path { path, .. } = &motion.plan else {
+            return Ok(());
+        };
+        let starts = &path.segment_starts;
+        if starts.is_empty() {
+            return Ok(());
+        }
+        // segments begun by a path-local time (a tiny segment passed
+        // within one period is waited for with the next)
+        let begun = |x: f64| starts.iter().filter(|&&s| s <= x + 1e-12).count();
+        let (before, now) = (
+            begun(motion.t_prev - motion.origin),
+            begun(t - motion.origin),
+        );
+        if now <= before {
+            return Ok(());
+        }
+        let line = motion.line;
+        let (file, col) = m
+            .actions
+            .iter()
+            .rev()
+            .find(|(_, l, _)| *l == line)
+            .map_or((String::new(), 0), |(f, _, c)| (f.clone(), *c));
+        let at = WorkAt {
+            kind: WorkKind::Segment {
+                index: now as u32 + 1,
+                of: starts.len() as u32 + 1,
+            },
+            file: &file,
+            line,
+            col,
+            now: t,
+            desc: None,
+        };
+        match m.before(&at) {
+            Ok(Decision::Go) => Ok(()),
+            Ok(Decision::Stop) => {
+                self.stop.raise(OPERATOR_STOP);
+                Ok(())
+            }
+            Err(reason) => Err(super::MotionError::Operator { reason }),
+        }
     }
 }
 
@@ -185,7 +256,10 @@ mod tests {
         );
         let mut m = Modfon::new(RunMode::Line, Box::new(keys));
         assert_eq!(m.before(&at(WorkKind::Line, 3)), Ok(Decision::Go));
-        assert_eq!(m.before(&at(WorkKind::Cycle, 3)), Ok(Decision::Go));
+        assert_eq!(
+            m.before(&at(WorkKind::Cycle { turn: 1 }, 3)),
+            Ok(Decision::Go)
+        );
         assert_eq!(m.before(&at(WorkKind::Line, 4)), Ok(Decision::Go));
         assert_eq!(m.mode, RunMode::Auto);
         assert_eq!(m.before(&at(WorkKind::Line, 5)), Ok(Decision::Go));
@@ -196,17 +270,37 @@ mod tests {
     }
 
     #[test]
-    fn cycle_mode_waits_first_and_at_each_turn_and_q_stops() {
+    fn cycle_mode_waits_before_each_turn_and_q_stops() {
         let seen = std::sync::Arc::default();
         let keys = List(vec![Key::Next, Key::Quit], std::sync::Arc::clone(&seen));
         let mut m = Modfon::new(RunMode::Cycle, Box::new(keys));
         assert_eq!(m.before(&at(WorkKind::Line, 3)), Ok(Decision::Go));
-        assert_eq!(m.before(&at(WorkKind::Line, 4)), Ok(Decision::Go));
-        assert_eq!(m.before(&at(WorkKind::Cycle, 4)), Ok(Decision::Stop));
+        assert_eq!(
+            m.before(&at(WorkKind::Cycle { turn: 1 }, 4)),
+            Ok(Decision::Go)
+        );
+        assert_eq!(m.before(&at(WorkKind::Line, 5)), Ok(Decision::Go));
+        assert_eq!(
+            m.before(&at(WorkKind::Cycle { turn: 2 }, 4)),
+            Ok(Decision::Stop)
+        );
         assert_eq!(
             *seen.lock().unwrap(),
-            vec![(WorkKind::Line, 3), (WorkKind::Cycle, 4)]
+            vec![
+                (WorkKind::Cycle { turn: 1 }, 4),
+                (WorkKind::Cycle { turn: 2 }, 4)
+            ]
         );
+    }
+
+    #[test]
+    fn cycle_mode_waits_once_for_a_program_with_no_cycle() {
+        let seen = std::sync::Arc::default();
+        let keys = List(vec![Key::Next], std::sync::Arc::clone(&seen));
+        let mut m = Modfon::new(RunMode::Cycle, Box::new(keys));
+        assert_eq!(m.before(&at(WorkKind::Start, 3)), Ok(Decision::Go));
+        assert_eq!(m.before(&at(WorkKind::Line, 3)), Ok(Decision::Go));
+        assert_eq!(*seen.lock().unwrap(), vec![(WorkKind::Start, 3)]);
     }
 
     #[test]

@@ -339,6 +339,7 @@ mod tests {
             braking: None,
             slowed: None,
             along: None,
+            segment_starts: Vec::new(),
         };
         let law = Law::path_moving(path.clone(), v(&[0.0, 0.0]), v(&[1.0, 0.0]));
         let mut out = [State::default(); 2];

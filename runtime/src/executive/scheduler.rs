@@ -274,6 +274,12 @@ impl Executive {
         if let Some(code) = self.stop.raised() {
             return Err(MotionError::Stopped { code });
         }
+        // MODFON's step mode: a VIA chain's next segment (an operator's q
+        // raises the flag)
+        self.segment_wait(i)?;
+        if let Some(code) = self.stop.raised() {
+            return Err(MotionError::Stopped { code });
+        }
         let line = self.robots[i].task.motion.as_ref().map_or(0, |m| m.line);
         self.sample(i).map_err(|e| {
             let rs = &mut self.robots[i];

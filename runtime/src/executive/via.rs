@@ -143,7 +143,17 @@ impl Executive {
                     "via",
                     1.0,
                 ) {
-                    Ok(path) => Ok(path),
+                    Ok(mut path) => {
+                        // the blends' starts on the path's own timing (a
+                        // slowed path stretched evenly: where an operator
+                        // waits changes no simulated time)
+                        let stretch = match duration > 0.0 {
+                            true => path.planned / duration,
+                            false => 1.0,
+                        };
+                        path.segment_starts = windows.iter().map(|w| w.0 * stretch).collect();
+                        Ok(path)
+                    }
                     Err(e) => {
                         let t = sample_time(&e).unwrap_or(Real::NAN);
                         Err((e, t, windows, duration))
@@ -315,6 +325,7 @@ impl Executive {
             braking: None,
             slowed,
             along: None,
+            segment_starts: windows.iter().map(|w| w.0).collect(),
         };
         // a chain with a CARTESIEN segment is a path motion: it keeps the
         // cartesian limits everywhere, its joint-space blends and LIBRE

@@ -65,9 +65,10 @@ pub enum ErrorKind {
     #[error("the run was stopped")]
     Stopped { code: usize },
     /// Every background task waits for another (lm.md §9), with no robot
-    /// moving and no monitor: each wait as `FILE:LINE:COL: what`.
-    #[error("deadlock: every task waits for another: {}", waits.join("; "))]
-    Deadlock { waits: Vec<String> },
+    /// moving and no monitor: each waiting task, its line and what it
+    /// waits for (the tasks that wait for their blocks are not listed).
+    #[error("deadlock: every task waits for another: {}", TaskWait::list(waits))]
+    Deadlock { waits: Vec<TaskWait> },
     #[error("{stmt} names {name}, which is no running CODEBUT block around this statement")]
     NoBlock { stmt: &'static str, name: String },
     #[error("ENVOYER to block {name}, which has ended: nothing would receive the message")]
@@ -94,6 +95,61 @@ pub enum ErrorKind {
     Output { reason: String },
     #[error("corrupt code: {detail}")]
     Corrupt { detail: String },
+}
+
+/// One task of a deadlock: the CODEBUT block, where it waits and what for.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TaskWait {
+    /// the block's label, or `block K` (K from 1) for a block with none
+    pub task: String,
+    /// the source file of the unit it waits in
+    pub file: String,
+    pub line: u32,
+    pub col: u32,
+    pub what: WaitFor,
+}
+
+/// What a task of a deadlock waits for (lm.md §9).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum WaitFor {
+    /// `RECEVOIR … DE from` on an empty queue
+    Message { from: String },
+    /// `ENVOYER SIGNAL A to`, not yet taken
+    SignalTaken { to: String },
+    /// a PAUSE whose guards read nothing that can change by itself (no
+    /// sensor, state variable, TEMPS or call), every other task waiting
+    Pause,
+}
+
+impl std::fmt::Display for WaitFor {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            WaitFor::Message { from } => write!(f, "RECEVOIR waits for a message from {from}"),
+            WaitFor::SignalTaken { to } => write!(f, "ENVOYER SIGNAL waits for {to} to take it"),
+            WaitFor::Pause => f.write_str("PAUSE waits for a guard that nothing can change"),
+        }
+    }
+}
+
+impl std::fmt::Display for TaskWait {
+    /// `FILE:LINE:COL: what` (the block is named in what it waits for)
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}:{}:{}: {}", self.file, self.line, self.col, self.what)
+    }
+}
+
+impl TaskWait {
+    /// The waits one after the other, `; ` between them.
+    fn list(waits: &[TaskWait]) -> String {
+        let mut s = String::new();
+        for (k, w) in waits.iter().enumerate() {
+            if k > 0 {
+                s.push_str("; ");
+            }
+            s.push_str(&w.to_string());
+        }
+        s
+    }
 }
 
 /// A runtime error at a source position.

@@ -193,11 +193,20 @@ pub enum WatchedTask {
 pub enum WorkKind {
     /// the first instruction of a new source line
     Line,
-    /// the end of a turn of a CYCLE (the next turn, or what follows
-    /// FINCYCLE); the position is the CYCLE's
-    Cycle,
+    /// a turn of a CYCLE about to start (`turn` from 1): the first when
+    /// the background task enters the CYCLE (only in a run that
+    /// [`Host::steps_lines`]), the others at the jump back; the position
+    /// is the CYCLE's
+    Cycle { turn: u64 },
+    /// the start of a run whose program has no CYCLE (it is one cycle;
+    /// only in a run that [`Host::steps_lines`])
+    Start,
     /// a physical statement (a motion, a tool action, MANUEL, …)
     Action,
+    /// segment `index` (from 2) of `of` of a VIA motion under way, handed
+    /// by the host's motion task itself (the VM hands statements); the
+    /// position is the DEPLACER's
+    Segment { index: u32, of: u32 },
 }
 
 /// Where the background task is when it is about to do a unit of work.
@@ -393,7 +402,7 @@ pub trait Host {
         false
     }
     /// The background task is about to do `at` (a new line, only when
-    /// [`steps_lines`](Self::steps_lines); the end of a CYCLE's turn; a
+    /// [`steps_lines`](Self::steps_lines); a CYCLE's turn; a
     /// physical statement): the host may hold it (an operator's key, in
     /// wall-clock time only) or end the run with an error
     /// ([`ErrorKind::Stopped`] for the operator's stop).

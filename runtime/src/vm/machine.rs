@@ -140,6 +140,8 @@ pub struct Machine<'a> {
     /// the (unit, line) of the background task last handed to
     /// `Host::before_work` as a new line (an operator stepping the run)
     stepped: Option<(u32, u32)>,
+    /// the CYCLEs' turns a stepped run hands the host (`machine/steps.rs`)
+    steps: steps::Steps,
     /// the background tasks of the running CODEBUTs (none: the program's
     /// task alone) and their messages
     sched: tasks::Sched,
@@ -471,6 +473,7 @@ impl<'a> Machine<'a> {
             monitor_depth: 0,
             monitor_period: 0.0,
             stepped: None,
+            steps: steps::Steps::default(),
             sched: tasks::Sched::default(),
         }
     }
@@ -536,10 +539,19 @@ impl<'a> Machine<'a> {
         pc: u32,
         desc: Option<&crate::lme::MotionDesc>,
     ) -> Result<(), ErrorKind> {
+        if kind == WorkKind::Line {
+            if self.in_monitor {
+                return Ok(());
+            }
+            if let Some((end, turn)) = self.entered_cycle(unit, pc.saturating_sub(1)) {
+                // shown at the CYCLE's line (its CYCEND's)
+                self.before_work(WorkKind::Cycle { turn }, unit, end + 1, None)?;
+            }
+        }
         let u = &self.prog.units[unit as usize];
         let (line, col) = u.position(pc.saturating_sub(1) as usize);
         if kind == WorkKind::Line {
-            if self.in_monitor || self.stepped == Some((unit, line)) {
+            if self.stepped == Some((unit, line)) {
                 return Ok(());
             }
             self.stepped = Some((unit, line));
@@ -674,7 +686,17 @@ impl<'a> Machine<'a> {
         let (result, unit, pc) = match self.enter(&self.prog.units[main as usize]) {
             // an operator stepping line by line gets the loop that looks
             // for new lines; a plain run keeps the one that does not
-            Ok(bases) if self.host.steps_lines() => self.exec_all::<true>(main, 0, bases),
+            Ok(bases) if self.host.steps_lines() => {
+                self.steps = steps::Steps::find(self.prog);
+                // a program with no CYCLE is one cycle (MODFON)
+                match self.steps.any() {
+                    false => match self.before_work(WorkKind::Start, main, 1, None) {
+                        Ok(()) => self.exec_all::<true>(main, 0, bases),
+                        Err(e) => (Err(e), main, 1),
+                    },
+                    true => self.exec_all::<true>(main, 0, bases),
+                }
+            }
             Ok(bases) => self.exec_all::<false>(main, 0, bases),
             Err(e) => (Err(e), main, 0),
         };
@@ -1175,4 +1197,5 @@ mod input;
 mod monitor;
 mod names;
 mod physical;
+mod steps;
 mod tasks;

@@ -35,11 +35,11 @@ impl Sources {
 
 /// What the operator sees at a wait: `[mode] FILE:LINE: source text`.
 fn where_text(sources: &mut Sources, at: &WorkAt, mode: RunMode) -> String {
-    let what = match (at.kind, mode) {
-        (WorkKind::Cycle, _) => "   (end of a turn of the CYCLE)",
-        // the cycle mode's first wait, before anything has run
-        (_, RunMode::Cycle) => "   (start of the run)",
-        _ => "",
+    let what = match at.kind {
+        WorkKind::Cycle { turn } => format!("   (turn {turn} of the CYCLE)"),
+        WorkKind::Start => "   (the start of the run: the program has no CYCLE)".to_string(),
+        WorkKind::Segment { index, of } => format!("   (segment {index} of {of})"),
+        _ => String::new(),
     };
     format!(
         "[{}] {}:{}: {}{}",

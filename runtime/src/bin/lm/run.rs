@@ -211,6 +211,26 @@ fn write_compile_report(path: &Path, errors: &[(u32, u32, String)]) -> std::io::
     )
 }
 
+/// The report's `errors` for a runtime error: one entry, or for a
+/// deadlock one per waiting task (lm.md §9: each waiting line).
+fn error_entries(e: &RuntimeError) -> Vec<Value> {
+    match &e.kind {
+        vm::ErrorKind::Deadlock { waits } if !waits.is_empty() => waits
+            .iter()
+            .map(|w| {
+                json!({
+                    "line": w.line,
+                    "column": w.col,
+                    "file": w.file,
+                    "task": w.task,
+                    "message": format!("deadlock: {}", w.what),
+                })
+            })
+            .collect(),
+        _ => vec![json!({ "line": e.line, "column": e.col, "message": e.kind.to_string() })],
+    }
+}
+
 fn write_report(
     path: &Path,
     result: &Result<vm::RunSummary, RuntimeError>,
@@ -221,12 +241,7 @@ fn write_report(
         Ok(s) => ("ok", s.time_s, Some(s.instructions), vec![]),
         // a stop is no error of the program: where it was is in `stopped`
         Err(e) if stopped_by.is_some() => ("stopped", stop_time(e, exec), None, vec![]),
-        Err(e) => (
-            "error",
-            e.time_s,
-            None,
-            vec![json!({ "line": e.line, "column": e.col, "message": e.kind.to_string() })],
-        ),
+        Err(e) => ("error", e.time_s, None, error_entries(e)),
     };
     let robots: Vec<Value> = exec
         .robots

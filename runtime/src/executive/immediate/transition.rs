@@ -281,6 +281,8 @@ impl Executive {
                 braking: None,
                 slowed: None,
                 along: None,
+                // an IMMEDIAT chain is one unit of work (docs/decisions-executive.md)
+                segment_starts: Vec::new(),
             };
             match self.check_joint_path(&path) {
                 Ok(()) => return Ok(path),

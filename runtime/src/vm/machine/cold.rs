@@ -257,7 +257,6 @@ impl Machine<'_> {
             Op::CycEnd(t) => {
                 budget!(self, count);
                 self.count = count;
-                self.before_work(WorkKind::Cycle, unit, pc, None)?;
                 let key = (unit, pc);
                 let done = match self.cycles_done.iter_mut().find(|(k, _)| *k == key) {
                     Some((_, n)) => {
@@ -275,6 +274,9 @@ impl Machine<'_> {
                     Some(n) => done < n,
                 };
                 if again {
+                    // the next turn is a unit of work (MODFON); the end of
+                    // the last one is none
+                    self.before_work(WorkKind::Cycle { turn: done + 1 }, unit, pc, None)?;
                     return Ok(Flow::Jump(t));
                 }
             }

@@ -17,6 +17,7 @@
 
 use super::monitor::Context;
 use super::*;
+use crate::vm::error::{TaskWait, WaitFor};
 use std::collections::VecDeque;
 
 pub(super) type TaskId = u32;
@@ -407,16 +408,18 @@ impl Machine<'_> {
         for t in &self.sched.tasks {
             let u = &self.prog.units[t.unit as usize];
             let what = match &t.wait {
-                Wait::Receive(k) => {
-                    format!("RECEVOIR waits for a message from {}", self.label(k.0, k.1))
-                }
-                Wait::Taken(k, _) => format!(
-                    "ENVOYER SIGNAL waits for {} to take it",
-                    self.label(k.0, k.2)
-                ),
-                Wait::Blocks(_) => continue,
-                Wait::Pause => "PAUSE waits for a guard that nothing can change".to_string(),
-                Wait::Ready | Wait::Watch(_) => continue,
+                Wait::Receive(k) => WaitFor::Message {
+                    from: self.label(k.0, k.1),
+                },
+                Wait::Taken(k, _) => WaitFor::SignalTaken {
+                    to: self.label(k.0, k.2),
+                },
+                Wait::Pause => WaitFor::Pause,
+                Wait::Blocks(_) | Wait::Ready | Wait::Watch(_) => continue,
+            };
+            let task = match t.block {
+                Some((g, k)) => self.label(g, k),
+                None => "the program".to_string(),
             };
             let (line, col) = u.position(t.at as usize);
             let file = self
@@ -426,7 +429,13 @@ impl Machine<'_> {
                 .cloned()
                 .unwrap_or_default();
             first.get_or_insert((t.unit, t.at + 1));
-            waits.push(format!("{file}:{line}:{col}: {what}"));
+            waits.push(TaskWait {
+                task,
+                file,
+                line,
+                col,
+                what,
+            });
         }
         if let Some(f) = first {
             self.fault = Some(f);

@@ -90,6 +90,34 @@ fn a_signal_is_a_rendez_vous_the_sender_goes_on_only_once_it_is_taken() {
 }
 
 #[test]
+fn a_signal_rendez_vous_against_its_hand_computed_timeline() {
+    // `lm dis`: BR over the blocks and CODEBUT are words 1–2; each block is
+    // WR.S, TEMPS, PUSHK, MUL.R, WR.R, WREND (6 words, TEMPS read at its
+    // own, the 2nd), then the ENVOYER / RECEVOIR (1), the same 6 again and
+    // STOPTEST (1). A TEMPS*2·10⁶ prints the word count.
+    let block_p = "P: DEBUT ECRIRE \"P \", TEMPS*2000000.; ENVOYER SIGNAL A Q; ECRIRE \"P \", TEMPS*2000000.; FIN;\n";
+    let block_q = "Q: DEBUT ECRIRE \"Q \", TEMPS*2000000.; RECEVOIR SIGNAL DE P; ECRIRE \"Q \", TEMPS*2000000.; FIN;\n";
+    let src = |first: &str, second: &str| {
+        format!(
+            "PROGRAMME S;\nDEBUT\nCODEBUT\n{first}{second}COFIN;\nECRIRE \"end \", TEMPS*2000000.;\nFIN;\n"
+        )
+    };
+    // the sender first: P reads TEMPS at 4, sends at 9 and parks; Q reads
+    // at 11, takes the SIGNAL at 16, reads at 18, ends at 23; only then
+    // P's next statement: TEMPS at 25, its end at 30; the program at 32
+    let r = run_src(&src(block_p, block_q), &[]);
+    assert!(r.ok, "{}", r.stderr);
+    assert_eq!(lines(&r), ["P 4.", "Q 11.", "Q 18.", "P 25.", "end 32."]);
+    // the receiver first: Q reads at 4 and its RECEVOIR at 9 finds nothing
+    // (parked, the word given back: it runs again); P reads at 10, sends
+    // at 15 and parks although Q waits; Q's RECEVOIR again at 16 takes it,
+    // Q reads at 18 and ends at 23; P goes on: 25; the program: 32
+    let r = run_src(&src(block_q, block_p), &[]);
+    assert!(r.ok, "{}", r.stderr);
+    assert_eq!(lines(&r), ["Q 4.", "P 10.", "Q 18.", "P 25.", "end 32."]);
+}
+
+#[test]
 fn two_blocks_share_the_processor_by_quanta_of_100_words() {
     // The listing (`lm dis`): the main task's BR over the blocks and the
     // CODEBUT are 2 words; each block's POUR set-up is 6 words, its body

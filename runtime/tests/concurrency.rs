@@ -565,3 +565,76 @@ fn blocks_share_a_robot_its_next_motion_waiting_as_usual_and_its_tool_acting_mea
     assert_eq!(m[2]["line"], 5);
     assert!(f(2, "start_s") >= f(0, "end_s") && f(2, "start_s") - f(0, "end_s") < 10.0 * WORD);
 }
+
+#[test]
+fn a_wait_inside_a_procedure_a_quand_calls_gives_the_processor_back() {
+    // The QUAND fires at 20 ms inside LONG (its period); BOUGE's frame is
+    // above LONG's. BOUGE waits for its motion (about 0.45 s): the
+    // background task goes on meanwhile — LONG ends at 0.1 s (freeing
+    // nothing under BOUGE's frame), CALCUL's frame is laid above BOUGE's —
+    // and BOUGE goes on at the motion's end with its locals intact.
+    let r = run_src(
+        "PROGRAMME Q;\n\
+         ENTIER K;\n\
+         PROCEDURE BOUGE;\n\
+         ENTIER N;\n\
+         REEL R;\n\
+         DEBUT\n\
+         N := 7; R := 2.5;\n\
+         ECRIRE \"bouge \", TEMPS;\n\
+         DEPLACER AXE 1 DE 0.3;\n\
+         ECRIRE \"bouge fin \", N, \" \", R, \" \", TEMPS;\n\
+         FIN;\n\
+         PROCEDURE LONG;\n\
+         ENTIER I;\n\
+         DEBUT\n\
+         I := 0;\n\
+         TANTQUE TEMPS < 0.1 FAIRE I := I + 1; FINFAIRE;\n\
+         ECRIRE \"long \", TEMPS < 0.2;\n\
+         FIN;\n\
+         PROCEDURE CALCUL(ENTIER M);\n\
+         ENTIER J, S;\n\
+         DEBUT\n\
+         S := 0;\n\
+         POUR J := 1 JUSQUA M FAIRE S := S + J; FINFAIRE;\n\
+         ECRIRE \"calcul \", S;\n\
+         FIN;\n\
+         DEBUT\n\
+         K := 0;\n\
+         A: QUAND TEMPS > 0.001 => BOUGE;\n\
+         LONG;\n\
+         CALCUL(10);\n\
+         TANTQUE EN_DEPL(1) FAIRE K := K + 1; FINFAIRE;\n\
+         CALCUL(20);\n\
+         ECRIRE \"fin\";\n\
+         FIN;\n\
+         ",
+        &[],
+    );
+    assert!(r.ok, "{}", r.stderr);
+    let l = lines(&r);
+    let heads: Vec<&str> = l
+        .iter()
+        .map(|x| x.rsplit_once(' ').map_or(x.as_str(), |p| p.0))
+        .collect();
+    assert_eq!(
+        heads,
+        [
+            "bouge",
+            "long",
+            "calcul",
+            "bouge fin 7 2.5",
+            "calcul",
+            "fin"
+        ],
+        "{l:?}"
+    );
+    assert_eq!(l[1], "long VRAI");
+    assert_eq!(l[2], "calcul 55");
+    assert_eq!(l[4], "calcul 210");
+    let t = |k: usize| l[k].rsplit(' ').next().unwrap().parse::<f64>().unwrap();
+    assert!((t(0) - 0.02).abs() < 100.0 * WORD, "{l:?}");
+    // BOUGE goes on once its motion has ended
+    let end = r.motions()[0]["end_s"].as_f64().unwrap();
+    assert!(t(3) >= end && t(3) < end + 100.0 * WORD, "{l:?} {end}");
+}

@@ -572,10 +572,14 @@ impl Machine<'_> {
                     O::PushId => self.ts.push(Iso3::identity()),
                     O::Ret | O::RetF => match self.calls.pop() {
                         Some(a) => {
-                            self.leave(&b)?;
-                            if !self.monitors.is_empty() {
+                            let mut b = b;
+                            if !self.monitors.is_empty() || self.in_monitor {
+                                // first: a monitor ending with this unit
+                                // holds no memory above it
                                 self.end_unit_monitors(self.calls.len());
+                                self.floor_of_monitors(unit, &mut b);
                             }
+                            self.leave(&b)?;
                             return Ok(Flow::Switch {
                                 unit: a.unit,
                                 pc: a.ret_pc,

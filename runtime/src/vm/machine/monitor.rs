@@ -83,12 +83,15 @@ impl Suspend {
     }
 }
 
-/// A fired QUAND's statement that waits: its stacks and where it goes on
-/// (its unit's code, with the bases of its monitor).
+/// A fired QUAND's statement that waits: its stacks (its call stack too,
+/// when it waits inside a procedure the statement called) and where it
+/// goes on: the unit, op and bases of its innermost activation.
 #[derive(Debug)]
 pub(super) struct Resume {
     ctx: Context,
+    unit: u32,
     pc: u32,
+    bases: [u32; area::COUNT],
     wake: Wake,
 }
 
@@ -184,7 +187,7 @@ impl Machine<'_> {
     pub(super) fn start_monitor(&mut self, m: Monitor) -> Result<(), ErrorKind> {
         // a QUAND's statement may start monitors (they end with the unit
         // the QUAND belongs to), not a condition or a procedure it calls
-        if self.in_monitor && !self.may_suspend() {
+        if self.in_monitor && !(self.may_suspend() && self.calls.is_empty()) {
             return Err(ErrorKind::NotAvailable {
                 what: "a JUSQUA or QUAND in a condition, or in a procedure called from a QUAND's statement"
                     .into(),
@@ -198,11 +201,47 @@ impl Machine<'_> {
     }
 
     /// Whether the running task may give the processor back to wait: a
-    /// fired QUAND's statement, not inside a procedure it called (the
-    /// memory areas are stacks: a procedure's locals must be freed before
-    /// another task's call allocates above them).
+    /// fired QUAND's statement, or a procedure or function it called (the
+    /// call frames of the tasks then interleave in the memory areas:
+    /// [`Machine::floor_of_monitors`]).
     pub(super) fn may_suspend(&self) -> bool {
-        self.in_monitor && self.fired && self.calls.is_empty()
+        self.in_monitor && self.fired
+    }
+
+    /// A call of `unit` whose activation has the bases `b` returns: it frees
+    /// its locals only down to the top of the innermost activation of every
+    /// QUAND waiting inside a procedure, and, returning in a monitor, not at
+    /// all in an area where something lies above its own frame (the
+    /// background task may have called a unit since the monitor's call
+    /// began). A frame not freed is freed with the first one under it that
+    /// is (as the CODEBUT blocks' frames, `Machine::floor_of_others`).
+    pub(super) fn floor_of_monitors(&self, unit: u32, b: &mut [u32; area::COUNT]) {
+        let top = |u: u32, bases: &[u32; area::COUNT], a: usize| {
+            let u = &self.prog.units[u as usize];
+            let mut top = bases[a] + u.locals[a] + u.elems[a];
+            if a == area::FILE {
+                top += u.files.len() as u32;
+            }
+            top
+        };
+        let own = *b;
+        for r in self.monitors.iter().filter_map(|m| m.resume.as_deref()) {
+            if r.ctx.calls.is_empty() {
+                // waiting in the statement itself: its frame is its unit's
+                continue;
+            }
+            for (a, x) in b.iter_mut().enumerate() {
+                *x = (*x).max(top(r.unit, &r.bases, a));
+            }
+        }
+        if self.in_monitor {
+            let tops = self.bases_now();
+            for (a, x) in b.iter_mut().enumerate() {
+                if tops[a] > top(unit, &own, a) {
+                    *x = tops[a];
+                }
+            }
+        }
     }
 
     /// The unit depth the monitors a statement starts end with: the
@@ -295,9 +334,9 @@ impl Machine<'_> {
         // a fired QUAND whose statement waited goes on where it was
         let resumed = m.resume.take();
         let again = resumed.is_some();
-        let (mut ctx, start) = match resumed {
-            Some(r) => (r.ctx, r.pc),
-            None => (std::mem::take(&mut self.spare), m.block),
+        let (mut ctx, start_unit, start, start_bases) = match resumed {
+            Some(r) => (r.ctx, r.unit, r.pc, r.bases),
+            None => (std::mem::take(&mut self.spare), m.unit, m.block, m.bases),
         };
         self.swap_context(&mut ctx);
         self.in_monitor = true;
@@ -311,7 +350,7 @@ impl Machine<'_> {
         // it runs for the task that started it (the block its ENVOYER and
         // RECEVOIR speak for), whichever task the processor was with
         let task = std::mem::replace(&mut self.sched.cur, m.owner);
-        let (result, unit, pc, _) = self.exec::<false>(m.unit, start, m.bases);
+        let (result, unit, pc, bases) = self.exec::<false>(start_unit, start, start_bases);
         self.sched.cur = task;
         let words = self.count - count;
         self.count = count;
@@ -331,7 +370,9 @@ impl Machine<'_> {
             let pc = if s.redo { pc - 1 } else { pc };
             m.resume = Some(Box::new(Resume {
                 ctx,
+                unit,
                 pc,
+                bases,
                 wake: s.wake,
             }));
             return Ok(true);

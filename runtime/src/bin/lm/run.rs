@@ -64,9 +64,10 @@ pub struct RunArgs {
     #[arg(long, value_name = "R.html")]
     replay: Option<PathBuf>,
     /// how the operator steps the run (MODFON): straight through (auto),
-    /// or waiting for a key at the end of each turn of a CYCLE (cycle),
-    /// before each source line (line) or before each physical action
-    /// (step); the keys a, c, l, s switch mode, q stops
+    /// or waiting for a key before each turn of a CYCLE (cycle), before
+    /// each source line (line) or before each physical action: a motion,
+    /// each segment of a VIA motion, a tool action (step); the keys a, c,
+    /// l, s switch mode, q stops
     #[arg(long, value_enum, default_value_t = Mode::Auto)]
     mode: Mode,
     /// the operator's keys, one a line (a, c, l, s, q, or an empty line to

@@ -90,6 +90,34 @@ fn a_signal_is_a_rendez_vous_the_sender_goes_on_only_once_it_is_taken() {
 }
 
 #[test]
+fn a_signal_rendez_vous_against_its_hand_computed_timeline() {
+    // `lm dis`: BR over the blocks and CODEBUT are words 1–2; each block is
+    // WR.S, TEMPS, PUSHK, MUL.R, WR.R, WREND (6 words, TEMPS read at its
+    // own, the 2nd), then the ENVOYER / RECEVOIR (1), the same 6 again and
+    // STOPTEST (1). A TEMPS*2·10⁶ prints the word count.
+    let block_p = "P: DEBUT ECRIRE \"P \", TEMPS*2000000.; ENVOYER SIGNAL A Q; ECRIRE \"P \", TEMPS*2000000.; FIN;\n";
+    let block_q = "Q: DEBUT ECRIRE \"Q \", TEMPS*2000000.; RECEVOIR SIGNAL DE P; ECRIRE \"Q \", TEMPS*2000000.; FIN;\n";
+    let src = |first: &str, second: &str| {
+        format!(
+            "PROGRAMME S;\nDEBUT\nCODEBUT\n{first}{second}COFIN;\nECRIRE \"end \", TEMPS*2000000.;\nFIN;\n"
+        )
+    };
+    // the sender first: P reads TEMPS at 4, sends at 9 and parks; Q reads
+    // at 11, takes the SIGNAL at 16, reads at 18, ends at 23; only then
+    // P's next statement: TEMPS at 25, its end at 30; the program at 32
+    let r = run_src(&src(block_p, block_q), &[]);
+    assert!(r.ok, "{}", r.stderr);
+    assert_eq!(lines(&r), ["P 4.", "Q 11.", "Q 18.", "P 25.", "end 32."]);
+    // the receiver first: Q reads at 4 and its RECEVOIR at 9 finds nothing
+    // (parked, the word given back: it runs again); P reads at 10, sends
+    // at 15 and parks although Q waits; Q's RECEVOIR again at 16 takes it,
+    // Q reads at 18 and ends at 23; P goes on: 25; the program: 32
+    let r = run_src(&src(block_q, block_p), &[]);
+    assert!(r.ok, "{}", r.stderr);
+    assert_eq!(lines(&r), ["Q 4.", "P 10.", "Q 18.", "P 25.", "end 32."]);
+}
+
+#[test]
 fn two_blocks_share_the_processor_by_quanta_of_100_words() {
     // The listing (`lm dis`): the main task's BR over the blocks and the
     // CODEBUT are 2 words; each block's POUR set-up is 6 words, its body
@@ -190,6 +218,79 @@ fn a_deadlock_ends_the_run_at_once_naming_both_waiting_lines() {
     let t = r.report["duration_s"].as_f64().unwrap();
     assert!(t < 1000.0 * WORD, "{t}");
     assert_eq!(r.report["status"], "error");
+    // the report: one error per waiting line, each with its block
+    let errors: Vec<(u64, u64, &str, &str)> = r.report["errors"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|e| {
+            (
+                e["line"].as_u64().unwrap(),
+                e["column"].as_u64().unwrap(),
+                e["task"].as_str().unwrap(),
+                e["message"].as_str().unwrap(),
+            )
+        })
+        .collect();
+    assert_eq!(
+        errors,
+        [
+            (6, 1, "P", "deadlock: RECEVOIR waits for a message from Q"),
+            (11, 1, "Q", "deadlock: RECEVOIR waits for a message from P"),
+        ]
+    );
+}
+
+#[test]
+fn a_deadlock_is_typed_data_until_it_is_rendered() {
+    // the library's error: each waiting block, its position and what it
+    // waits for (a message from a sender, its SIGNAL taken by a receiver)
+    use lm::vm::{ErrorKind, TaskWait, WaitFor};
+    let src = "PROGRAMME D;\nENTIER X;\nDEBUT\n\
+               CODEBUT\n\
+               A: RECEVOIR X DE B;\n\
+               B: ENVOYER SIGNAL A C;\n\
+               C: RECEVOIR SIGNAL DE A;\n\
+               COFIN;\nFIN;\n";
+    let c = lm::frontend::compile_sources(
+        &[("d.lm".to_string(), src.to_string())],
+        lm::frontend::Depth::Check,
+        &lm::check::CheckOptions::default(),
+        &mut lm::frontend::FsLoader,
+    );
+    let objs = lm::codegen::compile_all(c.checked().unwrap(), &c.sources, &c.root_files()).unwrap();
+    let x = lm::link::link(&objs, &[]).unwrap();
+    let p = lm::vm::Program::load(&x).unwrap();
+    let mut out = Vec::new();
+    let config = lm::vm::RunConfig::default();
+    let e = lm::vm::run(&p, &config, &mut std::io::empty(), &mut out).unwrap_err();
+    let ErrorKind::Deadlock { waits } = &e.kind else {
+        panic!("{e}");
+    };
+    let w = |task: &str, line, col, what| TaskWait {
+        task: task.to_string(),
+        file: "d.lm".to_string(),
+        line,
+        col,
+        what,
+    };
+    let s = |x: &str| x.to_string();
+    assert_eq!(
+        *waits,
+        [
+            w("A", 5, 1, WaitFor::Message { from: s("B") }),
+            w("B", 6, 1, WaitFor::SignalTaken { to: s("C") }),
+            w("C", 7, 1, WaitFor::Message { from: s("A") }),
+        ]
+    );
+    // rendered where errors are: the first line names each waiting line
+    assert_eq!(
+        e.to_string(),
+        "d.lm:5:1: error: deadlock: every task waits for another: \
+         d.lm:5:1: RECEVOIR waits for a message from B; \
+         d.lm:6:1: ENVOYER SIGNAL waits for C to take it; \
+         d.lm:7:1: RECEVOIR waits for a message from A"
+    );
 }
 
 #[test]
@@ -463,4 +564,77 @@ fn blocks_share_a_robot_its_next_motion_waiting_as_usual_and_its_tool_acting_mea
     // B's motion starts where A's ends (within one word)
     assert_eq!(m[2]["line"], 5);
     assert!(f(2, "start_s") >= f(0, "end_s") && f(2, "start_s") - f(0, "end_s") < 10.0 * WORD);
+}
+
+#[test]
+fn a_wait_inside_a_procedure_a_quand_calls_gives_the_processor_back() {
+    // The QUAND fires at 20 ms inside LONG (its period); BOUGE's frame is
+    // above LONG's. BOUGE waits for its motion (about 0.45 s): the
+    // background task goes on meanwhile — LONG ends at 0.1 s (freeing
+    // nothing under BOUGE's frame), CALCUL's frame is laid above BOUGE's —
+    // and BOUGE goes on at the motion's end with its locals intact.
+    let r = run_src(
+        "PROGRAMME Q;\n\
+         ENTIER K;\n\
+         PROCEDURE BOUGE;\n\
+         ENTIER N;\n\
+         REEL R;\n\
+         DEBUT\n\
+         N := 7; R := 2.5;\n\
+         ECRIRE \"bouge \", TEMPS;\n\
+         DEPLACER AXE 1 DE 0.3;\n\
+         ECRIRE \"bouge fin \", N, \" \", R, \" \", TEMPS;\n\
+         FIN;\n\
+         PROCEDURE LONG;\n\
+         ENTIER I;\n\
+         DEBUT\n\
+         I := 0;\n\
+         TANTQUE TEMPS < 0.1 FAIRE I := I + 1; FINFAIRE;\n\
+         ECRIRE \"long \", TEMPS < 0.2;\n\
+         FIN;\n\
+         PROCEDURE CALCUL(ENTIER M);\n\
+         ENTIER J, S;\n\
+         DEBUT\n\
+         S := 0;\n\
+         POUR J := 1 JUSQUA M FAIRE S := S + J; FINFAIRE;\n\
+         ECRIRE \"calcul \", S;\n\
+         FIN;\n\
+         DEBUT\n\
+         K := 0;\n\
+         A: QUAND TEMPS > 0.001 => BOUGE;\n\
+         LONG;\n\
+         CALCUL(10);\n\
+         TANTQUE EN_DEPL(1) FAIRE K := K + 1; FINFAIRE;\n\
+         CALCUL(20);\n\
+         ECRIRE \"fin\";\n\
+         FIN;\n\
+         ",
+        &[],
+    );
+    assert!(r.ok, "{}", r.stderr);
+    let l = lines(&r);
+    let heads: Vec<&str> = l
+        .iter()
+        .map(|x| x.rsplit_once(' ').map_or(x.as_str(), |p| p.0))
+        .collect();
+    assert_eq!(
+        heads,
+        [
+            "bouge",
+            "long",
+            "calcul",
+            "bouge fin 7 2.5",
+            "calcul",
+            "fin"
+        ],
+        "{l:?}"
+    );
+    assert_eq!(l[1], "long VRAI");
+    assert_eq!(l[2], "calcul 55");
+    assert_eq!(l[4], "calcul 210");
+    let t = |k: usize| l[k].rsplit(' ').next().unwrap().parse::<f64>().unwrap();
+    assert!((t(0) - 0.02).abs() < 100.0 * WORD, "{l:?}");
+    // BOUGE goes on once its motion has ended
+    let end = r.motions()[0]["end_s"].as_f64().unwrap();
+    assert!(t(3) >= end && t(3) < end + 100.0 * WORD, "{l:?} {end}");
 }

@@ -444,8 +444,9 @@ fn two_blocks_move_two_robots_at_once() {
             "robot {robot} ends at {p:?}"
         );
     }
-    assert_eq!(r.report["robots"][0]["moves"], 6);
-    assert_eq!(r.report["robots"][1]["moves"], 6);
+    // 20 rounds of three motions each
+    assert_eq!(r.report["robots"][0]["moves"], 60);
+    assert_eq!(r.report["robots"][1]["moves"], 60);
 }
 
 #[test]

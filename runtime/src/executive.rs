@@ -863,22 +863,12 @@ impl Host for Executive {
         want: ChannelType,
         now: Real,
     ) -> Result<ChannelData, ErrorKind> {
-        // the force sensors' channels of lm.md §6 (2048 FX … 2053 MZ of
-        // robot 1, plus 128 per robot) come with force sensing
-        let k = channel - 2048;
-        if !self.channels.knows(channel)
-            && k >= 0
-            && k % 128 < 6
-            && ((k / 128) as usize) < self.robots.len()
+        // the force sensors' channels of lm.md §6 (a device of the cell on
+        // that number serves it instead: a real sensor, say)
+        if let Some((i, k)) = channel::force_channel(channel, self.robots.len())
+            .filter(|_| !self.channels.knows(channel))
         {
-            let name = ["FX", "FY", "FZ", "MX", "MY", "MZ"][(k % 128) as usize];
-            return Err(MotionError::NotImplemented {
-                what: format!(
-                    "the force channel {channel} ({name} of robot {})",
-                    k / 128 + 1
-                ),
-            }
-            .into());
+            return Ok(self.read_force_channel(channel, i, k, want)?);
         }
         self.channels
             .read(channel, want, now)
@@ -891,6 +881,14 @@ impl Host for Executive {
         value: ChannelData,
         now: Real,
     ) -> Result<(), ErrorKind> {
+        if let Some((i, k)) = channel::force_channel(channel, self.robots.len())
+            .filter(|_| !self.channels.knows(channel))
+        {
+            let name = channel::force_channel_name(i, k);
+            return Err(
+                MotionError::Channel(channel::ChannelError::ReadOnly { channel, name }).into(),
+            );
+        }
         self.channels
             .write(channel, value, now)
             .map_err(|e| MotionError::Channel(e).into())

@@ -89,8 +89,8 @@ fn unknown_channels_wrong_types_and_missing_values_are_errors_at_their_line() {
             "channel 12 (VERROU_1) carries BOOLEEN values: the ENTIER 2 (only 0 or 1) cannot be written to it",
         ),
         (
-            "ECRIRE SIGN_REE(2048 + 2);",
-            "the force channel 2050 (FZ of robot 1) is not implemented yet",
+            "ECRIRE SIGN_ENT(2048 + 2);",
+            "channel 2050 (FZ of robot 1) carries REEL values: an ENTIER cannot be read from it",
         ),
         (
             "ECRIRE SIGN_REE(MESURE);",
@@ -244,4 +244,96 @@ fn a_device_that_cannot_start_or_refuses_a_request_is_an_error_at_its_line() {
     assert!(!out.status.success());
     let e = String::from_utf8_lossy(&out.stderr);
     assert!(e.contains("missing.sh") && e.contains("command"), "{e}");
+}
+
+fn press_turned() -> String {
+    root()
+        .join("runtime/tests/fixtures/sensors/press_turned.toml")
+        .display()
+        .to_string()
+}
+
+#[test]
+fn the_force_channels_read_the_force_sensor() {
+    // lm.md §6: FX..MZ of robot 1 are channels 2048..2053. The press of
+    // fixtures/sensors/press_turned.toml goes 1 mm into its plate (half its
+    // face, 50 N/mm, noise-free) under a condition on channel 2048, which
+    // guards the motion as FX does (the contact is expected); by hand, in
+    // ROBOT(1)'s axes (its x the flange's −z): F = (−50, 0, 0) N, M = (0,
+    // −1250, 0) N·mm about its origin, at the pressed half's centre
+    let src = "PROGRAMME VOIES;\nREEL A, B;\nDEBUT\n\
+               DEPLACER AXE 1 A 281. JUSQUA SIGN_REE(2048) < -1.E6;\n\
+               LIRE A SUR VOIE 2048;\n\
+               LIRE B SUR VOIE 2052;\n\
+               ECRIRE A, \" \", SIGN_REE(2049), \" \", SIGN_REE(2050);\n\
+               ECRIRE SIGN_REE(2051), \" \", B, \" \", SIGN_REE(2053);\n\
+               ECRIRE SIGN_REE(2048) = FX(1), \" \", SIGN_REE(2052) = MY(1);\nFIN;\n";
+    let r = run_in(src, &press_turned());
+    assert!(r.ok, "{}", r.stderr);
+    assert_eq!(r.stdout, "-50. 0. 0.\n0. -1250. 0.\nVRAI VRAI\n");
+    assert_eq!(r.report["collisions"].as_array().unwrap().len(), 0);
+
+    // a guarded approach stopped by the channel where FX would stop it: at
+    // 10 mm/s, seen at the first 20 ms sample past 0.4 mm (−20 N), braked
+    // 0.05 mm more
+    let src = "PROGRAMME GUIDE;\nDEBUT\n\
+               DEPLACER AXE 1 A 270.;\n\
+               DEPLACER AXE 1 A 285. AVEC VITESSE = 0.05 JUSQUA SIGN_REE(2048) < -20.;\n\
+               ECRIRE \"fx=\", FX(1), \" q=\", AXE(1);\nFIN;\n";
+    let r = run_in(src, &press_turned());
+    assert!(r.ok, "{}", r.stderr);
+    let word = |k: &str| -> f64 {
+        r.stdout
+            .split_whitespace()
+            .find_map(|w| w.strip_prefix(k))
+            .and_then(|x| x.parse().ok())
+            .unwrap_or_else(|| panic!("{k} in {}", r.stdout))
+    };
+    let (fx, q) = (word("fx="), word("q="));
+    assert!(
+        fx < -20.0 && fx >= -20.0 - 50.0 * (0.2 + 0.05) - 1e-6,
+        "{}",
+        r.stdout
+    );
+    assert!((q - (280.0 - fx / 50.0)).abs() < 1e-6, "{}", r.stdout);
+    assert_eq!(r.motions()[1]["stopped_by"], 4, "{}", r.report);
+}
+
+#[test]
+fn the_force_channels_are_read_only_reels_of_the_cells_robots() {
+    let cases = [
+        (
+            "ECRIRE 1. SUR VOIE 2050;",
+            "channel 2050 is FZ of robot 1: a force sensor's channel is only read, not written",
+        ),
+        (
+            "ECRIRE SIGN_ENT(2048);",
+            "channel 2048 (FX of robot 1) carries REEL values: an ENTIER cannot be read from it",
+        ),
+        (
+            "ECRIRE SIGN_VEC(2053);",
+            "channel 2053 (MZ of robot 1) carries REEL values: a VECTEUR cannot be read from it",
+        ),
+        // robot 2's FX (2048 + 128) in a cell of one robot; 2054 is no
+        // component
+        (
+            "ECRIRE SIGN_REE(2176);",
+            "there is no channel 2176 in the cell (it has none)",
+        ),
+        (
+            "ECRIRE SIGN_REE(2054);",
+            "there is no channel 2054 in the cell (it has none)",
+        ),
+    ];
+    for (stmt, want) in cases {
+        let src = format!("PROGRAMME P;\nDEBUT\n{stmt}\nFIN;\n");
+        let r = run_in(&src, &press_turned());
+        assert!(!r.ok, "{stmt}: {}", r.stdout);
+        let first = r.stderr.lines().next().unwrap_or("");
+        assert!(
+            first.contains("main.lm:3:") && first.contains(want),
+            "{stmt}: {}",
+            r.stderr
+        );
+    }
 }

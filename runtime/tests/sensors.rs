@@ -111,6 +111,33 @@ fn a_flat_tool_pressing_half_its_face_on_a_plate_has_the_hand_computed_wrench() 
 }
 
 #[test]
+fn the_wrench_is_in_the_axes_of_robot_i_turned_on_its_flange() {
+    // the same contact as above (half the face 1 mm into the plate) with
+    // ROBOT(1) turned by π/2 about the flange's y (press_turned.toml): with
+    // R = Ry(π/2), ROBOT(1)'s axes see Rᵀ·(0, 0, 50) = (−50, 0, 0) N (its
+    // x is the flange's −z: the tool pushes along −x) and
+    // Rᵀ·(0, −1250, 0) = (0, −1250, 0) N·mm (y is kept); along STATION's
+    // z it is still −50 N, along ROBOT(1)'s z (the flange's x) nothing
+    let r = run_on("press_turned.toml", &press_to(281.0), &[]);
+    assert!(r.ok, "{}", r.stderr);
+    let want = [
+        ("fx", -50.0),
+        ("fy", 0.0),
+        ("fz", 0.0),
+        ("mx", 0.0),
+        ("my", -1250.0),
+        ("mz", 0.0),
+        ("sz", -50.0),
+        ("rz", 0.0),
+        ("sx", 50.0),
+    ];
+    for (k, w) in want {
+        let v = one(&r, k);
+        assert!((v - w).abs() < 1e-6, "{k} = {v}, want {w}\n{}", r.stdout);
+    }
+}
+
+#[test]
 fn a_force_guarded_motion_stops_where_its_force_is_reached() {
     // down at 5 % of 200 mm/s (10 mm/s, 0.2 mm per 20 ms sample) towards
     // 5 mm under the plate's top, JUSQUA FZ > 20 N (0.4 mm deep): the

@@ -55,6 +55,10 @@ pub struct CellObject {
     pub name: String,
     pub id: u32,
     pub mesh: Arc<TriMesh>,
+    /// the convex pieces of a non-convex part: the named groups of an OBJ
+    /// mesh that has several (each one's points, in the object's frame);
+    /// empty for a mesh taken whole, as its convex hull
+    pub pieces: Vec<TriMesh>,
     pub mesh_path: PathBuf,
     pub pose_in_station: Iso3,
     pub uncertainty: Uncertainty,
@@ -82,10 +86,19 @@ pub(crate) fn check_objects(
         let mesh_path = ctx.existing_path(&mesh_key, &o.mesh)?;
         let mesh = TriMesh::load(&mesh_path, Vec3::repeat(1.0))
             .map_err(|source| ctx.mesh(&mesh_key, source))?;
+        let pieces = obj_pieces(&mesh_path).map_err(|source| ctx.mesh(&mesh_key, source))?;
+        if let Some(k) = pieces.iter().position(|p| !spans_volume(&p.vertices)) {
+            return Err(ctx.invalid(
+                mesh_key,
+                "groups that each span a volume (each group of an OBJ of several is a convex piece)",
+                format!("group {} is flat", k + 1),
+            ));
+        }
         out.push(CellObject {
             name: o.name.clone(),
             id: o.id,
             mesh: Arc::new(mesh),
+            pieces,
             mesh_path,
             pose_in_station: pose6(ctx, &format!("{key}.pose"), &o.pose)?,
             uncertainty: o.uncertainty.check(ctx, &format!("{key}.uncertainty"))?,
@@ -93,6 +106,62 @@ pub(crate) fn check_objects(
         });
     }
     Ok(out)
+}
+
+/// The convex pieces of an OBJ mesh of several named groups (`g` or `o`
+/// lines): each group with faces is one piece, its points those its faces
+/// use (the collision world takes each piece's convex hull). None for
+/// another format or an OBJ of one group: the whole mesh is one hull.
+fn obj_pieces(path: &std::path::Path) -> Result<Vec<TriMesh>, crate::robot::MeshError> {
+    let is_obj = path
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("obj"));
+    if !is_obj {
+        return Ok(Vec::new());
+    }
+    let pieces: Vec<TriMesh> = crate::robot::load_obj_groups(path)?
+        .into_iter()
+        .filter_map(|g| {
+            let mut used: Vec<u32> = g
+                .faces
+                .iter()
+                .filter(|f| f.len() >= 3)
+                .flatten()
+                .copied()
+                .collect();
+            used.sort_unstable();
+            used.dedup();
+            let vertices: Vec<Vec3> = used
+                .iter()
+                .filter_map(|&i| g.vertices.get(i as usize).copied())
+                .collect();
+            (!vertices.is_empty()).then_some(TriMesh {
+                vertices,
+                triangles: Vec::new(),
+            })
+        })
+        .collect();
+    Ok(if pieces.len() > 1 { pieces } else { Vec::new() })
+}
+
+/// Whether points span a volume (not all on one plane) [mm].
+fn spans_volume(points: &[Vec3]) -> bool {
+    let Some(a) = points.first() else {
+        return false;
+    };
+    let Some(b) = points.iter().find(|p| (*p - a).norm() > 1e-9) else {
+        return false;
+    };
+    let Some(n) = points
+        .iter()
+        .map(|c| (b - a).cross(&(c - a)))
+        .find(|n| n.norm() > 1e-9)
+    else {
+        return false;
+    };
+    points
+        .iter()
+        .any(|d| n.normalize().dot(&(d - a)).abs() > 1e-6)
 }
 
 /// `[[camera]]` as written.

@@ -100,8 +100,9 @@ impl World {
         self.robots.iter().position(|r| r.held.contains(&id))
     }
 
-    /// Robot `robot` takes fixed solid `id` where it is: from now on it is
-    /// carried by the robot's last body.
+    /// Robot `robot` takes fixed solid `id` where it is, with the other
+    /// pieces of its object: from now on they are carried by the robot's
+    /// last body.
     pub fn hold(&mut self, robot: usize, id: SolidId) {
         if !self.is_fixed(id) {
             return;
@@ -109,26 +110,32 @@ impl World {
         let r = &self.robots[robot];
         let last = r.chain.bodies.len() - 1;
         let body = r.base_in_station * r.chain.body_poses(&r.q)[last];
-        let s = &mut self.solids[id];
-        s.carrier = Carrier::Body { robot, body: last };
-        s.shape_in_carrier = body.inverse() * s.pose;
-        let r = &mut self.robots[robot];
-        r.solids.push(id);
-        r.held.push(id);
+        for k in self.body_of(id) {
+            let s = &mut self.solids[k];
+            s.carrier = Carrier::Body { robot, body: last };
+            s.shape_in_carrier = body.inverse() * s.pose;
+            let r = &mut self.robots[robot];
+            r.solids.push(k);
+            r.held.push(k);
+        }
         self.rebuild();
     }
 
-    /// Solid `id`, held by a robot, stays where it is, fixed in STATION.
+    /// Solid `id`, held by a robot, stays where it is, fixed in STATION,
+    /// with the other pieces of its object.
     pub fn release(&mut self, id: SolidId) {
         let Some(robot) = self.holder(id) else {
             return;
         };
-        let s = &mut self.solids[id];
-        s.carrier = Carrier::Fixed;
-        s.shape_in_carrier = s.pose;
+        let body = self.body_of(id);
+        for k in body.clone() {
+            let s = &mut self.solids[k];
+            s.carrier = Carrier::Fixed;
+            s.shape_in_carrier = s.pose;
+        }
         let r = &mut self.robots[robot];
-        r.solids.retain(|&x| x != id);
-        r.held.retain(|&x| x != id);
+        r.solids.retain(|x| !body.contains(x));
+        r.held.retain(|x| !body.contains(x));
         self.rebuild();
     }
 

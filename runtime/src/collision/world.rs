@@ -89,6 +89,10 @@ pub struct World {
     /// the sweep's pairs under advancement, kept to spare an allocation a
     /// step
     pub(super) active: Vec<super::sweep::Active>,
+    /// the objects of several convex pieces (solids pushed one after the
+    /// other, the first named by the object): one rigid body, moved, held
+    /// and released whole
+    pieces: Vec<std::ops::Range<SolidId>>,
 }
 
 impl World {
@@ -108,6 +112,45 @@ impl World {
             solid: name.to_string(),
         })?;
         Ok(self.push(name.to_string(), Carrier::Fixed, shape, pose))
+    }
+
+    /// Adds a fixed object of several convex pieces (each the hull of its
+    /// points [mm], all in the object's frame) placed at `pose` in STATION:
+    /// one solid per piece, all named `name`, one rigid body. Returns the
+    /// first piece's solid. A piece spanning no volume is an error.
+    pub fn add_object_pieces(
+        &mut self,
+        name: &str,
+        pieces: &[TriMesh],
+        pose: Iso3,
+    ) -> Result<SolidId, WorldError> {
+        let first = self.solids.len();
+        for p in pieces {
+            let shape = CollisionShape::hull(p, false).ok_or_else(|| WorldError::FlatMesh {
+                solid: name.to_string(),
+            })?;
+            self.push(name.to_string(), Carrier::Fixed, shape, pose);
+        }
+        if self.solids.len() > first + 1 {
+            self.pieces.push(first..self.solids.len());
+        }
+        Ok(first)
+    }
+
+    /// The solids of the rigid body solid `id` belongs to: its object's
+    /// pieces, or itself.
+    pub fn body_of(&self, id: SolidId) -> std::ops::Range<SolidId> {
+        self.pieces
+            .iter()
+            .find(|r| r.contains(&id))
+            .cloned()
+            .unwrap_or(id..id + 1)
+    }
+
+    /// Whether solid `id` is a piece of an object other than its first
+    /// (which stands for the object: its name, its pose, its holds).
+    pub fn is_later_piece(&self, id: SolidId) -> bool {
+        self.body_of(id).start != id
     }
 
     /// Adds a robot's links (and fingers) at joints `q`; returns its index.
@@ -229,13 +272,16 @@ impl World {
     }
 
     /// Puts fixed solid `id` at `pose` in STATION (an object's drawn
-    /// uncertainty); no effect on a solid a robot carries.
+    /// uncertainty), with the other pieces of its object; no effect on a
+    /// solid a robot carries.
     pub fn move_fixed(&mut self, id: SolidId, pose: Iso3) {
-        let s = &mut self.solids[id];
-        if s.carrier == Carrier::Fixed {
-            s.pose = pose;
-            s.shape_in_carrier = pose;
-            s.aabb = s.shape.aabb(&pose);
+        for k in self.body_of(id) {
+            let s = &mut self.solids[k];
+            if s.carrier == Carrier::Fixed {
+                s.pose = pose;
+                s.shape_in_carrier = pose;
+                s.aabb = s.shape.aabb(&pose);
+            }
         }
     }
 

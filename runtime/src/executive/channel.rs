@@ -5,7 +5,10 @@
 //! ([`Process`]) are its implementations here, and [`Channels`] routes a
 //! channel number to its device, checking and converting the types (ENTIER
 //! to REEL, and 0 / 1 to BOOLEEN as the thesis writes `ECRIRE 1 SUR VOIE
-//! VERROU_1`). A user adds a device with [`Channels::add`].
+//! VERROU_1`). A user adds a device with [`Channels::add`]. The force
+//! sensors' channels of lm.md §6 (2048 FX … 2053 MZ of robot 1, plus 128 per
+//! further robot, thesis ch. 2 §4.3) are numbered here ([`force_channel`])
+//! and served by the executive, which has the contacts they read.
 
 use crate::cell::{Cell, ChannelKind, ChannelValue};
 use crate::math::{self, Real, Vec3};
@@ -15,6 +18,51 @@ use std::path::PathBuf;
 use std::process::{Child, ChildStdin, Command, Stdio};
 use std::sync::mpsc;
 use std::time::Duration;
+
+/// The first force channel: FX of robot 1 (lm.md §6, thesis ch. 2 §4.3).
+pub const FORCE_CHANNEL: i64 = 2048;
+/// How far apart the force channels of two robots are.
+pub const FORCE_CHANNELS_PER_ROBOT: i64 = 128;
+/// The force channels' components, in channel order from each robot's
+/// first: FX, FY, FZ (N), MX, MY, MZ (N·mm), in the axes of ROBOT(i).
+pub const FORCE_COMPONENTS: [&str; 6] = ["FX", "FY", "FZ", "MX", "MY", "MZ"];
+
+/// The robot (from 0) and component (an index of [`FORCE_COMPONENTS`]) of
+/// force channel `channel` in a cell of `robots` robots: 2048 + 128 (i − 1)
+/// + k is component k of robot i. `None` for any other number.
+pub fn force_channel(channel: i64, robots: usize) -> Option<(usize, usize)> {
+    let k = channel.checked_sub(FORCE_CHANNEL).filter(|k| *k >= 0)?;
+    let (robot, component) = (
+        (k / FORCE_CHANNELS_PER_ROBOT) as usize,
+        (k % FORCE_CHANNELS_PER_ROBOT) as usize,
+    );
+    (robot < robots && component < FORCE_COMPONENTS.len()).then_some((robot, component))
+}
+
+/// `FZ of robot 1`: how messages name a force channel.
+pub fn force_channel_name(robot: usize, component: usize) -> String {
+    format!("{} of robot {}", FORCE_COMPONENTS[component], robot + 1)
+}
+
+/// A force channel's value (a REEL) as the type `want` a program reads:
+/// a REEL, or the type error of any other.
+pub fn force_channel_value(
+    channel: i64,
+    name: &str,
+    value: Real,
+    want: ChannelType,
+) -> Result<ChannelData, ChannelError> {
+    match want {
+        ChannelType::Real => Ok(ChannelData::Real(value)),
+        _ => Err(ChannelError::WrongType {
+            channel,
+            name: name.to_string(),
+            kind: ChannelKind::Real.keyword(),
+            what: format!("{} cannot be", article(want.keyword())),
+            verb: "read from",
+        }),
+    }
+}
 
 /// A channel as the devices know it.
 #[derive(Clone, Debug, PartialEq)]
@@ -46,6 +94,9 @@ pub enum ChannelError {
         now: Real,
         first: Real,
     },
+    /// a force sensor's channel (lm.md §6): a sensor is only read
+    #[error("channel {channel} is {name}: a force sensor's channel is only read, not written")]
+    ReadOnly { channel: i64, name: String },
     /// the process serving it cannot be started, closed its end, or
     /// answered what is not a value
     #[error("channel {channel} ({name}): {reason}")]
@@ -503,5 +554,27 @@ fn article(word: &str) -> String {
     match word.as_bytes().first() {
         Some(b'E') => format!("an {word}"),
         _ => format!("a {word}"),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn force_channels_are_numbered_as_the_thesis_says() {
+        // FX(1) is 2048, FY(1) 2049 … MZ(1) 2053; FX(2) is 2048 + 128,
+        // FY(2) 2049 + 128 (thesis ch. 2 §4.3)
+        assert_eq!(force_channel(2048, 1), Some((0, 0)));
+        assert_eq!(force_channel(2053, 1), Some((0, 5)));
+        assert_eq!(force_channel(2048 + 128, 2), Some((1, 0)));
+        assert_eq!(force_channel(2049 + 128, 2), Some((1, 1)));
+        assert_eq!(force_channel(2053 + 2 * 128, 3), Some((2, 5)));
+        // not the cell's robots, not a component, below the range
+        assert_eq!(force_channel(2048 + 128, 1), None);
+        assert_eq!(force_channel(2054, 1), None);
+        assert_eq!(force_channel(2047, 1), None);
+        assert_eq!(force_channel(i64::MIN, 1), None);
+        assert_eq!(force_channel_name(1, 2), "FZ of robot 2");
     }
 }

@@ -105,7 +105,12 @@ impl Contacts {
         for o in &cell.objects {
             // a mesh with no volume cannot touch anything: left out (the
             // cell loader already refuses an empty mesh)
-            if let Ok(id) = world.add_object(&o.name, &o.mesh, o.pose_in_station) {
+            let added = if o.pieces.is_empty() {
+                world.add_object(&o.name, &o.mesh, o.pose_in_station)
+            } else {
+                world.add_object_pieces(&o.name, &o.pieces, o.pose_in_station)
+            };
+            if let Ok(id) = added {
                 if o.fixture {
                     fixtures.push(id);
                 }
@@ -159,7 +164,7 @@ impl Contacts {
     /// Whether solid `id` is a cell object the fingers can take: fixed in
     /// STATION (not held) and not one of the cell's fixtures.
     pub fn graspable(&self, id: SolidId) -> bool {
-        self.world.is_fixed(id) && !self.fixtures.contains(&id)
+        self.world.is_fixed(id) && !self.fixtures.contains(&self.world.body_of(id).start)
     }
 
     /// The VM monitors the stop condition of motion record `record` of
@@ -287,26 +292,35 @@ impl Contacts {
         if robot >= self.world.robots.len() || !self.world.is_fixed(id) {
             return;
         }
-        self.world.hold(robot, id);
-        self.log_hold(id);
+        // an object of several pieces is taken whole, logged by its first
+        let body = self.world.body_of(id);
+        self.world.hold(robot, body.start);
+        self.log_hold(body.start);
         for &(a, b) in self.world.pairs_of(robot) {
-            if (a == id || b == id) && self.world.distance(a, b) <= CONTACT_TOLERANCE {
+            if (body.contains(&a) || body.contains(&b))
+                && self.world.distance(a, b) <= CONTACT_TOLERANCE
+            {
                 self.touching.push((a, b));
             }
         }
     }
 
-    /// Solid `id` stays where it is; the pairs it touches then (the
-    /// fingers that held it) are not contacts until they part.
+    /// Solid `id` stays where it is (with the other pieces of its object);
+    /// the pairs it touches then (the fingers that held it) are not
+    /// contacts until they part.
     pub(super) fn release(&mut self, id: SolidId) {
         let Some(robot) = self.world.holder(id) else {
             return;
         };
-        self.world.release(id);
-        self.log_hold(id);
-        self.touching.retain(|&(a, b)| a != id && b != id);
+        let body = self.world.body_of(id);
+        self.world.release(body.start);
+        self.log_hold(body.start);
+        self.touching
+            .retain(|(a, b)| !body.contains(a) && !body.contains(b));
         for &(a, b) in self.world.pairs_of(robot) {
-            if (a == id || b == id) && self.world.distance(a, b) <= CONTACT_TOLERANCE {
+            if (body.contains(&a) || body.contains(&b))
+                && self.world.distance(a, b) <= CONTACT_TOLERANCE
+            {
                 self.touching.push((a, b));
             }
         }

@@ -203,6 +203,28 @@ impl Executive {
         Ok(w.force.dot(&dir) + self.force.noise.normal(sensor.noise))
     }
 
+    /// Force channel `channel` (lm.md §6: component `k` of robot `robot`,
+    /// from 0) read as a `want`: FX..MZ as the state variables give them,
+    /// noise included, and like them guarding the robot's motion when a
+    /// stop condition reads it (`JUSQUA SIGN_REE(2050) > 15`).
+    pub(super) fn read_force_channel(
+        &mut self,
+        channel: i64,
+        robot: usize,
+        k: usize,
+        want: crate::vm::ChannelType,
+    ) -> Result<crate::vm::ChannelData, MotionError> {
+        let name = super::channel::force_channel_name(robot, k);
+        // the type first: a wrong read draws no noise
+        super::channel::force_channel_value(channel, &name, 0.0, want)?;
+        let record = self.robots[robot].task.motion.as_ref().map(|m| m.record);
+        self.contacts.sensed(robot, record);
+        let v = self.read_wrench(robot, k)?;
+        Ok(super::channel::force_channel_value(
+            channel, &name, v, want,
+        )?)
+    }
+
     /// PRESSION of robot `robot` (from 0): while the fingers hold an object,
     /// the cell's grip force (a position-controlled grasp shows it as no
     /// depth), plus what the fingers press across their grip from their

@@ -280,7 +280,9 @@ fn write_report(
     let objects: Vec<Value> = (0..world.solids.len())
         .filter_map(|id| {
             let held = world.holder(id);
-            (world.is_fixed(id) || held.is_some()).then(|| {
+            // an object of several pieces is reported once, by its first
+            let shown = !world.is_later_piece(id);
+            (shown && (world.is_fixed(id) || held.is_some())).then(|| {
                 let s = &world.solids[id];
                 json!({
                     "name": s.name,

@@ -3,11 +3,11 @@
 numbers can be checked and changed: `python3 make_meshes.py`.
 
 - hole_block.obj: a 50 x 50 x 30 mm block, its frame at the centre of its
-  bottom face (z up), with a hole of 21.5 mm (a 32-sided polygon of apothem
+  bottom face (z up), with a hole of 21.5 mm (a 16-sided polygon of apothem
   10.75 mm) from its top (z = 30) down to its floor (z = 5), chamfered at
   45 degrees over its top 6 mm (apothem 16.75 mm at z = 30). The hole makes
   the block non-convex: the file is its convex decomposition, one OBJ group
-  per convex piece (the floor slab and 32 sectors of the wall), which the
+  per convex piece (the floor slab and 16 sectors of the wall), which the
   cell loader takes as the pieces of one rigid object.
 - peg.obj: a 32-sided prism of radius 10 mm (the thesis' DIAMETRE 20), 50 mm
   long, its frame at the centre of its bottom face (z up).
@@ -15,7 +15,8 @@ numbers can be checked and changed: `python3 make_meshes.py`.
 import math
 import itertools
 
-N = 32          # sides of the hole and of the peg
+N = 16          # sides of the hole (16 convex wall pieces)
+PEG_N = 32      # sides of the peg
 HALF = 25.0     # half side of the block
 TOP = 30.0      # block height
 FLOOR = 5.0     # the hole's floor
@@ -110,17 +111,17 @@ def block():
 def peg():
     pts = []
     for z in (0.0, PEG_L):
-        for k in range(N):
-            t = 2 * math.pi * k / N
+        for k in range(PEG_N):
+            t = 2 * math.pi * k / PEG_N
             pts.append((PEG_R * math.cos(t), PEG_R * math.sin(t), z))
     write("peg.obj", [("peg", pts)], HEADER_PEG)
 
 
 HEADER_BLOCK = """# The hole block of examples/insertion_force [mm], written by make_meshes.py:
 # 50 x 50 x 30, its frame at the centre of its bottom face (z up); a hole of
-# apothem 10.75 (32 sides) from the top (z = 30) to its floor (z = 5),
+# apothem 10.75 (16 sides) from the top (z = 30) to its floor (z = 5),
 # chamfered at 45 degrees over its top 6 mm. One group per convex piece:
-# the floor slab, then the 32 sectors of the wall (the cell takes each
+# the floor slab, then the 16 sectors of the wall (the cell takes each
 # group's convex hull, the pieces of one rigid object).
 """
 HEADER_PEG = """# The peg of examples/insertion_force [mm], written by make_meshes.py: a

@@ -198,7 +198,7 @@ fn demo_palettisation_fills_its_pallet_on_seeds_1_to_20() {
 /// pressed into it by no more than max_penetration (2 mm) — a peg left on
 /// the chamfer or the top would be 19 mm or more above it — and its axis
 /// off the hole's by at most the play (hole apothem 10.75 mm, peg 10 mm
-/// at its corners: 0.80 mm along a corner, where the play is largest) plus
+/// at its corners: 0.96 mm towards a corner of the hole) plus
 /// max_penetration (what an expected contact may press into the wall),
 /// upright to 0.01 rad; and nothing collided.
 #[test]
@@ -226,9 +226,9 @@ fn insertion_force_finds_every_hole_on_seeds_1_to_20() {
     });
 }
 
-/// The hole's play [mm]: its apothem over cos(π/32) (the 32-gon's corner)
+/// The hole's play [mm]: its apothem over cos(π/16) (the 16-gon's corner)
 /// less the peg's radius at its corners.
-const PLAY: f64 = 10.75 / 0.995_184_726_672_196_9 - 10.0;
+const PLAY: f64 = 10.75 / 0.980_785_280_403_230_4 - 10.0;
 /// The cell's `max_penetration` [mm].
 const MAX_PENETRATION: f64 = 2.0;
 

@@ -48,11 +48,13 @@ impl contacts::Contacts {
             return w;
         };
         for &(a, b) in self.world.pairs_of(robot) {
-            if !self.is_tool(robot, a) || r.solids.contains(&b) {
-                continue;
-            }
+            // the boxes first: most pairs are apart, and a cell of many
+            // solids (objects of several pieces) has thousands of pairs
             let (sa, sb) = (&self.world.solids[a], &self.world.solids[b]);
             if crate::collision::broad::aabb_distance(&sa.aabb, &sb.aabb) > 0.0 {
+                continue;
+            }
+            if !self.is_tool(robot, a) || r.solids.contains(&b) {
                 continue;
             }
             if let Some(p) = pair_wrench(sa, sb, stiffness, origin) {

@@ -291,7 +291,7 @@ fn the_force_channels_read_the_force_sensor() {
     };
     let (fx, q) = (word("fx="), word("q="));
     assert!(
-        fx < -20.0 && fx >= -20.0 - 50.0 * (0.2 + 0.05) - 1e-6,
+        (-20.0 - 50.0 * (0.2 + 0.05) - 1e-6..-20.0).contains(&fx),
         "{}",
         r.stdout
     );

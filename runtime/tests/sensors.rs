@@ -437,3 +437,50 @@ fn the_guarded_deplacer_examples_stop_on_their_conditions_on_every_seed() {
         assert_eq!(stopped, lines);
     }
 }
+
+#[test]
+fn an_object_of_several_pieces_is_one_rigid_body_with_one_drawn_offset() {
+    // examples/insertion_force's hole block: an OBJ of 17 groups (the floor
+    // and 16 wall sectors), each a convex piece of one object
+    let path = root().join("examples/insertion_force/cell.toml");
+    let mut cell = Cell::load(&path, &CellOptions::default()).unwrap();
+    let block = cell.objects.iter().find(|o| o.name == "block_00").unwrap();
+    assert_eq!(block.pieces.len(), 17);
+    let peg = cell.objects.iter().find(|o| o.name == "peg_00").unwrap();
+    assert!(peg.pieces.is_empty(), "one group: the whole mesh's hull");
+    let nominal = block.pose_in_station;
+    for seed in 1..=5 {
+        cell.executive.seed = seed;
+        let exec = Executive::for_cell(&cell);
+        let world = &exec.contacts.world;
+        let first = world.solid_named("block_00").unwrap();
+        let body = world.body_of(first);
+        assert_eq!((body.start, body.len()), (first, 17));
+        assert!(!world.is_later_piece(first) && world.is_later_piece(first + 1));
+        // every piece where the first is: one offset for the block, drawn
+        let pose = world.solids[first].pose;
+        assert!((pose.translation.vector - nominal.translation.vector).norm() > 1e-3);
+        for k in body {
+            assert_eq!(world.solids[k].name, "block_00");
+            assert_eq!(world.solids[k].pose, pose, "seed {seed}: piece {k}");
+        }
+    }
+    // a flat group is refused, naming the mesh key
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(
+        dir.path().join("two.obj"),
+        "g a\nv 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 2 3\nf 1 2 4\nf 1 3 4\nf 2 3 4\n\
+         g flat\nv 0 0 5\nv 1 0 5\nv 0 1 5\nf 5 6 7\n",
+    )
+    .unwrap();
+    let text = std::fs::read_to_string(fixture("press.toml"))
+        .unwrap()
+        .replace("press.urdf", &fixture("press.urdf").display().to_string())
+        .replace("../../../../models/objects/pallet.obj", "two.obj");
+    std::fs::write(dir.path().join("cell.toml"), text).unwrap();
+    let e = Cell::load(&dir.path().join("cell.toml"), &CellOptions::default())
+        .err()
+        .expect("a flat piece is an error")
+        .to_string();
+    assert!(e.contains("mesh") && e.contains("group 2 is flat"), "{e}");
+}

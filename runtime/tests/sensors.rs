@@ -479,8 +479,7 @@ fn an_object_of_several_pieces_is_one_rigid_body_with_one_drawn_offset() {
         .replace("../../../../models/objects/pallet.obj", "two.obj");
     std::fs::write(dir.path().join("cell.toml"), text).unwrap();
     let e = Cell::load(&dir.path().join("cell.toml"), &CellOptions::default())
-        .err()
-        .expect("a flat piece is an error")
+        .expect_err("a flat piece is an error")
         .to_string();
     assert!(e.contains("mesh") && e.contains("group 2 is flat"), "{e}");
 }

@@ -111,6 +111,33 @@ fn a_flat_tool_pressing_half_its_face_on_a_plate_has_the_hand_computed_wrench() 
 }
 
 #[test]
+fn the_wrench_is_in_the_axes_of_robot_i_turned_on_its_flange() {
+    // the same contact as above (half the face 1 mm into the plate) with
+    // ROBOT(1) turned by π/2 about the flange's y (press_turned.toml): with
+    // R = Ry(π/2), ROBOT(1)'s axes see Rᵀ·(0, 0, 50) = (−50, 0, 0) N (its
+    // x is the flange's −z: the tool pushes along −x) and
+    // Rᵀ·(0, −1250, 0) = (0, −1250, 0) N·mm (y is kept); along STATION's
+    // z it is still −50 N, along ROBOT(1)'s z (the flange's x) nothing
+    let r = run_on("press_turned.toml", &press_to(281.0), &[]);
+    assert!(r.ok, "{}", r.stderr);
+    let want = [
+        ("fx", -50.0),
+        ("fy", 0.0),
+        ("fz", 0.0),
+        ("mx", 0.0),
+        ("my", -1250.0),
+        ("mz", 0.0),
+        ("sz", -50.0),
+        ("rz", 0.0),
+        ("sx", 50.0),
+    ];
+    for (k, w) in want {
+        let v = one(&r, k);
+        assert!((v - w).abs() < 1e-6, "{k} = {v}, want {w}\n{}", r.stdout);
+    }
+}
+
+#[test]
 fn a_force_guarded_motion_stops_where_its_force_is_reached() {
     // down at 5 % of 200 mm/s (10 mm/s, 0.2 mm per 20 ms sample) towards
     // 5 mm under the plate's top, JUSQUA FZ > 20 N (0.4 mm deep): the
@@ -409,4 +436,50 @@ fn the_guarded_deplacer_examples_stop_on_their_conditions_on_every_seed() {
         assert_eq!(stopped.len(), 4, "seed {seed}: {}", r.report);
         assert_eq!(stopped, lines);
     }
+}
+
+#[test]
+fn an_object_of_several_pieces_is_one_rigid_body_with_one_drawn_offset() {
+    // examples/insertion_force's hole block: an OBJ of 17 groups (the floor
+    // and 16 wall sectors), each a convex piece of one object
+    let path = root().join("examples/insertion_force/cell.toml");
+    let mut cell = Cell::load(&path, &CellOptions::default()).unwrap();
+    let block = cell.objects.iter().find(|o| o.name == "block_00").unwrap();
+    assert_eq!(block.pieces.len(), 17);
+    let peg = cell.objects.iter().find(|o| o.name == "peg_00").unwrap();
+    assert!(peg.pieces.is_empty(), "one group: the whole mesh's hull");
+    let nominal = block.pose_in_station;
+    for seed in 1..=5 {
+        cell.executive.seed = seed;
+        let exec = Executive::for_cell(&cell);
+        let world = &exec.contacts.world;
+        let first = world.solid_named("block_00").unwrap();
+        let body = world.body_of(first);
+        assert_eq!((body.start, body.len()), (first, 17));
+        assert!(!world.is_later_piece(first) && world.is_later_piece(first + 1));
+        // every piece where the first is: one offset for the block, drawn
+        let pose = world.solids[first].pose;
+        assert!((pose.translation.vector - nominal.translation.vector).norm() > 1e-3);
+        for k in body {
+            assert_eq!(world.solids[k].name, "block_00");
+            assert_eq!(world.solids[k].pose, pose, "seed {seed}: piece {k}");
+        }
+    }
+    // a flat group is refused, naming the mesh key
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(
+        dir.path().join("two.obj"),
+        "g a\nv 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 2 3\nf 1 2 4\nf 1 3 4\nf 2 3 4\n\
+         g flat\nv 0 0 5\nv 1 0 5\nv 0 1 5\nf 5 6 7\n",
+    )
+    .unwrap();
+    let text = std::fs::read_to_string(fixture("press.toml"))
+        .unwrap()
+        .replace("press.urdf", &fixture("press.urdf").display().to_string())
+        .replace("../../../../models/objects/pallet.obj", "two.obj");
+    std::fs::write(dir.path().join("cell.toml"), text).unwrap();
+    let e = Cell::load(&dir.path().join("cell.toml"), &CellOptions::default())
+        .expect_err("a flat piece is an error")
+        .to_string();
+    assert!(e.contains("mesh") && e.contains("group 2 is flat"), "{e}");
 }

@@ -6,7 +6,8 @@
 //! within them too), and takes within 1 % of the time TOPP-RA gives for the
 //! same joint path and limits (benches/peers/topp_lm_lines.py, its figures
 //! in tests/data/topp_lm_lines.json). The PUMA is the project's model; the
-//! UR3 is example-robot-data's, used when the package is installed.
+//! UR3, Unitree Z1 and Franka Panda are example-robot-data's (URDFs
+//! unchanged), used when the package is installed.
 //!
 //! `LM_TOPP_EXPORT=1` writes the joint paths the reference is computed
 //! from (tests/data/topp_lm_lines_input.json).
@@ -29,10 +30,48 @@ fn share() -> Option<PathBuf> {
     robot_common::example_robot_data_share()
 }
 
-/// The UR3 cell (written to `dir`), or None without example-robot-data.
-fn ur3_cell(dir: &Path) -> Option<PathBuf> {
+/// An example-robot-data arm as the robot of a cell like the default one
+/// (its URDF unchanged).
+struct Arm {
+    name: &'static str,
+    /// under `share/example-robot-data`
+    urdf: &'static str,
+    flange: &'static str,
+    home: &'static str,
+    joint_acceleration: &'static str,
+}
+
+const UR3: Arm = Arm {
+    name: "ur3",
+    urdf: "robots/ur_description/urdf/ur3_robot.urdf",
+    flange: "tool0",
+    home: "[0, -1.5708, 1.5708, -1.5708, -1.5708, 0]",
+    joint_acceleration: "[3, 3, 3, 3, 3, 3]",
+};
+
+/// Unitree Z1: six joints (the gripper's, off the chain to link06, is held).
+const Z1: Arm = Arm {
+    name: "z1",
+    urdf: "robots/z1_description/urdf/z1.urdf",
+    flange: "link06",
+    home: "[0, 1.5, -1.0, -0.5, 0, 0]",
+    joint_acceleration: "[3, 3, 3, 3, 3, 3]",
+};
+
+/// Franka Panda: seven joints, its hand as the flange (the fingers held),
+/// from its "ready" pose.
+const PANDA: Arm = Arm {
+    name: "panda",
+    urdf: "robots/panda_description/urdf/panda.urdf",
+    flange: "panda_hand",
+    home: "[0, -0.785, 0, -2.356, 0, 1.571, 0.785]",
+    joint_acceleration: "[2, 2, 2, 2, 2, 2, 2]",
+};
+
+/// `arm`'s cell (written to `dir`), or None without example-robot-data.
+fn erd_cell(dir: &Path, arm: &Arm) -> Option<PathBuf> {
     let share = share()?;
-    let urdf = share.join("robots/ur_description/urdf/ur3_robot.urdf");
+    let urdf = share.join(arm.urdf);
     if !urdf.is_file() {
         return None;
     }
@@ -40,16 +79,20 @@ fn ur3_cell(dir: &Path) -> Option<PathBuf> {
         "package_paths = [{:?}]\n\
          [executive]\ntrajectory_period = 0.020\nservo_period = 0.001\n\
          controller_ips = 2.0e6\nquantum = 100\nseed = 1\n\
-         [[robot]]\nname = \"ur3\"\nurdf = {:?}\nflange = \"tool0\"\n\
+         [[robot]]\nname = \"{}\"\nurdf = {:?}\nflange = \"{}\"\n\
          base = [0, 0, 0, 0, 0, 0]\ntool = [0, 0, 0, 0, 0, 0]\n\
-         home = [0, -1.5708, 1.5708, -1.5708, -1.5708, 0]\n\
-         joint_acceleration = [3, 3, 3, 3, 3, 3]\n\
+         home = {}\n\
+         joint_acceleration = {}\n\
          cartesian = {{ speed = 250, acceleration = 1000, rot_speed = 1.0, rot_acceleration = 4.0 }}\n\
          via = {{ radius = 10.0, rot_radius = 0.1 }}\nservo = \"ideal\"\n",
         share.parent().unwrap(),
-        urdf
+        arm.name,
+        urdf,
+        arm.flange,
+        arm.home,
+        arm.joint_acceleration,
     );
-    let path = dir.join("ur3.toml");
+    let path = dir.join(format!("{}.toml", arm.name));
     std::fs::write(&path, cell).unwrap();
     Some(path)
 }
@@ -217,27 +260,76 @@ fn puma_lines_past_a_joint_acceleration_are_slowed_within_every_limit() {
     compare(&paths);
 }
 
-#[test]
-fn ur3_lines_past_a_joint_acceleration_are_slowed_within_every_limit() {
+/// `cases` on `arm` (skipped with a message without example-robot-data).
+fn erd_lines(arm: &Arm, cases: &[Case]) {
     let dir = tempfile::tempdir().unwrap();
-    let Some(cell) = ur3_cell(dir.path()) else {
-        eprintln!("example-robot-data is not installed: the UR3 lines are not run");
+    let Some(cell) = erd_cell(dir.path(), arm) else {
+        eprintln!(
+            "skipped: example-robot-data is not installed (pip install example-robot-data): \
+             the {} lines are not run",
+            arm.name
+        );
         return;
     };
-    let cases = [
-        Case {
-            name: "ur3_z50",
-            by: "TRANSLAT(VZ, -50.)",
-            limit: "joint 3 'elbow_joint' acceleration",
-        },
-        Case {
-            name: "ur3_y100",
-            by: "TRANSLAT(VY, 100.)",
-            limit: "joint 2 'shoulder_lift_joint' acceleration",
-        },
-    ];
     let paths: Vec<Value> = cases.iter().map(|c| check_line(&cell, c)).collect();
     compare(&paths);
+}
+
+#[test]
+fn ur3_lines_past_a_joint_acceleration_are_slowed_within_every_limit() {
+    erd_lines(
+        &UR3,
+        &[
+            Case {
+                name: "ur3_z50",
+                by: "TRANSLAT(VZ, -50.)",
+                limit: "joint 3 'elbow_joint' acceleration",
+            },
+            Case {
+                name: "ur3_y100",
+                by: "TRANSLAT(VY, 100.)",
+                limit: "joint 2 'shoulder_lift_joint' acceleration",
+            },
+        ],
+    );
+}
+
+#[test]
+fn z1_lines_past_a_joint_acceleration_are_slowed_within_every_limit() {
+    erd_lines(
+        &Z1,
+        &[
+            Case {
+                name: "z1_z50",
+                by: "TRANSLAT(VZ, -50.)",
+                limit: "joint 3 'joint3' acceleration",
+            },
+            Case {
+                name: "z1_y100",
+                by: "TRANSLAT(VY, 100.)",
+                limit: "joint 1 'joint1' acceleration",
+            },
+        ],
+    );
+}
+
+#[test]
+fn panda_lines_past_a_joint_acceleration_are_slowed_within_every_limit() {
+    erd_lines(
+        &PANDA,
+        &[
+            Case {
+                name: "panda_z50",
+                by: "TRANSLAT(VZ, -50.)",
+                limit: "joint 4 'panda_joint4' acceleration",
+            },
+            Case {
+                name: "panda_x100",
+                by: "TRANSLAT(VX, 100.)",
+                limit: "joint 2 'panda_joint2' acceleration",
+            },
+        ],
+    );
 }
 
 #[test]

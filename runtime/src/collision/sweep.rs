@@ -6,18 +6,50 @@
 //! d / v; the pair is measured again only there. However thin the solids
 //! and fast the motion, no contact is jumped over, and a contact is found
 //! within [`CONTACT_TOLERANCE`] of where it begins.
+//!
+//! Between steps each pair keeps a lower bound of its distance (the last
+//! distance measured or box distance, less every approach bound since):
+//! while that bound less the step's approach bound stays above the
+//! tolerance the pair cannot touch during the step and costs a subtraction
+//! — no box test and no query. The bounds hold only while nothing but the
+//! robot's own free steps moved (the world's `stamp`): any other placement
+//! forgets them, so the hits, their place and the robot's placement are
+//! the same as with every pair tested on every step.
 
 use super::adapter;
-use super::broad::may_meet;
+use super::broad::{aabb_distance, may_meet};
 use super::world::{Carrier, SolidId, World};
 use super::CONTACT_TOLERANCE;
 use crate::math::{Iso3, Real};
 use crate::robot::MAX_JOINTS;
 
-/// A pair under advancement: its solids, the bound of how fast they
-/// approach per unit of the step [mm], the step parameter up to which it
-/// is known safe, and how deep it may overlap [mm].
-pub(super) type Active = (SolidId, SolidId, Real, Real, Real);
+/// A pair under advancement.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct Active {
+    a: SolidId,
+    b: SolidId,
+    /// the bound of how fast they approach per unit of the step [mm]
+    rate: Real,
+    /// the step parameter up to which it is known safe
+    horizon: Real,
+    /// how deep it may overlap [mm]
+    allow: Real,
+    /// its index in the robot's pairs
+    pair: usize,
+    /// a lower bound of its signed distance at the step's end [mm], from
+    /// its last measure
+    end: Real,
+}
+
+/// What a robot's last free sweep left (see the module's text).
+#[derive(Clone, Debug, Default)]
+pub(super) struct SweepBounds {
+    /// the world's stamp just after it
+    stamp: u64,
+    /// per pair of `pairs_of`, a lower bound of its distance at that
+    /// placement [mm] (−∞ where unknown)
+    bounds: Vec<Real>,
+}
 
 /// The first contact of a step.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -82,6 +114,18 @@ impl World {
         rule: &dyn Fn(SolidId, SolidId) -> Option<Real>,
     ) -> Sweep {
         let n = q_end.len().min(MAX_JOINTS);
+        // the pairs' distance bounds from the last free step, if nothing
+        // else moved since
+        let npairs = self.pairs_of(robot).len();
+        if self.sweep_bounds.len() < self.robots.len() {
+            self.sweep_bounds
+                .resize(self.robots.len(), SweepBounds::default());
+        }
+        let mut memory = std::mem::take(&mut self.sweep_bounds[robot]);
+        if memory.stamp != self.stamp || memory.bounds.len() != npairs {
+            memory.bounds.clear();
+            memory.bounds.resize(npairs, Real::NEG_INFINITY);
+        }
         let mut q0 = [0.0; MAX_JOINTS];
         let mut dq = [0.0; MAX_JOINTS];
         let placed = &self.robots[robot].q;
@@ -102,15 +146,28 @@ impl World {
         // sweeps)
         let mut active = std::mem::take(&mut self.active);
         active.clear();
-        for &(a, b) in self.pairs_of(robot) {
+        let mut bounds = std::mem::take(&mut memory.bounds);
+        for (k, &(a, b)) in self.pairs_of(robot).iter().enumerate() {
             let Carrier::Body { body: ba, .. } = self.solids[a].carrier else {
+                bounds[k] = Real::NEG_INFINITY;
                 continue;
             };
-            let rate = match self.solids[b].carrier {
+            let own = match self.solids[b].carrier {
                 Carrier::Body {
                     robot: rb,
                     body: bb,
-                } if rb == robot => {
+                } if rb == robot => Some(bb),
+                _ => None,
+            };
+            // no point of either solid moves farther than its body's
+            // travel: a pair farther apart than both cannot touch
+            let quick = travel[ba] + own.map_or(0.0, |bb| travel[bb]);
+            if bounds[k] - quick > CONTACT_TOLERANCE {
+                bounds[k] -= quick;
+                continue;
+            }
+            let rate = match own {
+                Some(bb) => {
                     // within one robot only the joints between the two
                     // bodies move one relative to the other
                     let (lo, hi) = (ba.min(bb), ba.max(bb).min(n));
@@ -121,28 +178,50 @@ impl World {
                     }
                     v
                 }
-                _ => travel[ba],
+                None => travel[ba],
             };
             let (sa, sb) = (&self.solids[a].aabb, &self.solids[b].aabb);
+            bounds[k] = Real::NEG_INFINITY;
             if may_meet(sa, rate, sb, 0.0) {
                 if let Some(allow) = rule(a, b) {
                     // horizon 0: measured at the start
-                    active.push((a, b, rate, 0.0, allow));
+                    active.push(Active {
+                        a,
+                        b,
+                        rate,
+                        horizon: 0.0,
+                        allow,
+                        pair: k,
+                        end: Real::NEG_INFINITY,
+                    });
                 }
+            } else {
+                // the boxes bound the distance at the start
+                bounds[k] = aabb_distance(sa, sb) - rate;
             }
         }
         let out = self.advance(robot, &q0[..n], dq, &mut active);
-        self.active = active;
         match out.hit {
             Some(h) => {
                 let q: Vec<Real> = (0..n).map(|j| q0[j] + h.s * dq[j]).collect();
                 self.place(robot, &q);
+                // placed at the contact: the bounds are not kept
+                memory.stamp = self.stamp.wrapping_sub(1);
             }
-            None => match bodies_end {
-                Some(bodies) => self.place_bodies(robot, q_end, *bodies),
-                None => self.place(robot, q_end),
-            },
+            None => {
+                for p in &active {
+                    bounds[p.pair] = p.end;
+                }
+                match bodies_end {
+                    Some(bodies) => self.place_bodies(robot, q_end, *bodies),
+                    None => self.place(robot, q_end),
+                }
+                memory.stamp = self.stamp;
+            }
         }
+        memory.bounds = bounds;
+        self.sweep_bounds[robot] = memory;
+        self.active = active;
         out
     }
 
@@ -168,7 +247,14 @@ impl World {
             });
             let mut next = Real::INFINITY;
             for p in active.iter_mut() {
-                let (a, b, rate, horizon, allow) = *p;
+                let Active {
+                    a,
+                    b,
+                    rate,
+                    horizon,
+                    allow,
+                    ..
+                } = *p;
                 if horizon <= s {
                     let (pa, pb) = match &bodies {
                         None => (self.solids[a].pose, self.solids[b].pose),
@@ -208,13 +294,15 @@ impl World {
                     } else {
                         0.0
                     };
-                    p.3 = if rate > 0.0 {
+                    p.horizon = if rate > 0.0 {
                         s + (signed + reach) / rate
                     } else {
                         Real::INFINITY
                     };
+                    // what this measure says of the step's end
+                    p.end = signed - rate * (1.0 - s);
                 }
-                next = next.min(p.3);
+                next = next.min(p.horizon);
             }
             if next >= 1.0 {
                 break;

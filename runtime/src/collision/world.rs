@@ -89,6 +89,13 @@ pub struct World {
     /// the sweep's pairs under advancement, kept to spare an allocation a
     /// step
     pub(super) active: Vec<super::sweep::Active>,
+    /// counts every change of a solid's pose or of the pairs: the sweep's
+    /// distance bounds hold only while nothing else moved
+    pub(super) stamp: u64,
+    /// per robot, what its last free sweep left: the stamp just after it
+    /// and, per pair of `pairs_of`, a lower bound of the pair's distance
+    /// at that placement
+    pub(super) sweep_bounds: Vec<super::sweep::SweepBounds>,
 }
 
 impl World {
@@ -176,6 +183,7 @@ impl World {
         local: Iso3,
     ) -> SolidId {
         let aabb = shape.aabb(&local);
+        self.stamp += 1;
         self.solids.push(Solid {
             name,
             carrier,
@@ -197,6 +205,7 @@ impl World {
     /// frame already computed (`Chain::body_poses`, base first): a caller
     /// that has them (a path sample's FK) shares them.
     pub fn place_bodies(&mut self, robot: usize, q: &[Real], mut bodies: [Iso3; MAX_JOINTS + 1]) {
+        self.stamp += 1;
         let r = &mut self.robots[robot];
         // each body in STATION once (a body may carry several solids)
         for b in bodies.iter_mut().take(r.chain.bodies.len()) {
@@ -231,6 +240,7 @@ impl World {
     /// Puts fixed solid `id` at `pose` in STATION (an object's drawn
     /// uncertainty); no effect on a solid a robot carries.
     pub fn move_fixed(&mut self, id: SolidId, pose: Iso3) {
+        self.stamp += 1;
         let s = &mut self.solids[id];
         if s.carrier == Carrier::Fixed {
             s.pose = pose;
@@ -267,6 +277,7 @@ impl World {
     /// The motion rates and checked pairs again, after a solid changed
     /// carrier (a grasp or a release).
     pub(super) fn rebuild(&mut self) {
+        self.stamp += 1;
         for r in 0..self.robots.len() {
             let rate = motion_rates(&self.robots[r].chain, &self.robots[r].solids, &self.solids);
             self.robots[r].rate = rate;

@@ -163,6 +163,7 @@ impl Cell {
                 .iter()
                 .map(|c| (crate::syntax::keywords::fold(&c.name), c.number as i64))
                 .collect(),
+            ..crate::check::CheckOptions::default()
         }
     }
 }

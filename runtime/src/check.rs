@@ -12,6 +12,7 @@ mod expressions;
 mod ext;
 mod flow;
 mod labels;
+pub mod lookup;
 mod messages;
 mod motion;
 mod scope;
@@ -130,6 +131,10 @@ pub struct Checked {
     pub names: HashMap<Span, Resolution>,
     /// The unit declared at a unit's name span.
     pub unit_at: HashMap<Span, UnitId>,
+    /// The name of every expression that is a name or a call, by the name's
+    /// span: what `lm lsp` hovers and follows. Filled only when
+    /// [`CheckOptions::index_names`] asks (compilers do not pay for it).
+    pub uses: HashMap<Span, ExprInfo>,
     pub diagnostics: Vec<Diagnostic>,
 }
 
@@ -159,6 +164,8 @@ impl Checked {
 pub struct CheckOptions {
     /// Channels named in the cell: predeclared ENTIER constants.
     pub channels: Vec<(String, i64)>,
+    /// Keep [`Checked::uses`] (the language server's hover and definition).
+    pub index_names: bool,
 }
 
 /// Check a whole compilation: every file given (one of which may hold the

@@ -6,6 +6,7 @@
 //! could not place (inside a syntax error) fall back to their usual role.
 
 use crate::check::builtins::Builtin;
+use crate::diagnostic::{Diagnostic, FileId};
 use crate::syntax::ast::{Decl, DeclItem, File, Item, Unit};
 use crate::syntax::keywords::Role;
 use crate::syntax::token::{Kw, Lang, TokenKind};
@@ -33,6 +34,28 @@ pub fn dominant_lang(parsed: &Parsed) -> Lang {
     } else {
         Lang::Fr
     }
+}
+
+/// Why a text was not rewritten.
+#[derive(Debug, thiserror::Error)]
+pub enum FmtError {
+    /// Where the text does not parse, a keyword's role is a guess: a
+    /// rewrite could change what the program means once fixed.
+    #[error("the file has syntax errors; it is left unchanged")]
+    Syntax { diagnostics: Vec<Diagnostic> },
+}
+
+/// What `lm fmt` does to one text (parsed as `file`): every keyword in
+/// `lang`'s table, or the text's main table when `lang` is `None`.
+pub fn rewrite(text: &str, file: FileId, lang: Option<Lang>) -> Result<String, FmtError> {
+    let parsed = crate::syntax::parse(text, file);
+    if !parsed.diagnostics.is_empty() {
+        return Err(FmtError::Syntax {
+            diagnostics: parsed.diagnostics,
+        });
+    }
+    let lang = lang.unwrap_or_else(|| dominant_lang(&parsed));
+    Ok(translate(text, &parsed, lang))
 }
 
 /// The usual role of a keyword outside any grammatical context.
@@ -212,7 +235,6 @@ pub fn translate(text: &str, parsed: &Parsed, lang: Lang) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::diagnostic::FileId;
     use crate::syntax::parse;
 
     fn tr(src: &str, lang: Lang) -> String {

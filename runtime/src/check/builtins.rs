@@ -54,6 +54,27 @@ impl Constant {
         }
     }
 
+    /// What the constant is (the hover text of `lm lsp`).
+    pub fn doc(self) -> &'static str {
+        match self {
+            Constant::Mm => "MM: the millimetre, 1 (lengths are in mm)",
+            Constant::Cm => "CM: the centimetre, 10 mm",
+            Constant::M => "M: the metre, 1000 mm",
+            Constant::S => "S: the second, 1 (times are in s)",
+            Constant::Ms => "MS: the millisecond, 0.001 s",
+            Constant::Mn => "MN: the minute, 60 s",
+            Constant::N => "N: the newton, 1 (forces are in N)",
+            Constant::Kg => "KG: the kilogram, 1",
+            Constant::Rd => "RD: the radian, 1 (angles are in rad)",
+            Constant::Dg => "DG: the degree, π/180 rad",
+            Constant::Pi => "PI: π",
+            Constant::Vx => "VX: the unit vector along x, VECT(1, 0, 0)",
+            Constant::Vy => "VY: the unit vector along y, VECT(0, 1, 0)",
+            Constant::Vz => "VZ: the unit vector along z, VECT(0, 0, 1)",
+            Constant::Id => "ID: the identity transform",
+        }
+    }
+
     /// The value of a REEL constant in internal units (mm, s, rad, N, kg).
     pub fn real_value(self) -> Option<f64> {
         use std::f64::consts::PI;
@@ -194,6 +215,78 @@ impl Builtin {
             "SIGN_TRSF" => SignTrsf,
             _ => return None,
         })
+    }
+
+    /// How it is called and what it gives (lm.md §6): the hover text of
+    /// `lm lsp` and the manual's table. Units: mm, rad, s, N, kg.
+    pub fn doc(self) -> &'static str {
+        use Builtin::*;
+        match self {
+            Ree => "REE(i): the ENTIER i as a REEL",
+            Ent => "ENT(x): x truncated toward zero, an ENTIER",
+            Abs => "ABS(x): absolute value (ENTIER when x is ENTIER, else REEL)",
+            Sqrt => "SQRT(x): square root (a runtime error below 0)",
+            Sin => "SIN(a): sine of a (rad)",
+            Cos => "COS(a): cosine of a (rad)",
+            Tan => "TAN(a): tangent of a (rad)",
+            Asin => "ASIN(x): arc sine (rad)",
+            Acos => "ACOS(x): arc cosine (rad)",
+            Atan => "ATAN(x): arc tangent (rad)",
+            Exp => "EXP(x): e to the power x",
+            Ln => "LN(x): natural logarithm (a runtime error at 0 and below)",
+            Atan2 => "ATAN2(y, x): the angle of the point (x, y) (rad, in ]-π, π])",
+            Min => "MIN(a, b): the smaller (ENTIER when both are ENTIER, else REEL)",
+            Max => "MAX(a, b): the larger (ENTIER when both are ENTIER, else REEL)",
+            Vect => "VECT(x, y, z): the VECTEUR of these components (mm)",
+            Ps => "PS(v, w): dot product of two VECTEUR",
+            Pv => "PV(v, w): cross product of two VECTEUR",
+            Long => "LONG(v): the length (norm) of v",
+            Unit => "UNIT(v): the unit vector along v",
+            CompX => "COMPX(v): the x component of v",
+            CompY => "COMPY(v): the y component of v",
+            CompZ => "COMPZ(v): the z component of v",
+            Translat => {
+                "TRANSLAT(v, d): translation of length d along the unit vector of v; TRANSLAT(v): translation by v"
+            }
+            Rot => "ROT(v, a): rotation of a (rad) about the axis v through the origin",
+            Trsf => {
+                "TRSF(x, y, z, psi, theta, phi) = TRANSLAT(VECT(x,y,z)) * ROT(VZ,psi) * ROT(VY,theta) * ROT(VX,phi)"
+            }
+            Inv => "INV(t): the inverse transform",
+            VectTrsl => "VECT_TRSL(t): the translation part of t, a VECTEUR",
+            Distance => "DISTANCE(r1, r2): the distance between the origins of two frames (mm)",
+            Angle => {
+                "ANGLE(r1, r2): the angle (rad, in [0, π]) of the rotation between two orientations"
+            }
+            Fdf => "FDF(f) (English EOF(f)): whether the file f is exhausted",
+            Station => "STATION: the reference frame, identity (state variable, REPERE)",
+            Robot => "ROBOT(i): the useful end of robot i, flange × tool (state variable, REPERE)",
+            Fx => "FX(i): force (N) measured by robot i along the x axis of ROBOT(i)",
+            Fy => "FY(i): force (N) measured by robot i along the y axis of ROBOT(i)",
+            Fz => "FZ(i): force (N) measured by robot i along the z axis of ROBOT(i)",
+            Mx => "MX(i): torque (N·mm) about the x axis of ROBOT(i)",
+            My => "MY(i): torque (N·mm) about the y axis of ROBOT(i)",
+            Mz => "MZ(i): torque (N·mm) about the z axis of ROBOT(i)",
+            Force => "FORCE(i, v, r): force component along the vector v expressed in the frame r",
+            Vision => {
+                "VISION(nobj, k): pose of object nobj in STATION located by camera k; VISION(k): the pose sensor k reports now"
+            }
+            TempsDepl => {
+                "TEMPS_DEPL(i) (English MOVE_TIME): seconds since the start of robot i's last motion"
+            }
+            EnDepl => "EN_DEPL(i) (English IN_MOTION): whether robot i is moving",
+            EnAct => "EN_ACT(i) (English TOOL_ACTIVE): whether robot i's tool is acting",
+            Ecart => "ECART(i) (English OPENING): the gripper opening of robot i (mm)",
+            Pression => "PRESSION(i) (English GRIP_FORCE): the grip force of robot i (N)",
+            Axe => "AXE(j, i): the current value of joint j of robot i (rad or mm)",
+            Temps => "TEMPS (English TIME): executive time (s) since the program started",
+            Contact => "CONTACT(i): whether robot i's virtual touch sensor reports contact",
+            SignBoo => "SIGN_BOO(ch): read the BOOLEEN of ESVOIE channel ch",
+            SignEnt => "SIGN_ENT(ch): read the ENTIER of ESVOIE channel ch",
+            SignRee => "SIGN_REE(ch): read the REEL of ESVOIE channel ch",
+            SignVec => "SIGN_VEC(ch): read the VECTEUR of ESVOIE channel ch",
+            SignTrsf => "SIGN_TRSF(ch): read the TRSF of ESVOIE channel ch",
+        }
     }
 
     /// The French and English names of a name with an English alias.

@@ -9,6 +9,20 @@ use crate::syntax::ast::*;
 
 impl Checker<'_> {
     pub(super) fn record(&mut self, e: &Expr, ty: Type, res: Option<Resolution>) -> Type {
+        if self.opts.index_names {
+            let name = match &e.kind {
+                ExprKind::Name(n) => Some(n.span),
+                ExprKind::Call { name, .. } => Some(name.span),
+                _ => None,
+            };
+            if let Some(span) = name {
+                let info = ExprInfo {
+                    ty: ty.clone(),
+                    res: res.clone(),
+                };
+                self.out.uses.insert(span, info);
+            }
+        }
         let (file, id) = (e.span.file.0 as usize, e.id.0 as usize);
         if let Some(slot) = self.out.exprs.get_mut(file).and_then(|f| f.get_mut(id)) {
             *slot = Some(ExprInfo {

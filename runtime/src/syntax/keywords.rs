@@ -167,6 +167,12 @@ const RESERVED: &[(&str, Kw, Lang)] = &[
     ("INCLUDE", Kw::Inclure, Lang::En),
 ];
 
+/// Every reserved word of both tables, folded, with its concept and table
+/// (the editors' grammar is generated from this, `editors/`).
+pub fn reserved_words() -> &'static [(&'static str, Kw, Lang)] {
+    RESERVED
+}
+
 /// The reserved word spelled `folded`, if it is one.
 pub fn reserved(folded: &str) -> Option<(Kw, Lang)> {
     // Every reserved word is 2 to 14 letters A-Z, so a word packs into a

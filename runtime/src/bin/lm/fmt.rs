@@ -41,21 +41,20 @@ pub fn run(args: FmtArgs) -> ExitCode {
         };
         let mut sources = SourceMap::new();
         let id = sources.add(name.clone(), text.clone());
-        let parsed = lm::syntax::parse(&text, id);
-        if !parsed.diagnostics.is_empty() {
-            // Where the text does not parse, a keyword's role is a guess:
-            // a rewrite could change what the program means once fixed.
-            eprint!("{}", render::human(&sources, &parsed.diagnostics));
-            eprintln!("{name}: error: the file has syntax errors; it is left unchanged");
-            status = ExitCode::from(1);
-            continue;
-        }
-        let lang = match args.lang {
-            Some(LangArg::Fr) => Lang::Fr,
-            Some(LangArg::En) => Lang::En,
-            None => lm::fmt::dominant_lang(&parsed),
+        let lang = args.lang.map(|l| match l {
+            LangArg::Fr => Lang::Fr,
+            LangArg::En => Lang::En,
+        });
+        let out = match lm::fmt::rewrite(&text, id, lang) {
+            Ok(out) => out,
+            Err(e) => {
+                let lm::fmt::FmtError::Syntax { diagnostics } = &e;
+                eprint!("{}", render::human(&sources, diagnostics));
+                eprintln!("{name}: error: {e}");
+                status = ExitCode::from(1);
+                continue;
+            }
         };
-        let out = lm::fmt::translate(&text, &parsed, lang);
         if out == text {
             continue;
         }

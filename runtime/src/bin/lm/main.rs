@@ -15,6 +15,7 @@ mod fmt;
 #[path = "lib.rs"]
 mod librarian;
 mod link;
+mod lsp;
 mod operator;
 mod pace;
 mod run;
@@ -56,6 +57,8 @@ enum Command {
     Dis(dis::DisArgs),
     /// Run programs × cells × seeds in parallel; reports for CI and people.
     Validate(Box<validate::ValidateArgs>),
+    /// The language server (LSP over standard input and output).
+    Lsp(lsp::LspArgs),
 }
 
 fn main() -> ExitCode {
@@ -80,5 +83,6 @@ fn command() -> ExitCode {
         Command::Run(a) => run::run(*a),
         Command::Dis(a) => dis::run(a),
         Command::Validate(a) => validate::run(*a),
+        Command::Lsp(a) => lsp::run(a),
     }
 }

@@ -225,7 +225,7 @@ impl Workspace {
                 let (name, line, col) = sources.locate(d.span);
                 message = format!("in {name}:{line}:{col}: {message}");
                 include_span(sources, doc, d.span.file)
-                    .map_or_else(|| Range::default(), |s| index.range(s.0, s.1))
+                    .map_or_else(Range::default, |s| index.range(s.0, s.1))
             };
             for n in &d.notes {
                 message.push('\n');

@@ -137,3 +137,41 @@ impl Checked {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::check::{check, CheckOptions};
+    use crate::diagnostic::FileId;
+    use crate::syntax::parse;
+
+    #[test]
+    fn uses_lead_to_declarations_only_when_indexed() {
+        let src =
+            "PROGRAMME P;\nEXT PROCEDURE Q(REEL);\nREEL X;\nDEBUT\nX := SQRT(X);\nQ(X);\nFIN;\n";
+        let p = parse(src, FileId(0));
+        let span_of = |needle: &str, nth: usize| {
+            let at = src.match_indices(needle).nth(nth).unwrap().0;
+            Span::new(FileId(0), at, at + needle.len())
+        };
+        let opts = CheckOptions {
+            index_names: true,
+            ..CheckOptions::default()
+        };
+        let c = check(&[&p.file], &opts);
+        assert!(c.diagnostics.is_empty(), "{:?}", c.diagnostics);
+        let decl = span_of("X", 1); // 0 is the X of EXT
+        let use_ = c.name_at(span_of("X", 3)).unwrap();
+        assert_eq!(use_.declared, Some(decl));
+        assert_eq!(use_.ty, Some(Type::Reel));
+        let sqrt = c.name_at(span_of("SQRT", 0)).unwrap();
+        assert_eq!(sqrt.symbol, Symbol::Builtin(Builtin::Sqrt));
+        let at = src.find("Q(X)").unwrap();
+        let q = c.name_at(Span::new(FileId(0), at, at + 1)).unwrap();
+        assert!(matches!(q.symbol, Symbol::ExtUnit { ref name, .. } if name == "Q"));
+        // a compiler's check keeps no index
+        let plain = check(&[&p.file], &CheckOptions::default());
+        assert!(plain.uses.is_empty());
+        assert!(plain.name_at(span_of("X", 2)).is_none());
+    }
+}

@@ -152,7 +152,7 @@ impl Server<'_> {
             Err(_) => Response::new_err(
                 id,
                 ErrorCode::InternalError as i32,
-                format!("lm lsp: internal error while answering {method}"),
+                format!("lm lsp failed on this input while answering {method} (a bug: the session goes on)"),
             ),
         };
         self.send(Message::Response(response));

@@ -521,9 +521,14 @@ fn describe(c: &Compilation, info: &NameInfo, spelling: &str) -> String {
                 VarKind::ExtGlobal => "EXT global (of the PROGRAMME)".to_string(),
             };
             let unit = checked.map_or(String::new(), |k| k.unit(var.unit).name.clone());
-            let ty = info.ty.as_ref().unwrap_or(&var.ty);
+            // An element `T(i)` has the base type; the declaration is shown.
+            let element = match &info.ty {
+                Some(t) if *t != var.ty => format!(" (this element: {t})"),
+                _ => String::new(),
+            };
             format!(
-                "```lm\n{ty} {}\n```\n{what} of `{unit}`, declared at {}",
+                "```lm\n{} {}\n```\n{what} of `{unit}`, declared at {}{element}",
+                var.ty,
                 var.name,
                 at(var.span)
             )

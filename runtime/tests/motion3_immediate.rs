@@ -422,7 +422,8 @@ fn off_segment(p: &Vec3, a: &Vec3, b: &Vec3) -> Real {
 
 /// Hand-checked: a line onto a running line where no joint limit binds.
 /// From the state at the change (p₀, v₀, from the trace's joints by the
-/// direct changer), the brake takes T_b = |v₀| / (½·1500 mm/s²) and ends
+/// direct changer), the brake takes T_b = max(|v₀|, 500 mm/s) / (½·1500
+/// mm/s²) (never shorter than the new line's speeding up) and ends
 /// v₀·T_b/2 further on; the new line goes from there to the goal as a
 /// trapezoid at 500 mm/s and ½·1500 mm/s². The transition lasts the longer
 /// of the two, which is the report's planned duration.
@@ -447,7 +448,9 @@ fn a_line_onto_a_line_takes_the_longer_of_its_brake_and_its_new_line() {
     let v0 = v_cp + w.cross(&(pose.translation.vector - cp.translation.vector));
     assert!(v0.norm() > 100.0, "moving at the change: {v0}");
     let (a, v) = (0.5 * robot.cartesian.acceleration, robot.cartesian.speed);
-    let brake = v0.norm() / a;
+    // the brake lasts at least the new line's ramp to its cruise speed
+    // (transition.rs `ramp_time`): V / a at C = 1
+    let brake = v0.norm().max(v) / a;
     let from = pose.translation.vector + v0 * (0.5 * brake);
     let goal = (home_pose() * trsf(0.0, 80.0, 0.0, 0.0, 0.0, 0.0))
         .translation
@@ -525,5 +528,59 @@ fn arreter_brakes_a_running_via_chain_along_its_path() {
             .map(|w| off_segment(&q, &w[0], &w[1]))
             .fold(Real::INFINITY, Real::min);
         assert!(off < 0.1, "{name}: {off} mm off the path");
+    }
+}
+
+/// A steady stream of small retargets (a seam followed by vision: one
+/// `DEPLACER IMMEDIAT … EN CARTESIEN` a trajectory period, each goal 0.05 mm
+/// off the last) onto a line cruising at 50 mm/s (C = 0.1) keeps the frame
+/// at its speed: velocity continuous and within every limit, and the speed
+/// over the stream within 0.5 % of 50 mm/s. Why 0.5 %: during a brake the
+/// velocity is a weighted mean of the one at the change and the new line's
+/// (transition.rs `ramp_time`), both 50 mm/s and less than 3e-4 rad apart
+/// here (0.05 mm over the 190 mm or more left to the goal, beyond the
+/// 167 mm the transition needs to brake), whose norm is
+/// within 1e-8 of 50 mm/s; what is left is the new line's own profile as
+/// its goal comes nearer, a few 0.01 %. The bound is well above both and
+/// far below what a retarget that re-times from rest does (before the
+/// fix: 0.08 mm/s, the brake taking 750 mm/s² off while the new line put
+/// 7.5 mm/s² on).
+#[test]
+fn a_stream_of_retargets_keeps_the_speed_of_the_running_line() {
+    let src = "PROGRAMME FLUX;\nTRSF D;\nENTIER I;\nDEBUT\nD := ROBOT(1);\n\
+        FIXER VITESSE A 0.1;\n\
+        DEPLACER ROBOT(1) A D * TRANSLAT(VY, -150.) EN CARTESIEN;\n\
+        DEPLACER ROBOT(1) A D * TRANSLAT(VY, 300.) EN CARTESIEN SANS ATTENTE;\n\
+        TANTQUE TEMPS < 11. FAIRE FINFAIRE;\nI := 0;\n\
+        TANTQUE I < 100 FAIRE\n\
+        DEPLACER IMMEDIAT ROBOT(1) A D * TRANSLAT(VY, 300.) * TRANSLAT(VZ, 0.05 * I) EN CARTESIEN SANS ATTENTE;\n\
+        I := I + 1;\nFINFAIRE;\nFIN;\n";
+    let run = run_src(src, &[]);
+    assert!(run.ok, "{}", run.stderr);
+    let cell = default_cell();
+    check_trace("stream", &run, &bounds(&cell));
+    let goal = home_pose()
+        * trsf(0.0, 300.0, 0.0, 0.0, 0.0, 0.0)
+        * trsf(0.0, 0.0, 0.05 * 99.0, 0.0, 0.0, 0.0);
+    check_goal("stream", &run, &goal);
+    let m = motion_rows(&run);
+    assert_eq!(m.len(), 102, "the approach, the line and 100 retargets");
+    let (first, last) = (m[2].1, m[101].1);
+    assert!(last - first > 1.9, "the stream lasts: {first} .. {last}");
+    let t = run.col("t");
+    let rows: Vec<&Vec<Real>> = run
+        .rows
+        .iter()
+        .filter(|r| r[t] >= first - 0.1 && r[t] <= last + 0.02)
+        .collect();
+    assert!(rows.len() > 100, "{} rows", rows.len());
+    for w in rows.windows(2) {
+        let dt = w[1][t] - w[0][t];
+        let v = (run.pose(w[1]).translation.vector - run.pose(w[0]).translation.vector).norm() / dt;
+        assert!(
+            (v - 50.0).abs() <= 0.25,
+            "{v} mm/s at t = {} (50 mm/s kept within 0.5 %)",
+            w[1][t]
+        );
     }
 }

@@ -23,9 +23,11 @@ use super::super::joint_path::{Along, JointPath, MovedFrame, PathSample};
 use super::super::path_timing::Entry;
 use super::super::via::Segment;
 use super::super::*;
+use crate::math::Vec3;
 use crate::path::{
     sample_times, Blend, Brake, CartesianPath, Circle, CircleSpec, JointBlend, JointTrack, Line,
 };
+use crate::robot::CartesianLimits;
 use std::rc::Rc;
 
 /// The part of the cartesian accelerations (translation and rotation) the
@@ -69,6 +71,47 @@ fn coefficient(timing: Timing) -> Real {
     }
 }
 
+/// The speed coefficient `new` is planned with; `robot_speed` for a VIA
+/// chain (its segments' own).
+fn new_coefficient(new: &NewPath, robot_speed: Real) -> Real {
+    match new {
+        NewPath::Line { timing, .. } | NewPath::Circle { timing, .. } => coefficient(*timing),
+        NewPath::Via { .. } | NewPath::JointVia { .. } => robot_speed,
+    }
+}
+
+/// The time [s] a path at coefficient `c` (not above 1) takes to reach its
+/// cruise speed from rest with the accelerations the transition leaves it
+/// (`1 − BRAKE_SHARE` of the cell's × c²): of its translation, or of its
+/// rotation when the twist (`v` [mm/s], `w` [rad/s]) being braked is more
+/// a rotation than a translation (relative to their speed limits).
+///
+/// Why the brake lasts at least this: over the brake the robot's velocity
+/// is v₀·(1 − t/T_b) plus the new path's, which grows at most at
+/// `cruise / ramp_time`. With T_b at the cell's braking time only (½a), a
+/// retarget at coefficient c takes off v₀ at ½a while the new path, planned
+/// from rest, puts on ½a·c²: a stream of retargets (one a trajectory period,
+/// a seam followed by vision) all but stops the robot. With T_b = the new
+/// path's ramp time the velocity during the brake is a weighted mean of v₀
+/// and the new path's, so a stream at the speed the robot runs at keeps it,
+/// and the speed never passes the larger of the two (a longer brake would
+/// add the two speeds); T_b is never shorter than before, so the brake's
+/// deceleration stays within ½ of the limits.
+fn ramp_time(c: Real, v: &Vec3, w: &Vec3, cart: &CartesianLimits) -> Real {
+    let c = c.min(1.0);
+    let share = 1.0 - BRAKE_SHARE;
+    let time = |speed: Real, a: Real| match a * c > 0.0 {
+        true => speed / (share * a * c),
+        false => 0.0,
+    };
+    let ratio = |x: Real, limit: Real| if limit > 0.0 { x / limit } else { 0.0 };
+    if ratio(w.norm(), cart.rot_speed) > ratio(v.norm(), cart.speed) {
+        time(cart.rot_speed, cart.rot_acceleration)
+    } else {
+        time(cart.speed, cart.acceleration)
+    }
+}
+
 impl Executive {
     /// The new path of `frame`'s robot from its joints `q` moving at `qd`
     /// (an IMMEDIAT change), checked: the joint path the motion task plays
@@ -103,6 +146,15 @@ impl Executive {
             BRAKE_SHARE * cart.acceleration,
             BRAKE_SHARE * cart.rot_acceleration,
         );
+        // the brake lasts at least the new path's own speeding up to its
+        // cruise speed: a stream of retargets then keeps the frame's speed
+        // (see `ramp_time`)
+        let brake = brake.lasting(brake.duration().max(ramp_time(
+            new_coefficient(new, rs.speed),
+            &v,
+            &w,
+            &cart,
+        )));
         let full = settings.virtual_limits();
         let entry = Entry {
             q: *q,

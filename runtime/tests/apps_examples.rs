@@ -1,6 +1,8 @@
 //! The thesis' applications end to end (#19): `examples/utilitaire` taught
 //! with its jog script writes a program RESTIT that `lm run` compiles and
-//! that replays the taught poses to 1e-3 mm.
+//! that replays the taught poses to 1e-3 mm; `examples/demo_palettisation`
+//! fills its pallet and `examples/soudure` follows its seam by vision on
+//! seeds 1 to 20.
 
 use lm::math::{trsf, Iso3, Vec3};
 use std::path::{Path, PathBuf};
@@ -187,5 +189,157 @@ fn demo_palettisation_fills_its_pallet_on_seeds_1_to_20() {
                 );
             }
         }
+    }
+}
+
+/// Distance [mm] of `p` from the polyline `points`.
+fn off_polyline(p: &Vec3, points: &[Vec3]) -> f64 {
+    points
+        .windows(2)
+        .map(|w| {
+            let d = w[1] - w[0];
+            let u = if d.norm_squared() > 0.0 {
+                ((p - w[0]).dot(&d) / d.norm_squared()).clamp(0.0, 1.0)
+            } else {
+                0.0
+            };
+            (p - (w[0] + d * u)).norm()
+        })
+        .fold(f64::INFINITY, f64::min)
+}
+
+/// `examples/soudure` follows its seam on seeds 1 to 20 (the camera's noise
+/// drawn from the seed): a free move retargeted IMMEDIAT at every turn of
+/// the loop (each a motion of the report, stopped by the next, at line 30),
+/// each transition acceleration-limited on the trace (no joint's speed
+/// changes between two rows by more than its acceleration allows), the
+/// torch within 2 mm of the seam (the polyline of `seam.traj`'s points)
+/// from its start to its stop, and stopped within 3.5 mm of the seam's end
+/// BUT. Why 2 mm: the half-width of a 4 mm bead. What the torch does: it
+/// steers toward a point 500 mm ahead along the tangent of the point the
+/// sensor sees, which runs a few mm ahead of it (the torch's x axis is
+/// limited to 39 mm/s, the seam point runs at 40 mm/s along a wave whose x
+/// speed is 39.3 to 40), so where the seam bends (radius 260 mm) it cuts
+/// inside, by 1.1 mm at most on these seeds. Why 3.5 mm: the program stops
+/// the torch once within EPS2 = 2 mm of BUT (after the sensor loses the
+/// seam), and the free stop from 39 mm/s at 500 mm/s² takes 1.5 mm more.
+#[test]
+fn soudure_follows_its_seam_on_seeds_1_to_20() {
+    let dir = example("soudure");
+    for seed in 1..=20 {
+        soudure(&dir.join("main.lm"), seed);
+    }
+}
+
+/// The same with the retargets `EN CARTESIEN` (lines, each the IMMEDIAT
+/// transition of a line onto a line): the seam is followed as well (1.4 mm
+/// at most). Before the transition's brake lasted the new line's ramp, each
+/// retarget all but stopped the torch, which lost the seam (37 mm off it)
+/// and ran on to its last goal, 500 mm past the seam's end.
+#[test]
+fn soudure_with_cartesian_retargets_follows_its_seam() {
+    let dir = example("soudure");
+    let text = std::fs::read_to_string(dir.join("main.lm")).unwrap();
+    let cartesian = text.replace(
+        "*TRANSLAT(VZ,500.) SANS ATTENTE;",
+        "*TRANSLAT(VZ,500.) EN CARTESIEN SANS ATTENTE;",
+    );
+    assert_ne!(cartesian, text);
+    let tmp = tempfile::tempdir().expect("a temporary folder");
+    let main = tmp.path().join("main.lm");
+    std::fs::write(&main, cartesian).unwrap();
+    soudure(&main, 1);
+}
+
+/// One run of `examples/soudure`'s program `main` in its cell, checked as
+/// [`soudure_follows_its_seam_on_seeds_1_to_20`] says.
+fn soudure(main: &Path, seed: u32) {
+    let dir = example("soudure");
+    let table = std::fs::read_to_string(dir.join("seam.traj")).expect("seam.traj");
+    let table = lm::traj::TrajTable::parse(&table).expect("a table");
+    // the seam's points: the table's samples the sensor sees (the identity
+    // before and after the seam is no seam)
+    let seam: Vec<Vec3> = table
+        .poses()
+        .iter()
+        .map(|p| p.translation.vector)
+        .filter(|v| v.norm() > 1.0)
+        .collect();
+    let end = Vec3::new(570.0, 300.0, 150.0);
+    assert!(
+        (seam.last().unwrap() - end).norm() < 1e-6,
+        "the seam ends at BUT"
+    );
+    let cell = lm::cell::Cell::load(&dir.join("cell.toml"), &Default::default()).expect("the cell");
+    let acc: Vec<f64> = cell.robots[0].joint_acceleration.iter().copied().collect();
+    let tmp = tempfile::tempdir().expect("a temporary folder");
+    {
+        let (trace, report) = (tmp.path().join("t.csv"), tmp.path().join("r.json"));
+        let out = Command::new(env!("CARGO_BIN_EXE_lm"))
+            .arg("run")
+            .arg(main)
+            .arg("--cell")
+            .arg(dir.join("cell.toml"))
+            .arg("--seed")
+            .arg(seed.to_string())
+            .arg("--trace")
+            .arg(&trace)
+            .arg("--report")
+            .arg(&report)
+            .output()
+            .expect("run lm");
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert!(out.status.success(), "seed {seed}: {stderr}");
+        assert_eq!(String::from_utf8_lossy(&out.stdout), "SOUDURE TERMINEE\n");
+        let json: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(&report).unwrap()).unwrap();
+        let motions = json["motions"].as_array().expect("the motions");
+        let retargets: Vec<&serde_json::Value> =
+            motions.iter().filter(|m| m["line"] == 30).collect();
+        assert!(
+            retargets.len() >= 300,
+            "seed {seed}: a retarget a turn, {} of them",
+            retargets.len()
+        );
+        for m in &retargets[..retargets.len() - 1] {
+            assert_eq!(m["stopped_by"], 30, "seed {seed}: {m}");
+        }
+        let first = retargets[0]["start_s"].as_f64().unwrap();
+        let text = std::fs::read_to_string(&trace).expect("the trace");
+        let mut lines = text.lines();
+        let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+        let col = |n: &str| header.iter().position(|h| *h == n).unwrap();
+        let (t, seg, x, qd) = (col("t"), col("segment"), col("x"), col("qd1"));
+        let rows: Vec<Vec<f64>> = lines
+            .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+            .filter(|r: &Vec<f64>| motions[r[seg] as usize - 1]["kind"] != "outil")
+            .collect();
+        for w in rows.windows(2) {
+            let dt = w[1][t] - w[0][t];
+            for (j, a) in acc.iter().enumerate() {
+                let jump = (w[1][qd + j] - w[0][qd + j]).abs();
+                assert!(
+                    jump <= a * dt * (1.0 + 1e-6) + 1e-9,
+                    "seed {seed}: joint {} speed jumps by {jump} in {dt} s at t = {}",
+                    j + 1,
+                    w[1][t]
+                );
+            }
+        }
+        let mut worst: f64 = 0.0;
+        for r in rows.iter().filter(|r| r[t] >= first) {
+            let p = Vec3::new(r[x], r[x + 1], r[x + 2]);
+            worst = worst.max(off_polyline(&p, &seam));
+        }
+        assert!(
+            worst <= 2.0,
+            "seed {seed}: the torch {worst} mm off the seam"
+        );
+        let last = rows.last().unwrap();
+        let stop = (Vec3::new(last[x], last[x + 1], last[x + 2]) - end).norm();
+        assert!(
+            stop <= 3.5,
+            "seed {seed}: stopped {stop} mm from the seam's end"
+        );
     }
 }

@@ -922,8 +922,8 @@ impl Host for Executive {
         )
     }
 
-    fn simul(&mut self, command: &str, _now: Real) -> Result<(), ErrorKind> {
-        Ok(self.simul_command(command)?)
+    fn simul(&mut self, command: &str, now: Real) -> Result<(), ErrorKind> {
+        Ok(self.simul_command(command, now)?)
     }
 
     fn robot_pose(&self, robot: u32) -> Option<Iso3> {

@@ -32,7 +32,8 @@ pub struct Simulator {
     /// the solids whose touch sensor TOUCHER switched on
     sensors: Vec<SolidId>,
     /// `DILATATION k`: simulated seconds per wall-clock second asked of a
-    /// --realtime run (1 at the start); the pacing reads it
+    /// --realtime run (1 at the start), handed to the trace sink that paces
+    /// it (`TraceSink::dilation`) as it is set
     pub dilation: Real,
 }
 
@@ -51,8 +52,9 @@ fn err(command: &str, reason: impl std::fmt::Display) -> MotionError {
 }
 
 impl Executive {
-    /// Runs one simulator command (the VM's `Host::simul`).
-    pub(super) fn simul_command(&mut self, text: &str) -> Result<(), MotionError> {
+    /// Runs one simulator command (the VM's `Host::simul`) at executive
+    /// time `now` [s].
+    pub(super) fn simul_command(&mut self, text: &str, now: Real) -> Result<(), MotionError> {
         let words: Vec<&str> = text.split_whitespace().collect();
         let Some(first) = words.first() else {
             return Err(err(
@@ -99,6 +101,10 @@ impl Executive {
                     .filter(|k: &Real| k.is_finite() && *k > 0.0)
                     .ok_or_else(|| err(text, format!("`{}` is not a number > 0", args[0])))?;
                 self.simulator.dilation = k;
+                // the pacing of a --realtime run is the trace sink's
+                if let Some(sink) = &mut self.trace_sink {
+                    sink.dilation(now, k);
+                }
             }
             "LIER" => {
                 arity(2, "LIER <a> <b>")?;

@@ -5,12 +5,18 @@
 //! the run afterwards (`--plot`), and [`Tee`] hands each row to both.
 
 use super::TraceRow;
+use crate::math::Real;
 use std::io::{self, Write};
 
 /// Takes the trace rows of a run, one at a time, in the order they are
 /// made (time order per robot).
 pub trait TraceSink {
     fn row(&mut self, row: &TraceRow);
+
+    /// From executive time `t` [s] on, a --realtime run is asked to run
+    /// `k` simulated seconds per wall-clock second (`DILATATION k`, a
+    /// SIMUL command): what paces the rows takes it; nothing else does.
+    fn dilation(&mut self, _t: Real, _k: Real) {}
 }
 
 /// The trace kept in memory, whole (tests and library users that look at
@@ -25,6 +31,10 @@ impl<T: TraceSink + ?Sized> TraceSink for &mut T {
     fn row(&mut self, row: &TraceRow) {
         (**self).row(row);
     }
+
+    fn dilation(&mut self, t: Real, k: Real) {
+        (**self).dilation(t, k);
+    }
 }
 
 /// A sink shared with whoever reads it after the run (`lm run` keeps a
@@ -34,6 +44,12 @@ impl<T: TraceSink> TraceSink for std::sync::Arc<std::sync::Mutex<T>> {
     fn row(&mut self, row: &TraceRow) {
         if let Ok(mut s) = self.lock() {
             s.row(row);
+        }
+    }
+
+    fn dilation(&mut self, t: Real, k: Real) {
+        if let Ok(mut s) = self.lock() {
+            s.dilation(t, k);
         }
     }
 }

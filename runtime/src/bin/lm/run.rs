@@ -188,6 +188,12 @@ impl TraceSink for RunTrace {
             r.row(row);
         }
     }
+
+    fn dilation(&mut self, t: f64, k: f64) {
+        if let Some(p) = &mut self.pace {
+            p.dilate(t, k);
+        }
+    }
 }
 
 /// The report of a program that did not compile: status `error`, its

@@ -418,3 +418,50 @@ fn in_headless_chromium_the_replay_draws_and_the_slider_changes_it_or_skips_with
         "t = 0 and t = 2.5 s give the same image"
     );
 }
+
+/// `ECRIRE "INCERTITUDE" DANS SIMUL` moves the objects no robot holds to a
+/// new draw: the replay shows them there from the command's time on (the
+/// moves are logged with the grasps and releases).
+#[test]
+fn an_incertitude_moves_the_objects_in_the_replay() {
+    let dir = tempfile::tempdir().unwrap();
+    let main = dir.path().join("main.lm");
+    std::fs::write(
+        &main,
+        "PROGRAMME P;\nDEBUT\nDEPLACER AXE 1 DE 5. AVEC DUREE = 0.2;\n\
+         ECRIRE \"INCERTITUDE\" DANS SIMUL;\nDEPLACER AXE 1 DE 5. AVEC DUREE = 0.2;\nFIN;\n",
+    )
+    .unwrap();
+    let c = compile_paths(&[main], Depth::Check, &CheckOptions::default());
+    assert!(!c.has_errors(), "{:?}", c.diagnostics);
+    let objects = c
+        .checked()
+        .and_then(|checked| lm::codegen::compile_all(checked, &c.sources, &c.root_files()))
+        .unwrap();
+    let program = Program::load(&lm::link::link(&objects, &[]).unwrap()).unwrap();
+    let cell = Cell::load(
+        &root().join("runtime/tests/fixtures/sensors/vision.toml"),
+        &CellOptions::default(),
+    )
+    .unwrap();
+    let mut exec = Executive::for_cell(&cell);
+    let start = Start::of(&exec.contacts.world);
+    let id = exec.contacts.world.solid_named("part").unwrap();
+    let drawn = exec.contacts.world.solids[id].pose;
+    let config = RunConfig {
+        controller_ips: cell.executive.controller_ips,
+        robots: exec.robot_poses(),
+        ..RunConfig::default()
+    };
+    let mut input: &[u8] = &[];
+    let mut output = Vec::new();
+    vm::run_with(&program, &config, &mut input, &mut output, &mut exec).unwrap();
+    let redrawn = exec.contacts.world.solids[id].pose;
+    assert!((redrawn.translation.vector - drawn.translation.vector).norm() > 0.1);
+    let rows = exec.trace.clone();
+    let scene = lm::replay::scene(&cell, &exec, &start, &rows, &SceneOptions::default());
+    let j = scene.bodies.iter().position(|b| b.name == "part").unwrap();
+    assert!(close(&scene.poses[0][j], &drawn, 1e-9, 1e-9));
+    let last = scene.poses.last().unwrap()[j];
+    assert!(close(&last, &redrawn, 1e-9, 1e-9), "{last} vs {redrawn}");
+}

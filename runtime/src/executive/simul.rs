@@ -73,7 +73,18 @@ impl Executive {
         match first.to_ascii_uppercase().as_str() {
             "INCERTITUDE" => {
                 arity(0, "INCERTITUDE")?;
-                self.vision.draw(&mut self.contacts.world);
+                // the objects moved are logged with the grasps and
+                // releases, which the replay plays back
+                for id in self.vision.draw(&mut self.contacts.world) {
+                    let s = &self.contacts.world.solids[id];
+                    let change = super::contacts::HoldChange {
+                        t: now,
+                        solid: id,
+                        carrier: s.carrier,
+                        solid_in_carrier: s.shape_in_carrier,
+                    };
+                    self.contacts.holds.push(change);
+                }
             }
             "TOUCHER" => {
                 arity(2, "TOUCHER <body> OUI|NON")?;

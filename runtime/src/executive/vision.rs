@@ -71,9 +71,14 @@ impl Vision {
     }
 
     /// Draws every object's offset (in the cell's order) and puts the
-    /// objects no robot holds at their cell pose moved by it. An object
-    /// without uncertainty draws nothing and stays where the cell has it.
-    pub(super) fn draw(&mut self, world: &mut crate::collision::World) {
+    /// objects no robot holds at their cell pose moved by it; the solids it
+    /// moved. An object without uncertainty draws nothing and stays where
+    /// the cell has it.
+    pub(super) fn draw(
+        &mut self,
+        world: &mut crate::collision::World,
+    ) -> Vec<crate::collision::SolidId> {
+        let mut moved = Vec::new();
         for o in &self.objects {
             let u = o.uncertainty;
             let off = self.uncertainty.offset(u.position, u.angle);
@@ -82,9 +87,11 @@ impl Vision {
             };
             if world.is_fixed(id) {
                 world.move_fixed(id, offset_pose(&o.nominal, &off));
+                moved.push(id);
             }
         }
         self.draws += 1;
+        moved
     }
 
     /// The true pose of object `id` now (its solid in the world).

@@ -25,6 +25,7 @@ pub mod profile;
 pub mod render;
 pub mod replay;
 pub mod robot;
+pub mod session;
 pub mod syntax;
 pub mod traj;
 pub mod validate;

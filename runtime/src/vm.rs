@@ -25,6 +25,7 @@ pub use files::FilePolicy;
 pub use host::{
     ChannelData, ChannelType, Host, HostError, HostFailure, NoHost, PhysicalRequest, SensorValue,
 };
+pub use machine::globals::GlobalValue;
 pub use machine::RunSummary;
 pub use program::Program;
 pub use stop::StopFlag;
@@ -81,4 +82,17 @@ pub fn run_with(
     host: &mut dyn Host,
 ) -> Result<RunSummary, RuntimeError> {
     machine::Machine::new(program, config, stdin, stdout, host).run()
+}
+
+/// Runs a loaded program like [`run_with`], then reads its variables where
+/// the run left them (ended or failed): `lm repl`'s `:vars`.
+#[allow(clippy::result_large_err)]
+pub fn run_reading_globals(
+    program: &Program,
+    config: &RunConfig,
+    stdin: &mut dyn BufRead,
+    stdout: &mut dyn Write,
+    host: &mut dyn Host,
+) -> (Result<RunSummary, RuntimeError>, Vec<GlobalValue>) {
+    machine::Machine::new(program, config, stdin, stdout, host).run_reading_globals()
 }

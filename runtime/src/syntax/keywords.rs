@@ -167,6 +167,12 @@ const RESERVED: &[(&str, Kw, Lang)] = &[
     ("INCLUDE", Kw::Inclure, Lang::En),
 ];
 
+/// Every reserved word of both tables, folded, with its table (`lm repl`
+/// completes them).
+pub fn spellings() -> impl Iterator<Item = (&'static str, Lang)> {
+    RESERVED.iter().map(|&(w, _, l)| (w, l))
+}
+
 /// The reserved word spelled `folded`, if it is one.
 pub fn reserved(folded: &str) -> Option<(Kw, Lang)> {
     // Every reserved word is 2 to 14 letters A-Z, so a word packs into a

@@ -669,6 +669,22 @@ impl<'a> Machine<'a> {
     // A run's error is built once, at its end: its size costs nothing.
     #[allow(clippy::result_large_err)]
     pub fn run(mut self) -> Result<RunSummary, RuntimeError> {
+        self.run_to_end()
+    }
+
+    /// Runs the PROGRAMME to its end, then reads its variables where the
+    /// run left them (`lm repl`'s `:vars`, `machine/globals.rs`).
+    #[allow(clippy::result_large_err)]
+    pub fn run_reading_globals(
+        mut self,
+    ) -> (Result<RunSummary, RuntimeError>, Vec<globals::GlobalValue>) {
+        let result = self.run_to_end();
+        let values = self.globals();
+        (result, values)
+    }
+
+    #[allow(clippy::result_large_err)]
+    fn run_to_end(&mut self) -> Result<RunSummary, RuntimeError> {
         let main = self.prog.main;
         self.host.leave_waits_to_vm();
         let (result, unit, pc) = match self.enter(&self.prog.units[main as usize]) {
@@ -1171,6 +1187,7 @@ impl<'a> Machine<'a> {
 // here, after the macros above, which they use.
 mod channel;
 mod cold;
+pub mod globals;
 mod input;
 mod monitor;
 mod names;

@@ -598,7 +598,7 @@ fn run_items(
         .map_err(|e| Failure::Diagnostics(vec![Diagnostic::error(at_new(), e.kind.to_string())]))?;
     let program = Program::load(&exe)
         .map_err(|e| Failure::Diagnostics(vec![Diagnostic::error(at_new(), e.to_string())]))?;
-    let mut exec = Executive::for_cell(&cell);
+    let mut exec = Executive::for_cell(cell);
     exec.record_trace = false;
     exec.max_time = opts.max_time;
     exec.pendant = pendant;

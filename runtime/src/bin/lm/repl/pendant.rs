@@ -17,15 +17,14 @@ use lm::math::{self, print_real, Iso3, Vec3};
 use std::io::{BufRead, Write};
 
 /// The keys, for `:help` and `?`.
-pub const KEYS: &str = concat!(
+pub const KEYS: &str =
     "  1+ 1- … 9+ 9-      joint i by ± the joint step (rad, or mm for a prismatic joint)
   x+ x- y+ y- z+ z-  ROBOT along STATION's x, y, z by ± the linear step (mm)
   a+ a- b+ b- c+ c-  ROBOT turned about its own x, y, z axes by ± the angular step (rad)
   > <                all steps ×10 / ÷10 (linear 0.1 to 100 mm, angular 0.001 to 1 rad)
   AXE j d | DE TRSF(…) | A TRSF(…)   a jog line, as in a cell's jog script
   RENDRE or .        hand control back to the program
-  ?                  these keys"
-);
+  ?                  these keys";
 
 /// The pendant's steps, as (linear mm, angular rad), slowest first.
 const STEPS: [(f64, f64); 4] = [(0.1, 0.001), (1.0, 0.01), (10.0, 0.1), (100.0, 1.0)];

@@ -173,6 +173,12 @@ pub fn reserved_words() -> &'static [(&'static str, Kw, Lang)] {
     RESERVED
 }
 
+/// Every reserved word of both tables, folded, with its table (`lm repl`
+/// completes them).
+pub fn spellings() -> impl Iterator<Item = (&'static str, Lang)> {
+    RESERVED.iter().map(|&(w, _, l)| (w, l))
+}
+
 /// The reserved word spelled `folded`, if it is one.
 pub fn reserved(folded: &str) -> Option<(Kw, Lang)> {
     // Every reserved word is 2 to 14 letters A-Z, so a word packs into a

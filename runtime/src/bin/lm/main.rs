@@ -18,6 +18,7 @@ mod link;
 mod lsp;
 mod operator;
 mod pace;
+mod repl;
 mod run;
 mod validate;
 
@@ -59,6 +60,8 @@ enum Command {
     Validate(Box<validate::ValidateArgs>),
     /// The language server (LSP over standard input and output).
     Lsp(lsp::LspArgs),
+    /// The interactive interpreter: statements run as they are typed.
+    Repl(repl::ReplArgs),
 }
 
 fn main() -> ExitCode {
@@ -84,5 +87,6 @@ fn command() -> ExitCode {
         Command::Dis(a) => dis::run(a),
         Command::Validate(a) => validate::run(*a),
         Command::Lsp(a) => lsp::run(a),
+        Command::Repl(a) => repl::run(a),
     }
 }

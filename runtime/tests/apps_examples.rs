@@ -1,8 +1,8 @@
 //! The thesis' applications end to end (#19): `examples/utilitaire` taught
 //! with its jog script writes a program RESTIT that `lm run` compiles and
 //! that replays the taught poses to 1e-3 mm; `examples/demo_palettisation`
-//! fills its pallet and `examples/soudure` follows its seam by vision on
-//! seeds 1 to 20.
+//! fills its pallet, `examples/soudure` follows its seam by vision and
+//! `examples/insertion_force` finds its holes by force, on seeds 1 to 20.
 
 use lm::math::{trsf, Iso3, Vec3};
 use std::path::{Path, PathBuf};
@@ -192,104 +192,6 @@ fn demo_palettisation_fills_its_pallet_on_seeds_1_to_20() {
     }
 }
 
-/// `examples/insertion_force` finds every hole by force on seeds 1 to 20:
-/// the 20 hole blocks are each drawn a few mm from their place (1.5 mm
-/// along each axis), and at the end each peg_LC is free in block_LC's hole
-/// (the report's poses, the peg's frame on its bottom face, the block's on
-/// its own): its bottom on the hole's floor (z = 5 in the block's frame),
-/// pressed into it by no more than max_penetration (2 mm) — a peg left on
-/// the chamfer or the top would be 19 mm or more above it — and its axis
-/// off the hole's by at most the play (hole apothem 10.75 mm, peg 10 mm
-/// at its corners: 0.96 mm towards a corner of the hole) plus
-/// max_penetration (what an expected contact may press into the wall),
-/// upright to 0.01 rad; and nothing collided.
-#[test]
-fn insertion_force_finds_every_hole_on_seeds_1_to_20() {
-    let dir = example("insertion_force");
-    let tmp = tempfile::tempdir().expect("a temporary folder");
-    let want = std::fs::read_to_string(dir.join("expected.txt")).expect("expected.txt");
-    // two runs at a time: each is some 5 s of CPU
-    let seeds: Vec<u32> = (1..=20).collect();
-    std::thread::scope(|scope| {
-        let workers: Vec<_> = seeds
-            .chunks(10)
-            .map(|chunk| {
-                let (dir, tmp, want) = (&dir, tmp.path(), &want);
-                scope.spawn(move || {
-                    for &seed in chunk {
-                        check_insertion_seed(dir, tmp, want, seed);
-                    }
-                })
-            })
-            .collect();
-        for w in workers {
-            w.join().expect("a seed's run");
-        }
-    });
-}
-
-/// The hole's play [mm]: its apothem over cos(π/16) (the 16-gon's corner)
-/// less the peg's radius at its corners.
-const PLAY: f64 = 10.75 / 0.980_785_280_403_230_4 - 10.0;
-/// The cell's `max_penetration` [mm].
-const MAX_PENETRATION: f64 = 2.0;
-
-fn check_insertion_seed(dir: &Path, tmp: &Path, want: &str, seed: u32) {
-    let report = tmp.join(format!("insert{seed}.json"));
-    let out = Command::new(env!("CARGO_BIN_EXE_lm"))
-        .arg("run")
-        .arg(dir.join("main.lm"))
-        .arg("--cell")
-        .arg(dir.join("cell.toml"))
-        .arg("--seed")
-        .arg(seed.to_string())
-        .arg("--report")
-        .arg(&report)
-        .output()
-        .expect("run lm");
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert!(out.status.success(), "seed {seed}: {stderr}");
-    assert_eq!(String::from_utf8_lossy(&out.stdout), want, "seed {seed}");
-    let text = std::fs::read_to_string(&report).expect("the report");
-    let json: serde_json::Value = serde_json::from_str(&text).expect("JSON");
-    assert_eq!(json["collisions"].as_array().map(Vec::len), Some(0));
-    let objects = json["objects"].as_array().expect("the objects");
-    let pose = |name: &str| -> (Iso3, &serde_json::Value) {
-        let o = objects
-            .iter()
-            .find(|o| o["name"] == name)
-            .unwrap_or_else(|| panic!("seed {seed}: {name} in the report"));
-        let p: Vec<f64> = (0..6).map(|i| o["pose"][i].as_f64().unwrap()).collect();
-        (trsf(p[0], p[1], p[2], p[3], p[4], p[5]), o)
-    };
-    let mut moved: f64 = 0.0;
-    for col in 0..5 {
-        for lgn in 0..4 {
-            let (block, _) = pose(&format!("block_{lgn}{col}"));
-            let (peg, o) = pose(&format!("peg_{lgn}{col}"));
-            assert!(o["held_by"].is_null(), "seed {seed}: peg_{lgn}{col} held");
-            let nominal = Vec3::new(450.0 + 70.0 * lgn as f64, 20.0 + 70.0 * col as f64, 200.0);
-            moved = moved.max((block.translation.vector - nominal).xy().norm());
-            // the peg's bottom centre in the block's frame
-            let at = block.inverse() * peg;
-            let p = at.translation.vector;
-            let (off, dz) = (p.xy().norm(), p.z - 5.0);
-            assert!(
-                off <= PLAY + MAX_PENETRATION && (-MAX_PENETRATION..=0.0).contains(&dz),
-                "seed {seed}: peg_{lgn}{col} {off} mm off the hole's axis, {dz} mm above its floor"
-            );
-            let tilt = at.rotation.angle();
-            assert!(
-                tilt <= 0.01,
-                "seed {seed}: peg_{lgn}{col} tilted by {tilt} rad"
-            );
-        }
-    }
-    // the holes were not where the program's frames say
-    assert!(
-        moved > 1.0,
-        "seed {seed}: the blocks moved at most {moved} mm"
-    );
 /// Distance [mm] of `p` from the polyline `points`.
 fn off_polyline(p: &Vec3, points: &[Vec3]) -> f64 {
     points
@@ -440,4 +342,104 @@ fn soudure(main: &Path, seed: u32) {
             "seed {seed}: stopped {stop} mm from the seam's end"
         );
     }
+}
+
+/// `examples/insertion_force` finds every hole by force on seeds 1 to 20:
+/// the 20 hole blocks are each drawn a few mm from their place (1.5 mm
+/// along each axis), and at the end each peg_LC is free in block_LC's hole
+/// (the report's poses, the peg's frame on its bottom face, the block's on
+/// its own): its bottom on the hole's floor (z = 5 in the block's frame),
+/// pressed into it by no more than max_penetration (2 mm) — a peg left on
+/// the chamfer or the top would be 19 mm or more above it — and its axis
+/// off the hole's by at most the play (hole apothem 10.75 mm, peg 10 mm
+/// at its corners: 0.96 mm towards a corner of the hole) plus
+/// max_penetration (what an expected contact may press into the wall),
+/// upright to 0.01 rad; and nothing collided.
+#[test]
+fn insertion_force_finds_every_hole_on_seeds_1_to_20() {
+    let dir = example("insertion_force");
+    let tmp = tempfile::tempdir().expect("a temporary folder");
+    let want = std::fs::read_to_string(dir.join("expected.txt")).expect("expected.txt");
+    // two runs at a time: each is some 5 s of CPU
+    let seeds: Vec<u32> = (1..=20).collect();
+    std::thread::scope(|scope| {
+        let workers: Vec<_> = seeds
+            .chunks(10)
+            .map(|chunk| {
+                let (dir, tmp, want) = (&dir, tmp.path(), &want);
+                scope.spawn(move || {
+                    for &seed in chunk {
+                        check_insertion_seed(dir, tmp, want, seed);
+                    }
+                })
+            })
+            .collect();
+        for w in workers {
+            w.join().expect("a seed's run");
+        }
+    });
+}
+
+/// The hole's play [mm]: its apothem over cos(π/16) (the 16-gon's corner)
+/// less the peg's radius at its corners.
+const PLAY: f64 = 10.75 / 0.980_785_280_403_230_4 - 10.0;
+/// The cell's `max_penetration` [mm].
+const MAX_PENETRATION: f64 = 2.0;
+
+fn check_insertion_seed(dir: &Path, tmp: &Path, want: &str, seed: u32) {
+    let report = tmp.join(format!("insert{seed}.json"));
+    let out = Command::new(env!("CARGO_BIN_EXE_lm"))
+        .arg("run")
+        .arg(dir.join("main.lm"))
+        .arg("--cell")
+        .arg(dir.join("cell.toml"))
+        .arg("--seed")
+        .arg(seed.to_string())
+        .arg("--report")
+        .arg(&report)
+        .output()
+        .expect("run lm");
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "seed {seed}: {stderr}");
+    assert_eq!(String::from_utf8_lossy(&out.stdout), want, "seed {seed}");
+    let text = std::fs::read_to_string(&report).expect("the report");
+    let json: serde_json::Value = serde_json::from_str(&text).expect("JSON");
+    assert_eq!(json["collisions"].as_array().map(Vec::len), Some(0));
+    let objects = json["objects"].as_array().expect("the objects");
+    let pose = |name: &str| -> (Iso3, &serde_json::Value) {
+        let o = objects
+            .iter()
+            .find(|o| o["name"] == name)
+            .unwrap_or_else(|| panic!("seed {seed}: {name} in the report"));
+        let p: Vec<f64> = (0..6).map(|i| o["pose"][i].as_f64().unwrap()).collect();
+        (trsf(p[0], p[1], p[2], p[3], p[4], p[5]), o)
+    };
+    let mut moved: f64 = 0.0;
+    for col in 0..5 {
+        for lgn in 0..4 {
+            let (block, _) = pose(&format!("block_{lgn}{col}"));
+            let (peg, o) = pose(&format!("peg_{lgn}{col}"));
+            assert!(o["held_by"].is_null(), "seed {seed}: peg_{lgn}{col} held");
+            let nominal = Vec3::new(450.0 + 70.0 * lgn as f64, 20.0 + 70.0 * col as f64, 200.0);
+            moved = moved.max((block.translation.vector - nominal).xy().norm());
+            // the peg's bottom centre in the block's frame
+            let at = block.inverse() * peg;
+            let p = at.translation.vector;
+            let (off, dz) = (p.xy().norm(), p.z - 5.0);
+            assert!(
+                off <= PLAY + MAX_PENETRATION && (-MAX_PENETRATION..=0.0).contains(&dz),
+                "seed {seed}: peg_{lgn}{col} {off} mm off the hole's axis, {dz} mm above its floor"
+            );
+            let tilt = at.rotation.angle();
+            assert!(
+                tilt <= 0.01,
+                "seed {seed}: peg_{lgn}{col} tilted by {tilt} rad"
+            );
+        }
+    }
+    // the holes were not where the program's frames say
+    assert!(
+        moved > 1.0,
+        "seed {seed}: the blocks moved at most {moved} mm"
+    );
 }

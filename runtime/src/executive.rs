@@ -13,7 +13,7 @@
 //! torque limits (RNEA); a violation stops the robot with an error at the
 //! statement's line, and the trace is kept up to it.
 
-mod avoid;
+pub mod avoid;
 mod cartesian;
 pub mod channel;
 mod circle;
@@ -235,6 +235,9 @@ pub struct Executive {
     ws: DynamicsWorkspace,
     /// the run's seed (the EN EVITANT planner draws from it)
     seed: u64,
+    /// what each EN EVITANT planned, kept when asked (`lm plan`); `None`:
+    /// nothing is kept
+    pub avoid_log: Option<avoid::AvoidLog>,
     /// the operator stepping the run (MODFON: `lm run --mode`, `--keys`);
     /// `None`: the automatic mode, nobody asked
     pub modfon: Option<modfon::Modfon>,
@@ -359,6 +362,7 @@ impl Executive {
             ik: IkConfig::default(),
             ws: DynamicsWorkspace::default(),
             seed,
+            avoid_log: None,
             modfon: None,
             pendant: match &cell.manual.jog {
                 crate::cell::Jog::Script(p) => {
@@ -853,6 +857,7 @@ impl Host for Executive {
         args: [i64; 2],
         now: Real,
     ) -> Option<Result<SensorValue, ErrorKind>> {
+        self.note_input(now);
         self.read_sensor(s, args, now)
             .map(|r| r.map_err(ErrorKind::from))
     }
@@ -863,6 +868,7 @@ impl Host for Executive {
         want: ChannelType,
         now: Real,
     ) -> Result<ChannelData, ErrorKind> {
+        self.note_input(now);
         // the force sensors' channels of lm.md §6 (2048 FX … 2053 MZ of
         // robot 1, plus 128 per robot) come with force sensing
         let k = channel - 2048;
@@ -901,8 +907,9 @@ impl Host for Executive {
         robot: i64,
         v: crate::math::Vec3,
         frame: Iso3,
-        _now: Real,
+        now: Real,
     ) -> Option<Result<Real, ErrorKind>> {
+        self.note_input(now);
         let Some(i) = (robot as usize)
             .checked_sub(1)
             .filter(|&i| robot >= 1 && i < self.robots.len())

@@ -13,6 +13,44 @@ use super::via::Segment;
 use super::*;
 use crate::collision::{check_path, plan, PlanConfig};
 
+/// What `lm plan` learns of a run: each EN EVITANT as it was planned, and
+/// when the program first read something from outside (a sensor, FORCE, a
+/// channel), since a statement after that may depend on it.
+#[derive(Clone, Debug, Default)]
+pub struct AvoidLog {
+    pub records: Vec<AvoidRecord>,
+    /// the executive time of the first sensor or channel read [s]
+    pub first_input: Option<Real>,
+    /// the planner's seed in place of the run's (so that two runs drawing
+    /// different noise plan alike where their worlds are alike)
+    pub seed: Option<u64>,
+}
+
+/// One EN EVITANT as it ran.
+#[derive(Clone, Debug, PartialEq)]
+pub struct AvoidRecord {
+    /// the statement's source line
+    pub line: u32,
+    /// the robot moved (0-based)
+    pub robot: usize,
+    /// its joints at the start, and at the goal
+    pub start: Vec<Real>,
+    pub goal_q: Vec<Real>,
+    /// the moved frame's goal in STATION
+    pub goal: Iso3,
+    /// the moved frame's pose in STATION at each corner after the start
+    /// (the last is the goal's), and the speed coefficient of each
+    /// segment to it (`None`: the robot's)
+    pub corners: Vec<Iso3>,
+    pub speeds: Vec<Option<Real>>,
+    /// the speed coefficient the statement asked (AVEC VITESSE)
+    pub asked_speed: Option<Real>,
+    /// the margin kept [mm]
+    pub margin: Real,
+    /// whether the program had read a sensor or channel before
+    pub after_input: bool,
+}
+
 /// The margin of an EN EVITANT without AVEC MARGE [mm].
 pub(super) const DEFAULT_MARGIN: Real = 10.0;
 
@@ -23,9 +61,30 @@ const REPLANS: usize = 3;
 const SLOW_DOWNS: usize = 5;
 
 impl Executive {
+    /// Notes, for `lm plan`, that the program read something from outside.
+    pub(super) fn note_input(&mut self, now: Real) {
+        if let Some(log) = &mut self.avoid_log {
+            log.first_input.get_or_insert(now);
+        }
+    }
+
     /// The checked joint path of an EN EVITANT motion, from where the robot
-    /// is at rest.
-    pub(super) fn avoid_move(&self, r: &PhysicalRequest) -> Result<JointPath, MotionError> {
+    /// is at rest (kept in `avoid_log` when asked).
+    pub(super) fn avoid_move(&mut self, r: &PhysicalRequest) -> Result<JointPath, MotionError> {
+        let (path, record) = self.plan_avoiding(r)?;
+        if let Some(log) = &mut self.avoid_log {
+            log.records.push(AvoidRecord {
+                after_input: log.first_input.is_some(),
+                ..record
+            });
+        }
+        Ok(path)
+    }
+
+    fn plan_avoiding(
+        &self,
+        r: &PhysicalRequest,
+    ) -> Result<(JointPath, AvoidRecord), MotionError> {
         let Statement::Move(MotionKind::Frame {
             relative,
             mode: Mode::Avoiding { margin },
@@ -81,7 +140,11 @@ impl Executive {
         for _ in 0..=REPLANS {
             let cfg = PlanConfig {
                 margin: plan_margin,
-                seed: self.seed,
+                seed: self
+                    .avoid_log
+                    .as_ref()
+                    .and_then(|l| l.seed)
+                    .unwrap_or(self.seed),
                 ..PlanConfig::default()
             };
             let found = plan(
@@ -111,7 +174,21 @@ impl Executive {
             let samples = std::iter::once(start.as_slice())
                 .chain(path.samples.iter().map(|s| s.q.as_slice()));
             match check_path(world, frame.robot, samples, &check) {
-                None => return Ok(path),
+                None => {
+                    let record = AvoidRecord {
+                        line: r.line,
+                        robot: frame.robot,
+                        start: start.as_slice().to_vec(),
+                        goal_q: goal_q.as_slice().to_vec(),
+                        goal,
+                        corners: segments.iter().map(|s| s.goal).collect(),
+                        speeds: segments.iter().map(|s| s.speed).collect(),
+                        asked_speed: speed,
+                        margin,
+                        after_input: false,
+                    };
+                    return Ok((path, record));
+                }
                 Some((i, a, b)) => {
                     if plan_margin > margin + 4.0 * self.paths_radius(frame.robot) {
                         return Err(motion_err(

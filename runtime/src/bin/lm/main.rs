@@ -17,6 +17,7 @@ mod librarian;
 mod link;
 mod operator;
 mod pace;
+mod plan;
 mod run;
 mod validate;
 
@@ -56,6 +57,8 @@ enum Command {
     Dis(dis::DisArgs),
     /// Run programs × cells × seeds in parallel; reports for CI and people.
     Validate(Box<validate::ValidateArgs>),
+    /// Rewrite the EN EVITANT motions known off line as VIA motions.
+    Plan(plan::PlanArgs),
 }
 
 fn main() -> ExitCode {
@@ -80,5 +83,6 @@ fn command() -> ExitCode {
         Command::Run(a) => run::run(*a),
         Command::Dis(a) => dis::run(a),
         Command::Validate(a) => validate::run(*a),
+        Command::Plan(a) => plan::run(a),
     }
 }

@@ -164,6 +164,9 @@ pub fn run(args: PlanArgs) -> ExitCode {
     }
     for (f, fate) in found.iter().zip(&fates) {
         if let Fate::Leave(why) = fate {
+            if why.is_empty() {
+                continue;
+            }
             notes.push(Diagnostic::warning(
                 f.mode,
                 format!("EN EVITANT left as it is: {why}"),
@@ -264,6 +267,8 @@ fn fate(f: &Found, all: &[Found], first: &Logged, second: &Logged) -> Fate {
     let (a, b) = (at(first), at(second));
     let Some(r) = a.first() else {
         return Fate::Leave(match &first.error {
+            // the error itself is the statement's note
+            Some((line, _)) if *line == f.line => String::new(),
             Some((line, _)) => format!("the off-line run did not reach it (it stopped at line {line})"),
             None => "the off-line run did not reach it".into(),
         });

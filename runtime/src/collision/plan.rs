@@ -66,28 +66,31 @@ pub struct Plan {
     pub nodes: usize,
 }
 
-/// Why no path came out.
+/// Why no path came out. Every message says from where to where (the
+/// joints, rad or mm) and what blocks.
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum PlanError {
-    #[error("the {which} {q:?} is outside joint {joint}'s limits")]
+    #[error("no path found from {} to {}: the {which} is outside joint {joint}'s limits", joints(.start), joints(.goal))]
     OutOfLimits {
         which: &'static str,
-        q: Vec<Real>,
+        start: Vec<Real>,
+        goal: Vec<Real>,
         joint: usize,
     },
     #[error(
-        "the {which} {q:?} is blocked: {a} is {distance:.3} mm from {b}, closer than the margin of {margin} mm"
+        "no path found from {} to {}: the {which} is blocked: {a} is {distance:.3} mm from {b}, closer than the margin of {margin} mm", joints(.start), joints(.goal)
     )]
     Blocked {
         which: &'static str,
-        q: Vec<Real>,
+        start: Vec<Real>,
+        goal: Vec<Real>,
         a: String,
         b: String,
         distance: Real,
         margin: Real,
     },
     #[error(
-        "no path found from {start:?} to {goal:?} ({nodes} nodes, {reason}); nearest block: {blocks}"
+        "no path found from {} to {} ({nodes} nodes, {reason}); nearest block: {blocks}", joints(.start), joints(.goal)
     )]
     NoPath {
         start: Vec<Real>,
@@ -97,6 +100,13 @@ pub enum PlanError {
         /// the solids that stopped the last edge toward the goal
         blocks: String,
     },
+}
+
+/// Joints as people read them: `[0.6479, -0.2726, …]` (rad or mm, four
+/// decimals).
+fn joints(q: &[Real]) -> String {
+    let parts: Vec<String> = q.iter().map(|x| format!("{x:.4}")).collect();
+    format!("[{}]", parts.join(", "))
 }
 
 /// A node of a tree: its joints and its parent (itself for a root).
@@ -155,14 +165,16 @@ pub fn plan(
         if let Some(joint) = (0..n).find(|&j| !(p.lo[j] - 1e-9..=p.hi[j] + 1e-9).contains(&q[j])) {
             return Err(PlanError::OutOfLimits {
                 which,
-                q: q.to_vec(),
+                start: start.to_vec(),
+                goal: goal.to_vec(),
                 joint: joint + 1,
             });
         }
         if let Some((a, b, distance)) = p.blocked(q) {
             return Err(PlanError::Blocked {
                 which,
-                q: q.to_vec(),
+                start: start.to_vec(),
+                goal: goal.to_vec(),
                 a: p.world.solids[a].name.clone(),
                 b: p.world.solids[b].name.clone(),
                 distance,

@@ -81,10 +81,7 @@ impl Executive {
         Ok(path)
     }
 
-    fn plan_avoiding(
-        &self,
-        r: &PhysicalRequest,
-    ) -> Result<(JointPath, AvoidRecord), MotionError> {
+    fn plan_avoiding(&self, r: &PhysicalRequest) -> Result<(JointPath, AvoidRecord), MotionError> {
         let Statement::Move(MotionKind::Frame {
             relative,
             mode: Mode::Avoiding { margin },

@@ -101,7 +101,10 @@ pub fn run(args: PlanArgs) -> ExitCode {
     let files = [args.file.clone()];
     let (program, compiled) = BatchProgram::compile_for(&files, &[&cell]);
     if !compiled.diagnostics.is_empty() {
-        eprint!("{}", render::human(&compiled.sources, &compiled.diagnostics));
+        eprint!(
+            "{}",
+            render::human(&compiled.sources, &compiled.diagnostics)
+        );
     }
     let exe = match program.build(0) {
         Some(Ok(p)) if !compiled.has_errors() => p.clone(),
@@ -153,7 +156,15 @@ pub fn run(args: PlanArgs) -> ExitCode {
             eprintln!("{}: error: cannot write: {e}", args.out.display());
             return ExitCode::from(1);
         }
-        let failed = verify(&args.out, &cell, seed, &program.dir, &folders, &found, &fates);
+        let failed = verify(
+            &args.out,
+            &cell,
+            seed,
+            &program.dir,
+            &folders,
+            &found,
+            &fates,
+        );
         if failed.is_empty() {
             break;
         }
@@ -254,7 +265,10 @@ fn fate(f: &Found, all: &[Found], first: &Logged, second: &Logged) -> Fate {
         return Fate::Leave("EN EVITANT as a VIA point's mode is not planned yet".into());
     }
     if all.iter().filter(|g| g.line == f.line).count() > 1 {
-        return Fate::Leave("another EN EVITANT is on the same line (the executive knows a statement by its line)".into());
+        return Fate::Leave(
+            "another EN EVITANT is on the same line (the executive knows a statement by its line)"
+                .into(),
+        );
     }
     let at = |l: &Logged| -> Vec<AvoidRecord> {
         l.log
@@ -269,12 +283,18 @@ fn fate(f: &Found, all: &[Found], first: &Logged, second: &Logged) -> Fate {
         return Fate::Leave(match &first.error {
             // the error itself is the statement's note
             Some((line, _)) if *line == f.line => String::new(),
-            Some((line, _)) => format!("the off-line run did not reach it (it stopped at line {line})"),
+            Some((line, _)) => {
+                format!("the off-line run did not reach it (it stopped at line {line})")
+            }
             None => "the off-line run did not reach it".into(),
         });
     };
     if a.iter().chain(&b).any(|r| r.after_input) {
-        let t = first.log.first_input.or(second.log.first_input).unwrap_or(0.0);
+        let t = first
+            .log
+            .first_input
+            .or(second.log.first_input)
+            .unwrap_or(0.0);
         return Fate::Leave(format!(
             "it runs after the program has read a sensor or a channel (first at t = {t:.3} s), so its start or goal may depend on run-time values"
         ));
@@ -291,13 +311,21 @@ fn fate(f: &Found, all: &[Found], first: &Logged, second: &Logged) -> Fate {
             return Fate::Leave("it is reached with different starts (a loop, or a start that depends on run-time values)".into());
         }
         if !same_pose(&o.goal, &r.goal) {
-            return Fate::Leave("its goal differs between passes or seeds: it depends on run-time values".into());
+            return Fate::Leave(
+                "its goal differs between passes or seeds: it depends on run-time values".into(),
+            );
         }
         if o.corners.len() != r.corners.len()
-            || o.corners.iter().zip(&r.corners).any(|(x, y)| !same_pose(x, y))
+            || o.corners
+                .iter()
+                .zip(&r.corners)
+                .any(|(x, y)| !same_pose(x, y))
             || o.speeds != r.speeds
         {
-            return Fate::Leave("it is planned differently between passes or seeds (the world around it changes)".into());
+            return Fate::Leave(
+                "it is planned differently between passes or seeds (the world around it changes)"
+                    .into(),
+            );
         }
     }
     Fate::Rewrite(r.clone())

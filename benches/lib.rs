@@ -1,5 +1,7 @@
 //! Shared inputs for the criterion benchmarks of `benches/benches/`.
 
+pub mod ball_scenes;
+
 /// A generated LM program of about `lines` lines that checks clean: a
 /// PROGRAMME with globals, many procedures and functions, loops, CAS,
 /// frame algebra and motions — the mix of a large cell program.

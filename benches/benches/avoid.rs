@@ -4,7 +4,9 @@
 //! above the table on one side to the same height on the other, margin
 //! 20 mm (RRT-Connect, shortcuts, fewest via points; seed 1). The figure
 //! is the time of one whole plan (wall, or the thread's CPU time with
-//! `LM_BENCH_CLOCK=thread-cpu`).
+//! `LM_BENCH_CLOCK=thread-cpu`). Then the ball scenes of
+//! `lm_benches::ball_scenes` that benches/peers/ompl_peer.py gives OMPL
+//! (`plan/ball_wall`, `plan/ball_window`, seed 1).
 
 use criterion::measurement::Measurement;
 use criterion::Criterion;
@@ -45,6 +47,17 @@ fn bench<M: Measurement + 'static>(c: &mut Criterion<M>) {
     c.bench_function("plan/wall", |b| {
         b.iter(|| plan(&world, 0, start.as_slice(), goal.as_slice(), &cfg).unwrap())
     });
+    for s in &lm_benches::ball_scenes::BALL_SCENES {
+        let (world, robot) = lm_benches::ball_scenes::ball_world(s);
+        let cfg = PlanConfig {
+            margin: s.margin,
+            seed: 1,
+            ..PlanConfig::default()
+        };
+        c.bench_function(&format!("plan/ball_{}", s.name), |b| {
+            b.iter(|| plan(&world, robot, &s.start, &s.goal, &cfg).unwrap())
+        });
+    }
 }
 
 fn main() {

@@ -37,6 +37,11 @@ pub struct PlanConfig {
     pub step: Real,
     /// random shortcut attempts after a path is found
     pub shortcuts: usize,
+    /// the clearance beyond the margin a shortcut between two points of
+    /// the path's segments must keep [mm]: a caller that rounds the corners
+    /// (the executive's VIA blends cut a corner by up to the via radius)
+    /// keeps that much room along the pulled segments
+    pub pull_margin: Real,
     /// how much an edge may come closer than the margin between two of its
     /// checks [mm] (the advancement's least step)
     pub resolution: Real,
@@ -51,6 +56,7 @@ impl Default for PlanConfig {
             max_nodes: 20_000,
             step: 100.0,
             shortcuts: 200,
+            pull_margin: 0.0,
             resolution: 0.01,
         }
     }
@@ -321,13 +327,17 @@ impl<'c> Planner<'c> {
     /// points move), at least by the resolution; then the robot's own
     /// pairs by the world's sweep.
     fn edge_free(&mut self, a: &[Real], b: &[Real]) -> bool {
+        self.edge_free_with(a, b, self.cfg.margin)
+    }
+
+    /// [`Planner::edge_free`] against `margin`.
+    fn edge_free_with(&mut self, a: &[Real], b: &[Real], margin: Real) -> bool {
         let n = self.n;
         let mut dq = [0.0; MAX_JOINTS];
         for j in 0..n {
             dq[j] = b[j] - a[j];
         }
         let rate = self.world.max_travel(self.robot, &dq[..n]);
-        let margin = self.cfg.margin;
         // a pair beyond this is not measured: the robot advances by it
         let horizon = margin + self.cfg.step.max(1.0);
         let least = if rate > 0.0 {
@@ -474,23 +484,52 @@ impl<'c> Planner<'c> {
         }
     }
 
-    /// Random shortcuts: two corners joined straight when free.
+    /// Random shortcuts: two points anywhere on the path (drawn by arc
+    /// length, so on two different segments) joined straight when free,
+    /// the corners between them dropped. Shortcuts between points of the
+    /// segments, not only between corners, pull the path toward the
+    /// shortest (the corners they add, the fewest-corners pass removes).
+    /// The attempts stop early once `STALE` in a row have not shortened
+    /// the path by a millimetre of travel.
     fn shortcut(&mut self, path: &mut Vec<Vec<Real>>) {
+        const STALE: usize = 40;
         let mut rng = Rng(self.cfg.seed ^ 0x0000_5110_7C07);
+        let mut stale = 0;
         for _ in 0..self.cfg.shortcuts {
-            if path.len() < 3 {
+            if path.len() < 3 || stale >= STALE {
                 return;
             }
-            let k = path.len();
-            let i = ((rng.next() * k as Real) as usize).min(k - 1);
-            let j = ((rng.next() * k as Real) as usize).min(k - 1);
-            let (i, j) = (i.min(j), i.max(j));
-            if j < i + 2 {
+            let lengths: Vec<Real> = path.windows(2).map(|w| self.dist(&w[0], &w[1])).collect();
+            let total: Real = lengths.iter().sum();
+            let (a, b) = (rng.next() * total, rng.next() * total);
+            let (a, b) = (a.min(b), a.max(b));
+            let (i, fa) = locate(&lengths, a);
+            let (j, fb) = locate(&lengths, b);
+            stale += 1;
+            if j <= i {
                 continue;
             }
-            let (qa, qb) = (path[i].clone(), path[j].clone());
-            if self.edge_free(&qa, &qb) {
-                path.drain(i + 1..j);
+            let at = |k: usize, f: Real| -> Vec<Real> {
+                (0..path[k].len())
+                    .map(|d| path[k][d] + f * (path[k + 1][d] - path[k][d]))
+                    .collect()
+            };
+            let (qa, qb) = (at(i, fa), at(j, fb));
+            let before =
+                lengths[i] * (1.0 - fa) + lengths[i + 1..j].iter().sum::<Real>() + lengths[j] * fb;
+            let after = self.dist(&qa, &qb);
+            if before - after < 1.0 {
+                continue;
+            }
+            if self.edge_free_with(&qa, &qb, self.cfg.margin + self.cfg.pull_margin) {
+                let tail = path.split_off(j + 1);
+                path.truncate(i + 1);
+                path.push(qa);
+                path.push(qb);
+                path.extend(tail);
+                // a point drawn at a corner repeats it
+                path.dedup_by(|x, y| x == y);
+                stale = 0;
             }
         }
     }
@@ -514,6 +553,26 @@ impl<'c> Planner<'c> {
         }
         out
     }
+}
+
+/// The segment holding arc length `s` of a path whose segments are
+/// `lengths` long, and the fraction of it at `s`.
+fn locate(lengths: &[Real], s: Real) -> (usize, Real) {
+    let mut rest = s;
+    for (k, &l) in lengths.iter().enumerate() {
+        if rest <= l || k + 1 == lengths.len() {
+            return (
+                k,
+                if l > 0.0 {
+                    (rest / l).clamp(0.0, 1.0)
+                } else {
+                    0.0
+                },
+            );
+        }
+        rest -= l;
+    }
+    (0, 0.0)
 }
 
 /// The joints from node `end` back to its tree's root.

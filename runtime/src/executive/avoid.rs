@@ -142,6 +142,8 @@ impl Executive {
                     .as_ref()
                     .and_then(|l| l.seed)
                     .unwrap_or(self.seed),
+                // the blends cut the pulled corners by up to the radius
+                pull_margin: self.paths_radius(frame.robot),
                 ..PlanConfig::default()
             };
             let found = plan(

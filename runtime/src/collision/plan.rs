@@ -88,8 +88,9 @@ pub enum PlanError {
     )]
     Blocked {
         which: &'static str,
-        start: Vec<Real>,
-        goal: Vec<Real>,
+        // boxed: the error stays small (clippy's large_err)
+        start: Box<[Real]>,
+        goal: Box<[Real]>,
         a: String,
         b: String,
         distance: Real,
@@ -179,8 +180,8 @@ pub fn plan(
         if let Some((a, b, distance)) = p.blocked(q) {
             return Err(PlanError::Blocked {
                 which,
-                start: start.to_vec(),
-                goal: goal.to_vec(),
+                start: start.into(),
+                goal: goal.into(),
                 a: p.world.solids[a].name.clone(),
                 b: p.world.solids[b].name.clone(),
                 distance,

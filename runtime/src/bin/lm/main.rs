@@ -19,6 +19,7 @@ mod lsp;
 mod operator;
 mod pace;
 mod repl;
+mod plan;
 mod run;
 mod validate;
 
@@ -62,6 +63,8 @@ enum Command {
     Lsp(lsp::LspArgs),
     /// The interactive interpreter: statements run as they are typed.
     Repl(repl::ReplArgs),
+    /// Rewrite the EN EVITANT motions known off line as VIA motions.
+    Plan(plan::PlanArgs),
 }
 
 fn main() -> ExitCode {
@@ -88,5 +91,6 @@ fn command() -> ExitCode {
         Command::Validate(a) => validate::run(*a),
         Command::Lsp(a) => lsp::run(a),
         Command::Repl(a) => repl::run(a),
+        Command::Plan(a) => plan::run(a),
     }
 }

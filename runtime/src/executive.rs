@@ -16,6 +16,7 @@
 mod avoid;
 mod cartesian;
 pub mod channel;
+pub mod checkpoint;
 mod circle;
 pub mod contacts;
 mod dynamics;
@@ -242,6 +243,10 @@ pub struct Executive {
     /// script; the terminal's is given by `lm run`); `None`: MANUEL is an
     /// error
     pub pendant: Option<Box<dyn manual::Pendant>>,
+    /// `lm run --checkpoint` / `--resume`: where the run stops and resumes
+    /// (`checkpoint::Session` counts the units of work; before the resume
+    /// point the operator is not asked)
+    pub checkpoint: Option<std::sync::Arc<checkpoint::Session>>,
 }
 
 /// The statement of `r` is not run by this executive yet.
@@ -366,6 +371,7 @@ impl Executive {
                 }
                 crate::cell::Jog::Terminal | crate::cell::Jog::None => None,
             },
+            checkpoint: None,
         }
     }
 
@@ -701,16 +707,23 @@ impl Host for Executive {
     }
 
     fn steps_lines(&self) -> bool {
-        self.modfon.is_some()
+        self.modfon.is_some() || self.checkpoint.as_ref().is_some_and(|c| c.steps_lines())
     }
 
     fn before_work(&mut self, at: &crate::vm::host::WorkAt) -> Result<(), ErrorKind> {
+        // re-simulating up to a resume point: nobody is asked yet
+        if self.checkpoint.as_ref().is_some_and(|c| !c.work(at)) {
+            return Ok(());
+        }
         let Some(m) = self.modfon.as_mut() else {
             return Ok(());
         };
         match m.before(at) {
             Ok(modfon::Decision::Go) => Ok(()),
             Ok(modfon::Decision::Stop) => {
+                if let Some(c) = &self.checkpoint {
+                    c.operator_stop(at);
+                }
                 self.stop.raise(modfon::OPERATOR_STOP);
                 Err(ErrorKind::Stopped {
                     code: modfon::OPERATOR_STOP,

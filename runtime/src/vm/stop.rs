@@ -8,10 +8,15 @@
 //! The flag holds an opaque non-zero code (`lm run` stores the signal's
 //! number); the VM knows nothing of signals.
 //!
+//! It also counts its polls: the run's polls come in the same order in
+//! every run of the same program, cell and inputs, so the poll that saw a
+//! stop names the point where the run ended (`lm run --checkpoint`,
+//! `executive::checkpoint`).
+//!
 //! [`ErrorKind::Stopped`]: super::ErrorKind::Stopped
 //! [`Host::stop_requested`]: super::Host::stop_requested
 
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
 use std::sync::Arc;
 
 /// The longest run of LM-E words between two polls of the flag (a loop
@@ -21,7 +26,15 @@ pub const POLL_WORDS: u64 = 1 << 16;
 
 /// The shared stop flag: 0 while the run may go on.
 #[derive(Clone, Debug, Default)]
-pub struct StopFlag(Arc<AtomicUsize>);
+pub struct StopFlag(Arc<AtomicUsize>, Arc<Polls>);
+
+/// How often the flag was polled, and at which poll (1-based) a stop was
+/// first seen (0: none yet).
+#[derive(Debug, Default)]
+struct Polls {
+    count: AtomicU64,
+    first_seen: AtomicU64,
+}
 
 impl StopFlag {
     /// A flag nobody has raised.
@@ -40,11 +53,31 @@ impl StopFlag {
         self.0.store(code.max(1), Ordering::SeqCst);
     }
 
-    /// The code of the stop request, if one was made.
+    /// The code of the stop request, if one was made (a poll: counted).
     pub fn raised(&self) -> Option<usize> {
+        let n = self.1.count.fetch_add(1, Ordering::Relaxed) + 1;
         match self.0.load(Ordering::Relaxed) {
             0 => None,
-            c => Some(c),
+            c => {
+                let _ =
+                    self.1
+                        .first_seen
+                        .compare_exchange(0, n, Ordering::Relaxed, Ordering::Relaxed);
+                Some(c)
+            }
+        }
+    }
+
+    /// How many times [`raised`](Self::raised) was asked.
+    pub fn polls(&self) -> u64 {
+        self.1.count.load(Ordering::Relaxed)
+    }
+
+    /// The poll (1-based) that first saw a stop, if one did.
+    pub fn first_seen(&self) -> Option<u64> {
+        match self.1.first_seen.load(Ordering::Relaxed) {
+            0 => None,
+            n => Some(n),
         }
     }
 }
@@ -62,5 +95,8 @@ mod tests {
         assert_eq!(g.raised(), Some(15));
         f.shared().store(0, Ordering::SeqCst);
         assert_eq!(g.raised(), None);
+        // four polls, the second the first to see the stop
+        assert_eq!(f.polls(), 4);
+        assert_eq!(g.first_seen(), Some(2));
     }
 }

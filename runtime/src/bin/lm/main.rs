@@ -17,6 +17,7 @@ mod librarian;
 mod link;
 mod operator;
 mod pace;
+mod resume;
 mod run;
 mod validate;
 

@@ -29,6 +29,13 @@ impl Pacer {
         }
     }
 
+    /// The wall clock starts again at executive time `t` [s] (a resumed
+    /// run, before its resume point, is not paced).
+    pub fn restart_at(&mut self, t: f64) {
+        self.start = Instant::now();
+        self.t0 = t;
+    }
+
     /// The run has reached executive time `t` [s]: sleeps until the wall
     /// clock is there too.
     pub fn reach(&mut self, t: f64) {

@@ -8,6 +8,7 @@ use crate::pace::Pacer;
 use clap::{Args, ValueEnum};
 use lm::cell::{Cell, CellOptions};
 use lm::diagnostic::{Diagnostic, SourceMap, Span};
+use lm::executive::checkpoint::{GatedOutput, LoggedPendant, ReplayStdin, Session};
 use lm::executive::modfon::{RunMode, OPERATOR_STOP};
 use lm::executive::trace::{Tee, Thinned, TraceCsv, TraceSink, PLOT_ROWS};
 use lm::executive::Executive;
@@ -96,6 +97,14 @@ pub struct RunArgs {
     /// let the program open files anywhere
     #[arg(long)]
     allow_any_path: bool,
+    /// when the run is stopped (the operator's q, Ctrl-C, SIGTERM,
+    /// SIGHUP), write its context to FILE for --resume
+    #[arg(long, value_name = "FILE")]
+    checkpoint: Option<PathBuf>,
+    /// go on with the run stopped with --checkpoint FILE (the same program
+    /// files, cell and options): its trace and output from the stop on
+    #[arg(long, value_name = "FILE")]
+    resume: Option<PathBuf>,
 }
 
 /// Writes a report (serde_json: a non-finite number is `null`, never
@@ -165,6 +174,9 @@ fn stop_time(e: &RuntimeError, exec: &Executive) -> f64 {
 /// What the run's trace rows feed: the CSV file and the plot's rows.
 #[derive(Default)]
 struct RunTrace {
+    /// `--checkpoint` / `--resume`: rows counted; before the resume point
+    /// they feed only the whole run's pictures (plot, replay)
+    gate: Option<Arc<Session>>,
     csv: Option<TraceCsv<BufWriter<File>>>,
     plot: Option<Thinned>,
     /// the replay's rows
@@ -175,6 +187,15 @@ struct RunTrace {
 
 impl TraceSink for RunTrace {
     fn row(&mut self, row: &lm::executive::TraceRow) {
+        if self.gate.as_ref().is_some_and(|g| !g.row()) {
+            for t in [&mut self.plot, &mut self.replay].into_iter().flatten() {
+                t.row(row);
+            }
+            if let Some(p) = &mut self.pace {
+                p.restart_at(row.t);
+            }
+            return;
+        }
         if let Some(p) = &mut self.pace {
             p.reach(row.t);
         }
@@ -217,6 +238,7 @@ fn write_report(
     stopped_by: Option<usize>,
     exec: &Executive,
 ) -> std::io::Result<()> {
+    let resumed = exec.checkpoint.as_ref().and_then(|s| s.resumed_at());
     let (status, duration, instructions, errors) = match result {
         Ok(s) => ("ok", s.time_s, Some(s.instructions), vec![]),
         // a stop is no error of the program: where it was is in `stopped`
@@ -291,6 +313,14 @@ fn write_report(
         })
         .collect();
     report.insert("objects".into(), json!(objects));
+    if let Some(p) = resumed {
+        // the one field a resumed run's report has that the uninterrupted
+        // run's has not
+        report.insert(
+            "resumed_at".into(),
+            json!({ "t": p.t, "file": p.file, "line": p.line, "column": p.column }),
+        );
+    }
     let mut out = BufWriter::new(create_no_follow(path)?);
     serde_json::to_writer_pretty(
         &mut out,
@@ -526,11 +556,22 @@ pub fn run(args: RunArgs) -> ExitCode {
     }
     // Before anything runs (its side effects included): every output can
     // be written and is none of the program's inputs.
+    let resume = match &args.resume {
+        Some(r) => match crate::resume::load(r) {
+            Ok(c) => Some(c),
+            Err(m) => {
+                eprintln!("{m}");
+                return ExitCode::from(1);
+            }
+        },
+        None => None,
+    };
     for (what, out) in [
         ("trace", &args.trace),
         ("report", &args.report),
         ("plot", &args.plot),
         ("replay", &args.replay),
+        ("checkpoint", &args.checkpoint),
     ] {
         if let Some(out) = out {
             if let Err(m) = check_output(out, &args.files) {
@@ -594,6 +635,34 @@ pub fn run(args: RunArgs) -> ExitCode {
             Err(c) => return c,
         }
     };
+    let fingerprint = if args.checkpoint.is_some() || resume.is_some() {
+        let settings = crate::resume::RunSettings {
+            seed: cell.executive.seed,
+            cycles: args.cycles,
+            max_time: args.max_time,
+            warn_collisions: args.collisions == Some(Collisions::Warn),
+            files_dir: args.files_dir.as_deref(),
+            allow_any_path: args.allow_any_path,
+        };
+        match crate::resume::fingerprint(&args.files, &exe, &cell_file, &cell, &settings) {
+            Ok(f) => Some(f),
+            Err(m) => {
+                eprintln!("{m}");
+                return ExitCode::from(1);
+            }
+        }
+    } else {
+        None
+    };
+    if let (Some(cp), Some(now), Some(path)) = (&resume, &fingerprint, &args.resume) {
+        if let Err(m) = cp.fingerprint.compare(now) {
+            eprintln!("{}: error: cannot resume: {m}", path.display());
+            if let Some(h) = m.help() {
+                eprintln!("help: {h}");
+            }
+            return ExitCode::from(1);
+        }
+    }
     let program = match Program::load(&exe) {
         Ok(p) => p,
         Err(e) => {
@@ -643,14 +712,37 @@ pub fn run(args: RunArgs) -> ExitCode {
     if args.realtime {
         lock(&run_trace).pace = Some(Pacer::new(args.speed.unwrap_or(1.0)));
     }
-    if args.trace.is_some() || args.plot.is_some() || args.replay.is_some() || args.realtime {
-        exec.trace_sink = Some(Box::new(Arc::clone(&run_trace)));
-    }
     if let Some(keys) = keys {
         exec.modfon = Some(lm::executive::modfon::Modfon::new(mode_of(args.mode), keys));
     }
+    // --checkpoint / --resume: the session that counts where the run is,
+    // logs what it reads and, resuming, replays it up to the stop point
+    let session = fingerprint.is_some().then(|| {
+        Arc::new(Session::new(
+            exec.stop.clone(),
+            resume.as_ref(),
+            exec.modfon.is_some(),
+        ))
+    });
+    if let Some(s) = &session {
+        exec.checkpoint = Some(Arc::clone(s));
+        lock(&run_trace).gate = Some(Arc::clone(s));
+        crate::resume::log_process_channels(&mut exec, &cell, s);
+    }
+    if args.trace.is_some()
+        || args.plot.is_some()
+        || args.replay.is_some()
+        || args.realtime
+        || session.is_some()
+    {
+        exec.trace_sink = Some(Box::new(Arc::clone(&run_trace)));
+    }
     if cell.manual.jog == lm::cell::Jog::Terminal {
-        exec.pendant = Some(Box::new(TerminalPendant::new()));
+        let terminal: Box<dyn lm::executive::manual::Pendant> = Box::new(TerminalPendant::new());
+        exec.pendant = Some(match &session {
+            Some(s) => Box::new(LoggedPendant::new(terminal, Arc::clone(s))),
+            None => terminal,
+        });
     }
     exec.max_time = args.max_time;
     if args.collisions == Some(Collisions::Warn) {
@@ -669,7 +761,16 @@ pub fn run(args: RunArgs) -> ExitCode {
         },
     };
     let stdin = std::io::stdin();
-    let mut input = stdin.lock();
+    let mut input: Box<dyn std::io::BufRead> = match &session {
+        Some(s) => Box::new(ReplayStdin::new(
+            resume
+                .as_ref()
+                .map_or_else(Vec::new, |c| c.inputs.stdin.clone()),
+            stdin.lock(),
+            Arc::clone(s),
+        )),
+        None => Box::new(stdin.lock()),
+    };
     let stdout = std::io::stdout();
     // an operator stepping the run (or jogging at the terminal) sees each
     // ECRIRE line as it is written, between the places where the run waited
@@ -679,6 +780,11 @@ pub fn run(args: RunArgs) -> ExitCode {
     } else {
         Box::new(std::io::BufWriter::new(stdout.lock()))
     };
+    if let Some(s) = &session {
+        // counted and, before the resume point, muted (before the buffer:
+        // what is counted is what the program wrote)
+        output = Box::new(GatedOutput::new(output, Arc::clone(s)));
+    }
     if let Err(e) = stop_on_signals(&exec.stop) {
         eprintln!("error: cannot take SIGINT, SIGTERM and SIGHUP: {e}");
         return ExitCode::from(1);
@@ -697,6 +803,41 @@ pub fn run(args: RunArgs) -> ExitCode {
         Err(_) => exec.stop.raised(),
         Ok(_) => None,
     };
+    let mut status_override = None;
+    if let (Some(s), Some(path)) = (&session, &args.resume) {
+        // stopped again before the resume point: nothing to check yet
+        if stopped.is_none() || s.live() {
+            if let Err(m) = s.check_resumed() {
+                eprintln!("{}: error: {m}", path.display());
+                status_override = Some(ExitCode::from(1));
+            }
+        }
+    }
+    if let (Some(s), Some(path), Some(code), Err(e), Some(f)) =
+        (&session, &args.checkpoint, stopped, &result, &fingerprint)
+    {
+        let cp = s.checkpoint(
+            f.clone(),
+            code,
+            (&e.file, e.line, e.col),
+            stop_time(e, &exec),
+        );
+        match write_output(path, cp.to_text().as_bytes()) {
+            Ok(()) => eprintln!(
+                "note: the run's context is in {0}: `lm run … --resume {0}` goes on from {1}:{2}",
+                path.display(),
+                cp.stop.file,
+                cp.stop.line
+            ),
+            Err(err) => {
+                eprintln!(
+                    "{}: error: cannot write the checkpoint: {err}",
+                    path.display()
+                );
+                status_override = Some(ExitCode::from(1));
+            }
+        }
+    }
     let _ = output.flush();
     drop(output);
     for w in &exec.warnings {
@@ -760,6 +901,9 @@ pub fn run(args: RunArgs) -> ExitCode {
         if let Err(e) = write_output(p, lm::replay::html(&scene, &title).as_bytes()) {
             eprintln!("{}: error: cannot write the replay: {e}", p.display());
         }
+    }
+    if let Some(code) = status_override {
+        return code;
     }
     match (result, stopped) {
         (Ok(_), _) => ExitCode::SUCCESS,

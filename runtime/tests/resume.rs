@@ -66,6 +66,8 @@ struct Case<'a> {
     stdin_rest: &'a str,
     /// extra `lm run` options for all three runs
     args: &'a [&'a str],
+    /// files written beside the program (name, text)
+    files: &'a [(&'a str, &'a str)],
 }
 
 /// What a case gave: the folder (kept until the end of the test) and the
@@ -83,6 +85,9 @@ fn check(c: &Case) -> Resumed {
     let d = dir.path();
     std::fs::write(d.join("main.lm"), c.src).unwrap();
     std::fs::write(d.join("keys"), c.keys).unwrap();
+    for (name, t) in c.files {
+        std::fs::write(d.join(name), t).unwrap();
+    }
     let with = |more: &[&'static str]| -> Vec<String> {
         let mut v: Vec<String> = ["main.lm"].iter().map(|s| s.to_string()).collect();
         v.extend(c.args.iter().map(|s| s.to_string()));
@@ -178,6 +183,7 @@ fn a_motion_sequence_resumes_where_the_operator_stopped_it() {
         stdin: "",
         stdin_rest: "",
         args: &[],
+        files: &[],
     });
     assert!(r.stopped_rows > 0);
 }
@@ -200,6 +206,7 @@ fn a_motion_in_flight_at_the_stop_goes_on_after_the_resume() {
         stdin: "",
         stdin_rest: "",
         args: &[],
+        files: &[],
     });
     let a = report(r.dir.path(), "a.json");
     // the motion had started and not ended when the run stopped
@@ -232,6 +239,7 @@ fn a_codebut_program_resumes_with_its_tasks_where_they_were() {
         stdin: "",
         stdin_rest: "",
         args: &[],
+        files: &[],
     });
 }
 
@@ -249,6 +257,7 @@ fn a_quand_monitor_resumes_and_fires_as_in_the_whole_run() {
         stdin: "",
         stdin_rest: "",
         args: &[],
+        files: &[],
     });
 }
 
@@ -268,6 +277,36 @@ fn lire_reads_the_checkpoints_input_then_the_new_one() {
         stdin: "2\n3\n",
         stdin_rest: "3\n",
         args: &[],
+        files: &[],
+    });
+}
+
+#[test]
+fn manuel_with_a_jog_script_resumes_after_its_jogs() {
+    // stopped at the DEPLACER after MANUEL: the resumed run's MANUEL takes
+    // the script's jogs again, silently, and goes on from the same pose
+    let models = run::root().join("models").display().to_string();
+    let default = std::fs::read_to_string(run::root().join("models/cells/default.toml")).unwrap();
+    let cell =
+        default.replace("\"../", &format!("\"{models}/")) + "\n[manual]\njog = \"jog.txt\"\n";
+    check(&Case {
+        src: "PROGRAMME APPRENDRE;\nREPERE P1;\nDEBUT\n\
+              P1 := ROBOT;\n\
+              DEPLACER AXE 2 DE 0.1;\n\
+              MANUEL;\n\
+              ECRIRE \"appris \", ROBOT;\n\
+              DEPLACER ROBOT A P1;\n\
+              ECRIRE \"revenu \", ROBOT;\n\
+              FIN;\n",
+        // the waits: DEPLACER, MANUEL, DEPLACER (q)
+        keys: "\n\nq\n",
+        stdin: "",
+        stdin_rest: "",
+        args: &["--cell", "cell.toml"],
+        files: &[
+            ("cell.toml", &cell),
+            ("jog.txt", "DE TRSF(0,0,-50,0,0,0)\nAXE 1 0.1\nRENDRE\n"),
+        ],
     });
 }
 
@@ -383,7 +422,13 @@ fn a_run_stopped_by_sigterm_resumes_from_where_the_signal_found_it() {
         .stderr(Stdio::piped())
         .spawn()
         .unwrap();
-    std::thread::sleep(std::time::Duration::from_millis(1200));
+    // the trace is created just before the signals are taken and the run
+    // starts (however slow the machine is to compile and load the cell)
+    let begun = std::time::Instant::now();
+    while !d.join("a.csv").exists() && begun.elapsed().as_secs() < 60 {
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    std::thread::sleep(std::time::Duration::from_millis(800));
     let kill = Command::new("kill")
         .args(["-TERM", &child.id().to_string()])
         .status()
@@ -423,6 +468,7 @@ fn a_checkpoint_resumes_in_the_automatic_mode_and_can_be_stopped_again() {
         stdin: "",
         stdin_rest: "",
         args: &[],
+        files: &[],
     });
     let d = r.dir.path();
     std::fs::write(d.join("keys2"), "\n\nq\n").unwrap();

@@ -733,6 +733,89 @@ mod tests {
         }
     }
 
+    proptest::proptest! {
+        /// The reader on a checkpoint with bytes changed: an error or a
+        /// checkpoint that writes back to itself, never a panic (the fuzz
+        /// target `checkpoint` does the same on any bytes).
+        #[test]
+        fn a_changed_checkpoint_is_read_or_refused(
+            edits in proptest::collection::vec((0usize..4096, proptest::num::u8::ANY), 1..6)
+        ) {
+            let mut bytes = sample().to_text().into_bytes();
+            for (at, b) in edits {
+                let n = bytes.len();
+                bytes[at % n] = b;
+            }
+            if let Ok(c) = Checkpoint::read(&bytes) {
+                proptest::prop_assert_eq!(Checkpoint::read(c.to_text().as_bytes()), Ok(c));
+            }
+        }
+    }
+
+    /// A pendant that counts how often it is asked.
+    struct Counting(std::sync::Arc<AtomicU64>);
+
+    impl crate::executive::manual::Pendant for Counting {
+        fn next(
+            &mut self,
+            _: u32,
+            _: &crate::math::Iso3,
+        ) -> Result<crate::executive::manual::Jog, String> {
+            self.0.fetch_add(1, Ordering::Relaxed);
+            Ok(crate::executive::manual::Jog::Rendre)
+        }
+    }
+
+    #[test]
+    fn inputs_are_replayed_before_the_resume_point_then_read_and_all_logged() {
+        use crate::executive::manual::{Jog, Pendant};
+        use std::io::BufRead;
+        let mut c = sample();
+        c.stop.by = StopBy::Signal;
+        c.stop.polls = 2;
+        c.inputs.stdin = b"1\n".to_vec();
+        c.inputs.jogs = vec![JogRecord::of(&Jog::Axis {
+            joint: 1,
+            delta: 0.1,
+        })];
+        let stop = StopFlag::new();
+        let s = std::sync::Arc::new(Session::new(stop.clone(), Some(&c), false));
+        let asked = std::sync::Arc::new(AtomicU64::new(0));
+        let mut p = LoggedPendant::new(
+            Box::new(Counting(std::sync::Arc::clone(&asked))),
+            std::sync::Arc::clone(&s),
+        );
+        let pose = crate::math::Iso3::identity();
+        // before the resume point: the checkpoint's jog, the pendant not asked
+        assert_eq!(
+            p.next(1, &pose),
+            Ok(Jog::Axis {
+                joint: 1,
+                delta: 0.1
+            })
+        );
+        assert_eq!(asked.load(Ordering::Relaxed), 0);
+        assert!(!s.live());
+        // the second poll is the stop point
+        stop.raised();
+        stop.raised();
+        assert!(s.live());
+        assert_eq!(p.next(1, &pose), Ok(Jog::Rendre));
+        assert_eq!(asked.load(Ordering::Relaxed), 1);
+        let mut input = ReplayStdin::new(
+            c.inputs.stdin.clone(),
+            &b"2\n"[..],
+            std::sync::Arc::clone(&s),
+        );
+        let mut line = String::new();
+        input.read_line(&mut line).unwrap();
+        input.read_line(&mut line).unwrap();
+        assert_eq!(line, "1\n2\n");
+        let next = s.checkpoint(sample().fingerprint, 15, ("a.lm", 1, 1), 0.0);
+        assert_eq!(next.inputs.stdin, b"1\n2\n");
+        assert_eq!(next.inputs.jogs.len(), 2);
+    }
+
     #[test]
     fn a_changed_part_is_named() {
         let a = sample().fingerprint;

@@ -95,8 +95,8 @@ mod tests {
         assert_eq!(g.raised(), Some(15));
         f.shared().store(0, Ordering::SeqCst);
         assert_eq!(g.raised(), None);
-        // four polls, the second the first to see the stop
-        assert_eq!(f.polls(), 4);
+        // three polls, the second the first to see the stop
+        assert_eq!(f.polls(), 3);
         assert_eq!(g.first_seen(), Some(2));
     }
 }

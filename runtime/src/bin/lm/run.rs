@@ -838,6 +838,12 @@ pub fn run(args: RunArgs) -> ExitCode {
             }
         }
     }
+    if let (Some(path), None) = (&args.checkpoint, stopped) {
+        eprintln!(
+            "note: the run was not stopped: no checkpoint was written to {}",
+            path.display()
+        );
+    }
     let _ = output.flush();
     drop(output);
     for w in &exec.warnings {

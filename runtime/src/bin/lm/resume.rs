@@ -94,7 +94,9 @@ pub fn fingerprint(
 /// Puts the channels served by a process behind `session`: their reads
 /// logged, and replayed before the resume point (the process not asked).
 pub fn log_process_channels(exec: &mut Executive, cell: &Cell, session: &Arc<Session>) {
-    let mut commands: Vec<(&(PathBuf, Vec<String>), Vec<ChannelInfo>)> = Vec::new();
+    // a process's program and arguments, and the channels it serves
+    type Command<'a> = (&'a (PathBuf, Vec<String>), Vec<ChannelInfo>);
+    let mut commands: Vec<Command> = Vec::new();
     for c in &cell.channels {
         let Some(cmd) = &c.command else { continue };
         let info = ChannelInfo {

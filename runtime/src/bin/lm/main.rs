@@ -20,6 +20,7 @@ mod operator;
 mod pace;
 mod repl;
 mod plan;
+mod resume;
 mod run;
 mod validate;
 

@@ -36,6 +36,16 @@ pub struct Parsed {
 pub fn parse(text: &str, file: FileId) -> Parsed {
     let lexed = lexer::lex(text, file);
     let (tree, roles, mut diagnostics) = parser::parse_tokens(&lexed.tokens);
+    // One error per place, the lexer's first: where it reported a comment
+    // or string left open (which swallows the rest of the file), the
+    // parser's "expected …, found the end of the file" placed after the
+    // token before it is the same slip said again.
+    diagnostics.retain(|d| {
+        !lexed
+            .diagnostics
+            .iter()
+            .any(|l| l.is_error() && l.span.start == d.span.start)
+    });
     let mut all = lexed.diagnostics.clone();
     all.append(&mut diagnostics);
     all.sort_by_key(|d| (d.span.file, d.span.start));

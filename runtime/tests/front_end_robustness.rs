@@ -223,6 +223,16 @@ fn run_all(text: &str) {
     }
 }
 
+/// Inputs the random tests found, kept as they shrank.
+#[test]
+fn the_cases_proptest_found() {
+    // a comment left open after `(`: the lexer's report, not the parser's
+    // "expected `)`" at the same byte as well
+    run_all("\u{11c0a}(co\u{1cf30}");
+    run_all("PROGRAMME RETOUR PROGRAMME");
+    run_all("C\u{d3}\u{1f300}");
+}
+
 proptest! {
     #![proptest_config(ProptestConfig { cases: 3000, ..ProptestConfig::default() })]
 

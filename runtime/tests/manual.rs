@@ -7,8 +7,8 @@
 //! The blocks (docs/manual.en.md, "About this manual", says it to readers):
 //! - ```` ```LANG NAME ```` with a file name (`main.lm`, `cell.toml`, …):
 //!   the file, written into the section's folder (each `## ` section has
-//!   its own, holding a `models` link to the repository's models, as a
-//!   reader working in the repository's root has them);
+//!   its own, holding `models` and `examples` links to the repository's,
+//!   as a reader working in the repository's root has them);
 //! - ```` ```console ````: a transcript; each `$ ` line is a command (`lm`,
 //!   `lmgeo`, `lmtraj`, or `cat FILE`, with `< FILE` for standard input),
 //!   run in the section's folder, and the lines below it, up to the next
@@ -252,8 +252,10 @@ fn run_manual(manual: &Path) -> Result<(String, Vec<String>), String> {
             section = b.section.clone();
             let d = tempfile::tempdir().map_err(|e| e.to_string())?;
             #[cfg(unix)]
-            std::os::unix::fs::symlink(root().join("models"), d.path().join("models"))
-                .map_err(|e| e.to_string())?;
+            for shared in ["models", "examples"] {
+                std::os::unix::fs::symlink(root().join(shared), d.path().join(shared))
+                    .map_err(|e| e.to_string())?;
+            }
             dir = Some(d);
         }
         let d = dir.as_ref().unwrap().path().canonicalize().unwrap();

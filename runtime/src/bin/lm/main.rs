@@ -10,6 +10,7 @@ extern crate lm;
 
 mod check;
 mod compile;
+mod default_cell;
 mod dis;
 mod fmt;
 #[path = "lib.rs"]

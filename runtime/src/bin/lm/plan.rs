@@ -90,7 +90,7 @@ struct Logged {
 }
 
 pub fn run(args: PlanArgs) -> ExitCode {
-    let cell_file = args.cell.clone().unwrap_or_else(default_cell);
+    let cell_file = crate::default_cell::cell_or_default(args.cell.as_ref());
     let cell = match Cell::load(&cell_file, &CellOptions::from_env()) {
         Ok(c) => c,
         Err(e) => {
@@ -188,18 +188,6 @@ pub fn run(args: PlanArgs) -> ExitCode {
         eprint!("{}", render::human(&compiled.sources, &notes));
     }
     status
-}
-
-/// The default cell, as `lm run` finds it.
-fn default_cell() -> PathBuf {
-    let local = PathBuf::from("models/cells/default.toml");
-    if local.exists() {
-        return local;
-    }
-    PathBuf::from(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../models/cells/default.toml"
-    ))
 }
 
 /// The span of line `line` of file `file` (for a note at a line).

@@ -60,22 +60,6 @@ block goes on over several lines until it is closed). Commands:
   :quit           leave (also Ctrl-D)
 MANUEL jogs the robot from the keyboard, one key a line, until RENDRE:";
 
-/// The cell file: `--cell`, else `models/cells/default.toml` from the
-/// working directory, else the one of this source tree (as `lm run`).
-fn cell_path(a: &ReplArgs) -> PathBuf {
-    if let Some(c) = &a.cell {
-        return c.clone();
-    }
-    let local = PathBuf::from("models/cells/default.toml");
-    if local.exists() {
-        return local;
-    }
-    PathBuf::from(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../models/cells/default.toml"
-    ))
-}
-
 /// The terminal side of a session.
 struct Repl {
     session: Session,
@@ -90,7 +74,10 @@ pub fn run(args: ReplArgs) -> ExitCode {
         eprintln!("error: --max-time must be a positive number of seconds");
         return ExitCode::from(2);
     }
-    let cell = match Cell::load(&cell_path(&args), &CellOptions::from_env()) {
+    let cell = match Cell::load(
+        &crate::default_cell::cell_or_default(args.cell.as_ref()),
+        &CellOptions::from_env(),
+    ) {
         Ok(c) => {
             for n in &c.notes {
                 eprintln!("note: {n}");

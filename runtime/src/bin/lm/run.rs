@@ -462,22 +462,6 @@ fn check_output(out: &Path, inputs: &[PathBuf]) -> Result<(), String> {
     Ok(())
 }
 
-/// The cell file: `--cell`, else `models/cells/default.toml` from the
-/// working directory, else the one of this source tree.
-fn cell_path(a: &RunArgs) -> PathBuf {
-    if let Some(c) = &a.cell {
-        return c.clone();
-    }
-    let local = PathBuf::from("models/cells/default.toml");
-    if local.exists() {
-        return local;
-    }
-    PathBuf::from(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../models/cells/default.toml"
-    ))
-}
-
 /// The runtime error as a diagnostic on its source line, when the source
 /// can be read; else just the first line.
 fn render_runtime(e: &RuntimeError) -> String {
@@ -605,7 +589,7 @@ pub fn run(args: RunArgs) -> ExitCode {
         }
     }
     // the cell first: its channel names are constants of the program
-    let cell_file = cell_path(&args);
+    let cell_file = crate::default_cell::cell_or_default(args.cell.as_ref());
     let mut cell = match Cell::load(&cell_file, &CellOptions::from_env()) {
         Ok(c) => {
             // remarks of the loading (default flange, skipped visual meshes)

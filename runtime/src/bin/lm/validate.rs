@@ -107,7 +107,7 @@ pub fn run(args: ValidateArgs) -> ExitCode {
     }
     // the cells, loaded once and shared by every run
     let cell_files = if args.cells.is_empty() {
-        vec![default_cell()]
+        vec![crate::default_cell::cell_or_default(None)]
     } else {
         args.cells.clone()
     };
@@ -419,19 +419,6 @@ fn program_files(p: &Path) -> Result<Vec<PathBuf>, String> {
         return Err("the folder holds no .lm file".to_string());
     }
     Ok(files)
-}
-
-/// `models/cells/default.toml` from the working directory, else the one of
-/// this source tree (as `lm run`).
-fn default_cell() -> PathBuf {
-    let local = PathBuf::from("models/cells/default.toml");
-    if local.exists() {
-        return local;
-    }
-    PathBuf::from(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../models/cells/default.toml"
-    ))
 }
 
 /// Every report can be written (before any run: a batch is long).

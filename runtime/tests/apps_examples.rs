@@ -14,10 +14,12 @@ fn example(name: &str) -> PathBuf {
         .join(name)
 }
 
-/// `lm run PROGRAM --cell CELL --trace TRACE [--files DIR]`; the trace's text.
-fn run(program: &Path, cell: &Path, files: Option<&Path>, trace: &Path) -> String {
+/// `lm run PROGRAM --cell CELL --seed SEED --trace TRACE [--files DIR]`;
+/// the trace's text.
+fn run(program: &Path, cell: &Path, seed: u32, files: Option<&Path>, trace: &Path) -> String {
     let mut cmd = Command::new(env!("CARGO_BIN_EXE_lm"));
     cmd.arg("run").arg(program).arg("--cell").arg(cell);
+    cmd.arg("--seed").arg(seed.to_string());
     cmd.arg("--trace").arg(trace);
     if let Some(dir) = files {
         cmd.arg("--files").arg(dir);
@@ -83,13 +85,22 @@ fn pose_gap(a: &Iso3, b: &Iso3) -> f64 {
 }
 
 #[test]
-fn utilitaire_writes_a_restit_that_replays_the_taught_poses() {
+fn utilitaire_writes_a_restit_that_replays_the_taught_poses_on_seeds_1_to_20() {
+    for seed in 1..=20 {
+        utilitaire(seed);
+    }
+}
+
+/// One teaching and its replay, both with `seed` (the cell's force noise
+/// is drawn from it; the jogs and the replay must not depend on it).
+fn utilitaire(seed: u32) {
     let dir = example("utilitaire");
     let cell = dir.join("cell.toml");
     let tmp = tempfile::tempdir().expect("a temporary folder");
     let taught = rows(&run(
         &dir.join("main.lm"),
         &cell,
+        seed,
         Some(tmp.path()),
         &tmp.path().join("teach.csv"),
     ));
@@ -127,13 +138,23 @@ fn utilitaire_writes_a_restit_that_replays_the_taught_poses() {
     let text = std::fs::read_to_string(&restit).expect("the file prog");
     assert!(text.starts_with("PROGRAMME RESTIT;\nDEBUT\n"), "{text}");
     assert!(text.trim_end().ends_with("FIN;"), "{text}");
-    let replayed = rows(&run(&restit, &cell, None, &tmp.path().join("replay.csv")));
+    let replayed = rows(&run(
+        &restit,
+        &cell,
+        seed,
+        None,
+        &tmp.path().join("replay.csv"),
+    ));
     let got: Vec<&Row> = ends(&replayed, |r| r.line);
     assert_eq!(got.len(), want.len(), "one motion per taught pose:\n{text}");
     for (k, (g, w)) in got.iter().zip(&want).enumerate() {
         assert_eq!(g.line, 3 + k as u32, "RESTIT's motion {k} at its line");
         let gap = pose_gap(&g.pose, w);
-        assert!(gap <= 1e-3, "taught pose {}: replayed {gap} mm away", k + 1);
+        assert!(
+            gap <= 1e-3,
+            "seed {seed}: taught pose {}: replayed {gap} mm away",
+            k + 1
+        );
     }
 }
 

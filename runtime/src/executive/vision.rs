@@ -211,8 +211,11 @@ impl Vision {
         let p = self.paths[c].as_ref().expect("read above");
         let x = (now / p.period).max(0.0);
         let i = x.floor() as usize;
-        if i + 1 >= p.poses.len() {
-            return Ok(*p.poses.last().expect("a table has its start"));
+        // `poses` holds the start and one pose a row; `i` saturates for a
+        // tiny PERIODE, so it is compared, never incremented
+        let last = p.poses.len() - 1;
+        if i >= last {
+            return Ok(p.poses[last]);
         }
         // consecutive samples are never half a turn apart; if they were, the
         // earlier one stands

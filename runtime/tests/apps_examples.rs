@@ -34,6 +34,27 @@ fn run(program: &Path, cell: &Path, seed: u32, files: Option<&Path>, trace: &Pat
     std::fs::read_to_string(trace).expect("the trace")
 }
 
+/// `lm run DIR/main.lm --cell DIR/cell.toml --seed SEED --report REPORT`,
+/// which must succeed: its standard output and its report.
+fn run_with_report(dir: &Path, seed: u32, report: &Path) -> (String, serde_json::Value) {
+    let out = Command::new(env!("CARGO_BIN_EXE_lm"))
+        .arg("run")
+        .arg(dir.join("main.lm"))
+        .arg("--cell")
+        .arg(dir.join("cell.toml"))
+        .arg("--seed")
+        .arg(seed.to_string())
+        .arg("--report")
+        .arg(report)
+        .output()
+        .expect("run lm");
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "seed {seed}: {stderr}");
+    let text = std::fs::read_to_string(report).expect("the report");
+    let json = serde_json::from_str(&text).expect("JSON");
+    (String::from_utf8_lossy(&out.stdout).into_owned(), json)
+}
+
 /// One trace row: its line, its segment and the pose of ROBOT(1) in STATION.
 struct Row {
     line: u32,
@@ -169,22 +190,8 @@ fn demo_palettisation_fills_its_pallet_on_seeds_1_to_20() {
     let tmp = tempfile::tempdir().expect("a temporary folder");
     for seed in 1..=20 {
         let report = tmp.path().join(format!("r{seed}.json"));
-        let out = Command::new(env!("CARGO_BIN_EXE_lm"))
-            .arg("run")
-            .arg(dir.join("main.lm"))
-            .arg("--cell")
-            .arg(dir.join("cell.toml"))
-            .arg("--seed")
-            .arg(seed.to_string())
-            .arg("--report")
-            .arg(&report)
-            .output()
-            .expect("run lm");
-        let stderr = String::from_utf8_lossy(&out.stderr);
-        assert!(out.status.success(), "seed {seed}: {stderr}");
-        assert_eq!(String::from_utf8_lossy(&out.stdout), "CYCLE TERMINE\n");
-        let text = std::fs::read_to_string(&report).expect("the report");
-        let json: serde_json::Value = serde_json::from_str(&text).expect("JSON");
+        let (stdout, json) = run_with_report(&dir, seed, &report);
+        assert_eq!(stdout, "CYCLE TERMINE\n");
         let objects = json["objects"].as_array().expect("the objects");
         for col in 0..5 {
             for lgn in 0..4 {
@@ -409,22 +416,8 @@ const MAX_PENETRATION: f64 = 2.0;
 
 fn check_insertion_seed(dir: &Path, tmp: &Path, want: &str, seed: u32) {
     let report = tmp.join(format!("insert{seed}.json"));
-    let out = Command::new(env!("CARGO_BIN_EXE_lm"))
-        .arg("run")
-        .arg(dir.join("main.lm"))
-        .arg("--cell")
-        .arg(dir.join("cell.toml"))
-        .arg("--seed")
-        .arg(seed.to_string())
-        .arg("--report")
-        .arg(&report)
-        .output()
-        .expect("run lm");
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert!(out.status.success(), "seed {seed}: {stderr}");
-    assert_eq!(String::from_utf8_lossy(&out.stdout), want, "seed {seed}");
-    let text = std::fs::read_to_string(&report).expect("the report");
-    let json: serde_json::Value = serde_json::from_str(&text).expect("JSON");
+    let (stdout, json) = run_with_report(dir, seed, &report);
+    assert_eq!(stdout, want, "seed {seed}");
     assert_eq!(json["collisions"].as_array().map(Vec::len), Some(0));
     let objects = json["objects"].as_array().expect("the objects");
     let pose = |name: &str| -> (Iso3, &serde_json::Value) {

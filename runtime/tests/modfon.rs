@@ -177,13 +177,7 @@ fn vm_hands_the_host_its_units_of_work() -> Result<(), String> {
 
 fn main() {
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/modfon");
-    let mut dirs: Vec<PathBuf> = std::fs::read_dir(&root)
-        .expect("tests/modfon")
-        .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| p.join("main.lm").is_file())
-        .collect();
-    dirs.sort();
-    assert!(dirs.len() >= 8, "tests/modfon lost its cases");
+    let dirs = golden::case_dirs(&root, "main.lm", 8);
     let mut tests: Vec<(String, golden::Test)> = vec![(
         "vm_hands_the_host_its_units_of_work".to_string(),
         Box::new(vm_hands_the_host_its_units_of_work),

@@ -126,13 +126,7 @@ fn check(dir: &Path) -> Result<(), String> {
 
 fn main() {
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/plan_cli");
-    let mut dirs: Vec<PathBuf> = std::fs::read_dir(&root)
-        .expect("tests/plan_cli")
-        .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| p.join("cmd").is_file())
-        .collect();
-    dirs.sort();
-    assert!(dirs.len() >= 5, "tests/plan_cli lost its cases");
+    let dirs = golden::case_dirs(&root, "cmd", 5);
     let tests = dirs
         .into_iter()
         .map(|d| {

@@ -238,13 +238,7 @@ fn line_editor_on_a_terminal() -> Result<(), String> {
 
 fn main() {
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/repl");
-    let mut dirs: Vec<PathBuf> = std::fs::read_dir(&root)
-        .expect("tests/repl")
-        .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| p.join("session.txt").is_file())
-        .collect();
-    dirs.sort();
-    assert!(dirs.len() >= 2, "tests/repl lost its cases");
+    let dirs = golden::case_dirs(&root, "session.txt", 2);
     let mut tests: Vec<(String, golden::Test)> = vec![
         (
             "teach_session_goes_back_and_saves".to_string(),

@@ -31,6 +31,24 @@ pub fn files(dir: &Path, ext: &str, min: usize) -> Vec<PathBuf> {
     v
 }
 
+/// The case folders of `dir` (those holding a file `marker`), sorted; at
+/// least `min` of them, as [`files`] asks.
+pub fn case_dirs(dir: &Path, marker: &str, min: usize) -> Vec<PathBuf> {
+    let mut v: Vec<PathBuf> = std::fs::read_dir(dir)
+        .unwrap_or_else(|e| panic!("{}: {e}", dir.display()))
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.join(marker).is_file())
+        .collect();
+    v.sort();
+    assert!(
+        v.len() >= min,
+        "{} lost its cases ({} left, at least {min} expected)",
+        dir.display(),
+        v.len()
+    );
+    v
+}
+
 /// Compare `got` with the file `expected` (a missing file reads as empty),
 /// or rewrite it when blessing; an empty `got` removes the file when
 /// `remove_empty`.

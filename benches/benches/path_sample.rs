@@ -7,6 +7,12 @@
 //! `lm_benches::PATH_LINE` (two long lines, ~930 samples; the program is
 //! compiled outside the timing) divided by their samples, so that the
 //! figure is per sample: criterion's "time" is one sample's.
+//! `path_sample/cycle` is the same for `lm_benches::CARTESIAN_CYCLE` (the
+//! Motion II cycle: lines, a circle, a VIA chain; 245.976 s simulated in
+//! 12,340 samples): its real-time factor is 0.02 s over the time a sample
+//! takes (the ≥ 10,000× budget is ≤ 2 µs a sample).
+//!
+//! mimalloc, as `lm` itself (bin/lm) and `path_cpu`.
 //!
 //! `LM_BENCH_CLOCK=thread-cpu` measures the thread's CPU time instead of
 //! the wall clock (a shared machine).
@@ -15,25 +21,33 @@ use criterion::measurement::Measurement;
 use criterion::Criterion;
 use std::time::Duration;
 
+#[global_allocator]
+static GLOBAL: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
 fn bench_with<M: Measurement<Value = Duration> + 'static>(
     c: &mut Criterion<M>,
     clock: fn() -> Duration,
 ) {
     let cell = lm_benches::default_cell();
-    let program = lm_benches::motion_program(lm_benches::PATH_LINE);
-    let (_, samples) = lm_benches::run_motion(&program, &cell);
-    c.bench_function("path_sample/line", |b| {
-        b.iter_custom(|iters| {
-            // whole runs, enough to cover `iters` samples, scaled to them
-            let runs = iters.div_ceil(samples as u64).max(1);
-            let start = clock();
-            for _ in 0..runs {
-                std::hint::black_box(lm_benches::run_motion(&program, &cell));
-            }
-            let spent = clock() - start;
-            spent.mul_f64(iters as f64 / (runs * samples as u64) as f64)
-        })
-    });
+    for (name, source) in [
+        ("path_sample/line", lm_benches::PATH_LINE),
+        ("path_sample/cycle", lm_benches::CARTESIAN_CYCLE),
+    ] {
+        let program = lm_benches::motion_program(source);
+        let (_, samples) = lm_benches::run_motion(&program, &cell);
+        c.bench_function(name, |b| {
+            b.iter_custom(|iters| {
+                // whole runs, enough to cover `iters` samples, scaled to them
+                let runs = iters.div_ceil(samples as u64).max(1);
+                let start = clock();
+                for _ in 0..runs {
+                    std::hint::black_box(lm_benches::run_motion(&program, &cell));
+                }
+                let spent = clock() - start;
+                spent.mul_f64(iters as f64 / (runs * samples as u64) as f64)
+            })
+        });
+    }
 }
 
 fn wall() -> Duration {

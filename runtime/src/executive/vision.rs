@@ -209,17 +209,49 @@ impl Vision {
             });
         }
         let p = self.paths[c].as_ref().expect("read above");
-        let x = (now / p.period).max(0.0);
-        let i = x.floor() as usize;
-        // `poses` holds the start and one pose a row; `i` saturates for a
-        // tiny PERIODE, so it is compared, never incremented
-        let last = p.poses.len() - 1;
-        if i >= last {
-            return Ok(p.poses[last]);
+        match between_samples(p.poses.len(), p.period, now) {
+            None => Ok(p.poses[p.poses.len() - 1]),
+            // consecutive samples are never half a turn apart; if they were,
+            // the earlier one stands
+            Some((i, f)) => {
+                let (a, b) = (&p.poses[i], &p.poses[i + 1]);
+                Ok(a.try_lerp_slerp(b, f, 1e-12).unwrap_or(*a))
+            }
         }
-        // consecutive samples are never half a turn apart; if they were, the
-        // earlier one stands
-        let (a, b) = (&p.poses[i], &p.poses[i + 1]);
-        Ok(a.try_lerp_slerp(b, x - i as Real, 1e-12).unwrap_or(*a))
+    }
+}
+
+/// Where `now` [s] falls in a table of `len` poses `period` [s] apart:
+/// the earlier sample's index and the fraction to the next, or `None` at or
+/// past the last pose. The index saturates for a tiny PERIODE (or a late
+/// `now`), so it is compared with the last, never incremented.
+fn between_samples(len: usize, period: Real, now: Real) -> Option<(usize, Real)> {
+    let x = (now / period).max(0.0);
+    let i = x.floor() as usize;
+    (i < len.saturating_sub(1)).then(|| (i, x - i as Real))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::between_samples;
+
+    #[test]
+    fn a_time_between_two_samples_gives_the_earlier_and_the_fraction() {
+        let (i, f) = between_samples(5, 0.1, 0.25).unwrap();
+        assert_eq!(i, 2);
+        assert!((f - 0.5).abs() < 1e-12);
+        assert_eq!(between_samples(5, 0.1, -1.0), Some((0, 0.0)));
+        assert_eq!(between_samples(5, 0.1, 0.4), None);
+        assert_eq!(between_samples(5, 0.1, 7.0), None);
+    }
+
+    /// A tiny PERIODE saturates the index (`i + 1` overflowed into an
+    /// out-of-bounds index before): past the end, whatever the sizes.
+    #[test]
+    fn a_tiny_period_or_a_single_pose_is_past_the_end() {
+        assert_eq!(between_samples(5, 1e-300, 1.0), None);
+        assert_eq!(between_samples(5, f64::MIN_POSITIVE, 1e300), None);
+        assert_eq!(between_samples(1, 0.1, 0.0), None);
+        assert_eq!(between_samples(0, 0.1, 0.0), None);
     }
 }

@@ -228,7 +228,7 @@ impl Vision {
 fn between_samples(len: usize, period: Real, now: Real) -> Option<(usize, Real)> {
     let x = (now / period).max(0.0);
     let i = x.floor() as usize;
-    (i < len.saturating_sub(1)).then(|| (i, x - i as Real))
+    (i < len.saturating_sub(1)).then_some((i, x - i as Real))
 }
 
 #[cfg(test)]

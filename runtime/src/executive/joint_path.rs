@@ -320,26 +320,39 @@ impl Executive {
         let rid = robot as u32 + 1;
         let limits = self.path_settings(robot)?.cartesian;
         let wanted = rs.arm.ik.configuration_of(&rs.arm.chain, from);
+        // what is the same on every sample, once: the cartesian limits with
+        // their slack (the same products as on each sample before) and each
+        // joint's widest step (1.5 × its speed limit, per second)
+        let cartesian = [
+            ("speed", limits.speed, "mm/s"),
+            ("acceleration", limits.acceleration, "mm/s²"),
+            ("rotation speed", limits.rot_speed, "rad/s"),
+            ("rotation acceleration", limits.rot_acceleration, "rad/s²"),
+        ];
+        let caps = cartesian_slack.map(|slack| cartesian.map(|(_, limit, _)| limit * (1.0 + slack)));
+        let mut widest = [0.0; MAX_JOINTS];
+        for (w, l) in widest.iter_mut().zip(&rs.limits) {
+            *w = 1.5 * l.velocity;
+        }
         let mut prev_q = *from;
         let mut prev_qd = *from_qd;
         let mut prev_t = 0.0;
         let mut samples = Vec::with_capacity(points.len());
+        // one sample's pose and body frames, filled by the inverse changer
+        // in place (the 0.5 kB of frames are copied once into the sample)
+        let mut cache = SampleCache {
+            pose: Iso3::identity(),
+            bodies: [Iso3::identity(); MAX_JOINTS + 1],
+            tau: None,
+        };
         let last = points.len();
         for (i, (t, p)) in points.iter().enumerate() {
             let (sample, t) = (i + 1, *t);
-            if let Some(slack) = cartesian_slack {
-                for (what, value, limit, unit) in [
-                    ("speed", p.v.norm(), limits.speed, "mm/s"),
-                    ("acceleration", p.a.norm(), limits.acceleration, "mm/s²"),
-                    ("rotation speed", p.w.norm(), limits.rot_speed, "rad/s"),
-                    (
-                        "rotation acceleration",
-                        p.alpha.norm(),
-                        limits.rot_acceleration,
-                        "rad/s²",
-                    ),
-                ] {
-                    if value > limit * (1.0 + slack) {
+            if let Some(caps) = &caps {
+                let values = [p.v.norm(), p.a.norm(), p.w.norm(), p.alpha.norm()];
+                for (k, (&value, &cap)) in values.iter().zip(caps).enumerate() {
+                    if value > cap {
+                        let (what, limit, unit) = cartesian[k];
                         return Err(MotionError::CartesianLimit {
                             at: SampleAt { sample, t },
                             robot: rid,
@@ -352,8 +365,15 @@ impl Executive {
                 }
             }
             let rest = i + 1 == last && p.v.norm() == 0.0 && p.w.norm() == 0.0;
-            let (q, qd, (pose, bodies)) =
-                self.solve_point_posed(frame, p, &prev_q, wanted, (sample, t), rest)?;
+            let (q, qd) = self.solve_point_posed(
+                frame,
+                p,
+                &prev_q,
+                wanted,
+                (sample, t),
+                rest,
+                Some(&mut cache),
+            )?;
             let dt = t - prev_t;
             let mut qdd = qd;
             for j in 0..q.len() {
@@ -365,7 +385,7 @@ impl Executive {
                 // a step no speed within the limits makes: the arm changed
                 // branch (a singularity on the way)
                 let step = (q[j] - prev_q[j]).abs();
-                let most = 1.5 * rs.limits[j].velocity * dt + 1e-9;
+                let most = widest[j] * dt + 1e-9;
                 if step > most {
                     return Err(MotionError::LeavesWorkspace {
                         at: SampleAt { sample, t },
@@ -380,11 +400,7 @@ impl Executive {
                 q,
                 qd,
                 qdd,
-                cached: Some(SampleCache {
-                    pose,
-                    bodies,
-                    tau: None,
-                }),
+                cached: Some(cache),
             });
             (prev_q, prev_qd, prev_t) = (q, qd, t);
         }
@@ -415,15 +431,18 @@ impl Executive {
         at: (usize, Real),
         rest: bool,
     ) -> Result<(JointVec, JointVec), MotionError> {
-        let (q, qd, _) = self.solve_point_posed(frame, p, prev_q, wanted, at, rest)?;
-        Ok((q, qd))
+        self.solve_point_posed(frame, p, prev_q, wanted, at, rest, None)
     }
 
-    /// [`solve_point`](Self::solve_point) with ROBOT(i) in STATION and the
-    /// chain's body frames at the joints found (from the IK's own FK pass:
-    /// one pass over the joints gives the pose that checks the answer, the
-    /// Jacobian of the singularity measure and of the joint speeds, the
-    /// sample's pose and the bodies the collision world places).
+    /// [`solve_point`](Self::solve_point), with ROBOT(i) in STATION and the
+    /// chain's body frames at the joints found written into `posed` (from
+    /// the IK's own FK pass: one pass over the joints gives the pose that
+    /// checks the answer, the Jacobian of the singularity measure and of
+    /// the joint speeds, the sample's pose and the bodies the collision
+    /// world places); its `tau` is left as it is.
+    // The frames are written where the caller keeps them and the IK's
+    // answer is borrowed, not moved: each move of its ~1 kB was a copy.
+    #[allow(clippy::too_many_arguments)]
     pub(super) fn solve_point_posed(
         &self,
         frame: &MovedFrame,
@@ -432,7 +451,8 @@ impl Executive {
         wanted: Option<crate::robot::ik::Configuration>,
         (sample, t): (usize, Real),
         rest: bool,
-    ) -> Result<(JointVec, JointVec, (Iso3, Bodies)), MotionError> {
+        posed: Option<&mut SampleCache>,
+    ) -> Result<(JointVec, JointVec), MotionError> {
         let robot = frame.robot;
         let rs = &self.robots[robot];
         let rid = robot as u32 + 1;
@@ -443,15 +463,24 @@ impl Executive {
         let tracked = rs
             .arm
             .ik
-            .solve_tracking(&rs.arm.chain, &target, prev_q, wanted, &self.ik)
-            .map_err(|e| self.ik_failure(robot, &target, prev_q, wanted, e, (sample, t)))?;
+            .solve_tracking(&rs.arm.chain, &target, prev_q, wanted, &self.ik);
+        let tracked = match tracked {
+            Ok(ref tracked) => tracked,
+            Err(e) => return Err(self.ik_failure(robot, &target, prev_q, wanted, e, (sample, t))),
+        };
         let mut q = tracked.q;
         // The IK keeps revolute joints within their limits by whole
         // turns: a joint that would pass its limit comes back 2π away.
         // Turned back next to the previous joints, it names the limit.
         for j in 0..q.len() {
+            // round(x) is 0 exactly when |x| < 0.5: most samples need no
+            // rounding at all
+            let x = (prev_q[j] - q[j]) / (2.0 * PI);
+            if x.abs() < 0.5 {
+                continue;
+            }
             let lim = &rs.arm.chain.joints[j].limits;
-            let turns = ((prev_q[j] - q[j]) / (2.0 * PI)).round();
+            let turns = x.round();
             let near = q[j] + turns * 2.0 * PI;
             if turns != 0.0
                 && rs.arm.chain.joints[j].kind != crate::robot::JointKind::Prismatic
@@ -471,18 +500,22 @@ impl Executive {
         }
         // the IK's FK pass is at its own answer: a joint turned back by
         // whole turns moves it by rounding, so that one is computed again
+        let again;
         let (bodies, flange, jac, square) = if q == tracked.q {
             (
-                tracked.bodies,
+                &tracked.bodies,
                 tracked.flange_in_base,
-                tracked.jacobian,
-                tracked.square,
+                &tracked.jacobian,
+                tracked.square.as_ref(),
             )
         } else {
-            let (bodies, flange, jac) = rs.arm.chain.bodies_flange_and_jacobian(&q);
-            (bodies, flange, jac, None)
+            again = rs.arm.chain.bodies_flange_and_jacobian(&q);
+            (&again.0, again.1, &again.2, None)
         };
-        let pose = rs.arm.base_in_station * flange * rs.arm.tool_in_flange;
+        if let Some(posed) = posed {
+            posed.pose = rs.arm.base_in_station * flange * rs.arm.tool_in_flange;
+            posed.bodies = *bodies;
+        }
         // CP moves with the frame: v_cp = v + ω × (cp − origin)
         let lever = cp.translation.vector - p.pose.translation.vector;
         let v_cp = p.v + p.w.cross(&lever);
@@ -491,7 +524,7 @@ impl Executive {
             (false, Some(lu)) => rs.arm.joint_velocity_lu(lu, &jac, &v_cp, &p.w),
             (false, None) => rs.arm.joint_velocity_from(&jac, &v_cp, &p.w),
         };
-        Ok((q, qd, (pose, bodies)))
+        Ok((q, qd))
     }
 
     /// Why the inverse changer n°2 found no joints at a sample: a joint
@@ -567,10 +600,12 @@ impl Executive {
     /// [`check_joint_path`](Self::check_joint_path), keeping each sample's
     /// torques in the sample's cache (where it has one) for the motion task.
     pub(super) fn check_joint_path_keeping(&self, path: &mut JointPath) -> Result<(), MotionError> {
-        let mut taus = Vec::with_capacity(path.samples.len());
-        self.check_samples(path, |_, tau| taus.push(*tau))?;
-        for (s, tau) in path.samples.iter_mut().zip(taus) {
-            if let Some(c) = &mut s.cached {
+        let bounds = self.sample_bounds(path.robot);
+        let gravity = self.robots[path.robot].arm.gravity_in_base();
+        let mut ws = DynamicsWorkspace::default();
+        for i in 0..path.samples.len() {
+            let tau = self.check_path_sample(path, i, &bounds, &gravity, &mut ws)?;
+            if let Some(c) = &mut path.samples[i].cached {
                 c.tau = Some(tau);
             }
         }
@@ -582,59 +617,113 @@ impl Executive {
         path: &JointPath,
         mut keep: impl FnMut(usize, &JointVec),
     ) -> Result<(), MotionError> {
-        let rs = &self.robots[path.robot];
-        let robot = path.robot as u32 + 1;
-        let gravity = rs.arm.gravity_in_base();
+        let bounds = self.sample_bounds(path.robot);
+        let gravity = self.robots[path.robot].arm.gravity_in_base();
         let mut ws = DynamicsWorkspace::default();
-        for (i, s) in path.samples.iter().enumerate() {
-            let (sample, t) = (i + 1, s.t);
-            for j in 0..s.q.len() {
-                let lim = &rs.arm.chain.joints[j].limits;
-                let slack = LIMIT_SLACK * (1.0 + lim.max.abs().max(lim.min.abs()).min(1e12));
-                if s.q[j] < lim.min - slack || s.q[j] > lim.max + slack {
-                    return Err(MotionError::PathJointLimit {
-                        at: SampleAt { sample, t },
-                        joint: rs.joint_ref(robot, j),
-                        value: s.q[j],
-                        min: lim.min,
-                        max: lim.max,
-                    });
-                }
-                let l = rs.limits[j];
-                for (what, value, limit) in [
-                    (Quantity::Speed, s.qd[j].abs(), l.velocity),
-                    (Quantity::Acceleration, s.qdd[j].abs(), l.acceleration),
-                ] {
-                    if value > limit * (1.0 + LIMIT_SLACK) {
-                        return Err(MotionError::PathJointRate {
-                            at: SampleAt { sample, t },
-                            joint: rs.joint_ref(robot, j),
-                            what,
-                            value,
-                            limit,
-                        });
-                    }
-                }
-            }
-            let tau = rs
-                .arm
-                .chain
-                .inverse_dynamics(&s.q, &s.qd, &s.qdd, &gravity, &mut ws);
+        for i in 0..path.samples.len() {
+            let tau = self.check_path_sample(path, i, &bounds, &gravity, &mut ws)?;
             keep(i, &tau);
-            for (j, (joint, &effort)) in rs.arm.chain.joints.iter().zip(tau.iter()).enumerate() {
-                if let Some(limit) = joint.limits.effort {
-                    if effort.abs() > limit {
-                        return Err(MotionError::PathJointRate {
-                            at: SampleAt { sample, t },
-                            joint: rs.joint_ref(robot, j),
-                            what: Quantity::Torque,
-                            value: effort.abs(),
-                            limit,
-                        });
-                    }
-                }
-            }
         }
         Ok(())
     }
+
+    /// Each joint's bounds on a path sample, the same on every sample:
+    /// its position limits widened by the slack, and its speed and
+    /// acceleration limits times (1 + slack) — the products the check
+    /// made on each sample before, made once.
+    fn sample_bounds(&self, robot: usize) -> [JointBounds; MAX_JOINTS] {
+        let rs = &self.robots[robot];
+        let mut bounds = [JointBounds::default(); MAX_JOINTS];
+        for ((b, joint), l) in bounds.iter_mut().zip(&rs.arm.chain.joints).zip(&rs.limits) {
+            let lim = &joint.limits;
+            let slack = LIMIT_SLACK * (1.0 + lim.max.abs().max(lim.min.abs()).min(1e12));
+            *b = JointBounds {
+                low: lim.min - slack,
+                high: lim.max + slack,
+                speed: l.velocity * (1.0 + LIMIT_SLACK),
+                acceleration: l.acceleration * (1.0 + LIMIT_SLACK),
+            };
+        }
+        bounds
+    }
+
+    /// Sample `i` of `path` within its joints' position, speed,
+    /// acceleration and torque limits: its RNEA torques.
+    fn check_path_sample(
+        &self,
+        path: &JointPath,
+        i: usize,
+        bounds: &[JointBounds; MAX_JOINTS],
+        gravity: &crate::math::Vec3,
+        ws: &mut DynamicsWorkspace,
+    ) -> Result<JointVec, MotionError> {
+        let rs = &self.robots[path.robot];
+        let robot = path.robot as u32 + 1;
+        let s = &path.samples[i];
+        let (sample, t) = (i + 1, s.t);
+        for j in 0..s.q.len() {
+            let b = &bounds[j];
+            if s.q[j] < b.low || s.q[j] > b.high {
+                let lim = &rs.arm.chain.joints[j].limits;
+                return Err(MotionError::PathJointLimit {
+                    at: SampleAt { sample, t },
+                    joint: rs.joint_ref(robot, j),
+                    value: s.q[j],
+                    min: lim.min,
+                    max: lim.max,
+                });
+            }
+            let l = rs.limits[j];
+            for (what, value, bound, limit) in [
+                (Quantity::Speed, s.qd[j].abs(), b.speed, l.velocity),
+                (
+                    Quantity::Acceleration,
+                    s.qdd[j].abs(),
+                    b.acceleration,
+                    l.acceleration,
+                ),
+            ] {
+                if value > bound {
+                    return Err(MotionError::PathJointRate {
+                        at: SampleAt { sample, t },
+                        joint: rs.joint_ref(robot, j),
+                        what,
+                        value,
+                        limit,
+                    });
+                }
+            }
+        }
+        let tau = rs
+            .arm
+            .chain
+            .inverse_dynamics(&s.q, &s.qd, &s.qdd, gravity, ws);
+        for (j, (joint, &effort)) in rs.arm.chain.joints.iter().zip(tau.iter()).enumerate() {
+            if let Some(limit) = joint.limits.effort {
+                if effort.abs() > limit {
+                    return Err(MotionError::PathJointRate {
+                        at: SampleAt { sample, t },
+                        joint: rs.joint_ref(robot, j),
+                        what: Quantity::Torque,
+                        value: effort.abs(),
+                        limit,
+                    });
+                }
+            }
+        }
+        Ok(tau)
+    }
 }
+
+/// One joint's bounds on a path sample (see `Executive::sample_bounds`).
+#[derive(Clone, Copy, Debug, Default)]
+struct JointBounds {
+    /// [rad | mm]
+    low: Real,
+    high: Real,
+    /// [rad/s | mm/s]
+    speed: Real,
+    /// [rad/s² | mm/s²]
+    acceleration: Real,
+}
+

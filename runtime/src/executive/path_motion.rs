@@ -229,8 +229,18 @@ impl Law {
     /// own samples at their times, linear in between (the servo's
     /// interpolation of trajectory generation's set points).
     pub(super) fn sample_into(&self, t: Real, out: &mut [State]) {
+        self.sample_into_at(t, out);
+    }
+
+    /// [`Law::sample_into`], and which of a path's samples it gave exactly
+    /// (`t` one of its samples' own times: what planning kept of it, its
+    /// `cached`, is what playing it computes).
+    pub(super) fn sample_into_at(&self, t: Real, out: &mut [State]) -> Option<usize> {
         match self {
-            Law::Profile(p) => p.sample_into(t, out),
+            Law::Profile(p) => {
+                p.sample_into(t, out);
+                None
+            }
             Law::Path {
                 path,
                 from,
@@ -249,7 +259,7 @@ impl Law {
                             };
                         }
                     }
-                    return;
+                    return None;
                 };
                 if (b.t - t).abs() <= eps {
                     for (j, o) in out.iter_mut().enumerate() {
@@ -259,11 +269,11 @@ impl Law {
                             acc: b.qdd[j],
                         };
                     }
-                    return;
+                    return Some(i);
                 }
                 let (ta, qa, va) = match i.checked_sub(1).map(|k| &s[k]) {
-                    Some(a) => (a.t, a.q, a.qd),
-                    None => (0.0, *from, *from_qd),
+                    Some(a) => (a.t, &a.q, &a.qd),
+                    None => (0.0, from, from_qd),
                 };
                 let u = ((t - ta) / (b.t - ta)).clamp(0.0, 1.0);
                 for (j, o) in out.iter_mut().enumerate() {
@@ -273,21 +283,17 @@ impl Law {
                         acc: b.qdd[j],
                     };
                 }
+                None
             }
         }
     }
 
-    /// What planning kept of the path sample played at `t` [s] from the
-    /// law's start, when `t` is one of its samples' own times (there
-    /// [`Law::sample_into`] gives that sample exactly).
-    pub(super) fn cached_at(&self, t: Real) -> Option<super::joint_path::SampleCache> {
-        let Law::Path { path, .. } = self else {
-            return None;
-        };
-        let s = &path.samples;
-        let eps = 1e-9 * path.period;
-        let b = s.get(s.partition_point(|x| x.t < t - eps))?;
-        ((b.t - t).abs() <= eps).then_some(b.cached?)
+    /// A path law's joint path (a handle: it outlives a borrow of the law).
+    pub(super) fn joint_path(&self) -> Option<std::rc::Rc<JointPath>> {
+        match self {
+            Law::Path { path, .. } => Some(path.clone()),
+            Law::Profile(_) => None,
+        }
     }
 
     /// The joints at its end.

@@ -58,22 +58,29 @@ impl Executive {
     }
 
     /// One activation of robot `robot`'s motion task at its clock.
+    // The motion stays in its task while the sample is made (it is ~1 kB:
+    // taking it out and putting it back were two copies a sample); only a
+    // pending request, which replaces the law, takes it out.
     pub(super) fn sample(&mut self, robot: usize) -> Result<(), MotionError> {
         let n = self.robots[robot].q.len();
         let Some(t) = self.robots[robot].task.clock else {
             return Ok(());
         };
-        let Some(mut m) = self.robots[robot].task.motion.take() else {
+        if self.robots[robot].task.motion.is_none() {
             self.robots[robot].task.clock = None;
             return Ok(());
-        };
+        }
         // a request that came since the last sample takes effect from it:
         // the set points after it follow the new law
         if let Some(p) = self.robots[robot].task.pending.take() {
+            let Some(mut m) = self.robots[robot].task.motion.take() else {
+                unreachable!("checked above");
+            };
             let since = m.t_prev;
             let asked_at = p.line();
-            if let Err(e) = self.take_request(robot, &mut m, p, since) {
-                self.robots[robot].task.motion = Some(m);
+            let taken = self.take_request(robot, &mut m, p, since);
+            self.robots[robot].task.motion = Some(m);
+            if let Err(e) = taken {
                 // the statement that asked for the change is the one to blame
                 return Err(MotionError::InMotion {
                     line: asked_at,
@@ -81,40 +88,53 @@ impl Executive {
                 });
             }
         }
-        if !self.robots[robot].axes.is_empty() {
-            self.servo_ticks(robot, &m.plan, m.t_prev - m.origin, t - m.origin);
+        let (servo_period, anticipate) = (self.config.servo_period, self.config.anticipation);
+        let rs = &mut self.robots[robot];
+        let Some(m) = rs.task.motion.as_ref() else {
+            unreachable!("checked above");
+        };
+        if !rs.axes.is_empty() {
+            servo_ticks(
+                &m.plan,
+                &mut rs.axes,
+                &mut rs.max_tracking_error,
+                (m.t_prev - m.origin, t - m.origin),
+                (servo_period, anticipate),
+            );
         }
         let duration = m.plan.duration();
         let end = m.origin + duration;
         let finished = t >= end;
         let tp = if finished { duration } else { t - m.origin };
         let mut states = [State::default(); MAX_JOINTS];
-        m.plan.sample_into(tp, &mut states[..n]);
         // a checked path sample played at its own time: its pose and
-        // torques as planning computed them
-        let cached = m.plan.cached_at(tp);
-        if let Err(e) = self.check_sample(robot, &states[..n], cached.and_then(|c| c.tau)) {
-            self.robots[robot].task.motion = Some(m);
-            return Err(e);
-        }
+        // torques as planning computed them (borrowed through the path's
+        // own handle, which the task's `&mut self` calls leave alone)
+        let exact = m.plan.sample_into_at(tp, &mut states[..n]);
+        let path = exact.and_then(|_| m.plan.joint_path());
+        let cached = match (exact, &path) {
+            (Some(i), Some(p)) => p.samples[i].cached.as_ref(),
+            _ => None,
+        };
+        let (t_prev, line, record) = (m.t_prev, m.line, m.record);
+        self.check_sample(robot, &states[..n], cached.and_then(|c| c.tau))?;
         let mut q_new = [0.0; MAX_JOINTS];
         for (q, s) in q_new.iter_mut().zip(&states[..n]) {
             *q = s.pos;
         }
-        let bodies = cached.as_ref().map(|c| &c.bodies);
-        if let Err((e, at)) =
-            self.collide(robot, &q_new[..n], bodies, (m.t_prev, t), m.line, m.record)
-        {
+        let bodies = cached.map(|c| &c.bodies);
+        if let Err((e, at)) = self.collide(robot, &q_new[..n], bodies, (t_prev, t), line, record) {
             // the robot stops where the contact begins
-            m.t_prev = at;
-            self.robots[robot].task.motion = Some(m);
+            if let Some(m) = self.robots[robot].task.motion.as_mut() {
+                m.t_prev = at;
+            }
             return Err(e);
         }
         let rs = &mut self.robots[robot];
         let mut sample = AxisSample {
             position: rs.q,
             velocity: rs.q,
-            period: t - m.t_prev,
+            period: t - t_prev,
         };
         for (j, s) in states[..n].iter().enumerate() {
             rs.q[j] = s.pos;
@@ -123,7 +143,6 @@ impl Executive {
         }
         if let Some(c) = self.controllers.get_mut(robot) {
             if let Err(e) = c.send_axes(&sample) {
-                self.robots[robot].task.motion = Some(m);
                 return Err(motion_err(
                     "DEPLACER",
                     format!(
@@ -138,11 +157,15 @@ impl Executive {
             Some(c) => c.pose,
             None => rs.arm.robot_in_station(&rs.q),
         };
+        let Some(m) = rs.task.motion.as_mut() else {
+            unreachable!("checked above");
+        };
         rs.path_mm += (pose.translation.vector - m.prev_pose.translation.vector).norm();
         m.prev_pose = pose;
         m.t_prev = t;
         m.k += 1;
-        if let Some(rec) = self.motions.get_mut(m.record) {
+        let (segment, grid0, k, period) = (m.segment, m.grid0, m.k, m.period);
+        if let Some(rec) = self.motions.get_mut(record) {
             rec.end_s = t;
         }
         if self.record_trace || self.trace_sink.is_some() {
@@ -150,8 +173,8 @@ impl Executive {
             let row = TraceRow {
                 t,
                 robot: robot as u32 + 1,
-                line: m.line,
-                segment: m.segment,
+                line,
+                segment,
                 q: match rs.axes.is_empty() {
                     true => states[..n].iter().map(|s| s.pos).collect(),
                     false => rs.axes.iter().map(|a| a.pos).collect(),
@@ -174,37 +197,42 @@ impl Executive {
         let rs = &mut self.robots[robot];
         if finished {
             // the law's end is exact: no drift from sampling
-            m.plan.end_into(&mut rs.q);
+            if let Some(m) = rs.task.motion.take() {
+                m.plan.end_into(&mut rs.q);
+            }
             rs.task.clock = None;
             rs.task.pending = None;
         } else {
-            rs.task.clock = Some(next_tick(m.grid0, m.k, m.period, end));
-            rs.task.motion = Some(m);
+            rs.task.clock = Some(next_tick(grid0, k, period, end));
         }
         Ok(())
     }
+}
 
-    /// The second-order servo between two trajectory samples: one step per
-    /// servo period on the set points of the profile (which trajectory
-    /// generation would interpolate between its samples); `from` and `to`
-    /// are plan-local times [s].
-    pub(super) fn servo_ticks(&mut self, robot: usize, profile: &Law, from: Real, to: Real) {
-        let dt = self.config.servo_period;
-        let anticipate = self.config.anticipation;
-        let rs = &mut self.robots[robot];
-        let n = rs.axes.len();
-        let mut set = [State::default(); MAX_JOINTS];
-        let ticks = ((to - from) / dt).round().max(1.0) as u64;
-        let step = (to - from) / ticks as Real;
-        profile.sample_into(from, &mut set[..n]);
-        for k in 1..=ticks {
-            for (a, s) in rs.axes.iter_mut().zip(&set[..n]) {
-                a.step(s, step, anticipate);
-            }
-            profile.sample_into(from + k as Real * step, &mut set[..n]);
-            for (a, s) in rs.axes.iter().zip(&set[..n]) {
-                rs.max_tracking_error = rs.max_tracking_error.max((s.pos - a.pos).abs());
-            }
+/// The second-order servo between two trajectory samples: one step per
+/// servo period (`dt` [s], `anticipate`: the set points' accelerations fed
+/// forward) on the set points of the profile (which trajectory generation
+/// would interpolate between its samples); `from` and `to` are plan-local
+/// times [s]; `worst` is the largest tracking error so far.
+fn servo_ticks(
+    profile: &Law,
+    axes: &mut [SecondOrderAxis],
+    worst: &mut Real,
+    (from, to): (Real, Real),
+    (dt, anticipate): (Real, bool),
+) {
+    let n = axes.len();
+    let mut set = [State::default(); MAX_JOINTS];
+    let ticks = ((to - from) / dt).round().max(1.0) as u64;
+    let step = (to - from) / ticks as Real;
+    profile.sample_into(from, &mut set[..n]);
+    for k in 1..=ticks {
+        for (a, s) in axes.iter_mut().zip(&set[..n]) {
+            a.step(s, step, anticipate);
+        }
+        profile.sample_into(from + k as Real * step, &mut set[..n]);
+        for (a, s) in axes.iter().zip(&set[..n]) {
+            *worst = worst.max((s.pos - a.pos).abs());
         }
     }
 }

@@ -187,9 +187,13 @@ impl AxisLevel for IdealAxes {
             return Err(AxisError::BadPeriod { period: s.period });
         }
         let tol = self.tolerance;
+        // every slice cut to the axes once: no bound check per axis
+        let l = &self.limits;
+        let (min, max, speed) = (&l.min[..n], &l.max[..n], &l.speed[..n]);
+        let (position, velocity) = (&s.position[..n], &s.velocity[..n]);
         for i in 0..n {
-            let (lo, hi) = (self.limits.min[i], self.limits.max[i]);
-            let v = s.position[i];
+            let (lo, hi) = (min[i], max[i]);
+            let v = position[i];
             if v < lo - tol || v > hi + tol || !v.is_finite() {
                 return Err(AxisError::OutOfLimit {
                     axis: i,
@@ -198,12 +202,12 @@ impl AxisLevel for IdealAxes {
                     max: hi,
                 });
             }
-            let limit = self.limits.speed[i] * (1.0 + tol);
-            if s.velocity[i].abs() > limit {
+            let limit = speed[i] * (1.0 + tol);
+            if velocity[i].abs() > limit {
                 return Err(AxisError::OverSpeed {
                     axis: i,
-                    speed: s.velocity[i],
-                    limit: self.limits.speed[i],
+                    speed: velocity[i],
+                    limit: speed[i],
                 });
             }
         }

@@ -7,7 +7,7 @@
 
 use super::free_move::watch_period;
 use super::immediate::NewPath;
-use super::joint_path::JointPath;
+use super::joint_path::{JointPath, PathSample};
 use super::*;
 
 /// Which path module plans a DEPLACER.
@@ -229,13 +229,15 @@ impl Law {
     /// own samples at their times, linear in between (the servo's
     /// interpolation of trajectory generation's set points).
     pub(super) fn sample_into(&self, t: Real, out: &mut [State]) {
-        self.sample_into_at(t, out);
+        self.sample_into_at(t, out, usize::MAX);
     }
 
     /// [`Law::sample_into`], and which of a path's samples it gave exactly
     /// (`t` one of its samples' own times: what planning kept of it, its
-    /// `cached`, is what playing it computes).
-    pub(super) fn sample_into_at(&self, t: Real, out: &mut [State]) -> Option<usize> {
+    /// `cached`, is what playing it computes). `hint`: the index of the
+    /// sample `t` most likely falls on (the motion task's count of samples
+    /// played), tried before the binary search.
+    pub(super) fn sample_into_at(&self, t: Real, out: &mut [State], hint: usize) -> Option<usize> {
         match self {
             Law::Profile(p) => {
                 p.sample_into(t, out);
@@ -248,7 +250,17 @@ impl Law {
             } => {
                 let s = &path.samples;
                 let eps = 1e-9 * path.period;
-                let i = s.partition_point(|x| x.t < t - eps);
+                let before = |x: &PathSample| x.t < t - eps;
+                // the samples' times increase: `hint` is the partition
+                // point exactly when the sample before it is before `t` and
+                // it is not
+                let hinted = hint < s.len()
+                    && !before(&s[hint])
+                    && (hint == 0 || before(&s[hint - 1]));
+                let i = match hinted {
+                    true => hint,
+                    false => s.partition_point(before),
+                };
                 let Some(b) = s.get(i) else {
                     if let Some(last) = s.last() {
                         for (j, o) in out.iter_mut().enumerate() {
@@ -262,11 +274,12 @@ impl Law {
                     return None;
                 };
                 if (b.t - t).abs() <= eps {
+                    let (q, qd, qdd) = (&b.q[..out.len()], &b.qd[..out.len()], &b.qdd[..out.len()]);
                     for (j, o) in out.iter_mut().enumerate() {
                         *o = State {
-                            pos: b.q[j],
-                            vel: b.qd[j],
-                            acc: b.qdd[j],
+                            pos: q[j],
+                            vel: qd[j],
+                            acc: qdd[j],
                         };
                     }
                     return Some(i);

@@ -110,7 +110,7 @@ impl Executive {
         // a checked path sample played at its own time: its pose and
         // torques as planning computed them (borrowed through the path's
         // own handle, which the task's `&mut self` calls leave alone)
-        let exact = m.plan.sample_into_at(tp, &mut states[..n]);
+        let exact = m.plan.sample_into_at(tp, &mut states[..n], m.k as usize);
         let path = exact.and_then(|_| m.plan.joint_path());
         let cached = match (exact, &path) {
             (Some(i), Some(p)) => p.samples[i].cached.as_ref(),
@@ -131,15 +131,16 @@ impl Executive {
             return Err(e);
         }
         let rs = &mut self.robots[robot];
+        for (q, s) in rs.q.iter_mut().zip(&states[..n]) {
+            *q = s.pos;
+        }
         let mut sample = AxisSample {
             position: rs.q,
             velocity: rs.q,
             period: t - t_prev,
         };
-        for (j, s) in states[..n].iter().enumerate() {
-            rs.q[j] = s.pos;
-            sample.position[j] = s.pos;
-            sample.velocity[j] = s.vel;
+        for (v, s) in sample.velocity.iter_mut().zip(&states[..n]) {
+            *v = s.vel;
         }
         if let Some(c) = self.controllers.get_mut(robot) {
             if let Err(e) = c.send_axes(&sample) {

@@ -329,7 +329,8 @@ impl Executive {
             ("rotation speed", limits.rot_speed, "rad/s"),
             ("rotation acceleration", limits.rot_acceleration, "rad/s²"),
         ];
-        let caps = cartesian_slack.map(|slack| cartesian.map(|(_, limit, _)| limit * (1.0 + slack)));
+        let caps =
+            cartesian_slack.map(|slack| cartesian.map(|(_, limit, _)| limit * (1.0 + slack)));
         let mut widest = [0.0; MAX_JOINTS];
         for (w, l) in widest.iter_mut().zip(&rs.limits) {
             *w = 1.5 * l.velocity;
@@ -376,15 +377,20 @@ impl Executive {
             )?;
             let dt = t - prev_t;
             let mut qdd = qd;
-            for j in 0..q.len() {
-                qdd[j] = if dt > 0.0 {
-                    (qd[j] - prev_qd[j]) / dt
+            // every slice cut to the joints once: no bound check per joint
+            let n = q.len();
+            let (now, speeds, before, speeds_before) =
+                (&q[..n], &qd[..n], &prev_q[..n], &prev_qd[..n]);
+            let (rates, widest) = (&mut qdd[..n], &widest[..n]);
+            for j in 0..n {
+                rates[j] = if dt > 0.0 {
+                    (speeds[j] - speeds_before[j]) / dt
                 } else {
                     0.0
                 };
                 // a step no speed within the limits makes: the arm changed
                 // branch (a singularity on the way)
-                let step = (q[j] - prev_q[j]).abs();
+                let step = (now[j] - before[j]).abs();
                 let most = widest[j] * dt + 1e-9;
                 if step > most {
                     return Err(MotionError::LeavesWorkspace {
@@ -661,37 +667,38 @@ impl Executive {
         let robot = path.robot as u32 + 1;
         let s = &path.samples[i];
         let (sample, t) = (i + 1, s.t);
-        for j in 0..s.q.len() {
+        // every slice cut to the joints once: no bound check per joint
+        let n = s.q.len();
+        let (q, qd, qdd) = (&s.q[..n], &s.qd[..n], &s.qdd[..n]);
+        let (bounds, rates) = (&bounds[..n], &rs.limits[..n]);
+        for j in 0..n {
             let b = &bounds[j];
-            if s.q[j] < b.low || s.q[j] > b.high {
+            if q[j] < b.low || q[j] > b.high {
                 let lim = &rs.arm.chain.joints[j].limits;
                 return Err(MotionError::PathJointLimit {
                     at: SampleAt { sample, t },
                     joint: rs.joint_ref(robot, j),
-                    value: s.q[j],
+                    value: q[j],
                     min: lim.min,
                     max: lim.max,
                 });
             }
-            let l = rs.limits[j];
-            for (what, value, bound, limit) in [
-                (Quantity::Speed, s.qd[j].abs(), b.speed, l.velocity),
-                (
-                    Quantity::Acceleration,
-                    s.qdd[j].abs(),
-                    b.acceleration,
-                    l.acceleration,
-                ),
-            ] {
-                if value > bound {
-                    return Err(MotionError::PathJointRate {
-                        at: SampleAt { sample, t },
-                        joint: rs.joint_ref(robot, j),
-                        what,
-                        value,
-                        limit,
-                    });
-                }
+            let (speed, acceleration) = (qd[j].abs(), qdd[j].abs());
+            let over = if speed > b.speed {
+                Some((Quantity::Speed, speed, rates[j].velocity))
+            } else if acceleration > b.acceleration {
+                Some((Quantity::Acceleration, acceleration, rates[j].acceleration))
+            } else {
+                None
+            };
+            if let Some((what, value, limit)) = over {
+                return Err(MotionError::PathJointRate {
+                    at: SampleAt { sample, t },
+                    joint: rs.joint_ref(robot, j),
+                    what,
+                    value,
+                    limit,
+                });
             }
         }
         let tau = rs
@@ -726,4 +733,3 @@ struct JointBounds {
     /// [rad/s² | mm/s²]
     acceleration: Real,
 }
-

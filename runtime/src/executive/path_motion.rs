@@ -254,9 +254,8 @@ impl Law {
                 // the samples' times increase: `hint` is the partition
                 // point exactly when the sample before it is before `t` and
                 // it is not
-                let hinted = hint < s.len()
-                    && !before(&s[hint])
-                    && (hint == 0 || before(&s[hint - 1]));
+                let hinted =
+                    hint < s.len() && !before(&s[hint]) && (hint == 0 || before(&s[hint - 1]));
                 let i = match hinted {
                     true => hint,
                     false => s.partition_point(before),

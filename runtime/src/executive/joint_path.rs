@@ -527,8 +527,8 @@ impl Executive {
         let v_cp = p.v + p.w.cross(&lever);
         let qd = match (rest, &square) {
             (true, _) => rs.arm.chain.zero(),
-            (false, Some(lu)) => rs.arm.joint_velocity_lu(lu, &jac, &v_cp, &p.w),
-            (false, None) => rs.arm.joint_velocity_from(&jac, &v_cp, &p.w),
+            (false, Some(lu)) => rs.arm.joint_velocity_lu(lu, jac, &v_cp, &p.w),
+            (false, None) => rs.arm.joint_velocity_from(jac, &v_cp, &p.w),
         };
         Ok((q, qd))
     }

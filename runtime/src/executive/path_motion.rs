@@ -7,7 +7,7 @@
 
 use super::free_move::watch_period;
 use super::immediate::NewPath;
-use super::joint_path::JointPath;
+use super::joint_path::{JointPath, PathSample};
 use super::*;
 
 /// Which path module plans a DEPLACER.
@@ -229,8 +229,20 @@ impl Law {
     /// own samples at their times, linear in between (the servo's
     /// interpolation of trajectory generation's set points).
     pub(super) fn sample_into(&self, t: Real, out: &mut [State]) {
+        self.sample_into_at(t, out, usize::MAX);
+    }
+
+    /// [`Law::sample_into`], and which of a path's samples it gave exactly
+    /// (`t` one of its samples' own times: what planning kept of it, its
+    /// `cached`, is what playing it computes). `hint`: the index of the
+    /// sample `t` most likely falls on (the motion task's count of samples
+    /// played), tried before the binary search.
+    pub(super) fn sample_into_at(&self, t: Real, out: &mut [State], hint: usize) -> Option<usize> {
         match self {
-            Law::Profile(p) => p.sample_into(t, out),
+            Law::Profile(p) => {
+                p.sample_into(t, out);
+                None
+            }
             Law::Path {
                 path,
                 from,
@@ -238,7 +250,16 @@ impl Law {
             } => {
                 let s = &path.samples;
                 let eps = 1e-9 * path.period;
-                let i = s.partition_point(|x| x.t < t - eps);
+                let before = |x: &PathSample| x.t < t - eps;
+                // the samples' times increase: `hint` is the partition
+                // point exactly when the sample before it is before `t` and
+                // it is not
+                let hinted =
+                    hint < s.len() && !before(&s[hint]) && (hint == 0 || before(&s[hint - 1]));
+                let i = match hinted {
+                    true => hint,
+                    false => s.partition_point(before),
+                };
                 let Some(b) = s.get(i) else {
                     if let Some(last) = s.last() {
                         for (j, o) in out.iter_mut().enumerate() {
@@ -249,21 +270,22 @@ impl Law {
                             };
                         }
                     }
-                    return;
+                    return None;
                 };
                 if (b.t - t).abs() <= eps {
+                    let (q, qd, qdd) = (&b.q[..out.len()], &b.qd[..out.len()], &b.qdd[..out.len()]);
                     for (j, o) in out.iter_mut().enumerate() {
                         *o = State {
-                            pos: b.q[j],
-                            vel: b.qd[j],
-                            acc: b.qdd[j],
+                            pos: q[j],
+                            vel: qd[j],
+                            acc: qdd[j],
                         };
                     }
-                    return;
+                    return Some(i);
                 }
                 let (ta, qa, va) = match i.checked_sub(1).map(|k| &s[k]) {
-                    Some(a) => (a.t, a.q, a.qd),
-                    None => (0.0, *from, *from_qd),
+                    Some(a) => (a.t, &a.q, &a.qd),
+                    None => (0.0, from, from_qd),
                 };
                 let u = ((t - ta) / (b.t - ta)).clamp(0.0, 1.0);
                 for (j, o) in out.iter_mut().enumerate() {
@@ -273,21 +295,17 @@ impl Law {
                         acc: b.qdd[j],
                     };
                 }
+                None
             }
         }
     }
 
-    /// What planning kept of the path sample played at `t` [s] from the
-    /// law's start, when `t` is one of its samples' own times (there
-    /// [`Law::sample_into`] gives that sample exactly).
-    pub(super) fn cached_at(&self, t: Real) -> Option<super::joint_path::SampleCache> {
-        let Law::Path { path, .. } = self else {
-            return None;
-        };
-        let s = &path.samples;
-        let eps = 1e-9 * path.period;
-        let b = s.get(s.partition_point(|x| x.t < t - eps))?;
-        ((b.t - t).abs() <= eps).then_some(b.cached?)
+    /// A path law's joint path (a handle: it outlives a borrow of the law).
+    pub(super) fn joint_path(&self) -> Option<std::rc::Rc<JointPath>> {
+        match self {
+            Law::Path { path, .. } => Some(path.clone()),
+            Law::Profile(_) => None,
+        }
     }
 
     /// The joints at its end.

@@ -18,7 +18,7 @@ pub use chain::{Body, Chain, ChainError, Inertial, Joint, JointKind, JointLimits
 pub use chain::{Geometry, Shape, MAX_JOINTS};
 pub use dynamics::{DynamicsError, DynamicsWorkspace};
 pub use ik::{Configuration, IkConfig, IkError, IkSolver};
-pub use kinematics::Jacobian;
+pub use kinematics::{Jacobian, Lu6};
 pub use mesh::{load_obj_groups, MeshError, ObjGroup, TriMesh};
 pub use racord::{AxisLevel, AxisSample, CartesianLevel, CartesianLimits, CartesianSample};
 pub use urdf::{load_urdf, parse_urdf, GeometryLoading, LoadedChain, UrdfError, UrdfOptions};

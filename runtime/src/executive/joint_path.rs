@@ -320,6 +320,10 @@ impl Executive {
         let rid = robot as u32 + 1;
         let limits = self.path_settings(robot)?.cartesian;
         let wanted = rs.arm.ik.configuration_of(&rs.arm.chain, from);
+        // the RNEA of each sample here, from the IK's own joint transforms
+        // (the same torques as the path check's, without the trigonometry)
+        let gravity = rs.arm.gravity_in_base();
+        let mut ws = DynamicsWorkspace::default();
         let mut prev_q = *from;
         let mut prev_qd = *from_qd;
         let mut prev_t = 0.0;
@@ -352,7 +356,7 @@ impl Executive {
                 }
             }
             let rest = i + 1 == last && p.v.norm() == 0.0 && p.w.norm() == 0.0;
-            let (q, qd, (pose, bodies)) =
+            let (q, qd, (pose, bodies), joints) =
                 self.solve_point_posed(frame, p, &prev_q, wanted, (sample, t), rest)?;
             let dt = t - prev_t;
             let mut qdd = qd;
@@ -375,16 +379,19 @@ impl Executive {
                     });
                 }
             }
+            let tau = Some(rs.arm.chain.inverse_dynamics_of(
+                &joints[..q.len()],
+                &qd,
+                &qdd,
+                &gravity,
+                &mut ws,
+            ));
             samples.push(PathSample {
                 t,
                 q,
                 qd,
                 qdd,
-                cached: Some(SampleCache {
-                    pose,
-                    bodies,
-                    tau: None,
-                }),
+                cached: Some(SampleCache { pose, bodies, tau }),
             });
             (prev_q, prev_qd, prev_t) = (q, qd, t);
         }
@@ -415,7 +422,7 @@ impl Executive {
         at: (usize, Real),
         rest: bool,
     ) -> Result<(JointVec, JointVec), MotionError> {
-        let (q, qd, _) = self.solve_point_posed(frame, p, prev_q, wanted, at, rest)?;
+        let (q, qd, _, _) = self.solve_point_posed(frame, p, prev_q, wanted, at, rest)?;
         Ok((q, qd))
     }
 
@@ -423,7 +430,10 @@ impl Executive {
     /// chain's body frames at the joints found (from the IK's own FK pass:
     /// one pass over the joints gives the pose that checks the answer, the
     /// Jacobian of the singularity measure and of the joint speeds, the
-    /// sample's pose and the bodies the collision world places).
+    /// sample's pose and the bodies the collision world places), and each
+    /// body's frame in its parent's at the joints found (for the sample's
+    /// RNEA).
+    #[allow(clippy::type_complexity)]
     pub(super) fn solve_point_posed(
         &self,
         frame: &MovedFrame,
@@ -432,7 +442,7 @@ impl Executive {
         wanted: Option<crate::robot::ik::Configuration>,
         (sample, t): (usize, Real),
         rest: bool,
-    ) -> Result<(JointVec, JointVec, (Iso3, Bodies)), MotionError> {
+    ) -> Result<(JointVec, JointVec, (Iso3, Bodies), [Iso3; MAX_JOINTS]), MotionError> {
         let robot = frame.robot;
         let rs = &self.robots[robot];
         let rid = robot as u32 + 1;
@@ -440,10 +450,17 @@ impl Executive {
         let robot_pose = p.pose * frame.robot_in_frame;
         let cp = rs.arm.cp_for_robot(&robot_pose);
         let target = base_inv * cp;
-        let tracked = rs
-            .arm
+        let mut tracked = crate::robot::ik::Tracked::default();
+        rs.arm
             .ik
-            .solve_tracking(&rs.arm.chain, &target, prev_q, wanted, &self.ik)
+            .solve_tracking_into(
+                &rs.arm.chain,
+                &target,
+                prev_q,
+                wanted,
+                &self.ik,
+                &mut tracked,
+            )
             .map_err(|e| self.ik_failure(robot, &target, prev_q, wanted, e, (sample, t)))?;
         let mut q = tracked.q;
         // The IK keeps revolute joints within their limits by whole
@@ -471,27 +488,26 @@ impl Executive {
         }
         // the IK's FK pass is at its own answer: a joint turned back by
         // whole turns moves it by rounding, so that one is computed again
-        let (bodies, flange, jac, square) = if q == tracked.q {
-            (
-                tracked.bodies,
-                tracked.flange_in_base,
-                tracked.jacobian,
-                tracked.square,
-            )
-        } else {
-            let (bodies, flange, jac) = rs.arm.chain.bodies_flange_and_jacobian(&q);
-            (bodies, flange, jac, None)
-        };
-        let pose = rs.arm.base_in_station * flange * rs.arm.tool_in_flange;
+        if q != tracked.q {
+            (tracked.flange_in_base, tracked.jacobian) =
+                rs.arm.chain.bodies_joints_flange_and_jacobian(
+                    &q,
+                    &mut tracked.bodies,
+                    &mut tracked.joints_in_parent,
+                );
+            tracked.square = None;
+        }
+        let (jac, square) = (&tracked.jacobian, &tracked.square);
+        let pose = rs.arm.base_in_station * tracked.flange_in_base * rs.arm.tool_in_flange;
         // CP moves with the frame: v_cp = v + ω × (cp − origin)
         let lever = cp.translation.vector - p.pose.translation.vector;
         let v_cp = p.v + p.w.cross(&lever);
         let qd = match (rest, &square) {
             (true, _) => rs.arm.chain.zero(),
-            (false, Some(lu)) => rs.arm.joint_velocity_lu(lu, &jac, &v_cp, &p.w),
-            (false, None) => rs.arm.joint_velocity_from(&jac, &v_cp, &p.w),
+            (false, Some(lu)) => rs.arm.joint_velocity_lu(lu, jac, &v_cp, &p.w),
+            (false, None) => rs.arm.joint_velocity_from(jac, &v_cp, &p.w),
         };
-        Ok((q, qd, (pose, bodies)))
+        Ok((q, qd, (pose, tracked.bodies), tracked.joints_in_parent))
     }
 
     /// Why the inverse changer n°2 found no joints at a sample: a joint
@@ -561,14 +577,20 @@ impl Executive {
     /// Joint position, speed, acceleration and torque limits on every
     /// sample, before the robot moves.
     pub(super) fn check_joint_path(&self, path: &JointPath) -> Result<(), MotionError> {
-        self.check_samples(path, |_, _| {})
+        self.check_samples(path, |_| None, |_, _| {})
     }
 
     /// [`check_joint_path`](Self::check_joint_path), keeping each sample's
-    /// torques in the sample's cache (where it has one) for the motion task.
+    /// torques in the sample's cache (where it has one) for the motion task;
+    /// torques already in the cache (the planning's own RNEA of the same
+    /// q, q̇, q̈: `joints_track`) are checked as they are.
     pub(super) fn check_joint_path_keeping(&self, path: &mut JointPath) -> Result<(), MotionError> {
         let mut taus = Vec::with_capacity(path.samples.len());
-        self.check_samples(path, |_, tau| taus.push(*tau))?;
+        self.check_samples(
+            path,
+            |s| s.cached.and_then(|c| c.tau),
+            |_, tau| taus.push(*tau),
+        )?;
         for (s, tau) in path.samples.iter_mut().zip(taus) {
             if let Some(c) = &mut s.cached {
                 c.tau = Some(tau);
@@ -580,6 +602,7 @@ impl Executive {
     fn check_samples(
         &self,
         path: &JointPath,
+        known: impl Fn(&PathSample) -> Option<JointVec>,
         mut keep: impl FnMut(usize, &JointVec),
     ) -> Result<(), MotionError> {
         let rs = &self.robots[path.robot];
@@ -616,10 +639,11 @@ impl Executive {
                     }
                 }
             }
-            let tau = rs
-                .arm
-                .chain
-                .inverse_dynamics(&s.q, &s.qd, &s.qdd, &gravity, &mut ws);
+            let tau = known(s).unwrap_or_else(|| {
+                rs.arm
+                    .chain
+                    .inverse_dynamics(&s.q, &s.qd, &s.qdd, &gravity, &mut ws)
+            });
             keep(i, &tau);
             for (j, (joint, &effort)) in rs.arm.chain.joints.iter().zip(tau.iter()).enumerate() {
                 if let Some(limit) = joint.limits.effort {

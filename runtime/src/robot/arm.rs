@@ -10,7 +10,7 @@ use nalgebra as na;
 use super::chain::{Chain, JointVec, MAX_JOINTS};
 use super::dynamics::{DynamicsError, DynamicsWorkspace, STANDARD_GRAVITY};
 use super::ik::{IkConfig, IkError, IkSolver};
-use super::kinematics::Jacobian;
+use super::kinematics::{Jacobian, Lu6};
 use crate::math::{Iso3, Real, Vec3};
 
 /// A chain with its placement and tool.
@@ -95,13 +95,7 @@ impl Arm {
     /// [`Arm::joint_velocity`] of a six-axis arm from the LU of its square
     /// Jacobian at q (the IK's check computed it); the Jacobian itself
     /// where the LU has no inverse.
-    pub fn joint_velocity_lu(
-        &self,
-        lu: &na::LU<Real, na::U6, na::U6>,
-        jac: &Jacobian,
-        v: &Vec3,
-        w: &Vec3,
-    ) -> JointVec {
+    pub fn joint_velocity_lu(&self, lu: &Lu6, jac: &Jacobian, v: &Vec3, w: &Vec3) -> JointVec {
         let r = self.base_in_station.rotation.inverse();
         let (vb, wb) = (r * v, r * w);
         let twist = na::Vector6::new(vb.x, vb.y, vb.z, wb.x, wb.y, wb.z);
@@ -127,7 +121,7 @@ impl Arm {
         // is invertible, which the callers along a path have checked)
         if chain.dof() == 6 {
             let square: na::Matrix6<Real> = jac.fixed_view::<6, 6>(0, 0).into_owned();
-            if let Some(x) = square.lu().solve(&twist) {
+            if let Some(x) = Lu6::new(&square).solve(&twist) {
                 let mut out = chain.zero();
                 out.copy_from_slice(x.as_slice());
                 return out;

@@ -9,7 +9,7 @@
 use thiserror::Error;
 
 use super::chain::{Chain, JointKind, JointVec, MAX_JOINTS};
-use crate::math::{Mat3, Real, Vec3};
+use crate::math::{Iso3, Mat3, Real, Vec3};
 
 /// Standard gravity [mm/s²].
 pub const STANDARD_GRAVITY: Real = 9810.0;
@@ -63,16 +63,60 @@ impl Chain {
         gravity: &Vec3,
         ws: &mut DynamicsWorkspace,
     ) -> JointVec {
-        let n = self.dof();
+        let n = self.dof().min(q.len()).min(qd.len()).min(qdd.len());
+        self.rnea(
+            n,
+            |i| self.joints[i].child_in_parent(q[i]),
+            qd,
+            qdd,
+            gravity,
+            ws,
+        )
+    }
+
+    /// [`Chain::inverse_dynamics`] from each body's frame in its parent
+    /// body's frame at q (`joints_in_parent[i]` =
+    /// `joints[i].child_in_parent(q[i])`, as the FK pass of the same q
+    /// gives them: [`Chain::bodies_joints_flange_and_jacobian`]): bit for
+    /// bit the same torques without the joints' trigonometry again.
+    pub fn inverse_dynamics_of(
+        &self,
+        joints_in_parent: &[Iso3],
+        qd: &[Real],
+        qdd: &[Real],
+        gravity: &Vec3,
+        ws: &mut DynamicsWorkspace,
+    ) -> JointVec {
+        let n = self
+            .dof()
+            .min(joints_in_parent.len())
+            .min(qd.len())
+            .min(qdd.len());
+        self.rnea(n, |i| joints_in_parent[i], qd, qdd, gravity, ws)
+    }
+
+    /// The recursion over the first `n` joints, `x(i)` the body frame `i +
+    /// 1` in body `i`'s.
+    #[inline]
+    fn rnea(
+        &self,
+        n: usize,
+        x: impl Fn(usize) -> Iso3,
+        qd: &[Real],
+        qdd: &[Real],
+        gravity: &Vec3,
+        ws: &mut DynamicsWorkspace,
+    ) -> JointVec {
+        let dof = self.dof();
         let mut tau = self.zero();
         // Forward: speeds and accelerations of each body, in its own frame.
         // The base accelerates upwards by −g, which adds gravity to every body.
         let mut omega = Vec3::zeros();
         let mut alpha = Vec3::zeros();
         let mut acc = -gravity;
-        for i in 0..n.min(q.len()).min(qd.len()).min(qdd.len()) {
+        for i in 0..n {
             let j = &self.joints[i];
-            let x = j.child_in_parent(q[i]);
+            let x = x(i);
             let r = x.rotation.to_rotation_matrix().into_inner();
             let p = x.translation.vector;
             let rt = r.transpose();
@@ -104,10 +148,10 @@ impl Chain {
         // Backward: what each joint transmits to the body after it.
         let mut f_next = Vec3::zeros();
         let mut n_next = Vec3::zeros();
-        for i in (0..n.min(q.len()).min(qd.len()).min(qdd.len())).rev() {
+        for i in (0..n).rev() {
             let c = self.bodies[i + 1].inertial.com;
             // The child's wrench, turned into this body's axes.
-            let (f_child, n_child, p_child) = if i + 1 < n {
+            let (f_child, n_child, p_child) = if i + 1 < dof {
                 (
                     ws.rot[i + 1] * f_next,
                     ws.rot[i + 1] * n_next,

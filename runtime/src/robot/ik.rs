@@ -21,7 +21,7 @@ use nalgebra as na;
 use thiserror::Error;
 
 use super::chain::{Chain, JointKind, JointVec, MAX_JOINTS};
-use super::kinematics::Jacobian;
+use super::kinematics::{Jacobian, Lu6};
 use crate::math::{Iso3, Real, Rot3, Vec3, PI};
 use gantry::Gantry;
 use numeric::{polish, pose_error_of};
@@ -179,11 +179,29 @@ pub struct Tracked {
     pub flange_in_base: Iso3,
     /// every body frame in the base frame at `q`, base first
     pub bodies: [Iso3; MAX_JOINTS + 1],
+    /// each body frame in its parent body's frame at `q`
+    /// (`joints[i].child_in_parent(q[i])`, for the RNEA of the same q)
+    pub joints_in_parent: [Iso3; MAX_JOINTS],
     /// the geometric Jacobian at the flange at `q`
     pub jacobian: Jacobian,
     /// its LU when it is square (six axes), which gave the singularity
     /// check its determinant and solves for the joint speeds
-    pub square: Option<na::LU<Real, na::U6, na::U6>>,
+    pub square: Option<Lu6>,
+}
+
+impl Default for Tracked {
+    /// No joints, identities and zeros: a place for
+    /// [`IkSolver::solve_tracking_into`] to write into.
+    fn default() -> Tracked {
+        Tracked {
+            q: JointVec::from_array([]),
+            flange_in_base: Iso3::identity(),
+            bodies: [Iso3::identity(); MAX_JOINTS + 1],
+            joints_in_parent: [Iso3::identity(); MAX_JOINTS],
+            jacobian: Jacobian::zeros(),
+            square: None,
+        }
+    }
 }
 
 /// The raw closed-form answers, one per configuration (angles not yet
@@ -375,25 +393,38 @@ impl IkSolver {
         wanted: Option<Configuration>,
         config: &IkConfig,
     ) -> Result<Tracked, IkError> {
-        let singular =
-            |jac: &Jacobian| match chain.singularity_below_of(jac, config.singularity_threshold) {
+        let mut out = Tracked::default();
+        self.solve_tracking_into(chain, flange_in_base, current, wanted, config, &mut out)?;
+        Ok(out)
+    }
+
+    /// [`IkSolver::solve_tracking`] into `out` (a path's caller keeps one:
+    /// the answer is 1.8 kB, and moving it cost more than computing parts
+    /// of it). On an error `out` holds no answer.
+    pub fn solve_tracking_into(
+        &self,
+        chain: &Chain,
+        flange_in_base: &Iso3,
+        current: &[Real],
+        wanted: Option<Configuration>,
+        config: &IkConfig,
+        out: &mut Tracked,
+    ) -> Result<(), IkError> {
+        let (Family::Wrist6(wr), Some(c)) = (&self.family, wanted) else {
+            out.q = self.solve_unchecked(chain, flange_in_base, current, wanted, config)?;
+            (out.flange_in_base, out.jacobian) = chain.bodies_joints_flange_and_jacobian(
+                &out.q,
+                &mut out.bodies,
+                &mut out.joints_in_parent,
+            );
+            out.square = None;
+            return match chain.singularity_below_of(&out.jacobian, config.singularity_threshold) {
                 Some(measure) => Err(IkError::Singular {
                     measure,
                     threshold: config.singularity_threshold,
                 }),
                 None => Ok(()),
             };
-        let (Family::Wrist6(wr), Some(c)) = (&self.family, wanted) else {
-            let q = self.solve_unchecked(chain, flange_in_base, current, wanted, config)?;
-            let (bodies, flange, jacobian) = chain.bodies_flange_and_jacobian(&q);
-            singular(&jacobian)?;
-            return Ok(Tracked {
-                q,
-                bodies,
-                flange_in_base: flange,
-                jacobian,
-                square: None,
-            });
         };
         if current.len() != chain.dof() {
             return Err(IkError::WrongJointCount {
@@ -405,23 +436,27 @@ impl IkSolver {
         let raw = self
             .solve_wrist6_one(wr, flange_in_base, &h, c.0)
             .map_err(IkError::from)?;
-        let fitted = fit_to_limits(chain, &raw, current, config)?;
+        out.q = fit_to_limits(chain, &raw, current, config)?;
         // polish's own test, on the pose of the FK-and-Jacobian pass
-        let (bodies, flange, jacobian) = chain.bodies_flange_and_jacobian(&fitted);
-        let (pe, ae, _) = pose_error_of(chain, &flange, flange_in_base);
-        let tracked = if pe <= config.position_tolerance && ae <= config.angle_tolerance {
-            (fitted, bodies, flange, jacobian)
-        } else {
-            let q = polish(chain, flange_in_base, &fitted, config)?;
-            let (bodies, flange, jacobian) = chain.bodies_flange_and_jacobian(&q);
-            (q, bodies, flange, jacobian)
-        };
-        let (q, bodies, flange, jacobian) = tracked;
+        (out.flange_in_base, out.jacobian) = chain.bodies_joints_flange_and_jacobian(
+            &out.q,
+            &mut out.bodies,
+            &mut out.joints_in_parent,
+        );
+        let (pe, ae, _) = pose_error_of(chain, &out.flange_in_base, flange_in_base);
+        if pe > config.position_tolerance || ae > config.angle_tolerance {
+            out.q = polish(chain, flange_in_base, &out.q, config)?;
+            (out.flange_in_base, out.jacobian) = chain.bodies_joints_flange_and_jacobian(
+                &out.q,
+                &mut out.bodies,
+                &mut out.joints_in_parent,
+            );
+        }
         // six revolute axes: one LU of the square Jacobian for the
         // singularity bound here and the joint speeds after
-        let lu = jacobian.fixed_view::<6, 6>(0, 0).into_owned().lu();
+        let lu = Lu6::new(&out.jacobian.fixed_view::<6, 6>(0, 0).into_owned());
         if let Some(measure) = chain.singularity_below_square(
-            &jacobian,
+            &out.jacobian,
             lu.determinant(),
             config.singularity_threshold,
         ) {
@@ -430,13 +465,8 @@ impl IkSolver {
                 threshold: config.singularity_threshold,
             });
         }
-        Ok(Tracked {
-            q,
-            bodies,
-            flange_in_base: flange,
-            jacobian,
-            square: Some(lu),
-        })
+        out.square = Some(lu);
+        Ok(())
     }
 
     /// [`IkSolver::solve_in`] without its singularity check.
@@ -525,6 +555,16 @@ pub fn fit_to_limits(
         let cur = current.get(i).copied().unwrap_or(0.0);
         let (lo, hi) = (j.limits.min - tol, j.limits.max + tol);
         let fitted = match j.kind {
+            // already within the limits and less than half a turn from
+            // `current`: no whole turn to add (k_lo ≤ 0 ≤ k_hi since lo ≤ v
+            // ≤ hi, and |cur − v| / 2π < 0.48 rounds to ±0), so the general
+            // case below gives v + 2π·(±0) = v, the same bits for v ≠ 0
+            // (a zero may change its sign there: it takes that path)
+            JointKind::Revolute | JointKind::Continuous
+                if v != 0.0 && v >= lo && v <= hi && (cur - v).abs() < 3.0 =>
+            {
+                Some(v)
+            }
             JointKind::Prismatic => (v >= lo && v <= hi).then_some(v),
             JointKind::Continuous => Some(v + 2.0 * PI * ((cur - v) / (2.0 * PI)).round()),
             JointKind::Revolute => {

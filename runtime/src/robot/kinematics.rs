@@ -6,7 +6,11 @@
 //! leaves the remaining joints at their zero; callers check lengths at the
 //! boundary ([`Chain::check_len`]).
 
+mod lu6;
+
 use nalgebra as na;
+
+pub use lu6::Lu6;
 
 use super::chain::{Chain, JointKind, MAX_JOINTS};
 use crate::math::{Iso3, Real, Vec3};
@@ -124,31 +128,63 @@ impl Chain {
         q: &[Real],
     ) -> ([Iso3; MAX_JOINTS + 1], Iso3, Jacobian) {
         let mut bodies = [Iso3::identity(); MAX_JOINTS + 1];
-        let (flange, jac) = self.pass(q, &Vec3::zeros(), Some(&mut bodies));
+        let (flange, jac) = self.pass(q, &Vec3::zeros(), Some(&mut bodies), None);
         (bodies, flange, jac)
     }
 
+    /// [`Chain::bodies_flange_and_jacobian`] into `bodies` (entries past
+    /// `dof() + 1` left as they are), with each
+    /// body's frame in its parent body's frame, `joints[i]` =
+    /// `joints[i].child_in_parent(q[i])` bit for bit (the RNEA of the same
+    /// q needs them: [`Chain::inverse_dynamics_of`]).
+    #[inline]
+    pub fn bodies_joints_flange_and_jacobian(
+        &self,
+        q: &[Real],
+        bodies: &mut [Iso3; MAX_JOINTS + 1],
+        joints: &mut [Iso3; MAX_JOINTS],
+    ) -> (Iso3, Jacobian) {
+        self.pass(q, &Vec3::zeros(), Some(bodies), Some(joints))
+    }
+
     fn flange_and_jacobian_at(&self, q: &[Real], point_in_flange: &Vec3) -> (Iso3, Jacobian) {
-        self.pass(q, point_in_flange, None)
+        self.pass(q, point_in_flange, None, None)
     }
 
     /// One pass over the joints: the flange, the Jacobian at
-    /// `point_in_flange` and, when asked, the body frames.
+    /// `point_in_flange` and, when asked, the body frames and the joint
+    /// transforms.
     #[inline]
     fn pass(
         &self,
         q: &[Real],
         point_in_flange: &Vec3,
         mut bodies: Option<&mut [Iso3; MAX_JOINTS + 1]>,
+        mut joints: Option<&mut [Iso3; MAX_JOINTS]>,
     ) -> (Iso3, Jacobian) {
         let mut frames = [Iso3::identity(); MAX_JOINTS];
         let mut t = Iso3::identity();
+        if let Some(b) = bodies.as_deref_mut() {
+            b[0] = t;
+        }
         for (i, (j, &qi)) in self.joints.iter().zip(q).enumerate() {
             // The joint frame (where the axis lives) before its own motion.
             frames[i] = t * j.origin;
-            t *= j.child_in_parent(qi);
+            let x = j.child_in_parent(qi);
+            t = if j.kind.is_prismatic() {
+                t * x
+            } else {
+                // t · x: a revolute joint's x has the joint origin's
+                // translation, so the body's origin is the joint frame's,
+                // the same sum of the same terms (`Isometry * Isometry` is
+                // t.r · x.t + t.t): only the rotation is composed again
+                Iso3::from_parts(frames[i].translation, t.rotation * x.rotation)
+            };
             if let Some(b) = bodies.as_deref_mut() {
                 b[i + 1] = t;
+            }
+            if let Some(out) = joints.as_deref_mut() {
+                out[i] = x;
             }
         }
         let flange = t * self.flange_in_body;

@@ -60,7 +60,7 @@ impl IkSolver {
         let ct = (target * sc.p3_in_flange).coords;
         let q2 = u.dot(&(ct - p[3])) / u.dot(&w[2]);
         let c0 = p[3] + w[2] * q2;
-        match planar_2r(&w[0], &p[0], &w[1], &p[1], &c0, &ct, h(1)) {
+        match planar_2r(&w[0], &p[0], &w[1], &p[1], &c0, &ct, h(1), None) {
             Ok(arm) => {
                 for (ei, &(a0, a1)) in arm.iter().enumerate() {
                     let (q0, q1) = (a0.q, a1.q);

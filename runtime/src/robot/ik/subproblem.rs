@@ -48,6 +48,13 @@ pub(super) struct Angle {
     pub(super) s: Real,
 }
 
+/// The angle 0 (what `Angle::of(0.0)` gives).
+pub(super) const ZERO: Angle = Angle {
+    q: 0.0,
+    c: 1.0,
+    s: 0.0,
+};
+
 impl Angle {
     pub(super) fn of(q: Real) -> Angle {
         let (s, c) = q.sin_cos();
@@ -150,7 +157,9 @@ pub(super) fn angle_about_cs(w: &Vec3, x: &Vec3, y: &Vec3) -> Angle {
 }
 
 /// Two parallel revolute axes (a then b, both ∥ `wb`) moving point `c0`
-/// onto `target`: the (qa, qb) pairs for the two elbow branches.
+/// onto `target`: the (qa, qb) pairs for the two elbow branches; with
+/// `only`, that branch alone (the other is left a placeholder: a path
+/// keeps its configuration and needs one).
 #[allow(clippy::too_many_arguments)]
 #[inline]
 pub(super) fn planar_2r(
@@ -161,6 +170,7 @@ pub(super) fn planar_2r(
     c0: &Vec3,
     target: &Vec3,
     hint_b: Real,
+    only: Option<usize>,
 ) -> Result<[(Angle, Angle); 2], RawFailure> {
     let proj = |v: Vec3| v - wb * wb.dot(&v);
     let b = proj(pb - pa);
@@ -187,8 +197,11 @@ pub(super) fn planar_2r(
         other => other,
     })?
     .unwrap_or([Angle::of(hint_b); 2]);
-    let mut out = [(Angle::of(0.0), Angle::of(0.0)); 2];
-    for (o, qb) in out.iter_mut().zip(roots) {
+    let mut out = [(ZERO, ZERO); 2];
+    for (e, (o, qb)) in out.iter_mut().zip(roots).enumerate() {
+        if only.is_some_and(|k| k != e) {
+            continue;
+        }
         let x = b + a * qb.c + ua * qb.s;
         *o = (angle_about_cs(wa, &x, &y), qb);
     }

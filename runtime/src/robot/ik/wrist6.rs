@@ -83,7 +83,7 @@ impl IkSolver {
         for (si, &q0) in q0s.iter().enumerate() {
             let r0 = rot_cs(&w[0], q0.neg());
             let c1 = p[0] + r0 * v;
-            let arm = match planar_2r(&w[1], &p[1], &w[2], &p[2], &wr.c0, &c1, h(2)) {
+            let arm = match planar_2r(&w[1], &p[1], &w[2], &p[2], &wr.c0, &c1, h(2), None) {
                 Ok(a) => a,
                 Err(f) => {
                     for e in 0..2 {
@@ -102,7 +102,7 @@ impl IkSolver {
                 };
                 let r_arm = r0.inverse() * rot_cs(&w[1], q12);
                 let rw = r_arm.inverse() * rt;
-                let wrists = wrist_solve(&w[3], &w[4], &w[5], &wr.x5, &rw, h(3));
+                let wrists = wrist_solve(&w[3], &w[4], &w[5], &wr.x5, &rw, h(3), None);
                 for (wi, sol) in wrists.iter().enumerate() {
                     out[si | ei << 1 | wi << 2] = match sol {
                         Ok((q3, q4, q5)) => {
@@ -152,7 +152,7 @@ impl IkSolver {
         let sigma = w[1].dot(&w[2]).signum();
         let r0 = rot_cs(&w[0], q0.neg());
         let c1 = p[0] + r0 * v;
-        let (q1, q2) = planar_2r(&w[1], &p[1], &w[2], &p[2], &wr.c0, &c1, h(2))?[ei];
+        let (q1, q2) = planar_2r(&w[1], &p[1], &w[2], &p[2], &wr.c0, &c1, h(2), Some(ei))?[ei];
         let q12 = Angle {
             q: q1.q + sigma * q2.q,
             c: q1.c * q2.c - sigma * q1.s * q2.s,
@@ -160,12 +160,13 @@ impl IkSolver {
         };
         let r_arm = r0.inverse() * rot_cs(&w[1], q12);
         let rw = r_arm.inverse() * rt;
-        let (q3, q4, q5) = wrist_solve(&w[3], &w[4], &w[5], &wr.x5, &rw, h(3))[wi]?;
+        let (q3, q4, q5) = wrist_solve(&w[3], &w[4], &w[5], &wr.x5, &rw, h(3), Some(wi))[wi]?;
         Ok(JointVec::from_array([q0.q, q1.q, q2.q, q3, q4, q5]))
     }
 }
 
-/// Spherical wrist: Rot(w3,q3) Rot(w4,q4) Rot(w5,q5) = `rw`, two branches.
+/// Spherical wrist: Rot(w3,q3) Rot(w4,q4) Rot(w5,q5) = `rw`, two branches
+/// (with `only`, that one alone; the other is left a placeholder).
 #[inline]
 fn wrist_solve(
     w3: &Vec3,
@@ -174,6 +175,7 @@ fn wrist_solve(
     x5: &Vec3,
     rw: &Rot3,
     hint3: Real,
+    only: Option<usize>,
 ) -> [Result<(Real, Real, Real), RawFailure>; 2] {
     let t = rw * w5;
     let k = w3.dot(&t);
@@ -191,7 +193,10 @@ fn wrist_solve(
     let t5 = rw.inverse() * w3;
     let t5p = t5 - w5 * w5.dot(&t5);
     let mut out = [Ok((0.0, 0.0, 0.0)); 2];
-    for (o, a4) in out.iter_mut().zip(roots) {
+    for (b, (o, a4)) in out.iter_mut().zip(roots).enumerate() {
+        if only.is_some_and(|k| k != b) {
+            continue;
+        }
         let q4 = a4.q;
         let r4 = rot_cs(w4, a4);
         let v = r4 * w5;

@@ -23,6 +23,9 @@ pub struct Lu6 {
     count: u8,
 }
 
+// index loops, written as nalgebra's (the order of the operations is the
+// point of this file)
+#[allow(clippy::needless_range_loop)]
 impl Lu6 {
     /// Factorise `a` as `nalgebra::LU::new` does: at column i the pivot is
     /// the first row (from i) of largest |a_ri|; a column of zeros is
@@ -87,10 +90,11 @@ impl Lu6 {
         for i in 0..6 {
             d *= self.lu[i][i];
         }
-        if self.count % 2 == 0 {
+        // nalgebra multiplies by −1: the same bits as the negation
+        if self.count.is_multiple_of(2) {
             d
         } else {
-            d * -1.0
+            -d
         }
     }
 

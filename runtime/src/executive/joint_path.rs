@@ -335,6 +335,11 @@ impl Executive {
         for (w, l) in widest.iter_mut().zip(&rs.limits) {
             *w = 1.5 * l.velocity;
         }
+        // the RNEA of each sample here, from the IK's own joint transforms
+        // (the same torques as the path check's, without the trigonometry)
+        let gravity = rs.arm.gravity_in_base();
+        let mut ws = DynamicsWorkspace::default();
+        let mut joints = [Iso3::identity(); MAX_JOINTS];
         let mut prev_q = *from;
         let mut prev_qd = *from_qd;
         let mut prev_t = 0.0;
@@ -373,7 +378,7 @@ impl Executive {
                 wanted,
                 (sample, t),
                 rest,
-                Some(&mut cache),
+                Some((&mut cache, &mut joints)),
             )?;
             let dt = t - prev_t;
             let mut qdd = qd;
@@ -401,6 +406,13 @@ impl Executive {
                     });
                 }
             }
+            cache.tau = Some(rs.arm.chain.inverse_dynamics_of(
+                &joints[..q.len()],
+                &qd,
+                &qdd,
+                &gravity,
+                &mut ws,
+            ));
             samples.push(PathSample {
                 t,
                 q,
@@ -445,7 +457,8 @@ impl Executive {
     /// the IK's own FK pass: one pass over the joints gives the pose that
     /// checks the answer, the Jacobian of the singularity measure and of
     /// the joint speeds, the sample's pose and the bodies the collision
-    /// world places); its `tau` is left as it is.
+    /// world places), and each body's frame in its parent's at the joints
+    /// found (for the sample's RNEA); the cache's `tau` is left as it is.
     // The frames are written where the caller keeps them and the IK's
     // answer is borrowed, not moved: each move of its ~1 kB was a copy.
     #[allow(clippy::too_many_arguments)]
@@ -457,7 +470,7 @@ impl Executive {
         wanted: Option<crate::robot::ik::Configuration>,
         (sample, t): (usize, Real),
         rest: bool,
-        posed: Option<&mut SampleCache>,
+        posed: Option<(&mut SampleCache, &mut [Iso3; MAX_JOINTS])>,
     ) -> Result<(JointVec, JointVec), MotionError> {
         let robot = frame.robot;
         let rs = &self.robots[robot];
@@ -466,14 +479,18 @@ impl Executive {
         let robot_pose = p.pose * frame.robot_in_frame;
         let cp = rs.arm.cp_for_robot(&robot_pose);
         let target = base_inv * cp;
-        let tracked = rs
-            .arm
+        let mut tracked = crate::robot::ik::Tracked::default();
+        rs.arm
             .ik
-            .solve_tracking(&rs.arm.chain, &target, prev_q, wanted, &self.ik);
-        let tracked = match tracked {
-            Ok(ref tracked) => tracked,
-            Err(e) => return Err(self.ik_failure(robot, &target, prev_q, wanted, e, (sample, t))),
-        };
+            .solve_tracking_into(
+                &rs.arm.chain,
+                &target,
+                prev_q,
+                wanted,
+                &self.ik,
+                &mut tracked,
+            )
+            .map_err(|e| self.ik_failure(robot, &target, prev_q, wanted, e, (sample, t)))?;
         let mut q = tracked.q;
         // The IK keeps revolute joints within their limits by whole
         // turns: a joint that would pass its limit comes back 2π away.
@@ -506,21 +523,20 @@ impl Executive {
         }
         // the IK's FK pass is at its own answer: a joint turned back by
         // whole turns moves it by rounding, so that one is computed again
-        let again;
-        let (bodies, flange, jac, square) = if q == tracked.q {
-            (
-                &tracked.bodies,
-                tracked.flange_in_base,
-                &tracked.jacobian,
-                tracked.square.as_ref(),
-            )
-        } else {
-            again = rs.arm.chain.bodies_flange_and_jacobian(&q);
-            (&again.0, again.1, &again.2, None)
-        };
-        if let Some(posed) = posed {
-            posed.pose = rs.arm.base_in_station * flange * rs.arm.tool_in_flange;
-            posed.bodies = *bodies;
+        if q != tracked.q {
+            (tracked.flange_in_base, tracked.jacobian) =
+                rs.arm.chain.bodies_joints_flange_and_jacobian(
+                    &q,
+                    &mut tracked.bodies,
+                    &mut tracked.joints_in_parent,
+                );
+            tracked.square = None;
+        }
+        let (jac, square) = (&tracked.jacobian, tracked.square.as_ref());
+        if let Some((posed, joints)) = posed {
+            posed.pose = rs.arm.base_in_station * tracked.flange_in_base * rs.arm.tool_in_flange;
+            posed.bodies = tracked.bodies;
+            *joints = tracked.joints_in_parent;
         }
         // CP moves with the frame: v_cp = v + ω × (cp − origin)
         let lever = cp.translation.vector - p.pose.translation.vector;
@@ -604,13 +620,16 @@ impl Executive {
     }
 
     /// [`check_joint_path`](Self::check_joint_path), keeping each sample's
-    /// torques in the sample's cache (where it has one) for the motion task.
+    /// torques in the sample's cache (where it has one) for the motion task;
+    /// torques already in the cache (the planning's own RNEA of the same
+    /// q, q̇, q̈: `joints_track`) are checked as they are.
     pub(super) fn check_joint_path_keeping(&self, path: &mut JointPath) -> Result<(), MotionError> {
         let bounds = self.sample_bounds(path.robot);
         let gravity = self.robots[path.robot].arm.gravity_in_base();
         let mut ws = DynamicsWorkspace::default();
         for i in 0..path.samples.len() {
-            let tau = self.check_path_sample(path, i, &bounds, &gravity, &mut ws)?;
+            let known = path.samples[i].cached.as_ref().and_then(|c| c.tau);
+            let tau = self.check_path_sample(path, i, known, &bounds, &gravity, &mut ws)?;
             if let Some(c) = &mut path.samples[i].cached {
                 c.tau = Some(tau);
             }
@@ -627,7 +646,7 @@ impl Executive {
         let gravity = self.robots[path.robot].arm.gravity_in_base();
         let mut ws = DynamicsWorkspace::default();
         for i in 0..path.samples.len() {
-            let tau = self.check_path_sample(path, i, &bounds, &gravity, &mut ws)?;
+            let tau = self.check_path_sample(path, i, None, &bounds, &gravity, &mut ws)?;
             keep(i, &tau);
         }
         Ok(())
@@ -654,11 +673,13 @@ impl Executive {
     }
 
     /// Sample `i` of `path` within its joints' position, speed,
-    /// acceleration and torque limits: its RNEA torques.
+    /// acceleration and torque limits: its RNEA torques (`known`: already
+    /// computed for the sample's very q, q̇, q̈).
     fn check_path_sample(
         &self,
         path: &JointPath,
         i: usize,
+        known: Option<JointVec>,
         bounds: &[JointBounds; MAX_JOINTS],
         gravity: &crate::math::Vec3,
         ws: &mut DynamicsWorkspace,
@@ -701,10 +722,11 @@ impl Executive {
                 });
             }
         }
-        let tau = rs
-            .arm
-            .chain
-            .inverse_dynamics(&s.q, &s.qd, &s.qdd, gravity, ws);
+        let tau = known.unwrap_or_else(|| {
+            rs.arm
+                .chain
+                .inverse_dynamics(&s.q, &s.qd, &s.qdd, gravity, ws)
+        });
         for (j, (joint, &effort)) in rs.arm.chain.joints.iter().zip(tau.iter()).enumerate() {
             if let Some(limit) = joint.limits.effort {
                 if effort.abs() > limit {

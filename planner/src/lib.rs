@@ -4,7 +4,7 @@
 //! [`plan`] turns it into a `.traj` table of relative poses and velocities
 //! sampled uniformly in time, as fast as V and the Cartesian limits allow.
 //! Pipeline: [`spec`] (parse) → [`path`] (knots along the path) →
-//! [`profile`] (caps and forward–backward pass) or [`optimal`] (convex
+//! [`profile`] (caps and the reachability pass) or [`optimal`] (convex
 //! solution) → [`sample`] (rows at PERIODE) → [`check`] (limits judged on
 //! the table) → [`report`].
 
@@ -32,7 +32,7 @@ use spec::{Limits, TrajSpec};
 /// How to time the path.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum Method {
-    /// Forward–backward pass (fast).
+    /// The reachability pass (fast), the executive's too.
     #[default]
     Pass,
     /// The convex problem solved exactly (`--optimal`).
@@ -118,7 +118,7 @@ pub fn time_path(
 ) -> Result<(Vec<Cap>, Profile), Diagnostic> {
     let caps = profile::caps(path, lim);
     let prof = match method {
-        Method::Pass => profile::forward_backward(path, &caps, lim),
+        Method::Pass => profile::pass(path, &caps, lim),
         Method::Optimal => optimal::solve(path, &caps, lim)
             .map_err(|e| Diagnostic::error(Span::default(), e.to_string()))?,
     };

@@ -1,7 +1,7 @@
 //! The exact convex time-optimal problem on the knots (Verscheure et al.
 //! 2009, "Time-optimal path tracking for robots: a convex optimization
 //! approach"), solved with clarabel; `--optimal`, and the reference the
-//! forward–backward pass is tested against.
+//! reachability pass is tested against.
 //!
 //! Variables b = ṡ² and c = √b at knots, a = s̈ and d ≥ 1/(c_i + c_{i+1})
 //! on intervals; minimise Σ 2·Δs_i·d_i, which is the traversal time.

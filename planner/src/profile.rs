@@ -1,15 +1,16 @@
-//! Speed along the path: the caps at each knot and the forward–backward
-//! pass that gives the fastest profile under them.
+//! Speed along the path: the caps at each knot, the s̈ allowed on each
+//! interval, and the reachability pass that gives the fastest profile
+//! under them.
 //!
 //! The profile is `b = ṡ²` at the knots, with `s̈ = a` constant on each
 //! interval (so `b` is linear in `s` there: `b_{i+1} − b_i = 2·a_i·Δs_i`).
 //! The acceleration of interval i must be feasible at both of its knots:
 //! this is the discrete problem [`crate::optimal`] solves exactly, and the
-//! pass is a feasible point of it.
+//! pass solves by reachability (to the search's 1e-12 relative at each knot).
 
 use crate::path::{Knot, Path};
 use crate::spec::Limits;
-use lm::profile::along::{self, norm_cap, norm_range};
+use lm::profile::along::{self, intersect, norm_cap, norm_range};
 
 /// What bounds the speed at a knot (the smallest of the caps).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize)]
@@ -37,8 +38,15 @@ pub struct Cap {
 /// s̈ allowed at knot `k` when ṡ² = b: both the linear and the angular
 /// acceleration limits.
 pub fn accel_range(k: &Knot, b: f64, lim: &Limits) -> Option<(f64, f64)> {
-    let (l1, h1) = norm_range(&k.p1, &k.p2, b, lim.acceleration)?;
-    let (l2, h2) = norm_range(&k.w1, &k.w2, b, lim.rot_acceleration)?;
+    far_accel_range(k, b, 0.0, lim)
+}
+
+/// s̈ allowed at knot `k` when ṡ² there is `b + 2·h·s̈` (the far knot of
+/// an interval of length h from ṡ² = b): `|p1·s̈ + p2·(b + 2h·s̈)|` is
+/// `|(p1 + 2h·p2)·s̈ + p2·b|`, still a norm in s̈.
+pub fn far_accel_range(k: &Knot, b: f64, h: f64, lim: &Limits) -> Option<(f64, f64)> {
+    let (l1, h1) = norm_range(&(k.p1 + k.p2 * (2.0 * h)), &k.p2, b, lim.acceleration)?;
+    let (l2, h2) = norm_range(&(k.w1 + k.w2 * (2.0 * h)), &k.w2, b, lim.rot_acceleration)?;
     let (lo, hi) = (l1.max(l2), h1.min(h2));
     (lo <= hi).then_some((lo, hi))
 }
@@ -114,18 +122,23 @@ impl Profile {
     }
 }
 
-/// The fastest profile under the caps by one forward and one backward
-/// sweep (each the limiting acceleration from rest, kept under the caps),
-/// then their minimum: the runtime's pass ([`lm::profile::along`]), which
-/// the executive's path motions share.
-pub fn forward_backward(path: &Path, caps: &[Cap], lim: &Limits) -> Profile {
-    let s: Vec<f64> = path.knots.iter().map(|k| k.s).collect();
+/// The fastest profile under the caps and the acceleration limits: the
+/// runtime's reachability pass ([`lm::profile::along::reachable`]), the one
+/// the executive's path motions use, with each interval's s̈ allowed at
+/// both its knots (the far one at ṡ² = b + 2·Δs·s̈), as in [`crate::optimal`].
+/// A path no profile can follow (no limit allows leaving a knot) gets the
+/// profile at rest, which stalls.
+pub fn pass(path: &Path, caps: &[Cap], lim: &Limits) -> Profile {
+    let k = &path.knots;
+    let s: Vec<f64> = k.iter().map(|k| k.s).collect();
     let caps: Vec<f64> = caps.iter().map(|c| c.b).collect();
-    let b = along::forward_backward(
-        &s,
-        &caps,
-        |i, b| accel_range(&path.knots[i], b, lim),
-        &along::PassOptions::default(),
-    );
+    let range = |i: usize, b: f64| {
+        let near = accel_range(&k[i], b, lim);
+        match k.get(i + 1) {
+            Some(far) => intersect(near, far_accel_range(far, b, far.s - k[i].s, lim)),
+            None => near,
+        }
+    };
+    let b = along::reachable(&s, &caps, range).unwrap_or_else(|| vec![0.0; k.len()]);
     Profile { b }
 }

@@ -101,7 +101,11 @@ fn reason_text(path: &Path, caps: &[Cap], b: &[f64], i: usize) -> String {
         };
     }
     let v2 = k[i].v_wanted * k[i].v_wanted;
-    if cap.b < v2 * LOWERED * LOWERED && b[i] >= cap.b * (1.0 - 1e-6) {
+    // at the cap within 1e-5: with each interval's s̈ required at both its
+    // knots, a curve's tightest knot is reached only to ~3e-6 below its cap
+    // (the ellipse of the tests), the deceleration into it being allowed
+    // there too
+    if cap.b < v2 * LOWERED * LOWERED && b[i] >= cap.b * (1.0 - 1e-5) {
         return match cap.reason {
             CapReason::Speed => "speed limit (VITESSE)".into(),
             CapReason::AngularSpeed => "angular speed limit (VITESSE_ANGULAIRE)".into(),

@@ -1,104 +1,42 @@
-//! Timing along a path (the forward–backward pass): the fastest speed
-//! profile along a path abscissa s under limits that bound, at each knot,
-//! the path acceleration s̈ allowed for a given b = ṡ².
+//! Timing along a path (the reachability pass, TOPP-RA's, Pham & Pham
+//! 2018): the fastest speed profile along a path abscissa s under limits
+//! that bound, at each knot, the path acceleration s̈ allowed for a given
+//! b = ṡ².
 //!
 //! The discrete problem: b at knots s_0 < … < s_n, s̈ = a constant on each
 //! interval (so `b_{i+1} − b_i = 2·a_i·Δs_i`), each interval's a allowed at
 //! **both** its knots, b under each knot's cap. Every limit that is linear
 //! in (s̈, ṡ²) fits: a joint's speed (a cap), its acceleration
 //! `q'·s̈ + q''·ṡ²`, its RNEA torque `m·s̈ + c·ṡ² + g`, and the norms of a
-//! cartesian acceleration `|p'·s̈ + p''·ṡ²|`. The pass is a feasible point:
-//! forward from the first knot with the largest a, backward from the last
-//! with the most negative, then their minimum. lmtraj's planner and the
-//! executive's path motions both time their paths with it.
+//! cartesian acceleration `|p'·s̈ + p''·ṡ²|`. At the far knot of an interval
+//! ṡ² is `b + 2·Δs·s̈`, so a limit there is still linear (or a norm) in s̈
+//! for a given b at the near knot: the caller's `range(i, b)` gives the s̈
+//! allowed on interval i at both its knots. lmtraj's planner and the
+//! executive's path motions both time their paths with [`reachable`], the
+//! one pass.
 
 use crate::math::{Real, Vec3};
 
-/// How the pass settles each interval's acceleration.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct PassOptions {
-    /// Rounds of the fixed point that lowers an interval's a until it is
-    /// also allowed at the far knot (the allowed maximum falls as b grows).
-    pub rounds: usize,
-}
+/// Most rounds of the search for the top of a knot's controllable set.
+const SEARCH_ROUNDS: usize = 48;
 
-impl Default for PassOptions {
-    /// Four rounds: what lmtraj's tables were planned with.
-    fn default() -> Self {
-        PassOptions { rounds: 4 }
-    }
-}
-
-/// The fastest b = ṡ² at each knot: `s` the knots' abscissae (increasing,
-/// equal neighbours allowed), `caps` the largest b at each, `range(i, b)`
-/// the s̈ allowed at knot i when ṡ² = b (`None`: no s̈ is).
-pub fn forward_backward(
-    s: &[Real],
-    caps: &[Real],
-    range: impl Fn(usize, Real) -> Option<(Real, Real)>,
-    options: &PassOptions,
-) -> Vec<Real> {
-    let n = s.len();
-    if n == 0 {
-        return Vec::new();
-    }
-    let hi = |i: usize, b: Real| range(i, b).map_or(0.0, |r| r.1);
-    let lo = |i: usize, b: Real| range(i, b).map_or(0.0, |r| r.0);
-    let mut fwd = vec![0.0; n];
-    fwd[0] = caps[0];
-    for i in 0..n - 1 {
-        let ds = s[i + 1] - s[i];
-        if ds <= 0.0 {
-            fwd[i + 1] = fwd[i].min(caps[i + 1]);
-            continue;
-        }
-        let mut a = hi(i, fwd[i]).max(0.0);
-        let mut next = (fwd[i] + 2.0 * ds * a).min(caps[i + 1]);
-        // The same s̈ must be allowed at the far knot too.
-        for _ in 0..options.rounds {
-            let a_far = hi(i + 1, next);
-            if a_far >= a {
-                break;
-            }
-            a = a_far.max(0.0);
-            next = (fwd[i] + 2.0 * ds * a).min(caps[i + 1]);
-        }
-        fwd[i + 1] = next;
-    }
-    let mut b = vec![0.0; n];
-    b[n - 1] = caps[n - 1].min(fwd[n - 1]);
-    let mut bwd = caps[n - 1];
-    for i in (0..n - 1).rev() {
-        let ds = s[i + 1] - s[i];
-        let prev = if ds <= 0.0 {
-            bwd.min(caps[i])
-        } else {
-            let mut a = lo(i + 1, bwd).min(0.0);
-            let mut prev = (bwd - 2.0 * ds * a).min(caps[i]);
-            for _ in 0..options.rounds {
-                let a_near = lo(i, prev);
-                if a_near <= a {
-                    break;
-                }
-                a = a_near.min(0.0);
-                prev = (bwd - 2.0 * ds * a).min(caps[i]);
-            }
-            prev
-        };
-        bwd = prev;
-        b[i] = bwd.min(fwd[i]);
-    }
-    b
-}
+/// Where that search stops: the bracket's width relative to its top.
+const SEARCH_TOLERANCE: Real = 1e-12;
 
 /// The fastest b = ṡ² at each knot by reachability (TOPP-RA's two
-/// passes, Pham & Pham 2018): backward, the largest b at each knot from
-/// which the rest of the path can still be followed (the controllable
-/// sets, intervals from 0, by bisection); forward, the largest s̈ allowed
-/// at the near knot that stays controllable. Each interval's s̈ is allowed
-/// at its near knot (collocation): a caller that needs the far knot too
-/// checks the result and lowers its limits. `None` when no b at the first
-/// knot is controllable.
+/// passes): backward, the largest b at each knot from which the rest of
+/// the path can still be followed (the controllable sets, intervals from
+/// 0); forward, the largest s̈ allowed on each interval that stays
+/// controllable. `s` the knots' abscissae (increasing, equal neighbours
+/// allowed), `caps` the largest b at each, `range(i, b)` the s̈ allowed on
+/// interval i (at both its knots) when ṡ² = b at knot i (`None`: no s̈
+/// is; an equal neighbour's interval: the s̈ allowed at both knots with
+/// the same b). `None` when no b at the first knot is controllable.
+///
+/// The greedy forward choice is the time-optimal solution of the discrete
+/// problem (the pointwise largest b of every feasible profile); what is
+/// left is the search for each controllable set's top, to a relative
+/// 1e-12 (see [`largest_margin`]).
 pub fn reachable(
     s: &[Real],
     caps: &[Real],
@@ -113,17 +51,17 @@ pub fn reachable(
     for i in (0..n - 1).rev() {
         let ds = s[i + 1] - s[i];
         let next = top[i + 1];
-        let feasible = |b: Real| {
+        // how far inside the interval's s̈ range a step from b stays
+        // (negative: none stays controllable)
+        let margin = |b: Real| -> Option<Real> {
+            let r = range(i, b)?;
             if ds <= 0.0 {
-                return b <= next && range(i, b).is_some();
+                return Some(next - b);
             }
-            let step = Some(((0.0 - b) / (2.0 * ds), (next - b) / (2.0 * ds)));
-            intersect(range(i, b), step).is_some()
+            let step = ((0.0 - b) / (2.0 * ds), (next - b) / (2.0 * ds));
+            Some(r.1.min(step.1) - r.0.max(step.0))
         };
-        if !feasible(0.0) {
-            return None;
-        }
-        top[i] = largest_feasible(caps[i], feasible);
+        top[i] = largest_margin(caps[i], margin)?;
     }
     let mut b = vec![0.0; n];
     b[0] = top[0];
@@ -142,6 +80,79 @@ pub fn reachable(
         b[i + 1] = (b[i] + 2.0 * ds * a).clamp(0.0, top[i + 1]);
     }
     Some(b)
+}
+
+/// The largest b ≤ `cap` whose `margin(b)` is ≥ 0 (`None` or negative:
+/// infeasible), when the feasible b are an interval from 0 (the projection
+/// of a convex set) and the margin is concave on it (the smallest upper
+/// bound of s̈ less the largest lower one, each a boundary of a convex set
+/// in (s̈, b)): `cap` itself when it is feasible, `None` when 0 is not.
+///
+/// A bracket [feasible, infeasible] narrowed by false position (Illinois)
+/// where both ends have a margin, by halving where the infeasible end has
+/// none, until its width is 1e-12 of its top (at most 48 rounds; bisection
+/// from the cap would take 40, most knots take a few). Every trial is
+/// checked, so the result is always feasible whatever the margin's shape.
+pub fn largest_margin(cap: Real, margin: impl Fn(Real) -> Option<Real>) -> Option<Real> {
+    let ok = |m: Option<Real>| m.is_some_and(|m| m >= 0.0);
+    let at_cap = if cap.is_finite() { margin(cap) } else { None };
+    if cap.is_finite() && ok(at_cap) {
+        return Some(cap);
+    }
+    let at_zero = margin(0.0).filter(|&m| m >= 0.0)?;
+    let (mut lo, mut f_lo) = (0.0, at_zero);
+    let (mut hi, mut f_hi) = (cap, at_cap);
+    if !cap.is_finite() {
+        // no cap: the first infeasible power of 4
+        hi = 1.0;
+        f_hi = margin(hi);
+        while ok(f_hi) {
+            (lo, f_lo) = (hi, f_hi.unwrap_or(0.0));
+            if hi >= 1e300 {
+                return Some(hi);
+            }
+            hi *= 4.0;
+            f_hi = margin(hi);
+        }
+    }
+    // which end the last round kept: the Illinois rule halves the margin
+    // of an end kept twice, so that neither end stalls
+    let mut kept_hi = None;
+    for _ in 0..SEARCH_ROUNDS {
+        if hi - lo <= SEARCH_TOLERANCE * hi {
+            break;
+        }
+        let mid = 0.5 * (lo + hi);
+        let x = match f_hi {
+            Some(fh) if f_lo.is_finite() && fh.is_finite() && f_lo > fh => {
+                lo + (hi - lo) * (f_lo / (f_lo - fh))
+            }
+            _ => mid,
+        };
+        let x = if x > lo && x < hi { x } else { mid };
+        let f = margin(x);
+        if ok(f) {
+            (lo, f_lo) = (x, f.unwrap_or(0.0));
+            if kept_hi == Some(true) {
+                f_hi = f_hi.map(|m| 0.5 * m);
+            }
+            kept_hi = Some(true);
+        } else {
+            (hi, f_hi) = (x, f);
+            if kept_hi == Some(false) {
+                f_lo *= 0.5;
+            }
+            kept_hi = Some(false);
+        }
+    }
+    Some(lo)
+}
+
+/// The largest b ≤ `cap` at which `feasible(b)` holds (the feasible b of
+/// a knot are an interval from 0): `cap` itself when it is feasible, 0
+/// when nothing is; by halving, to 1e-12 of the top.
+pub fn largest_feasible(cap: Real, feasible: impl Fn(Real) -> bool) -> Real {
+    largest_margin(cap, |b| feasible(b).then_some(0.0)).unwrap_or(0.0)
 }
 
 /// Time at each knot [s] of the profile `b` on knots `s` (from 0); `None`
@@ -227,61 +238,109 @@ pub fn intersect(a: Option<(Real, Real)>, b: Option<(Real, Real)>) -> Option<(Re
     (lo <= hi).then_some((lo, hi))
 }
 
-/// The largest b ≤ `cap` at which `feasible(b)` holds, by bisection from 0
-/// (the feasible b of a knot are an interval from 0: the projection of a
-/// convex set); `cap` itself when it is feasible, 0 when nothing is.
-pub fn largest_feasible(cap: Real, feasible: impl Fn(Real) -> bool) -> Real {
-    if cap.is_finite() && feasible(cap) {
-        return cap;
-    }
-    if !feasible(0.0) {
-        return 0.0;
-    }
-    let mut hi = if cap.is_finite() { cap } else { 1.0 };
-    if !cap.is_finite() {
-        while feasible(hi) && hi < 1e300 {
-            hi *= 4.0;
-        }
-    }
-    let mut lo = 0.0;
-    for _ in 0..80 {
-        let mid = 0.5 * (lo + hi);
-        if feasible(mid) {
-            lo = mid;
-        } else {
-            hi = mid;
-        }
-    }
-    lo
-}
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use std::cell::Cell;
 
-    /// One axis on [0, 1] under |s̈| ≤ 2: the triangle, 2·√(1/2) s.
+    fn grid(n: usize) -> Vec<Real> {
+        (0..=n).map(|i| i as Real / n as Real).collect()
+    }
+
+    /// One axis on [0, 1] under |s̈| ≤ 2: the triangle, 2·√(1/2) s, in a
+    /// few trials a knot.
     #[test]
     fn a_bare_axis_is_the_triangle() {
         let n = 1000;
-        let s: Vec<Real> = (0..=n).map(|i| i as Real / n as Real).collect();
-        let mut caps = vec![Real::INFINITY; n + 1];
+        let s = grid(n);
+        let mut caps = vec![1e9; n + 1];
         caps[0] = 0.0;
         caps[n] = 0.0;
-        let b = forward_backward(&s, &caps, |_, _| Some((-2.0, 2.0)), &PassOptions::default());
+        let calls = Cell::new(0usize);
+        let b = reachable(&s, &caps, |_, _| {
+            calls.set(calls.get() + 1);
+            Some((-2.0, 2.0))
+        })
+        .unwrap();
         let t = knot_times(&s, &b).unwrap();
         assert!((t[n] - 2.0 * 0.5f64.sqrt()).abs() < 1e-9, "{}", t[n]);
-    }
-
-    #[test]
-    fn reachability_gives_the_triangle_too() {
-        let n = 1000;
-        let s: Vec<Real> = (0..=n).map(|i| i as Real / n as Real).collect();
-        let mut caps = vec![1e9; n + 1];
+        assert!(calls.get() <= 6 * n, "{} range calls", calls.get());
+        // no cap at all: the same triangle
+        let mut caps = vec![Real::INFINITY; n + 1];
         caps[0] = 0.0;
         caps[n] = 0.0;
         let b = reachable(&s, &caps, |_, _| Some((-2.0, 2.0))).unwrap();
         let t = knot_times(&s, &b).unwrap();
-        assert!((t[n] - 2.0 * 0.5f64.sqrt()).abs() < 1e-6, "{}", t[n]);
+        assert!((t[n] - 2.0 * 0.5f64.sqrt()).abs() < 1e-9, "{}", t[n]);
+    }
+
+    /// A norm limit whose allowed s̈ shrinks as ṡ² grows, at both knots of
+    /// each interval (the far one at b + 2·Δs·s̈): every interval's s̈ is
+    /// allowed at both its knots, and the tops match an 80-round bisection
+    /// of the same sets to 1e-11.
+    #[test]
+    fn both_knots_hold_and_the_tops_match_a_bisection() {
+        let n = 400;
+        let s = grid(n);
+        // |p1(s)·a + p2(s)·b| ≤ 1000 along a curve of varying curvature
+        let p1 = |i: usize| Vec3::new(1.0, 0.2 * s[i], 0.0);
+        let p2 = |i: usize| Vec3::new(0.0, 2.0 + 30.0 * (3.0 * s[i]).sin().powi(2), 0.0);
+        let lim = 1000.0;
+        let at = |j: usize, b: Real, h: Real| norm_range(&(p1(j) + p2(j) * (2.0 * h)), &p2(j), b, lim);
+        let range = |i: usize, b: Real| intersect(at(i, b, 0.0), at(i + 1, b, s[i + 1] - s[i]));
+        let mut caps: Vec<Real> = (0..=n)
+            .map(|i| norm_cap(&p1(i), &p2(i), lim) * (1.0 - 1e-12))
+            .collect();
+        caps[0] = 0.0;
+        caps[n] = 0.0;
+        let b = reachable(&s, &caps, range).unwrap();
+        for i in 0..n {
+            let a = (b[i + 1] - b[i]) / (2.0 * (s[i + 1] - s[i]));
+            for (j, bj) in [(i, b[i]), (i + 1, b[i + 1])] {
+                let x = (p1(j) * a + p2(j) * bj).norm();
+                assert!(x <= lim * (1.0 + 1e-9), "interval {i} knot {j}: {x}");
+            }
+        }
+        // the same controllable tops by plain bisection
+        let mut top = vec![0.0; n + 1];
+        for i in (0..n).rev() {
+            let ds = s[i + 1] - s[i];
+            let feasible = |x: Real| {
+                let step = Some((-x / (2.0 * ds), (top[i + 1] - x) / (2.0 * ds)));
+                intersect(range(i, x), step).is_some()
+            };
+            let (mut lo, mut hi) = (0.0, caps[i]);
+            if feasible(hi) {
+                lo = hi;
+            }
+            for _ in 0..80 {
+                let mid = 0.5 * (lo + hi);
+                if feasible(mid) {
+                    lo = mid;
+                } else {
+                    hi = mid;
+                }
+            }
+            top[i] = lo;
+        }
+        for i in 0..=n {
+            assert!(b[i] <= top[i] * (1.0 + 1e-11) + 1e-300, "knot {i}");
+            let calls = Cell::new(0usize);
+            let ds = if i < n { s[i + 1] - s[i] } else { 1.0 };
+            if i < n {
+                let next = top[i + 1];
+                let got = largest_margin(caps[i], |x| {
+                    calls.set(calls.get() + 1);
+                    let r = range(i, x)?;
+                    let step = (-x / (2.0 * ds), (next - x) / (2.0 * ds));
+                    Some(r.1.min(step.1) - r.0.max(step.0))
+                })
+                .unwrap();
+                assert!((got - top[i]).abs() <= 1e-11 * top[i].max(1e-300), "knot {i}: {got} vs {}", top[i]);
+                assert!(calls.get() <= 30, "knot {i}: {} trials", calls.get());
+            }
+        }
     }
 
     #[test]
@@ -296,5 +355,7 @@ mod tests {
         );
         assert_eq!(linear_range(0.0, 1.0, 0.0, 5.0, -4.0, 4.0), None);
         assert!((largest_feasible(Real::INFINITY, |b| b <= 3.0) - 3.0).abs() < 1e-9);
+        assert!((largest_feasible(10.0, |b| b <= 3.0) - 3.0).abs() < 1e-11);
+        assert_eq!(largest_feasible(10.0, |b| b > 1.0), 0.0);
     }
 }

@@ -115,7 +115,7 @@ fn circles_match_the_fine_grid_reference_and_respect_sqrt_a_r() {
 }
 
 #[test]
-fn forward_backward_pass_agrees_with_the_convex_optimum() {
+fn the_pass_agrees_with_the_convex_optimum() {
     for spec in all_specs() {
         let pass = plan_file(&spec, Method::Pass);
         let opt = plan_file(&spec, Method::Optimal);

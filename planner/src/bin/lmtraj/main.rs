@@ -41,7 +41,7 @@ struct Cli {
     /// Draw the path and the speed profile (SVG).
     #[arg(long)]
     plot: Option<PathBuf>,
-    /// Solve the exact convex problem instead of the forward–backward pass.
+    /// Solve the exact convex problem instead of the reachability pass.
     #[arg(long)]
     optimal: bool,
     /// Validate a table and print its figures.

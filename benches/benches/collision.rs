@@ -155,12 +155,11 @@ fn write_scene(path: &str, w: &World, qs: &[Vec<Real>]) {
     let mut samples = Vec::new();
     for q in qs {
         w.place(0, q);
-        let poses: Vec<String> = w
-            .solids
-            .iter()
-            .map(|s| {
-                let t = s.pose.translation.vector;
-                let r = s.pose.rotation;
+        let poses: Vec<String> = (0..w.solids.len())
+            .map(|id| {
+                let p = w.pose(id);
+                let t = p.translation.vector;
+                let r = p.rotation;
                 format!(
                     "[{}, {}, {}, {}, {}, {}, {}]",
                     t.x, t.y, t.z, r.w, r.i, r.j, r.k

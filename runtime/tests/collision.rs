@@ -321,3 +321,111 @@ fn an_allowed_penetration_stops_at_its_depth_in_any_step() {
         assert_eq!(hit.depth, 0.0);
     }
 }
+
+/// The PUMA 560 among boxes, on random joint-line motions in small steps
+/// (issue #15): the world that keeps its distance bounds between steps,
+/// places its solids only when a check needs them and tracks clearance
+/// with its odometers finds, step for step, the same hits (where, which
+/// pair, distance, depth), leaves the robot at the same joints with every
+/// solid at the same pose, and reports the same clearance minima (value,
+/// pair, step) as a brute-force world that forgets everything before each
+/// step and measures every pair for the clearance — bit for bit.
+#[test]
+fn bounds_and_lazy_placement_change_nothing_against_brute_force() {
+    use lm::collision::ClearanceTracker;
+    let chain = robot_common::load("puma560/puma560.urdf");
+    let scene = |w: &mut World| {
+        // a table under the arm, two pillars and a shelf within its reach
+        for (name, c, h) in [
+            ("table", Vec3::new(0.0, 0.0, -300.0), Vec3::new(900.0, 900.0, 20.0)),
+            ("pillar1", Vec3::new(450.0, 250.0, 0.0), Vec3::new(40.0, 40.0, 400.0)),
+            ("pillar2", Vec3::new(-300.0, -450.0, 100.0), Vec3::new(60.0, 30.0, 500.0)),
+            ("shelf", Vec3::new(0.0, 550.0, 500.0), Vec3::new(300.0, 80.0, 10.0)),
+        ] {
+            w.add_object(name, &box_mesh(c, h), Iso3::identity()).unwrap();
+        }
+    };
+    for seed in 1..=4u64 {
+        let mut rng = robot_common::Rng(seed);
+        let q_start = robot_common::random_q(&chain, &mut rng, 0.2);
+        let mut worlds: Vec<World> = (0..2).map(|_| World::new()).collect();
+        for w in &mut worlds {
+            scene(w);
+            w.add_robot("puma", &chain, Iso3::identity(), None, q_start.as_slice())
+                .unwrap();
+        }
+        let r = 0;
+        let mut tracker = ClearanceTracker::default();
+        // the running minima (distance, pair, step) of both worlds
+        let mut best: [Option<(Real, usize, usize, usize)>; 2] = [None, None];
+        let mut touching: Vec<(usize, usize)> = Vec::new();
+        let mut q = q_start.as_slice().to_vec();
+        let (mut hits, mut queries) = (0, 0);
+        let mut step = 0;
+        for _motion in 0..12 {
+            let target = robot_common::random_q(&chain, &mut rng, 0.1);
+            let from = q.clone();
+            let n = 40;
+            for i in 1..=n {
+                let s = i as Real / n as Real;
+                let q_next: Vec<Real> = from
+                    .iter()
+                    .zip(target.as_slice())
+                    .map(|(a, b)| a + s * (b - a))
+                    .collect();
+                let skip = |a: usize, b: usize| touching.contains(&(a, b));
+                let fast = worlds[0].sweep(r, &q_next, &skip);
+                // brute force: placed again, so that nothing of the last
+                // step is kept
+                let brute = &mut worlds[1];
+                brute.place(r, &q);
+                let slow = brute.sweep(r, &q_next, &skip);
+                assert_eq!(fast.hit, slow.hit, "seed {seed} step {step}");
+                queries += fast.queries;
+                let (a, b) = (&worlds[0], &worlds[1]);
+                assert_eq!(a.robots[r].q, b.robots[r].q, "seed {seed} step {step}");
+                for id in 0..a.solids.len() {
+                    assert_eq!(a.pose(id), b.pose(id), "seed {seed} step {step} solid {id}");
+                    assert_eq!(a.aabb(id), b.aabb(id), "seed {seed} step {step} solid {id}");
+                }
+                if let Some(h) = fast.hit {
+                    hits += 1;
+                    touching.push((h.a, h.b));
+                }
+                touching.retain(|&(x, y)| a.distance(x, y) <= CONTACT_TOLERANCE);
+                q = a.robots[r].q.clone();
+                // the clearance: tracked below the minimum so far, and
+                // every pair not the robot's measured
+                let below = best[0].map_or(Real::INFINITY, |c| c.0);
+                if let Some(c) = a.clearance_tracked(r, &mut tracker, below) {
+                    best[0] = Some((c.distance, c.a, c.b, step));
+                }
+                let own = &b.robots[r].solids;
+                for &(x, y) in b.pairs_of(r) {
+                    if own.contains(&y) {
+                        continue;
+                    }
+                    let d = b.distance(x, y);
+                    if best[1].is_none_or(|c| d < c.0) {
+                        best[1] = Some((d, x, y, step));
+                    }
+                }
+                assert_eq!(
+                    best[0].map(|c| (c.0, c.3)),
+                    best[1].map(|c| (c.0, c.3)),
+                    "seed {seed} step {step}"
+                );
+                // the pair found is at that distance (the pair itself may
+                // differ only where two pairs tie to the bit)
+                let (d, x, y, _) = best[0].unwrap();
+                assert_eq!(a.distance(x, y), d);
+                step += 1;
+            }
+            q = worlds[0].robots[r].q.clone();
+        }
+        // the scene is close enough for the bounds to matter: contacts and
+        // queries happen, and most steps still make none
+        assert!(queries > 0, "seed {seed}: no query at all");
+        eprintln!("seed {seed}: {step} steps, {hits} hits, {queries} queries");
+    }
+}

@@ -152,10 +152,10 @@ fn the_fingers_are_drawn_where_the_world_has_them_and_close_on_the_cube() {
     let last = scene.poses.last().unwrap();
     for (k, &j) in fingers.iter().enumerate() {
         assert!(
-            close(&last[j], &world.solids[ids[k]].pose, 1e-6, 1e-9),
+            close(&last[j], &world.pose(ids[k]), 1e-6, 1e-9),
             "finger {k}: {} vs {}",
             last[j],
-            world.solids[ids[k]].pose
+            world.pose(ids[k])
         );
     }
     // the distance of the two finger frames is the trace's opening: the
@@ -192,9 +192,9 @@ fn a_held_cube_moves_with_the_robot_and_stays_where_it_is_let_go() {
     let cube = cell.objects.iter().find(|o| o.name == "cube").unwrap();
     assert!(close(&first, &cube.pose_in_station, 1e-9, 1e-9));
     assert!(
-        close(&last, &world.solids[id].pose, 1e-6, 1e-9),
+        close(&last, &world.pose(id), 1e-6, 1e-9),
         "{last} vs {}",
-        world.solids[id].pose
+        world.pose(id)
     );
     assert!((last.translation.vector - first.translation.vector).norm() > 50.0);
     // carried: a grasp and a release logged, and between them the cube
@@ -465,7 +465,7 @@ fn an_incertitude_moves_the_objects_in_the_replay() {
     let mut exec = Executive::for_cell(&cell);
     let start = Start::of(&exec.contacts.world);
     let id = exec.contacts.world.solid_named("part").unwrap();
-    let drawn = exec.contacts.world.solids[id].pose;
+    let drawn = exec.contacts.world.pose(id);
     let config = RunConfig {
         controller_ips: cell.executive.controller_ips,
         robots: exec.robot_poses(),
@@ -474,7 +474,7 @@ fn an_incertitude_moves_the_objects_in_the_replay() {
     let mut input: &[u8] = &[];
     let mut output = Vec::new();
     vm::run_with(&program, &config, &mut input, &mut output, &mut exec).unwrap();
-    let redrawn = exec.contacts.world.solids[id].pose;
+    let redrawn = exec.contacts.world.pose(id);
     assert!((redrawn.translation.vector - drawn.translation.vector).norm() > 0.1);
     let rows = exec.trace.clone();
     let scene = lm::replay::scene(&cell, &exec, &start, &rows, &SceneOptions::default());

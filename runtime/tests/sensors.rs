@@ -227,13 +227,13 @@ fn the_drawn_offsets_have_the_cells_mean_and_spread_over_seeds() {
         cell.executive.seed = seed;
         let exec = Executive::for_cell(&cell);
         let world = &exec.contacts.world;
-        let pose = world.solids[world.solid_named("part").unwrap()].pose;
+        let pose = world.pose(world.solid_named("part").unwrap());
         let t = pose.translation.vector - nominal.translation.vector;
         let r = (nominal.rotation.inverse() * pose.rotation).scaled_axis();
         d.push([t.x, t.y, t.z]);
         w.push([r.x, r.y, r.z]);
         // the plate has no uncertainty: it stays where the cell has it
-        let plate = world.solids[world.solid_named("plate").unwrap()].pose;
+        let plate = world.pose(world.solid_named("plate").unwrap());
         assert_eq!(plate, trsf(120.0, 0.0, 0.0, 0.0, 0.0, 0.0));
     }
     for k in 0..3 {
@@ -458,11 +458,11 @@ fn an_object_of_several_pieces_is_one_rigid_body_with_one_drawn_offset() {
         assert_eq!((body.start, body.len()), (first, 17));
         assert!(!world.is_later_piece(first) && world.is_later_piece(first + 1));
         // every piece where the first is: one offset for the block, drawn
-        let pose = world.solids[first].pose;
+        let pose = world.pose(first);
         assert!((pose.translation.vector - nominal.translation.vector).norm() > 1e-3);
         for k in body {
             assert_eq!(world.solids[k].name, "block_00");
-            assert_eq!(world.solids[k].pose, pose, "seed {seed}: piece {k}");
+            assert_eq!(world.pose(k), pose, "seed {seed}: piece {k}");
         }
     }
     // a flat group is refused, naming the mesh key

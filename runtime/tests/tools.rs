@@ -509,11 +509,11 @@ fn fingers_closing_in_one_step_stop_on_a_thin_plate_and_carry_it() {
         .iter()
         .all(|&(a, b)| !(a == finger && b == plate)));
     w.place(r, &[200.0]);
-    assert!((w.solids[plate].pose.translation.x - 200.0).abs() < 1e-9);
+    assert!((w.pose(plate).translation.x - 200.0).abs() < 1e-9);
     // released where it is
     w.release(plate);
     w.place(r, &[0.0]);
-    assert!((w.solids[plate].pose.translation.x - 200.0).abs() < 1e-9);
+    assert!((w.pose(plate).translation.x - 200.0).abs() < 1e-9);
     assert!(w.is_fixed(plate));
     // the same plate 30 mm aside, out of the fingers' 20 mm: closed fully
     let (mut w, r, _) = gripper_world(30.0);

@@ -29,15 +29,16 @@ impl World {
 
     /// The contact of two solids now, if they touch.
     pub fn contact(&self, a: SolidId, b: SolidId) -> Option<Contact> {
-        let (sa, sb) = (&self.solids[a], &self.solids[b]);
-        if super::broad::aabb_distance(&sa.aabb, &sb.aabb) > CONTACT_TOLERANCE {
+        if super::broad::aabb_distance(&self.aabb(a), &self.aabb(b)) > CONTACT_TOLERANCE {
             return None;
         }
-        let d = adapter::distance(&sa.shape, &sa.pose, &sb.shape, &sb.pose);
+        let (sa, sb) = (&self.solids[a].shape, &self.solids[b].shape);
+        let (pa, pb) = (self.pose(a), self.pose(b));
+        let d = adapter::distance(sa, &pa, sb, &pb);
         (d <= CONTACT_TOLERANCE).then(|| Contact {
             a,
             b,
-            depth: adapter::penetration(&sa.shape, &sa.pose, &sb.shape, &sb.pose),
+            depth: adapter::penetration(sa, &pa, sb, &pb),
         })
     }
 }

@@ -4,7 +4,7 @@
 use super::adapter;
 use super::broad::aabb_distance;
 use super::world::{SolidId, World};
-use crate::math::{Iso3, Real};
+use crate::math::Real;
 
 /// The closest pair found and its distance [mm].
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -19,16 +19,32 @@ pub struct Clearance {
 /// What [`World::clearance_tracked`] keeps between calls for one robot.
 #[derive(Clone, Debug, Default)]
 pub struct ClearanceTracker {
-    /// per pair of the robot, a lower bound of its distance [mm]
-    bounds: Vec<Real>,
-    /// per solid, its pose at the last call
-    moved: Vec<Option<Iso3>>,
-    /// per solid, how far it moved since the last call [mm]
-    shift: Vec<Real>,
-    /// the pair found closest last time
+    /// the number of the robot's pairs it was made for
+    pairs: usize,
+    /// the world's layout the bounds hold for (anything but a placement
+    /// forgets them)
+    layout: u64,
+    /// the pair found closest last time (its place in `others`)
     last: Option<usize>,
-    /// the pairs (indices in the robot's pairs) with a solid not the robot's
-    others: Vec<usize>,
+    /// the pairs with a solid not the robot's, in the robot's order
+    others: Vec<Tracked>,
+    /// per odometer, the bound a pair of its body with a fixed solid must
+    /// keep to be skipped (this call's)
+    thresholds: Vec<Real>,
+}
+
+/// A pair [`World::clearance_tracked`] follows.
+#[derive(Clone, Copy, Debug)]
+struct Tracked {
+    /// a lower bound of its distance when last found, plus the odometers
+    /// of its two solids' bodies then [mm]: its distance now is at least
+    /// this less their odometers now
+    bound: Real,
+    /// its two solids' bodies in the world's odometers
+    odometers: (usize, usize),
+    /// its solids
+    a: SolidId,
+    b: SolidId,
 }
 
 impl World {
@@ -43,11 +59,10 @@ impl World {
             if own.contains(&b) {
                 continue;
             }
-            let (sa, sb) = (&self.solids[a], &self.solids[b]);
-            if aabb_distance(&sa.aabb, &sb.aabb) >= limit {
+            if aabb_distance(&self.aabb(a), &self.aabb(b)) >= limit {
                 continue;
             }
-            let d = adapter::distance(&sa.shape, &sa.pose, &sb.shape, &sb.pose);
+            let d = self.distance(a, b);
             if d < limit {
                 limit = d;
                 best = Some(Clearance { distance: d, a, b });
@@ -58,13 +73,16 @@ impl World {
 
     /// The clearance of robot `robot` now if some pair is closer than
     /// `below` [mm] (`None` otherwise), with `tracker` kept from the last
-    /// call (empty at first): each pair's lower bound is lowered by how far
-    /// its solid moved since (from the two poses: translation plus the
-    /// chord of the rotation at the shape's radius) and raised to the
-    /// distance of the pair's boxes; only pairs whose bound is below both
-    /// `below` and the best distance found are measured, the closest pair
-    /// of the last call first. Exact, and a pair that cannot beat `below`
-    /// costs a subtraction or a box test: the executive passes the motion's
+    /// call (empty at first): each pair keeps a lower bound of its distance
+    /// less how far its two solids can have moved since (the world's
+    /// odometers of their bodies: one subtraction), raised to the distance
+    /// of the pair's boxes where that can spare a query; only pairs whose
+    /// bound is below both `below` and the best distance found are
+    /// measured, the closest pair of the last call first. Exact: the answer
+    /// is the first pair in that order with the smallest distance below
+    /// `below`, whatever the bounds skip (a pair skipped is at least as far
+    /// as the best found before it). A pair that cannot beat `below` costs
+    /// a subtraction or a box test: the executive passes the motion's
     /// smallest clearance so far, so a sample that cannot lower it measures
     /// nothing.
     pub fn clearance_tracked(
@@ -75,67 +93,80 @@ impl World {
     ) -> Option<Clearance> {
         let pairs = self.pairs_of(robot);
         let own = &self.robots[robot].solids;
-        if tracker.bounds.len() != pairs.len() {
-            tracker.bounds = vec![0.0; pairs.len()];
-            tracker.moved.clear();
+        if tracker.pairs != pairs.len() {
+            tracker.pairs = pairs.len();
             tracker.last = None;
-            // the pairs with a solid not the robot's
-            tracker.others = (0..pairs.len())
-                .filter(|&k| !own.contains(&pairs[k].1))
+            // (forgets the rest below)
+            tracker.layout = self.layout.wrapping_sub(1);
+        }
+        if tracker.layout != self.layout {
+            // a solid added, moved, taken or released, a gripper opened:
+            // every pair is measured again (its bound unknown)
+            tracker.layout = self.layout;
+            tracker.others = pairs
+                .iter()
+                .filter(|(_, b)| !own.contains(b))
+                .map(|&(a, b)| Tracked {
+                    bound: Real::NEG_INFINITY,
+                    odometers: (self.odometer_of(a), self.odometer_of(b)),
+                    a,
+                    b,
+                })
                 .collect();
         }
-        // how far each solid of the robot moved since the last call
-        tracker.moved.resize(self.solids.len(), None);
-        tracker.shift.clear();
-        tracker.shift.resize(self.solids.len(), 0.0);
-        for &id in own {
-            let s = &self.solids[id];
-            tracker.shift[id] = match tracker.moved[id] {
-                None => Real::INFINITY,
-                Some(prev) if prev == s.pose => 0.0,
-                Some(prev) => {
-                    // a point r from the origin turned by θ moves by the
-                    // chord 2·r·sin(θ/2), and sin(θ/2) is the norm of the
-                    // relative rotation's quaternion vector part: no trig
-                    let d = prev.rotation.inverse() * s.pose.rotation;
-                    let shift = (s.pose.translation.vector - prev.translation.vector).norm();
-                    shift + 2.0 * d.imag().norm() * s.shape.radius
-                }
-            };
-            tracker.moved[id] = Some(s.pose);
-        }
-        // each pair's bound lowered by how far its solid moved (raised to
-        // its boxes' distance below, only where that can spare a query)
-        for &k in &tracker.others {
-            tracker.bounds[k] -= tracker.shift[pairs[k].0];
-        }
+        let odometer = &self.odometer;
         let mut best: Option<Clearance> = None;
         let mut limit = below;
+        // per body, the bound a pair of it with a fixed solid must keep to
+        // be skipped: (limit + its odometer)·(1 + 4ε) — a bound stored
+        // rounded to nearest from two sums is at most (1 + ε) above the
+        // exact one, so above this the exact bound is above the limit
+        let skip_above = |limit: Real, o: Real| (limit + o) * (1.0 + 4.0 * Real::EPSILON);
+        tracker.thresholds.clear();
+        tracker
+            .thresholds
+            .extend(odometer.iter().map(|&o| skip_above(limit, o)));
         // the closest pair of the last call is most likely the closest now:
         // measured first, its distance cuts most others to a box test
-        for k in tracker
-            .last
+        let first = tracker.last.unwrap_or(usize::MAX);
+        let order = (first < tracker.others.len())
+            .then_some(first)
             .into_iter()
-            .chain(tracker.others.iter().copied())
-        {
-            // (a pair measured first has its distance as bound: not again)
-            if tracker.bounds[k] >= limit {
+            .chain((0..tracker.others.len()).filter(|&k| k != first));
+        for k in order {
+            // the pair's bound now: its bound then less how far its two
+            // solids can have moved since (no point of a body moves
+            // farther than the body's odometer grew; a fixed solid moves
+            // only with a change of layout, which forgets the bounds)
+            let p = &mut tracker.others[k];
+            let (ia, ib) = p.odometers;
+            let skip = if ib == 0 {
+                p.bound >= tracker.thresholds[ia]
+            } else {
+                p.bound >= skip_above(limit, odometer[ia] + odometer[ib])
+            };
+            if skip {
                 continue;
             }
-            let (a, b) = pairs[k];
-            let boxes = aabb_distance(&self.solids[a].aabb, &self.solids[b].aabb);
-            if boxes > tracker.bounds[k] {
-                tracker.bounds[k] = boxes;
+            let (oa, ob) = (odometer[ia], odometer[ib]);
+            let bound = p.bound - oa - ob;
+            let (a, b) = (p.a, p.b);
+            let boxes = aabb_distance(&self.aabb(a), &self.aabb(b));
+            if boxes > bound {
+                p.bound = boxes + oa + ob;
                 if boxes >= limit {
                     continue;
                 }
             }
             let d = self.distance(a, b);
-            tracker.bounds[k] = d;
+            p.bound = d + oa + ob;
             if d < limit {
                 limit = d;
                 best = Some(Clearance { distance: d, a, b });
                 tracker.last = Some(k);
+                for (t, &o) in tracker.thresholds.iter_mut().zip(odometer) {
+                    *t = skip_above(limit, o);
+                }
             }
         }
         best
@@ -143,7 +174,7 @@ impl World {
 
     /// The distance between two solids at their present poses [mm].
     pub fn distance(&self, a: SolidId, b: SolidId) -> Real {
-        let (sa, sb) = (&self.solids[a], &self.solids[b]);
-        adapter::distance(&sa.shape, &sa.pose, &sb.shape, &sb.pose)
+        let (sa, sb) = (&self.solids[a].shape, &self.solids[b].shape);
+        adapter::distance(sa, &self.pose(a), sb, &self.pose(b))
     }
 }

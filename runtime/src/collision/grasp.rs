@@ -52,7 +52,7 @@ impl World {
             .filter(|&(a, b)| {
                 ids.contains(&a)
                     && !skip(a, b)
-                    && aabb_distance(&self.solids[a].aabb, &self.solids[b].aabb) <= reach
+                    && aabb_distance(&self.aabb(a), &self.aabb(b)) <= reach
             })
             .collect();
         if pairs.is_empty() || reach == 0.0 {
@@ -111,9 +111,11 @@ impl World {
         let last = r.chain.bodies.len() - 1;
         let body = r.base_in_station * r.chain.body_poses(&r.q)[last];
         for k in self.body_of(id) {
+            // it keeps the pose it is taken at until the robot moves
+            self.store_pose(k);
             let s = &mut self.solids[k];
             s.carrier = Carrier::Body { robot, body: last };
-            s.shape_in_carrier = body.inverse() * s.pose;
+            s.shape_in_carrier = body.inverse() * s.stored_pose;
             let r = &mut self.robots[robot];
             r.solids.push(k);
             r.held.push(k);
@@ -129,9 +131,10 @@ impl World {
         };
         let body = self.body_of(id);
         for k in body.clone() {
+            self.store_pose(k);
             let s = &mut self.solids[k];
             s.carrier = Carrier::Fixed;
-            s.shape_in_carrier = s.pose;
+            s.shape_in_carrier = s.stored_pose;
         }
         let r = &mut self.robots[robot];
         r.solids.retain(|x| !body.contains(x));

@@ -8,10 +8,12 @@
 //! within [`CONTACT_TOLERANCE`] of where it begins.
 //!
 //! Between steps each pair keeps a lower bound of its distance (the last
-//! distance measured or box distance, less every approach bound since):
-//! while that bound less the step's approach bound stays above the
-//! tolerance the pair cannot touch during the step and costs a subtraction
-//! — no box test and no query. The bounds hold only while nothing but the
+//! distance measured or box distance, less every approach bound since,
+//! kept as the bound plus its channel's odometer — how far one body can
+//! have moved in the other's frame, or in STATION for a solid not the
+//! robot's): while that bound stays above the tolerance the pair cannot
+//! touch during the step and costs one comparison — no box test and no
+//! query. The bounds hold only while nothing but the
 //! robot's own free steps moved (the world's `stamp`): any other placement
 //! forgets them, so the hits, their place and the robot's placement are
 //! the same as with every pair tested on every step.
@@ -41,14 +43,56 @@ pub(super) struct Active {
     end: Real,
 }
 
+/// The channels of relative travel of a robot's bodies: body `hi` in body
+/// `lo`'s frame (`lo` < `hi`) at `hi * CHANNELS_ROW + lo`; body `hi` in
+/// STATION is channel `(hi, 0)`, as the base stands still.
+pub(super) const CHANNELS_ROW: usize = MAX_JOINTS + 1;
+
+/// Past this odometer [mm] the bounds are forgotten and the odometers
+/// start again from 0, so that the rounding of the sums stays far below
+/// the tolerance.
+const ODOMETER_RESET: Real = 1e6;
+
+/// `1 + 8ε`: a sum of up to eight non-negative products times this is at
+/// least the exact sum.
+pub(super) const ROUND_UP: Real = 1.0 + 8.0 * Real::EPSILON;
+
+/// The bound [mm] (a lower bound of a pair's signed distance plus the
+/// odometer of its channel when found, the sum rounded to nearest) above
+/// which a pair whose channel's odometer is now `odometer` is certainly
+/// more than [`CONTACT_TOLERANCE`] apart: the exact bound exceeds the
+/// rounded one over 1 + ε/2 at most, and `(odometer + tolerance)·(1 + 4ε)`
+/// over that is still above `odometer + tolerance`.
+#[inline]
+fn skip_above(odometer: Real) -> Real {
+    (odometer + CONTACT_TOLERANCE) * (1.0 + 4.0 * Real::EPSILON)
+}
+
 /// What a robot's last free sweep left (see the module's text).
 #[derive(Clone, Debug, Default)]
 pub(super) struct SweepBounds {
     /// the world's stamp just after it
     stamp: u64,
-    /// per pair of `pairs_of`, a lower bound of its distance at that
-    /// placement [mm] (−∞ where unknown)
-    bounds: Vec<Real>,
+    /// per pair of `pairs_of`, a lower bound of its signed distance at
+    /// that placement plus its channel's odometer then [mm] (−∞ where
+    /// unknown), and its channel
+    bounds: Vec<(Real, usize)>,
+    /// per channel, a bound of how far any point of body `hi` has moved in
+    /// body `lo`'s frame over the steps since the bounds were found [mm]
+    /// (the last entry, for a pair with no channel, stays +∞)
+    odometer: Vec<Real>,
+    /// at least the largest odometer [mm]
+    spent: Real,
+}
+
+/// A checked pair's bodies: the one carrying its first solid (the moving
+/// robot's), and for a pair within the robot the second's; the channel of
+/// their relative travel.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct PairBodies {
+    pub(super) a: Option<usize>,
+    pub(super) own: Option<usize>,
+    pub(super) channel: usize,
 }
 
 /// The first contact of a step.
@@ -122,9 +166,21 @@ impl World {
                 .resize(self.robots.len(), SweepBounds::default());
         }
         let mut memory = std::mem::take(&mut self.sweep_bounds[robot]);
-        if memory.stamp != self.stamp || memory.bounds.len() != npairs {
+        let pair_bodies = self.pair_bodies.get(robot).map_or(&[][..], |p| p.as_slice());
+        if memory.stamp != self.stamp
+            || memory.bounds.len() != npairs
+            || memory.spent > ODOMETER_RESET
+        {
             memory.bounds.clear();
-            memory.bounds.resize(npairs, Real::NEG_INFINITY);
+            memory.bounds.extend(
+                pair_bodies
+                    .iter()
+                    .map(|p| (Real::NEG_INFINITY, p.channel)),
+            );
+            memory.odometer.clear();
+            memory.odometer.resize(CHANNELS_ROW * CHANNELS_ROW + 1, 0.0);
+            memory.odometer[CHANNELS_ROW * CHANNELS_ROW] = Real::INFINITY;
+            memory.spent = 0.0;
         }
         let mut q0 = [0.0; MAX_JOINTS];
         let mut dq = [0.0; MAX_JOINTS];
@@ -134,39 +190,63 @@ impl World {
             *d = q_end[j] - *a;
         }
         let dq = &dq[..n];
-        // how far each body's points can move during the step, once per
-        // body (not per pair)
         let r = &self.robots[robot];
-        let mut travel = [0.0; MAX_JOINTS + 1];
-        for (t, rate) in travel.iter_mut().zip(&r.rate) {
-            *t = rate.iter().zip(dq).map(|(r, d)| r * d.abs()).sum();
+        // each channel's odometer on by the step: how far body `hi` moves
+        // in body `lo`'s frame, the joints from `lo` to `hi` summed from
+        // `hi` down (a pair within the robot moves only by these: the
+        // distance of two rigid solids depends on their relative pose).
+        // Each sum is rounded up (× (1 + 8ε) covers the rounding of its
+        // eight products and sums), so the odometers never fall short.
+        // With them, the bound a pair must pass to be skipped: above its
+        // channel's odometer plus the tolerance, raised by 4ε for the
+        // rounding of the pair's own sum (see `skip_above`).
+        let mut limits = [Real::INFINITY; CHANNELS_ROW * CHANNELS_ROW + 1];
+        let mut moved = [0.0; MAX_JOINTS + 1];
+        let mut most: Real = 0.0;
+        for (hi, row) in r.rate.iter().enumerate().take(CHANNELS_ROW) {
+            let mut v = 0.0;
+            let odometer = &mut memory.odometer[hi * CHANNELS_ROW..][..CHANNELS_ROW];
+            let limits = &mut limits[hi * CHANNELS_ROW..][..CHANNELS_ROW];
+            for lo in (0..hi).rev() {
+                if lo < n {
+                    v += row[lo] * dq[lo].abs();
+                    odometer[lo] = (odometer[lo] + v) * ROUND_UP;
+                }
+                limits[lo] = skip_above(odometer[lo]);
+            }
+            // (the channel from the base has every joint below `hi`)
+            moved[hi] = v;
+            most = most.max(v);
         }
+        memory.spent += most;
+        let odometer = &memory.odometer;
         // the broad phase on the start boxes grown by how far the pair can
         // approach during the step (each grown box holds what its solid
         // sweeps)
         let mut active = std::mem::take(&mut self.active);
         active.clear();
         let mut bounds = std::mem::take(&mut memory.bounds);
-        for (k, &(a, b)) in self.pairs_of(robot).iter().enumerate() {
-            let Carrier::Body { body: ba, .. } = self.solids[a].carrier else {
-                bounds[k] = Real::NEG_INFINITY;
-                continue;
-            };
-            let own = match self.solids[b].carrier {
-                Carrier::Body {
-                    robot: rb,
-                    body: bb,
-                } if rb == robot => Some(bb),
-                _ => None,
-            };
-            // no point of either solid moves farther than its body's
-            // travel: a pair farther apart than both cannot touch
-            let quick = travel[ba] + own.map_or(0.0, |bb| travel[bb]);
-            if bounds[k] - quick > CONTACT_TOLERANCE {
-                bounds[k] -= quick;
+        for (k, bound) in bounds.iter_mut().enumerate() {
+            // the pair's bound at the step's end: its bound at the last
+            // step's end less how far its channel moved in this step (how
+            // far the robot's solid moves, for a solid not the robot's; how
+            // far one body moves in the other's frame within the robot). A
+            // pair whose bound stays above the tolerance (less the sums'
+            // rounding) cannot touch during the step: one subtraction.
+            let (then, channel) = *bound;
+            if then > limits[channel] {
                 continue;
             }
-            let rate = match own {
+            let c = odometer[channel];
+            let (a, b) = self.pairs_of(robot)[k];
+            let bodies = pair_bodies[k];
+            let Some(ba) = bodies.a else {
+                bound.0 = Real::NEG_INFINITY;
+                continue;
+            };
+            // the bound of how fast the pair approaches during the step,
+            // exactly as the advancement has always used it
+            let rate = match bodies.own {
                 Some(bb) => {
                     // within one robot only the joints between the two
                     // bodies move one relative to the other
@@ -178,11 +258,12 @@ impl World {
                     }
                     v
                 }
-                None => travel[ba],
+                // how far the body's points can move during the step
+                None => r.rate[ba].iter().zip(dq).map(|(r, d)| r * d.abs()).sum(),
             };
-            let (sa, sb) = (&self.solids[a].aabb, &self.solids[b].aabb);
-            bounds[k] = Real::NEG_INFINITY;
-            if may_meet(sa, rate, sb, 0.0) {
+            let (sa, sb) = (self.aabb(a), self.aabb(b));
+            bound.0 = Real::NEG_INFINITY;
+            if may_meet(&sa, rate, &sb, 0.0) {
                 if let Some(allow) = rule(a, b) {
                     // horizon 0: measured at the start
                     active.push(Active {
@@ -197,7 +278,7 @@ impl World {
                 }
             } else {
                 // the boxes bound the distance at the start
-                bounds[k] = aabb_distance(sa, sb) - rate;
+                bound.0 = aabb_distance(&sa, &sb) - rate + c;
             }
         }
         let out = self.advance(robot, &q0[..n], dq, &mut active);
@@ -210,10 +291,11 @@ impl World {
             }
             None => {
                 for p in &active {
-                    bounds[p.pair] = p.end;
+                    let b = &mut bounds[p.pair];
+                    b.0 = p.end + memory.odometer[b.1];
                 }
                 match bodies_end {
-                    Some(bodies) => self.place_bodies(robot, q_end, *bodies),
+                    Some(bodies) => self.place_moved(robot, q_end, bodies, Some(&moved)),
                     None => self.place(robot, q_end),
                 }
                 memory.stamp = self.stamp;
@@ -257,7 +339,7 @@ impl World {
                 } = *p;
                 if horizon <= s {
                     let (pa, pb) = match &bodies {
-                        None => (self.solids[a].pose, self.solids[b].pose),
+                        None => (self.pose(a), self.pose(b)),
                         Some(bodies) => (
                             self.pose_at(a, robot, bodies),
                             self.pose_at(b, robot, bodies),
@@ -319,7 +401,7 @@ impl World {
             Carrier::Body { robot: r, body } if r == robot => {
                 self.robots[robot].base_in_station * bodies[body] * self.solids[id].shape_in_carrier
             }
-            _ => self.solids[id].pose,
+            _ => self.pose(id),
         }
     }
 }

@@ -35,10 +35,17 @@ pub struct Solid {
     pub shape: CollisionShape,
     /// the shape in its carrier's frame (a body frame, or STATION)
     pub shape_in_carrier: Iso3,
-    /// the shape in STATION now
-    pub pose: Iso3,
-    /// its box in STATION now
-    pub aabb: Aabb,
+    /// the shape in STATION when it was last stored (a fixed solid's pose;
+    /// for a carried solid see [`World::pose`]: its body's placement since
+    /// is what counts)
+    pub(super) stored_pose: Iso3,
+    /// its box in STATION at `stored_pose`
+    pub(super) stored_aabb: Aabb,
+    /// the world's stamp when `stored_pose` was stored: a carried solid's
+    /// stored pose holds until its robot is placed again (after a grasp
+    /// the held solid keeps the pose it was taken at, bit for bit, until
+    /// then)
+    pub(super) stored_at: u64,
 }
 
 /// A two-finger gripper on a robot's flange: one finger mesh [mm] (inner
@@ -68,6 +75,12 @@ pub struct RobotGeometry {
     pub rate: Vec<[Real; MAX_JOINTS]>,
     /// joints of the last placement [rad | mm]
     pub q: Vec<Real>,
+    /// its body frames in STATION at the last placement (base first): a
+    /// carried solid's pose is its body's frame times its shape's frame,
+    /// found only when asked (see [`World::pose`])
+    pub bodies_in_station: [Iso3; MAX_JOINTS + 1],
+    /// the world's stamp of the last placement
+    pub placed_at: u64,
     /// the solids it holds (in `solids` too, carried by its last body)
     pub held: Vec<SolidId>,
 }
@@ -100,6 +113,20 @@ pub struct World {
     /// and, per pair of `pairs_of`, a lower bound of the pair's distance
     /// at that placement
     pub(super) sweep_bounds: Vec<super::sweep::SweepBounds>,
+    /// per robot, per pair of `pairs_of`: the body carrying its first
+    /// solid and, for a pair within the robot, the second's (the sweep's
+    /// pass reads these instead of the solids)
+    pub(super) pair_bodies: Vec<Vec<super::sweep::PairBodies>>,
+    /// counts every change other than a robot's placement (a solid added,
+    /// moved in STATION, taken, released, a gripper opened): what the
+    /// clearance keeps holds only while it stays
+    pub(super) layout: u64,
+    /// per body of every robot (robot r's body b at `odometer_base[r] + b`;
+    /// index 0 stands for a fixed solid, always 0), a bound of how far any
+    /// point of the body has moved in all since it was added [mm]: summed
+    /// over the placements, each step bounded by the motion rates
+    pub(super) odometer: Vec<Real>,
+    pub(super) odometer_base: Vec<usize>,
 }
 
 impl World {
@@ -203,6 +230,11 @@ impl World {
             }
         };
         let rate = motion_rates(chain, &ids, &self.solids);
+        if self.odometer.is_empty() {
+            self.odometer.push(0.0);
+        }
+        self.odometer_base.push(self.odometer.len());
+        self.odometer.resize(self.odometer.len() + chain.bodies.len(), 0.0);
         self.robots.push(RobotGeometry {
             name: name.to_string(),
             chain: chain.clone(),
@@ -211,10 +243,12 @@ impl World {
             gripper: fingers.cloned().zip(finger_ids),
             rate,
             q: q.to_vec(),
+            bodies_in_station: [Iso3::identity(); MAX_JOINTS + 1],
+            placed_at: 0,
             held: Vec::new(),
         });
         self.place(robot, q);
-        self.pairs_of = self.make_pairs();
+        self.make_pairs();
         Ok(robot)
     }
 
@@ -227,13 +261,15 @@ impl World {
     ) -> SolidId {
         let aabb = shape.aabb(&local);
         self.stamp += 1;
+        self.layout += 1;
         self.solids.push(Solid {
             name,
             carrier,
             shape,
             shape_in_carrier: local,
-            pose: local,
-            aabb,
+            stored_pose: local,
+            stored_aabb: aabb,
+            stored_at: self.stamp,
         });
         self.solids.len() - 1
     }
@@ -247,22 +283,102 @@ impl World {
     /// [`World::place`] with the chain's body frames at `q` in its base
     /// frame already computed (`Chain::body_poses`, base first): a caller
     /// that has them (a path sample's FK) shares them.
-    pub fn place_bodies(&mut self, robot: usize, q: &[Real], mut bodies: [Iso3; MAX_JOINTS + 1]) {
+    ///
+    /// Only the body frames are kept: a solid's pose and box are found when
+    /// a check asks for them ([`World::pose`], [`World::aabb`]), by the same
+    /// product as before, so most solids of a sample that no pair needs
+    /// cost nothing.
+    pub fn place_bodies(&mut self, robot: usize, q: &[Real], bodies: [Iso3; MAX_JOINTS + 1]) {
+        self.place_moved(robot, q, &bodies, None);
+    }
+
+    /// [`World::place_bodies`] given, when the caller has it, how far each
+    /// body can have moved from the last placement (`moved[b]` [mm], at
+    /// least Σ_j rate[b][j]·|Δq_j|: the sweep's step).
+    pub(super) fn place_moved(
+        &mut self,
+        robot: usize,
+        q: &[Real],
+        bodies: &[Iso3; MAX_JOINTS + 1],
+        moved: Option<&[Real; MAX_JOINTS + 1]>,
+    ) {
         self.stamp += 1;
         let r = &mut self.robots[robot];
         // each body in STATION once (a body may carry several solids)
-        for b in bodies.iter_mut().take(r.chain.bodies.len()) {
-            *b = r.base_in_station * *b;
+        let nb = r.chain.bodies.len();
+        for (s, b) in r.bodies_in_station.iter_mut().zip(bodies).take(nb) {
+            *s = r.base_in_station * *b;
+        }
+        r.placed_at = self.stamp;
+        // how far each body moved: no farther than along the straight
+        // joint line from the last placement, whatever the path between
+        // (the rates bound every point's speed along it); each sum rounded
+        // up, so the odometers never fall short
+        let odometer = &mut self.odometer[self.odometer_base[robot]..][..nb];
+        if let Some(moved) = moved {
+            for (o, m) in odometer.iter_mut().zip(moved) {
+                *o = (*o + m) * super::sweep::ROUND_UP;
+            }
+        } else if r.q.len() == q.len() {
+            for (o, row) in odometer.iter_mut().zip(&r.rate) {
+                let mut t = 0.0;
+                for ((rate, a), b) in row.iter().zip(&r.q).zip(q) {
+                    t += rate * (b - a).abs();
+                }
+                *o = (*o + t) * super::sweep::ROUND_UP;
+            }
+        } else {
+            // (no bound: what counts on the odometers is forgotten)
+            self.layout += 1;
         }
         r.q.clear();
         r.q.extend_from_slice(q);
-        for &id in &r.solids {
-            let s = &mut self.solids[id];
-            if let Carrier::Body { body, .. } = s.carrier {
-                s.pose = bodies[body] * s.shape_in_carrier;
-                s.aabb = s.shape.aabb(&s.pose);
-            }
+    }
+
+    /// The index in `odometer` of the body carrying solid `id` (0 for a
+    /// fixed solid).
+    pub(super) fn odometer_of(&self, id: SolidId) -> usize {
+        match self.solids[id].carrier {
+            Carrier::Fixed => 0,
+            Carrier::Body { robot, body } => self.odometer_base[robot] + body,
         }
+    }
+
+    /// Solid `id` in STATION now: a fixed solid where it stands, a carried
+    /// one at its body's frame of the last placement times its shape's
+    /// frame (until its robot is placed again after a grasp, where it was
+    /// taken).
+    #[inline]
+    pub fn pose(&self, id: SolidId) -> Iso3 {
+        let s = &self.solids[id];
+        match s.carrier {
+            Carrier::Body { robot, body } if self.robots[robot].placed_at > s.stored_at => {
+                self.robots[robot].bodies_in_station[body] * s.shape_in_carrier
+            }
+            _ => s.stored_pose,
+        }
+    }
+
+    /// Solid `id`'s box in STATION now (see [`World::pose`]).
+    #[inline]
+    pub fn aabb(&self, id: SolidId) -> Aabb {
+        let s = &self.solids[id];
+        match s.carrier {
+            Carrier::Body { robot, .. } if self.robots[robot].placed_at > s.stored_at => {
+                s.shape.aabb(&self.pose(id))
+            }
+            _ => s.stored_aabb,
+        }
+    }
+
+    /// Stores solid `id`'s pose now as its own (before its carrier
+    /// changes).
+    pub(super) fn store_pose(&mut self, id: SolidId) {
+        let (pose, aabb) = (self.pose(id), self.aabb(id));
+        let s = &mut self.solids[id];
+        s.stored_pose = pose;
+        s.stored_aabb = aabb;
+        s.stored_at = self.stamp;
     }
 
     /// Sets the opening of robot `robot`'s gripper [mm] (the fingers move
@@ -273,6 +389,7 @@ impl World {
             return;
         };
         f.opening = opening;
+        self.layout += 1;
         for (k, &id) in ids.iter().enumerate() {
             self.solids[id].shape_in_carrier = finger_in_body(&r.chain, f, k == 1);
         }
@@ -285,12 +402,14 @@ impl World {
     /// solid a robot carries.
     pub fn move_fixed(&mut self, id: SolidId, pose: Iso3) {
         self.stamp += 1;
+        self.layout += 1;
         for k in self.body_of(id) {
             let s = &mut self.solids[k];
             if s.carrier == Carrier::Fixed {
-                s.pose = pose;
+                s.stored_pose = pose;
                 s.shape_in_carrier = pose;
-                s.aabb = s.shape.aabb(&pose);
+                s.stored_aabb = s.shape.aabb(&pose);
+                s.stored_at = self.stamp;
             }
         }
     }
@@ -324,14 +443,47 @@ impl World {
     /// carrier (a grasp or a release).
     pub(super) fn rebuild(&mut self) {
         self.stamp += 1;
+        self.layout += 1;
         for r in 0..self.robots.len() {
             let rate = motion_rates(&self.robots[r].chain, &self.robots[r].solids, &self.solids);
             self.robots[r].rate = rate;
         }
-        self.pairs_of = self.make_pairs();
+        self.make_pairs();
     }
 
-    fn make_pairs(&self) -> Vec<Vec<(SolidId, SolidId)>> {
+    /// The checked pairs of every robot, and their bodies.
+    fn make_pairs(&mut self) {
+        self.pairs_of = self.list_pairs();
+        self.pair_bodies = self
+            .pairs_of
+            .iter()
+            .enumerate()
+            .map(|(robot, pairs)| {
+                pairs
+                    .iter()
+                    .map(|&(a, b)| {
+                        let body = |id: SolidId| match self.solids[id].carrier {
+                            Carrier::Body { robot: r, body } if r == robot => Some(body),
+                            _ => None,
+                        };
+                        let (a, own) = (body(a), body(b));
+                        let channel = match (a, own) {
+                            (Some(ba), Some(bb)) => {
+                                ba.max(bb) * super::sweep::CHANNELS_ROW + ba.min(bb)
+                            }
+                            (Some(ba), None) => ba * super::sweep::CHANNELS_ROW,
+                            // (never for a robot's own solid: the channel
+                            // that stays +∞, so the pair is never skipped)
+                            _ => super::sweep::CHANNELS_ROW * super::sweep::CHANNELS_ROW,
+                        };
+                        super::sweep::PairBodies { a, own, channel }
+                    })
+                    .collect()
+            })
+            .collect();
+    }
+
+    fn list_pairs(&self) -> Vec<Vec<(SolidId, SolidId)>> {
         let mut out = vec![Vec::new(); self.robots.len()];
         for (r, pairs) in out.iter_mut().enumerate() {
             for &a in &self.robots[r].solids {

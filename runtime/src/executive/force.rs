@@ -50,14 +50,14 @@ impl contacts::Contacts {
         for &(a, b) in self.world.pairs_of(robot) {
             // the boxes first: most pairs are apart, and a cell of many
             // solids (objects of several pieces) has thousands of pairs
-            let (sa, sb) = (&self.world.solids[a], &self.world.solids[b]);
-            if crate::collision::broad::aabb_distance(&sa.aabb, &sb.aabb) > 0.0 {
+            let world = &self.world;
+            if crate::collision::broad::aabb_distance(&world.aabb(a), &world.aabb(b)) > 0.0 {
                 continue;
             }
             if !self.is_tool(robot, a) || r.solids.contains(&b) {
                 continue;
             }
-            if let Some(p) = pair_wrench(sa, sb, stiffness, origin) {
+            if let Some(p) = pair_wrench(world, a, b, stiffness, origin) {
                 w.force += p.force;
                 w.torque += p.torque;
             }
@@ -77,20 +77,20 @@ impl contacts::Contacts {
         };
         let mut squeeze: Real = 0.0;
         for (k, &f) in fingers.iter().enumerate() {
-            let sf = &self.world.solids[f];
+            let world = &self.world;
+            let (pf, box_f) = (world.pose(f), world.aabb(f));
             // finger 1 sits at +x of the gripper frame, finger 2 mirrored
-            let closing = sf.pose.rotation * Vec3::x() * if k == 0 { -1.0 } else { 1.0 };
+            let closing = pf.rotation * Vec3::x() * if k == 0 { -1.0 } else { 1.0 };
             let mut along: Real = 0.0;
             for b in 0..self.world.solids.len() {
                 let held = r.held.contains(&b);
                 if b == f || (r.solids.contains(&b) && !held) {
                     continue;
                 }
-                let sb = &self.world.solids[b];
-                if crate::collision::broad::aabb_distance(&sf.aabb, &sb.aabb) > 0.0 {
+                if crate::collision::broad::aabb_distance(&box_f, &world.aabb(b)) > 0.0 {
                     continue;
                 }
-                if let Some(p) = pair_wrench(sf, sb, stiffness, &Vec3::zeros()) {
+                if let Some(p) = pair_wrench(world, f, b, stiffness, &Vec3::zeros()) {
                     along += p.force.dot(&closing).max(0.0);
                 }
             }
@@ -106,12 +106,14 @@ impl contacts::Contacts {
 /// deepest penetration along `a`'s normal, at the contact points' centre
 /// weighted by their depths; torque about `origin`.
 fn pair_wrench(
-    a: &crate::collision::Solid,
-    b: &crate::collision::Solid,
+    world: &crate::collision::World,
+    a: crate::collision::SolidId,
+    b: crate::collision::SolidId,
     stiffness: Real,
     origin: &Vec3,
 ) -> Option<Wrench> {
-    let (normal, points) = adapter::contact_patch(&a.shape, &a.pose, &b.shape, &b.pose)?;
+    let (sa, sb) = (&world.solids[a].shape, &world.solids[b].shape);
+    let (normal, points) = adapter::contact_patch(sa, &world.pose(a), sb, &world.pose(b))?;
     let deepest = points.iter().map(|p| p.1).fold(0.0, Real::max);
     if deepest <= 0.0 {
         return None;

@@ -106,7 +106,7 @@ impl Vision {
                 format!("object {} ({}) has no solid to locate", o.id, o.name),
             )
         })?;
-        Ok(world.solids[id].pose)
+        Ok(world.pose(id))
     }
 
     fn camera(&self, k: i64) -> Result<usize, MotionError> {

@@ -330,7 +330,7 @@ fn write_report(
                 let s = &world.solids[id];
                 json!({
                     "name": s.name,
-                    "pose": lm::math::trsf_params(&s.pose),
+                    "pose": lm::math::trsf_params(&world.pose(id)),
                     "held_by": held.map(|r| r + 1),
                 })
             })

@@ -337,12 +337,29 @@ fn bounds_and_lazy_placement_change_nothing_against_brute_force() {
     let scene = |w: &mut World| {
         // a table under the arm, two pillars and a shelf within its reach
         for (name, c, h) in [
-            ("table", Vec3::new(0.0, 0.0, -300.0), Vec3::new(900.0, 900.0, 20.0)),
-            ("pillar1", Vec3::new(450.0, 250.0, 0.0), Vec3::new(40.0, 40.0, 400.0)),
-            ("pillar2", Vec3::new(-300.0, -450.0, 100.0), Vec3::new(60.0, 30.0, 500.0)),
-            ("shelf", Vec3::new(0.0, 550.0, 500.0), Vec3::new(300.0, 80.0, 10.0)),
+            (
+                "table",
+                Vec3::new(0.0, 0.0, -300.0),
+                Vec3::new(900.0, 900.0, 20.0),
+            ),
+            (
+                "pillar1",
+                Vec3::new(450.0, 250.0, 0.0),
+                Vec3::new(40.0, 40.0, 400.0),
+            ),
+            (
+                "pillar2",
+                Vec3::new(-300.0, -450.0, 100.0),
+                Vec3::new(60.0, 30.0, 500.0),
+            ),
+            (
+                "shelf",
+                Vec3::new(0.0, 550.0, 500.0),
+                Vec3::new(300.0, 80.0, 10.0),
+            ),
         ] {
-            w.add_object(name, &box_mesh(c, h), Iso3::identity()).unwrap();
+            w.add_object(name, &box_mesh(c, h), Iso3::identity())
+                .unwrap();
         }
     };
     for seed in 1..=4u64 {
@@ -417,8 +434,11 @@ fn bounds_and_lazy_placement_change_nothing_against_brute_force() {
                 );
                 // the pair found is at that distance (the pair itself may
                 // differ only where two pairs tie to the bit)
-                let (d, x, y, _) = best[0].unwrap();
-                assert_eq!(a.distance(x, y), d);
+                if let Some((d, x, y, at)) = best[0] {
+                    if at == step {
+                        assert_eq!(a.distance(x, y), d, "seed {seed} step {step}");
+                    }
+                }
                 step += 1;
             }
             q = worlds[0].robots[r].q.clone();

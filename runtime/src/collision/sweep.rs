@@ -166,17 +166,18 @@ impl World {
                 .resize(self.robots.len(), SweepBounds::default());
         }
         let mut memory = std::mem::take(&mut self.sweep_bounds[robot]);
-        let pair_bodies = self.pair_bodies.get(robot).map_or(&[][..], |p| p.as_slice());
+        let pair_bodies = self
+            .pair_bodies
+            .get(robot)
+            .map_or(&[][..], |p| p.as_slice());
         if memory.stamp != self.stamp
             || memory.bounds.len() != npairs
             || memory.spent > ODOMETER_RESET
         {
             memory.bounds.clear();
-            memory.bounds.extend(
-                pair_bodies
-                    .iter()
-                    .map(|p| (Real::NEG_INFINITY, p.channel)),
-            );
+            memory
+                .bounds
+                .extend(pair_bodies.iter().map(|p| (Real::NEG_INFINITY, p.channel)));
             memory.odometer.clear();
             memory.odometer.resize(CHANNELS_ROW * CHANNELS_ROW + 1, 0.0);
             memory.odometer[CHANNELS_ROW * CHANNELS_ROW] = Real::INFINITY;

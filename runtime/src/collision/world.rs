@@ -234,7 +234,8 @@ impl World {
             self.odometer.push(0.0);
         }
         self.odometer_base.push(self.odometer.len());
-        self.odometer.resize(self.odometer.len() + chain.bodies.len(), 0.0);
+        self.odometer
+            .resize(self.odometer.len() + chain.bodies.len(), 0.0);
         self.robots.push(RobotGeometry {
             name: name.to_string(),
             chain: chain.clone(),

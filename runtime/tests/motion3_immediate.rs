@@ -24,6 +24,12 @@ const CIRCLE: &str = "DEPLACER ROBOT(1) SUIVANT CERCLE PAR [D * TRANSLAT(VX, 50.
 const VIA: &str = "DEPLACER ROBOT(1) VIA D * TRANSLAT(VX, 60.) EN CARTESIEN A D * TRANSLAT(VX, 60.) * TRANSLAT(VY, -50.) EN CARTESIEN SANS ATTENTE;";
 const TABLE: &str = "DEPLACER ROBOT(1) SUIVANT \"line.traj\" SANS ATTENTE;";
 const FREE: &str = "DEPLACER ROBOT(1) A D * TRANSLAT(VX, 100.) SANS ATTENTE;";
+/// A VIA chain of LIBRE segments only (free moves blended in joint space:
+/// the cartesian limits do not apply to it).
+const VIA_LIBRE: &str = "DEPLACER ROBOT(1) VIA D * TRANSLAT(VX, 60.) A D * TRANSLAT(VX, 60.) * TRANSLAT(VY, -50.) SANS ATTENTE;";
+/// A mixed VIA chain: a LIBRE segment, then a CARTESIEN one (blended in
+/// joint space, a path motion: the cartesian limits hold on it).
+const VIA_MIXED: &str = "DEPLACER ROBOT(1) VIA D * TRANSLAT(VX, 60.) A D * TRANSLAT(VX, 60.) * TRANSLAT(VY, -50.) EN CARTESIEN SANS ATTENTE;";
 
 /// The changes, with their goal relative to D.
 struct Change {
@@ -36,7 +42,7 @@ struct Change {
     joints: bool,
 }
 
-const CHANGES: [Change; 5] = [
+const CHANGES: [Change; 6] = [
     Change {
         name: "line",
         statement: "DEPLACER IMMEDIAT ROBOT(1) A D * TRANSLAT(VY, 80.) EN CARTESIEN;",
@@ -66,11 +72,18 @@ const CHANGES: [Change; 5] = [
         joints: false,
     },
     Change {
-        name: "VIA with a LIBRE segment",
-        statement: "DEPLACER IMMEDIAT ROBOT(1) VIA D * TRANSLAT(VY, 50.) A D * TRANSLAT(VY, 50.) * TRANSLAT(VX, -40.) EN CARTESIEN;",
+        name: "LIBRE VIA",
+        statement: "DEPLACER IMMEDIAT ROBOT(1) VIA D * TRANSLAT(VY, 50.) A D * TRANSLAT(VY, 50.) * TRANSLAT(VX, -40.);",
         goal: [-40.0, 50.0, 0.0],
         kind: "via",
         joints: true,
+    },
+    Change {
+        name: "mixed VIA",
+        statement: "DEPLACER IMMEDIAT ROBOT(1) VIA D * TRANSLAT(VY, 50.) A D * TRANSLAT(VY, 50.) * TRANSLAT(VX, -40.) EN CARTESIEN;",
+        goal: [-40.0, 50.0, 0.0],
+        kind: "via",
+        joints: false,
     },
 ];
 
@@ -241,11 +254,14 @@ fn every_change_onto_every_running_path_is_continuous_and_within_the_limits() {
     let b = bounds(&cell);
     let home = home_pose();
     let table = line_table().write();
-    for (running, what) in [
-        (LINE, "line"),
-        (CIRCLE, "circle"),
-        (VIA, "VIA"),
-        (TABLE, "table"),
+    // (running, its name, it moves in joint space)
+    for (running, what, in_joints) in [
+        (LINE, "line", false),
+        (CIRCLE, "circle", false),
+        (VIA, "cartesian VIA", false),
+        (VIA_LIBRE, "LIBRE VIA", true),
+        (VIA_MIXED, "mixed VIA", false),
+        (TABLE, "table", false),
     ] {
         for change in &CHANGES {
             let name = format!("{} onto a running {what}", change.name);
@@ -253,8 +269,14 @@ fn every_change_onto_every_running_path_is_continuous_and_within_the_limits() {
             let run = run_src(&src, &[("line.traj", &table)]);
             assert!(run.ok, "{name}: {}", run.stderr);
             check_replaced(&name, &run, change.kind);
-            let joints: &[usize] = if change.joints { &[2] } else { &[] };
-            check_trace_but(&name, &run, &b, joints);
+            let mut joints = Vec::new();
+            if in_joints {
+                joints.push(1);
+            }
+            if change.joints {
+                joints.push(2);
+            }
+            check_trace_but(&name, &run, &b, &joints);
             let [x, y, z] = change.goal;
             check_goal(&name, &run, &(home * trsf(x, y, z, 0.0, 0.0, 0.0)));
             let switch = motion_rows(&run)[1].1;
@@ -297,17 +319,23 @@ fn run_slow(src: &str) -> Run {
 const SLOW_LINE: &str = "DEPLACER ROBOT(1) A D * TRANSLAT(VX, 150.) EN CARTESIEN SANS ATTENTE;";
 
 #[test]
-fn a_line_onto_a_re_timed_line_is_continuous_and_within_the_limits() {
+fn every_change_onto_a_re_timed_line_is_continuous_and_within_the_limits() {
     let cell = lm::cell::Cell::load(&slow_cell(), &lm::cell::CellOptions::default()).unwrap();
     let b = bounds(&cell);
     let home = cell.robots[0].arm.robot_in_station(&cell.robots[0].home);
-    let run = run_slow(&program(SLOW_LINE, CHANGES[0].statement, 0.3));
-    let name = "line onto a re-timed line";
-    assert!(run.ok, "{name}: {}", run.stderr);
-    assert!(run.stderr.contains("slowed by"), "{}", run.stderr);
-    check_replaced(name, &run, "cartesien");
-    check_trace(name, &run, &b);
-    check_goal(name, &run, &(home * trsf(0.0, 80.0, 0.0, 0.0, 0.0, 0.0)));
+    for change in &CHANGES {
+        let run = run_slow(&program(SLOW_LINE, change.statement, 0.3));
+        let name = format!("{} onto a re-timed line", change.name);
+        assert!(run.ok, "{name}: {}", run.stderr);
+        assert!(run.stderr.contains("slowed by"), "{}", run.stderr);
+        check_replaced(&name, &run, change.kind);
+        let joints: &[usize] = if change.joints { &[2] } else { &[] };
+        check_trace_but(&name, &run, &b, joints);
+        let [x, y, z] = change.goal;
+        check_goal(&name, &run, &(home * trsf(x, y, z, 0.0, 0.0, 0.0)));
+        let switch = motion_rows(&run)[1].1;
+        assert!(speed_at(&run, switch) > 20.0, "{name}: stops at the change");
+    }
 }
 
 #[test]
@@ -582,5 +610,133 @@ fn a_stream_of_retargets_keeps_the_speed_of_the_running_line() {
             "{v} mm/s at t = {} (50 mm/s kept within 0.5 %)",
             w[1][t]
         );
+    }
+}
+
+#[test]
+fn fixer_immediat_vitesse_slows_a_re_timed_line_along_the_line() {
+    let cell = lm::cell::Cell::load(&slow_cell(), &lm::cell::CellOptions::default()).unwrap();
+    let b = bounds(&cell);
+    let home = cell.robots[0].arm.robot_in_station(&cell.robots[0].home);
+    let name = "FIXER IMMEDIAT VITESSE on a re-timed line";
+    let plain = run_slow(&program(SLOW_LINE, "FIXER VITESSE A 0.3;", 0.3));
+    let run = run_slow(&program(SLOW_LINE, "FIXER IMMEDIAT VITESSE A 0.3;", 0.3));
+    assert!(plain.ok && run.ok, "{} {}", plain.stderr, run.stderr);
+    assert!(run.stderr.contains("slowed by"), "{}", run.stderr);
+    let (p, m) = (motion_rows(&plain), motion_rows(&run));
+    assert_eq!(m.len(), 1, "{name}: {m:?}");
+    assert!(m[0].3 > p[0].3 + 0.1, "{name}: slower {m:?} {p:?}");
+    check_trace(name, &run, &b);
+    check_goal(name, &run, &(home * trsf(150.0, 0.0, 0.0, 0.0, 0.0, 0.0)));
+    let (o, x) = (home.translation.vector, home.rotation * Vec3::x());
+    for row in &run.rows {
+        let off = off_line(&run.pose(row).translation.vector, &o, &x);
+        assert!(off < 1e-3, "{name}: {off} mm off the line");
+    }
+    let t = run.col("t");
+    let later: Vec<_> = run.rows.iter().filter(|r| r[t] > m[0].1 + 0.9).collect();
+    assert!(later.len() > 10, "{name}: {} rows once slowed", later.len());
+    for w in later.windows(2) {
+        let d = run.pose(w[1]).translation.vector - run.pose(w[0]).translation.vector;
+        let v = d.norm() / (w[1][t] - w[0][t]);
+        assert!(v <= 0.3 * b.speed * (1.0 + 1e-3), "{name}: {v} mm/s");
+    }
+}
+
+/// FIXER IMMEDIAT VITESSE during a VIA chain blended in joint space (LIBRE
+/// segments only, and a LIBRE then a CARTESIEN segment): the chain's joint
+/// path is kept (the trace near the poses of the chain at its own speed),
+/// re-timed from where it is at 0.3 of its own speed, continuous and within
+/// every limit (the cartesian ones too on the mixed chain), its last pose
+/// the chain's own.
+#[test]
+fn fixer_immediat_vitesse_slows_a_joint_space_via_chain_along_its_path() {
+    let cell = default_cell();
+    let b = bounds(&cell);
+    let home = home_pose();
+    for (running, what, in_joints) in [
+        (VIA_LIBRE, "LIBRE VIA", true),
+        (VIA_MIXED, "mixed VIA", false),
+    ] {
+        let name = format!("FIXER IMMEDIAT VITESSE on a running {what}");
+        let plain = run_src(&program(running, "FIXER VITESSE A 0.3;", 0.1), &[]);
+        let run = run_src(&program(running, "FIXER IMMEDIAT VITESSE A 0.3;", 0.1), &[]);
+        assert!(
+            plain.ok && run.ok,
+            "{name}: {} {}",
+            plain.stderr,
+            run.stderr
+        );
+        let (p, m) = (motion_rows(&plain), motion_rows(&run));
+        assert_eq!(m.len(), 1, "{name}: {m:?}");
+        assert!(m[0].3 > p[0].3 + 0.1, "{name}: slower {m:?} {p:?}");
+        let joints: &[usize] = if in_joints { &[1] } else { &[] };
+        check_trace_but(&name, &run, &b, joints);
+        check_goal(&name, &run, &(home * trsf(60.0, -50.0, 0.0, 0.0, 0.0, 0.0)));
+        // the chain's own joint path: its rows' joints and speeds, cubic
+        // Hermite between them (as the re-timing reads it), 40 points an
+        // interval through the direct changer
+        let n = b.joints.len();
+        let (qc, t) = (plain.col("q1"), plain.col("t"));
+        let arm = &cell.robots[0].arm;
+        let mut fine = Vec::new();
+        for w in plain.rows.windows(2) {
+            let h = w[1][t] - w[0][t];
+            let (qd0, qd1) = (plain.qd(&w[0], n), plain.qd(&w[1], n));
+            for k in 0..40 {
+                let u = k as Real / 40.0;
+                let (u2, u3) = (u * u, u * u * u);
+                let q: Vec<Real> = (0..n)
+                    .map(|j| {
+                        (2.0 * u3 - 3.0 * u2 + 1.0) * w[0][qc + j]
+                            + (u3 - 2.0 * u2 + u) * h * qd0[j]
+                            + (-2.0 * u3 + 3.0 * u2) * w[1][qc + j]
+                            + (u3 - u2) * h * qd1[j]
+                    })
+                    .collect();
+                fine.push(arm.robot_in_station(&q).translation.vector);
+            }
+        }
+        fine.push(plain.pose(plain.rows.last().unwrap()).translation.vector);
+        let mut worst: Real = 0.0;
+        for row in &run.rows {
+            let q = run.pose(row).translation.vector;
+            let off = fine
+                .windows(2)
+                .map(|w| off_segment(&q, &w[0], &w[1]))
+                .fold(Real::INFINITY, Real::min);
+            worst = worst.max(off);
+        }
+        assert!(worst < 0.01, "{name}: {worst} mm off the path");
+        // once slowed, every joint at most 0.3 of its peak speed at the
+        // chain's own timing
+        let peak: Vec<Real> = (0..n)
+            .map(|j| {
+                plain
+                    .rows
+                    .iter()
+                    .map(|r| plain.qd(r, n)[j].abs())
+                    .fold(0.0, Real::max)
+            })
+            .collect();
+        let t = run.col("t");
+        let later: Vec<_> = run.rows.iter().filter(|r| r[t] > m[0].1 + 0.6).collect();
+        assert!(
+            later.len() > 10,
+            "{name}: {} rows once slowed {m:?} {p:?}",
+            later.len()
+        );
+        for r in later {
+            let qd = run.qd(r, n);
+            for j in 0..n {
+                assert!(
+                    qd[j].abs() <= 0.3 * peak[j] * (1.0 + 1e-2) + 1e-9,
+                    "{name}: joint {} at {} rad/s, its peak {}",
+                    j + 1,
+                    qd[j],
+                    peak[j]
+                );
+            }
+        }
     }
 }

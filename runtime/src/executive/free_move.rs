@@ -67,17 +67,20 @@ impl Executive {
         rs.speed = c;
         if r.desc.immediate {
             if let Some(m) = &rs.task.motion {
-                // a path changes speed along its path: a table keeps its
-                // own timing, a VIA chain blended in joint space has no path
-                if m.plan.is_path() && m.plan.along().is_none() {
+                // a path changes speed along its path (a VIA chain blended
+                // in joint space along its joint path): a table keeps its
+                // own timing
+                if m.plan.is_path() && m.plan.along().is_none() && m.plan.in_joints().is_none() {
                     return Err(match m.plan.path_kind() {
                         Some("suivant") => motion_err(
                             r.statement(),
                             "a SUIVANT table is played at its own PERIODE: its speed cannot change",
                         ),
                         _ => MotionError::NotImplemented {
-                            what: "FIXER IMMEDIAT VITESSE during a VIA motion with a LIBRE segment"
-                                .into(),
+                            what: format!(
+                                "FIXER IMMEDIAT VITESSE during this {} motion",
+                                m.plan.path_kind().unwrap_or("path")
+                            ),
                         },
                     });
                 }

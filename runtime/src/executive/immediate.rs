@@ -6,9 +6,12 @@
 //! velocities, so the set points stay continuous and within the limits.
 //! A new free move is the free-move profile from the current joint state; a
 //! new path is [`transition`]'s superposition; a path's change of speed and
-//! its stop along the path are [`along`]'s re-timings.
+//! its stop along the path are [`along`]'s re-timings, and a VIA chain
+//! blended in joint space changes speed along its joint path
+//! ([`in_joints`]).
 
 mod along;
+mod in_joints;
 mod transition;
 
 pub(super) use transition::NewPath;
@@ -121,13 +124,19 @@ impl Executive {
                 rs.last_start = t;
             }
             Pending::Speed { c, .. } => {
-                m.plan = match m.plan.along() {
+                let at = t - m.origin;
+                m.plan = match (m.plan.along(), m.plan.in_joints()) {
                     // a path keeps its path: only its time law changes
-                    Some(along) => {
-                        let path = self.speed_along(&along, t - m.origin, &q, &qd, c)?;
+                    (Some(along), _) => {
+                        let path = self.speed_along(&along, at, &q, &qd, c)?;
                         Law::path_moving(path, q, qd)
                     }
-                    None => Law::Profile(self.slow_down(robot, &from, &m.goal, c)?),
+                    // a chain blended in joint space keeps its joint path
+                    (None, Some((path, chain))) => {
+                        let path = self.speed_in_joints(&path, &chain, at, &q, &qd, c)?;
+                        Law::path_moving(path, q, qd)
+                    }
+                    (None, None) => Law::Profile(self.slow_down(robot, &from, &m.goal, c)?),
                 };
             }
             Pending::Replace {

@@ -39,6 +39,10 @@ pub struct JointPath {
     /// change of speed or a stop re-times (none for a table, or a VIA chain
     /// blended in joint space)
     pub(super) along: Option<std::rc::Rc<Along>>,
+    /// a VIA chain blended in joint space (a LIBRE segment): what an
+    /// IMMEDIAT change of speed re-times its joint path with
+    /// (immediate/in_joints.rs)
+    pub(super) in_joints: Option<std::rc::Rc<super::via::JointChain>>,
     /// the times (path-local) at which the segments after the first of a
     /// VIA chain begin (the blends into them): MODFON's step mode waits
     /// there (each segment a physical action, thesis ch. 2 §4.3); empty
@@ -397,6 +401,7 @@ impl Executive {
             braking: None,
             slowed: None,
             along: None,
+            in_joints: None,
             segment_starts: Vec::new(),
         };
         self.check_joint_path_keeping(&mut path)?;

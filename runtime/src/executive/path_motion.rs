@@ -189,6 +189,17 @@ impl Law {
         }
     }
 
+    /// A VIA chain blended in joint space, with what re-times it.
+    #[allow(clippy::type_complexity)]
+    pub(super) fn in_joints(
+        &self,
+    ) -> Option<(std::rc::Rc<JointPath>, std::rc::Rc<super::via::JointChain>)> {
+        match self {
+            Law::Path { path, .. } => Some((path.clone(), path.in_joints.clone()?)),
+            Law::Profile(_) => None,
+        }
+    }
+
     /// [s]
     pub(super) fn duration(&self) -> Real {
         match self {
@@ -339,6 +350,7 @@ mod tests {
             braking: None,
             slowed: None,
             along: None,
+            in_joints: None,
             segment_starts: Vec::new(),
         };
         let law = Law::path_moving(path.clone(), v(&[0.0, 0.0]), v(&[1.0, 0.0]));

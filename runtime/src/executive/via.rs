@@ -33,6 +33,18 @@ pub(super) struct Segment {
     pub(super) joints: Option<JointVec>,
 }
 
+/// A VIA chain blended in joint space, as its joint path keeps it for an
+/// IMMEDIAT change of speed: the moved frame, whether a CARTESIEN segment
+/// makes it a path motion (the cartesian limits hold on it), and the speed
+/// coefficient its joint path was timed for (the robot's C when it was
+/// planned, as a cartesian chain's).
+#[derive(Clone, Debug)]
+pub(super) struct JointChain {
+    pub(super) frame: MovedFrame,
+    pub(super) cartesian: bool,
+    pub(super) speed: Real,
+}
+
 /// A chain that broke a limit: the error, the time of its sample, the
 /// blend windows (start of the blend, end of the braking segment) and the
 /// chain's duration [s].
@@ -325,6 +337,11 @@ impl Executive {
             braking: None,
             slowed,
             along: None,
+            in_joints: Some(std::rc::Rc::new(JointChain {
+                frame: frame.clone(),
+                cartesian: segments.iter().any(|s| s.cartesian),
+                speed: rs.speed,
+            })),
             segment_starts: windows.iter().map(|w| w.0).collect(),
         };
         // a chain with a CARTESIEN segment is a path motion: it keeps the
@@ -332,7 +349,7 @@ impl Executive {
         // segments too (a chain of LIBRE segments only is free moves blended)
         let checked = self.check_joint_path(&path).and_then(|()| {
             match segments.iter().any(|s| s.cartesian) {
-                true => self.check_chain_cartesian(frame, &path.samples),
+                true => self.check_chain_cartesian(frame, None, &path.samples),
                 false => Ok(()),
             }
         });
@@ -345,27 +362,47 @@ impl Executive {
         })
     }
 
+    /// The moved frame's twist at joints `q` moving at `qd`: the speed of
+    /// its origin [mm/s] and its angular speed [rad/s] (the direct changer).
+    pub(super) fn frame_twist(
+        &self,
+        frame: &MovedFrame,
+        q: &JointVec,
+        qd: &JointVec,
+    ) -> (Vec3, Vec3) {
+        let rs = &self.robots[frame.robot];
+        let (cp, v_cp, w) = rs.arm.cp_state(q, qd);
+        let origin = (cp * rs.arm.tool_in_flange * frame.robot_in_frame.inverse())
+            .translation
+            .vector;
+        (v_cp + w.cross(&(origin - cp.translation.vector)), w)
+    }
+
     /// The cartesian limits (the cell's, unscaled: a blend sums two
     /// segments' motions, and each CARTESIEN segment keeps its own C by its
     /// own timing) on every sample of a joint-space chain: the moved frame's
     /// speed and rotation speed from the joints' (q, q̇) through the direct
     /// changer, its accelerations as the change of those since the previous
-    /// sample over its time (as the joints' are).
-    fn check_chain_cartesian(
+    /// sample over its time (as the joints' are), the first sample's from
+    /// `entry`'s joints and speeds (an IMMEDIAT change: the robot moving
+    /// there), else from rest.
+    pub(super) fn check_chain_cartesian(
         &self,
         frame: &MovedFrame,
+        entry: Option<(&JointVec, &JointVec)>,
         samples: &[PathSample],
     ) -> Result<(), MotionError> {
-        let rs = &self.robots[frame.robot];
         let limits = self.path_settings(frame.robot)?.cartesian;
-        let frame_in_tool = frame.robot_in_frame.inverse();
-        let mut prev = (0.0, Vec3::zeros(), Vec3::zeros());
+        let twist = |q: &JointVec, qd: &JointVec| self.frame_twist(frame, q, qd);
+        let mut prev = match entry {
+            Some((q, qd)) => {
+                let (v, w) = twist(q, qd);
+                (0.0, v, w)
+            }
+            None => (0.0, Vec3::zeros(), Vec3::zeros()),
+        };
         for (i, s) in samples.iter().enumerate() {
-            let (cp, v_cp, w) = rs.arm.cp_state(&s.q, &s.qd);
-            let origin = (cp * rs.arm.tool_in_flange * frame_in_tool)
-                .translation
-                .vector;
-            let v = v_cp + w.cross(&(origin - cp.translation.vector));
+            let (v, w) = twist(&s.q, &s.qd);
             let dt = s.t - prev.0;
             if dt > 0.0 {
                 let (a, alpha) = ((v - prev.1).norm() / dt, (w - prev.2).norm() / dt);

@@ -44,6 +44,44 @@ impl CartesianPath for Part {
     }
 }
 
+/// The first `reach` [s of the path's time, at most `left`] from `first`
+/// on, growing, for which `timed(reach)` finds a timing, then refined
+/// towards the nearest (`NoTiming`: too near).
+pub(super) fn nearest(
+    first: Real,
+    left: Real,
+    timed: impl Fn(Real) -> Result<JointPath, MotionError>,
+) -> Result<JointPath, MotionError> {
+    let mut reach = first.min(left);
+    let mut near = 0.0;
+    let mut found = None;
+    for _ in 0..=FURTHER {
+        match timed(reach) {
+            Ok(path) => {
+                found = Some((reach, path));
+                break;
+            }
+            Err(MotionError::NoTiming) if reach < left => {
+                near = reach;
+                reach = (reach * GROWTH).min(left);
+            }
+            Err(e) => return Err(e),
+        }
+    }
+    let Some((mut far, mut best)) = found else {
+        return Err(MotionError::NoTiming);
+    };
+    for _ in 0..REFINE {
+        let mid = 0.5 * (near + far);
+        match timed(mid) {
+            Ok(path) => (far, best) = (mid, path),
+            Err(MotionError::NoTiming) => near = mid,
+            Err(e) => return Err(e),
+        }
+    }
+    Ok(best)
+}
+
 impl Executive {
     /// `FIXER IMMEDIAT VITESSE A c` on the path `along` at its time `at`
     /// [s], the joints there `q` moving at `qd`: the rest of the path at
@@ -115,34 +153,7 @@ impl Executive {
     ) -> Result<JointPath, MotionError> {
         let end = along.path.duration();
         let left = (end - at).max(0.0);
-        let mut reach = self.braking_reach(along, at).min(left);
-        let mut near = 0.0;
-        let mut found = None;
-        for _ in 0..=FURTHER {
-            match timed(reach) {
-                Ok(path) => {
-                    found = Some((reach, path));
-                    break;
-                }
-                Err(MotionError::NoTiming) if reach < left => {
-                    near = reach;
-                    reach = (reach * GROWTH).min(left);
-                }
-                Err(e) => return Err(e),
-            }
-        }
-        let Some((mut far, mut best)) = found else {
-            return Err(MotionError::NoTiming);
-        };
-        for _ in 0..REFINE {
-            let mid = 0.5 * (near + far);
-            match timed(mid) {
-                Ok(path) => (far, best) = (mid, path),
-                Err(MotionError::NoTiming) => near = mid,
-                Err(e) => return Err(e),
-            }
-        }
-        Ok(best)
+        nearest(self.braking_reach(along, at), left, timed)
     }
 
     /// How much of the path's own time [s] the frame's speed at `at` needs

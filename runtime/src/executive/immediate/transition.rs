@@ -21,7 +21,7 @@
 use super::super::cartesian::path_error;
 use super::super::joint_path::{Along, JointPath, MovedFrame, PathSample};
 use super::super::path_timing::Entry;
-use super::super::via::Segment;
+use super::super::via::{JointChain, Segment};
 use super::super::*;
 use crate::math::Vec3;
 use crate::path::{
@@ -249,6 +249,7 @@ impl Executive {
         let rs = &self.robots[robot];
         let period = self.config.trajectory_period;
         let n = q.len();
+        let cartesian = segments.iter().any(|s| s.cartesian);
         let mut gentle: Real = 1.0;
         let mut last = MotionError::NoTiming;
         for attempt in 0..=GENTLER {
@@ -333,10 +334,21 @@ impl Executive {
                 braking: None,
                 slowed: None,
                 along: None,
+                in_joints: Some(Rc::new(JointChain {
+                    frame: frame.clone(),
+                    cartesian,
+                    speed: rs.speed * gentle.sqrt(),
+                })),
                 // an IMMEDIAT chain is one unit of work (docs/decisions-executive.md)
                 segment_starts: Vec::new(),
             };
-            match self.check_joint_path(&path) {
+            // a chain with a CARTESIEN segment keeps the cartesian limits
+            // over its transition too, from the frame's twist at the change
+            let checked = self.check_joint_path(&path).and_then(|()| match cartesian {
+                true => self.check_chain_cartesian(frame, Some((q, qd)), &path.samples),
+                false => Ok(()),
+            });
+            match checked {
                 Ok(()) => return Ok(path),
                 Err(e) if super::super::path_timing::slowable(&e).is_some() => {
                     last = e;

@@ -740,3 +740,79 @@ fn fixer_immediat_vitesse_slows_a_joint_space_via_chain_along_its_path() {
         }
     }
 }
+
+/// `DEPLACER IMMEDIAT … SUIVANT table` onto a moving robot (a table is
+/// relative, lmtraj.md §2): the frame's twist at the change braked within
+/// ½ of the cartesian accelerations, the table played at its own PERIODE
+/// from the change with its sample 0 on the brake's end, the two
+/// superposed. For each running motion: replaced at once, continuous and
+/// within every limit on the trace, and the last pose exactly the table's
+/// end played from the end of the brake (the brake of the trace's state at
+/// the change, at ½ of the limits or made gentler by halvings).
+#[test]
+fn a_table_onto_every_running_motion_is_continuous_and_ends_where_the_table_does() {
+    let cell = default_cell();
+    let robot = &cell.robots[0];
+    let b = bounds(&cell);
+    let table = line_table();
+    let text = table.write();
+    let change = "DEPLACER IMMEDIAT ROBOT(1) SUIVANT \"line.traj\";";
+    for (running, what, in_joints) in [
+        (LINE, "line", false),
+        (CIRCLE, "circle", false),
+        (VIA, "cartesian VIA", false),
+        (VIA_LIBRE, "LIBRE VIA", true),
+        (VIA_MIXED, "mixed VIA", false),
+        (TABLE, "table", false),
+        (FREE, "free move", true),
+    ] {
+        let name = format!("a table onto a running {what}");
+        let run = run_src(&program(running, change, 0.25), &[("line.traj", &text)]);
+        assert!(run.ok, "{name}: {}", run.stderr);
+        check_replaced(&name, &run, "suivant");
+        let joints: &[usize] = if in_joints { &[1] } else { &[] };
+        check_trace_but(&name, &run, &b, joints);
+        let m = motion_rows(&run);
+        assert!(speed_at(&run, m[1].1) > 20.0, "{name}: stops at the change");
+        // the state at the change, from the trace
+        let t = run.col("t");
+        let row = run
+            .rows
+            .iter()
+            .find(|r| (r[t] - m[0].3).abs() < 1e-9)
+            .expect("the row of the change");
+        let (qc, qdc) = (run.col("q1"), run.col("qd1"));
+        let (q, qd) = (&row[qc..qc + 6], &row[qdc..qdc + 6]);
+        let (cp, v_cp, w) = robot.arm.cp_state(q, qd);
+        let pose = robot.arm.robot_in_station(q);
+        let v = v_cp + w.cross(&(pose.translation.vector - cp.translation.vector));
+        let brake = lm::path::Brake::within(
+            pose,
+            v,
+            w,
+            0.5 * robot.cartesian.acceleration,
+            0.5 * robot.cartesian.rot_acceleration,
+        );
+        let last = run.pose(run.rows.last().unwrap());
+        let ends: Vec<Iso3> = (0..=6)
+            .map(|k| {
+                let brake =
+                    brake.lasting(lm::path::CartesianPath::duration(&brake) * (1 << k) as Real);
+                let replay = lm::path::TableReplay::new(&table, &brake.end(), 0.001).unwrap();
+                replay.points.last().unwrap().pose
+            })
+            .collect();
+        let off = ends
+            .iter()
+            .map(|e| {
+                (last.translation.vector - e.translation.vector).norm()
+                    + last.rotation.angle_to(&e.rotation) * 1e3
+            })
+            .fold(Real::INFINITY, Real::min);
+        assert!(off < 1e-6, "{name}: ends {off} mm from the table's end");
+        // the table's own length beyond where the brake ends: not the
+        // running motion's goal
+        let len = (ends[0].translation.vector - brake.end().translation.vector).norm();
+        assert!(len > 30.0, "{name}: the table runs {len} mm");
+    }
+}

@@ -116,8 +116,14 @@ impl Executive {
                     end_s: t,
                     stopped_by: None,
                 });
+                // a table keeps its own PERIODE: after the activation
+                // under way (at the task's clock), its samples every PERIODE
+                if path.period != m.period {
+                    let now = self.robots[robot].task.clock.unwrap_or(t);
+                    m.period = path.period;
+                    m.grid0 = now - (m.k + 1) as Real * m.period;
+                }
                 m.plan = Law::path_moving(path, q, qd);
-                m.period = self.config.trajectory_period;
                 m.plan.end_into(&mut m.goal);
                 let rs = &mut self.robots[robot];
                 rs.moves += 1;

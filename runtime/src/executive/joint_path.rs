@@ -296,6 +296,19 @@ impl Executive {
         self.joints_track(frame, from, from_qd, points, kind, Some(PATH_SLACK))
     }
 
+    /// [`joints_moving`](Self::joints_moving) with the cartesian limits'
+    /// relative slack `cartesian_slack` (a table's: `TABLE_SLACK`).
+    pub(super) fn joints_moving_within(
+        &self,
+        frame: &MovedFrame,
+        (from, from_qd): (&JointVec, &JointVec),
+        points: &[(Real, crate::path::PathPoint)],
+        kind: &'static str,
+        cartesian_slack: Real,
+    ) -> Result<JointPath, MotionError> {
+        self.joints_track(frame, from, from_qd, points, kind, Some(cartesian_slack))
+    }
+
     /// [`joints_for`](Self::joints_for) from the joints `from` (at rest)
     /// rather than the robot's own.
     pub(super) fn joints_from(

@@ -46,18 +46,12 @@ impl Executive {
             return Ok(0.0);
         }
         let moving = self.robots[robot].task.moving();
-        // a line, circle or VIA chain onto any running motion is
+        // a line, circle, VIA chain or table onto any running motion is
         // superposed on the braking of its velocity (immediate/transition.rs)
-        let blend = moving && immediate && kind != PathKind::Table;
+        let blend = moving && immediate;
         let mut frame_poses = r.frame_poses.to_vec();
         if !blend {
             if moving {
-                if immediate {
-                    return Err(motion_err(
-                        r.statement(),
-                        "a SUIVANT table starts at rest: it cannot replace a running motion (leave IMMEDIAT out, or stop the robot first)",
-                    ));
-                }
                 if self.must_wait(robot) {
                     return Ok(0.0);
                 }
@@ -137,7 +131,10 @@ impl Executive {
                 };
                 (self.moved_frame(r)?, new)
             }
-            PathKind::Table => return Err(not_implemented(r)),
+            PathKind::Table => {
+                let (table, shown) = self.read_table(r)?;
+                (self.moved_frame(r)?, NewPath::Table { table, shown })
+            }
             PathKind::Avoiding => {
                 return Err(MotionError::NotImplemented {
                     what: "DEPLACER IMMEDIAT … EN EVITANT onto a running motion".into(),

@@ -50,6 +50,12 @@ pub(in crate::executive) enum NewPath {
     /// `VIA …` with a LIBRE segment: blended in joint space, and so is its
     /// transition
     JointVia { segments: Vec<Segment> },
+    /// `SUIVANT table`: relative, played at its own PERIODE from the
+    /// brake's end (`shown`: its file as errors name it)
+    Table {
+        table: crate::traj::TrajTable,
+        shown: String,
+    },
 }
 
 impl NewPath {
@@ -59,6 +65,7 @@ impl NewPath {
             NewPath::Line { .. } => "cartesien",
             NewPath::Circle { .. } => "cercle",
             NewPath::Via { .. } | NewPath::JointVia { .. } => "via",
+            NewPath::Table { .. } => "suivant",
         }
     }
 }
@@ -77,6 +84,7 @@ fn new_coefficient(new: &NewPath, robot_speed: Real) -> Real {
     match new {
         NewPath::Line { timing, .. } | NewPath::Circle { timing, .. } => coefficient(*timing),
         NewPath::Via { .. } | NewPath::JointVia { .. } => robot_speed,
+        NewPath::Table { .. } => 1.0,
     }
 }
 
@@ -125,6 +133,9 @@ impl Executive {
     ) -> Result<JointPath, MotionError> {
         if let NewPath::JointVia { segments } = new {
             return self.joint_transition(frame, segments, q, qd);
+        }
+        if let NewPath::Table { table, shown } = new {
+            return self.table_transition(frame, table, shown, q, qd);
         }
         let robot = frame.robot;
         let rs = &self.robots[robot];
@@ -220,6 +231,7 @@ impl Executive {
             NewPath::JointVia { .. } => {
                 return Err(motion_err("DEPLACER", "a VIA chain with a LIBRE segment"))
             }
+            NewPath::Table { .. } => return Err(motion_err("DEPLACER", "a SUIVANT table")),
             NewPath::Via { segments } => {
                 let factors = vec![1.0; segments.len()];
                 let (chain, _) =
@@ -350,6 +362,125 @@ impl Executive {
             });
             match checked {
                 Ok(()) => return Ok(path),
+                Err(e) if super::super::path_timing::slowable(&e).is_some() => {
+                    last = e;
+                    gentle *= 0.5;
+                }
+                Err(e) => return Err(e),
+            }
+        }
+        Err(last)
+    }
+}
+
+/// A table's samples on the time from the change: exact at its rows (k ×
+/// PERIODE), at rest at its start before the first and at its last row's
+/// pose after the last (a table played from the brake's end).
+struct TableTrack {
+    start: Iso3,
+    period: Real,
+    points: Vec<crate::path::PathPoint>,
+}
+
+impl CartesianPath for TableTrack {
+    fn duration(&self) -> Real {
+        self.points.len() as Real * self.period
+    }
+
+    fn sample(&self, t: Real) -> crate::path::PathPoint {
+        let k = (t / self.period).round();
+        match (k as usize).checked_sub(1) {
+            _ if k < 1.0 => crate::path::PathPoint::at_rest(self.start),
+            Some(i) if i < self.points.len() => self.points[i],
+            _ => match self.points.last() {
+                Some(p) => crate::path::PathPoint::at_rest(p.pose),
+                None => crate::path::PathPoint::at_rest(self.start),
+            },
+        }
+    }
+}
+
+impl Executive {
+    /// The transition onto a `SUIVANT` table (relative: lmtraj.md §2): the
+    /// moved frame's twist braked within `BRAKE_SHARE` of the cartesian
+    /// accelerations, the table played at its own PERIODE from the change,
+    /// its sample 0 on the brake's end pose, the two superposed; checked
+    /// against every joint limit and the table's own tolerance on the
+    /// cartesian ones (`TABLE_SLACK`, as a table played from rest), its
+    /// last row stopping within them. A sum that breaks a limit is made
+    /// gentler: the brake's deceleration halved (the table keeps its
+    /// timing); the table's own errors (reach, a joint's position) stay.
+    fn table_transition(
+        &self,
+        frame: &MovedFrame,
+        table: &crate::traj::TrajTable,
+        shown: &str,
+        q: &JointVec,
+        qd: &JointVec,
+    ) -> Result<JointPath, MotionError> {
+        let robot = frame.robot;
+        let rs = &self.robots[robot];
+        let cart = self.path_settings(robot)?.cartesian;
+        let (cp, v_cp, w) = rs.arm.cp_state(q, qd);
+        let pose = rs.arm.robot_in_station(q) * frame.robot_in_frame.inverse();
+        let v = v_cp + w.cross(&(pose.translation.vector - cp.translation.vector));
+        let here = MovedFrame {
+            frame: pose,
+            ..frame.clone()
+        };
+        let brake = Brake::within(
+            pose,
+            v,
+            w,
+            BRAKE_SHARE * cart.acceleration,
+            BRAKE_SHARE * cart.rot_acceleration,
+        );
+        let mut gentle = 1.0;
+        let mut last = MotionError::NoTiming;
+        for _ in 0..=GENTLER {
+            let brake = brake.lasting(brake.duration() / gentle);
+            let replay =
+                crate::path::TableReplay::new(table, &brake.end(), self.config.servo_period)
+                    .map_err(|e| motion_err("DEPLACER", format!("{shown}: {e}")))?;
+            let period = replay.period;
+            let track = TableTrack {
+                start: brake.end(),
+                period,
+                points: replay.points,
+            };
+            // on the table's rows, as long as the longer of the two
+            let rows = (track.points.len() as Real)
+                .max((brake.duration() / period - 1e-9).ceil())
+                .max(1.0) as usize;
+            let mut chain = Blend::new(Box::new(brake));
+            chain.push(0.0, Box::new(track));
+            let points: Vec<_> = (1..=rows)
+                .map(|k| {
+                    let t = k as Real * period;
+                    (t, chain.sample(t))
+                })
+                .collect();
+            let checked = self
+                .joints_moving_within(
+                    &here,
+                    (q, qd),
+                    &points,
+                    "suivant",
+                    super::super::joint_path::TABLE_SLACK,
+                )
+                .and_then(|path| {
+                    let (t, p) = points
+                        .last()
+                        .map_or((0.0, crate::path::PathPoint::at_rest(pose)), |x| *x);
+                    self.check_table_end(robot, points.len(), t, &p, period)?;
+                    Ok(path)
+                });
+            match checked {
+                Ok(mut path) => {
+                    path.period = period;
+                    path.planned = rows as Real * period;
+                    return Ok(path);
+                }
                 Err(e) if super::super::path_timing::slowable(&e).is_some() => {
                     last = e;
                     gentle *= 0.5;

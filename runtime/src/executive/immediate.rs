@@ -6,9 +6,12 @@
 //! velocities, so the set points stay continuous and within the limits.
 //! A new free move is the free-move profile from the current joint state; a
 //! new path is [`transition`]'s superposition; a path's change of speed and
-//! its stop along the path are [`along`]'s re-timings.
+//! its stop along the path are [`along`]'s re-timings, and a VIA chain
+//! blended in joint space changes speed along its joint path
+//! ([`in_joints`]).
 
 mod along;
+mod in_joints;
 mod transition;
 
 pub(super) use transition::NewPath;
@@ -113,21 +116,33 @@ impl Executive {
                     end_s: t,
                     stopped_by: None,
                 });
+                // a table keeps its own PERIODE: after the activation
+                // under way (at the task's clock), its samples every PERIODE
+                if path.period != m.period {
+                    let now = self.robots[robot].task.clock.unwrap_or(t);
+                    m.period = path.period;
+                    m.grid0 = now - (m.k + 1) as Real * m.period;
+                }
                 m.plan = Law::path_moving(path, q, qd);
-                m.period = self.config.trajectory_period;
                 m.plan.end_into(&mut m.goal);
                 let rs = &mut self.robots[robot];
                 rs.moves += 1;
                 rs.last_start = t;
             }
             Pending::Speed { c, .. } => {
-                m.plan = match m.plan.along() {
+                let at = t - m.origin;
+                m.plan = match (m.plan.along(), m.plan.in_joints()) {
                     // a path keeps its path: only its time law changes
-                    Some(along) => {
-                        let path = self.speed_along(&along, t - m.origin, &q, &qd, c)?;
+                    (Some(along), _) => {
+                        let path = self.speed_along(&along, at, &q, &qd, c)?;
                         Law::path_moving(path, q, qd)
                     }
-                    None => Law::Profile(self.slow_down(robot, &from, &m.goal, c)?),
+                    // a chain blended in joint space keeps its joint path
+                    (None, Some((path, chain))) => {
+                        let path = self.speed_in_joints(&path, &chain, at, &q, &qd, c)?;
+                        Law::path_moving(path, q, qd)
+                    }
+                    (None, None) => Law::Profile(self.slow_down(robot, &from, &m.goal, c)?),
                 };
             }
             Pending::Replace {

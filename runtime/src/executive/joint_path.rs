@@ -39,6 +39,10 @@ pub struct JointPath {
     /// change of speed or a stop re-times (none for a table, or a VIA chain
     /// blended in joint space)
     pub(super) along: Option<std::rc::Rc<Along>>,
+    /// a VIA chain blended in joint space (a LIBRE segment): what an
+    /// IMMEDIAT change of speed re-times its joint path with
+    /// (immediate/in_joints.rs)
+    pub(super) in_joints: Option<std::rc::Rc<super::via::JointChain>>,
     /// the times (path-local) at which the segments after the first of a
     /// VIA chain begin (the blends into them): MODFON's step mode waits
     /// there (each segment a physical action, thesis ch. 2 §4.3); empty
@@ -292,6 +296,19 @@ impl Executive {
         self.joints_track(frame, from, from_qd, points, kind, Some(PATH_SLACK))
     }
 
+    /// [`joints_moving`](Self::joints_moving) with the cartesian limits'
+    /// relative slack `cartesian_slack` (a table's: `TABLE_SLACK`).
+    pub(super) fn joints_moving_within(
+        &self,
+        frame: &MovedFrame,
+        (from, from_qd): (&JointVec, &JointVec),
+        points: &[(Real, crate::path::PathPoint)],
+        kind: &'static str,
+        cartesian_slack: Real,
+    ) -> Result<JointPath, MotionError> {
+        self.joints_track(frame, from, from_qd, points, kind, Some(cartesian_slack))
+    }
+
     /// [`joints_for`](Self::joints_for) from the joints `from` (at rest)
     /// rather than the robot's own.
     pub(super) fn joints_from(
@@ -431,6 +448,7 @@ impl Executive {
             braking: None,
             slowed: None,
             along: None,
+            in_joints: None,
             segment_starts: Vec::new(),
         };
         self.check_joint_path_keeping(&mut path)?;

@@ -111,17 +111,23 @@ impl Scales {
             MotionError::CartesianLimit {
                 what, value, limit, ..
             } => {
-                let k = match *what {
-                    "speed" => 0,
-                    "acceleration" => 1,
-                    "rotation speed" => 2,
-                    _ => 3,
-                };
-                self.cartesian[k] *= by(*value, *limit);
+                self.cartesian[cartesian_slot(what)] *= by(*value, *limit);
                 true
             }
             _ => false,
         }
+    }
+}
+
+/// The slot of a cartesian limit a `CartesianLimit` error names, in the
+/// order the scales keep them: translation speed, acceleration, rotation
+/// speed, rotation acceleration.
+pub(super) fn cartesian_slot(what: &str) -> usize {
+    match what {
+        "speed" => 0,
+        "acceleration" => 1,
+        "rotation speed" => 2,
+        _ => 3,
     }
 }
 

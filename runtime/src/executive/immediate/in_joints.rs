@@ -18,6 +18,7 @@
 //! sample, at rest.
 
 use super::super::joint_path::{JointPath, PathSample};
+use super::super::path_timing::cartesian_slot;
 use super::super::via::JointChain;
 use super::super::*;
 use crate::math::Vec3;
@@ -146,13 +147,7 @@ impl Scales {
             MotionError::CartesianLimit {
                 what, value, limit, ..
             } => {
-                let k = match *what {
-                    "speed" => 0,
-                    "acceleration" => 1,
-                    "rotation speed" => 2,
-                    _ => 3,
-                };
-                self.cartesian[k] *= by(*value, *limit);
+                self.cartesian[cartesian_slot(what)] *= by(*value, *limit);
                 true
             }
             _ => false,

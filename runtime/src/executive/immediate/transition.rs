@@ -141,15 +141,7 @@ impl Executive {
         let rs = &self.robots[robot];
         let settings = self.path_settings(robot)?;
         let cart = settings.cartesian;
-        // the moved frame now and its twist (the direct changer): CP's
-        // twist carried to r's origin
-        let (cp, v_cp, w) = rs.arm.cp_state(q, qd);
-        let pose = rs.arm.robot_in_station(q) * frame.robot_in_frame.inverse();
-        let v = v_cp + w.cross(&(pose.translation.vector - cp.translation.vector));
-        let here = MovedFrame {
-            frame: pose,
-            ..frame.clone()
-        };
+        let (pose, v, w, here) = frame_now(rs, frame, q, qd);
         let brake = Brake::within(
             pose,
             v,
@@ -421,13 +413,7 @@ impl Executive {
         let robot = frame.robot;
         let rs = &self.robots[robot];
         let cart = self.path_settings(robot)?.cartesian;
-        let (cp, v_cp, w) = rs.arm.cp_state(q, qd);
-        let pose = rs.arm.robot_in_station(q) * frame.robot_in_frame.inverse();
-        let v = v_cp + w.cross(&(pose.translation.vector - cp.translation.vector));
-        let here = MovedFrame {
-            frame: pose,
-            ..frame.clone()
-        };
+        let (pose, v, w, here) = frame_now(rs, frame, q, qd);
         let brake = Brake::within(
             pose,
             v,
@@ -490,4 +476,23 @@ impl Executive {
         }
         Err(last)
     }
+}
+
+/// The moved frame now and its twist from the joints `q` moving at `qd`
+/// (the direct changer): its pose in STATION, CP's twist carried to r's
+/// origin (v [mm/s], ω [rad/s]), and `frame` moved there.
+fn frame_now(
+    rs: &RobotState,
+    frame: &MovedFrame,
+    q: &JointVec,
+    qd: &JointVec,
+) -> (Iso3, Vec3, Vec3, MovedFrame) {
+    let (cp, v_cp, w) = rs.arm.cp_state(q, qd);
+    let pose = rs.arm.robot_in_station(q) * frame.robot_in_frame.inverse();
+    let v = v_cp + w.cross(&(pose.translation.vector - cp.translation.vector));
+    let here = MovedFrame {
+        frame: pose,
+        ..frame.clone()
+    };
+    (pose, v, w, here)
 }

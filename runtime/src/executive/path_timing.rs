@@ -10,7 +10,7 @@
 //! planned path's, only the time law σ(t) changes. On a grid of σ the joint
 //! path q(σ) comes from the inverse changer n°2, q'(σ) from the frame's
 //! twist, q''(σ) from the change of q'; each limit is then linear in
-//! (σ̈, σ̇²) and the shared forward–backward pass
+//! (σ̈, σ̇²) and the shared reachability pass (backward, then forward)
 //! ([`crate::profile::along`]) gives the fastest σ̇² under them, with
 //! σ̇ ≤ 1. The result is sampled and checked like any path; a limit a
 //! sample still passes between the grid's knots is lowered by its excess

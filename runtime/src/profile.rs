@@ -16,7 +16,8 @@
 //! - [`stop`]: braking to rest, at full deceleration or in a given time.
 //! - [`SyncProfile`]: up to [`MAX_AXES`] axes that start and stop together.
 //! - [`along`]: the fastest timing along a path abscissa under limits on
-//!   (s̈, ṡ²) (the one reachability pass, backward then forward, of path motions and lmtraj).
+//!   (s̈, ṡ²) (the one reachability pass, backward then forward, of path
+//!   motions and lmtraj).
 //!
 //! See docs/decisions-profile.md for the case analysis (thesis Fig. III.3).
 

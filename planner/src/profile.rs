@@ -10,7 +10,7 @@
 
 use crate::path::{Knot, Path};
 use crate::spec::Limits;
-use lm::profile::along::{self, intersect, norm_cap, norm_range};
+use lm::profile::along::{self, norm_cap, norm_range};
 
 /// What bounds the speed at a knot (the smallest of the caps).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize)]
@@ -132,13 +132,7 @@ pub fn pass(path: &Path, caps: &[Cap], lim: &Limits) -> Profile {
     let k = &path.knots;
     let s: Vec<f64> = k.iter().map(|k| k.s).collect();
     let caps: Vec<f64> = caps.iter().map(|c| c.b).collect();
-    let range = |i: usize, b: f64| {
-        let near = accel_range(&k[i], b, lim);
-        match k.get(i + 1) {
-            Some(far) => intersect(near, far_accel_range(far, b, far.s - k[i].s, lim)),
-            None => near,
-        }
-    };
+    let range = along::at_both_knots(&s, |j, b, h| far_accel_range(&k[j], b, h, lim));
     let b = along::reachable(&s, &caps, range).unwrap_or_else(|| vec![0.0; k.len()]);
     Profile { b }
 }

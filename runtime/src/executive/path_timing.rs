@@ -431,13 +431,7 @@ impl Executive {
             r
         };
         // an interval's s̈ is allowed at both its knots
-        let range = |i: usize, b: Real| -> Option<(Real, Real)> {
-            let r = knot(i, b, 0.0);
-            match i + 1 < points.len() {
-                true => intersect(r, knot(i + 1, b, sigma[i + 1] - sigma[i])),
-                false => r,
-            }
-        };
+        let range = along::at_both_knots(&sigma, &knot);
         let caps: Vec<Real> = (0..=n)
             .map(|i| {
                 let p = &points[i];

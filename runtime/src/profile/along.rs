@@ -225,6 +225,23 @@ pub fn largest_feasible(cap: Real, feasible: impl Fn(Real) -> bool) -> Real {
     largest_margin(cap, || None, |b| feasible(b).then_some(0.0)).unwrap_or(0.0)
 }
 
+/// The pass's `range` from one knot's: `knot(j, b, h)` is the s̈ allowed
+/// at knot j when ṡ² there is b + 2·h·s̈ (h = 0: at the knot itself); an
+/// interval's s̈ must be allowed at both its knots, the far one reached
+/// from b at the near one over Δs.
+pub fn at_both_knots<'a>(
+    s: &'a [Real],
+    knot: impl Fn(usize, Real, Real) -> Option<(Real, Real)> + 'a,
+) -> impl Fn(usize, Real) -> Option<(Real, Real)> + 'a {
+    move |i, b| {
+        let near = knot(i, b, 0.0);
+        match i + 1 < s.len() {
+            true => intersect(near, knot(i + 1, b, s[i + 1] - s[i])),
+            false => near,
+        }
+    }
+}
+
 /// Time at each knot [s] of the profile `b` on knots `s` (from 0); `None`
 /// when the motion would stall (two consecutive knots at rest with distance
 /// between them).

@@ -281,13 +281,7 @@ impl Executive {
                 }
                 r
             };
-            let range = |i: usize, b: Real| -> Option<(Real, Real)> {
-                let r = knot(i, b, 0.0);
-                match i + 1 < sigma.len() {
-                    true => intersect(r, knot(i + 1, b, sigma[i + 1] - sigma[i])),
-                    false => r,
-                }
-            };
+            let range = along::at_both_knots(&sigma, &knot);
             let caps: Vec<Real> = (0..=n)
                 .map(|i| {
                     let mut b = match i {

@@ -3,6 +3,7 @@
 
 use super::adapter;
 use super::broad::aabb_distance;
+use super::sweep::skip_above;
 use super::world::{SolidId, World};
 use crate::math::Real;
 
@@ -118,10 +119,7 @@ impl World {
         let mut best: Option<Clearance> = None;
         let mut limit = below;
         // per body, the bound a pair of it with a fixed solid must keep to
-        // be skipped: (limit + its odometer)·(1 + 4ε) — a bound stored
-        // rounded to nearest from two sums is at most (1 + ε) above the
-        // exact one, so above this the exact bound is above the limit
-        let skip_above = |limit: Real, o: Real| (limit + o) * (1.0 + 4.0 * Real::EPSILON);
+        // be skipped (the sweep's rounding argument, `skip_above`)
         tracker.thresholds.clear();
         tracker
             .thresholds

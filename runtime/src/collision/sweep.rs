@@ -58,14 +58,15 @@ const ODOMETER_RESET: Real = 1e6;
 pub(super) const ROUND_UP: Real = 1.0 + 8.0 * Real::EPSILON;
 
 /// The bound [mm] (a lower bound of a pair's signed distance plus the
-/// odometer of its channel when found, the sum rounded to nearest) above
-/// which a pair whose channel's odometer is now `odometer` is certainly
-/// more than [`CONTACT_TOLERANCE`] apart: the exact bound exceeds the
-/// rounded one over 1 + ε/2 at most, and `(odometer + tolerance)·(1 + 4ε)`
-/// over that is still above `odometer + tolerance`.
+/// odometer of its bodies when found, the sum rounded to nearest) above
+/// which a pair whose odometer is now `odometer` is certainly more than
+/// `limit` apart: the exact bound exceeds the rounded one over 1 + ε at
+/// most, and `(limit + odometer)·(1 + 4ε)` over that is still above
+/// `limit + odometer`. The sweep's limit is [`CONTACT_TOLERANCE`], the
+/// clearance's the smallest distance found so far.
 #[inline]
-fn skip_above(odometer: Real) -> Real {
-    (odometer + CONTACT_TOLERANCE) * (1.0 + 4.0 * Real::EPSILON)
+pub(super) fn skip_above(limit: Real, odometer: Real) -> Real {
+    (limit + odometer) * (1.0 + 4.0 * Real::EPSILON)
 }
 
 /// What a robot's last free sweep left (see the module's text).
@@ -213,7 +214,7 @@ impl World {
                     v += row[lo] * dq[lo].abs();
                     odometer[lo] = (odometer[lo] + v) * ROUND_UP;
                 }
-                limits[lo] = skip_above(odometer[lo]);
+                limits[lo] = skip_above(CONTACT_TOLERANCE, odometer[lo]);
             }
             // (the channel from the base has every joint below `hi`)
             moved[hi] = v;
